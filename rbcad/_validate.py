@@ -1,0 +1,124 @@
+"""Input validation shared by the public classes; every failure is an rbcad error."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ._hazmat.exact import exact_array, is_sympy
+from .errors import KnotVectorError, NonFiniteError, ParameterRangeError, ShapeError
+
+__all__ = ["as_rows", "as_parameters", "finite_float", "positive_float", "as_knots", "integer"]
+
+
+def _has_exact_entries(array: np.ndarray) -> bool:
+    if array.dtype != object:
+        return False
+    return any(not isinstance(v, (float, np.floating)) for v in array.ravel())
+
+
+def as_rows(name: str, values: Any, *, ndim: int = 2, min_rows: int = 1) -> np.ndarray:
+    """A finite float64 array, or an exact object array, of ``ndim`` dimensions.
+
+    Values that are Fractions, Python ints given in an object array, or sympy
+    numbers give an exact (object) array; anything else gives float64.
+    """
+    try:
+        array = np.asarray(values)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be an array of numbers: {exc}") from None
+    if array.dtype == object or any(is_sympy(v) for v in np.ravel(array)[:1]):
+        if _has_exact_entries(array):
+            try:
+                array = exact_array(array)
+            except TypeError as exc:
+                raise ShapeError(f"{name}: {exc}") from None
+        else:
+            array = np.asarray(array, dtype=float)
+    elif array.dtype.kind in "iub":
+        if array.dtype.kind == "b":
+            raise ShapeError(f"{name} must hold numbers, not booleans")
+        array = array.astype(float)
+    elif array.dtype.kind == "f":
+        array = array.astype(float, copy=True)
+    else:
+        raise ShapeError(f"{name} must hold real numbers, got dtype {array.dtype}")
+    if array.ndim != ndim:
+        raise ShapeError(f"{name} must be {ndim}-dimensional, got shape {array.shape}")
+    if array.shape[0] < min_rows:
+        raise ShapeError(f"{name} needs at least {min_rows} rows, got {array.shape[0]}")
+    _check_finite(name, array)
+    return array
+
+
+def _check_finite(name: str, array: np.ndarray) -> None:
+    if array.dtype == object:
+        for v in array.ravel():
+            if is_sympy(v) and (v.is_finite is False or v.is_extended_real is False):
+                raise NonFiniteError(f"{name} must be finite real numbers, got {v}")
+        return
+    if not np.all(np.isfinite(array)):
+        bad = np.argwhere(~np.isfinite(array))[0]
+        raise NonFiniteError(f"{name} must be finite, got {array[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
+
+
+def as_parameters(name: str, t: Any, low: float, high: float) -> tuple[np.ndarray, bool]:
+    """A 1-D float array of parameters in ``[low, high]`` and whether ``t`` was a scalar."""
+    try:
+        array = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterRangeError(f"{name} must be a real number or an array of them, got {t!r}") from None
+    scalar = array.ndim == 0
+    flat = array.reshape(-1)
+    if not np.all(np.isfinite(flat)):
+        raise NonFiniteError(f"{name} must be finite, got {flat[~np.isfinite(flat)][0]}")
+    if flat.size and (flat.min() < low or flat.max() > high):
+        bad = flat[(flat < low) | (flat > high)][0]
+        raise ParameterRangeError(f"{name} must lie in [{low}, {high}] (the curve's domain), got {bad}")
+    return flat, scalar
+
+
+def finite_float(name: str, value: Any) -> float:
+    """``value`` as a finite float, or an rbcad error naming ``name``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterRangeError(f"{name} must be a real number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise NonFiniteError(f"{name} must be finite, got {value!r}")
+    return number
+
+
+def positive_float(name: str, value: Any) -> float:
+    """``value`` as a finite float > 0."""
+    number = finite_float(name, value)
+    if number <= 0:
+        raise ParameterRangeError(f"{name} must be > 0, got {value!r}")
+    return number
+
+
+def integer(name: str, value: Any, low: int, high: int | None = None) -> int:
+    """``value`` as an int in ``[low, high]`` (``high=None``: no upper bound)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ParameterRangeError(f"{name} must be an integer, got {value!r}")
+    number = int(value)
+    if number < low or (high is not None and number > high):
+        upper = "" if high is None else f" and <= {high}"
+        raise ParameterRangeError(f"{name} must be >= {low}{upper}, got {number}")
+    return number
+
+
+def as_knots(name: str, values: Any) -> np.ndarray:
+    """A finite, non-decreasing 1-D knot array (float64, or exact object)."""
+    try:
+        array = as_rows(name, values, ndim=1, min_rows=2)
+    except (ShapeError, NonFiniteError) as exc:
+        raise KnotVectorError(str(exc)) from None
+    steps = array[1:] - array[:-1]
+    decreasing = [i for i, step in enumerate(steps) if step < 0]
+    if decreasing:
+        i = decreasing[0]
+        raise KnotVectorError(f"{name} must be non-decreasing, but {name}[{i}] = {array[i]} > {name}[{i + 1}] = {array[i + 1]}")
+    return array

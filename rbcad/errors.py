@@ -1,0 +1,57 @@
+"""Exceptions raised by rbcad.
+
+Every error rbcad raises derives from :class:`RbcadError`, itself a
+:class:`ValueError`, so ``except ValueError`` keeps working for callers that do
+not know rbcad.  Each message names the offending parameter, the value received
+and the range or form that is allowed.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "RbcadError",
+    "ShapeError",
+    "NonFiniteError",
+    "ParameterRangeError",
+    "NonPositiveWeightError",
+    "ZeroDenominatorError",
+    "KnotVectorError",
+    "NotACircleError",
+]
+
+
+class RbcadError(ValueError):
+    """Base class of every rbcad error."""
+
+
+class ShapeError(RbcadError):
+    """An array has the wrong number of dimensions or the wrong length."""
+
+
+class NonFiniteError(RbcadError):
+    """An input contains NaN or an infinity where finite numbers are required."""
+
+
+class ParameterRangeError(RbcadError):
+    """A scalar parameter lies outside its valid range (the message gives the range)."""
+
+
+class NonPositiveWeightError(RbcadError):
+    """A weight (or a denominator) is zero or negative where positivity is required."""
+
+
+class ZeroDenominatorError(NonPositiveWeightError):
+    """The denominator W(t) of a rational curve vanishes where a point is asked.
+
+    At such a parameter the curve passes through a point at infinity, so no
+    Euclidean point (nor derivative) exists there.
+    """
+
+
+class KnotVectorError(RbcadError):
+    """A knot vector is not finite, not non-decreasing, has the wrong length or
+    a multiplicity that is not allowed."""
+
+
+class NotACircleError(RbcadError):
+    """A curve that was required to be a circle (or arc) is not one."""

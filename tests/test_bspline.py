@@ -1,0 +1,222 @@
+"""RationalBSpline: evaluation, knot insertion, Bézier extraction, joining, periodic form, continuity."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from rbcad import (
+    KnotVectorError,
+    NonFiniteError,
+    ParameterRangeError,
+    RationalBezier,
+    RationalBSpline,
+    ShapeError,
+    ZeroDenominatorError,
+)
+
+from .helpers import ulps
+from .strategies import coordinate, weight
+
+S = np.sqrt(0.5)
+CORNERS = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (1, 0)]
+CIRCLE_ROWS = np.array([[x * w, y * w, w] for (x, y), w in zip(CORNERS, [1, S, 1, S, 1, S, 1, S, 1])])
+CIRCLE_KNOTS = [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4]
+
+
+def circle() -> RationalBSpline:
+    return RationalBSpline(2, CIRCLE_ROWS, CIRCLE_KNOTS)
+
+
+@st.composite
+def splines(draw):
+    p = draw(st.integers(1, 5))
+    interior = draw(st.lists(st.integers(1, 7), min_size=0, max_size=6).map(sorted))
+    # cap multiplicities at p
+    capped = [k for i, k in enumerate(interior) if interior[: i + 1].count(k) <= p]
+    knots = [0.0] * (p + 1) + [k / 8 for k in capped] + [1.0] * (p + 1)
+    n = len(knots) - p - 1
+    d = draw(st.integers(1, 3))
+    pts = np.array(draw(st.lists(st.lists(coordinate, min_size=d, max_size=d), min_size=n, max_size=n)))
+    w = np.array(draw(st.lists(weight, min_size=n, max_size=n)))
+    return RationalBSpline(p, np.c_[pts * w[:, None], w], knots)
+
+
+def scale(spline: RationalBSpline) -> float:
+    return max(1.0, float(np.max(np.abs(spline.points))))
+
+
+grid = np.linspace(0, 1, 257)
+
+
+@given(splines(), st.integers(1, 127), st.integers(1, 3))
+def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times):
+    u = j / 128
+    s = sum(1 for k in spline.knots if k == u)
+    times = min(times, spline.degree - s)
+    if times < 1:
+        return
+    new = spline.insert_knot(u, times)
+    assert new.homogeneous.shape[0] == spline.homogeneous.shape[0] + times
+    assert ulps(new(grid), spline(grid), scale(spline)) <= 16 * (spline.degree + 2)
+
+
+@given(splines())
+def test_bezier_extraction_and_rejoining(spline):
+    pieces = spline.beziers()
+    intervals = spline.bezier_intervals()
+    assert len(pieces) == len(intervals)
+    for piece, (a, b) in zip(pieces, intervals):
+        local = np.linspace(0, 1, 17)
+        assert ulps(piece(local), spline(a + (b - a) * local), scale(spline)) <= 16 * (spline.degree + 2)
+    breaks = [intervals[0][0]] + [b for _, b in intervals]
+    joined = RationalBSpline.from_beziers(pieces, breaks)
+    assert ulps(joined(grid), spline(grid), scale(spline)) <= 32 * (spline.degree + 2)
+    # Rejoining never needs more knots than the original; it needs fewer only when the
+    # drawn rows happen to be smoother than the knots (e.g. collinear homogeneous rows).
+    for value in set(joined.knots.tolist()):
+        assert joined.knots.tolist().count(value) <= spline.knots.tolist().count(value)
+
+
+def test_rejoining_generic_pieces_recovers_the_knot_vector():
+    rng = np.random.default_rng(3)
+    knots = [0, 0, 0, 0, 0.25, 0.5, 0.5, 0.75, 0.75, 0.75, 1, 1, 1, 1]
+    spline = RationalBSpline(3, np.c_[rng.normal(size=(10, 3)), rng.uniform(0.5, 2, 10)], knots)
+    intervals = spline.bezier_intervals()
+    joined = RationalBSpline.from_beziers(spline.beziers(), [0] + [b for _, b in intervals])
+    assert joined.knots.tolist() == knots
+    assert ulps(joined(grid), spline(grid), scale(spline)) <= 64
+
+
+def test_from_beziers_reduces_only_where_really_smooth():
+    bez = RationalBezier([[0, 0], [1, 2], [3, 1], [4, 0]], [1, 2, 0.5, 1])
+    left, right = bez.split(0.5)
+    one = RationalBSpline.from_beziers([left, right])
+    assert one.homogeneous.shape[0] == 4 and list(one.knots) == [0, 0, 0, 0, 2, 2, 2, 2]
+    ts = np.linspace(0, 1, 33)
+    assert ulps(one(2 * ts), bez(ts), 4.0) <= 32
+    kink = RationalBezier.from_homogeneous(np.r_[left.homogeneous[-1:], [[3, 3, 1], [5, 5, 1], [6, 0, 1]]])
+    kinked = RationalBSpline.from_beziers([left, kink])
+    assert list(kinked.knots) == [0, 0, 0, 0, 1, 1, 1, 2, 2, 2, 2]
+
+
+def test_from_beziers_exact_pieces_and_scaled_rows():
+    # The same point as a row times 2: the factor is divided out.
+    a = RationalBezier.from_homogeneous([[Fraction(0), Fraction(0), Fraction(1)], [Fraction(1), Fraction(1), Fraction(1)]])
+    b = RationalBezier.from_homogeneous([[Fraction(2), Fraction(2), Fraction(2)], [Fraction(4), Fraction(0), Fraction(2)]])
+    joined = RationalBSpline.from_beziers([a, b])
+    assert joined.is_exact
+    assert joined.homogeneous[2].tolist() == [2, 0, 1]
+
+
+def test_from_beziers_rejects_a_gap():
+    a = RationalBezier([[0, 0], [1, 1]])
+    b = RationalBezier([[1, 1.001], [2, 0]])
+    with pytest.raises(ShapeError, match="do not join"):
+        RationalBSpline.from_beziers([a, b])
+    with pytest.raises(ShapeError, match="at least one"):
+        RationalBSpline.from_beziers([])
+    with pytest.raises(ShapeError, match="same dimension"):
+        RationalBSpline.from_beziers([a, RationalBezier([[1, 1, 0], [2, 0, 0]])])
+    with pytest.raises(ShapeError, match="breakpoints must have"):
+        RationalBSpline.from_beziers([a], [0, 1, 2])
+
+
+def test_quadratic_circle_spline_accuracy_and_continuity():
+    c = circle()
+    u = np.linspace(0, 4, 40001)
+    assert np.max(np.abs(np.hypot(*c(u).T) - 1)) <= 2 * np.spacing(1.0)
+    report = c.continuity()
+    assert [j.parameter for j in report] == [1, 2, 3, 0]
+    assert report[-1].seam
+    for joint in report:
+        assert joint.multiplicity == 2
+        assert joint.homogeneous == 0  # double knots: (X~, Y~, W) has a corner...
+        assert joint.parametric == 1  # ...but the circle is C1 in its parameter
+        assert joint.geometric == 2  # and curvature-continuous
+    assert c.is_closed() and c.is_clamped and not c.is_periodic
+
+
+def test_periodic_circle():
+    arcs = circle().beziers()
+    periodic = RationalBSpline.from_beziers(arcs, periodic=True)
+    assert periodic.is_periodic and not periodic.is_clamped
+    rows, flat = periodic.periodic_data()
+    assert rows.shape == (8, 3) and list(flat) == [0, 1, 1, 2, 2, 3, 3, 4, 4]
+    u = np.linspace(0, 4, 4001)
+    assert ulps(periodic(u), circle()(u), 1.0) <= 4
+    again = RationalBSpline.periodic(2, rows, flat)
+    assert np.array_equal(again(u), periodic(u))
+    inserted = periodic.insert_knot(0.3)
+    assert inserted.is_periodic and inserted.periodic_data()[0].shape == (9, 3)
+    assert ulps(inserted(u), periodic(u), 1.0) <= 8
+    assert ulps(periodic.reversed()(u), periodic(4 - u), 1.0) <= 8
+    assert ulps(periodic.clamped()(u), periodic(u), 1.0) <= 8
+    assert periodic.continuity()[-1].seam
+
+
+def test_periodic_reduces_a_smooth_seam():
+    # A uniform periodic cubic: every knot simple, the seam as smooth as the rest.
+    rng = np.random.default_rng(7)
+    rows = np.c_[rng.normal(size=(6, 2)), rng.uniform(0.5, 2, 6)]
+    spline = RationalBSpline.periodic(3, rows, np.arange(7.0))
+    rebuilt = RationalBSpline.from_beziers(spline.beziers(), np.arange(7.0), periodic=True)
+    assert np.allclose(rebuilt.periodic_data()[0], rows, rtol=0, atol=1e-13)
+    assert list(rebuilt.periodic_data()[1]) == list(np.arange(7.0))
+    seam = spline.continuity()[-1]
+    assert seam.seam and seam.homogeneous == 2 and seam.parametric == 2
+
+
+def test_exact_spline_operations_stay_exact():
+    rows = [[Fraction(x * w), Fraction(y * w), Fraction(w)] for (x, y), w in zip(CORNERS[:3], [1, 1, 1])]
+    s = RationalBSpline(2, rows, [0, 0, 0, 1, 1, 1])
+    inserted = s.insert_knot(Fraction(1, 3))
+    assert inserted.is_exact and inserted.knots[3] == Fraction(1, 3)
+    assert all(piece.is_exact for piece in inserted.beziers())
+
+
+def test_derivatives_against_finite_differences():
+    c = circle()
+    u = np.array([0.3, 1.7, 2.2, 3.9])
+    h = 1e-6
+    numeric = (c(u + h) - c(u - h)) / (2 * h)
+    assert np.allclose(c.derivative(u, 1), numeric, atol=1e-8)
+    numeric2 = (c.derivative(u + h) - c.derivative(u - h)) / (2 * h)
+    assert np.allclose(c.derivative(u, 2), numeric2, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "degree, rows, knots, error, message",
+    [
+        (2, CIRCLE_ROWS, CIRCLE_KNOTS[:-1], KnotVectorError, "N \\+ p \\+ 1"),
+        (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 3.5], KnotVectorError, "non-decreasing"),
+        (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 1, 2, 3, 3, 4, 4, 4], KnotVectorError, "multiplicity 3"),
+        (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, np.nan], KnotVectorError, "finite"),
+        (2, CIRCLE_ROWS, [0.0] * 12, KnotVectorError, "positive length"),
+        (0, CIRCLE_ROWS, CIRCLE_KNOTS, ParameterRangeError, "degree must be >= 1"),
+        (2, CIRCLE_ROWS[:2], [0, 0, 0, 1, 1], ShapeError, "at least 3 rows"),
+        (2, np.where(CIRCLE_ROWS == 1, np.inf, CIRCLE_ROWS), CIRCLE_KNOTS, NonFiniteError, "finite"),
+    ],
+)
+def test_bad_splines(degree, rows, knots, error, message):
+    with pytest.raises(error, match=message):
+        RationalBSpline(degree, rows, knots)
+
+
+def test_bad_spline_calls():
+    c = circle()
+    with pytest.raises(ParameterRangeError, match=r"u must lie in \[0.0, 4.0\]"):
+        c(4.5)
+    with pytest.raises(ParameterRangeError, match="strictly inside the domain"):
+        c.insert_knot(0)
+    with pytest.raises(ParameterRangeError, match="times must be <= 0"):
+        c.insert_knot(1.0)
+    with pytest.raises(ShapeError, match="not periodic"):
+        c.periodic_data()
+    line = RationalBSpline(1, [[0.0, 1.0], [1.0, -1.0]], [0, 0, 1, 1])
+    with pytest.raises(ZeroDenominatorError):
+        line(0.5)

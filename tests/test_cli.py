@@ -1,0 +1,37 @@
+"""The rbcad command, run as a user runs it (a subprocess)."""
+
+import subprocess
+import sys
+
+import rbcad
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "rbcad.cli", *args], capture_output=True, text=True)
+
+
+def test_version():
+    out = run("--version")
+    assert out.returncode == 0 and out.stdout.strip() == f"rbcad {rbcad.__version__}"
+
+
+def test_selfcheck_prints_a_table_and_passes():
+    out = run("selfcheck", "--samples", "2001")
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "7 passed, 0 failed" in out.stdout
+    assert "quadratic circle spline" in out.stdout
+
+
+def test_no_command_is_bad_input():
+    out = run()
+    assert out.returncode == 2 and "usage" in out.stdout
+
+
+def test_bad_option_value_is_exit_2_without_traceback():
+    out = run("selfcheck", "--samples", "many")
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+
+
+def test_too_few_samples_is_an_rbcad_error_exit_2():
+    out = run("selfcheck", "--samples", "1")
+    assert out.returncode == 2 and "samples must be >= 2" in out.stderr and "Traceback" not in out.stderr
