@@ -153,9 +153,9 @@ class RationalBezier(HomogeneousCurve):
     def evaluate(self, t: Any) -> np.ndarray:
         """Same as calling the curve: :math:`C(t) = \\tilde X(t) / W(t)`."""
         flat, scalar = as_parameters("t", t, 0.0, 1.0)
-        lifted = _bernstein.evaluate(self.float_homogeneous, flat)
-        self._check_denominator(flat, lifted[:, -1])
-        points = lifted[:, :-1] / lifted[:, -1:]
+        lifted = _bernstein.evaluate_columns(self.float_homogeneous, flat)
+        self._check_denominator(flat, lifted[-1])
+        points = (lifted[:-1] / lifted[-1]).T
         return points[0] if scalar else points
 
     def homogeneous_at(self, t: Any) -> np.ndarray:

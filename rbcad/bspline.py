@@ -91,7 +91,7 @@ class RationalBSpline(HomogeneousCurve):
     True
     """
 
-    __slots__ = ("_degree", "_knots", "_float_knots", "_period_rows")
+    __slots__ = ("_degree", "_knots", "_float_knots", "_period_rows", "_pieces")
 
     def __init__(self, degree: int, homogeneous: Any, knots: Any) -> None:
         p = integer("degree", degree, 1)
@@ -129,6 +129,7 @@ class RationalBSpline(HomogeneousCurve):
         self._float_knots = to_float_array(knots) if exact else knots
         self._float_knots.setflags(write=False)
         self._period_rows = period_rows
+        self._pieces: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
         self._store_rows(rows)
 
     def _with_rows(self, rows: np.ndarray) -> "RationalBSpline":
@@ -314,7 +315,7 @@ class RationalBSpline(HomogeneousCurve):
     def homogeneous_at(self, u: Any) -> np.ndarray:
         r"""The homogeneous point :math:`(\tilde X(u), W(u))`."""
         flat, scalar = self._parameters(u)
-        lifted = _bspline.evaluate(self._degree, self._float_knots, self.float_homogeneous, flat)
+        lifted = self._lifted(flat, 0)[0].T
         return lifted[0] if scalar else lifted
 
     def derivative(self, u: Any, order: int = 1) -> np.ndarray:
@@ -322,26 +323,49 @@ class RationalBSpline(HomogeneousCurve):
         return self.derivatives(u, order)[order]
 
     def derivatives(self, u: Any, order: int) -> list[np.ndarray]:
-        """``[C(u), C'(u), ..., C^(order)(u)]``."""
+        """``[C(u), C'(u), ..., C^(order)(u)]``.
+
+        Evaluated span by span on the Bézier pieces (extracted once, exactly
+        for exact splines, and cached): each parameter is mapped to its
+        piece's [0, 1] and the piece's homogeneous derivatives are scaled by
+        :math:`1/h^k`, ``h`` the span length.
+        """
         order = integer("order", order, 0)
         flat, scalar = self._parameters(u)
-        p, knots, rows = self._degree, self._float_knots, self.float_homogeneous
-        lifted = []
-        for _ in range(order + 1):
-            if p < 0:  # beyond the degree the homogeneous derivatives vanish
-                lifted.append(np.zeros((flat.shape[0], rows.shape[1])))
-                continue
-            lifted.append(_bspline.evaluate(p, knots, rows, flat))
-            if p == 0:
-                p = -1
-            else:
-                p, knots, rows = _bspline.derivative_rows(p, knots, rows)
-        w = lifted[0][:, -1]
+        lifted = self._lifted(flat, order)
+        w = lifted[0][-1]
         bad = np.flatnonzero(w == 0)
         if bad.size:
             raise ZeroDenominatorError(f"W(u) = 0 at u = {float(flat[bad[0]])!r}: the curve is at infinity there")
-        result = _bernstein.rational_derivatives(lifted)
+        result = _bernstein.rational_derivatives([x.T for x in lifted])
         return [r[0] for r in result] if scalar else result
+
+    def _lifted(self, flat: np.ndarray, order: int) -> list[np.ndarray]:
+        """Homogeneous derivatives 0..order at ``flat``, each shaped ``(d+1, m)``."""
+        starts, lengths, pieces = self._float_pieces()
+        which = np.clip(np.searchsorted(starts, flat, side="right") - 1, 0, len(pieces) - 1)
+        out = [np.empty((self.dim + 1, flat.shape[0])) for _ in range(order + 1)]
+        groups: list[tuple[int, Any]]
+        if len(pieces) == 1:
+            groups = [(0, slice(None))]
+        else:
+            sort = np.argsort(which, kind="stable")
+            bounds = np.searchsorted(which[sort], np.arange(len(pieces) + 1))
+            groups = [(k, sort[bounds[k] : bounds[k + 1]]) for k in range(len(pieces)) if bounds[k + 1] > bounds[k]]
+        for k, index in groups:
+            local = np.clip((flat[index] - starts[k]) / lengths[k], 0.0, 1.0)
+            for j in range(order + 1):
+                values = _bernstein.evaluate_columns(_bernstein.hodograph(pieces[k], j), local)
+                out[j][:, index] = values / lengths[k] ** j if j else values
+        return out
+
+    def _float_pieces(self) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+        if self._pieces is None:
+            intervals = self.bezier_intervals()
+            starts = np.array([float(a) for a, _ in intervals])
+            lengths = np.array([float(b) - float(a) for a, b in intervals])
+            self._pieces = (starts, lengths, [piece.float_homogeneous for piece in self.beziers()])
+        return self._pieces
 
     def _parameters(self, u: Any) -> tuple[np.ndarray, bool]:
         lo, hi = self.domain

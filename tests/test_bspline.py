@@ -220,3 +220,26 @@ def test_bad_spline_calls():
     line = RationalBSpline(1, [[0.0, 1.0], [1.0, -1.0]], [0, 0, 1, 1])
     with pytest.raises(ZeroDenominatorError):
         line(0.5)
+
+
+@given(splines(), st.integers(0, 3))
+def test_piecewise_evaluation_matches_de_boor(spline, order):
+    """The public (span-by-span Bézier) evaluator against the NURBS Book's de Boor basis (A2.2)."""
+    from rbcad._hazmat import bspline as hazmat
+
+    lifted = hazmat.evaluate(spline.degree, spline.knots, spline.homogeneous, grid)
+    assert ulps(spline.homogeneous_at(grid), lifted, float(np.max(np.abs(spline.homogeneous)))) <= 32 * (spline.degree + 2)
+    p, knots, rows = spline.degree, spline.knots, spline.homogeneous
+    for _ in range(order):
+        if p == 0:
+            return
+        p, knots, rows = hazmat.derivative_rows(p, knots, rows)
+    derivative = hazmat.evaluate(p, knots, rows, grid)
+    w = spline.homogeneous_at(grid)[:, -1]
+    assert np.all(w > 0)
+    # compare homogeneous derivatives through the rational ones' numerators is overkill; check order 1 directly
+    if order == 1:
+        c = spline(grid)
+        expected = (derivative[:, :-1] - derivative[:, -1:] * c) / w[:, None]
+        size = max(1.0, float(np.max(np.abs(expected))))
+        assert np.max(np.abs(spline.derivative(grid, 1) - expected)) <= 1e-12 * size

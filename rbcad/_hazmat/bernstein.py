@@ -17,6 +17,7 @@ from .exact import is_exact, ratio
 __all__ = [
     "basis_matrix",
     "evaluate",
+    "evaluate_columns",
     "de_casteljau_split",
     "de_casteljau_point",
     "elevation_matrix",
@@ -26,42 +27,57 @@ __all__ = [
     "rational_derivatives",
 ]
 
-#: Parameters evaluated per block: keeps the (block, n+1) basis matrix in cache.
-BLOCK = 1 << 14
+#: Parameters evaluated per block: keeps the (n+1, block) power tables in cache.
+BLOCK = 1 << 13
+
+
+def _power_products(n: int, t: np.ndarray) -> np.ndarray:
+    """The ``(n+1, m)`` table of :math:`t^i (1-t)^{n-i}` (contiguous rows, no binomials)."""
+    m = t.shape[0]
+    tp = np.empty((n + 1, m))
+    sp = np.empty((n + 1, m))
+    tp[0] = 1.0
+    sp[0] = 1.0
+    s = 1.0 - t
+    for i in range(1, n + 1):
+        np.multiply(tp[i - 1], t, out=tp[i])
+        np.multiply(sp[i - 1], s, out=sp[i])
+    tp *= sp[::-1]
+    return tp
 
 
 def basis_matrix(n: int, t: np.ndarray) -> np.ndarray:
     r"""The ``(len(t), n+1)`` matrix of :math:`B_i^n(t_m)` in float64.
 
     Each entry is :math:`\binom{n}{i}\,t^i\,(1-t)^{n-i}` computed as a product of
-    non-negative factors, so its relative error is at most about ``(n+2)/2`` ulp
+    non-negative factors, so its relative error is at most about ``n + 2`` ulp
     for ``t`` in [0, 1]; the sum :math:`\sum_i B_i P_i` therefore has the same
-    error bound as de Casteljau's algorithm,
+    kind of error bound as de Casteljau's algorithm,
     :math:`O(n\,u)\sum_i B_i |P_i|`.
     """
     t = np.asarray(t, dtype=float)
-    s = 1.0 - t
-    m = t.shape[0]
-    tp = np.empty((m, n + 1))
-    sp = np.empty((m, n + 1))
-    tp[:, 0] = 1.0
-    sp[:, 0] = 1.0
-    if n:
-        tp[:, 1:] = t[:, None]
-        sp[:, 1:] = s[:, None]
-        np.cumprod(tp, axis=1, out=tp)
-        np.cumprod(sp, axis=1, out=sp)
     binom = np.array([comb(n, i) for i in range(n + 1)], dtype=float)
-    return tp * sp[:, ::-1] * binom
+    return (_power_products(n, t) * binom[:, None]).T
 
 
 def evaluate(rows: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Polynomial Bézier ``rows`` (float, shape ``(n+1, k)``) at the 1-D ``t``; shape ``(len(t), k)``."""
+    """Polynomial Bézier ``rows`` (float, shape ``(n+1, k)``) at the 1-D ``t``; shape ``(len(t), k)``.
+
+    The result is the transpose of a C-contiguous ``(k, len(t))`` array (the
+    binomials are folded into the rows once, then one matrix product per block).
+    """
+    return evaluate_columns(rows, t).T
+
+
+def evaluate_columns(rows: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Like :func:`evaluate` but shaped ``(k, len(t))``: one contiguous row per coordinate."""
     n = rows.shape[0] - 1
-    out = np.empty((t.shape[0], rows.shape[1]))
+    binom = np.array([comb(n, i) for i in range(n + 1)], dtype=float)
+    scaled = np.ascontiguousarray((rows * binom[:, None]).T)
+    out = np.empty((rows.shape[1], t.shape[0]))
     for start in range(0, t.shape[0], BLOCK):
-        stop = start + BLOCK
-        out[start:stop] = basis_matrix(n, t[start:stop]) @ rows
+        block = t[start : start + BLOCK]
+        np.matmul(scaled, _power_products(n, block), out=out[:, start : start + block.shape[0]])
     return out
 
 
