@@ -1,0 +1,57 @@
+"""One set of elementary functions for float and for exact (sympy) constructions.
+
+A construction is *exact* when asked (``exact=True``) or when any of its shape
+parameters is a Fraction or a sympy number; it then computes every row with
+sympy (``cos(pi/3)`` stays ``1/2``, ``sqrt(2)`` stays a surd).  Otherwise it
+uses float64 numpy functions.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any
+
+import math
+
+from ._hazmat.exact import is_sympy
+
+__all__ = ["Math", "wants_exact"]
+
+
+def wants_exact(exact: bool, *values: Any) -> bool:
+    """``exact``, or any value a Fraction / sympy number."""
+    return bool(exact) or any(isinstance(v, Fraction) or is_sympy(v) for v in values)
+
+
+class Math:
+    """``cos``, ``sin``, ``sqrt``, ``cbrt``, ``pi`` and ``num`` in float or in sympy."""
+
+    def __init__(self, exact: bool) -> None:
+        self.exact = exact
+        if exact:
+            import sympy
+
+            self._sp = sympy
+            self.pi: Any = sympy.pi
+        else:
+            self.pi = math.pi
+
+    def num(self, value: Any) -> Any:
+        if not self.exact:
+            return float(value)
+        return self._sp.nsimplify(value) if isinstance(value, float) else self._sp.sympify(value)
+
+    def cos(self, x: Any) -> Any:
+        return self._sp.cos(x) if self.exact else math.cos(x)
+
+    def sin(self, x: Any) -> Any:
+        return self._sp.sin(x) if self.exact else math.sin(x)
+
+    def sqrt(self, x: Any) -> Any:
+        return self._sp.sqrt(x) if self.exact else math.sqrt(x)
+
+    def root(self, x: Any, n: int) -> Any:
+        return self._sp.root(x, n) if self.exact else float(x) ** (1.0 / n)
+
+    def simplify(self, x: Any) -> Any:
+        return self._sp.nsimplify(self._sp.simplify(x)) if self.exact else x

@@ -1,0 +1,115 @@
+"""Named constructions: what the command and the gallery list and build.
+
+Each entry names its builder, its parameters (type, default, valid range),
+one line of maths and the section of ``shared/docs/circle-math.md`` it comes from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from . import circles
+from .errors import ParameterRangeError
+
+__all__ = ["Parameter", "Construction", "CONSTRUCTIONS", "get", "build"]
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of a construction."""
+
+    name: str
+    type: type
+    default: Any
+    valid: str
+
+
+@dataclass(frozen=True)
+class Construction:
+    """A named circle or arc construction."""
+
+    name: str
+    builder: Callable[..., Any]
+    kind: str  # "circle" or "arc"
+    description: str
+    reference: str
+    parameters: tuple[Parameter, ...] = field(default=())
+
+    def build(self, **params: Any) -> Any:
+        """Build the curve; unknown parameter names are an rbcad error."""
+        known = {p.name for p in self.parameters} | {"radius", "center", "exact"}
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise ParameterRangeError(
+                f"{self.name} has no parameter {', '.join(unknown)}; its parameters are "
+                f"{', '.join(p.name for p in self.parameters) or '(none)'} plus radius, center, exact"
+            )
+        arguments = {p.name: p.default for p in self.parameters}
+        arguments.update(params)
+        return self.builder(**arguments)
+
+
+CONSTRUCTIONS: dict[str, Construction] = {
+    c.name: c
+    for c in [
+        Construction(
+            "quadratic-arc", circles.quadratic_arc, "arc",
+            "P~ = (cos f, -sin f, 1), (1, 0, cos f), (cos f, sin f, 1), f = sweep/2", "§2",
+            (Parameter("sweep", float, 1.5707963267948966, "0 < sweep < pi"),),
+        ),
+        Construction(
+            "quadratic-circle", circles.quadratic_circle, "circle",
+            "closed spline of K equal quadratic arcs, double knots, C1 and G2", "§2",
+            (Parameter("pieces", int, 4, "pieces >= 3"),),
+        ),
+        Construction(
+            "quartic-circle", circles.quartic_circle, "circle",
+            "weights (1, x1, w2, -x1, 1), alpha^2 = 3 w2/2 - x1^2 + 1/2 > 0 (corrected 4/3)", "§3",
+            (
+                Parameter("x1", float, 0.0, "alpha^2 > 0 and W(t) > 0"),
+                Parameter("w2", float, 1 / 3, "alpha^2 = 3*w2/2 - x1^2 + 1/2 > 0"),
+                Parameter("orientation", int, 1, "1 or -1"),
+            ),
+        ),
+        Construction(
+            "quintic-circle", circles.quintic_circle, "circle",
+            "elevated quartic, weights (1, (1+4x1)/5, (3w2+2x1)/5, (3w2-2x1)/5, (1-4x1)/5, 1)", "§4",
+            (
+                Parameter("x1", float, 0.0, "|x1| < 1/4"),
+                Parameter("w2", float, 1.0, "3*w2 > 2*|x1|"),
+            ),
+        ),
+        Construction(
+            "cubic-arc", circles.cubic_arc, "arc",
+            "quadratic arc times (1-t) + b t after rho = 1/sqrt(b); w1 = 2c/(3 sqrt b) + b/3", "§6",
+            (
+                Parameter("sweep", float, 3.141592653589793, "0 < sweep < 4*pi/3 at b = 1"),
+                Parameter("b", float, 1.0, "b > 0, cos(sweep/2) > -min(b, 1/b)^1.5 / 2"),
+            ),
+        ),
+        Construction(
+            "cubic-semicircle", circles.cubic_semicircle, "arc",
+            "(0,-1), (2a^3,-1), (2/a^3,1), (0,1), weights (1, 1/(3a^2), a^2/3, 1)", "§7",
+            (Parameter("alpha", float, 1.0, "alpha > 0"),),
+        ),
+        Construction(
+            "cubic-semicircle-ruler", circles.cubic_semicircle_from_tangent, "arc",
+            "tangent meets y = -1 at x-, y = 1 at x+ = 1/x-; weights 1/(3 x-^(2/3)), 1/(3 x+^(2/3))", "§7",
+            (Parameter("x_minus", float, 1.0, "x_minus > 0"),),
+        ),
+    ]
+}
+
+
+def get(name: str) -> Construction:
+    """The construction called ``name``, or an rbcad error listing the known names."""
+    try:
+        return CONSTRUCTIONS[name]
+    except KeyError:
+        raise ParameterRangeError(f"unknown construction {name!r}; known: {', '.join(CONSTRUCTIONS)}") from None
+
+
+def build(name: str, **params: Any) -> Any:
+    """Build the construction ``name`` with ``params``."""
+    return get(name).build(**params)
