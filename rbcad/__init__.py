@@ -15,6 +15,8 @@ from .errors import (
     NonFiniteError,
     NonPositiveWeightError,
     NotACircleError,
+    OpenCascadeError,
+    StepError,
     ParameterRangeError,
     RbcadError,
     ShapeError,
@@ -38,5 +40,7 @@ __all__ = [
     "ZeroDenominatorError",
     "KnotVectorError",
     "NotACircleError",
+    "OpenCascadeError",
+    "StepError",
     "__version__",
 ]

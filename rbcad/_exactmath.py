@@ -53,5 +53,8 @@ class Math:
     def root(self, x: Any, n: int) -> Any:
         return self._sp.root(x, n) if self.exact else float(x) ** (1.0 / n)
 
+    def sympy_tan(self, x: Any) -> Any:
+        return self._sp.tan(x)
+
     def simplify(self, x: Any) -> Any:
         return self._sp.nsimplify(self._sp.simplify(x)) if self.exact else x

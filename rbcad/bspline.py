@@ -151,8 +151,8 @@ class RationalBSpline(HomogeneousCurve):
         degree : int
             ``p >= 1``.
         homogeneous : array_like, shape ``(N, d+1)``
-            The ``N`` distinct rows (``N >= p``... at least ``p + 1`` is
-            required for a curve with no repeated row window).
+            The ``N >= max(p, 2)`` distinct rows (``N = p``: one closed span
+            whose seam knot has multiplicity ``p``).
         knots : array_like, shape ``(N + 1,)``
             The flat knots :math:`u_0 \le \dots \le u_N` of one period
             :math:`T = u_N - u_0`; the row :math:`\tilde P_i` belongs to the
@@ -161,7 +161,7 @@ class RationalBSpline(HomogeneousCurve):
             :math:`u_{i+N} = u_i + T`).
         """
         p = integer("degree", degree, 1)
-        rows = as_rows("homogeneous", homogeneous, min_rows=p + 1)
+        rows = as_rows("homogeneous", homogeneous, min_rows=max(p, 2))
         flat = as_knots("knots", knots)
         n = rows.shape[0]
         if flat.shape[0] != n + 1:
@@ -603,9 +603,9 @@ def _periodic_from_chain(cls: type, p: int, pieces: list[np.ndarray], breaks: np
     joints = [(p * (j + 1), orders[(j - 1) % k]) for j in range(1, laps * k)]
     knots, rows = _reduce(p, knots, rows, joints)
     n = sum(p - min(o, p) for o in orders)
-    if n < p + 1:
+    if n < max(p, 2):
         raise ShapeError(
-            f"the closed chain reduces to {n} distinct rows, fewer than p + 1 = {p + 1}: it cannot be a periodic spline of degree {p}"
+            f"the closed chain reduces to {n} distinct rows, fewer than {max(p, 2)}: it cannot be a periodic spline of degree {p}"
         )
     return _read_middle_period(p, knots, rows, breaks[0] + period, period, n)
 

@@ -17,6 +17,8 @@ __all__ = [
     "ZeroDenominatorError",
     "KnotVectorError",
     "NotACircleError",
+    "OpenCascadeError",
+    "StepError",
 ]
 
 
@@ -55,3 +57,11 @@ class KnotVectorError(RbcadError):
 
 class NotACircleError(RbcadError):
     """A curve that was required to be a circle (or arc) is not one."""
+
+
+class OpenCascadeError(RbcadError):
+    """OpenCascade refused an operation; the message says which and with what input."""
+
+
+class StepError(RbcadError):
+    """A STEP file could not be written or read (missing folder, not STEP, truncated, ...)."""

@@ -98,6 +98,23 @@ CONSTRUCTIONS: dict[str, Construction] = {
             "tangent meets y = -1 at x-, y = 1 at x+ = 1/x-; weights 1/(3 x-^(2/3)), 1/(3 x+^(2/3))", "§7",
             (Parameter("x_minus", float, 1.0, "x_minus > 0"),),
         ),
+        Construction(
+            "circle", circles.circle, "circle",
+            "any degree 2..12: (D^2 - N^2, 2ND, D^2 + N^2) with u = N/D speed-optimal; positive weights from degree 5", "§5",
+            (
+                Parameter("degree", int, 6, "2 <= degree <= 12"),
+                Parameter("parametrization", str, "optimal", "'optimal' or 'elevated'"),
+            ),
+        ),
+        Construction(
+            "arc", circles.arc, "arc",
+            "one span of any degree 2..12, symmetric about +x, speed-optimal for degree >= 4", "§5-6",
+            (
+                Parameter("sweep", float, 4.71238898038469, "0 < sweep < 2*pi (degree 2: < pi, 3: < 4*pi/3)"),
+                Parameter("degree", int, 6, "2 <= degree <= 12"),
+                Parameter("parametrization", str, "optimal", "'optimal' or 'elevated'"),
+            ),
+        ),
     ]
 }
 

@@ -22,6 +22,9 @@ try:  # OCP >= 8.0
         Array2_gp_Pnt as Array2OfPnt,
     )
 
+    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape  # type: ignore
+    from OCP.collections import Sequence_TDF_Label as LabelSequence  # type: ignore
+
     OCP_COLLECTIONS = True
 except ImportError:  # OCP 7.9
     from OCP.TColgp import TColgp_Array1OfPnt as Array1OfPnt  # type: ignore[no-redef]
@@ -30,6 +33,8 @@ except ImportError:  # OCP 7.9
     from OCP.TColStd import TColStd_Array1OfInteger as Array1OfInteger  # type: ignore[no-redef]
     from OCP.TColStd import TColStd_Array1OfReal as Array1OfReal  # type: ignore[no-redef]
     from OCP.TColStd import TColStd_Array2OfReal as Array2OfReal  # type: ignore[no-redef]
+    from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape  # type: ignore[no-redef]
+    from OCP.TDF import TDF_LabelSequence as LabelSequence  # type: ignore[no-redef]
 
     OCP_COLLECTIONS = False
 
@@ -40,6 +45,8 @@ __all__ = [
     "Array1OfInteger",
     "Array2OfPnt",
     "Array2OfReal",
+    "IndexedMapOfShape",
+    "LabelSequence",
     "OCP_COLLECTIONS",
     "topods_edge",
 ]

@@ -1,0 +1,95 @@
+"""rbcad curves as CadQuery edges and wires (the ``cadquery`` extra).
+
+The same exact OpenCascade rational B-spline edges as :mod:`rbcad.build123d`,
+as ``cq.Edge`` / ``cq.Wire`` objects, placed by centre, normal and x
+direction (CadQuery's ``makeCircle`` convention)::
+
+    import cadquery as cq
+    from rbcad.cadquery import circle_edge
+
+    edge = circle_edge(10, degree=6)
+    solid = cq.Workplane().add(cq.Face.makeFromWires(cq.Wire.assembleEdges([edge]))).wires().toPending().extrude(5)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import cadquery as cq
+
+from . import circles
+from ._validate import finite_float, integer
+from .bezier import RationalBezier
+from .bspline import RationalBSpline
+from .errors import OpenCascadeError, ParameterRangeError, ShapeError
+from .occ.curves import to_topods_edge
+
+__all__ = ["to_edge", "to_edges", "to_wire", "circle_edge", "arc_edge"]
+
+Curve = RationalBezier | RationalBSpline
+
+
+def _placed(curve: Curve, center: Any, normal: Any, xdir: Any) -> Curve:
+    if curve.dim == 2:
+        return curve.place(tuple(center), tuple(xdir), tuple(normal))
+    if curve.dim == 3:
+        return curve.translate(tuple(center)) if any(float(v) != 0 for v in center) else curve
+    raise ShapeError(f"curves for CadQuery are 2-D or 3-D; this one has d = {curve.dim}")
+
+
+def to_edge(
+    curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, periodic: bool | None = None
+) -> cq.Edge:
+    """A ``cq.Edge`` on exactly ``curve``; a 2-D curve is drawn on the plane (center, normal, xdir)."""
+    return cq.Edge(to_topods_edge(_placed(curve, center, normal, xdir), periodic=periodic))
+
+
+def to_edges(curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0)) -> list[cq.Edge]:
+    """One ``cq.Edge`` per Bézier span."""
+    pieces = curve.beziers() if isinstance(curve, RationalBSpline) else [curve]
+    return [to_edge(piece, center, normal, xdir) for piece in pieces]
+
+
+def to_wire(
+    curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
+) -> cq.Wire:
+    """A ``cq.Wire`` of one edge (or one edge per span with ``split_spans``)."""
+    edges = to_edges(curve, center, normal, xdir) if split_spans else [to_edge(curve, center, normal, xdir)]
+    try:
+        return cq.Wire.assembleEdges(edges)
+    except Exception as exc:
+        raise OpenCascadeError(f"the edges do not form a wire: {type(exc).__name__}: {exc}") from exc
+
+
+def circle_edge(
+    radius: float, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), *, degree: int = 2, xdir: Any = (1, 0, 0), **params: Any
+) -> cq.Edge:
+    """A full circle of ``radius`` as one exact rational edge (like ``cq.Edge.makeCircle``)."""
+    r = finite_float("radius", radius)
+    if r <= 0:
+        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    return to_edge(circles.circle(integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params), center, normal, xdir)
+
+
+def arc_edge(
+    radius: float,
+    center: Any = (0, 0, 0),
+    normal: Any = (0, 0, 1),
+    angle1: float = 0.0,
+    angle2: float = 90.0,
+    *,
+    degree: int = 2,
+    xdir: Any = (1, 0, 0),
+    **params: Any,
+) -> cq.Edge:
+    """A counter-clockwise arc from ``angle1`` to ``angle2`` degrees (CadQuery's ``makeCircle`` angles)."""
+    r = finite_float("radius", radius)
+    if r <= 0:
+        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    a1, a2 = finite_float("angle1", angle1), finite_float("angle2", angle2)
+    size = (a2 - a1) % 360.0
+    if size == 0:
+        raise ParameterRangeError(f"angle2 - angle1 must not be a multiple of 360 degrees, got {angle1!r}, {angle2!r}; use circle_edge")
+    arc = circles.arc(math.radians(size), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
+    return to_edge(arc.rotate(math.radians(a1 + size / 2)), center, normal, xdir)

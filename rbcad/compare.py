@@ -1,0 +1,198 @@
+r"""rbcad edges against native OpenCascade circles and arcs.
+
+:func:`compare_edge` measures an edge (whatever made it) against the exact
+circle of a given centre, normal and radius:
+
+* ``max_distance``: the largest distance of dense samples of the edge from the
+  exact circle (computed in closed form), and ``max_distance_native``: the
+  largest distance of dense samples of the native circle (or arc, of the
+  same angular range) from the edge (``ShapeAnalysis_Curve.Project``);
+* ``length_rel_error``: ``GCPnts_AbscissaPoint.Length`` with a tolerance
+  against :math:`r\,|\text{sweep}|` (``BRepGProp.LinearProperties`` is not
+  used);
+* ``recognized``: OpenCascade's own canonical recognition
+  (``GeomConvert_CurveToAnaCurve.ComputeCircle``, confirmed by
+  ``ShapeAnalysis_CanonicalRecognition.IsCircle``) finds a circle, with
+  ``recognized_center`` / ``recognized_radius`` / ``recognized_normal``;
+* for a closed edge, ``area_rel_error`` of the planar face bounded by it
+  against :math:`\pi r^2`, from ``BRepGProp.SurfaceProperties`` with
+  ``eps = 1e-9`` (the default call is off by up to 4e-3 on a single
+  multi-span rational edge: see the pinned test).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validate import as_rows, finite_float, integer
+from .errors import OpenCascadeError, ParameterRangeError, ShapeError
+from .occ.shapes import edges_of
+
+__all__ = ["EdgeComparison", "compare_edge", "circle_frame"]
+
+
+@dataclass(frozen=True)
+class EdgeComparison:
+    """What :func:`compare_edge` measured (lengths in the model's units, angles in radians)."""
+
+    max_distance: float
+    max_distance_native: float
+    length: float
+    length_rel_error: float
+    sweep: float
+    closed: bool
+    recognized: bool
+    recognized_center: tuple[float, float, float] | None
+    recognized_radius: float | None
+    recognized_normal: tuple[float, float, float] | None
+    area_rel_error: float | None
+
+    def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
+        """The issue-4 targets: distances <= ``distance * size``, length/area <= ``relative``, recognised."""
+        area_ok = self.area_rel_error is None or self.area_rel_error <= relative
+        return (
+            self.max_distance <= distance * size
+            and self.max_distance_native <= distance * size
+            and self.length_rel_error <= relative
+            and area_ok
+            and self.recognized
+        )
+
+
+def _vector(name: str, value: Any) -> np.ndarray:
+    v = np.asarray(as_rows(name, value, ndim=1), dtype=float)
+    if v.shape != (3,):
+        raise ShapeError(f"{name} must be a 3-vector, got {v.shape[0]} entries")
+    return v
+
+
+def circle_frame(normal: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An orthonormal ``(x, y, n)`` for the plane with ``normal`` (x chosen like OpenCascade's gp_Ax2)."""
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    n = _vector("normal", normal)
+    length = float(np.linalg.norm(n))
+    if length == 0:
+        raise ParameterRangeError("normal must be a non-zero vector")
+    axes = gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(*(n / length)))
+    x = np.array(axes.XDirection().Coord())
+    y = np.array(axes.YDirection().Coord())
+    return x, y, n / length
+
+
+def _distance_to_circle(points: np.ndarray, center: np.ndarray, normal: np.ndarray, radius: float) -> np.ndarray:
+    rel = points - center
+    height = rel @ normal
+    planar = rel - height[:, None] * normal
+    return np.hypot(np.linalg.norm(planar, axis=1) - radius, height)
+
+
+def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples: int = 2001) -> EdgeComparison:
+    """Compare one edge with the native circle (or arc) of ``center``, ``normal``, ``radius``.
+
+    Parameters
+    ----------
+    edge : TopoDS_Edge, build123d Edge or cq.Edge
+        The edge to measure; if a wire or other shape with exactly one edge, that edge.
+    center, normal : 3-vectors
+    radius : float
+        > 0, in the model's units.
+    samples : int
+        Parameters sampled on each curve (>= 3).
+    """
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.GCPnts import GCPnts_AbscissaPoint
+    from OCP.gp import gp_Pnt
+    from OCP.ShapeAnalysis import ShapeAnalysis_Curve
+
+    from .occ.curves import curve_of_edge
+
+    c = _vector("center", center)
+    x_axis, y_axis, n = circle_frame(normal)
+    r = finite_float("radius", radius)
+    if r <= 0:
+        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    samples = integer("samples", samples, 3)
+    found = list(edges_of(edge))
+    if len(found) != 1:
+        raise ShapeError(f"compare_edge needs exactly one edge, the shape has {len(found)}")
+    shape = found[0]
+    try:
+        adaptor = BRepAdaptor_Curve(shape)
+        first, last = adaptor.FirstParameter(), adaptor.LastParameter()
+        u = np.linspace(first, last, samples)
+        points = np.array([adaptor.Value(float(v)).Coord() for v in u])
+        size = max(r, float(np.linalg.norm(c)))
+        length = GCPnts_AbscissaPoint.Length_s(adaptor, 1e-12 * size)
+    except Exception as exc:
+        raise OpenCascadeError(f"could not sample the edge: {type(exc).__name__}: {exc}") from exc
+    max_distance = float(np.max(_distance_to_circle(points, c, n, r)))
+    # the angular range the edge covers, counter-clockwise about n
+    rel = points - c
+    angles = np.unwrap(np.arctan2(rel @ y_axis, rel @ x_axis))
+    closed = bool(np.linalg.norm(points[0] - points[-1]) <= 1e-9 * size)
+    sweep = 2 * math.pi * (1 if angles[-1] >= angles[0] else -1) if closed else float(angles[-1] - angles[0])
+    native_angles = np.linspace(angles[0], angles[0] + sweep, samples)
+    native = c + r * (np.cos(native_angles)[:, None] * x_axis + np.sin(native_angles)[:, None] * y_axis)
+    geom, _, _ = curve_of_edge(shape)
+    # ShapeAnalysis_Curve.Project searches globally, then refines; GeomAPI_ProjectPointOnCurve
+    # missed the nearest point next to C0 knots (3e-5 relative on a cubic circle spline).
+    projector = ShapeAnalysis_Curve()
+    native_distance = 0.0
+    for p in native:
+        native_distance = max(native_distance, float(projector.Project(geom, gp_Pnt(*p), 1e-15 * size, gp_Pnt(), first)))
+    expected_length = r * abs(sweep)
+    recognized, rc, rr, rn = _recognize(shape, geom, first, last, size)
+    area_error = _disc_area_error(shape, r) if closed else None
+    return EdgeComparison(
+        max_distance=max_distance,
+        max_distance_native=float(native_distance),
+        length=float(length),
+        length_rel_error=abs(length - expected_length) / expected_length,
+        sweep=float(sweep),
+        closed=closed,
+        recognized=recognized,
+        recognized_center=rc,
+        recognized_radius=rr,
+        recognized_normal=rn,
+        area_rel_error=area_error,
+    )
+
+
+def _recognize(edge: Any, geom: Any, first: float, last: float, size: float) -> tuple[bool, Any, Any, Any]:
+    from OCP.GeomConvert import GeomConvert_CurveToAnaCurve
+    from OCP.gp import gp_Circ
+    from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
+
+    tolerance = 1e-9 * size
+    try:
+        found = GeomConvert_CurveToAnaCurve.ComputeCircle_s(geom, tolerance, first, last, 0.0, 0.0, 0.0)
+        circle = gp_Circ()
+        confirmed = ShapeAnalysis_CanonicalRecognition(edge).IsCircle(tolerance, circle)
+    except Exception as exc:
+        raise OpenCascadeError(f"canonical recognition failed: {type(exc).__name__}: {exc}") from exc
+    if found is None or not confirmed:
+        return False, None, None, None
+    circ = found.Circ()
+    return True, tuple(circ.Location().Coord()), float(circ.Radius()), tuple(circ.Axis().Direction().Coord())
+
+
+def _disc_area_error(edge: Any, radius: float) -> float:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    try:
+        wire = BRepBuilderAPI_MakeWire(edge).Wire()
+        face = BRepBuilderAPI_MakeFace(wire, True).Face()
+        props = GProp_GProps()
+        BRepGProp.SurfaceProperties_s(face, props, 1e-9)
+    except Exception as exc:
+        raise OpenCascadeError(f"could not make the disc face: {type(exc).__name__}: {exc}") from exc
+    area = math.pi * radius * radius
+    return abs(props.Mass() - area) / area
+

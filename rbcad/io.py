@@ -1,0 +1,210 @@
+r"""STEP files at full precision (OCP 7.9 and 8.0).
+
+OpenCascade's STEP writer prints reals with about 12 significant digits
+(``Interface_FloatWriter``'s default ``%14.12E``), so a written circle is
+exact only to ~1e-12.  :func:`export_step` sends the same model through a
+``StepData_StepWriter`` whose float format is ``%.16E`` (17 significant
+digits, the shortest that round-trips every float64, always with a decimal
+point as ISO 10303-21 requires), so poles, weights and knots re-read
+bit-for-bit.  Shapes carry names (XCAF products).  Files are written to a
+temporary file in the target folder and then moved into place, so an existing
+file is never left half-written.
+"""
+
+from __future__ import annotations
+
+import io as _io
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+from .errors import OpenCascadeError, ShapeError, StepError
+from .occ.shapes import unwrap
+
+__all__ = ["export_step", "import_step", "StepShape", "SCHEMAS", "FULL_PRECISION_FORMAT"]
+
+#: rbcad schema names -> OpenCascade's ``write.step.schema`` values.
+SCHEMAS = {"AP203": "AP203", "AP214": "AP214IS", "AP242": "AP242DIS"}
+#: 17 significant digits: every float64 survives the round trip.
+FULL_PRECISION_FORMAT = "%.16E"
+
+
+@dataclass(frozen=True)
+class StepShape:
+    """One top-level shape read from a STEP file: its product name and its ``TopoDS_Shape``."""
+
+    name: str
+    shape: Any
+
+
+def _named(shapes: Any) -> list[tuple[str, Any]]:
+    if isinstance(shapes, Mapping):
+        items = list(shapes.items())
+    elif isinstance(shapes, (list, tuple)) and not hasattr(shapes, "wrapped"):
+        items = [(s if isinstance(s, tuple) and len(s) == 2 and isinstance(s[0], str) else (f"shape-{i + 1}", s)) for i, s in enumerate(shapes)]
+    else:
+        items = [("shape-1", shapes)]
+    if not items:
+        raise ShapeError("shapes is empty: nothing to write")
+    out = []
+    for name, shape in items:
+        if not isinstance(name, str) or not name:
+            raise ShapeError(f"shape names must be non-empty strings, got {name!r}")
+        out.append((name, unwrap(shape)))
+    return out
+
+
+class _Quiet:
+    """Silence OpenCascade's transfer statistics on stdout while a file is read or written."""
+
+    def __enter__(self) -> "_Quiet":
+        from OCP.Message import Message, Message_Gravity
+
+        self._printers = []
+        messenger = (getattr(Message, "DefaultMessenger_s", None) or Message.DefaultMessenger)()
+        printers = messenger.Printers()
+        for printer in printers:
+            self._printers.append((printer, printer.GetTraceLevel()))
+            printer.SetTraceLevel(Message_Gravity.Message_Fail)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        for printer, level in self._printers:
+            printer.SetTraceLevel(level)
+
+
+def _set_schema(schema: str) -> None:
+    from OCP.Interface import Interface_Static
+    from OCP.STEPControl import STEPControl_Controller
+
+    if schema not in SCHEMAS:
+        raise ShapeError(f"schema must be one of {', '.join(SCHEMAS)}, got {schema!r}")
+    STEPControl_Controller.Init_s()  # before it, SetCVal silently does nothing
+    if not Interface_Static.SetCVal_s("write.step.schema", SCHEMAS[schema]):
+        raise OpenCascadeError(f"OpenCascade refused write.step.schema = {SCHEMAS[schema]}")
+
+
+def _model_bytes(model: Any, protocol: Any, float_format: str) -> bytes:
+    from OCP.StepData import StepData_StepWriter
+
+    writer = StepData_StepWriter(model)
+    writer.FloatWriter().SetFormat(float_format)  # reset=True: no range format, no zero suppression
+    writer.SendModel(protocol)
+    buffer = _io.BytesIO()
+    if not writer.Print(buffer):
+        raise OpenCascadeError("StepData_StepWriter.Print failed")
+    return buffer.getvalue()
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(descriptor, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def export_step(shapes: Any, path: str | os.PathLike[str], schema: str = "AP214", *, full_precision: bool = True) -> Path:
+    """Write shapes to a STEP file, each as a named product.
+
+    Parameters
+    ----------
+    shapes : shape, list of shapes, list of ``(name, shape)`` or dict ``{name: shape}``
+        build123d / CadQuery shapes or ``TopoDS_Shape`` (edges, wires, faces, solids, compounds).
+    path : path
+        The file to write; its folder must exist.  Written atomically.
+    schema : {"AP214", "AP242", "AP203"}
+    full_precision : bool
+        17 significant digits (default); ``False`` gives OpenCascade's 12.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    target = Path(path)
+    if not target.parent.is_dir():
+        raise StepError(f"cannot write {str(target)!r}: the folder {str(target.parent)!r} does not exist")
+    if target.is_dir():
+        raise StepError(f"cannot write {str(target)!r}: it is a folder")
+    named = _named(shapes)
+    from OCP.STEPCAFControl import STEPCAFControl_Writer
+    from OCP.STEPControl import STEPControl_StepModelType
+    from OCP.TCollection import TCollection_ExtendedString
+    from OCP.TDataStd import TDataStd_Name
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+    with _Quiet():
+        _set_schema(schema)
+        document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
+        tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
+        for name, shape in named:
+            TDataStd_Name.Set_s(tool.AddShape(shape, False), TCollection_ExtendedString(name))
+        writer = STEPCAFControl_Writer()
+        writer.SetNameMode(True)
+        if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
+            raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
+        inner = writer.ChangeWriter()
+        float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
+        data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format)
+    _atomic_write(target, data)
+    return target
+
+
+def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
+    """Read the top-level shapes of a STEP file with their product names (lengths in mm)."""
+    source = Path(path)
+    if not source.is_file():
+        raise StepError(f"cannot read {str(source)!r}: no such file")
+    if source.stat().st_size == 0:
+        raise StepError(f"cannot read {str(source)!r}: the file is empty")
+    with open(source, "rb") as handle:
+        head = handle.read(64)
+    if not head.lstrip().startswith(b"ISO-10303-21"):
+        raise StepError(f"cannot read {str(source)!r}: not a STEP file (it does not start with ISO-10303-21)")
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPCAFControl import STEPCAFControl_Reader
+    from OCP.TCollection import TCollection_ExtendedString
+    from OCP.TDataStd import TDataStd_Name
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+    from .occ._compat import LabelSequence
+
+    with _Quiet():
+        reader = STEPCAFControl_Reader()
+        reader.SetNameMode(True)
+        status = reader.ReadFile(str(source))
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise StepError(f"cannot read {str(source)!r}: OpenCascade's STEP reader returned {status}")
+        document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
+        if not reader.Transfer(document):
+            raise StepError(f"cannot read {str(source)!r}: the transfer of its entities failed")
+    tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
+    labels = LabelSequence()
+    tool.GetFreeShapes(labels)
+    out = []
+    for i in range(1, labels.Length() + 1):
+        label = labels.Value(i)
+        attribute = TDataStd_Name()
+        name = attribute.Get().ToExtString() if label.FindAttribute(TDataStd_Name.GetID_s(), attribute) else f"shape-{i}"
+        shape = (getattr(tool, "GetShape_s", None) or tool.GetShape)(label)
+        out.append(StepShape(str(name), shape))
+    return out
+
+
+def step_reals(path: str | os.PathLike[str]) -> Iterable[str]:
+    """Every REAL literal of a STEP file's DATA section (for checks of the written format)."""
+    import re
+
+    text = Path(path).read_text(errors="replace")
+    data = text.split("DATA;", 1)[-1]
+    return re.findall(r"(?<![\w.#'])[-+]?\d+\.\d*(?:E[-+]?\d+)?(?![\w'])", data)

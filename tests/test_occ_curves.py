@@ -1,0 +1,144 @@
+"""rbcad curves as OpenCascade Geom_BSplineCurves (OCP 7.9 in .venv-cadquery, 8.0 in .venv).
+
+Tolerance: OpenCascade and rbcad evaluate the same poles with different
+(each a few-ulp accurate) algorithms, so points agree to ~2e-15 at radius 1
+(about 9 ulp); the round trip rows -> poles/weights -> rows divides and
+multiplies by the weight once, 2 ulp per entry.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("OCP")
+
+from rbcad import RationalBezier, RationalBSpline, ShapeError, ZeroDenominatorError, circles, registry  # noqa: E402
+from rbcad.occ import curves  # noqa: E402
+from rbcad.occ._compat import OCP_COLLECTIONS, Array1OfInteger, Array1OfPnt, Array1OfReal  # noqa: E402
+
+CONSTRUCTIONS = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
+CONSTRUCTIONS.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
+CONSTRUCTIONS.update({f"arc(4.5, {n})": (lambda n=n: circles.arc(4.5, n)) for n in (4, 7, 12)})
+
+
+def occ_points(geom, u):
+    return np.array([[geom.Value(x).X(), geom.Value(x).Y(), geom.Value(x).Z()] for x in u])
+
+
+def domain(curve):
+    lo, hi = curve.domain if isinstance(curve, RationalBSpline) else (0.0, 1.0)
+    return np.linspace(float(lo), float(hi), 257)
+
+
+@pytest.mark.parametrize("name", CONSTRUCTIONS)
+def test_every_construction_becomes_an_equal_occ_curve(name):
+    curve = CONSTRUCTIONS[name]()
+    u = domain(curve)
+    expected = np.c_[curve(u), np.zeros(u.shape[0])]
+    geom = curves.to_geom(curve)
+    assert np.max(np.abs(occ_points(geom, u) - expected)) <= 2e-15
+    back = curves.from_geom(geom)
+    assert np.max(np.abs(back(u) - expected)) <= 2e-15
+    if curves.as_spline(curve).is_closed():
+        periodic = curves.to_geom(curve, periodic=True)
+        assert periodic.IsPeriodic() and periodic.IsClosed()
+        assert np.max(np.abs(occ_points(periodic, u) - expected)) <= 2e-15
+        again = curves.from_geom(periodic)
+        assert again.is_periodic and np.max(np.abs(again(u) - expected)) <= 2e-15
+
+
+@pytest.mark.parametrize("x1, w2", [(0.0, 1 / 3), (0.0, 1.0), (0.3, 1.0), (-0.5, 0.7), (0.9, 2.0)])
+def test_quartic_weights_after_one_knot_match_the_formula(x1, w2):
+    """circle-math.md §3: one knot at 1/2 gives (1, (1+x1)/2, (x1+w2)/2, (w2-x1)/2, (1-x1)/2, 1)."""
+    spline = curves.positive_weights(circles.quartic_circle(x1, w2))
+    expected = [1, (1 + x1) / 2, (x1 + w2) / 2, (w2 - x1) / 2, (1 - x1) / 2, 1]
+    assert np.allclose(spline.weights, expected, rtol=0, atol=4e-16)
+    assert list(spline.knots) == [0, 0, 0, 0, 0, 0.5, 1, 1, 1, 1, 1]
+
+
+def test_vanishing_denominator_is_an_rbcad_error():
+    through_infinity = RationalBezier.from_homogeneous([[0.0, 1.0, 1.0], [1.0, 0.0, -1.0], [2.0, -1.0, 1.0]])
+    with pytest.raises(ZeroDenominatorError, match="point at\\s+infinity"):
+        curves.to_geom(through_infinity)
+
+
+def test_negative_denominator_everywhere_is_the_same_curve():
+    arc = circles.quadratic_arc(1.0)
+    flipped = RationalBezier.from_homogeneous(-arc.homogeneous)
+    u = np.linspace(0, 1, 33)
+    assert np.max(np.abs(occ_points(curves.to_geom(flipped), u)[:, :2] - arc(u))) <= 2e-15
+
+
+def test_all_equal_weights_give_the_exact_curve():
+    line = RationalBezier.from_homogeneous([[0.0, 0.0, 0.0, 2.0], [2.0, 4.0, 0.0, 2.0], [6.0, 0.0, 2.0, 2.0]])
+    geom = curves.to_geom(line)
+    assert not geom.IsRational()  # OpenCascade drops equal weights ...
+    u = np.linspace(0, 1, 17)
+    assert np.max(np.abs(occ_points(geom, u) - line(u))) <= 4e-15  # ... and the curve is unchanged
+
+
+def test_bad_inputs():
+    with pytest.raises(ShapeError, match="d = 1"):
+        curves.to_geom(RationalBezier([[0.0], [1.0]]))
+    with pytest.raises(ShapeError, match="closed"):
+        curves.to_geom(circles.quadratic_arc(1.0), periodic=True)
+    with pytest.raises(ShapeError, match="Geom_BSplineCurve"):
+        curves.from_geom(object())
+
+
+def test_edges_carry_the_curve():
+    edge = curves.to_topods_edge(circles.circle(6))
+    geom, first, last = curves.curve_of_edge(edge)
+    assert (first, last) == (0.0, 1.0)
+    assert curves.from_geom(geom).degree == 6
+
+
+# ------------------------------------------------------------------ OCCT traps pinned
+def _raw_geom(weights):
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.gp import gp_Pnt
+
+    poles, w = Array1OfPnt(1, 3), Array1OfReal(1, 3)
+    for i, (p, wi) in enumerate(zip([(1, 0, 0), (1, 1, 0), (0, 1, 0)], weights)):
+        poles.SetValue(i + 1, gp_Pnt(*p))
+        w.SetValue(i + 1, wi)
+    knots, mults = Array1OfReal(1, 2), Array1OfInteger(1, 2)
+    for i in (1, 2):
+        knots.SetValue(i, float(i - 1))
+        mults.SetValue(i, 3)
+    return Geom_BSplineCurve(poles, w, knots, mults, 2)
+
+
+def test_trap_occ_rejects_weights_at_or_below_zero():
+    """circle-math.md §8: Geom_BSplineCurve raises Standard_ConstructionError for a weight <= 0."""
+    with pytest.raises(Exception) as info:
+        _raw_geom([1.0, 0.0, 1.0])
+    assert "Standard_ConstructionError" in type(info.value).__name__ or "Weights" in str(info.value)
+    with pytest.raises(Exception):
+        _raw_geom([1.0, -0.5, 1.0])
+
+
+def test_trap_all_equal_weights_are_not_rational():
+    assert not _raw_geom([0.5, 0.5, 0.5]).IsRational()
+    assert _raw_geom([1.0, 0.5, 1.0]).IsRational()
+
+
+def test_trap_weights_without_argument_aborts_on_ocp_8():
+    """``Geom_BSplineCurve.Weights()`` corrupts the heap in OCP 8.0 (double free at exit); 7.9 is fine.
+
+    rbcad reads weights with ``Weight(i)``.  If a new OCP fixes this, this test fails: drop the pin.
+    """
+    code = (
+        "from rbcad import circles\nfrom rbcad.occ.curves import to_geom\n"
+        "g = to_geom(circles.circle(6))\nw = g.Weights()\nprint(w.Length())\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.stdout.strip() == "7"
+    if OCP_COLLECTIONS:
+        assert result.returncode != 0, "OCP 8 no longer aborts after Weights(): remove the Weight(i) workaround pin"
+    else:
+        assert result.returncode == 0
