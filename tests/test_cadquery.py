@@ -1,0 +1,44 @@
+"""rbcad.cadquery: exact cq.Edge / cq.Wire objects usable with cq.Workplane (tested in .venv-cadquery)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+cq = pytest.importorskip("cadquery")
+
+from rbcad import ParameterRangeError, circles  # noqa: E402
+from rbcad.cadquery import arc_edge, circle_edge, to_edge, to_edges, to_wire  # noqa: E402
+from rbcad.compare import compare_edge  # noqa: E402
+
+
+def test_circle_edge_is_exact_on_any_plane():
+    edge = circle_edge(10, (1, 2, 3), (0, 1, 0), degree=6)
+    assert isinstance(edge, cq.Edge) and edge.isValid() and edge.geomType() == "BSPLINE"
+    assert compare_edge(edge, (1, 2, 3), (0, 1, 0), 10).within(10)
+
+
+def test_workplane_extrudes_a_rational_disc():
+    edge = circle_edge(5, degree=5)
+    solid = cq.Workplane().add(cq.Wire.assembleEdges([edge])).toPending().extrude(3).val()
+    assert isinstance(solid, cq.Solid) and solid.isValid()
+    face = cq.Face.makeFromWires(cq.Wire.assembleEdges([edge]))
+    assert face.isValid()
+
+
+def test_arcs_and_wires():
+    arc = arc_edge(4, angle1=10, angle2=250, degree=4)
+    report = compare_edge(arc, (0, 0, 0), (0, 0, 1), 4)
+    assert report.within(4) and report.sweep == pytest.approx(math.radians(240), abs=1e-12)
+    wire = to_wire(circles.quadratic_circle(3), split_spans=True)
+    assert isinstance(wire, cq.Wire) and len(wire.Edges()) == 3 and wire.IsClosed()
+    assert len(to_edges(circles.quadratic_circle(5))) == 5
+    assert isinstance(to_edge(circles.arc(1.0, 7), (0, 0, 1), (1, 0, 0), (0, 1, 0)), cq.Edge)
+
+
+def test_bad_inputs():
+    with pytest.raises(ParameterRangeError, match="radius must be > 0"):
+        circle_edge(-1)
+    with pytest.raises(ParameterRangeError, match="multiple of 360"):
+        arc_edge(1, angle1=0, angle2=360)

@@ -1,0 +1,37 @@
+"""The README's Python examples run as written (each in a fresh folder), in the environment they need."""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+
+
+def needs(block: str) -> list[str]:
+    match = re.match(r"# needs: ([\w, ]+)\n", block)
+    return [m.strip() for m in match.group(1).split(",")] if match else []
+
+
+@pytest.mark.parametrize("index", range(len(BLOCKS)))
+def test_readme_example_runs(index, tmp_path):
+    block = BLOCKS[index]
+    for module in needs(block):
+        if importlib.util.find_spec(module) is None:
+            pytest.skip(f"needs {module}")
+    result = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    for step in re.findall(r'"(\w+\.step)"', block):
+        assert (tmp_path / step).read_text().startswith("ISO-10303-21;")
+
+
+def test_readme_shows_the_two_commands_first():
+    text = README.read_text()
+    first_block = text.split("```")[1]
+    assert "scripts/demo" in first_block and "scripts/test" in first_block
