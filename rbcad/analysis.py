@@ -16,9 +16,9 @@ from ._hazmat.exact import exact_array, is_exact, to_float_array
 from ._validate import as_rows, integer
 from .bezier import RationalBezier
 from .bspline import JointContinuity, RationalBSpline
-from .errors import ShapeError
+from .errors import NotPlanarError, ShapeError
 
-__all__ = ["radial_error", "speed_ratio", "weight_range", "continuity", "certificate", "Certificate"]
+__all__ = ["plane_of", "radial_error", "speed_ratio", "weight_range", "continuity", "certificate", "Certificate"]
 
 Curve = RationalBezier | RationalBSpline
 
@@ -54,6 +54,43 @@ def _refined_max(f, lo: float, hi: float, samples: int, rounds: int = 3, keep: i
         centres = local[np.argsort(v)[-keep:]]
         step /= 100
     return best
+
+
+def plane_of(curve: Curve, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    r"""``(point, unit normal)`` of the plane a 3-D curve lies in (a 2-D curve: z = 0).
+
+    The homogeneous rows of a curve in a plane :math:`n\cdot x = c` satisfy
+    :math:`n\cdot\tilde x_i - c\,w_i = 0` for every row (points at infinity
+    included), so the plane is the null space of the ``(N, 4)`` row matrix,
+    found by SVD; the curve is planar when the smallest singular value is at
+    most ``rtol`` times the largest.
+
+    Raises
+    ------
+    NotPlanarError
+        The rows span more than a plane (the message gives the deviation).
+    """
+    if curve.dim == 2:
+        return np.zeros(3), np.array([0.0, 0.0, 1.0])
+    if curve.dim != 3:
+        raise ShapeError(f"plane_of needs a 2-D or 3-D curve, this one has d = {curve.dim}")
+    rows = to_float_array(curve.homogeneous)
+    scale = np.max(np.abs(rows), axis=0)
+    scale[scale == 0] = 1.0
+    _, sigma, vt = np.linalg.svd(rows / scale)
+    if sigma.shape[0] < 4 or sigma[-1] <= rtol * sigma[0]:
+        plane = vt[-1] / scale
+        normal = plane[:3]
+        length = float(np.linalg.norm(normal))
+        if length == 0:
+            raise NotPlanarError("the rows give no plane (degenerate curve)")
+        normal = normal / length
+        offset = -plane[3] / length
+        return offset * normal, normal
+    raise NotPlanarError(
+        f"the curve is not planar: its homogeneous rows span 4 dimensions (relative singular value "
+        f"{sigma[-1] / sigma[0]:.3g} > {rtol:g}); a face, a disc or a circle needs a planar curve"
+    )
 
 
 def radial_error(curve: Curve, center: Any = None, radius: float = 1.0, samples: int = 100_001) -> float:

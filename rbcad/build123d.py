@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from build123d import BaseEdgeObject, Edge, Mode, Plane, Vector, Wire
+from build123d import BaseEdgeObject, Edge, Face, Mode, Plane, Vector, Wire
 
 from . import circles
 from ._validate import finite_float, integer
@@ -33,7 +33,7 @@ from .bspline import RationalBSpline
 from .errors import OpenCascadeError, ParameterRangeError, ShapeError
 from .occ.curves import to_topods_edge
 
-__all__ = ["to_edge", "to_edges", "to_wire", "RationalArc", "RationalCircle", "circle_curve", "arc_curve"]
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "circle_curve", "arc_curve"]
 
 Curve = RationalBezier | RationalBSpline
 
@@ -71,6 +71,13 @@ def to_wire(curve: Curve, plane: Plane = Plane.XY, *, split_spans: bool = False)
         return Wire(edges)
     except Exception as exc:
         raise OpenCascadeError(f"the edges do not form a wire: {type(exc).__name__}: {exc}") from exc
+
+
+def to_face(outer: Curve, holes: tuple[Curve, ...] | list[Curve] = (), plane: Plane = Plane.XY, *, split_spans: bool = False) -> Face:
+    """A planar ``Face`` bounded by the closed ``outer`` curve, minus ``holes`` (a disc, an annulus, a plate)."""
+    from .occ.faces import planar_face
+
+    return Face(planar_face(_placed(outer, plane), [_placed(h, plane) for h in holes], split_spans=split_spans))
 
 
 def circle_curve(radius: float, *, degree: int = 2, construction: str | None = None, **params: Any) -> Curve:

@@ -25,7 +25,7 @@ from .bspline import RationalBSpline
 from .errors import OpenCascadeError, ParameterRangeError, ShapeError
 from .occ.curves import to_topods_edge
 
-__all__ = ["to_edge", "to_edges", "to_wire", "circle_edge", "arc_edge"]
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "circle_edge", "arc_edge"]
 
 Curve = RationalBezier | RationalBSpline
 
@@ -60,6 +60,16 @@ def to_wire(
         return cq.Wire.assembleEdges(edges)
     except Exception as exc:
         raise OpenCascadeError(f"the edges do not form a wire: {type(exc).__name__}: {exc}") from exc
+
+
+def to_face(
+    outer: Curve, holes: Any = (), center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
+) -> cq.Face:
+    """A planar ``cq.Face`` bounded by the closed ``outer`` curve, minus ``holes``."""
+    from .occ.faces import planar_face
+
+    placed = [_placed(c, center, normal, xdir) for c in [outer, *holes]]
+    return cq.Face(planar_face(placed[0], placed[1:], split_spans=split_spans))
 
 
 def circle_edge(

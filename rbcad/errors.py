@@ -17,6 +17,7 @@ __all__ = [
     "ZeroDenominatorError",
     "KnotVectorError",
     "NotACircleError",
+    "NotPlanarError",
     "OpenCascadeError",
     "StepError",
 ]
@@ -65,3 +66,7 @@ class OpenCascadeError(RbcadError):
 
 class StepError(RbcadError):
     """A STEP file could not be written or read (missing folder, not STEP, truncated, ...)."""
+
+
+class NotPlanarError(RbcadError):
+    """A curve that must lie in a plane (to bound a face, to be a circle) does not."""

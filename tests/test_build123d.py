@@ -89,3 +89,18 @@ def test_bad_inputs():
         RationalCircle(1, degree=13)
     with pytest.raises(ShapeError, match="build123d Plane"):
         to_edge(circles.circle(6), "XY")
+
+
+def test_disc_and_annulus_faces():
+    from rbcad import NotPlanarError, RationalBezier
+    from rbcad.build123d import to_face
+
+    disc = to_face(circles.circle(6, radius=3), plane=Plane.XZ)
+    assert disc.is_valid and abs(disc.normal_at().Y) == pytest.approx(1)
+    ring = to_face(circles.circle(8, radius=5), [circles.circle(5, radius=2)], Plane(origin=(0, 0, 4)))
+    assert ring.is_valid and len(ring.inner_wires()) == 1
+    skew = RationalBezier([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 1], [0, 0, 0]])
+    with pytest.raises(NotPlanarError, match="not planar"):
+        to_face(skew)
+    with pytest.raises(ShapeError, match="closed"):
+        to_face(circles.arc(2.0, 4))

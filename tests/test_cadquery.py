@@ -42,3 +42,10 @@ def test_bad_inputs():
         circle_edge(-1)
     with pytest.raises(ParameterRangeError, match="multiple of 360"):
         arc_edge(1, angle1=0, angle2=360)
+
+
+def test_faces():
+    from rbcad.cadquery import to_face
+
+    ring = to_face(circles.circle(6, radius=5), [circles.circle(6, radius=1)], (0, 0, 2), (0, 1, 0))
+    assert ring.isValid() and len(ring.innerWires()) == 1

@@ -1,0 +1,66 @@
+"""Planar faces bounded by rbcad curves: discs and annuli (OCP 7.9 and 8.0)."""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from ..analysis import plane_of
+from ..bezier import RationalBezier
+from ..bspline import RationalBSpline
+from ..errors import NotPlanarError, OpenCascadeError, ShapeError
+from .curves import as_spline, to_topods_edge
+
+__all__ = ["closed_wire", "planar_face"]
+
+Curve = RationalBezier | RationalBSpline
+
+
+def closed_wire(curve: Curve, *, split_spans: bool = False) -> Any:
+    """A closed ``TopoDS_Wire`` of a closed 3-D curve (one edge, or one per Bézier span)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
+
+    spline = as_spline(curve)
+    if not spline.is_closed():
+        raise ShapeError("a face boundary must be a closed curve; this one does not end where it starts")
+    pieces = spline.beziers() if split_spans else [spline]
+    maker = BRepBuilderAPI_MakeWire()
+    for piece in pieces:
+        maker.Add(to_topods_edge(piece))
+    if not maker.IsDone():
+        raise OpenCascadeError(f"BRepBuilderAPI_MakeWire failed with error {maker.Error()}")
+    return maker.Wire()
+
+
+def planar_face(outer: Curve, holes: Sequence[Curve] = (), *, split_spans: bool = False) -> Any:
+    """A planar ``TopoDS_Face`` bounded by the closed curve ``outer`` with ``holes`` cut out.
+
+    Every curve must be closed and all must lie in one plane
+    (:func:`rbcad.analysis.plane_of`); hole orientation is fixed by
+    ``ShapeFix_Face``.
+    """
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.ShapeFix import ShapeFix_Face
+
+    point, normal = plane_of(outer)
+    for i, hole in enumerate(holes):
+        p, n = plane_of(hole)
+        if abs(abs(float(n @ normal)) - 1) > 1e-12 or abs(float((p - point) @ normal)) > 1e-9 * max(1.0, float(abs(point).max())):
+            raise NotPlanarError(f"holes[{i}] does not lie in the plane of the outer boundary")
+    try:
+        maker = BRepBuilderAPI_MakeFace(closed_wire(outer, split_spans=split_spans), True)
+        for hole in holes:
+            maker.Add(closed_wire(hole, split_spans=split_spans))
+        if not maker.IsDone():
+            raise OpenCascadeError(f"BRepBuilderAPI_MakeFace failed with error {maker.Error()}")
+        fixer = ShapeFix_Face(maker.Face())
+        fixer.FixOrientation()
+        fixer.Perform()
+        face = fixer.Face()
+    except (OpenCascadeError, ShapeError):
+        raise
+    except Exception as exc:
+        raise OpenCascadeError(f"could not make the face: {type(exc).__name__}: {exc}") from exc
+    if not BRepCheck_Analyzer(face).IsValid():
+        raise OpenCascadeError("the face is not valid (BRepCheck_Analyzer); are the holes inside the outer boundary?")
+    return face
