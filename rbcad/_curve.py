@@ -10,7 +10,7 @@ from ._hazmat.exact import exact_array, is_exact, to_float_array
 from ._validate import as_rows, finite_float
 from .errors import ParameterRangeError, ShapeError
 
-__all__ = ["HomogeneousCurve"]
+__all__ = ["HomogeneousCurve", "float_domain"]
 
 Self = TypeVar("Self", bound="HomogeneousCurve")
 
@@ -202,3 +202,11 @@ def _unit(name: str, vector: Any, dim: int) -> np.ndarray:
     if norm == 0:
         raise ParameterRangeError(f"{name} must be a non-zero vector")
     return v / norm
+
+
+def float_domain(curve: Any) -> tuple[float, float]:
+    """``curve.domain`` as floats, or a ShapeError for anything that is not an rbcad curve."""
+    if not isinstance(curve, HomogeneousCurve):
+        raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
+    lo, hi = curve.domain  # type: ignore[attr-defined]
+    return float(lo), float(hi)

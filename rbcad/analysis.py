@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ._curve import float_domain
 from ._hazmat import bernstein as _bernstein
 from ._hazmat.exact import exact_array, is_exact, to_float_array
 from ._validate import as_rows, integer
@@ -23,13 +24,6 @@ __all__ = ["plane_of", "radial_error", "speed_ratio", "weight_range", "continuit
 Curve = RationalBezier | RationalBSpline
 
 
-def _domain(curve: Curve) -> tuple[float, float]:
-    if isinstance(curve, RationalBSpline):
-        lo, hi = curve.domain
-        return float(lo), float(hi)
-    if isinstance(curve, RationalBezier):
-        return 0.0, 1.0
-    raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
 
 
 def _center(curve: Curve, center: Any) -> np.ndarray:
@@ -104,7 +98,7 @@ def radial_error(curve: Curve, center: Any = None, radius: float = 1.0, samples:
     samples = integer("samples", samples, 3)
     c = _center(curve, center)
     r = float(radius)
-    lo, hi = _domain(curve)
+    lo, hi = float_domain(curve)
     return _refined_max(lambda t: np.abs(np.linalg.norm(curve(t) - c, axis=1) - r) / r, lo, hi, samples)
 
 
@@ -116,7 +110,7 @@ def speed_ratio(curve: Curve, samples: int = 100_001) -> float:
     homogeneous joint both one-sided values are seen by the samples).
     """
     samples = integer("samples", samples, 3)
-    lo, hi = _domain(curve)
+    lo, hi = float_domain(curve)
 
     def speed(t: np.ndarray) -> np.ndarray:
         return np.linalg.norm(curve.derivative(t, 1), axis=1)

@@ -126,6 +126,11 @@ class RationalBezier(HomogeneousCurve):
         """The degree ``n`` (one less than the number of rows)."""
         return self._rows.shape[0] - 1
 
+    @property
+    def domain(self) -> tuple[int, int]:
+        """The parameter interval, always ``(0, 1)`` (as :attr:`RationalBSpline.domain`)."""
+        return 0, 1
+
     def to_float(self) -> "RationalBezier":
         """The same curve with float64 rows."""
         return RationalBezier.from_homogeneous(self.float_homogeneous)

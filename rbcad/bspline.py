@@ -109,7 +109,7 @@ class RationalBSpline(HomogeneousCurve):
             )
         if not knots[p] < knots[n]:
             raise KnotVectorError(f"the domain [knots[{p}], knots[{n}]] = [{knots[p]}, {knots[n]}] must have positive length")
-        values, counts = _distinct(knots)
+        values, counts = _bspline.distinct(knots)
         for value, count in zip(values, counts):
             inside = knots[p] < value < knots[n]
             limit = p if inside else p + 1
@@ -290,7 +290,7 @@ class RationalBSpline(HomogeneousCurve):
     def breakpoints(self) -> tuple[np.ndarray, np.ndarray]:
         """Distinct knot values inside and at the ends of the domain, and their multiplicities."""
         lo, hi = self.domain
-        values, counts = _distinct(self._knots)
+        values, counts = _bspline.distinct(self._knots)
         keep = [(v, c) for v, c in zip(values, counts) if lo <= v <= hi]
         return np.array([v for v, _ in keep], dtype=self._knots.dtype), np.array([c for _, c in keep])
 
@@ -435,7 +435,7 @@ class RationalBSpline(HomogeneousCurve):
         spline = self.clamped()
         p = spline._degree
         knots, rows = spline._knots, spline._rows
-        values, counts = _distinct(knots)
+        values, counts = _bspline.distinct(knots)
         for value, count in zip(values[1:-1], counts[1:-1]):
             if count < p:
                 knots, rows = _bspline.insert_knot(p, knots, rows, value, p - count)
@@ -486,18 +486,6 @@ class RationalBSpline(HomogeneousCurve):
 
 
 # ---------------------------------------------------------------- helpers
-def _distinct(knots: np.ndarray) -> tuple[list[Any], list[int]]:
-    values: list[Any] = []
-    counts: list[int] = []
-    for k in knots:
-        if values and k == values[-1]:
-            counts[-1] += 1
-        else:
-            values.append(k)
-            counts.append(1)
-    return values, counts
-
-
 def _breakpoints(breakpoints: Any, k: int, exact: bool) -> np.ndarray:
     if breakpoints is None:
         values = [Fraction(i) for i in range(k + 1)] if exact else [float(i) for i in range(k + 1)]

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ._curve import float_domain
 from ._hazmat.exact import to_float_array
 from .bezier import RationalBezier
 from .bspline import RationalBSpline
@@ -36,13 +37,6 @@ def _pyplot() -> Any:
     return plt
 
 
-def _domain(curve: Any) -> tuple[float, float]:
-    if isinstance(curve, RationalBSpline):
-        lo, hi = curve.domain
-        return float(lo), float(hi)
-    if isinstance(curve, RationalBezier):
-        return 0.0, 1.0
-    raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
 
 
 def _label(w: float) -> str:
@@ -65,7 +59,7 @@ def curve_figure(
     c = np.asarray(center, dtype=float)
     angle = np.linspace(0, 2 * np.pi, 721)
     ax.plot(c[0] + radius * np.cos(angle), c[1] + radius * np.sin(angle), ls="--", lw=0.8, color="0.6", label="circle")
-    lo, hi = _domain(curve)
+    lo, hi = float_domain(curve)
     pts = curve(np.linspace(lo, hi, samples))
     ax.plot(pts[:, 0], pts[:, 1], lw=2.2, color="tab:blue", label=f"degree {curve.degree}")
     rows = to_float_array(curve.homogeneous)
@@ -102,7 +96,7 @@ def curve_figure(
 def speed_figure(curve: RationalBezier | RationalBSpline, *, title: str | None = None, samples: int = 2001) -> Any:
     """A matplotlib Figure of the speed :math:`|C'(t)|` over the domain."""
     plt = _pyplot()
-    lo, hi = _domain(curve)
+    lo, hi = float_domain(curve)
     t = np.linspace(lo, hi, samples)
     speed = np.linalg.norm(curve.derivative(t, 1), axis=1)
     fig, ax = plt.subplots(figsize=(5.2, 2.6), dpi=100)

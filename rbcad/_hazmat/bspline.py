@@ -20,6 +20,7 @@ __all__ = [
     "insert_knot",
     "remove_knot",
     "multiplicity",
+    "distinct",
 ]
 
 BLOCK = 1 << 14
@@ -84,6 +85,19 @@ def derivative_rows(p: int, knots: np.ndarray, rows: np.ndarray) -> tuple[int, n
     for i in range(diff.shape[0]):
         out[i] = diff[i] * 0 if spans[i] == 0 else diff[i] * p / spans[i]
     return p - 1, knots[1:-1], out
+
+
+def distinct(knots: Any) -> tuple[list[Any], list[int]]:
+    """The distinct values of a sorted knot sequence and their multiplicities."""
+    values: list[Any] = []
+    counts: list[int] = []
+    for k in knots:
+        if values and k == values[-1]:
+            counts[-1] += 1
+        else:
+            values.append(k)
+            counts.append(1)
+    return values, counts
 
 
 def multiplicity(knots: np.ndarray, u: Any) -> int:

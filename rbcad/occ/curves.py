@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .._hazmat.bspline import distinct
 from .._hazmat.exact import to_float_array
 from ..bezier import RationalBezier
 from ..bspline import RationalBSpline
@@ -116,18 +117,6 @@ def _canonical_periodic(spline: RationalBSpline) -> tuple[np.ndarray, np.ndarray
     return rows, flat
 
 
-def _distinct(values: np.ndarray) -> tuple[list[float], list[int]]:
-    knots: list[float] = []
-    mults: list[int] = []
-    for v in values:
-        if knots and v == knots[-1]:
-            mults[-1] += 1
-        else:
-            knots.append(float(v))
-            mults.append(1)
-    return knots, mults
-
-
 def _arrays(rows: np.ndarray, knots: list[float], mults: list[int]) -> tuple[Any, Any, Any, Any]:
     from OCP.gp import gp_Pnt
 
@@ -185,13 +174,13 @@ def to_geom(curve: RationalBezier | RationalBSpline, *, periodic: bool | None = 
 
     if periodic:
         rows, flat = _canonical_periodic(spline)
-        knots, mults = _distinct(flat)
+        knots, mults = distinct([float(v) for v in flat])
         mults[0] = mults[-1]
         if len(knots) < 2:
             raise ShapeError("a periodic curve needs at least two distinct knots")
     else:
         rows = to_float_array(spline.homogeneous)
-        knots, mults = _distinct(to_float_array(spline.knots))
+        knots, mults = distinct([float(v) for v in to_float_array(spline.knots)])
     rows = _rows_3d(rows)
     arrays = _arrays(rows, knots, mults)
     try:
