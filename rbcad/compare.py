@@ -32,7 +32,7 @@ from ._validate import as_rows, finite_float, integer
 from .errors import OpenCascadeError, ParameterRangeError, ShapeError
 from .occ.shapes import edges_of
 
-__all__ = ["EdgeComparison", "compare_edge", "circle_frame"]
+__all__ = ["EdgeComparison", "compare_edge", "circle_frame", "SolidComparison", "compare_solid"]
 
 
 @dataclass(frozen=True)
@@ -196,3 +196,106 @@ def _disc_area_error(edge: Any, radius: float) -> float:
     area = math.pi * radius * radius
     return abs(props.Mass() - area) / area
 
+
+
+@dataclass(frozen=True)
+class SolidComparison:
+    """What :func:`compare_solid` measured (model units; relative errors dimensionless)."""
+
+    volume: float
+    native_volume: float
+    volume_rel_error: float
+    area: float
+    native_area: float
+    area_rel_error: float
+    max_distance: float
+    max_distance_native: float
+    valid: bool
+
+    def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
+        """The issue-5 targets: distances <= ``distance * size``, volume and area <= ``relative``, valid."""
+        return (
+            self.valid
+            and self.max_distance <= distance * size
+            and self.max_distance_native <= distance * size
+            and self.volume_rel_error <= relative
+            and self.area_rel_error <= relative
+        )
+
+
+def _face_samples(shape: Any, per_direction: int) -> np.ndarray:
+    """Points on every face of ``shape`` on a ``per_direction``² grid of its UV box, kept where inside the face."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.BRepClass import BRepClass_FaceClassifier
+    from OCP.gp import gp_Pnt2d
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_IN
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
+    points = []
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        face = downcast(explorer.Current())
+        surface = BRepAdaptor_Surface(face)
+        classifier = BRepClass_FaceClassifier()
+        us = np.linspace(surface.FirstUParameter(), surface.LastUParameter(), per_direction + 2)[1:-1]
+        vs = np.linspace(surface.FirstVParameter(), surface.LastVParameter(), per_direction + 2)[1:-1]
+        for u in us:
+            for v in vs:
+                classifier.Perform(face, gp_Pnt2d(float(u), float(v)), 1e-9)
+                if classifier.State() == TopAbs_IN:
+                    points.append(surface.Value(float(u), float(v)).Coord())
+        explorer.Next()
+    return np.array(points)
+
+
+def _max_distance_to(points: np.ndarray, shape: Any) -> float:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+    from OCP.gp import gp_Pnt
+    from OCP.TopAbs import TopAbs_SHELL
+    from OCP.TopExp import TopExp_Explorer
+
+    explorer = TopExp_Explorer(shape, TopAbs_SHELL)
+    boundary = explorer.Current() if explorer.More() else shape
+    worst = 0.0
+    for p in points:
+        measure = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*p)).Vertex(), boundary)
+        if not measure.IsDone():
+            raise OpenCascadeError("BRepExtrema_DistShapeShape failed")
+        worst = max(worst, float(measure.Value()))
+    return worst
+
+
+def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples: int = 8) -> SolidComparison:
+    """Compare an rbcad solid with its native twin (for example build123d's ``Cylinder``).
+
+    Volume by Gauss–Kronrod integration (``BRepGProp.VolumePropertiesGK``) and
+    area by direct quadrature (:mod:`rbcad.occ.measure`), for both shapes; ``max_distance``: points on a ``samples``² grid of every face of
+    ``solid`` (inside the face) to the boundary of ``native``;
+    ``max_distance_native``: the same from ``native`` (``native_samples``²
+    per face) to ``solid``.  ``valid``: ``BRepCheck_Analyzer`` and a positive
+    volume.
+    """
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from .occ.shapes import unwrap
+    from .occ.measure import area, volume
+
+    ours, theirs = unwrap(solid), unwrap(native)
+    samples = integer("samples", samples, 2)
+    native_samples = integer("native_samples", native_samples, 2)
+    v, nv = volume(ours), volume(theirs)
+    a, na = area(ours), area(theirs)
+    return SolidComparison(
+        volume=v,
+        native_volume=nv,
+        volume_rel_error=abs(v - nv) / abs(nv),
+        area=a,
+        native_area=na,
+        area_rel_error=abs(a - na) / abs(na),
+        max_distance=_max_distance_to(_face_samples(ours, samples), theirs),
+        max_distance_native=_max_distance_to(_face_samples(theirs, native_samples), ours),
+        valid=bool(BRepCheck_Analyzer(ours).IsValid()) and v > 0,
+    )

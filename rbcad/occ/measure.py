@@ -1,0 +1,136 @@
+r"""Areas and volumes of OpenCascade shapes that do not depend on BRepGProp's weak spots.
+
+``BRepGProp.SurfaceProperties`` on faces bounded by rational B-spline edges
+or lying on rational B-spline surfaces is off by 1e-8 .. 4e-3 depending on
+``eps`` (in either direction, see the pinned tests), so areas here are
+integrated directly:
+
+* a **planar** face: Green's theorem on its boundary,
+  :math:`A = \tfrac12\oint (x\,dy - y\,dx)` in the plane's coordinates, each
+  edge by Gauss–Legendre quadrature on every interval of continuity;
+* any other face (on its natural bounds, as every face rbcad and
+  OpenCascade's primitives make): :math:`\iint |S_u \times S_v|\,du\,dv` by
+  tensor Gauss–Legendre quadrature on every continuity interval.
+
+Volumes use ``BRepGProp.VolumePropertiesGK`` (Gauss–Kronrod), which measured
+1e-15 on the same solids.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import OpenCascadeError
+
+__all__ = ["face_area", "area", "volume"]
+
+#: Gauss–Legendre points per continuity interval (exact for polynomials of degree 63).
+ORDER = 32
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
+
+
+def _intervals(adaptor: Any, count: Any, fill: Any, first: float, last: float) -> np.ndarray:
+    from OCP.GeomAbs import GeomAbs_C2
+
+    from ._compat import Array1OfReal
+
+    n = count(GeomAbs_C2)
+    if n <= 1:
+        return np.array([first, last])
+    values = Array1OfReal(1, n + 1)
+    fill(values, GeomAbs_C2)
+    return np.array([values.Value(i) for i in range(1, n + 2)])
+
+
+def _gauss(a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
+    half = (b - a) / 2
+    return a + half * (_NODES + 1), half * _WEIGHTS
+
+
+def _planar_area(face: Any, plane: Any) -> float:
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.gp import gp_Pnt, gp_Vec
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+    from ._compat import topods_edge
+
+    position = plane.Position()
+    origin = np.array(position.Location().Coord())
+    x_axis = np.array(position.XDirection().Coord())
+    y_axis = np.array(position.YDirection().Coord())
+    total = 0.0
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        curve = BRepAdaptor_Curve(edge)
+        first, last = curve.FirstParameter(), curve.LastParameter()
+        breaks = _intervals(curve, curve.NbIntervals, curve.Intervals, first, last)
+        contribution = 0.0
+        point, tangent = gp_Pnt(), gp_Vec()
+        for a, b in zip(breaks[:-1], breaks[1:]):
+            ts, ws = _gauss(float(a), float(b))
+            for t, w in zip(ts, ws):
+                curve.D1(float(t), point, tangent)
+                p = np.array(point.Coord()) - origin
+                d = np.array(tangent.Coord())
+                x, y = p @ x_axis, p @ y_axis
+                contribution += w * (x * (d @ y_axis) - y * (d @ x_axis)) / 2
+        total += -contribution if edge.Orientation() == TopAbs_REVERSED else contribution
+        explorer.Next()
+    return abs(total)
+
+
+def face_area(face: Any) -> float:
+    """The area of one face (model units squared), integrated as described in the module docstring."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Plane
+    from OCP.gp import gp_Pnt, gp_Vec
+
+    surface = BRepAdaptor_Surface(face)
+    if surface.GetType() == GeomAbs_Plane:
+        return _planar_area(face, surface.Plane())
+    u0, u1 = surface.FirstUParameter(), surface.LastUParameter()
+    v0, v1 = surface.FirstVParameter(), surface.LastVParameter()
+    ubreaks = _intervals(surface, surface.NbUIntervals, surface.UIntervals, u0, u1)
+    vbreaks = _intervals(surface, surface.NbVIntervals, surface.VIntervals, v0, v1)
+    point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    total = 0.0
+    for ua, ub in zip(ubreaks[:-1], ubreaks[1:]):
+        us, uw = _gauss(float(ua), float(ub))
+        for va, vb in zip(vbreaks[:-1], vbreaks[1:]):
+            vs, vw = _gauss(float(va), float(vb))
+            for u, wu in zip(us, uw):
+                for v, wv in zip(vs, vw):
+                    surface.D1(float(u), float(v), point, du, dv)
+                    total += wu * wv * du.Crossed(dv).Magnitude()
+    return float(total)
+
+
+def area(shape: Any) -> float:
+    """The total area of every face of ``shape``."""
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
+    total = 0.0
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        total += face_area(downcast(explorer.Current()))
+        explorer.Next()
+    return total
+
+
+def volume(shape: Any) -> float:
+    """Volume by ``BRepGProp.VolumePropertiesGK`` (Gauss–Kronrod)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    try:
+        BRepGProp.VolumePropertiesGK_s(shape, props, 1e-10)
+    except Exception as exc:
+        raise OpenCascadeError(f"volume integration failed: {type(exc).__name__}: {exc}") from exc
+    return float(props.Mass())

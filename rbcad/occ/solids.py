@@ -1,0 +1,196 @@
+r"""Solids bounded by exact rbcad circles (OCP only; build123d/CadQuery wrap these).
+
+Two families:
+
+* **sweeps**: OpenCascade's own prism and revolution of a planar face bounded
+  by rbcad curves (surfaces of linear extrusion / revolution over the exact
+  rational curves);
+* **all-NURBS**: every face a ``Geom_BSplineSurface`` that rbcad builds as the
+  homogeneous tensor product of a profile and a circle
+  (:func:`rbcad.surface.revolve`), sewn into a closed shell.
+
+Lengths in model units; the axis is z, the base at z = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .. import circles
+from .._validate import finite_float, integer
+from ..bezier import RationalBezier
+from ..errors import OpenCascadeError, ParameterRangeError
+from ..surface import revolve
+from .faces import planar_face
+from .measure import volume
+from .surfaces import surface_face
+
+__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid"]
+
+
+def _positive(name: str, value: Any) -> float:
+    number = finite_float(name, value)
+    if number <= 0:
+        raise ParameterRangeError(f"{name} must be > 0, got {value!r}")
+    return number
+
+
+def _circle(degree: int, radius: float = 1.0) -> Any:
+    degree = integer("degree", degree, 2, circles.MAX_DEGREE)
+    return circles.circle(degree, radius=radius)
+
+
+def _single_span_circle(degree: int) -> RationalBezier:
+    degree = integer("degree", degree, 5, circles.MAX_DEGREE)
+    curve = circles.circle(degree)
+    assert isinstance(curve, RationalBezier)
+    return curve
+
+
+def _revolve_face(face: Any, angle: float = 2 * math.pi) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt
+
+    maker = BRepPrimAPI_MakeRevol(face, gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), angle, True)
+    maker.Build()
+    if not maker.IsDone():
+        raise OpenCascadeError("BRepPrimAPI_MakeRevol failed")
+    return _one_solid(maker.Shape())
+
+
+def _one_solid(shape: Any) -> Any:
+    from OCP.TopAbs import TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    explorer = TopExp_Explorer(shape, TopAbs_SOLID)
+    if not explorer.More():
+        raise OpenCascadeError("the operation produced no solid")
+    downcast = getattr(TopoDS, "Solid", None) or TopoDS.Solid_s
+    return downcast(explorer.Current())
+
+
+def _sew(faces: list[Any], tolerance: float) -> Any:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid, BRepBuilderAPI_Sewing
+    from OCP.ShapeFix import ShapeFix_Solid
+    from OCP.TopAbs import TopAbs_SHELL
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    sewing = BRepBuilderAPI_Sewing(tolerance)
+    for face in faces:
+        sewing.Add(face)
+    sewing.Perform()
+    sewn = sewing.SewedShape()
+    explorer = TopExp_Explorer(sewn, TopAbs_SHELL)
+    if explorer.More():
+        shell = (getattr(TopoDS, "Shell", None) or TopoDS.Shell_s)(explorer.Current())
+    else:  # a single face sewn to itself (seams closed) stays a face: wrap it in a shell
+        from OCP.BRep import BRep_Builder
+        from OCP.TopAbs import TopAbs_FACE
+        from OCP.TopoDS import TopoDS_Shell
+
+        builder = BRep_Builder()
+        shell = TopoDS_Shell()
+        builder.MakeShell(shell)
+        faces_found = TopExp_Explorer(sewn, TopAbs_FACE)
+        if not faces_found.More():
+            raise OpenCascadeError("sewing the faces gave neither a shell nor a face")
+        while faces_found.More():
+            builder.Add(shell, faces_found.Current())
+            faces_found.Next()
+        shell.Closed(True)
+    maker = BRepBuilderAPI_MakeSolid(shell)
+    if not maker.IsDone():
+        raise OpenCascadeError("BRepBuilderAPI_MakeSolid failed")
+    fixer = ShapeFix_Solid(maker.Solid())
+    fixer.Perform()
+    return _one_solid(fixer.Solid())
+
+
+def check_solid(solid: Any) -> Any:
+    """``solid`` if ``BRepCheck_Analyzer`` accepts it and its volume is positive, else an rbcad error."""
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    if not BRepCheck_Analyzer(solid).IsValid():
+        raise OpenCascadeError("the solid is not valid (BRepCheck_Analyzer)")
+    if volume(solid) <= 0:
+        raise OpenCascadeError("the solid has a non-positive volume (inside out)")
+    return solid
+
+
+def _segment(a: tuple[float, float], b: tuple[float, float]) -> RationalBezier:
+    return RationalBezier([list(a), list(b)])
+
+
+def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Any:
+    """A cylinder about z of ``radius`` and ``height`` (base at z = 0)."""
+    r, h = _positive("radius", radius), _positive("height", height)
+    if not nurbs:
+        from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+        from OCP.gp import gp_Vec
+
+        face = planar_face(_circle(degree, r).place((0, 0, 0), (1, 0, 0), (0, 0, 1)))
+        maker = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, h))
+        return check_solid(_one_solid(maker.Shape()))
+    circle = _single_span_circle(degree)
+    faces = [
+        surface_face(revolve(_segment((r, 0), (r, h)), circle)),
+        surface_face(revolve(_segment((0, 0), (r, 0)), circle)),
+        surface_face(revolve(_segment((r, h), (0, h)), circle)),
+    ]
+    return check_solid(_sew(faces, 1e-7 * max(r, h)))
+
+
+def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Any:
+    """A (truncated) cone about z: radius ``radius1`` at z = 0, ``radius2`` (>= 0) at z = ``height``."""
+    r1, h = _positive("radius1", radius1), _positive("height", height)
+    r2 = finite_float("radius2", radius2)
+    if r2 < 0:
+        raise ParameterRangeError(f"radius2 must be >= 0, got {radius2!r}")
+    if not nurbs:
+        from ..bspline import RationalBSpline
+
+        outline = RationalBSpline.from_beziers(
+            [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
+        ) if r2 > 0 else RationalBSpline.from_beziers([_segment((0, 0), (r1, 0)), _segment((r1, 0), (0, h)), _segment((0, h), (0, 0))])
+        face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
+        return check_solid(_revolve_face(face))
+    circle = _single_span_circle(degree)
+    faces = [surface_face(revolve(_segment((r1, 0), (r2, h)), circle)), surface_face(revolve(_segment((0, 0), (r1, 0)), circle))]
+    if r2 > 0:
+        faces.append(surface_face(revolve(_segment((r2, h), (0, h)), circle)))
+    return check_solid(_sew(faces, 1e-7 * max(r1, r2, h)))
+
+
+def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False) -> Any:
+    """A sphere about the origin: the cubic semicircle (or a higher-degree one) revolved about z."""
+    r = _positive("radius", radius)
+    profile_degree = integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE)
+    if profile_degree < 3:
+        raise ParameterRangeError("profile_degree must be >= 3: a quadratic arc cannot span 180 degrees with positive weights")
+    meridian = circles.arc(math.pi, profile_degree).scale(r)  # from (0, -r) through (r, 0) to (0, r)
+    if not nurbs:
+        from ..bspline import RationalBSpline
+
+        outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
+        face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
+        return check_solid(_revolve_face(face))
+    circle = _single_span_circle(degree)
+    return check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r))
+
+
+def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False) -> Any:
+    """A ring torus about z: tube of ``minor_radius`` around the circle of ``major_radius``."""
+    big, small = _positive("major_radius", major_radius), _positive("minor_radius", minor_radius)
+    if small >= big:
+        raise ParameterRangeError(f"minor_radius must be < major_radius for a ring torus, got {small!r} >= {big!r}")
+    tube = circles.circle(integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE), radius=small, center=(big, 0))
+    if not nurbs:
+        face = planar_face(tube.place((0, 0, 0), (1, 0, 0), (0, -1, 0)))
+        return check_solid(_revolve_face(face))
+    if not isinstance(tube, RationalBezier):
+        raise ParameterRangeError("an all-NURBS torus needs profile_degree >= 5 (a single-span tube circle)")
+    circle = _single_span_circle(degree)
+    return check_solid(_sew([surface_face(revolve(tube, circle))], 1e-7 * big))

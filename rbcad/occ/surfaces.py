@@ -1,0 +1,64 @@
+"""rbcad surfaces as OpenCascade ``Geom_BSplineSurface`` patches and faces (OCP 7.9 and 8.0)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._hazmat.exact import to_float_array
+from ..errors import NonPositiveWeightError, OpenCascadeError
+from ..surface import RationalBezierSurface
+from ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
+
+__all__ = ["to_geom_surface", "surface_face"]
+
+
+def to_geom_surface(surface: RationalBezierSurface) -> Any:
+    """One clamped ``Geom_BSplineSurface`` patch on [0, 1] x [0, 1] equal to ``surface``.
+
+    Every weight must be positive (OpenCascade refuses the others).
+    """
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    rows = to_float_array(surface.homogeneous)
+    w = rows[..., 3]
+    if np.any(w <= 0):
+        raise NonPositiveWeightError(f"OpenCascade surfaces need positive weights; the smallest is {w.min():.3g}")
+    n, m = surface.degrees
+    poles = Array2OfPnt(1, n + 1, 1, m + 1)
+    weights = Array2OfReal(1, n + 1, 1, m + 1)
+    for i in range(n + 1):
+        for j in range(m + 1):
+            poles.SetValue(i + 1, j + 1, gp_Pnt(*(rows[i, j, :3] / w[i, j])))
+            weights.SetValue(i + 1, j + 1, float(w[i, j]))
+
+    def knots(degree: int) -> tuple[Any, Any]:
+        values, mults = Array1OfReal(1, 2), Array1OfInteger(1, 2)
+        for k in (1, 2):
+            values.SetValue(k, float(k - 1))
+            mults.SetValue(k, degree + 1)
+        return values, mults
+
+    (uk, um), (vk, vm) = knots(n), knots(m)
+    try:
+        return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, n, m, False, False)
+    except Exception as exc:
+        raise OpenCascadeError(f"Geom_BSplineSurface refused the patch: {type(exc).__name__}: {exc}") from exc
+
+
+def surface_face(surface: RationalBezierSurface, tolerance: float = 1e-9) -> Any:
+    """A ``TopoDS_Face`` on the whole patch (natural bounds; degenerate edges where a side collapses)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+
+    geom = to_geom_surface(surface)
+    try:
+        maker = BRepBuilderAPI_MakeFace(geom, 0.0, 1.0, 0.0, 1.0, tolerance)
+        if not maker.IsDone():
+            raise OpenCascadeError(f"BRepBuilderAPI_MakeFace failed with error {maker.Error()}")
+        return maker.Face()
+    except OpenCascadeError:
+        raise
+    except Exception as exc:
+        raise OpenCascadeError(f"could not make a face on the patch: {type(exc).__name__}: {exc}") from exc
