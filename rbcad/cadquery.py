@@ -25,7 +25,7 @@ from .bspline import RationalBSpline
 from .errors import OpenCascadeError, ParameterRangeError, ShapeError
 from .occ.curves import to_topods_edge
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "circle_edge", "arc_edge"]
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge"]
 
 Curve = RationalBezier | RationalBSpline
 
@@ -103,3 +103,14 @@ def arc_edge(
         raise ParameterRangeError(f"angle2 - angle1 must not be a multiple of 360 degrees, got {angle1!r}, {angle2!r}; use circle_edge")
     arc = circles.arc(math.radians(size), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
     return to_edge(arc.rotate(math.radians(a1 + size / 2)), center, normal, xdir)
+
+
+def solid(kind: str, *args: Any, **options: Any) -> cq.Solid:
+    """An rbcad solid as a ``cq.Solid``: ``kind`` is one of cylinder, cone, sphere, torus, washer, elbow,
+    plate_with_holes (the functions of :mod:`rbcad.occ.solids`, same arguments)."""
+    from .occ import solids as _solids
+
+    builders = {name: getattr(_solids, name) for name in ("cylinder", "cone", "sphere", "torus", "washer", "elbow", "plate_with_holes")}
+    if kind not in builders:
+        raise ParameterRangeError(f"kind must be one of {', '.join(builders)}, got {kind!r}")
+    return cq.Solid(builders[kind](*args, **options))

@@ -251,20 +251,62 @@ def _face_samples(shape: Any, per_direction: int) -> np.ndarray:
 
 
 def _max_distance_to(points: np.ndarray, shape: Any) -> float:
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
-    from OCP.BRepExtrema import BRepExtrema_DistShapeShape
-    from OCP.gp import gp_Pnt
-    from OCP.TopAbs import TopAbs_SHELL
-    from OCP.TopExp import TopExp_Explorer
+    """max over ``points`` of the distance to the boundary of ``shape``.
 
-    explorer = TopExp_Explorer(shape, TopAbs_SHELL)
-    boundary = explorer.Current() if explorer.More() else shape
+    For each face: ``ShapeAnalysis_Surface.ValueOfUV`` (a global search, then
+    Newton) gives the nearest surface point; when it lies inside the face
+    (``BRepClass_FaceClassifier``) its gap is the distance, otherwise the
+    distance to the face's edges (``ShapeAnalysis_Curve.Project``) is.
+    (``BRepExtrema_DistShapeShape`` returned wrong distances — a pole instead of
+    the nearest point — on the single-patch NURBS sphere at radius 3e4, and on
+    models smaller than its 1e-7 working tolerance.)
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.BRepClass import BRepClass_FaceClassifier
+    from OCP.gp import gp_Pnt
+    from OCP.ShapeAnalysis import ShapeAnalysis_Curve, ShapeAnalysis_Surface
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_ON
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    from .occ._compat import topods_edge
+
+    face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
+    surface_of = getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface
+    size = _box_size(shape)
+    tolerance = 1e-13 * size
+    faces = []
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        face = face_of(explorer.Current())
+        edges = []
+        edge_explorer = TopExp_Explorer(face, TopAbs_EDGE)
+        while edge_explorer.More():
+            edge = topods_edge(edge_explorer.Current())
+            if not (getattr(BRep_Tool, "Degenerated_s", None) or BRep_Tool.Degenerated)(edge):
+                adaptor = BRepAdaptor_Curve(edge)
+                edges.append((adaptor, adaptor.FirstParameter(), adaptor.LastParameter()))
+            edge_explorer.Next()
+        faces.append((face, ShapeAnalysis_Surface(surface_of(face)), edges))
+        explorer.Next()
+    classifier = BRepClass_FaceClassifier()
+    projector = ShapeAnalysis_Curve()
     worst = 0.0
     for p in points:
-        measure = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*p)).Vertex(), boundary)
-        if not measure.IsDone():
-            raise OpenCascadeError("BRepExtrema_DistShapeShape failed")
-        worst = max(worst, float(measure.Value()))
+        point = gp_Pnt(*p)
+        best = float("inf")
+        for face, analysis, edges in faces:
+            uv = analysis.ValueOfUV(point, tolerance)
+            classifier.Perform(face, uv, 1e-9)
+            if classifier.State() in (TopAbs_IN, TopAbs_ON):
+                best = min(best, float(analysis.Gap()))
+            else:
+                for adaptor, first, last in edges:
+                    best = min(best, float(projector.Project(adaptor, point, tolerance, gp_Pnt(), first)))
+            if best <= tolerance:
+                break
+        worst = max(worst, best)
     return worst
 
 
@@ -288,6 +330,7 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
     native_samples = integer("native_samples", native_samples, 2)
     v, nv = volume(ours), volume(theirs)
     a, na = area(ours), area(theirs)
+
     return SolidComparison(
         volume=v,
         native_volume=nv,
@@ -299,3 +342,13 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
         max_distance_native=_max_distance_to(_face_samples(theirs, native_samples), ours),
         valid=bool(BRepCheck_Analyzer(ours).IsValid()) and v > 0,
     )
+
+
+def _box_size(shape: Any) -> float:
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    (getattr(BRepBndLib, "Add_s", None) or BRepBndLib.Add)(shape, box, False)
+    low, high = box.CornerMin(), box.CornerMax()
+    return float(max(high.X() - low.X(), high.Y() - low.Y(), high.Z() - low.Z()))

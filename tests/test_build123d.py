@@ -104,3 +104,23 @@ def test_disc_and_annulus_faces():
         to_face(skew)
     with pytest.raises(ShapeError, match="closed"):
         to_face(circles.arc(2.0, 4))
+
+
+def test_build123d_solids_against_build123d_primitives():
+    from build123d import Align, Cone, Cylinder, Solid, Sphere, Torus
+
+    from rbcad import solids
+    from rbcad.compare import compare_solid
+
+    base = (Align.CENTER, Align.CENTER, Align.MIN)
+    pairs = [
+        (solids.cylinder(2, 5, nurbs=True), Cylinder(2, 5, align=base)),
+        (solids.cone(3, 1, 4), Cone(3, 1, 4, align=base)),
+        (solids.sphere(3, nurbs=True), Sphere(3)),
+        (solids.torus(5, 1.5, nurbs=True), Torus(5, 1.5)),
+    ]
+    for ours, native in pairs:
+        assert isinstance(ours, Solid) and ours.is_valid
+        assert compare_solid(ours, native, samples=8, native_samples=4).within(10)
+    washer = solids.washer(10, 4, 2)
+    assert isinstance(washer, Solid) and washer.volume == pytest.approx(math.pi * (100 - 16) * 2, rel=1e-4)

@@ -49,3 +49,14 @@ def test_faces():
 
     ring = to_face(circles.circle(6, radius=5), [circles.circle(6, radius=1)], (0, 0, 2), (0, 1, 0))
     assert ring.isValid() and len(ring.innerWires()) == 1
+
+
+def test_cadquery_solids():
+    from rbcad.cadquery import solid
+    from rbcad.compare import compare_solid
+
+    sphere = solid("sphere", 2.0, nurbs=True)
+    assert isinstance(sphere, cq.Solid) and sphere.isValid()
+    assert compare_solid(sphere, cq.Solid.makeSphere(2.0, angleDegrees1=-90), samples=8, native_samples=4).within(4)
+    with pytest.raises(ParameterRangeError, match="kind must be one of"):
+        solid("cube", 1.0)

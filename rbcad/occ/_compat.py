@@ -24,6 +24,7 @@ try:  # OCP >= 8.0
 
     from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape  # type: ignore
     from OCP.collections import Sequence_TDF_Label as LabelSequence  # type: ignore
+    from OCP.collections import List_TopoDS_Shape as ListOfShape  # type: ignore
 
     OCP_COLLECTIONS = True
 except ImportError:  # OCP 7.9
@@ -35,6 +36,7 @@ except ImportError:  # OCP 7.9
     from OCP.TColStd import TColStd_Array2OfReal as Array2OfReal  # type: ignore[no-redef]
     from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape  # type: ignore[no-redef]
     from OCP.TDF import TDF_LabelSequence as LabelSequence  # type: ignore[no-redef]
+    from OCP.TopTools import TopTools_ListOfShape as ListOfShape  # type: ignore[no-redef]
 
     OCP_COLLECTIONS = False
 
@@ -47,6 +49,7 @@ __all__ = [
     "Array2OfReal",
     "IndexedMapOfShape",
     "LabelSequence",
+    "ListOfShape",
     "OCP_COLLECTIONS",
     "topods_edge",
 ]

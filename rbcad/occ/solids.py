@@ -26,7 +26,7 @@ from .faces import planar_face
 from .measure import volume
 from .surfaces import surface_face
 
-__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid"]
+__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "washer", "elbow", "plate_with_holes"]
 
 
 def _positive(name: str, value: Any) -> float:
@@ -194,3 +194,85 @@ def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, 
         raise ParameterRangeError("an all-NURBS torus needs profile_degree >= 5 (a single-span tube circle)")
     circle = _single_span_circle(degree)
     return check_solid(_sew([surface_face(revolve(tube, circle))], 1e-7 * big))
+
+
+# ------------------------------------------------------------------ everyday parts
+def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree: int = 6) -> Any:
+    """A flat washer: the annulus between two rbcad circles, extruded along z."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+
+    big, small, t = _positive("outer_radius", outer_radius), _positive("inner_radius", inner_radius), _positive("thickness", thickness)
+    if small >= big:
+        raise ParameterRangeError(f"inner_radius must be < outer_radius, got {small!r} >= {big!r}")
+    frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
+    face = planar_face(_circle(degree, big).place(*frame), [_circle(degree, small).place(*frame)])
+    return check_solid(_one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
+
+
+def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: float | None = None, degree: int = 6) -> Any:
+    """A pipe elbow: a torus segment of ``angle`` degrees (a tube of ``pipe_radius`` bent at ``bend_radius``).
+
+    With ``wall`` (thickness, < ``pipe_radius``), a hollow elbow.
+    """
+    big, small = _positive("bend_radius", bend_radius), _positive("pipe_radius", pipe_radius)
+    sweep = finite_float("angle", angle)
+    if not 0 < sweep < 360:
+        raise ParameterRangeError(f"angle must lie in (0, 360) degrees, got {angle!r}")
+    if small >= big:
+        raise ParameterRangeError(f"pipe_radius must be < bend_radius, got {small!r} >= {big!r}")
+    frame = ((0, 0, 0), (1, 0, 0), (0, -1, 0))
+    holes = []
+    if wall is not None:
+        thickness = _positive("wall", wall)
+        if thickness >= small:
+            raise ParameterRangeError(f"wall must be < pipe_radius, got {thickness!r} >= {small!r}")
+        holes = [circles.circle(degree, radius=small - thickness, center=(big, 0)).place(*frame)]
+    face = planar_face(circles.circle(degree, radius=small, center=(big, 0)).place(*frame), holes)
+    return check_solid(_revolve_face(face, math.radians(sweep)))
+
+
+def plate_with_holes(
+    length: float, width: float, thickness: float, hole_radius: float, rows: int, columns: int, *, degree: int = 6, native: bool = False
+) -> Any:
+    """A rectangular plate (corner at the origin) with a ``rows`` x ``columns`` grid of round holes.
+
+    rbcad's plate is the prism of one planar face whose holes are bounded by
+    rbcad circles (no boolean, so every edge stays exact; a boolean cut with
+    rbcad cylinders gives approximated section curves, ~1e-9 relative).  With
+    ``native=True``: a box minus OpenCascade's native cylinders (the twin to
+    compare with).
+    """
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
+
+    from ..bspline import RationalBSpline
+    from ._compat import ListOfShape
+
+    a, b, t, r = (_positive(n, v) for n, v in (("length", length), ("width", width), ("thickness", thickness), ("hole_radius", hole_radius)))
+    nr, nc = integer("rows", rows, 1), integer("columns", columns, 1)
+    pitch_x, pitch_y = a / nc, b / nr
+    if 2 * r >= min(pitch_x, pitch_y):
+        raise ParameterRangeError(f"hole_radius must be < half the hole pitch ({min(pitch_x, pitch_y) / 2:.6g}), got {r!r}")
+    centres = [(pitch_x * (j + 0.5), pitch_y * (i + 0.5)) for i in range(nr) for j in range(nc)]
+    if native:
+        plate = BRepPrimAPI_MakeBox(a, b, t).Shape()
+        arguments, tools = ListOfShape(), ListOfShape()
+        arguments.Append(plate)
+        for x, y in centres:
+            tools.Append(BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, y, -t), gp_Dir(0, 0, 1)), r, 3 * t).Shape())
+        cut = BRepAlgoAPI_Cut()
+        cut.SetArguments(arguments)
+        cut.SetTools(tools)
+        cut.Build()
+        if not cut.IsDone():
+            raise OpenCascadeError("the boolean cut of the native holes failed")
+        return check_solid(_one_solid(cut.Shape()))
+    corners = [(0.0, 0.0), (a, 0.0), (a, b), (0.0, b), (0.0, 0.0)]
+    outline = RationalBSpline.from_beziers([_segment(p, q) for p, q in zip(corners, corners[1:])])
+    frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
+    hole = _circle(degree, r)
+    holes = [hole.translate([x, y]).place(*frame) for x, y in centres]
+    face = planar_face(outline.place(*frame), holes)
+    return check_solid(_one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))

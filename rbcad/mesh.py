@@ -1,0 +1,106 @@
+"""Triangle meshes of shapes through OpenCascade's mesher, as trimesh objects (the ``mesh`` extra).
+
+``to_trimesh(shape, tolerance)`` runs ``BRepMesh_IncrementalMesh`` with an
+absolute linear deflection ``tolerance`` (model units) and an angular
+deflection of 0.5 rad, gathers every face's triangulation (respecting face
+orientation and location), and merges the vertices that faces share along
+their edges, so a closed solid gives a watertight mesh.  :func:`export_mesh`
+writes STL, PLY or GLB atomically.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._validate import finite_float
+from .errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError
+from .occ.shapes import unwrap
+
+__all__ = ["to_trimesh", "export_mesh"]
+
+
+def _trimesh() -> Any:
+    try:
+        import trimesh
+    except ImportError as exc:  # pragma: no cover - only without the extra
+        raise RbcadError("rbcad.mesh needs trimesh: pip install 'rbcad[mesh]'") from exc
+    return trimesh
+
+
+def to_trimesh(shape: Any, tolerance: float, *, angular_tolerance: float = 0.5) -> Any:
+    """A ``trimesh.Trimesh`` of ``shape`` with chordal deviation at most about ``tolerance``."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepMesh import BRepMesh_IncrementalMesh
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+    from OCP.TopoDS import TopoDS
+
+    trimesh = _trimesh()
+    tol = finite_float("tolerance", tolerance)
+    if tol <= 0:
+        raise ParameterRangeError(f"tolerance must be > 0 (model units), got {tolerance!r}")
+    solid = unwrap(shape)
+    mesher = BRepMesh_IncrementalMesh(solid, tol, False, finite_float("angular_tolerance", angular_tolerance), True)
+    mesher.Perform()
+    if not mesher.IsDone():
+        raise OpenCascadeError("BRepMesh_IncrementalMesh failed")
+    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
+    triangulation_of = getattr(BRep_Tool, "Triangulation_s", None) or BRep_Tool.Triangulation
+    vertices: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
+    offset = 0
+    explorer = TopExp_Explorer(solid, TopAbs_FACE)
+    while explorer.More():
+        face = downcast(explorer.Current())
+        location = TopLoc_Location()
+        triangulation = triangulation_of(face, location)
+        if triangulation is None:
+            raise OpenCascadeError("a face has no triangulation after meshing")
+        transform = location.Transformation()
+        nodes = np.array([triangulation.Node(i).Transformed(transform).Coord() for i in range(1, triangulation.NbNodes() + 1)])
+        triangles = np.array([triangulation.Triangle(i).Get() for i in range(1, triangulation.NbTriangles() + 1)]) - 1
+        if face.Orientation() == TopAbs_REVERSED:
+            triangles = triangles[:, ::-1]
+        vertices.append(nodes)
+        faces.append(triangles + offset)
+        offset += nodes.shape[0]
+        explorer.Next()
+    if not faces:
+        raise ShapeError("the shape has no faces to mesh")
+    mesh = trimesh.Trimesh(np.concatenate(vertices), np.concatenate(faces), process=False)
+    mesh.merge_vertices()
+    # Degenerate edges (the poles of a sphere patch, the centre of a NURBS disc) collapse
+    # to one vertex: drop the triangles that now repeat a vertex (not thin slivers, which
+    # the mesh needs to stay closed).
+    f = mesh.faces
+    mesh.update_faces((f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2]))
+    mesh.remove_unreferenced_vertices()
+    return mesh
+
+
+def export_mesh(mesh: Any, path: str | os.PathLike[str]) -> Path:
+    """Write ``mesh`` as STL, PLY or GLB (by the suffix), atomically."""
+    target = Path(path)
+    kind = target.suffix.lower().lstrip(".")
+    if kind not in ("stl", "ply", "glb"):
+        raise ShapeError(f"path must end in .stl, .ply or .glb, got {target.name!r}")
+    if not target.parent.is_dir():
+        raise RbcadError(f"the folder {str(target.parent)!r} does not exist")
+    data = mesh.export(file_type=kind)
+    if isinstance(data, str):
+        data = data.encode()
+    descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        with os.fdopen(descriptor, "wb") as handle:
+            handle.write(data)
+        os.replace(temporary, target)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return target
