@@ -20,24 +20,27 @@ from .occ import solids as _occ
 __all__ = ["cylinder", "sphere", "torus", "cone", "washer", "elbow", "plate_with_holes"]
 
 
-def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Solid:
-    """A cylinder of ``radius`` and ``height`` about z (degree of its circles: ``degree``; all-NURBS needs >= 5)."""
-    return Solid(_occ.cylinder(radius, height, degree=degree, nurbs=nurbs))
+def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
+    """A cylinder of ``radius`` and ``height`` (degree of its circles: ``degree``; all-NURBS needs >= 5).
+
+    ``origin=`` and ``direction=`` place its axis (default: from the origin along +z).
+    """
+    return Solid(_occ.cylinder(radius, height, degree=degree, nurbs=nurbs, **axis))
 
 
-def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Solid:
-    """A (truncated) cone: ``radius1`` at z = 0, ``radius2`` (>= 0) at z = ``height``."""
-    return Solid(_occ.cone(radius1, radius2, height, degree=degree, nurbs=nurbs))
+def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
+    """A (truncated) cone: ``radius1`` at the base, ``radius2`` (>= 0) at ``height`` (``origin=``, ``direction=``)."""
+    return Solid(_occ.cone(radius1, radius2, height, degree=degree, nurbs=nurbs, **axis))
 
 
-def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False) -> Solid:
+def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False, **axis: Any) -> Solid:
     """A sphere: a semicircle of ``profile_degree`` (3: the cubic semicircle) revolved; all-NURBS: one patch."""
-    return Solid(_occ.sphere(radius, profile_degree=profile_degree, degree=degree, nurbs=nurbs))
+    return Solid(_occ.sphere(radius, profile_degree=profile_degree, degree=degree, nurbs=nurbs, **axis))
 
 
-def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False) -> Solid:
-    """A ring torus about z (``minor_radius < major_radius``); all-NURBS: one doubly closed patch."""
-    return Solid(_occ.torus(major_radius, minor_radius, profile_degree=profile_degree, degree=degree, nurbs=nurbs))
+def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
+    """A ring torus (``minor_radius < major_radius``); all-NURBS: one doubly closed patch (``origin=``, ``direction=``)."""
+    return Solid(_occ.torus(major_radius, minor_radius, profile_degree=profile_degree, degree=degree, nurbs=nurbs, **axis))
 
 
 def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree: int = 6) -> Solid:

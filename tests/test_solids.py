@@ -125,8 +125,19 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path):
         (lambda: solids.elbow(5, 1, 400), "angle must lie in"),
         (lambda: solids.elbow(5, 1, 90, wall=2), "wall must be < pipe_radius"),
         (lambda: solids.plate_with_holes(10, 10, 1, 3, 2, 2), "hole_radius must be <"),
+        (lambda: solids.cylinder(1, 1, direction=(0, 0, 0)), "direction must be a non-zero vector"),
+        (lambda: solids.sphere(1, origin=(0, 0)), "3-vectors"),
     ],
 )
 def test_bad_input(call, message):
     with pytest.raises(RbcadError, match=message):
         call()
+
+
+def test_solids_on_any_axis():
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    ours = solids.cylinder(2, 5, nurbs=True, origin=(1, 2, 3), direction=(1, 1, 0))
+    twin = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0)), 2, 5).Shape()
+    assert compare_solid(ours, twin, samples=8, native_samples=4).within(5)

@@ -26,7 +26,7 @@ from .faces import planar_face
 from .measure import volume
 from .surfaces import surface_face
 
-__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "washer", "elbow", "plate_with_holes"]
+__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "placed", "washer", "elbow", "plate_with_holes"]
 
 
 def _positive(name: str, value: Any) -> float:
@@ -120,11 +120,36 @@ def check_solid(solid: Any) -> Any:
     return solid
 
 
+def placed(shape: Any, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+    """``shape`` (built about the z axis) moved so that its axis runs from ``origin`` along ``direction``.
+
+    Raises
+    ------
+    ParameterRangeError
+        ``direction`` is zero or not finite (a degenerate axis).
+    """
+    import numpy as np
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Trsf
+
+    o = [finite_float("origin", v) for v in origin]
+    d = [finite_float("direction", v) for v in direction]
+    if len(o) != 3 or len(d) != 3:
+        raise ParameterRangeError(f"origin and direction must be 3-vectors, got {len(o)} and {len(d)} entries")
+    if float(np.linalg.norm(d)) <= 1e-12 * max(1.0, float(np.linalg.norm(o))):
+        raise ParameterRangeError(f"direction must be a non-zero vector (the solid's axis), got {tuple(direction)!r}")
+    if o == [0.0, 0.0, 0.0] and d[0] == d[1] == 0 and d[2] > 0:
+        return shape
+    move = gp_Trsf()
+    move.SetDisplacement(gp_Ax3(), gp_Ax3(gp_Pnt(*o), gp_Dir(*d)))
+    return _one_solid(BRepBuilderAPI_Transform(shape, move, True).Shape())
+
+
 def _segment(a: tuple[float, float], b: tuple[float, float]) -> RationalBezier:
     return RationalBezier([list(a), list(b)])
 
 
-def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Any:
+def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
     """A cylinder about z of ``radius`` and ``height`` (base at z = 0)."""
     r, h = _positive("radius", radius), _positive("height", height)
     if not nurbs:
@@ -133,17 +158,17 @@ def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = Fal
 
         face = planar_face(_circle(degree, r).place((0, 0, 0), (1, 0, 0), (0, 0, 1)))
         maker = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, h))
-        return check_solid(_one_solid(maker.Shape()))
+        return placed(check_solid(_one_solid(maker.Shape())), origin, direction)
     circle = _single_span_circle(degree)
     faces = [
         surface_face(revolve(_segment((r, 0), (r, h)), circle)),
         surface_face(revolve(_segment((0, 0), (r, 0)), circle)),
         surface_face(revolve(_segment((r, h), (0, h)), circle)),
     ]
-    return check_solid(_sew(faces, 1e-7 * max(r, h)))
+    return placed(check_solid(_sew(faces, 1e-7 * max(r, h))), origin, direction)
 
 
-def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False) -> Any:
+def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
     """A (truncated) cone about z: radius ``radius1`` at z = 0, ``radius2`` (>= 0) at z = ``height``."""
     r1, h = _positive("radius1", radius1), _positive("height", height)
     r2 = finite_float("radius2", radius2)
@@ -156,15 +181,15 @@ def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurb
             [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
         ) if r2 > 0 else RationalBSpline.from_beziers([_segment((0, 0), (r1, 0)), _segment((r1, 0), (0, h)), _segment((0, h), (0, 0))])
         face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
-        return check_solid(_revolve_face(face))
+        return placed(check_solid(_revolve_face(face)), origin, direction)
     circle = _single_span_circle(degree)
     faces = [surface_face(revolve(_segment((r1, 0), (r2, h)), circle)), surface_face(revolve(_segment((0, 0), (r1, 0)), circle))]
     if r2 > 0:
         faces.append(surface_face(revolve(_segment((r2, h), (0, h)), circle)))
-    return check_solid(_sew(faces, 1e-7 * max(r1, r2, h)))
+    return placed(check_solid(_sew(faces, 1e-7 * max(r1, r2, h))), origin, direction)
 
 
-def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False) -> Any:
+def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
     """A sphere about the origin: the cubic semicircle (or a higher-degree one) revolved about z."""
     r = _positive("radius", radius)
     profile_degree = integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE)
@@ -176,12 +201,12 @@ def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bo
 
         outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
         face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
-        return check_solid(_revolve_face(face))
+        return placed(check_solid(_revolve_face(face)), origin, direction)
     circle = _single_span_circle(degree)
-    return check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r))
+    return placed(check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r)), origin, direction)
 
 
-def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False) -> Any:
+def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
     """A ring torus about z: tube of ``minor_radius`` around the circle of ``major_radius``."""
     big, small = _positive("major_radius", major_radius), _positive("minor_radius", minor_radius)
     if small >= big:
@@ -189,11 +214,11 @@ def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, 
     tube = circles.circle(integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE), radius=small, center=(big, 0))
     if not nurbs:
         face = planar_face(tube.place((0, 0, 0), (1, 0, 0), (0, -1, 0)))
-        return check_solid(_revolve_face(face))
+        return placed(check_solid(_revolve_face(face)), origin, direction)
     if not isinstance(tube, RationalBezier):
         raise ParameterRangeError("an all-NURBS torus needs profile_degree >= 5 (a single-span tube circle)")
     circle = _single_span_circle(degree)
-    return check_solid(_sew([surface_face(revolve(tube, circle))], 1e-7 * big))
+    return placed(check_solid(_sew([surface_face(revolve(tube, circle))], 1e-7 * big)), origin, direction)
 
 
 # ------------------------------------------------------------------ everyday parts
