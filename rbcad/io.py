@@ -86,9 +86,15 @@ def _set_schema(schema: str) -> None:
         raise OpenCascadeError(f"OpenCascade refused write.step.schema = {SCHEMAS[schema]}")
 
 
-def _model_bytes(model: Any, protocol: Any, float_format: str) -> bytes:
+def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | None = None) -> bytes:
     from OCP.StepData import StepData_StepWriter
 
+    if timestamp is not None:
+        from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+        from OCP.TCollection import TCollection_HAsciiString
+
+        header = APIHeaderSection_MakeHeader(model)
+        header.SetTimeStamp(TCollection_HAsciiString(timestamp))
     writer = StepData_StepWriter(model)
     writer.FloatWriter().SetFormat(float_format)  # reset=True: no range format, no zero suppression
     writer.SendModel(protocol)
@@ -111,7 +117,9 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise
 
 
-def export_step(shapes: Any, path: str | os.PathLike[str], schema: str = "AP214", *, full_precision: bool = True) -> Path:
+def export_step(
+    shapes: Any, path: str | os.PathLike[str], schema: str = "AP214", *, full_precision: bool = True, timestamp: str | None = None
+) -> Path:
     """Write shapes to a STEP file, each as a named product.
 
     Parameters
@@ -123,6 +131,9 @@ def export_step(shapes: Any, path: str | os.PathLike[str], schema: str = "AP214"
     schema : {"AP214", "AP242", "AP203"}
     full_precision : bool
         17 significant digits (default); ``False`` gives OpenCascade's 12.
+    timestamp : str, optional
+        The header's time stamp (ISO 8601); a fixed one makes the file
+        reproducible byte for byte (the default is the current time).
 
     Returns
     -------
@@ -154,7 +165,7 @@ def export_step(shapes: Any, path: str | os.PathLike[str], schema: str = "AP214"
             raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
         inner = writer.ChangeWriter()
         float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
-        data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format)
+        data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format, timestamp)
     _atomic_write(target, data)
     return target
 

@@ -7,8 +7,9 @@ speed ratio, radial error and the exactness certificate (exact when the
 construction can be built with exact=True), then write
 
 * exports/constructions.md                      the table
-* exports/figures/<name>.png                    curve, control polygon, weights
 * the block between the README markers          the same table
+
+(the figures come from ``rbcad gallery``).
 
 Deterministic: running it twice writes identical files.
 Run: .venv/bin/python scripts/constructions_table.py
@@ -19,13 +20,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from rbcad import RationalBSpline, analysis, circles, plot, registry
+from rbcad import RationalBSpline, analysis, circles, registry
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPORTS = ROOT / "exports"
-FIGURES = EXPORTS / "figures"
 START, END = "<!-- constructions-table:start -->", "<!-- constructions-table:end -->"
-FIGURE_NAMES = ["quadratic-circle", "quartic-circle", "quintic-circle", "cubic-arc", "cubic-semicircle", "circle-6"]
 
 
 def entries():
@@ -58,17 +57,13 @@ def row(name, builder, params):
 
 
 def main() -> int:
-    FIGURES.mkdir(parents=True, exist_ok=True)
     lines = [
         "| construction | degree | poles | spans | weights | speed ratio | radial error | certificate |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name, builder, params in entries():
-        curve, line = row(name, builder, params)
+        _, line = row(name, builder, params)
         lines.append(line)
-        short = name.split(" ")[0]
-        if short in FIGURE_NAMES:
-            plot.save(plot.curve_figure(curve, title=name), FIGURES / f"{short}.png")
     lines.append("")
     lines.append("Default parameters of each construction; speed ratio max|C'|/min|C'| and radial error "
                  "max| |C|-1 | on 10^5 refined samples; certificate: the coefficients of |X~|^2 - W^2 "

@@ -1,0 +1,306 @@
+"""The jobs behind the ``rbcad`` command, as library functions (the command only parses and prints).
+
+* :func:`build` — one named construction (and optionally a solid from it),
+  placed on a plane, written to full-precision STEP (and STL / PNG), with its
+  comparison against the native circle or solid.
+* :func:`gallery` — every construction and the solids it can make, to
+  ``exports/`` with pictures and one comparison table (deterministic files).
+* :func:`check_file` — a STEP file from any CAD system, inspected in a child
+  process (OpenCascade's reader can abort the process on a damaged file).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from . import analysis, registry
+from .errors import ParameterRangeError, RbcadError, ShapeError, StepError
+
+__all__ = ["parse_param", "build", "gallery", "check_file", "SOLIDS", "GALLERY_TIMESTAMP"]
+
+SOLIDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")
+#: Fixed STEP header time stamp of gallery files (so a second run rewrites identical bytes).
+GALLERY_TIMESTAMP = "2026-01-01T00:00:00"
+
+
+def parse_param(construction: registry.Construction, text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> ``(key, typed value)`` by the construction's declared parameter types."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise ParameterRangeError(f"--param must look like KEY=VALUE, got {text!r}")
+    types = {p.name: p.type for p in construction.parameters}
+    if key not in types:
+        known = ", ".join(types) or "(none)"
+        raise ParameterRangeError(f"{construction.name} has no parameter {key!r}; its parameters are {known}")
+    kind = types[key]
+    try:
+        if kind is int:
+            return key, int(value)
+        if kind is float:
+            return key, float(eval_number(value))
+        return key, value
+    except ValueError:
+        raise ParameterRangeError(f"--param {key} must be a {kind.__name__}, got {value!r}") from None
+
+
+def eval_number(text: str) -> float:
+    """A float from text, allowing ``pi`` expressions like ``4*pi/3`` (nothing else is evaluated)."""
+    cleaned = text.strip().lower()
+    if not all(c in "0123456789.+-*/e() pi" for c in cleaned):
+        raise ValueError(text)
+    try:
+        value = eval(cleaned, {"__builtins__": {}}, {"pi": math.pi})  # noqa: S307 - characters are whitelisted
+    except Exception:
+        raise ValueError(text) from None
+    return float(value)
+
+
+def _frame(center: Any, normal: Any) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    from .compare import circle_frame
+
+    x, _, n = circle_frame(normal)
+    return tuple(float(v) for v in center), tuple(float(v) for v in x), tuple(float(v) for v in n)
+
+
+def build(
+    name: str,
+    output: str | Path,
+    *,
+    radius: float = 1.0,
+    center: Any = (0.0, 0.0, 0.0),
+    normal: Any = (0.0, 0.0, 1.0),
+    params: dict[str, Any] | None = None,
+    solid: str | None = None,
+    height: float = 1.0,
+    major_radius: float | None = None,
+    stl: str | Path | None = None,
+    png: str | Path | None = None,
+    timestamp: str | None = None,
+) -> dict[str, Any]:
+    """Build one construction; write STEP (and STL, PNG); return the comparison report as a dict."""
+    from .compare import compare_edge, compare_solid
+    from .io import export_step
+    from .occ.curves import to_topods_edge
+
+    construction = registry.get(name)
+    params = dict(params or {})
+    if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
+        raise ParameterRangeError(f"--radius must be > 0 and finite, got {radius!r}")
+    if solid is not None and solid not in SOLIDS:
+        raise ParameterRangeError(f"--solid must be one of {', '.join(SOLIDS)}, got {solid!r}")
+    curve = construction.build(**params)
+    report: dict[str, Any] = {"construction": name, "params": params, "radius": radius, "center": list(center), "normal": list(normal)}
+    report["degree"] = curve.degree
+    report["poles"] = int(curve.homogeneous.shape[0])
+    lo, hi = analysis.weight_range(curve)
+    report["weight_range"] = [lo + 0.0, hi + 0.0]
+    report["speed_ratio"] = analysis.speed_ratio(curve, samples=20001)
+    report["radial_error"] = analysis.radial_error(curve, samples=20001)
+    report["certificate"] = _certificate(construction, params)
+    origin, xdir, n = _frame(center, normal)
+    placed = curve.scale(radius).place(origin, xdir, n)
+    edge = to_topods_edge(placed)
+    edge_report = compare_edge(edge, origin, n, radius)
+    report["edge"] = {
+        "max_distance": edge_report.max_distance,
+        "max_distance_native": edge_report.max_distance_native,
+        "length_rel_error": edge_report.length_rel_error,
+        "area_rel_error": edge_report.area_rel_error,
+        "recognized": edge_report.recognized,
+        "recognized_radius": edge_report.recognized_radius,
+        "sweep": edge_report.sweep,
+    }
+    shapes: dict[str, Any] = {name: edge}
+    if solid is not None:
+        shape, native = _solid(solid, construction, curve, radius, height, major_radius, origin, n)
+        comparison = compare_solid(shape, native, samples=10, native_samples=5)
+        report["solid"] = {
+            "kind": solid,
+            "volume_rel_error": comparison.volume_rel_error,
+            "area_rel_error": comparison.area_rel_error,
+            "max_distance": comparison.max_distance,
+            "max_distance_native": comparison.max_distance_native,
+            "valid": comparison.valid,
+        }
+        shapes = {f"{name}-{solid}": shape}
+        if stl is not None:
+            from .mesh import export_mesh, to_trimesh
+
+            export_mesh(to_trimesh(shape, 1e-3 * radius), stl)
+            report["stl"] = str(stl)
+    elif stl is not None:
+        raise ParameterRangeError("--stl needs --solid (a mesh needs a closed surface)")
+    export_step(shapes, output, timestamp=timestamp)
+    report["step"] = str(output)
+    if png is not None:
+        from . import plot
+
+        plot.save(plot.curve_figure(curve, title=name), png)
+        report["png"] = str(png)
+    return report
+
+
+def _certificate(construction: registry.Construction, params: dict[str, Any]) -> dict[str, Any]:
+    try:
+        cert = analysis.certificate(construction.build(**params, exact=True))
+        return {"exact": True, "is_zero": cert.is_zero, "relative": cert.relative}
+    except (RbcadError, TypeError):
+        cert = analysis.certificate(construction.build(**params))
+        return {"exact": False, "is_zero": cert.is_zero, "relative": cert.relative}
+
+
+def _solid(kind: str, construction: registry.Construction, curve: Any, radius: float, height: float, major: float | None, origin: Any, normal: Any) -> tuple[Any, Any]:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from .occ import solids
+    from .occ.faces import planar_face
+
+    if not (math.isfinite(height) and height > 0):
+        raise ParameterRangeError(f"--height must be > 0, got {height!r}")
+    axis = gp_Ax2(gp_Pnt(*origin), gp_Dir(*normal))
+    closed = construction.kind == "circle"
+    degree = curve.degree if curve.degree >= 5 and not hasattr(curve, "knots") else 6
+    if kind == "extrude":
+        if not closed:
+            raise ShapeError(f"--solid extrude needs a full circle; {construction.name} is an arc")
+        from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+        from OCP.gp import gp_Vec
+
+        origin_t, xdir, n = _frame(origin, normal)
+        face = planar_face(curve.scale(radius).place(origin_t, xdir, n))
+        prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * height)))
+        return solids.check_solid(solids._one_solid(prism.Shape())), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
+    if kind == "revolve":
+        if closed or not _is_semicircle(curve):
+            raise ShapeError(f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {construction.name} is not one")
+        return solids.sphere(radius, profile_degree=max(3, curve.degree), origin=origin, direction=normal), BRepPrimAPI_MakeSphere(gp_Pnt(*origin), radius).Shape()
+    if kind == "torus":
+        if not closed:
+            raise ShapeError(f"--solid torus needs a full circle; {construction.name} is an arc")
+        big = major if major is not None else 3 * radius
+        return solids.torus(big, radius, profile_degree=max(curve.degree, 2), origin=origin, direction=normal), BRepPrimAPI_MakeTorus(axis, big, radius).Shape()
+    degree = max(degree, 5)
+    if kind == "nurbs-cylinder":
+        return solids.cylinder(radius, height, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
+    if kind == "nurbs-sphere":
+        return solids.sphere(radius, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeSphere(gp_Pnt(*origin), radius).Shape()
+    if kind == "nurbs-torus":
+        big = major if major is not None else 3 * radius
+        return solids.torus(big, radius, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeTorus(axis, big, radius).Shape()
+    return solids.cone(radius, radius / 2, height, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeCone(axis, radius, radius / 2, height).Shape()
+
+
+def _is_semicircle(curve: Any) -> bool:
+    ends = np.asarray(curve(np.array([float(v) for v in curve.domain])))
+    return bool(np.linalg.norm(ends[0] + ends[1]) <= 1e-12)
+
+
+def check_file(path: str | Path, tol: float) -> dict[str, Any]:
+    """Inspect one STEP file in a child process; a StepError for anything that is not a readable STEP file."""
+    source = Path(path)
+    if source.is_dir():
+        raise StepError(f"{source}: is a folder, not a STEP file")
+    if not source.exists():
+        raise StepError(f"{source}: no such file")
+    try:
+        with open(source, "rb") as handle:
+            head = handle.read(4096)
+            handle.seek(0, 2)
+            size = handle.tell()
+            handle.seek(max(0, size - 4096))
+            tail = handle.read()
+    except OSError as exc:
+        raise StepError(f"{source}: cannot be read ({exc.strerror})") from None
+    if size == 0:
+        raise StepError(f"{source}: the file is empty")
+    if b"\0" in head:
+        raise StepError(f"{source}: a binary file, not STEP (ISO 10303-21) text")
+    if not head.lstrip().startswith(b"ISO-10303-21"):
+        raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
+    if b"END-ISO-10303-21" not in tail:
+        raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
+    code = "import json, sys\nfrom rbcad.occ.inspect import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
+    result = subprocess.run([sys.executable, "-c", code, str(source), repr(float(tol))], capture_output=True, text=True)
+    if result.returncode != 0:
+        last = (result.stderr.strip().splitlines() or ["no message"])[-1]
+        how = f"signal {-result.returncode}" if result.returncode < 0 else f"exit {result.returncode}"
+        raise StepError(f"{source}: OpenCascade could not read it ({how}: {last})")
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def gallery(out: str | Path, progress: Callable[[int, int, str], None] | None = None) -> list[dict[str, Any]]:
+    """Every construction (and the solids it makes) to ``out``: STEP, PNG, STL and ``README.md``."""
+    folder = Path(out)
+    if not folder.is_dir():
+        raise StepError(f"--out {str(folder)!r}: no such folder")
+    (folder / "figures").mkdir(exist_ok=True)
+    jobs: list[tuple[str, dict[str, Any]]] = []
+    for name, construction in registry.CONSTRUCTIONS.items():
+        jobs.append((name, {}))
+        if construction.kind == "circle":
+            jobs.append((name, {"solid": "extrude", "height": 2.0}))
+            jobs.append((name, {"solid": "torus", "major_radius": 3.0}))
+        elif name == "cubic-semicircle":
+            jobs.append((name, {"solid": "revolve"}))
+    for kind in ("nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone"):
+        jobs.append(("circle", {"solid": kind, "height": 2.0, "major_radius": 3.0}))
+    reports = []
+    for index, (name, options) in enumerate(jobs):
+        label = name + (f"-{options['solid']}" if "solid" in options else "")
+        if progress:
+            progress(index, len(jobs), label)
+        stl = folder / f"{label}.stl" if "solid" in options else None
+        png = folder / "figures" / f"{name}.png" if "solid" not in options else None
+        report = build(name, folder / f"{label}.step", stl=stl, png=png, timestamp=GALLERY_TIMESTAMP, **options)
+        report["label"] = label
+        reports.append(report)
+    if progress:
+        progress(len(jobs), len(jobs), "README.md")
+    _gallery_readme(folder, reports)
+    return reports
+
+
+def _gallery_readme(folder: Path, reports: list[dict[str, Any]]) -> None:
+    lines = [
+        "# rbcad gallery",
+        "",
+        "Generated by `rbcad gallery` (`scripts/demo`); every file here is rewritten identically by a second run.",
+        "Each row: one construction at radius 1 (or a solid made from it), its STEP file (17 significant digits),",
+        "and the comparison with OpenCascade's native circle or solid.",
+        "",
+        "| file | degree | poles | weights | speed ratio | certificate | edge distance | length err | recognized | solid volume err | solid area err | solid distance |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in reports:
+        cert = r["certificate"]
+        cert_text = ("exact 0" if cert["is_zero"] else "exact NONZERO") if cert["exact"] else f"float {cert['relative']:.1e}"
+        solid = r.get("solid")
+        solid_cells = (
+            f"{solid['volume_rel_error']:.1e} | {solid['area_rel_error']:.1e} | {max(solid['max_distance'], solid['max_distance_native']):.1e}"
+            if solid
+            else "| |"
+        )
+        edge = r["edge"]
+        lines.append(
+            f"| [{r['label']}]({r['label']}.step) | {r['degree']} | {r['poles']} | {r['weight_range'][0]:.4g} .. {r['weight_range'][1]:.4g} | "
+            f"{r['speed_ratio']:.7f} | {cert_text} | {max(edge['max_distance'], edge['max_distance_native']):.1e} | "
+            f"{edge['length_rel_error']:.1e} | {'yes' if edge['recognized'] else 'NO'} | {solid_cells} |"
+        )
+    lines += ["", "## Pictures", ""]
+    for r in reports:
+        if "png" in r:
+            lines.append(f"![{r['construction']}](figures/{r['construction']}.png)")
+    text = "\n".join(lines) + "\n"
+    target = folder / "README.md"
+    tmp = target.with_suffix(".md.tmp")
+    tmp.write_text(text)
+    tmp.replace(target)
+

@@ -1,0 +1,159 @@
+"""What a STEP file's geometry is: every rational B-spline edge tested for being a circle.
+
+Used by ``rbcad check``.  Each distinct edge entity is counted once (however
+many faces share it and however many times an assembly places it: shapes are
+compared without their locations); lengths are in mm whatever unit the file
+uses (OpenCascade's reader converts; ``file_unit`` says what the file had).
+Rational 2-D pcurves are counted from the file's entities
+(:mod:`rbcad.steptext`), apart from the 3-D curves.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..recognize import DEFAULT_TOL, classify_circle
+from ..steptext import length_unit, rational_curve_dimensions
+from .curves import curve_of_edge, from_geom
+
+__all__ = ["inspect_step", "SCHEMA_VERSION"]
+
+#: Version of the JSON document ``rbcad check --json`` prints (see docs in rbcad.cli).
+SCHEMA_VERSION = 1
+
+
+def _unlocated(shape: Any) -> Any:
+    from OCP.TopLoc import TopLoc_Location
+
+    return shape.Located(TopLoc_Location())
+
+
+def _distinct(shape: Any, kind: Any, downcast: Any) -> list[Any]:
+    from OCP.TopExp import TopExp_Explorer
+
+    from ._compat import IndexedMapOfShape
+
+    seen = IndexedMapOfShape()
+    out = []
+    explorer = TopExp_Explorer(shape, kind)
+    while explorer.More():
+        bare = _unlocated(explorer.Current())
+        if not seen.Contains(bare):
+            seen.Add(bare)
+            out.append(downcast(explorer.Current()))
+        explorer.Next()
+    return out
+
+
+def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
+    """The check report of one STEP file as a JSON-ready dict (schema version :data:`SCHEMA_VERSION`)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
+    from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+    from OCP.TopoDS import TopoDS
+
+    from ..io import import_step
+    from ._compat import topods_edge
+
+    source = Path(path)
+    shapes = import_step(source)
+    face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
+    curves = []
+    native_circles = 0
+    native_radii: set[float] = set()
+    other_curves = 0
+    seen_edges: list[Any] = []
+    for item in shapes:
+        seen_edges.extend(_distinct(item.shape, TopAbs_EDGE, topods_edge))
+    for edge in seen_edges:
+        try:
+            geom, first, last = curve_of_edge(edge)
+        except Exception:
+            continue
+        if isinstance(geom, Geom_Circle):
+            native_circles += 1
+            native_radii.add(float(f"{geom.Radius():.12g}"))
+            continue
+        if not (isinstance(geom, Geom_BSplineCurve) and geom.IsRational()):
+            other_curves += 1
+            continue
+        spline = from_geom(geom)
+        lo, hi = (float(v) for v in spline.domain)
+        if first > lo or last < hi:  # the edge uses part of the curve
+            spline = _trimmed(spline, first, last)
+        fit = classify_circle(spline, tol)
+        entry = fit.as_dict()
+        entry["degree"] = spline.degree
+        entry["poles"] = int(geom.NbPoles())
+        curves.append(entry)
+    surfaces = []
+    for item in shapes:
+        for face in _distinct(item.shape, TopAbs_FACE, face_of):
+            surface = (getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface)(face)
+            if isinstance(surface, Geom_BSplineSurface):
+                size = _face_size(face)
+                analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(tol * size)
+                kind = _surface_kind(analytic)
+                surfaces.append({"rational": bool(surface.IsURational() or surface.IsVRational()), "status": kind})
+    text = source.read_text(errors="replace")
+    pcurves = sum(1 for d in rational_curve_dimensions(text) if d == 2)
+    summary = {
+        "exact": sum(1 for c in curves if c["status"] == "exact"),
+        "near": sum(1 for c in curves if c["status"] == "near"),
+        "not_circle": sum(1 for c in curves if c["status"] == "not_circle"),
+        "pcurves": pcurves,
+        "native_circles": native_circles,
+        "native_circle_radii": sorted(native_radii),
+        "other_curves": other_curves,
+        "bspline_surfaces": len(surfaces),
+        "surfaces_exact": {k: sum(1 for s in surfaces if s["status"] == k) for k in ("cylinder", "cone", "sphere", "torus", "plane")},
+    }
+    return {
+        "file": str(source),
+        "file_unit": length_unit(text),
+        "length_unit": "mm",
+        "tolerance": tol,
+        "summary": summary,
+        "curves": curves,
+        "surfaces": surfaces,
+    }
+
+
+def _trimmed(spline: Any, first: float, last: float) -> Any:
+    """The part of ``spline`` between ``first`` and ``last`` (exact knot insertion)."""
+    from ..bspline import RationalBSpline
+
+    lo, hi = (float(v) for v in spline.domain)
+    current = spline.clamped() if spline.is_periodic else spline
+    for u in (first, last):
+        if lo < u < hi:
+            s = sum(1 for k in current.knots if k == u)
+            if s < current.degree:
+                current = current.insert_knot(u, current.degree - s)
+    pieces = current.beziers()
+    intervals = current.bezier_intervals()
+    keep = [(p, a, b) for p, (a, b) in zip(pieces, intervals) if float(a) >= first - 1e-15 and float(b) <= last + 1e-15]
+    return RationalBSpline.from_beziers([p for p, _, _ in keep], [float(keep[0][1])] + [float(b) for _, _, b in keep])
+
+
+def _face_size(face: Any) -> float:
+    from ..compare import _box_size
+
+    return max(_box_size(face), 1e-300)
+
+
+def _surface_kind(analytic: Any) -> str:
+    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Plane, Geom_SphericalSurface, Geom_ToroidalSurface
+
+    for cls, name in (
+        (Geom_CylindricalSurface, "cylinder"),
+        (Geom_ConicalSurface, "cone"),
+        (Geom_SphericalSurface, "sphere"),
+        (Geom_ToroidalSurface, "torus"),
+        (Geom_Plane, "plane"),
+    ):
+        if isinstance(analytic, cls):
+            return name
+    return "other"

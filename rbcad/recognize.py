@@ -1,0 +1,91 @@
+r"""Is a rational curve a circle?  Fit and measure (pure maths, no OpenCascade).
+
+:func:`classify_circle` samples the curve densely (64 points per Bézier span),
+fits the plane (SVD of the centred samples) and the circle in it (algebraic
+least squares, exact for points on a circle), and measures the largest
+relative deviation of the samples from that circle, in the plane and out of
+it:
+
+.. math:: \delta = \max_k \sqrt{(|p_k - c|_{\parallel} - r)^2 + h_k^2}\,/\,r .
+
+``exact`` when :math:`\delta \le` ``tol``, ``near`` when :math:`\delta \le`
+``near_tol``, otherwise ``not_circle``.  The default ``tol = 1e-9`` is
+justified by real files: exporters print 11–12 significant digits, so an
+exact circle read back from them deviates by up to ~1e-10 of its radius;
+1e-9 leaves a factor 10 and is still far below any modelling tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from ._curve import float_domain
+from .bspline import RationalBSpline
+
+__all__ = ["CircleFit", "classify_circle", "DEFAULT_TOL", "NEAR_TOL"]
+
+DEFAULT_TOL = 1e-9
+NEAR_TOL = 1e-3
+
+
+@dataclass(frozen=True)
+class CircleFit:
+    """The verdict on one curve (lengths in the curve's units, sweep in radians)."""
+
+    status: str  # "exact", "near" or "not_circle"
+    radius: float | None
+    center: tuple[float, float, float] | None
+    normal: tuple[float, float, float] | None
+    sweep: float | None
+    max_rel_deviation: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def classify_circle(curve: Any, tol: float = DEFAULT_TOL, near_tol: float = NEAR_TOL, per_span: int = 64) -> CircleFit:
+    """Fit a circle to ``curve`` (2-D or 3-D RationalBezier / RationalBSpline) and classify it."""
+    lo, hi = float_domain(curve)
+    spans = curve.bezier_intervals() if isinstance(curve, RationalBSpline) else [(0.0, 1.0)]
+    u = np.unique(np.concatenate([np.linspace(float(a), float(b), per_span + 1) for a, b in spans]))
+    u = u[(u >= lo) & (u <= hi)]
+    points = np.asarray(curve(u), dtype=float)
+    if points.shape[1] == 2:
+        points = np.c_[points, np.zeros(points.shape[0])]
+    centroid = points.mean(axis=0)
+    extent = float(np.max(np.linalg.norm(points - centroid, axis=1)))
+    if not np.isfinite(extent) or extent == 0:
+        return CircleFit("not_circle", None, None, None, None, math.inf)
+    _, sigma, vt = np.linalg.svd(points - centroid)
+    normal = vt[2]
+    x_axis, y_axis = vt[0], vt[1]
+    local = (points - centroid) @ np.c_[x_axis, y_axis]
+    matrix = np.c_[2 * local, np.ones(local.shape[0])]
+    rhs = (local**2).sum(axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
+    r2 = c + a * a + b * b
+    if not r2 > 0:
+        return CircleFit("not_circle", None, None, None, None, math.inf)
+    radius = math.sqrt(r2)
+    if radius > 1e6 * extent:  # a straight line fits a huge circle
+        return CircleFit("not_circle", None, None, None, None, math.inf)
+    center = centroid + a * x_axis + b * y_axis
+    rel = points - center
+    height = rel @ normal
+    planar = np.linalg.norm(rel - height[:, None] * normal, axis=1)
+    deviation = float(np.max(np.hypot(planar - radius, height)) / radius)
+    angles = np.unwrap(np.arctan2(rel @ y_axis, rel @ x_axis))
+    closed = np.linalg.norm(points[0] - points[-1]) <= max(tol, 1e-12) * radius * 10
+    sweep = 2 * math.pi if closed else float(abs(angles[-1] - angles[0]))
+    # orient the normal by the direction of travel (counter-clockwise about it)
+    if angles[-1] < angles[0]:
+        normal = -normal
+    status = "exact" if deviation <= tol else ("near" if deviation <= near_tol else "not_circle")
+    if status == "not_circle":
+        return CircleFit(status, None, None, None, None, deviation)
+    clean = tuple(float(v) + 0.0 for v in normal)
+    return CircleFit(status, radius, tuple(float(v) for v in center), clean, sweep, deviation)  # type: ignore[arg-type]

@@ -1,0 +1,54 @@
+"""A little reading of STEP (ISO 10303-21) text without OpenCascade: units and curve entities.
+
+Only what ``rbcad check`` needs and OpenCascade's reader hides: the file's
+length unit (the reader converts everything to mm) and the number of rational
+B-spline curves whose control points are 2-D (pcurves, which the reader may
+rebuild or drop).
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["entities", "length_unit", "rational_curve_dimensions"]
+
+_ENTITY = re.compile(r"#(\d+)\s*=\s*(.*?);\s*(?=#\d+\s*=|ENDSEC)", re.S)
+
+
+def entities(text: str) -> dict[int, str]:
+    """``{id: body}`` of every instance in the DATA section (strings are not unescaped)."""
+    data = text.split("DATA;", 1)[-1]
+    return {int(m.group(1)): " ".join(m.group(2).split()) for m in _ENTITY.finditer(data)}
+
+
+def length_unit(text: str) -> str:
+    """The file's length unit: INCH, FOOT, MILLIMETRE, METRE, ... or "unknown"."""
+    match = re.search(r"CONVERSION_BASED_UNIT\s*\(\s*'(INCH|FOOT|YARD|MILE)'", text)
+    if match:
+        return match.group(1)
+    prefix = re.search(r"LENGTH_UNIT\s*\(\s*\)\s*NAMED_UNIT\s*\(\s*\*\s*\)\s*SI_UNIT\s*\(\s*\.(\w+)\.\s*,\s*\.METRE\.", text) or re.search(
+        r"SI_UNIT\s*\(\s*\.(\w+)\.\s*,\s*\.METRE\.\s*\)", text
+    )
+    if prefix:
+        names = {"MILLI": "MILLIMETRE", "CENTI": "CENTIMETRE", "DECI": "DECIMETRE", "KILO": "KILOMETRE", "MICRO": "MICROMETRE"}
+        return names.get(prefix.group(1), prefix.group(1) + "METRE")
+    if re.search(r"SI_UNIT\s*\(\s*\$\s*,\s*\.METRE\.\s*\)", text):
+        return "METRE"
+    return "unknown"
+
+
+def rational_curve_dimensions(text: str) -> list[int]:
+    """For every rational B-spline curve entity, the dimension (2 or 3) of its control points."""
+    table = entities(text)
+    dims = []
+    for body in table.values():
+        if "RATIONAL_B_SPLINE_CURVE" not in body:
+            continue
+        match = re.search(r"B_SPLINE_CURVE\s*\(\s*\d+\s*,\s*\(\s*#(\d+)", body)
+        if not match:
+            continue
+        point = table.get(int(match.group(1)), "")
+        coordinates = re.search(r"CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(([^)]*)\)", point)
+        if coordinates:
+            dims.append(len([c for c in coordinates.group(1).split(",") if c.strip()]))
+    return dims
