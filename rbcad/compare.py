@@ -271,10 +271,11 @@ def _max_distance_to(points: np.ndarray, shape: Any) -> float:
     from OCP.TopoDS import TopoDS
 
     from .occ._compat import topods_edge
+    from .occ.measure import box_size
 
     face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
     surface_of = getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface
-    size = _box_size(shape)
+    size = box_size(shape)
     tolerance = 1e-13 * size
     faces = []
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
@@ -342,13 +343,3 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
         max_distance_native=_max_distance_to(_face_samples(theirs, native_samples), ours),
         valid=bool(BRepCheck_Analyzer(ours).IsValid()) and v > 0,
     )
-
-
-def _box_size(shape: Any) -> float:
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepBndLib import BRepBndLib
-
-    box = Bnd_Box()
-    (getattr(BRepBndLib, "Add_s", None) or BRepBndLib.Add)(shape, box, False)
-    low, high = box.CornerMin(), box.CornerMax()
-    return float(max(high.X() - low.X(), high.Y() - low.Y(), high.Z() - low.Z()))

@@ -177,7 +177,7 @@ def _solid(kind: str, construction: registry.Construction, curve: Any, radius: f
         origin_t, xdir, n = _frame(origin, normal)
         face = planar_face(curve.scale(radius).place(origin_t, xdir, n))
         prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * height)))
-        return solids.check_solid(solids._one_solid(prism.Shape())), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
+        return solids.check_solid(solids.one_solid(prism.Shape())), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
     if kind == "revolve":
         if closed or not _is_semicircle(curve):
             raise ShapeError(f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {construction.name} is not one")

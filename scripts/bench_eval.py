@@ -115,13 +115,14 @@ def main() -> int:
     parser.add_argument("--points", type=int, default=1_000_000, help="parameters per degree (default 10^6)")
     parser.add_argument("--repeat", type=int, default=5, help="repetitions, median reported (default 5)")
     parser.add_argument("--degrees", default="2-12", help="degree range, e.g. 2-12 or 5")
+    parser.add_argument("--json", default=None, help="also write the measured rates to this JSON file")
     args = parser.parse_args()
     lo, _, hi = args.degrees.partition("-")
     degrees = range(int(lo), int(hi or lo) + 1)
     rng = np.random.default_rng(20261212)
     t = rng.uniform(0.0, 1.0, args.points)
 
-    print("# Evaluation throughput (points per second)")
+    print("## 3. Evaluation throughput (points per second)")
     print()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} {platform.python_version()}")
     print(
@@ -134,6 +135,7 @@ def main() -> int:
     print(header)
     print("|---|---|---|---|---|---|---|---|")
     ratios = {}
+    measured: dict[str, dict[str, float | None]] = {}
     for degree in degrees:
         rows, knots = make_curve(degree, rng)
         bezier = rbcad.RationalBezier.from_homogeneous(rows)
@@ -159,10 +161,16 @@ def main() -> int:
         available = [r for r in rates.values() if r]
         ratio = rate_bezier / max(available) if available else float("nan")
         ratios[degree] = ratio
+        measured[str(degree)] = {"rbcad Bezier": rate_bezier, "rbcad B-spline": rate_spline, **rates}
         cells = [f"{r:.3g}" if r else "missing" for r in rates.values()]
         print(f"| {degree} | {rate_bezier:.3g} | {rate_spline:.3g} | " + " | ".join(cells) + f" | {ratio:.1f}x | {worst:.1e} |")
     print()
     print("max diff: largest |peer - rbcad| over the shared parameters, relative to the largest coordinate.")
+    if args.json:
+        import json
+
+        with open(args.json, "w") as handle:
+            json.dump(measured, handle, indent=1)
     if 5 in ratios:
         print(f"headline: at degree 5 rbcad evaluates {ratios[5]:.1f}x as many points per second as the fastest peer (target >= 10x)")
     return 0

@@ -139,9 +139,9 @@ def _trimmed(spline: Any, first: float, last: float) -> Any:
 
 
 def _face_size(face: Any) -> float:
-    from ..compare import _box_size
+    from .measure import box_size
 
-    return max(_box_size(face), 1e-300)
+    return max(box_size(face), 1e-300)
 
 
 def _surface_kind(analytic: Any) -> str:

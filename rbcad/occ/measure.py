@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import OpenCascadeError
 
-__all__ = ["face_area", "area", "volume"]
+__all__ = ["face_area", "area", "volume", "box_size"]
 
 #: Gauss–Legendre points per continuity interval (exact for polynomials of degree 63).
 ORDER = 32
@@ -134,3 +134,14 @@ def volume(shape: Any) -> float:
     except Exception as exc:
         raise OpenCascadeError(f"volume integration failed: {type(exc).__name__}: {exc}") from exc
     return float(props.Mass())
+
+
+def box_size(shape: Any) -> float:
+    """The largest side of the shape's axis-aligned bounding box."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    (getattr(BRepBndLib, "Add_s", None) or BRepBndLib.Add)(shape, box, False)
+    low, high = box.CornerMin(), box.CornerMax()
+    return float(max(high.X() - low.X(), high.Y() - low.Y(), high.Z() - low.Z()))

@@ -26,7 +26,7 @@ from .faces import planar_face
 from .measure import volume
 from .surfaces import surface_face
 
-__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "placed", "washer", "elbow", "plate_with_holes"]
+__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "one_solid", "placed", "washer", "elbow", "plate_with_holes"]
 
 
 def _positive(name: str, value: Any) -> float:
@@ -56,10 +56,11 @@ def _revolve_face(face: Any, angle: float = 2 * math.pi) -> Any:
     maker.Build()
     if not maker.IsDone():
         raise OpenCascadeError("BRepPrimAPI_MakeRevol failed")
-    return _one_solid(maker.Shape())
+    return one_solid(maker.Shape())
 
 
-def _one_solid(shape: Any) -> Any:
+def one_solid(shape: Any) -> Any:
+    """The first ``TopoDS_Solid`` inside ``shape`` (an rbcad error if there is none)."""
     from OCP.TopAbs import TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopoDS import TopoDS
@@ -106,7 +107,7 @@ def _sew(faces: list[Any], tolerance: float) -> Any:
         raise OpenCascadeError("BRepBuilderAPI_MakeSolid failed")
     fixer = ShapeFix_Solid(maker.Solid())
     fixer.Perform()
-    return _one_solid(fixer.Solid())
+    return one_solid(fixer.Solid())
 
 
 def check_solid(solid: Any) -> Any:
@@ -142,7 +143,7 @@ def placed(shape: Any, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> A
         return shape
     move = gp_Trsf()
     move.SetDisplacement(gp_Ax3(), gp_Ax3(gp_Pnt(*o), gp_Dir(*d)))
-    return _one_solid(BRepBuilderAPI_Transform(shape, move, True).Shape())
+    return one_solid(BRepBuilderAPI_Transform(shape, move, True).Shape())
 
 
 def _segment(a: tuple[float, float], b: tuple[float, float]) -> RationalBezier:
@@ -158,7 +159,7 @@ def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = Fal
 
         face = planar_face(_circle(degree, r).place((0, 0, 0), (1, 0, 0), (0, 0, 1)))
         maker = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, h))
-        return placed(check_solid(_one_solid(maker.Shape())), origin, direction)
+        return placed(check_solid(one_solid(maker.Shape())), origin, direction)
     circle = _single_span_circle(degree)
     faces = [
         surface_face(revolve(_segment((r, 0), (r, h)), circle)),
@@ -232,7 +233,7 @@ def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree
         raise ParameterRangeError(f"inner_radius must be < outer_radius, got {small!r} >= {big!r}")
     frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
     face = planar_face(_circle(degree, big).place(*frame), [_circle(degree, small).place(*frame)])
-    return check_solid(_one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
+    return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
 
 
 def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: float | None = None, degree: int = 6) -> Any:
@@ -293,11 +294,11 @@ def plate_with_holes(
         cut.Build()
         if not cut.IsDone():
             raise OpenCascadeError("the boolean cut of the native holes failed")
-        return check_solid(_one_solid(cut.Shape()))
+        return check_solid(one_solid(cut.Shape()))
     corners = [(0.0, 0.0), (a, 0.0), (a, b), (0.0, b), (0.0, 0.0)]
     outline = RationalBSpline.from_beziers([_segment(p, q) for p, q in zip(corners, corners[1:])])
     frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
     hole = _circle(degree, r)
     holes = [hole.translate([x, y]).place(*frame) for x, y in centres]
     face = planar_face(outline.place(*frame), holes)
-    return check_solid(_one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
+    return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
