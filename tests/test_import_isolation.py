@@ -5,9 +5,13 @@ import sys
 
 
 def test_import_rbcad_loads_no_cad_library():
+    """The maths layer (and the command's module) import neither OCP nor build123d/CadQuery, nor the
+    optional plotting, meshing or optimisation libraries; those load only when used."""
     code = (
         "import sys, rbcad, rbcad.bezier, rbcad.bspline, rbcad.bernstein, rbcad.selfcheck, rbcad.cli\n"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in {'OCP', 'build123d', 'cadquery', 'matplotlib', 'trimesh'})\n"
+        "import rbcad.circles, rbcad.analysis, rbcad.theory, rbcad.composition, rbcad.surface, rbcad.recognize\n"
+        "import rbcad.steptext, rbcad.registry, rbcad.plot, rbcad.jobs\n"
+        "bad = sorted(m for m in sys.modules if m.split('.')[0] in {'OCP', 'build123d', 'cadquery', 'matplotlib', 'trimesh', 'scipy'})\n"
         "print(','.join(bad))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
