@@ -14,7 +14,7 @@ import numpy as np
 from ._curve import float_domain
 from ._hazmat import bernstein as _bernstein
 from ._hazmat.exact import exact_array, is_exact, to_float_array
-from ._validate import as_rows, integer
+from ._validate import as_rows, integer, positive_float
 from .bezier import RationalBezier
 from .bspline import JointContinuity, RationalBSpline
 from .errors import NotPlanarError, ShapeError
@@ -97,7 +97,7 @@ def radial_error(curve: Curve, center: Any = None, radius: float = 1.0, samples:
     """
     samples = integer("samples", samples, 3)
     c = _center(curve, center)
-    r = float(radius)
+    r = positive_float("radius", radius)
     lo, hi = float_domain(curve)
     return _refined_max(lambda t: np.abs(np.linalg.norm(curve(t) - c, axis=1) - r) / r, lo, hi, samples)
 

@@ -160,6 +160,13 @@ def implicit_certificate(surface: RationalBezierSurface, kind: str, **size: Any)
 
     Exact surfaces (with exact sizes) give exact coefficients.
     """
+    needed = {"cylinder": ("radius",), "sphere": ("radius",), "cone": ("radius1", "radius2", "height"), "torus": ("major_radius", "minor_radius")}
+    if kind not in needed:
+        raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {kind!r}")
+    missing = [name for name in needed[kind] if name not in size]
+    extra = sorted(set(size) - set(needed[kind]))
+    if missing or extra:
+        raise ParameterRangeError(f"a {kind} certificate takes the sizes {', '.join(needed[kind])}; missing {missing or 'none'}, unknown {extra or 'none'}")
     rows = surface.homogeneous
     x, y, z, w = (rows[..., k] for k in range(4))
     if not surface.is_exact:

@@ -175,3 +175,8 @@ def test_registry_lists_and_builds_every_construction():
         registry.get("nope")
     with pytest.raises(ParameterRangeError, match="has no parameter zz"):
         registry.build("quadratic-arc", zz=1)
+
+
+def test_analysis_rejects_a_bad_radius():
+    with pytest.raises(ParameterRangeError, match="radius must be > 0"):
+        analysis.radial_error(circles.circle(6), radius=0)

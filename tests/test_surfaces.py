@@ -51,3 +51,13 @@ def test_bad_surfaces():
         revolve(circles.circle(6).place(), circles.circle(6))
     with pytest.raises(Exception, match="kind must be"):
         implicit_certificate(revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5)), "ellipsoid")
+
+
+def test_certificate_sizes_are_checked():
+    from rbcad import ParameterRangeError
+
+    surface = revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5))
+    with pytest.raises(ParameterRangeError, match="takes the sizes radius; missing \\['radius'\\]"):
+        implicit_certificate(surface, "cylinder")
+    with pytest.raises(ParameterRangeError, match="unknown \\['r'\\]"):
+        implicit_certificate(surface, "sphere", radius=1, r=2)
