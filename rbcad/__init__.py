@@ -1,16 +1,19 @@
 """rbcad: exact circles and arcs as rational Bézier / NURBS curves.
 
-The core (this package's top level) needs only numpy; sympy is used for exact
-certificates, OpenCascade (OCP), build123d and CadQuery only by the CAD
-modules, which are imported explicitly (``import rbcad.occ``).
+Layers (each a folder): the kernel (:mod:`rbcad.kernel`), the constructions
+(:mod:`rbcad.circles`) and their measures (:mod:`rbcad.analysis`) are pure maths
+(numpy, sympy); :mod:`rbcad.occ` is everything that needs OpenCascade (OCP);
+:mod:`rbcad.build123d` and :mod:`rbcad.cadquery` adapt it to those libraries and
+:mod:`rbcad.cli` is the ``rbcad`` command.  The maths is written up in ``docs/``.
 """
 
 from __future__ import annotations
 
-from .bernstein import bernstein_basis, bernstein_elevate, bernstein_product
-from .bezier import RationalBezier
-from .bspline import JointContinuity, RationalBSpline
-from .errors import (
+from rbcad.kernel.bernstein import bernstein_basis, bernstein_elevate, bernstein_product
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import JointContinuity, RationalBSpline
+from rbcad.kernel.curve import RationalCurve
+from rbcad.errors import (
     KnotVectorError,
     NonFiniteError,
     NonPositiveWeightError,
@@ -27,6 +30,7 @@ from .errors import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "RationalCurve",
     "RationalBezier",
     "RationalBSpline",
     "JointContinuity",

@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from ._hazmat.exact import exact_array, is_sympy
-from .errors import KnotVectorError, NonFiniteError, ParameterRangeError, ShapeError
+from rbcad._hazmat.exact import exact_array, is_sympy
+from rbcad.errors import KnotVectorError, NonFiniteError, ParameterRangeError, ShapeError
 
 __all__ = ["as_rows", "as_parameters", "finite_float", "positive_float", "as_knots", "integer"]
 

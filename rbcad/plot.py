@@ -17,11 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from ._curve import float_domain
-from ._hazmat.exact import to_float_array
-from .bezier import RationalBezier
-from .bspline import RationalBSpline
-from .errors import RbcadError, ShapeError
+from rbcad.kernel.curve import float_domain
+from rbcad._hazmat.exact import to_float_array
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.errors import RbcadError, ShapeError
 
 __all__ = ["curve_figure", "speed_figure", "save"]
 

@@ -28,7 +28,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from rbcad import RationalBSpline, analysis, circles, registry
+from rbcad import RationalBSpline
+from rbcad import analysis, circles
+from rbcad.circles import registry
 
 SAMPLES = 100_001
 
@@ -229,7 +231,7 @@ def pareto_table(rows: list[tuple[str, Any, Any, Any]]) -> list[str]:
 
 def step_table() -> list[str]:
     try:
-        from rbcad.io import export_step, import_step
+        from rbcad.occ.step import export_step, import_step
         from rbcad.occ.curves import curve_of_edge, to_geom, to_topods_edge
         from rbcad.occ.shapes import edges_of
     except ImportError:

@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from rbcad.io import export_step
-from rbcad.mesh import to_trimesh
+from rbcad.occ.step import export_step
+from rbcad.occ.mesh import to_trimesh
 from rbcad.occ import solids
 
 STAMP = "2026-01-01T00:00:00"

@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Generate the constructions table and figures shown in the README.
 
-For every named construction (rbcad.registry, default parameters) and every
+For every named construction (rbcad.circles.registry, default parameters) and every
 circle(degree) for degree 2..12, measure degree, poles, spans, weight range,
 speed ratio, radial error and the exactness certificate (exact when the
 construction can be built with exact=True), then write
@@ -20,7 +20,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from rbcad import RationalBSpline, analysis, circles, registry
+from rbcad import RationalBSpline
+from rbcad import analysis, circles
+from rbcad.circles import registry
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPORTS = ROOT / "exports"

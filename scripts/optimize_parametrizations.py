@@ -2,14 +2,14 @@
 """Compute the optimal (minimax speed ratio) parametrizations stored in rbcad/data/.
 
 For every even degree 2k = 4..12 this minimises the speed ratio
-max|C'| / min|C'| of the composed circle (rbcad.composition) over the free
+max|C'| / min|C'| of the composed circle (rbcad.circles.composition) over the free
 symmetric coefficients of N and D, for the full circle and for arcs of sweep
 1, 2, ..., 359 degrees, subject to all weights >= MARGIN * max weight where
 that is possible (degree 4 full circles cannot have positive weights; they are
 optimised without the constraint).  Nelder-Mead (scipy) from several starts,
 warm-started along the sweep; the speed is sampled at 4001 parameters here and
 the stored ratio is re-measured with rbcad.analysis.speed_ratio (10^5 samples,
-refined).  Output: rbcad/data/optimal_parametrizations.json (deterministic:
+refined).  Output: rbcad/circles/data/optimal_parametrizations.json (deterministic:
 same input, same file).
 
 Run: .venv/bin/python scripts/optimize_parametrizations.py
@@ -25,11 +25,12 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares, minimize
 
-from rbcad import analysis, composition
+from rbcad import analysis
+from rbcad.circles import composition
 
 MARGIN = 1e-3
 GRID = np.linspace(0.0, 1.0, 4001)
-OUT = Path(__file__).resolve().parent.parent / "rbcad" / "data" / "optimal_parametrizations.json"
+OUT = Path(__file__).resolve().parent.parent / "rbcad" / "circles" / "data" / "optimal_parametrizations.json"
 
 
 def polynomials(k: int, params: np.ndarray, sweep: float | None):

@@ -12,10 +12,12 @@ import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rbcad import NonPositiveWeightError, ParameterRangeError, RationalBSpline, analysis, circles, composition
+from rbcad import NonPositiveWeightError, ParameterRangeError, RationalBSpline
+from rbcad import analysis, circles
+from rbcad.circles import composition
 
 DEGREES = list(range(2, 13))
-DATA = json.loads(files("rbcad").joinpath("data/optimal_parametrizations.json").read_text())
+DATA = json.loads(files("rbcad.circles").joinpath("data/optimal_parametrizations.json").read_text())
 
 
 @pytest.mark.parametrize("degree", DEGREES)

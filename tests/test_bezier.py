@@ -27,8 +27,8 @@ from rbcad import (
     ZeroDenominatorError,
 )
 
-from .helpers import ulps
-from .strategies import beziers, dyadic, scale_of
+from tests.helpers import ulps
+from tests.strategies import beziers, dyadic, scale_of
 
 
 def exact_points(curve: RationalBezier, ts) -> np.ndarray:

@@ -19,8 +19,8 @@ from rbcad import (
     ZeroDenominatorError,
 )
 
-from .helpers import ulps
-from .strategies import coordinate, weight
+from tests.helpers import ulps
+from tests.strategies import coordinate, weight
 
 S = np.sqrt(0.5)
 CORNERS = [(1, 0), (1, 1), (0, 1), (-1, 1), (-1, 0), (-1, -1), (0, -1), (1, -1), (1, 0)]

@@ -11,9 +11,10 @@ build123d = pytest.importorskip("build123d")
 
 from build123d import BuildLine, BuildPart, BuildSketch, Locations, Mode, Plane, Pos, extrude, make_face  # noqa: E402
 
-from rbcad import ParameterRangeError, ShapeError, circles  # noqa: E402
+from rbcad import ParameterRangeError, ShapeError  # noqa: E402
+from rbcad import circles  # noqa: E402
 from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_wire  # noqa: E402
-from rbcad.compare import compare_edge  # noqa: E402
+from rbcad.occ.compare import compare_edge  # noqa: E402
 
 
 def test_builder_mode_circle_is_exact():
@@ -109,8 +110,8 @@ def test_disc_and_annulus_faces():
 def test_build123d_solids_against_build123d_primitives():
     from build123d import Align, Cone, Cylinder, Solid, Sphere, Torus
 
-    from rbcad import solids
-    from rbcad.compare import compare_solid
+    from rbcad.build123d import solids
+    from rbcad.occ.compare import compare_solid
 
     base = (Align.CENTER, Align.CENTER, Align.MIN)
     pairs = [

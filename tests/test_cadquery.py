@@ -8,9 +8,10 @@ import pytest
 
 cq = pytest.importorskip("cadquery")
 
-from rbcad import ParameterRangeError, circles  # noqa: E402
+from rbcad import ParameterRangeError  # noqa: E402
+from rbcad import circles  # noqa: E402
 from rbcad.cadquery import arc_edge, circle_edge, to_edge, to_edges, to_wire  # noqa: E402
-from rbcad.compare import compare_edge  # noqa: E402
+from rbcad.occ.compare import compare_edge  # noqa: E402
 
 
 def test_circle_edge_is_exact_on_any_plane():
@@ -53,7 +54,7 @@ def test_faces():
 
 def test_cadquery_solids():
     from rbcad.cadquery import solid
-    from rbcad.compare import compare_solid
+    from rbcad.occ.compare import compare_solid
 
     sphere = solid("sphere", 2.0, nurbs=True)
     assert isinstance(sphere, cq.Solid) and sphere.isValid()

@@ -14,7 +14,8 @@ import pytest
 import sympy as sp
 
 from rbcad import NonPositiveWeightError, ParameterRangeError, ShapeError
-from rbcad import analysis, circles, registry
+from rbcad import analysis, circles
+from rbcad.circles import registry
 
 ALL = {
     "quadratic_arc(pi/2)": lambda **k: circles.quadratic_arc(np.pi / 2, **k),

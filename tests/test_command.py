@@ -116,7 +116,7 @@ def test_check_on_real_files():
 
 def test_check_finds_a_non_circle(tmp_path):
     from rbcad import RationalBezier
-    from rbcad.io import export_step
+    from rbcad.occ.step import export_step
     from rbcad.occ.curves import to_topods_edge
 
     ellipse = RationalBezier([[2, 0], [2, 1], [0, 1]], [1, 2**-0.5, 1])

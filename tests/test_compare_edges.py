@@ -14,8 +14,10 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import ParameterRangeError, ShapeError, circles, registry  # noqa: E402
-from rbcad.compare import compare_edge  # noqa: E402
+from rbcad import ParameterRangeError, ShapeError  # noqa: E402
+from rbcad import circles  # noqa: E402
+from rbcad.circles import registry  # noqa: E402
+from rbcad.occ.compare import compare_edge  # noqa: E402
 from rbcad.occ.curves import to_topods_edge  # noqa: E402
 
 UNIT = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
@@ -94,7 +96,7 @@ def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
 
 def test_trap_step_reader_makes_closed_curves_periodic(tmp_path):
     """OpenCascade's STEP reader returns a closed clamped B-spline as a periodic one (same curve)."""
-    from rbcad.io import export_step, import_step
+    from rbcad.occ.step import export_step, import_step
     from rbcad.occ.curves import curve_of_edge
     from rbcad.occ.shapes import edges_of
 

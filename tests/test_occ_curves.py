@@ -16,7 +16,9 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import RationalBezier, RationalBSpline, ShapeError, ZeroDenominatorError, circles, registry  # noqa: E402
+from rbcad import RationalBezier, RationalBSpline, ShapeError, ZeroDenominatorError  # noqa: E402
+from rbcad import circles  # noqa: E402
+from rbcad.circles import registry  # noqa: E402
 from rbcad.occ import curves  # noqa: E402
 from rbcad.occ._compat import OCP_COLLECTIONS, Array1OfInteger, Array1OfPnt, Array1OfReal  # noqa: E402
 

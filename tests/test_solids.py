@@ -15,7 +15,7 @@ import pytest
 pytest.importorskip("OCP")
 
 from rbcad import RbcadError  # noqa: E402
-from rbcad.compare import compare_solid  # noqa: E402
+from rbcad.occ.compare import compare_solid  # noqa: E402
 from rbcad.occ import solids  # noqa: E402
 
 
@@ -84,7 +84,7 @@ def test_everyday_parts_equal_their_native_versions():
 @pytest.mark.parametrize("name", ["cylinder", "sphere", "torus", "cone"])
 @pytest.mark.parametrize("nurbs", [False, True])
 def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path):
-    from rbcad.io import export_step, import_step
+    from rbcad.occ.step import export_step, import_step
 
     ours, theirs = CASES[name]
     path = export_step({name: ours(1.0, nurbs)}, tmp_path / f"{name}.step", "AP242")
@@ -95,7 +95,7 @@ def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path):
 
 def test_mesh_volume_converges_and_is_watertight(tmp_path):
     pytest.importorskip("trimesh")
-    from rbcad.mesh import export_mesh, to_trimesh
+    from rbcad.occ.mesh import export_mesh, to_trimesh
 
     solid = solids.cylinder(2, 5, nurbs=True)
     exact = math.pi * 4 * 5

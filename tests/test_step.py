@@ -7,8 +7,10 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import ShapeError, StepError, analysis, circles, registry  # noqa: E402
-from rbcad.io import export_step, import_step, step_reals  # noqa: E402
+from rbcad import ShapeError, StepError  # noqa: E402
+from rbcad import analysis, circles  # noqa: E402
+from rbcad.circles import registry  # noqa: E402
+from rbcad.occ.step import export_step, import_step, step_reals  # noqa: E402
 from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge  # noqa: E402
 from rbcad.occ.shapes import edges_of  # noqa: E402
 

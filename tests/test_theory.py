@@ -3,7 +3,8 @@
 import numpy as np
 import sympy as sp
 
-from rbcad import RationalBezier, theory
+from rbcad import RationalBezier
+from rbcad.analysis import theory
 
 
 def test_corrected_quartic_family_is_a_circle_identically():

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .exact import is_exact, ratio
+from rbcad._hazmat.exact import is_exact, ratio
 
 __all__ = [
     "basis_matrix",

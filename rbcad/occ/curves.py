@@ -16,12 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from .._hazmat.bspline import distinct
-from .._hazmat.exact import to_float_array
-from ..bezier import RationalBezier
-from ..bspline import RationalBSpline
-from ..errors import OpenCascadeError, ShapeError, ZeroDenominatorError
-from ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
+from rbcad._hazmat.bspline import distinct
+from rbcad._hazmat.exact import to_float_array
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.errors import OpenCascadeError, ShapeError, ZeroDenominatorError
+from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
 
 __all__ = ["as_spline", "positive_weights", "to_geom", "from_geom", "to_topods_edge", "curve_of_edge"]
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from ..analysis import plane_of
-from ..bezier import RationalBezier
-from ..bspline import RationalBSpline
-from ..errors import NotPlanarError, OpenCascadeError, ShapeError
-from .curves import as_spline, to_topods_edge
+from rbcad.analysis.measures import plane_of
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.errors import NotPlanarError, OpenCascadeError, ShapeError
+from rbcad.occ.curves import as_spline, to_topods_edge
 
 __all__ = ["closed_wire", "planar_face"]
 

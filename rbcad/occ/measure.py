@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import OpenCascadeError
+from rbcad.errors import OpenCascadeError
 
 __all__ = ["face_area", "area", "volume", "box_size"]
 
@@ -34,7 +34,7 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
 def _intervals(adaptor: Any, count: Any, fill: Any, first: float, last: float) -> np.ndarray:
     from OCP.GeomAbs import GeomAbs_C2
 
-    from ._compat import Array1OfReal
+    from rbcad.occ._compat import Array1OfReal
 
     n = count(GeomAbs_C2)
     if n <= 1:
@@ -54,7 +54,7 @@ def _planar_area(face: Any, plane: Any) -> float:
     from OCP.gp import gp_Pnt, gp_Vec
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
     from OCP.TopExp import TopExp_Explorer
-    from ._compat import topods_edge
+    from rbcad.occ._compat import topods_edge
 
     position = plane.Position()
     origin = np.array(position.Location().Coord())

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
-from ..errors import ShapeError
+from rbcad.errors import ShapeError
 
 __all__ = ["unwrap", "edges_of"]
 
@@ -25,7 +25,7 @@ def edges_of(shape: Any) -> Iterator[Any]:
     """Every distinct ``TopoDS_Edge`` of ``shape`` (shared edges once)."""
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp
-    from ._compat import IndexedMapOfShape, topods_edge
+    from rbcad.occ._compat import IndexedMapOfShape, topods_edge
 
     edge_map = IndexedMapOfShape()
     mapper = getattr(TopExp, "MapShapes_s", None) or TopExp.MapShapes

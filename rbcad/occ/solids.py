@@ -17,14 +17,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .. import circles
-from .._validate import finite_float, integer
-from ..bezier import RationalBezier
-from ..errors import OpenCascadeError, ParameterRangeError
-from ..surface import revolve
-from .faces import planar_face
-from .measure import volume
-from .surfaces import surface_face
+from rbcad import circles
+from rbcad._validate import finite_float, integer
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.errors import OpenCascadeError, ParameterRangeError
+from rbcad.kernel.surface import revolve
+from rbcad.occ.faces import planar_face
+from rbcad.occ.measure import volume
+from rbcad.occ.surfaces import surface_face
 
 __all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "one_solid", "placed", "washer", "elbow", "plate_with_holes"]
 
@@ -176,7 +176,7 @@ def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurb
     if r2 < 0:
         raise ParameterRangeError(f"radius2 must be >= 0, got {radius2!r}")
     if not nurbs:
-        from ..bspline import RationalBSpline
+        from rbcad.kernel.bspline import RationalBSpline
 
         outline = RationalBSpline.from_beziers(
             [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
@@ -198,7 +198,7 @@ def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bo
         raise ParameterRangeError("profile_degree must be >= 3: a quadratic arc cannot span 180 degrees with positive weights")
     meridian = circles.arc(math.pi, profile_degree).scale(r)  # from (0, -r) through (r, 0) to (0, r)
     if not nurbs:
-        from ..bspline import RationalBSpline
+        from rbcad.kernel.bspline import RationalBSpline
 
         outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
         face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
@@ -273,8 +273,8 @@ def plate_with_holes(
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
 
-    from ..bspline import RationalBSpline
-    from ._compat import ListOfShape
+    from rbcad.kernel.bspline import RationalBSpline
+    from rbcad.occ._compat import ListOfShape
 
     a, b, t, r = (_positive(n, v) for n, v in (("length", length), ("width", width), ("thickness", thickness), ("hole_radius", hole_radius)))
     nr, nc = integer("rows", rows, 1), integer("columns", columns, 1)

@@ -6,10 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from .._hazmat.exact import to_float_array
-from ..errors import NonPositiveWeightError, OpenCascadeError
-from ..surface import RationalBezierSurface
-from ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
+from rbcad._hazmat.exact import to_float_array
+from rbcad.errors import NonPositiveWeightError, OpenCascadeError
+from rbcad.kernel.surface import RationalBezierSurface
+from rbcad.occ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
 
 __all__ = ["to_geom_surface", "surface_face"]
 

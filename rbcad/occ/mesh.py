@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import finite_float
-from .errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError
-from .occ.shapes import unwrap
+from rbcad._validate import finite_float
+from rbcad.errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError
+from rbcad.occ.shapes import unwrap
 
 __all__ = ["to_trimesh", "export_mesh"]
 

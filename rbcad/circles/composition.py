@@ -32,9 +32,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._hazmat import bernstein as _bernstein
-from ._hazmat.exact import exact_array
-from .bezier import RationalBezier
+from rbcad._hazmat import bernstein as _bernstein
+from rbcad._hazmat.exact import exact_array
+from rbcad.kernel.bezier import RationalBezier
 
 __all__ = ["arc_polynomials", "circle_polynomials", "rows_from_polynomials", "speed_profile", "free_parameter_count"]
 

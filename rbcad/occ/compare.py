@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import as_rows, finite_float, integer
-from .errors import OpenCascadeError, ParameterRangeError, ShapeError
-from .occ.shapes import edges_of
+from rbcad._validate import as_rows, finite_float, integer
+from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.occ.shapes import edges_of
 
 __all__ = ["EdgeComparison", "compare_edge", "circle_frame", "SolidComparison", "compare_solid"]
 
@@ -109,7 +109,7 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
     from OCP.gp import gp_Pnt
     from OCP.ShapeAnalysis import ShapeAnalysis_Curve
 
-    from .occ.curves import curve_of_edge
+    from rbcad.occ.curves import curve_of_edge
 
     c = _vector("center", center)
     x_axis, y_axis, n = circle_frame(normal)
@@ -270,8 +270,8 @@ def _max_distance_to(points: np.ndarray, shape: Any) -> float:
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopoDS import TopoDS
 
-    from .occ._compat import topods_edge
-    from .occ.measure import box_size
+    from rbcad.occ._compat import topods_edge
+    from rbcad.occ.measure import box_size
 
     face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
     surface_of = getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface
@@ -323,8 +323,8 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
     """
     from OCP.BRepCheck import BRepCheck_Analyzer
 
-    from .occ.shapes import unwrap
-    from .occ.measure import area, volume
+    from rbcad.occ.shapes import unwrap
+    from rbcad.occ.measure import area, volume
 
     ours, theirs = unwrap(solid), unwrap(native)
     samples = integer("samples", samples, 2)

@@ -18,14 +18,14 @@ from typing import Any
 
 import cadquery as cq
 
-from . import circles
-from ._validate import finite_float, integer
-from .bezier import RationalBezier
-from .bspline import RationalBSpline
-from .errors import OpenCascadeError, ParameterRangeError, ShapeError
-from .occ.curves import to_topods_edge
+from rbcad import circles
+from rbcad._validate import finite_float, integer
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.occ.curves import to_topods_edge
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge"]
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "circle_edge", "arc_edge"]
 
 Curve = RationalBezier | RationalBSpline
 
@@ -66,7 +66,7 @@ def to_face(
     outer: Curve, holes: Any = (), center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
 ) -> cq.Face:
     """A planar ``cq.Face`` bounded by the closed ``outer`` curve, minus ``holes``."""
-    from .occ.faces import planar_face
+    from rbcad.occ.faces import planar_face
 
     placed = [_placed(c, center, normal, xdir) for c in [outer, *holes]]
     return cq.Face(planar_face(placed[0], placed[1:], split_spans=split_spans))
@@ -103,14 +103,3 @@ def arc_edge(
         raise ParameterRangeError(f"angle2 - angle1 must not be a multiple of 360 degrees, got {angle1!r}, {angle2!r}; use circle_edge")
     arc = circles.arc(math.radians(size), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
     return to_edge(arc.rotate(math.radians(a1 + size / 2)), center, normal, xdir)
-
-
-def solid(kind: str, *args: Any, **options: Any) -> cq.Solid:
-    """An rbcad solid as a ``cq.Solid``: ``kind`` is one of cylinder, cone, sphere, torus, washer, elbow,
-    plate_with_holes (the functions of :mod:`rbcad.occ.solids`, same arguments)."""
-    from .occ import solids as _solids
-
-    builders = {name: getattr(_solids, name) for name in ("cylinder", "cone", "sphere", "torus", "washer", "elbow", "plate_with_holes")}
-    if kind not in builders:
-        raise ParameterRangeError(f"kind must be one of {', '.join(builders)}, got {kind!r}")
-    return cq.Solid(builders[kind](*args, **options))

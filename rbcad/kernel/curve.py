@@ -6,16 +6,16 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from ._hazmat.exact import exact_array, is_exact, to_float_array
-from ._validate import as_rows, finite_float
-from .errors import ParameterRangeError, ShapeError
+from rbcad._hazmat.exact import exact_array, is_exact, to_float_array
+from rbcad._validate import as_rows, finite_float
+from rbcad.errors import ParameterRangeError, ShapeError
 
-__all__ = ["HomogeneousCurve", "float_domain"]
+__all__ = ["RationalCurve", "float_domain"]
 
-Self = TypeVar("Self", bound="HomogeneousCurve")
+Self = TypeVar("Self", bound="RationalCurve")
 
 
-class HomogeneousCurve:
+class RationalCurve:
     """Base of :class:`~rbcad.RationalBezier` and :class:`~rbcad.RationalBSpline`.
 
     Holds the read-only homogeneous rows :math:`(w_i b_i, w_i)` and provides
@@ -206,7 +206,7 @@ def _unit(name: str, vector: Any, dim: int) -> np.ndarray:
 
 def float_domain(curve: Any) -> tuple[float, float]:
     """``curve.domain`` as floats, or a ShapeError for anything that is not an rbcad curve."""
-    if not isinstance(curve, HomogeneousCurve):
+    if not isinstance(curve, RationalCurve):
         raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
     lo, hi = curve.domain  # type: ignore[attr-defined]
     return float(lo), float(hi)

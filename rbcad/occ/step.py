@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-from .errors import OpenCascadeError, ShapeError, StepError
-from .occ.shapes import unwrap
+from rbcad.errors import OpenCascadeError, ShapeError, StepError
+from rbcad.occ.shapes import unwrap
 
 __all__ = ["export_step", "import_step", "StepShape", "SCHEMAS", "FULL_PRECISION_FORMAT"]
 
@@ -188,7 +188,7 @@ def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
     from OCP.TDocStd import TDocStd_Document
     from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
-    from .occ._compat import LabelSequence
+    from rbcad.occ._compat import LabelSequence
 
     with _Quiet():
         reader = STEPCAFControl_Reader()

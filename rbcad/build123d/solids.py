@@ -15,7 +15,7 @@ from typing import Any
 
 from build123d import Solid
 
-from .occ import solids as _occ
+from rbcad.occ import solids as _occ
 
 __all__ = ["cylinder", "sphere", "torus", "cone", "washer", "elbow", "plate_with_holes"]
 

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from ._curve import float_domain
-from .bspline import RationalBSpline
+from rbcad.kernel.curve import float_domain
+from rbcad.kernel.bspline import RationalBSpline
 
 __all__ = ["CircleFit", "classify_circle", "DEFAULT_TOL", "NEAR_TOL"]
 

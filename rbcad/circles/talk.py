@@ -25,71 +25,14 @@ from typing import Any
 
 import numpy as np
 
-from ._exactmath import Math, wants_exact
-from ._validate import as_rows, finite_float, integer
-from .bezier import RationalBezier
-from .bspline import RationalBSpline
-from .errors import NonPositiveWeightError, ParameterRangeError, ShapeError
+from rbcad._validate import finite_float, integer
+from rbcad.circles._common import EPS, _angle, _check_positive, _rows, _simplify_rows, place
+from rbcad.circles._math import Math, wants_exact
+from rbcad.errors import ParameterRangeError
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
 
-__all__ = [
-    "quadratic_arc",
-    "quadratic_circle",
-    "quartic_circle",
-    "quintic_circle",
-    "cubic_arc",
-    "cubic_semicircle",
-    "cubic_semicircle_from_tangent",
-    "place",
-    "circle",
-    "arc",
-    "optimal_speed_ratio",
-]
-
-EPS = float(np.finfo(float).eps)
-
-
-def place(curve: Any, radius: Any = 1, center: Any = (0, 0)) -> Any:
-    """Scale a unit-circle curve by ``radius`` (> 0) and move it to ``center`` (a 2-vector)."""
-    r = _radius(radius)
-    c = as_rows("center", center, ndim=1)
-    if c.shape[0] != 2:
-        raise ShapeError(f"center must be a 2-vector (x, y), got {c.shape[0]} entries")
-    out = curve
-    if r != 1:
-        out = out.scale(r)
-    if any(v != 0 for v in c):
-        out = out.translate(c)
-    return out
-
-
-def _radius(radius: Any) -> Any:
-    if isinstance(radius, Fraction) or type(radius).__module__.startswith("sympy"):
-        if not radius > 0:
-            raise ParameterRangeError(f"radius must be > 0, got {radius}")
-        return radius
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0 and finite, got {radius!r}")
-    return int(r) if r == int(r) and isinstance(radius, int) else r
-
-
-def _angle(name: str, value: Any, low: float, high: float, m: Math, *, inclusive_high: bool = False) -> Any:
-    """Validate an angle in (low, high) and return it in the construction's arithmetic."""
-    number = finite_float(name, value)
-    ok = low < number < high or (inclusive_high and number == high)
-    if not ok:
-        bracket = "]" if inclusive_high else ")"
-        raise ParameterRangeError(f"{name} must lie in ({low!r}, {high!r}{bracket} radians, got {value!r}")
-    return m.num(value)
-
-
-def _check_positive(curve: RationalBezier, what: str, hint: str) -> None:
-    """Positive weights, with a margin of a few ulps so float rounding cannot fake positivity."""
-    w = [float(v) for v in curve.weights]
-    exact_min = min(curve.weights) if curve.is_exact else None
-    limit = 8 * EPS * max(abs(v) for v in w)
-    if (exact_min is not None and not exact_min > 0) or min(w) <= limit:
-        raise NonPositiveWeightError(f"{what}: the weights would be {[round(v, 12) for v in w]}, not all > 0; {hint}")
+__all__ = ["quadratic_arc", "quadratic_circle", "quartic_circle", "quintic_circle", "cubic_arc", "cubic_semicircle", "cubic_semicircle_from_tangent"]
 
 
 # --------------------------------------------------------------- quadratics
@@ -211,7 +154,7 @@ def _check_denominator(curve: RationalBezier, what: str) -> None:
     w = np.array([float(v) for v in curve.weights])
     n = w.shape[0] - 1
     t = np.linspace(0.0, 1.0, 4097)
-    from ._hazmat.bernstein import basis_matrix
+    from rbcad._hazmat.bernstein import basis_matrix
 
     values = basis_matrix(n, t) @ w
     if values.min() <= 0:
@@ -332,179 +275,3 @@ def cubic_semicircle_from_tangent(x_minus: Any, *, radius: Any = 1, center: Any 
     w2 = 1 / (3 * m.root(xp * xp, 3))
     rows = [[0, -1, 1], [2 * xm * w1, -w1, w1], [2 * xp * w2, w2, w2], [0, 1, 1]]
     return place(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
-
-
-# ---------------------------------------------------------------- helpers
-def _rows(rows: list[list[Any]], m: Math) -> np.ndarray:
-    if m.exact:
-        import sympy
-
-        out = np.empty((len(rows), len(rows[0])), dtype=object)
-        for i, row in enumerate(rows):
-            for j, v in enumerate(row):
-                out[i, j] = sympy.nsimplify(v) if isinstance(v, Fraction) else sympy.sympify(v)
-        return out
-    return np.array(rows, dtype=float)
-
-
-def _simplify_rows(rows: np.ndarray, m: Math) -> np.ndarray:
-    if not m.exact:
-        return np.asarray(rows, dtype=float)
-    import sympy
-
-    out = np.empty(rows.shape, dtype=object)
-    for index, v in np.ndenumerate(rows):
-        out[index] = sympy.radsimp(sympy.simplify(sympy.sympify(v)))
-    return out
-
-
-# ------------------------------------------------------------ any degree
-MAX_DEGREE = 12
-
-
-def _optimal_data() -> dict:
-    global _OPTIMAL
-    if _OPTIMAL is None:
-        import json
-        from importlib.resources import files
-
-        _OPTIMAL = json.loads(files("rbcad").joinpath("data/optimal_parametrizations.json").read_text())
-    return _OPTIMAL
-
-
-_OPTIMAL: dict | None = None
-
-
-def optimal_speed_ratio(degree: int, sweep_degrees: int | None = None) -> float:
-    """The stored speed ratio of the optimal circle (or arc of ``sweep_degrees``, a multiple of 10) of even ``degree``."""
-    data = _optimal_data()
-    if sweep_degrees is None:
-        return float(data["circle"][str(degree)]["speed_ratio"])
-    for entry in data["arc"][str(degree)]:
-        if entry["sweep_degrees"] == sweep_degrees:
-            return float(entry["speed_ratio"])
-    raise ParameterRangeError(f"no stored arc of {sweep_degrees} degrees; stored: 10, 20, ..., 350")
-
-
-def _exact_params(params: list[float], exact: bool) -> list[Any]:
-    return [Fraction(v) for v in params] if exact else list(params)
-
-
-def circle(
-    degree: int,
-    *,
-    parametrization: str = "optimal",
-    pieces: int | None = None,
-    radius: Any = 1,
-    center: Any = (0, 0),
-    exact: bool = False,
-) -> RationalBezier | RationalBSpline:
-    r"""A full circle of the given degree, with positive weights wherever the degree allows.
-
-    * ``degree`` 2 or 3: a closed spline of ``pieces`` equal arcs (default 4;
-      a single quadratic or cubic cannot close a circle), :math:`C^1`.
-    * ``degree`` 4: a single quartic; its weights include zeros (no quartic
-      full circle has all weights positive); OpenCascade needs a knot at 1/2.
-    * ``degree`` >= 5: a single span with all weights positive.
-
-    ``parametrization="optimal"`` (the default) minimises the speed ratio
-    :math:`\max|C'|/\min|C'|`: even degrees use the stored minimax optimum of
-    the composition :mod:`rbcad.composition` (``scripts/optimize_parametrizations.py``:
-    degree 4: 1.2071068, 6: 1.0043756, 8: 1.0000538, 10: 1.0000004,
-    12: 1.000000003), odd degrees the even one below, elevated.
-    ``"elevated"``: the talk's construction of lowest degree elevated
-    (quadratic/cubic splines; the talk's quartic and quintic otherwise).
-
-    With ``exact=True`` the stored coefficients are taken at their binary
-    values as Fractions, so the rows are exact rationals and the
-    certificate is exactly zero.
-    """
-    n = integer("degree", degree, 2, MAX_DEGREE)
-    if parametrization not in ("optimal", "elevated"):
-        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
-    if n <= 3:
-        k = integer("pieces", 4 if pieces is None else pieces, 3)
-        spline = quadratic_circle(k, exact=exact)
-        if n == 3:
-            spline = RationalBSpline.from_beziers([piece.elevate() for piece in spline.beziers()], spline.breakpoints()[0])
-        return place(spline, radius, center)
-    if pieces not in (None, 1):
-        raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {pieces!r}")
-    if parametrization == "elevated":
-        base = quartic_circle(0, Fraction(1, 3)) if exact else quartic_circle()
-        curve = base.elevate(n - 4)
-    else:
-        even = n - n % 2
-        params = _optimal_data()["circle"][str(even)]["params"]
-        from .composition import circle_polynomials, curve_from_polynomials
-
-        one = Fraction(1) if exact else 1.0
-        nn, dd = circle_polynomials(even // 2, _exact_params(params, exact), one)
-        curve = curve_from_polynomials(nn, dd, full=True).elevate(n - even)
-    if n >= 5:
-        _check_positive(curve, f"circle(degree={n})", "this is a bug: degree >= 5 circles have positive weights")
-    return place(curve, radius, center)
-
-
-def arc(
-    sweep: Any,
-    degree: int = 2,
-    *,
-    parametrization: str = "optimal",
-    radius: Any = 1,
-    center: Any = (0, 0),
-    allow_nonpositive: bool = False,
-    exact: bool = False,
-) -> RationalBezier:
-    r"""A circular arc of angle ``sweep`` as one Bézier span of the given degree, symmetric about +x.
-
-    * degree 2: :func:`quadratic_arc` (``sweep < pi``).
-    * degree 3: :func:`cubic_arc` with ``b = 1`` (``sweep < 4*pi/3``).
-    * degree 4..12: with ``parametrization="optimal"``, the composition of
-      :mod:`rbcad.composition` with coefficients interpolated (in the sweep)
-      from the stored optima at 10, 20, ..., 350 degrees, checked against the
-      two neighbouring optima and the best of the three kept; all weights are
-      positive for every ``sweep < 2*pi``.  Odd degrees: the even one below,
-      elevated.  ``"elevated"``: the quadratic (degree 2) or cubic arc elevated.
-
-    The arc is exact for any coefficients (the composition lies on the circle
-    identically); the parametrization is near-optimal between grid sweeps.
-    """
-    n = integer("degree", degree, 2, MAX_DEGREE)
-    if parametrization not in ("optimal", "elevated"):
-        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
-    m = Math(wants_exact(exact, sweep))
-    value = _angle("sweep", sweep, 0.0, float(2 * np.pi), m)
-    if n == 2 or (parametrization == "elevated" and float(value) < np.pi and n != 3):
-        return place(quadratic_arc(sweep, exact=exact).elevate(n - 2), radius, center)
-    if n == 3 or parametrization == "elevated":
-        return place(cubic_arc(sweep, allow_nonpositive=allow_nonpositive, exact=exact).elevate(n - 3), radius, center)
-    even = n - n % 2
-    from .composition import arc_polynomials, curve_from_polynomials, speed_profile
-
-    entries = _optimal_data()["arc"][str(even)]
-    grid = np.array([e["sweep_degrees"] for e in entries], dtype=float)
-    table = np.array([e["params"] for e in entries])
-    sweep_deg = float(np.degrees(float(value)))
-    candidates = [np.array([np.interp(sweep_deg, grid, table[:, j]) for j in range(table.shape[1])])]
-    below = int(np.clip(np.searchsorted(grid, sweep_deg) - 1, 0, len(grid) - 1))
-    candidates += [table[below], table[min(below + 1, len(grid) - 1)]]
-    tan_quarter = m.sympy_tan(value / 4) if m.exact else float(np.tan(float(value) / 4))
-    ts = np.linspace(0.0, 1.0, 2001)
-
-    def ratio(params: np.ndarray) -> float:
-        nn, dd = arc_polynomials(even // 2, float(tan_quarter), list(params))
-        if np.min(dd) <= 0:
-            return float("inf")
-        speed = speed_profile(nn, dd, ts)
-        return float(speed.max() / speed.min()) if speed.min() > 0 else float("inf")
-
-    best = min(candidates, key=ratio)
-    nn, dd = arc_polynomials(even // 2, tan_quarter, _exact_params([float(v) for v in best], m.exact))
-    curve = curve_from_polynomials(nn, dd, full=False)
-    if m.exact:
-        curve = RationalBezier.from_homogeneous(_simplify_rows(curve.homogeneous, m))
-    curve = curve.elevate(n - even)
-    if not allow_nonpositive:
-        _check_positive(curve, f"arc(sweep={sweep!r}, degree={n})", "pass allow_nonpositive=True to accept it")
-    return place(curve, radius, center)

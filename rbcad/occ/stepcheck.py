@@ -13,9 +13,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..recognize import DEFAULT_TOL, classify_circle
-from ..steptext import length_unit, rational_curve_dimensions
-from .curves import curve_of_edge, from_geom
+from rbcad.analysis.recognize import DEFAULT_TOL, classify_circle
+from rbcad.occ.steptext import length_unit, rational_curve_dimensions
+from rbcad.occ.curves import curve_of_edge, from_geom
 
 __all__ = ["inspect_step", "SCHEMA_VERSION"]
 
@@ -32,7 +32,7 @@ def _unlocated(shape: Any) -> Any:
 def _distinct(shape: Any, kind: Any, downcast: Any) -> list[Any]:
     from OCP.TopExp import TopExp_Explorer
 
-    from ._compat import IndexedMapOfShape
+    from rbcad.occ._compat import IndexedMapOfShape
 
     seen = IndexedMapOfShape()
     out = []
@@ -54,8 +54,8 @@ def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
     from OCP.TopoDS import TopoDS
 
-    from ..io import import_step
-    from ._compat import topods_edge
+    from rbcad.occ.step import import_step
+    from rbcad.occ._compat import topods_edge
 
     source = Path(path)
     shapes = import_step(source)
@@ -123,7 +123,7 @@ def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
 
 def _trimmed(spline: Any, first: float, last: float) -> Any:
     """The part of ``spline`` between ``first`` and ``last`` (exact knot insertion)."""
-    from ..bspline import RationalBSpline
+    from rbcad.kernel.bspline import RationalBSpline
 
     lo, hi = (float(v) for v in spline.domain)
     current = spline.clamped() if spline.is_periodic else spline
@@ -139,7 +139,7 @@ def _trimmed(spline: Any, first: float, last: float) -> Any:
 
 
 def _face_size(face: Any) -> float:
-    from .measure import box_size
+    from rbcad.occ.measure import box_size
 
     return max(box_size(face), 1e-300)
 

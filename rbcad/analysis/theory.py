@@ -106,7 +106,7 @@ def quintic_is_elevated_quartic() -> bool:
     """The talk's quintic rows equal the exact elevation of its quartic."""
     from fractions import Fraction
 
-    from .bezier import RationalBezier
+    from rbcad.kernel.bezier import RationalBezier
 
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, Fraction(1, 3)], [0, -1, 0], [1, 0, 1]])
     f = Fraction(1, 5)

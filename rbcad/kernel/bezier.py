@@ -30,16 +30,16 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._hazmat import bernstein as _bernstein
-from ._curve import HomogeneousCurve
-from ._hazmat.exact import exact_array, exact_scalar, is_exact
-from ._validate import as_parameters, as_rows, finite_float, integer
-from .errors import ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad._hazmat import bernstein as _bernstein
+from rbcad.kernel.curve import RationalCurve
+from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact
+from rbcad._validate import as_parameters, as_rows, finite_float, integer
+from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
 
 __all__ = ["RationalBezier"]
 
 
-class RationalBezier(HomogeneousCurve):
+class RationalBezier(RationalCurve):
     r"""A rational Bézier curve, stored as homogeneous rows.
 
     Parameters
@@ -283,7 +283,7 @@ class RationalBezier(HomogeneousCurve):
         its parametrization are unchanged wherever :math:`f(t) \ne 0`; the
         weights change (this is how odd-degree circles get positive weights).
         """
-        from .bernstein import bernstein_product
+        from rbcad.kernel.bernstein import bernstein_product
 
         coeffs = as_rows("coefficients", np.asarray(coefficients, dtype=object), ndim=1)
         if not any(_nonzero(c) for c in coeffs):

@@ -13,7 +13,7 @@ from typing import Any
 
 import math
 
-from ._hazmat.exact import is_sympy
+from rbcad._hazmat.exact import is_sympy
 
 __all__ = ["Math", "wants_exact"]
 

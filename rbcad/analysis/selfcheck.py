@@ -13,9 +13,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .bezier import RationalBezier
-from ._validate import integer
-from .bspline import RationalBSpline
+from rbcad.kernel.bezier import RationalBezier
+from rbcad._validate import integer
+from rbcad.kernel.bspline import RationalBSpline
 
 __all__ = ["Check", "run_checks"]
 

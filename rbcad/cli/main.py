@@ -28,8 +28,8 @@ import json
 import sys
 from typing import Any, Sequence
 
-from . import __version__
-from .errors import RbcadError
+from rbcad import __version__
+from rbcad.errors import RbcadError
 
 __all__ = ["main", "build_parser"]
 
@@ -59,7 +59,7 @@ def _vector(text: str) -> tuple[float, float, float]:
 
 
 def _selfcheck(args: argparse.Namespace) -> int:
-    from .selfcheck import format_table, run_checks
+    from rbcad.analysis.selfcheck import format_table, run_checks
 
     checks = run_checks(args.samples)
     print(f"rbcad {__version__} kernel self-check ({args.samples} samples each; eps = 2.22e-16)")
@@ -70,7 +70,7 @@ def _selfcheck(args: argparse.Namespace) -> int:
 
 
 def _list(args: argparse.Namespace) -> int:
-    from .registry import CONSTRUCTIONS
+    from rbcad.circles.registry import CONSTRUCTIONS
 
     if args.json:
         data = [
@@ -89,15 +89,15 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _params(name: str, items: list[str]) -> dict[str, Any]:
-    from .jobs import parse_param
-    from .registry import get
+    from rbcad.cli.jobs import parse_param
+    from rbcad.circles.registry import get
 
     construction = get(name)
     return dict(parse_param(construction, item) for item in items)
 
 
 def _build(args: argparse.Namespace) -> int:
-    from .jobs import build
+    from rbcad.cli.jobs import build
 
     report = build(
         args.name, args.output, radius=args.radius, center=args.center, normal=args.normal, params=_params(args.name, args.param),
@@ -121,8 +121,8 @@ def _build(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from . import plot
-    from .registry import get
+    from rbcad import plot
+    from rbcad.circles.registry import get
 
     curve = get(args.name).build(**_params(args.name, args.param))
     figure = plot.speed_figure(curve, title=args.name) if args.speed else plot.curve_figure(curve, title=args.name)
@@ -132,7 +132,7 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _gallery(args: argparse.Namespace) -> int:
-    from .jobs import gallery
+    from rbcad.cli.jobs import gallery
 
     def progress(done: int, total: int, label: str) -> None:
         if not sys.stderr.isatty():  # a log gets one line per model
@@ -155,7 +155,7 @@ def _gallery(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> int:
-    from .jobs import check_file
+    from rbcad.cli.jobs import check_file
 
     if not (args.tol > 0):
         raise RbcadError(f"--tol must be > 0, got {args.tol!r}")

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from ._hazmat import bernstein as _bernstein
-from ._validate import as_parameters, as_rows, integer
+from rbcad._hazmat import bernstein as _bernstein
+from rbcad._validate import as_parameters, as_rows, integer
 
 __all__ = ["bernstein_product", "bernstein_basis", "bernstein_elevate"]
 

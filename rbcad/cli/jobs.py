@@ -20,8 +20,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from . import analysis, registry
-from .errors import ParameterRangeError, RbcadError, ShapeError, StepError
+from rbcad import analysis
+from rbcad.circles import registry
+from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
 
 __all__ = ["parse_param", "build", "gallery", "check_file", "SOLIDS", "GALLERY_TIMESTAMP"]
 
@@ -63,7 +64,7 @@ def eval_number(text: str) -> float:
 
 
 def _frame(center: Any, normal: Any) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
-    from .compare import circle_frame
+    from rbcad.occ.compare import circle_frame
 
     x, _, n = circle_frame(normal)
     return tuple(float(v) for v in center), tuple(float(v) for v in x), tuple(float(v) for v in n)
@@ -85,9 +86,9 @@ def build(
     timestamp: str | None = None,
 ) -> dict[str, Any]:
     """Build one construction; write STEP (and STL, PNG); return the comparison report as a dict."""
-    from .compare import compare_edge, compare_solid
-    from .io import export_step
-    from .occ.curves import to_topods_edge
+    from rbcad.occ.compare import compare_edge, compare_solid
+    from rbcad.occ.step import export_step
+    from rbcad.occ.curves import to_topods_edge
 
     construction = registry.get(name)
     params = dict(params or {})
@@ -131,7 +132,7 @@ def build(
         }
         shapes = {f"{name}-{solid}": shape}
         if stl is not None:
-            from .mesh import export_mesh, to_trimesh
+            from rbcad.occ.mesh import export_mesh, to_trimesh
 
             export_mesh(to_trimesh(shape, 1e-3 * radius), stl)
             report["stl"] = str(stl)
@@ -140,7 +141,7 @@ def build(
     export_step(shapes, output, timestamp=timestamp)
     report["step"] = str(output)
     if png is not None:
-        from . import plot
+        from rbcad import plot
 
         plot.save(plot.curve_figure(curve, title=name), png)
         report["png"] = str(png)
@@ -160,8 +161,8 @@ def _solid(kind: str, construction: registry.Construction, curve: Any, radius: f
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
-    from .occ import solids
-    from .occ.faces import planar_face
+    from rbcad.occ import solids
+    from rbcad.occ.faces import planar_face
 
     if not (math.isfinite(height) and height > 0):
         raise ParameterRangeError(f"--height must be > 0, got {height!r}")
@@ -227,7 +228,7 @@ def check_file(path: str | Path, tol: float) -> dict[str, Any]:
         raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
     if b"END-ISO-10303-21" not in tail:
         raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
-    code = "import json, sys\nfrom rbcad.occ.inspect import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
+    code = "import json, sys\nfrom rbcad.occ.stepcheck import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
     result = subprocess.run([sys.executable, "-c", code, str(source), repr(float(tol))], capture_output=True, text=True)
     if result.returncode != 0:
         last = (result.stderr.strip().splitlines() or ["no message"])[-1]

@@ -9,8 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from . import circles
-from .errors import ParameterRangeError
+from rbcad import circles
+from rbcad.errors import ParameterRangeError
 
 __all__ = ["Parameter", "Construction", "CONSTRUCTIONS", "get", "build"]
 

@@ -26,12 +26,12 @@ from typing import Any
 
 from build123d import BaseEdgeObject, Edge, Face, Mode, Plane, Vector, Wire
 
-from . import circles
-from ._validate import finite_float, integer
-from .bezier import RationalBezier
-from .bspline import RationalBSpline
-from .errors import OpenCascadeError, ParameterRangeError, ShapeError
-from .occ.curves import to_topods_edge
+from rbcad import circles
+from rbcad._validate import finite_float, integer
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.occ.curves import to_topods_edge
 
 __all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "circle_curve", "arc_curve"]
 
@@ -75,7 +75,7 @@ def to_wire(curve: Curve, plane: Plane = Plane.XY, *, split_spans: bool = False)
 
 def to_face(outer: Curve, holes: tuple[Curve, ...] | list[Curve] = (), plane: Plane = Plane.XY, *, split_spans: bool = False) -> Face:
     """A planar ``Face`` bounded by the closed ``outer`` curve, minus ``holes`` (a disc, an annulus, a plate)."""
-    from .occ.faces import planar_face
+    from rbcad.occ.faces import planar_face
 
     return Face(planar_face(_placed(outer, plane), [_placed(h, plane) for h in holes], split_spans=split_spans))
 
@@ -86,7 +86,7 @@ def circle_curve(radius: float, *, degree: int = 2, construction: str | None = N
     ``construction`` names a registry entry (``rbcad.registry``) of kind
     "circle"; otherwise :func:`rbcad.circles.circle` of ``degree``.
     """
-    from . import registry
+    from rbcad.circles import registry
 
     r = finite_float("radius", radius)
     if r <= 0:

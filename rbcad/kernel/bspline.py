@@ -20,13 +20,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._curve import HomogeneousCurve
-from ._hazmat import bernstein as _bernstein
-from ._hazmat import bspline as _bspline
-from ._hazmat.exact import exact_array, exact_scalar, is_exact, to_float_array
-from ._validate import as_knots, as_parameters, as_rows, finite_float, integer
-from .bezier import RationalBezier
-from .errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad.kernel.curve import RationalCurve
+from rbcad._hazmat import bernstein as _bernstein
+from rbcad._hazmat import bspline as _bspline
+from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact, to_float_array
+from rbcad._validate import as_knots, as_parameters, as_rows, finite_float, integer
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
 
 __all__ = ["RationalBSpline", "JointContinuity"]
 
@@ -67,7 +67,7 @@ class JointContinuity:
     tangent_angle: float
 
 
-class RationalBSpline(HomogeneousCurve):
+class RationalBSpline(RationalCurve):
     r"""A rational B-spline curve with homogeneous rows.
 
     Parameters

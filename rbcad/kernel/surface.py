@@ -25,11 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from ._hazmat import bernstein as _bernstein
-from ._hazmat.exact import is_exact, to_float_array
-from ._validate import as_parameters, as_rows
-from .bezier import RationalBezier
-from .errors import ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad._hazmat import bernstein as _bernstein
+from rbcad._hazmat.exact import is_exact, to_float_array
+from rbcad._validate import as_parameters, as_rows
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
 
 __all__ = ["RationalBezierSurface", "revolve", "implicit_certificate"]
 
@@ -131,7 +131,7 @@ def _product_2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     exact = is_exact(a) or is_exact(b)
     from math import comb
 
-    from ._hazmat.exact import ratio
+    from rbcad._hazmat.exact import ratio
 
     out = np.zeros((n1 + n2 + 1, m1 + m2 + 1), dtype=object if exact else float)
     if exact:

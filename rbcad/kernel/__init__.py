@@ -1,0 +1,23 @@
+"""The kernel: homogeneous rational Bézier curves and B-splines, Bernstein algebra, tensor-product surfaces.
+
+Pure numpy (sympy or Fractions for exact rows); nothing here imports OpenCascade.
+"""
+
+from rbcad.kernel.bernstein import bernstein_basis, bernstein_elevate, bernstein_product
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import JointContinuity, RationalBSpline
+from rbcad.kernel.curve import RationalCurve
+from rbcad.kernel.surface import RationalBezierSurface, implicit_certificate, revolve
+
+__all__ = [
+    "RationalCurve",
+    "RationalBezier",
+    "RationalBSpline",
+    "JointContinuity",
+    "bernstein_product",
+    "bernstein_basis",
+    "bernstein_elevate",
+    "RationalBezierSurface",
+    "revolve",
+    "implicit_certificate",
+]
