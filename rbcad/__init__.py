@@ -5,48 +5,17 @@ Layers (each a folder): the kernel (:mod:`rbcad.kernel`), the constructions
 (numpy, sympy); :mod:`rbcad.occ` is everything that needs OpenCascade (OCP);
 :mod:`rbcad.build123d` and :mod:`rbcad.cadquery` adapt it to those libraries and
 :mod:`rbcad.cli` is the ``rbcad`` command.  The maths is written up in ``docs/``.
+
+The top level holds the kernel (:mod:`rbcad.kernel`) and every exception
+(:mod:`rbcad.errors`).
 """
 
 from __future__ import annotations
 
-from rbcad.kernel.bernstein import bernstein_basis, bernstein_elevate, bernstein_product
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import JointContinuity, RationalBSpline
-from rbcad.kernel.curve import RationalCurve
-from rbcad.errors import (
-    KnotVectorError,
-    NonFiniteError,
-    NonPositiveWeightError,
-    NotACircleError,
-    NotPlanarError,
-    OpenCascadeError,
-    StepError,
-    ParameterRangeError,
-    RbcadError,
-    ShapeError,
-    ZeroDenominatorError,
-)
+from rbcad import errors, kernel
+from rbcad.errors import *  # noqa: F403 - the exceptions are public names of rbcad itself
+from rbcad.kernel import *  # noqa: F403 - so is the kernel
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "RationalCurve",
-    "RationalBezier",
-    "RationalBSpline",
-    "JointContinuity",
-    "bernstein_product",
-    "bernstein_basis",
-    "bernstein_elevate",
-    "RbcadError",
-    "ShapeError",
-    "NonFiniteError",
-    "ParameterRangeError",
-    "NonPositiveWeightError",
-    "ZeroDenominatorError",
-    "KnotVectorError",
-    "NotACircleError",
-    "NotPlanarError",
-    "OpenCascadeError",
-    "StepError",
-    "__version__",
-]
+__all__ = [*kernel.__all__, *errors.__all__, "__version__"]

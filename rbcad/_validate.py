@@ -7,13 +7,14 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._hazmat.exact import exact_array, is_sympy
+from rbcad._hazmat.exact import demands_exact, exact_array, is_sympy
 from rbcad.errors import KnotVectorError, NonFiniteError, ParameterRangeError, ShapeError
 
-__all__ = ["as_rows", "as_parameters", "finite_float", "positive_float", "as_knots", "integer"]
+__all__ = ["as_rows", "as_parameters", "finite_float", "positive_float", "positive_number", "as_knots", "integer", "vector"]
 
 
 def _has_exact_entries(array: np.ndarray) -> bool:
+    """An object array is exact unless every entry is a float (ints in an object array were asked for)."""
     if array.dtype != object:
         return False
     return any(not isinstance(v, (float, np.floating)) for v in array.ravel())
@@ -92,11 +93,29 @@ def finite_float(name: str, value: Any) -> float:
 
 
 def positive_float(name: str, value: Any) -> float:
-    """``value`` as a finite float > 0."""
+    """``value`` as a finite float > 0 (the one positivity check of every size: radii, heights, tolerances)."""
     number = finite_float(name, value)
     if number <= 0:
         raise ParameterRangeError(f"{name} must be > 0, got {value!r}")
     return number
+
+
+def positive_number(name: str, value: Any) -> Any:
+    """Like :func:`positive_float`, but a Fraction or sympy number stays exact (and an integer stays an int)."""
+    if demands_exact(value):
+        if not value > 0:
+            raise ParameterRangeError(f"{name} must be > 0, got {value}")
+        return value
+    number = positive_float(name, value)
+    return int(number) if isinstance(value, (int, np.integer)) and not isinstance(value, bool) else number
+
+
+def vector(name: str, value: Any, size: int) -> np.ndarray:
+    """``value`` as a finite float array of ``size`` entries, or an rbcad error naming ``name``."""
+    array = np.asarray(as_rows(name, value, ndim=1), dtype=float)
+    if array.shape != (size,):
+        raise ShapeError(f"{name} must be a {size}-vector, got {array.shape[0]} entries")
+    return array
 
 
 def integer(name: str, value: Any, low: int, high: int | None = None) -> int:

@@ -16,7 +16,6 @@ __all__ = [
     "NonPositiveWeightError",
     "ZeroDenominatorError",
     "KnotVectorError",
-    "NotACircleError",
     "NotPlanarError",
     "OpenCascadeError",
     "StepError",
@@ -54,10 +53,6 @@ class ZeroDenominatorError(NonPositiveWeightError):
 class KnotVectorError(RbcadError):
     """A knot vector is not finite, not non-decreasing, has the wrong length or
     a multiplicity that is not allowed."""
-
-
-class NotACircleError(RbcadError):
-    """A curve that was required to be a circle (or arc) is not one."""
 
 
 class OpenCascadeError(RbcadError):

@@ -11,17 +11,15 @@ the metadata, fixed SVG ids), so regenerating a figure gives the same bytes.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rbcad.kernel.curve import float_domain
+from rbcad._files import atomic_path, writable_target
 from rbcad._hazmat.exact import to_float_array
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import RationalBSpline
 from rbcad.errors import RbcadError, ShapeError
+from rbcad.kernel.curve import RationalCurve, float_domain
 
 __all__ = ["curve_figure", "speed_figure", "save"]
 
@@ -37,14 +35,12 @@ def _pyplot() -> Any:
     return plt
 
 
-
-
 def _label(w: float) -> str:
     return f"w={w:.4g}" if w != 0 else "w=0 (∞)"
 
 
 def curve_figure(
-    curve: RationalBezier | RationalBSpline,
+    curve: RationalCurve,
     *,
     center: Any = (0.0, 0.0),
     radius: float = 1.0,
@@ -81,10 +77,14 @@ def curve_figure(
         ax.annotate(f"P{i}: " + _label(w), tip, textcoords="offset points", xytext=(4, -10), fontsize=8, color="tab:purple")
     ax.set_aspect("equal")
     margin = 0.15 * max(scale, radius)
-    ax.set_xlim(min(np.nanmin(points[:, 0]) if finite.any() else c[0] - radius, c[0] - radius) - margin,
-                max(np.nanmax(points[:, 0]) if finite.any() else c[0] + radius, c[0] + radius) + margin)
-    ax.set_ylim(min(np.nanmin(points[:, 1]) if finite.any() else c[1] - radius, c[1] - radius) - margin,
-                max(np.nanmax(points[:, 1]) if finite.any() else c[1] + radius, c[1] + radius) + margin)
+    ax.set_xlim(
+        min(np.nanmin(points[:, 0]) if finite.any() else c[0] - radius, c[0] - radius) - margin,
+        max(np.nanmax(points[:, 0]) if finite.any() else c[0] + radius, c[0] + radius) + margin,
+    )
+    ax.set_ylim(
+        min(np.nanmin(points[:, 1]) if finite.any() else c[1] - radius, c[1] - radius) - margin,
+        max(np.nanmax(points[:, 1]) if finite.any() else c[1] + radius, c[1] + radius) + margin,
+    )
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=3, fontsize=8, frameon=False)
     if title:
@@ -93,7 +93,7 @@ def curve_figure(
     return fig
 
 
-def speed_figure(curve: RationalBezier | RationalBSpline, *, title: str | None = None, samples: int = 2001) -> Any:
+def speed_figure(curve: RationalCurve, *, title: str | None = None, samples: int = 2001) -> Any:
     """A matplotlib Figure of the speed :math:`|C'(t)|` over the domain."""
     plt = _pyplot()
     lo, hi = float_domain(curve)
@@ -112,25 +112,17 @@ def speed_figure(curve: RationalBezier | RationalBSpline, *, title: str | None =
 
 def save(fig: Any, path: str | os.PathLike[str]) -> Path:
     """Write ``fig`` to ``path`` (``.png`` or ``.svg``) atomically and deterministically, then close it."""
-    target = Path(path)
-    suffix = target.suffix.lower()
+    suffix = Path(path).suffix.lower()
     if suffix not in (".png", ".svg"):
-        raise ShapeError(f"path must end in .png or .svg, got {target.name!r}")
-    if not target.parent.is_dir():
-        raise RbcadError(f"the folder {str(target.parent)!r} does not exist")
+        raise ShapeError(f"path must end in .png or .svg, got {Path(path).name!r}")
+    target = writable_target(path)
     plt = _pyplot()
     import matplotlib
 
     metadata = {"Software": None} if suffix == ".png" else {"Date": None, "Creator": None}
-    descriptor, temporary = tempfile.mkstemp(suffix=suffix, dir=target.parent, prefix=f".{target.name}.")
-    os.close(descriptor)
     try:
-        with matplotlib.rc_context({"svg.hashsalt": "rbcad", "svg.fonttype": "none"}):
+        with atomic_path(target) as temporary, matplotlib.rc_context({"svg.hashsalt": "rbcad", "svg.fonttype": "none"}):
             fig.savefig(temporary, format=suffix[1:], metadata=metadata)
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
     finally:
         plt.close(fig)
     return target

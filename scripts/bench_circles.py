@@ -20,16 +20,17 @@ A peer that is not installed is reported as missing.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from rbcad import RationalBSpline
-from rbcad import analysis, circles
+from rbcad import RationalBSpline, RbcadError, analysis, circles
 from rbcad.circles import registry
 
 SAMPLES = 100_001
@@ -57,7 +58,16 @@ def occ_curves() -> list[tuple[str, Any, Any]]:
 
     out = []
     base = Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 1.0)
-    for name in ["TgtThetaOver2", "TgtThetaOver2_1", "TgtThetaOver2_2", "TgtThetaOver2_3", "TgtThetaOver2_4", "QuasiAngular", "RationalC1", "Polynomial"]:
+    for name in [
+        "TgtThetaOver2",
+        "TgtThetaOver2_1",
+        "TgtThetaOver2_2",
+        "TgtThetaOver2_3",
+        "TgtThetaOver2_4",
+        "QuasiAngular",
+        "RationalC1",
+        "Polynomial",
+    ]:
         kind = getattr(P, f"Convert_{name}")
         for sweep in (None, 90, 180, 240, 270):
             try:
@@ -80,9 +90,10 @@ def splipy_curves() -> list[tuple[str, Any, Any, Any]]:
     except ImportError:
         return []
     out = []
-    for label, curve, sweep in [("splipy circle p2C0", cf.circle(type="p2C0"), None), ("splipy circle p4C1", cf.circle(type="p4C1"), None)] + [
-        (f"splipy circle_segment", cf.circle_segment(math.radians(s)), s) for s in (90, 180, 240, 270)
-    ]:
+    for label, curve, sweep in [
+        ("splipy circle p2C0", cf.circle(type="p2C0"), None),
+        ("splipy circle p4C1", cf.circle(type="p4C1"), None),
+    ] + [("splipy circle_segment", cf.circle_segment(math.radians(s)), s) for s in (90, 180, 240, 270)]:
         basis = curve.bases[0]
         rows = np.asarray(curve.controlpoints, dtype=float)
         knots = np.asarray(basis.knots, dtype=float)
@@ -152,15 +163,16 @@ def rbcad_curves() -> list[tuple[str, Any, Any, Any]]:
         total = 360 if sweep is None else sweep
         if sweep is not None:
             for n in range(2, 13):
-                try:
+                with contextlib.suppress(RbcadError):  # degree 2 and 3 have sweep limits
                     out.append((f"rbcad arc({sweep}, {n})", sweep, circles.arc(math.radians(sweep), n), None))
-                except Exception:  # degree 2 and 3 have sweep limits
-                    pass
         for k in (2, 3, 4):
             for n in range(2, 7):
                 piece = total / k
                 try:
-                    arcs = [circles.arc(math.radians(piece), n).rotate(math.radians(piece * (i + 0.5) - (0 if sweep is None else total / 2))) for i in range(k)]
+                    arcs = [
+                        circles.arc(math.radians(piece), n).rotate(math.radians(piece * (i + 0.5) - (0 if sweep is None else total / 2)))
+                        for i in range(k)
+                    ]
                 except Exception:
                     continue
                 out.append((f"rbcad {k} x arc({piece:g}, {n})", sweep, RationalBSpline.from_beziers(arcs), None))
@@ -185,8 +197,14 @@ def describe(spline: Any) -> dict[str, Any]:
 
 
 def exactness_table(rows: list[tuple[str, Any, Any, Any]]) -> list[str]:
-    lines = ["## 1. Exactness", "", "Max radial error |(|C| - 1)| on 10^5 refined samples (rbcad's evaluator) and on 20001 samples (the library's own evaluator).", "",
-             "| curve | sweep | rbcad evaluator | own evaluator |", "|---|---|---|---|"]
+    lines = [
+        "## 1. Exactness",
+        "",
+        "Max radial error |(|C| - 1)| on 10^5 refined samples (rbcad's evaluator) and on 20001 samples (the library's own evaluator).",
+        "",
+        "| curve | sweep | rbcad evaluator | own evaluator |",
+        "|---|---|---|---|",
+    ]
     for name, sweep, spline, own in rows:
         if spline is None:
             lines.append(f"| {name} | {sweep or 'full'} | (not convertible) | |")
@@ -209,9 +227,19 @@ PARETO: dict[str, list[dict[str, Any]]] = {}
 
 
 def pareto_table(rows: list[tuple[str, Any, Any, Any]]) -> list[str]:
-    lines = ["## 2. Parametrization (a Pareto table)", "", "Speed ratio max|C'|/min|C'| (1 = arc length) in each curve's own parameter; continuity: the lowest parametric C^k at interior knots, and at the seam of a closed curve.", ""]
+    lines = [
+        "## 2. Parametrization (a Pareto table)",
+        "",
+        "Speed ratio max|C'|/min|C'| (1 = arc length) in each curve's own parameter; continuity: the lowest parametric C^k at interior knots, and at the seam of a closed curve.",
+        "",
+    ]
     for sweep in (None, 90, 180, 240, 270):
-        lines += [f"### {'full circle' if sweep is None else f'{sweep}-degree arc'}", "", "| curve | degree | poles | spans | knots | seam | weights | speed ratio |", "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"### {'full circle' if sweep is None else f'{sweep}-degree arc'}",
+            "",
+            "| curve | degree | poles | spans | knots | seam | weights | speed ratio |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         entries = []
         for name, s, spline, _ in rows:
             if s != sweep or spline is None:
@@ -224,22 +252,35 @@ def pareto_table(rows: list[tuple[str, Any, Any, Any]]) -> list[str]:
             entries.append((d["degree"], d["speed"], name, d))
         PARETO["full" if sweep is None else str(sweep)] = [{"name": name, **d} for _, _, name, d in entries]
         for _, _, name, d in sorted(entries, key=lambda e: (e[0], e[1])):
-            lines.append(f"| {name} | {d['degree']} | {d['poles']} | {d['spans']} | {d['knots']} | {d['seam']} | {d['weights']} | {d['speed']:.7f} |")
+            lines.append(
+                f"| {name} | {d['degree']} | {d['poles']} | {d['spans']} | {d['knots']} | {d['seam']} | {d['weights']} | {d['speed']:.7f} |"
+            )
         lines.append("")
     return lines
 
 
 def step_table() -> list[str]:
     try:
-        from rbcad.occ.step import export_step, import_step
         from rbcad.occ.curves import curve_of_edge, to_geom, to_topods_edge
         from rbcad.occ.shapes import edges_of
+        from rbcad.occ.step import export_step, import_step
     except ImportError:
         return ["## 6. STEP precision", "", "OCP missing.", ""]
-    lines = ["## 6. STEP precision", "", "Largest round-trip error of poles, weights and knots, in ulps, after writing and re-reading (radius 7.5, centre (1, -2, 0.5)).", "",
-             "| curve | OpenCascade writer (12 digits) | rbcad writer (17 digits) |", "|---|---|---|"]
+    lines = [
+        "## 6. STEP precision",
+        "",
+        "Largest round-trip error of poles, weights and knots, in ulps, after writing and re-reading (radius 7.5, centre (1, -2, 0.5)).",
+        "",
+        "| curve | OpenCascade writer (12 digits) | rbcad writer (17 digits) |",
+        "|---|---|---|",
+    ]
     with tempfile.TemporaryDirectory() as folder:
-        for name, curve in [("quadratic-circle", circles.quadratic_circle()), ("circle(6)", circles.circle(6)), ("circle(12)", circles.circle(12)), ("arc(270, 8)", circles.arc(math.radians(270), 8))]:
+        for name, curve in [
+            ("quadratic-circle", circles.quadratic_circle()),
+            ("circle(6)", circles.circle(6)),
+            ("circle(12)", circles.circle(12)),
+            ("arc(270, 8)", circles.arc(math.radians(270), 8)),
+        ]:
             placed = curve.scale(7.5).place((1.0, -2.0, 0.5))
             original = to_geom(placed, periodic=True) if curve.degree and _closed(curve) else to_geom(placed)
             cells = []
@@ -253,7 +294,9 @@ def step_table() -> list[str]:
 
 
 def _closed(curve: Any) -> bool:
-    return isinstance(curve, RationalBSpline) and curve.is_closed() or (not isinstance(curve, RationalBSpline) and bool(np.allclose(curve(0.0), curve(1.0))))
+    return (isinstance(curve, RationalBSpline) and curve.is_closed()) or (
+        not isinstance(curve, RationalBSpline) and bool(np.allclose(curve(0.0), curve(1.0)))
+    )
 
 
 def _data(geom: Any) -> np.ndarray:

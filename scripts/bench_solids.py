@@ -17,12 +17,13 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-from rbcad.occ.step import export_step
-from rbcad.occ.mesh import to_trimesh
 from rbcad.occ import solids
+from rbcad.occ.mesh import to_trimesh
+from rbcad.occ.step import export_step
 
 STAMP = "2026-01-01T00:00:00"
 
@@ -39,7 +40,12 @@ def median_time(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
 def native(kind: str, *size: float) -> Any:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
 
-    maker = {"cylinder": BRepPrimAPI_MakeCylinder, "cone": BRepPrimAPI_MakeCone, "sphere": BRepPrimAPI_MakeSphere, "torus": BRepPrimAPI_MakeTorus}[kind]
+    maker = {
+        "cylinder": BRepPrimAPI_MakeCylinder,
+        "cone": BRepPrimAPI_MakeCone,
+        "sphere": BRepPrimAPI_MakeSphere,
+        "torus": BRepPrimAPI_MakeTorus,
+    }[kind]
     return maker(*size).Shape()
 
 
@@ -118,7 +124,7 @@ def scale(repeat: int, folder: Path, counts: list[int]) -> list[str]:
         "|---|---|---|---|---|---|---|",
     ]
     for n in counts:
-        rows = int(round(math.sqrt(n)))
+        rows = round(math.sqrt(n))
         cols = n // rows
         variants = [
             ("native", lambda: solids.plate_with_holes(10.0 * cols, 10.0 * rows, 2.0, 3.0, rows, cols, native=True)),

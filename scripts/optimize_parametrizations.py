@@ -26,6 +26,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from rbcad import analysis
+from rbcad._files import atomic_write
 from rbcad.circles import composition
 
 MARGIN = 1e-3
@@ -71,18 +72,28 @@ def optimise(k: int, sweep: float | None, starts: list[np.ndarray], constrain: b
         smooth = least_squares(flatness, start, args=(k, sweep), xtol=1e-15, ftol=1e-15, gtol=1e-15)
         if objective(smooth.x, k, sweep, constrain) < objective(start, k, sweep, constrain):
             start = smooth.x
-        result = minimize(objective, start, args=(k, sweep, constrain), method="Nelder-Mead",
-                          options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 20000, "maxfev": 40000})
+        result = minimize(
+            objective,
+            start,
+            args=(k, sweep, constrain),
+            method="Nelder-Mead",
+            options={"xatol": 1e-12, "fatol": 1e-14, "maxiter": 20000, "maxfev": 40000},
+        )
         for _ in range(3):  # restarts from the optimum shake Nelder-Mead out of false convergence
-            result = minimize(objective, result.x, args=(k, sweep, constrain), method="Nelder-Mead",
-                              options={"xatol": 1e-13, "fatol": 1e-15, "maxiter": 20000, "maxfev": 40000})
+            result = minimize(
+                objective,
+                result.x,
+                args=(k, sweep, constrain),
+                method="Nelder-Mead",
+                options={"xatol": 1e-13, "fatol": 1e-15, "maxiter": 20000, "maxfev": 40000},
+            )
         if best is None or result.fun < best.fun:
             best = result
     return best.x
 
 
 def circle_starts(k: int) -> list[np.ndarray]:
-    count = composition.free_parameter_count(k, True)
+    count = composition.free_parameter_count(k)
     rng = np.random.default_rng(k)
     # a tan-like start: D ~ t(1-t) bump, N ~ linear
     base = np.concatenate([np.full(k // 2, 1.0), np.linspace(-1, 1, k + 1)[1 : (k + 1) // 2]])
@@ -120,6 +131,11 @@ def optimise_degree(k: int) -> tuple[int, dict, list[dict]]:
     return degree, full, arcs
 
 
+def compact_json(data: dict) -> str:
+    """The stored form: sorted keys, no spaces (floats as Python's shortest round-trip repr), one final newline."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":")) + "\n"
+
+
 def main() -> int:
     import argparse
     from multiprocessing import Pool
@@ -133,12 +149,11 @@ def main() -> int:
     for degree, full, arcs in results:
         data["circle"][str(degree)] = full
         data["arc"][str(degree)] = arcs
-        print(f"degree {degree}: circle speed ratio {full['speed_ratio']:.9f} (weights {full['weight_min']:.4f}..{full['weight_max']:.4f}); "
-              "arcs 90/180/270/350 deg: " + ", ".join(f"{a['speed_ratio']:.7f}" for a in arcs if a["sweep_degrees"] in (90, 180, 270, 350)))
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    tmp = OUT.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
-    tmp.replace(OUT)
+        print(
+            f"degree {degree}: circle speed ratio {full['speed_ratio']:.9f} (weights {full['weight_min']:.4f}..{full['weight_max']:.4f}); "
+            "arcs 90/180/270/350 deg: " + ", ".join(f"{a['speed_ratio']:.7f}" for a in arcs if a["sweep_degrees"] in (90, 180, 270, 350))
+        )
+    atomic_write(OUT, compact_json(data))
     print(f"wrote {OUT}")
     return 0
 

@@ -12,8 +12,7 @@ import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rbcad import NonPositiveWeightError, ParameterRangeError, RationalBSpline
-from rbcad import analysis, circles
+from rbcad import NonPositiveWeightError, ParameterRangeError, RationalBSpline, analysis, circles
 from rbcad.circles import composition
 
 DEGREES = list(range(2, 13))
@@ -28,7 +27,7 @@ def test_circle_of_every_degree_is_exact_and_accurate(degree):
     far = circles.circle(degree, radius=1e3, center=(1e3, -2e3))
     assert analysis.radial_error(far, center=(1e3, -2e3), radius=1e3) <= 4e-15
     lo, _ = analysis.weight_range(curve)
-    if degree != 4:  # every degree but 4 has all weights positive (4 cannot: circle-math.md §3)
+    if degree != 4:  # every degree but 4 has all weights positive (4 cannot: docs/maths.md §3)
         assert lo > 0
     assert analysis.certificate(circles.circle(degree, exact=True)).is_zero
     if degree >= 4:
@@ -115,7 +114,7 @@ def test_exact_arcs():
 )
 def test_any_composition_is_exactly_a_circle(k, values):
     """(D^2 - N^2, 2ND, D^2 + N^2) lies on the circle for *every* N, D: the certificate is exactly 0."""
-    count = composition.free_parameter_count(k, False)
+    count = composition.free_parameter_count(k)
     n, d = composition.arc_polynomials(k, Fraction(1, 2), values[:count])
     if all(v == 0 for v in np.concatenate([n, d])):
         return
@@ -134,3 +133,20 @@ def test_bad_any_degree_calls():
         circles.circle(6, pieces=3)
     with pytest.raises(ParameterRangeError, match="sweep must lie in"):
         circles.arc(7.0, 6)
+
+
+def test_stored_optima_are_compact_json():
+    """The data file is stored as scripts/optimize_parametrizations.py writes it (compact_json): sorted keys,
+    no whitespace; 376 KB instead of the 488 KB it took pretty-printed."""
+    text = files("rbcad.circles").joinpath("data/optimal_parametrizations.json").read_text()
+    assert text == json.dumps(json.loads(text), sort_keys=True, separators=(",", ":")) + "\n"
+    assert len(text) < 400_000
+
+
+@pytest.mark.parametrize(
+    "degree, sweep, message",
+    [(7, None, "degree must be one of 4, 6, 8, 10, 12"), (6, 0.5, "sweep_degrees must be a whole number"), (6, 360, "sweep_degrees")],
+)
+def test_optimal_speed_ratio_bad_input(degree, sweep, message):
+    with pytest.raises(ParameterRangeError, match=message):
+        circles.optimal_speed_ratio(degree, sweep)

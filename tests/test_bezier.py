@@ -26,7 +26,6 @@ from rbcad import (
     ShapeError,
     ZeroDenominatorError,
 )
-
 from tests.helpers import ulps
 from tests.strategies import beziers, dyadic, scale_of
 
@@ -89,8 +88,14 @@ def test_elevating_the_talks_quartic_gives_its_quintic_exactly():
     third = Fraction(1, 3)
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, third], [0, -1, 0], [1, 0, 1]])
     fifth = Fraction(1, 5)
-    expected = [[1, 0, 1], [fifth, 4 * fifth, fifth], [-3 * fifth, 2 * fifth, fifth],
-                [-3 * fifth, -2 * fifth, fifth], [fifth, -4 * fifth, fifth], [1, 0, 1]]
+    expected = [
+        [1, 0, 1],
+        [fifth, 4 * fifth, fifth],
+        [-3 * fifth, 2 * fifth, fifth],
+        [-3 * fifth, -2 * fifth, fifth],
+        [fifth, -4 * fifth, fifth],
+        [1, 0, 1],
+    ]
     assert quartic.elevate().homogeneous.tolist() == expected
 
 
@@ -163,7 +168,7 @@ def test_affine_maps_and_placement():
     moved = arc.translate([2, -1]).scale(3, center=[2, -1]).rotate(np.pi / 2, center=[2, -1])
     expected = arc(ts) @ np.array([[0, 3], [-3, 0]]) + [2, -1]
     assert np.max(np.abs(moved(ts) - expected)) <= 8 * np.spacing(3.0)
-    placed = arc.place(origin=[1, 2, 3], xdir=[0, 1, 0], normal=[1, 0, 0])
+    placed = arc.place(center=[1, 2, 3], normal=[1, 0, 0], xdir=[0, 1, 0])
     p = placed(ts)
     assert np.allclose(p[:, 0], 1, atol=0) and np.allclose(np.hypot(p[:, 1] - 2, p[:, 2] - 3), 1, atol=4e-16)
     space = placed.rotate(0.7, axis=[1, 0, 0], center=[1, 2, 3])

@@ -18,7 +18,6 @@ from rbcad import (
     ShapeError,
     ZeroDenominatorError,
 )
-
 from tests.helpers import ulps
 from tests.strategies import coordinate, weight
 

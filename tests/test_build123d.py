@@ -9,12 +9,15 @@ import pytest
 
 build123d = pytest.importorskip("build123d")
 
-from build123d import BuildLine, BuildPart, BuildSketch, Locations, Mode, Plane, Pos, extrude, make_face  # noqa: E402
+from build123d import BuildLine, BuildPart, BuildSketch, Locations, Mode, Plane, Pos, extrude, make_face
 
-from rbcad import ParameterRangeError, ShapeError  # noqa: E402
-from rbcad import circles  # noqa: E402
-from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_wire  # noqa: E402
-from rbcad.occ.compare import compare_edge  # noqa: E402
+from rbcad import (
+    ParameterRangeError,
+    ShapeError,
+    circles,
+)
+from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_wire
+from rbcad.occ.compare import compare_edge
 
 
 def test_builder_mode_circle_is_exact():
@@ -26,9 +29,8 @@ def test_builder_mode_circle_is_exact():
 
 
 def test_builder_mode_with_locations_and_planes():
-    with BuildLine() as line:
-        with Locations((5, 0), (0, 5)):
-            RationalCircle(1, degree=5)
+    with BuildLine() as line, Locations((5, 0), (0, 5)):
+        RationalCircle(1, degree=5)
     edges = line.line.edges()
     assert len(edges) == 2
     for centre in [(5, 0, 0), (0, 5, 0)]:  # (build123d's own centre of mass is off by ~4e-7 here)

@@ -8,10 +8,12 @@ import pytest
 
 cq = pytest.importorskip("cadquery")
 
-from rbcad import ParameterRangeError  # noqa: E402
-from rbcad import circles  # noqa: E402
-from rbcad.cadquery import arc_edge, circle_edge, to_edge, to_edges, to_wire  # noqa: E402
-from rbcad.occ.compare import compare_edge  # noqa: E402
+from rbcad import (
+    ParameterRangeError,
+    circles,
+)
+from rbcad.cadquery import arc_edge, circle_edge, to_edge, to_edges, to_wire
+from rbcad.occ.compare import compare_edge
 
 
 def test_circle_edge_is_exact_on_any_plane():

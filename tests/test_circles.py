@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from rbcad import NonPositiveWeightError, ParameterRangeError, ShapeError
-from rbcad import analysis, circles
+from rbcad import NonPositiveWeightError, ParameterRangeError, ShapeError, analysis, circles
 from rbcad.circles import registry
 
 ALL = {
@@ -71,7 +70,14 @@ def test_speed_ratios(curve, ratio, tol):
 
 
 def test_weights_of_the_talks_examples():
-    assert circles.quintic_circle(0, Fraction(1, 3)).weights.tolist() == [1, sp.Rational(1, 5), sp.Rational(1, 5), sp.Rational(1, 5), sp.Rational(1, 5), 1]
+    assert circles.quintic_circle(0, Fraction(1, 3)).weights.tolist() == [
+        1,
+        sp.Rational(1, 5),
+        sp.Rational(1, 5),
+        sp.Rational(1, 5),
+        sp.Rational(1, 5),
+        1,
+    ]
     assert circles.quintic_circle().weights.tolist() == pytest.approx([1, 0.2, 0.6, 0.6, 0.2, 1], abs=1e-15)
     q = circles.quartic_circle(0.2, 1.0)
     assert q.weights.tolist() == pytest.approx([1, 0.2, 1.0, -0.2, 1])
@@ -130,7 +136,10 @@ def test_semicircle_and_ruler_construction_agree():
     a = circles.cubic_semicircle(alpha)
     b = circles.cubic_semicircle_from_tangent(alpha**3)
     assert np.max(np.abs(a(t) - b(t))) <= 8 * np.spacing(1.0)
-    assert circles.cubic_semicircle(sp.Integer(2)).homogeneous.tolist() == circles.cubic_semicircle_from_tangent(Fraction(8)).homogeneous.tolist()
+    assert (
+        circles.cubic_semicircle(sp.Integer(2)).homogeneous.tolist()
+        == circles.cubic_semicircle_from_tangent(Fraction(8)).homogeneous.tolist()
+    )
 
 
 def test_quadratic_circle_continuity():
@@ -165,7 +174,15 @@ def test_bad_parameters(call, error, message):
 
 
 def test_registry_lists_and_builds_every_construction():
-    assert set(registry.CONSTRUCTIONS) >= {"quadratic-arc", "quadratic-circle", "quartic-circle", "quintic-circle", "cubic-arc", "cubic-semicircle", "cubic-semicircle-ruler"}
+    assert set(registry.CONSTRUCTIONS) >= {
+        "quadratic-arc",
+        "quadratic-circle",
+        "quartic-circle",
+        "quintic-circle",
+        "cubic-arc",
+        "cubic-semicircle",
+        "cubic-semicircle-ruler",
+    }
     for name, construction in registry.CONSTRUCTIONS.items():
         curve = construction.build()
         assert analysis.radial_error(curve, samples=2001) <= 2e-15, name

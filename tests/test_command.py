@@ -15,7 +15,17 @@ import pytest
 pytest.importorskip("OCP")
 
 SAMPLES = Path(__file__).resolve().parent.parent.parent / "shared" / "step-samples"
-CONSTRUCTIONS = ["quadratic-arc", "quadratic-circle", "quartic-circle", "quintic-circle", "cubic-arc", "cubic-semicircle", "cubic-semicircle-ruler", "circle", "arc"]
+CONSTRUCTIONS = [
+    "quadratic-arc",
+    "quadratic-circle",
+    "quartic-circle",
+    "quintic-circle",
+    "cubic-arc",
+    "cubic-semicircle",
+    "cubic-semicircle-ruler",
+    "circle",
+    "arc",
+]
 
 
 def rbcad(*args, cwd=None):
@@ -56,12 +66,27 @@ def test_build_then_check_round_trip(name, tmp_path):
 
 
 def test_build_solids_stl_png_and_text_report(tmp_path):
-    out = rbcad("build", "quintic-circle", "--solid", "extrude", "--height", 3, "-o", tmp_path / "c.step", "--stl", tmp_path / "c.stl", "--png", tmp_path / "c.png")
+    out = rbcad(
+        "build",
+        "quintic-circle",
+        "--solid",
+        "extrude",
+        "--height",
+        3,
+        "-o",
+        tmp_path / "c.step",
+        "--stl",
+        tmp_path / "c.stl",
+        "--png",
+        tmp_path / "c.png",
+    )
     assert out.returncode == 0, out.stderr
     assert "solid extrude: volume error" in out.stdout and "recognized as a circle: yes" in out.stdout
     assert (tmp_path / "c.stl").stat().st_size > 1000 and (tmp_path / "c.png").stat().st_size > 1000
     for solid in ("nurbs-sphere", "torus"):
-        report = json.loads(rbcad("build", "circle", "--param", "degree=7", "--solid", solid, "-o", tmp_path / f"{solid}.step", "--json").stdout)
+        report = json.loads(
+            rbcad("build", "circle", "--param", "degree=7", "--solid", solid, "-o", tmp_path / f"{solid}.step", "--json").stdout
+        )
         assert report["solid"]["valid"] and report["solid"]["volume_rel_error"] <= 1e-9
     report = json.loads(rbcad("build", "cubic-semicircle", "--solid", "revolve", "-o", tmp_path / "s.step", "--json").stdout)
     assert report["solid"]["volume_rel_error"] <= 1e-9
@@ -89,7 +114,11 @@ def test_gallery_is_deterministic(tmp_path):
 
 @pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_check_on_real_files():
-    out = rbcad("check", "--json", *(SAMPLES / f for f in ["as1-oc-214.stp", "as1_pe_203.stp", "screw.step", "base_interface_AP214.STEP", "featuretype.STEP"]))
+    out = rbcad(
+        "check",
+        "--json",
+        *(SAMPLES / f for f in ["as1-oc-214.stp", "as1_pe_203.stp", "screw.step", "base_interface_AP214.STEP", "featuretype.STEP"]),
+    )
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["schema"] == "rbcad-check" and data["version"] == 1
@@ -116,8 +145,8 @@ def test_check_on_real_files():
 
 def test_check_finds_a_non_circle(tmp_path):
     from rbcad import RationalBezier
-    from rbcad.occ.step import export_step
     from rbcad.occ.curves import to_topods_edge
+    from rbcad.occ.step import export_step
 
     ellipse = RationalBezier([[2, 0], [2, 1], [0, 1]], [1, 2**-0.5, 1])
     export_step(to_topods_edge(ellipse), tmp_path / "e.step")

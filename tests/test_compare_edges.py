@@ -14,11 +14,14 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import ParameterRangeError, ShapeError  # noqa: E402
-from rbcad import circles  # noqa: E402
-from rbcad.circles import registry  # noqa: E402
-from rbcad.occ.compare import compare_edge  # noqa: E402
-from rbcad.occ.curves import to_topods_edge  # noqa: E402
+from rbcad import (
+    ParameterRangeError,
+    ShapeError,
+    circles,
+)
+from rbcad.circles import registry
+from rbcad.occ.compare import compare_edge
+from rbcad.occ.curves import to_topods_edge
 
 UNIT = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 UNIT.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
@@ -32,7 +35,7 @@ PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1),
 def test_edge_equals_the_native_circle(name, radius, plane):
     origin, xdir, normal = PLANES[plane]
     origin = tuple(v * radius for v in origin)
-    curve = UNIT[name]().scale(radius).place(origin, xdir, normal)
+    curve = UNIT[name]().scale(radius).place(origin, normal, xdir)
     report = compare_edge(to_topods_edge(curve), origin, normal, radius)
     size = max(radius, float(np.linalg.norm(origin)))
     assert report.max_distance <= 1e-12 * size
@@ -84,7 +87,7 @@ def _face_area_default(edges):
 
 
 def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
-    """circle-math.md §8: BRepGProp's default face area on ONE 4-span rational circle edge is off by ~2e-4;
+    """docs/opencascade.md: BRepGProp's default face area on ONE 4-span rational circle edge is off by ~2e-4;
     one edge per Bézier span gives ~1e-11.  rbcad's comparisons pass eps=1e-9 instead.  If a future OCP
     measures the single edge correctly, this test fails: the pin can go."""
     spline = circles.quadratic_circle(4)
@@ -96,9 +99,9 @@ def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
 
 def test_trap_step_reader_makes_closed_curves_periodic(tmp_path):
     """OpenCascade's STEP reader returns a closed clamped B-spline as a periodic one (same curve)."""
-    from rbcad.occ.step import export_step, import_step
     from rbcad.occ.curves import curve_of_edge
     from rbcad.occ.shapes import edges_of
+    from rbcad.occ.step import export_step, import_step
 
     path = export_step(to_topods_edge(circles.quadratic_circle(4)), tmp_path / "c.step")
     (edge,) = list(edges_of(import_step(path)[0].shape))

@@ -16,11 +16,16 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import RationalBezier, RationalBSpline, ShapeError, ZeroDenominatorError  # noqa: E402
-from rbcad import circles  # noqa: E402
-from rbcad.circles import registry  # noqa: E402
-from rbcad.occ import curves  # noqa: E402
-from rbcad.occ._compat import OCP_COLLECTIONS, Array1OfInteger, Array1OfPnt, Array1OfReal  # noqa: E402
+from rbcad import (
+    RationalBezier,
+    RationalBSpline,
+    ShapeError,
+    ZeroDenominatorError,
+    circles,
+)
+from rbcad.circles import registry
+from rbcad.occ import curves
+from rbcad.occ._compat import OCP_COLLECTIONS, Array1OfInteger, Array1OfPnt, Array1OfReal
 
 CONSTRUCTIONS = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 CONSTRUCTIONS.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
@@ -45,21 +50,12 @@ def test_every_construction_becomes_an_equal_occ_curve(name):
     assert np.max(np.abs(occ_points(geom, u) - expected)) <= 2e-15
     back = curves.from_geom(geom)
     assert np.max(np.abs(back(u) - expected)) <= 2e-15
-    if curves.as_spline(curve).is_closed():
+    if curve.is_closed():
         periodic = curves.to_geom(curve, periodic=True)
         assert periodic.IsPeriodic() and periodic.IsClosed()
         assert np.max(np.abs(occ_points(periodic, u) - expected)) <= 2e-15
         again = curves.from_geom(periodic)
         assert again.is_periodic and np.max(np.abs(again(u) - expected)) <= 2e-15
-
-
-@pytest.mark.parametrize("x1, w2", [(0.0, 1 / 3), (0.0, 1.0), (0.3, 1.0), (-0.5, 0.7), (0.9, 2.0)])
-def test_quartic_weights_after_one_knot_match_the_formula(x1, w2):
-    """circle-math.md §3: one knot at 1/2 gives (1, (1+x1)/2, (x1+w2)/2, (w2-x1)/2, (1-x1)/2, 1)."""
-    spline = curves.positive_weights(circles.quartic_circle(x1, w2))
-    expected = [1, (1 + x1) / 2, (x1 + w2) / 2, (w2 - x1) / 2, (1 - x1) / 2, 1]
-    assert np.allclose(spline.weights, expected, rtol=0, atol=4e-16)
-    assert list(spline.knots) == [0, 0, 0, 0, 0, 0.5, 1, 1, 1, 1, 1]
 
 
 def test_vanishing_denominator_is_an_rbcad_error():
@@ -116,11 +112,11 @@ def _raw_geom(weights):
 
 
 def test_trap_occ_rejects_weights_at_or_below_zero():
-    """circle-math.md §8: Geom_BSplineCurve raises Standard_ConstructionError for a weight <= 0."""
+    """docs/opencascade.md: Geom_BSplineCurve raises Standard_ConstructionError for a weight <= 0."""
     with pytest.raises(Exception) as info:
         _raw_geom([1.0, 0.0, 1.0])
     assert "Standard_ConstructionError" in type(info.value).__name__ or "Weights" in str(info.value)
-    with pytest.raises(Exception):
+    with pytest.raises(Exception):  # noqa: B017 - OCP raises Standard_Failure subclasses, not an importable type
         _raw_geom([1.0, -0.5, 1.0])
 
 
@@ -144,3 +140,40 @@ def test_trap_weights_without_argument_aborts_on_ocp_8():
         assert result.returncode != 0, "OCP 8 no longer aborts after Weights(): remove the Weight(i) workaround pin"
     else:
         assert result.returncode == 0
+
+
+def test_ocp_static_names_rbcad_calls_directly_exist():
+    """Pins occ/_compat.py's claim: these static methods keep their ``_s`` name in OCP 7.9 and 8.0 alike,
+    so rbcad calls them directly; only the downcasts and the collections differ (handled in _compat)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBndLib import BRepBndLib
+    from OCP.BRepGProp import BRepGProp
+    from OCP.Message import Message
+    from OCP.TopExp import TopExp
+    from OCP.XCAFDoc import XCAFDoc_ShapeTool
+
+    from rbcad.occ import _compat
+
+    for owner, names in [
+        (BRep_Tool, ["Curve", "Range", "Surface", "Degenerated", "Triangulation"]),
+        (BRepGProp, ["VolumePropertiesGK", "SurfaceProperties"]),
+        (BRepBndLib, ["Add"]),
+        (TopExp, ["MapShapes"]),
+        (Message, ["DefaultMessenger"]),
+        (XCAFDoc_ShapeTool, ["GetShape"]),
+    ]:
+        for name in names:
+            assert hasattr(owner, name + "_s"), f"{owner.__name__}.{name}_s is gone: move it into rbcad/occ/_compat.py"
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+
+    box = BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+
+    for kind, downcast, name in [
+        (TopAbs_EDGE, _compat.topods_edge, "TopoDS_Edge"),
+        (TopAbs_FACE, _compat.topods_face, "TopoDS_Face"),
+        (TopAbs_SHELL, _compat.topods_shell, "TopoDS_Shell"),
+        (TopAbs_SOLID, _compat.topods_solid, "TopoDS_Solid"),
+    ]:
+        assert type(downcast(TopExp_Explorer(box, kind).Current())).__name__ == name

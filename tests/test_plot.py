@@ -4,8 +4,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from rbcad import RbcadError, ShapeError  # noqa: E402
-from rbcad import circles, plot  # noqa: E402
+from rbcad import RbcadError, ShapeError, circles, plot
 
 
 def test_png_and_svg_are_written_and_deterministic(tmp_path):

@@ -14,15 +14,20 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import RbcadError  # noqa: E402
-from rbcad.occ.compare import compare_solid  # noqa: E402
-from rbcad.occ import solids  # noqa: E402
+from rbcad import RbcadError
+from rbcad.occ import solids
+from rbcad.occ.compare import compare_solid
 
 
 def native(kind, *size):
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
 
-    maker = {"cylinder": BRepPrimAPI_MakeCylinder, "cone": BRepPrimAPI_MakeCone, "sphere": BRepPrimAPI_MakeSphere, "torus": BRepPrimAPI_MakeTorus}[kind]
+    maker = {
+        "cylinder": BRepPrimAPI_MakeCylinder,
+        "cone": BRepPrimAPI_MakeCone,
+        "sphere": BRepPrimAPI_MakeSphere,
+        "torus": BRepPrimAPI_MakeTorus,
+    }[kind]
     return maker(*size).Shape()
 
 
@@ -75,9 +80,13 @@ def test_everyday_parts_equal_their_native_versions():
     washer = compare_solid(solids.washer(10, 4, 2), BRepAlgoAPI_Cut(native("cylinder", 10.0, 2.0), native("cylinder", 4.0, 2.0)).Shape())
     assert washer.within(10)
     axis = gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
-    twin = BRepAlgoAPI_Cut(BRepPrimAPI_MakeTorus(axis, 20, 5, math.pi / 2).Shape(), BRepPrimAPI_MakeTorus(axis, 20, 4, math.pi / 2).Shape()).Shape()
+    twin = BRepAlgoAPI_Cut(
+        BRepPrimAPI_MakeTorus(axis, 20, 5, math.pi / 2).Shape(), BRepPrimAPI_MakeTorus(axis, 20, 4, math.pi / 2).Shape()
+    ).Shape()
     assert compare_solid(solids.elbow(20, 5, 90, wall=1), twin).within(25)
-    plate = compare_solid(solids.plate_with_holes(100, 60, 5, 3, 3, 5), solids.plate_with_holes(100, 60, 5, 3, 3, 5, native=True), samples=6, native_samples=4)
+    plate = compare_solid(
+        solids.plate_with_holes(100, 60, 5, 3, 3, 5), solids.plate_with_holes(100, 60, 5, 3, 3, 5, native=True), samples=6, native_samples=4
+    )
     assert plate.within(100)
 
 
@@ -125,8 +134,8 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path):
         (lambda: solids.elbow(5, 1, 400), "angle must lie in"),
         (lambda: solids.elbow(5, 1, 90, wall=2), "wall must be < pipe_radius"),
         (lambda: solids.plate_with_holes(10, 10, 1, 3, 2, 2), "hole_radius must be <"),
-        (lambda: solids.cylinder(1, 1, direction=(0, 0, 0)), "direction must be a non-zero vector"),
-        (lambda: solids.sphere(1, origin=(0, 0)), "3-vectors"),
+        (lambda: solids.cylinder(1, 1, normal=(0, 0, 0)), "normal must be a non-zero vector"),
+        (lambda: solids.sphere(1, center=(0, 0)), "3-vectors"),
     ],
 )
 def test_bad_input(call, message):
@@ -138,6 +147,6 @@ def test_solids_on_any_axis():
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
-    ours = solids.cylinder(2, 5, nurbs=True, origin=(1, 2, 3), direction=(1, 1, 0))
+    ours = solids.cylinder(2, 5, nurbs=True, center=(1, 2, 3), normal=(1, 1, 0))
     twin = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0)), 2, 5).Shape()
     assert compare_solid(ours, twin, samples=8, native_samples=4).within(5)

@@ -7,12 +7,11 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import ShapeError, StepError  # noqa: E402
-from rbcad import analysis, circles  # noqa: E402
-from rbcad.circles import registry  # noqa: E402
-from rbcad.occ.step import export_step, import_step, step_reals  # noqa: E402
-from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge  # noqa: E402
-from rbcad.occ.shapes import edges_of  # noqa: E402
+from rbcad import ShapeError, StepError, analysis, circles
+from rbcad.circles import registry
+from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge
+from rbcad.occ.shapes import edges_of
+from rbcad.occ.step import export_step, import_step, step_reals
 
 CURVES = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 CURVES.update({f"circle({n})": (lambda n=n: circles.circle(n, radius=7.5)) for n in (2, 5, 8, 12)})
@@ -40,7 +39,7 @@ def ulps(a, b):
 @pytest.mark.parametrize("name", CURVES)
 @pytest.mark.parametrize("schema", ["AP214", "AP242"])
 def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name, schema, tmp_path):
-    curve = CURVES[name]().place((1.0, -2.0, 0.5), (1, 1, 0), (0, 0, 1))
+    curve = CURVES[name]().place((1.0, -2.0, 0.5), (0, 0, 1), (1, 1, 0))
     original = to_geom(curve)
     path = export_step(to_topods_edge(curve), tmp_path / "c.step", schema)
     geom = read_back(path)

@@ -7,8 +7,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from rbcad import RationalBezier, ShapeError
-from rbcad import circles
+from rbcad import RationalBezier, ShapeError, circles
 from rbcad.kernel.surface import RationalBezierSurface, implicit_certificate, revolve
 
 GRID = np.linspace(0, 1, 41)

@@ -1,4 +1,4 @@
-"""The talk's claims checked symbolically (rbcad.theory) — including its three corrected errors."""
+"""The talk's claims checked symbolically (rbcad.analysis.theory) — including its three corrected errors."""
 
 import numpy as np
 import sympy as sp
@@ -28,17 +28,19 @@ def test_solving_the_nine_equations_gives_w3_equal_minus_w1_for_every_full_circl
     assert len(full) == 2  # the two orientations of the corrected family
     for s in full:
         assert sp.simplify(s[W3] + s[W1]) == 0
-    # sympy also finds a branch with w3 = w1 (circle-math.md omits it): it is an
+    # sympy also finds a branch with w3 = w1 (the talk omits it; docs/maths.md §8): it is an
     # out-and-back parametrization of an arc (net sweep 0), not a full circle.
     other = [s for s in solutions if s.get(Y1, 0) != 0 and sp.simplify(s[W3] - s[W1]) == 0]
     assert other
     s = other[0]
     values = {X1: 0.5, theory.w2: 1.0}
-    rows = [[1, 0, 1],
-            [0.5, float(s[Y1].subs(values)), 0.5],
-            [float(s[sp.Symbol("X2")].subs(values)), float(s[sp.Symbol("Y2")].subs(values)), 1.0],
-            [float(s[sp.Symbol("X3")].subs(values)), float(s[Y3].subs(values)), float(s[W3].subs(values))],
-            [1, 0, 1]]
+    rows = [
+        [1, 0, 1],
+        [0.5, float(s[Y1].subs(values)), 0.5],
+        [float(s[sp.Symbol("X2")].subs(values)), float(s[sp.Symbol("Y2")].subs(values)), 1.0],
+        [float(s[sp.Symbol("X3")].subs(values)), float(s[Y3].subs(values)), float(s[W3].subs(values))],
+        [1, 0, 1],
+    ]
     p = RationalBezier.from_homogeneous(rows)(np.linspace(0, 1, 2001))
     assert np.max(np.abs(np.hypot(*p.T) - 1)) < 1e-14
     angle = np.unwrap(np.arctan2(p[:, 1], p[:, 0]))

@@ -141,9 +141,7 @@ def insert_knot(p: int, knots: np.ndarray, rows: np.ndarray, u: Any, times: int)
     return new_knots, new_rows
 
 
-def remove_knot(
-    p: int, knots: np.ndarray, rows: np.ndarray, index: int, times: int
-) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+def remove_knot(p: int, knots: np.ndarray, rows: np.ndarray, index: int, times: int) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     """Remove the knot ``u = knots[index]`` ``times`` times (NURBS Book A5.8).
 
     ``index`` must be the last occurrence of ``u``.  The new rows are those of

@@ -15,12 +15,39 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["is_exact", "is_sympy", "exact_scalar", "exact_array", "ratio", "to_float_array"]
+__all__ = ["is_exact", "is_sympy", "demands_exact", "admits_exact", "exact_scalar", "exact_array", "ratio", "to_float_array"]
 
 
 def is_sympy(value: Any) -> bool:
     """True for sympy objects, detected without importing sympy."""
     return type(value).__module__.split(".", 1)[0] == "sympy"
+
+
+def demands_exact(*values: Any) -> bool:
+    """True when any value (scalars, or sequences / arrays of them, searched through) is a Fraction or a sympy number.
+
+    The one test of "did the caller ask for exact arithmetic by what they
+    passed": Python ints and floats do not (``radius=2`` stays float), a
+    ``Fraction(1, 3)`` or ``sympy.pi / 2`` does.
+    """
+    for value in values:
+        if isinstance(value, (list, tuple, np.ndarray)):
+            if demands_exact(*np.asarray(value, dtype=object).ravel()):
+                return True
+        elif isinstance(value, Fraction) or is_sympy(value):
+            return True
+    return False
+
+
+def admits_exact(*values: Any) -> bool:
+    """True when no value (searched through sequences and arrays) is a float: ints, Fractions and sympy numbers admit exact arithmetic."""
+    for value in values:
+        if isinstance(value, (list, tuple, np.ndarray)):
+            if not admits_exact(*np.asarray(value, dtype=object).ravel()):
+                return False
+        elif isinstance(value, (float, np.floating)):
+            return False
+    return True
 
 
 def is_exact(array: np.ndarray) -> bool:
@@ -42,7 +69,7 @@ def exact_scalar(value: Any) -> Any:
     if isinstance(value, (int, np.integer)):
         return Fraction(int(value))
     if isinstance(value, Rational):
-        return Fraction(value.numerator, value.denominator)
+        return Fraction(int(value.numerator), int(value.denominator))
     if isinstance(value, (float, np.floating)):
         return Fraction(float(value))
     raise TypeError(f"cannot use {type(value).__name__} {value!r} as an exact number")

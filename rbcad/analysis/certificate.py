@@ -8,15 +8,12 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat import bernstein as _bernstein
-from rbcad._hazmat.exact import exact_array, is_exact, to_float_array
+from rbcad._hazmat.exact import admits_exact, exact_array, is_exact, to_float_array
 from rbcad._validate import as_rows
 from rbcad.errors import ShapeError
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import RationalBSpline
+from rbcad.kernel.curve import RationalCurve
 
 __all__ = ["Certificate", "certificate"]
-
-Curve = RationalBezier | RationalBSpline
 
 
 @dataclass(frozen=True)
@@ -49,7 +46,7 @@ class Certificate:
     relative: float
 
 
-def certificate(curve: Curve, center: Any = None, radius: Any = 1, normal: Any = None, tol: float = 1e-14) -> Certificate:
+def certificate(curve: RationalCurve, center: Any = None, radius: Any = 1, normal: Any = None, tol: float = 1e-14) -> Certificate:
     r"""Certify (or refute) that ``curve`` lies on the circle of ``center``, ``radius`` (and ``normal`` in 3-D).
 
     By the product formula :math:`B_i^nB_j^n = \binom ni\binom nj/\binom{2n}{i+j}B_{i+j}^{2n}`,
@@ -61,8 +58,8 @@ def certificate(curve: Curve, center: Any = None, radius: Any = 1, normal: Any =
     coefficients, simplified by sympy; float curves get float coefficients,
     judged against ``tol`` relative to their scale.
     """
-    exact = curve.is_exact and all(not isinstance(v, float) for v in np.ravel(np.asarray(center if center is not None else [0], dtype=object))) and not isinstance(radius, float)
-    pieces = curve.beziers() if isinstance(curve, RationalBSpline) else [curve]
+    exact = curve.is_exact and admits_exact(0 if center is None else center, radius)
+    pieces = curve.beziers()
     d = curve.dim
     if d == 3 and normal is None:
         raise ShapeError("a 3-D curve needs normal (the circle's plane) for its certificate")
@@ -92,7 +89,14 @@ def certificate(curve: Curve, center: Any = None, radius: Any = 1, normal: Any =
         if not exact:
             absolute = np.abs(rows)
             arel = np.abs(rows[:, :-1]) + np.abs(rows[:, -1:]) * np.abs(cc)
-            scale = max(scale, float(np.max(_bernstein.product(arel, arel).sum(axis=1) + (r * r) * _bernstein.product(absolute[:, -1:], absolute[:, -1:])[:, 0])))
+            scale = max(
+                scale,
+                float(
+                    np.max(
+                        _bernstein.product(arel, arel).sum(axis=1) + (r * r) * _bernstein.product(absolute[:, -1:], absolute[:, -1:])[:, 0]
+                    )
+                ),
+            )
         coefficient_sets.append(np.concatenate(parts))
     if exact:
         import sympy

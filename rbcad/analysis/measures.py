@@ -6,27 +6,20 @@ All functions take a :class:`~rbcad.RationalBezier` or a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from rbcad.kernel.curve import float_domain
-from rbcad._hazmat import bernstein as _bernstein
-from rbcad._hazmat.exact import exact_array, is_exact, to_float_array
+from rbcad._hazmat.exact import to_float_array
 from rbcad._validate import as_rows, integer, positive_float
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import JointContinuity, RationalBSpline
 from rbcad.errors import NotPlanarError, ShapeError
+from rbcad.kernel.bspline import JointContinuity
+from rbcad.kernel.curve import RationalCurve, float_domain
 
 __all__ = ["plane_of", "radial_error", "speed_ratio", "weight_range", "continuity"]
 
-Curve = RationalBezier | RationalBSpline
 
-
-
-
-def _center(curve: Curve, center: Any) -> np.ndarray:
+def _center(curve: RationalCurve, center: Any) -> np.ndarray:
     c = np.zeros(curve.dim) if center is None else to_float_array(as_rows("center", center, ndim=1))
     if c.shape[0] != curve.dim:
         raise ShapeError(f"center must have {curve.dim} entries (the curve's dimension), got {c.shape[0]}")
@@ -50,7 +43,7 @@ def _refined_max(f, lo: float, hi: float, samples: int, rounds: int = 3, keep: i
     return best
 
 
-def plane_of(curve: Curve, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+def plane_of(curve: RationalCurve, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
     r"""``(point, unit normal)`` of the plane a 3-D curve lies in (a 2-D curve: z = 0).
 
     The homogeneous rows of a curve in a plane :math:`n\cdot x = c` satisfy
@@ -87,7 +80,7 @@ def plane_of(curve: Curve, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]
     )
 
 
-def radial_error(curve: Curve, center: Any = None, radius: float = 1.0, samples: int = 100_001) -> float:
+def radial_error(curve: RationalCurve, center: Any = None, radius: float = 1.0, samples: int = 100_001) -> float:
     r"""Relative radial error :math:`\max_t \big|\,|C(t) - c| - r\,\big| / r`.
 
     Dense uniform samples (``samples`` of them), then three rounds of local
@@ -102,7 +95,7 @@ def radial_error(curve: Curve, center: Any = None, radius: float = 1.0, samples:
     return _refined_max(lambda t: np.abs(np.linalg.norm(curve(t) - c, axis=1) - r) / r, lo, hi, samples)
 
 
-def speed_ratio(curve: Curve, samples: int = 100_001) -> float:
+def speed_ratio(curve: RationalCurve, samples: int = 100_001) -> float:
     r"""Speed ratio :math:`\max_t |C'(t)| / \min_t |C'(t)|` (1 would be arc-length).
 
     Both extremes are refined like :func:`radial_error`'s maximum.  For a
@@ -120,14 +113,13 @@ def speed_ratio(curve: Curve, samples: int = 100_001) -> float:
     return top / bottom
 
 
-def weight_range(curve: Curve) -> tuple[float, float]:
+def weight_range(curve: RationalCurve) -> tuple[float, float]:
     """``(min, max)`` of the weights, as floats."""
     w = to_float_array(curve.weights)
     return float(w.min()), float(w.max())
 
 
-def continuity(curve: Curve, rtol: float = 1e-10) -> list[JointContinuity]:
+def continuity(curve: RationalCurve, rtol: float = 1e-10) -> list[JointContinuity]:
     """The continuity report at every knot and, for a closed curve, the seam (a Bézier curve has only a seam)."""
-    if isinstance(curve, RationalBezier):
-        return RationalBSpline.from_beziers([curve]).continuity(rtol)
+    float_domain(curve)  # an rbcad curve, or a ShapeError
     return curve.continuity(rtol)

@@ -9,10 +9,9 @@ it:
 .. math:: \delta = \max_k \sqrt{(|p_k - c|_{\parallel} - r)^2 + h_k^2}\,/\,r .
 
 ``exact`` when :math:`\delta \le` ``tol``, ``near`` when :math:`\delta \le`
-``near_tol``, otherwise ``not_circle``.  The default ``tol = 1e-9`` is
-justified by real files: exporters print 11–12 significant digits, so an
-exact circle read back from them deviates by up to ~1e-10 of its radius;
-1e-9 leaves a factor 10 and is still far below any modelling tolerance.
+``near_tol``, otherwise ``not_circle``.  The defaults are
+:data:`rbcad.constants.CHECK_TOLERANCE` (1e-9, justified there: exporters
+print 11–12 significant digits) and :data:`rbcad.constants.NEAR_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -23,13 +22,10 @@ from typing import Any
 
 import numpy as np
 
+from rbcad.constants import CHECK_TOLERANCE, NEAR_TOLERANCE
 from rbcad.kernel.curve import float_domain
-from rbcad.kernel.bspline import RationalBSpline
 
-__all__ = ["CircleFit", "classify_circle", "DEFAULT_TOL", "NEAR_TOL"]
-
-DEFAULT_TOL = 1e-9
-NEAR_TOL = 1e-3
+__all__ = ["CircleFit", "classify_circle"]
 
 
 @dataclass(frozen=True)
@@ -47,10 +43,10 @@ class CircleFit:
         return asdict(self)
 
 
-def classify_circle(curve: Any, tol: float = DEFAULT_TOL, near_tol: float = NEAR_TOL, per_span: int = 64) -> CircleFit:
+def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = NEAR_TOLERANCE, per_span: int = 64) -> CircleFit:
     """Fit a circle to ``curve`` (2-D or 3-D RationalBezier / RationalBSpline) and classify it."""
     lo, hi = float_domain(curve)
-    spans = curve.bezier_intervals() if isinstance(curve, RationalBSpline) else [(0.0, 1.0)]
+    spans = curve.bezier_intervals()
     u = np.unique(np.concatenate([np.linspace(float(a), float(b), per_span + 1) for a, b in spans]))
     u = u[(u >= lo) & (u <= hi)]
     points = np.asarray(curve(u), dtype=float)
@@ -60,7 +56,7 @@ def classify_circle(curve: Any, tol: float = DEFAULT_TOL, near_tol: float = NEAR
     extent = float(np.max(np.linalg.norm(points - centroid, axis=1)))
     if not np.isfinite(extent) or extent == 0:
         return CircleFit("not_circle", None, None, None, None, math.inf)
-    _, sigma, vt = np.linalg.svd(points - centroid)
+    _, _, vt = np.linalg.svd(points - centroid)
     normal = vt[2]
     x_axis, y_axis = vt[0], vt[1]
     local = (points - centroid) @ np.c_[x_axis, y_axis]

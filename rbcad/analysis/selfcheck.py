@@ -13,8 +13,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from rbcad.kernel.bezier import RationalBezier
 from rbcad._validate import integer
+from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 
 __all__ = ["Check", "run_checks"]
@@ -52,9 +52,7 @@ def run_checks(samples: int = 100_001) -> list[Check]:
     samples = integer("samples", samples, 2)
     t = np.linspace(0.0, 1.0, samples)
     third = Fraction(1, 3)
-    quartic = RationalBezier.from_homogeneous(
-        [[1, 0, 1], [0, 1, 0], [-1, 0, third], [0, -1, 0], [1, 0, 1]]
-    )
+    quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, third], [0, -1, 0], [1, 0, 1]])
     quintic = quartic.elevate()
     spline = _quadratic_circle()
     u = np.linspace(0.0, 4.0, samples)

@@ -8,7 +8,7 @@ coefficient
 .. math:: c_k = \sum_{i+j=k} \frac{\binom ni\binom nj}{\binom{2n}{k}}
           (\tilde x_i\tilde x_j + \tilde y_i\tilde y_j - w_iw_j)
 
-vanishes (``shared/docs/circle-math.md`` §1).
+vanishes (``docs/maths.md`` §1).
 """
 
 from __future__ import annotations

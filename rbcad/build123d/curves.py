@@ -27,23 +27,20 @@ from typing import Any
 from build123d import BaseEdgeObject, Edge, Face, Mode, Plane, Vector, Wire
 
 from rbcad import circles
-from rbcad._validate import finite_float, integer
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import RationalBSpline
+from rbcad._validate import finite_float, integer, positive_float
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.kernel.curve import RationalCurve
 from rbcad.occ.curves import to_topods_edge
 
 __all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "circle_curve", "arc_curve"]
 
-Curve = RationalBezier | RationalBSpline
 
-
-def _placed(curve: Curve, plane: Plane) -> Curve:
+def _placed(curve: RationalCurve, plane: Plane) -> RationalCurve:
     if not isinstance(plane, Plane):
         raise ShapeError(f"plane must be a build123d Plane, got {type(plane).__name__}")
     if curve.dim == 2:
         o, x, z = plane.origin, plane.x_dir, plane.z_dir
-        return curve.place((o.X, o.Y, o.Z), (x.X, x.Y, x.Z), (z.X, z.Y, z.Z))
+        return curve.place((o.X, o.Y, o.Z), (z.X, z.Y, z.Z), (x.X, x.Y, x.Z))
     if curve.dim == 3:
         if plane == Plane.XY:
             return curve
@@ -53,18 +50,17 @@ def _placed(curve: Curve, plane: Plane) -> Curve:
     raise ShapeError(f"curves for build123d are 2-D or 3-D; this one has d = {curve.dim}")
 
 
-def to_edge(curve: Curve, plane: Plane = Plane.XY, *, periodic: bool | None = None) -> Edge:
+def to_edge(curve: RationalCurve, plane: Plane = Plane.XY, *, periodic: bool | None = None) -> Edge:
     """One build123d ``Edge`` whose curve is exactly ``curve`` (a 2-D curve is drawn on ``plane``)."""
     return Edge(to_topods_edge(_placed(curve, plane), periodic=periodic))
 
 
-def to_edges(curve: Curve, plane: Plane = Plane.XY) -> list[Edge]:
+def to_edges(curve: RationalCurve, plane: Plane = Plane.XY) -> list[Edge]:
     """One ``Edge`` per Bézier span (each a single-span rational B-spline)."""
-    pieces = curve.beziers() if isinstance(curve, RationalBSpline) else [curve]
-    return [to_edge(piece, plane) for piece in pieces]
+    return [to_edge(piece, plane) for piece in curve.beziers()]
 
 
-def to_wire(curve: Curve, plane: Plane = Plane.XY, *, split_spans: bool = False) -> Wire:
+def to_wire(curve: RationalCurve, plane: Plane = Plane.XY, *, split_spans: bool = False) -> Wire:
     """A ``Wire`` of the curve: one edge, or one edge per Bézier span with ``split_spans``."""
     edges = to_edges(curve, plane) if split_spans else [to_edge(curve, plane)]
     try:
@@ -73,24 +69,24 @@ def to_wire(curve: Curve, plane: Plane = Plane.XY, *, split_spans: bool = False)
         raise OpenCascadeError(f"the edges do not form a wire: {type(exc).__name__}: {exc}") from exc
 
 
-def to_face(outer: Curve, holes: tuple[Curve, ...] | list[Curve] = (), plane: Plane = Plane.XY, *, split_spans: bool = False) -> Face:
+def to_face(
+    outer: RationalCurve, holes: tuple[RationalCurve, ...] | list[RationalCurve] = (), plane: Plane = Plane.XY, *, split_spans: bool = False
+) -> Face:
     """A planar ``Face`` bounded by the closed ``outer`` curve, minus ``holes`` (a disc, an annulus, a plate)."""
     from rbcad.occ.faces import planar_face
 
     return Face(planar_face(_placed(outer, plane), [_placed(h, plane) for h in holes], split_spans=split_spans))
 
 
-def circle_curve(radius: float, *, degree: int = 2, construction: str | None = None, **params: Any) -> Curve:
+def circle_curve(radius: float, *, degree: int = 2, construction: str | None = None, **params: Any) -> RationalCurve:
     """The planar rbcad curve of a full circle of ``radius`` at the origin starting on +x.
 
-    ``construction`` names a registry entry (``rbcad.registry``) of kind
+    ``construction`` names a registry entry (``rbcad.circles.registry``) of kind
     "circle"; otherwise :func:`rbcad.circles.circle` of ``degree``.
     """
     from rbcad.circles import registry
 
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    r = positive_float("radius", radius)
     if construction is None:
         return circles.circle(integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
     entry = registry.get(construction)
@@ -99,15 +95,15 @@ def circle_curve(radius: float, *, degree: int = 2, construction: str | None = N
     return entry.build(radius=r, **params)
 
 
-def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int = 2, **params: Any) -> Curve:
+def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int = 2, **params: Any) -> RationalCurve:
     """The planar rbcad arc of ``radius`` from ``start_angle`` over ``arc_size`` degrees (negative: clockwise)."""
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    r = positive_float("radius", radius)
     size = finite_float("arc_size", arc_size)
     start = finite_float("start_angle", start_angle)
     if not 0 < abs(size) < 360:
-        raise ParameterRangeError(f"arc_size must lie in (-360, 0) or (0, 360) degrees, got {arc_size!r}; use RationalCircle for a full circle")
+        raise ParameterRangeError(
+            f"arc_size must lie in (-360, 0) or (0, 360) degrees, got {arc_size!r}; use RationalCircle for a full circle"
+        )
     arc = circles.arc(math.radians(abs(size)), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
     if size < 0:
         arc = arc.reversed()

@@ -2,11 +2,11 @@
 
 Each function takes the construction/degree choices and ``nurbs=True`` for
 the all-NURBS variant (every face a ``Geom_BSplineSurface`` that rbcad builds
-as an exact tensor product, :mod:`rbcad.surface`); otherwise the solid comes
+as an exact tensor product, :mod:`rbcad.kernel.surface`); otherwise the solid comes
 from OpenCascade's own prism/revolution over rbcad curves.  The axis is z,
 the base at z = 0 (spheres and tori are centred at the origin), like
 build123d's primitives with ``align=(CENTER, CENTER, MIN)``.  Compare with
-the native twin with :func:`rbcad.compare.compare_solid`.
+the native twin with :func:`rbcad.occ.compare.compare_solid`.
 """
 
 from __future__ import annotations
@@ -23,13 +23,13 @@ __all__ = ["cylinder", "sphere", "torus", "cone", "washer", "elbow", "plate_with
 def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
     """A cylinder of ``radius`` and ``height`` (degree of its circles: ``degree``; all-NURBS needs >= 5).
 
-    ``origin=`` and ``direction=`` place its axis (default: from the origin along +z).
+    ``center=`` and ``normal=`` place its axis (default: from the origin along +z).
     """
     return Solid(_occ.cylinder(radius, height, degree=degree, nurbs=nurbs, **axis))
 
 
 def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
-    """A (truncated) cone: ``radius1`` at the base, ``radius2`` (>= 0) at ``height`` (``origin=``, ``direction=``)."""
+    """A (truncated) cone: ``radius1`` at the base, ``radius2`` (>= 0) at ``height`` (``center=``, ``normal=``)."""
     return Solid(_occ.cone(radius1, radius2, height, degree=degree, nurbs=nurbs, **axis))
 
 
@@ -39,7 +39,7 @@ def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bo
 
 
 def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False, **axis: Any) -> Solid:
-    """A ring torus (``minor_radius < major_radius``); all-NURBS: one doubly closed patch (``origin=``, ``direction=``)."""
+    """A ring torus (``minor_radius < major_radius``); all-NURBS: one doubly closed patch (``center=``, ``normal=``)."""
     return Solid(_occ.torus(major_radius, minor_radius, profile_degree=profile_degree, degree=degree, nurbs=nurbs, **axis))
 
 

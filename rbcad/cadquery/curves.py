@@ -19,40 +19,36 @@ from typing import Any
 import cadquery as cq
 
 from rbcad import circles
-from rbcad._validate import finite_float, integer
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import RationalBSpline
+from rbcad._validate import finite_float, integer, positive_float
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.kernel.curve import RationalCurve
 from rbcad.occ.curves import to_topods_edge
 
 __all__ = ["to_edge", "to_edges", "to_wire", "to_face", "circle_edge", "arc_edge"]
 
-Curve = RationalBezier | RationalBSpline
 
-
-def _placed(curve: Curve, center: Any, normal: Any, xdir: Any) -> Curve:
+def _placed(curve: RationalCurve, center: Any, normal: Any, xdir: Any) -> RationalCurve:
     if curve.dim == 2:
-        return curve.place(tuple(center), tuple(xdir), tuple(normal))
+        return curve.place(tuple(center), tuple(normal), tuple(xdir))
     if curve.dim == 3:
         return curve.translate(tuple(center)) if any(float(v) != 0 for v in center) else curve
     raise ShapeError(f"curves for CadQuery are 2-D or 3-D; this one has d = {curve.dim}")
 
 
 def to_edge(
-    curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, periodic: bool | None = None
+    curve: RationalCurve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, periodic: bool | None = None
 ) -> cq.Edge:
     """A ``cq.Edge`` on exactly ``curve``; a 2-D curve is drawn on the plane (center, normal, xdir)."""
     return cq.Edge(to_topods_edge(_placed(curve, center, normal, xdir), periodic=periodic))
 
 
-def to_edges(curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0)) -> list[cq.Edge]:
+def to_edges(curve: RationalCurve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0)) -> list[cq.Edge]:
     """One ``cq.Edge`` per Bézier span."""
-    pieces = curve.beziers() if isinstance(curve, RationalBSpline) else [curve]
-    return [to_edge(piece, center, normal, xdir) for piece in pieces]
+    return [to_edge(piece, center, normal, xdir) for piece in curve.beziers()]
 
 
 def to_wire(
-    curve: Curve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
+    curve: RationalCurve, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
 ) -> cq.Wire:
     """A ``cq.Wire`` of one edge (or one edge per span with ``split_spans``)."""
     edges = to_edges(curve, center, normal, xdir) if split_spans else [to_edge(curve, center, normal, xdir)]
@@ -63,7 +59,13 @@ def to_wire(
 
 
 def to_face(
-    outer: Curve, holes: Any = (), center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0), *, split_spans: bool = False
+    outer: RationalCurve,
+    holes: Any = (),
+    center: Any = (0, 0, 0),
+    normal: Any = (0, 0, 1),
+    xdir: Any = (1, 0, 0),
+    *,
+    split_spans: bool = False,
 ) -> cq.Face:
     """A planar ``cq.Face`` bounded by the closed ``outer`` curve, minus ``holes``."""
     from rbcad.occ.faces import planar_face
@@ -76,9 +78,7 @@ def circle_edge(
     radius: float, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), *, degree: int = 2, xdir: Any = (1, 0, 0), **params: Any
 ) -> cq.Edge:
     """A full circle of ``radius`` as one exact rational edge (like ``cq.Edge.makeCircle``)."""
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    r = positive_float("radius", radius)
     return to_edge(circles.circle(integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params), center, normal, xdir)
 
 
@@ -94,9 +94,7 @@ def arc_edge(
     **params: Any,
 ) -> cq.Edge:
     """A counter-clockwise arc from ``angle1`` to ``angle2`` degrees (CadQuery's ``makeCircle`` angles)."""
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    r = positive_float("radius", radius)
     a1, a2 = finite_float("angle1", angle1), finite_float("angle2", angle2)
     size = (a2 - a1) % 360.0
     if size == 0:

@@ -7,27 +7,8 @@ the circles and arcs of any degree with stored speed-optimal parametrizations,
 :mod:`rbcad.circles.registry` the named constructions of the command.
 """
 
-from rbcad.circles.any_degree import MAX_DEGREE, arc, circle, optimal_speed_ratio
-from rbcad.circles.talk import (
-    cubic_arc,
-    cubic_semicircle,
-    cubic_semicircle_from_tangent,
-    quadratic_arc,
-    quadratic_circle,
-    quartic_circle,
-    quintic_circle,
-)
+from rbcad.circles import any_degree, talk
+from rbcad.circles.any_degree import *  # noqa: F403 - re-exported: the circles of any degree
+from rbcad.circles.talk import *  # noqa: F403 - re-exported: the talk's constructions
 
-__all__ = [
-    "quadratic_arc",
-    "quadratic_circle",
-    "quartic_circle",
-    "quintic_circle",
-    "cubic_arc",
-    "cubic_semicircle",
-    "cubic_semicircle_from_tangent",
-    "circle",
-    "arc",
-    "optimal_speed_ratio",
-    "MAX_DEGREE",
-]
+__all__ = [*talk.__all__, *any_degree.__all__]

@@ -7,18 +7,17 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import as_rows, finite_float
+from rbcad._validate import as_rows, finite_float, positive_number
 from rbcad.circles._math import Math
 from rbcad.errors import NonPositiveWeightError, ParameterRangeError, ShapeError
 from rbcad.kernel.bezier import RationalBezier
 
-
 EPS = float(np.finfo(float).eps)
 
 
-def place(curve: Any, radius: Any = 1, center: Any = (0, 0)) -> Any:
-    """Scale a unit-circle curve by ``radius`` (> 0) and move it to ``center`` (a 2-vector)."""
-    r = _radius(radius)
+def sized(curve: Any, radius: Any = 1, center: Any = (0, 0)) -> Any:
+    """A unit-circle curve scaled by ``radius`` (> 0; exact stays exact) and moved to ``center`` (a 2-vector)."""
+    r = positive_number("radius", radius)
     c = as_rows("center", center, ndim=1)
     if c.shape[0] != 2:
         raise ShapeError(f"center must be a 2-vector (x, y), got {c.shape[0]} entries")
@@ -28,17 +27,6 @@ def place(curve: Any, radius: Any = 1, center: Any = (0, 0)) -> Any:
     if any(v != 0 for v in c):
         out = out.translate(c)
     return out
-
-
-def _radius(radius: Any) -> Any:
-    if isinstance(radius, Fraction) or type(radius).__module__.startswith("sympy"):
-        if not radius > 0:
-            raise ParameterRangeError(f"radius must be > 0, got {radius}")
-        return radius
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0 and finite, got {radius!r}")
-    return int(r) if r == int(r) and isinstance(radius, int) else r
 
 
 def _angle(name: str, value: Any, low: float, high: float, m: Math, *, inclusive_high: bool = False) -> Any:

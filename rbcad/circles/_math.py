@@ -8,19 +8,17 @@ uses float64 numpy functions.
 
 from __future__ import annotations
 
-from fractions import Fraction
+import math
 from typing import Any
 
-import math
-
-from rbcad._hazmat.exact import is_sympy
+from rbcad._hazmat.exact import demands_exact
 
 __all__ = ["Math", "wants_exact"]
 
 
 def wants_exact(exact: bool, *values: Any) -> bool:
     """``exact``, or any value a Fraction / sympy number."""
-    return bool(exact) or any(isinstance(v, Fraction) or is_sympy(v) for v in values)
+    return bool(exact) or demands_exact(*values)
 
 
 class Math:
@@ -55,6 +53,3 @@ class Math:
 
     def sympy_tan(self, x: Any) -> Any:
         return self._sp.tan(x)
-
-    def simplify(self, x: Any) -> Any:
-        return self._sp.nsimplify(self._sp.simplify(x)) if self.exact else x

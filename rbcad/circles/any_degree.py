@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._validate import integer
-from rbcad.circles._common import _angle, _check_positive, _simplify_rows, place
+from rbcad.circles._common import _angle, _check_positive, _simplify_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.circles.talk import cubic_arc, quadratic_arc, quadratic_circle, quartic_circle
 from rbcad.errors import ParameterRangeError
@@ -21,7 +21,8 @@ __all__ = ["MAX_DEGREE", "circle", "arc", "optimal_speed_ratio"]
 MAX_DEGREE = 12
 
 
-def _optimal_data() -> dict:
+def _optimal_data() -> dict[str, Any]:
+    """The stored optima (``scripts/optimize_parametrizations.py``), read once."""
     global _OPTIMAL
     if _OPTIMAL is None:
         import json
@@ -31,18 +32,25 @@ def _optimal_data() -> dict:
     return _OPTIMAL
 
 
-_OPTIMAL: dict | None = None
+_OPTIMAL: dict[str, Any] | None = None
+#: The stored arc optima: every whole degree of sweep from 1 to 359.
+ARC_GRID_DEGREES = range(1, 360)
 
 
 def optimal_speed_ratio(degree: int, sweep_degrees: int | None = None) -> float:
-    """The stored speed ratio of the optimal circle (or arc of ``sweep_degrees``, a multiple of 10) of even ``degree``."""
+    """The stored speed ratio of the optimal circle (or arc of ``sweep_degrees``, a whole number 1..359) of even ``degree`` 4..12."""
     data = _optimal_data()
+    stored = sorted(int(k) for k in data["circle"])
+    if degree not in stored:
+        raise ParameterRangeError(
+            f"degree must be one of {', '.join(map(str, stored))} (optima are stored for even degrees; odd ones are elevated), got {degree!r}"
+        )
     if sweep_degrees is None:
         return float(data["circle"][str(degree)]["speed_ratio"])
     for entry in data["arc"][str(degree)]:
         if entry["sweep_degrees"] == sweep_degrees:
             return float(entry["speed_ratio"])
-    raise ParameterRangeError(f"no stored arc of {sweep_degrees} degrees; stored: 10, 20, ..., 350")
+    raise ParameterRangeError(f"sweep_degrees must be a whole number of degrees in 1..359 (the stored grid), got {sweep_degrees!r}")
 
 
 def _exact_params(params: list[float], exact: bool) -> list[Any]:
@@ -68,7 +76,7 @@ def circle(
 
     ``parametrization="optimal"`` (the default) minimises the speed ratio
     :math:`\max|C'|/\min|C'|`: even degrees use the stored minimax optimum of
-    the composition :mod:`rbcad.composition` (``scripts/optimize_parametrizations.py``:
+    the composition :mod:`rbcad.circles.composition` (``scripts/optimize_parametrizations.py``:
     degree 4: 1.2071068, 6: 1.0043756, 8: 1.0000538, 10: 1.0000004,
     12: 1.000000003), odd degrees the even one below, elevated.
     ``"elevated"``: the talk's construction of lowest degree elevated
@@ -86,7 +94,7 @@ def circle(
         spline = quadratic_circle(k, exact=exact)
         if n == 3:
             spline = RationalBSpline.from_beziers([piece.elevate() for piece in spline.beziers()], spline.breakpoints()[0])
-        return place(spline, radius, center)
+        return sized(spline, radius, center)
     if pieces not in (None, 1):
         raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {pieces!r}")
     if parametrization == "elevated":
@@ -102,7 +110,7 @@ def circle(
         curve = curve_from_polynomials(nn, dd, full=True).elevate(n - even)
     if n >= 5:
         _check_positive(curve, f"circle(degree={n})", "this is a bug: degree >= 5 circles have positive weights")
-    return place(curve, radius, center)
+    return sized(curve, radius, center)
 
 
 def arc(
@@ -120,8 +128,8 @@ def arc(
     * degree 2: :func:`quadratic_arc` (``sweep < pi``).
     * degree 3: :func:`cubic_arc` with ``b = 1`` (``sweep < 4*pi/3``).
     * degree 4..12: with ``parametrization="optimal"``, the composition of
-      :mod:`rbcad.composition` with coefficients interpolated (in the sweep)
-      from the stored optima at 10, 20, ..., 350 degrees, checked against the
+      :mod:`rbcad.circles.composition` with coefficients interpolated (in the sweep)
+      from the stored optima at every whole degree 1..359, checked against the
       two neighbouring optima and the best of the three kept; all weights are
       positive for every ``sweep < 2*pi``.  Odd degrees: the even one below,
       elevated.  ``"elevated"``: the quadratic (degree 2) or cubic arc elevated.
@@ -135,9 +143,9 @@ def arc(
     m = Math(wants_exact(exact, sweep))
     value = _angle("sweep", sweep, 0.0, float(2 * np.pi), m)
     if n == 2 or (parametrization == "elevated" and float(value) < np.pi and n != 3):
-        return place(quadratic_arc(sweep, exact=exact).elevate(n - 2), radius, center)
+        return sized(quadratic_arc(sweep, exact=exact).elevate(n - 2), radius, center)
     if n == 3 or parametrization == "elevated":
-        return place(cubic_arc(sweep, allow_nonpositive=allow_nonpositive, exact=exact).elevate(n - 3), radius, center)
+        return sized(cubic_arc(sweep, allow_nonpositive=allow_nonpositive, exact=exact).elevate(n - 3), radius, center)
     even = n - n % 2
     from rbcad.circles.composition import arc_polynomials, curve_from_polynomials, speed_profile
 
@@ -166,4 +174,4 @@ def arc(
     curve = curve.elevate(n - even)
     if not allow_nonpositive:
         _check_positive(curve, f"arc(sweep={sweep!r}, degree={n})", "pass allow_nonpositive=True to accept it")
-    return place(curve, radius, center)
+    return sized(curve, radius, center)

@@ -28,22 +28,21 @@ conic has degree 2).
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from rbcad._hazmat import bernstein as _bernstein
-from rbcad._hazmat.exact import exact_array
+from rbcad._hazmat.exact import demands_exact, exact_array
 from rbcad.kernel.bezier import RationalBezier
 
 __all__ = ["arc_polynomials", "circle_polynomials", "rows_from_polynomials", "speed_profile", "free_parameter_count"]
 
 
-def free_parameter_count(k: int, full: bool) -> int:
-    """How many free coefficients the symmetric ``(N, D)`` of degree ``k`` have."""
-    d_free = k // 2 if full else k // 2
-    n_free = (k + 1) // 2 - 1
-    return d_free + n_free
+def free_parameter_count(k: int) -> int:
+    """How many free coefficients the symmetric ``(N, D)`` of degree ``k`` have (the same for arcs and full circles)."""
+    return k // 2 + (k + 1) // 2 - 1
 
 
 def _palindromic(first: Any, free: Sequence[Any], k: int) -> list[Any]:
@@ -83,7 +82,9 @@ def arc_polynomials(k: int, tan_quarter: Any, params: Sequence[Any]) -> tuple[np
     one = tan_quarter * 0 + 1
     d = _palindromic(one, d_free, k)
     n = _antipalindromic(-tan_quarter, [v * tan_quarter for v in n_free], k)
-    return np.array(n, dtype=object if _is_obj(tan_quarter, params) else float), np.array(d, dtype=object if _is_obj(tan_quarter, params) else float)
+    return np.array(n, dtype=object if demands_exact(tan_quarter, params) else float), np.array(
+        d, dtype=object if demands_exact(tan_quarter, params) else float
+    )
 
 
 def circle_polynomials(k: int, params: Sequence[Any], one: Any = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -92,15 +93,8 @@ def circle_polynomials(k: int, params: Sequence[Any], one: Any = 1.0) -> tuple[n
     zero = one * 0
     d = _palindromic(zero, d_free, k)
     n = _antipalindromic(-one, n_free, k)
-    dtype = object if _is_obj(one, params) else float
+    dtype = object if demands_exact(one, params) else float
     return np.array(n, dtype=dtype), np.array(d, dtype=dtype)
-
-
-def _is_obj(*values: Any) -> bool:
-    flat: list[Any] = []
-    for v in values:
-        flat.extend(v if isinstance(v, (list, tuple, np.ndarray)) else [v])
-    return any(not isinstance(v, (float, int, np.floating, np.integer)) for v in flat)
 
 
 def rows_from_polynomials(n: np.ndarray, d: np.ndarray, *, full: bool) -> np.ndarray:

@@ -1,13 +1,14 @@
 """Named constructions: what the command and the gallery list and build.
 
 Each entry names its builder, its parameters (type, default, valid range),
-one line of maths and the section of ``shared/docs/circle-math.md`` it comes from.
+one line of maths and the section of ``docs/maths.md`` (in the rbcad source) it comes from.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from rbcad import circles
 from rbcad.errors import ParameterRangeError
@@ -54,18 +55,27 @@ CONSTRUCTIONS: dict[str, Construction] = {
     c.name: c
     for c in [
         Construction(
-            "quadratic-arc", circles.quadratic_arc, "arc",
-            "P~ = (cos f, -sin f, 1), (1, 0, cos f), (cos f, sin f, 1), f = sweep/2", "§2",
+            "quadratic-arc",
+            circles.quadratic_arc,
+            "arc",
+            "P~ = (cos f, -sin f, 1), (1, 0, cos f), (cos f, sin f, 1), f = sweep/2",
+            "§2",
             (Parameter("sweep", float, 1.5707963267948966, "0 < sweep < pi"),),
         ),
         Construction(
-            "quadratic-circle", circles.quadratic_circle, "circle",
-            "closed spline of K equal quadratic arcs, double knots, C1 and G2", "§2",
+            "quadratic-circle",
+            circles.quadratic_circle,
+            "circle",
+            "closed spline of K equal quadratic arcs, double knots, C1 and G2",
+            "§2",
             (Parameter("pieces", int, 4, "pieces >= 3"),),
         ),
         Construction(
-            "quartic-circle", circles.quartic_circle, "circle",
-            "weights (1, x1, w2, -x1, 1), alpha^2 = 3 w2/2 - x1^2 + 1/2 > 0 (corrected 4/3)", "§3",
+            "quartic-circle",
+            circles.quartic_circle,
+            "circle",
+            "weights (1, x1, w2, -x1, 1), alpha^2 = 3 w2/2 - x1^2 + 1/2 > 0 (corrected 4/3)",
+            "§3",
             (
                 Parameter("x1", float, 0.0, "alpha^2 > 0 and W(t) > 0"),
                 Parameter("w2", float, 1 / 3, "alpha^2 = 3*w2/2 - x1^2 + 1/2 > 0"),
@@ -73,42 +83,60 @@ CONSTRUCTIONS: dict[str, Construction] = {
             ),
         ),
         Construction(
-            "quintic-circle", circles.quintic_circle, "circle",
-            "elevated quartic, weights (1, (1+4x1)/5, (3w2+2x1)/5, (3w2-2x1)/5, (1-4x1)/5, 1)", "§4",
+            "quintic-circle",
+            circles.quintic_circle,
+            "circle",
+            "elevated quartic, weights (1, (1+4x1)/5, (3w2+2x1)/5, (3w2-2x1)/5, (1-4x1)/5, 1)",
+            "§4",
             (
                 Parameter("x1", float, 0.0, "|x1| < 1/4"),
                 Parameter("w2", float, 1.0, "3*w2 > 2*|x1|"),
             ),
         ),
         Construction(
-            "cubic-arc", circles.cubic_arc, "arc",
-            "quadratic arc times (1-t) + b t after rho = 1/sqrt(b); w1 = 2c/(3 sqrt b) + b/3", "§6",
+            "cubic-arc",
+            circles.cubic_arc,
+            "arc",
+            "quadratic arc times (1-t) + b t after rho = 1/sqrt(b); w1 = 2c/(3 sqrt b) + b/3",
+            "§6",
             (
                 Parameter("sweep", float, 3.141592653589793, "0 < sweep < 4*pi/3 at b = 1"),
                 Parameter("b", float, 1.0, "b > 0, cos(sweep/2) > -min(b, 1/b)^1.5 / 2"),
             ),
         ),
         Construction(
-            "cubic-semicircle", circles.cubic_semicircle, "arc",
-            "(0,-1), (2a^3,-1), (2/a^3,1), (0,1), weights (1, 1/(3a^2), a^2/3, 1)", "§7",
+            "cubic-semicircle",
+            circles.cubic_semicircle,
+            "arc",
+            "(0,-1), (2a^3,-1), (2/a^3,1), (0,1), weights (1, 1/(3a^2), a^2/3, 1)",
+            "§7",
             (Parameter("alpha", float, 1.0, "alpha > 0"),),
         ),
         Construction(
-            "cubic-semicircle-ruler", circles.cubic_semicircle_from_tangent, "arc",
-            "tangent meets y = -1 at x-, y = 1 at x+ = 1/x-; weights 1/(3 x-^(2/3)), 1/(3 x+^(2/3))", "§7",
+            "cubic-semicircle-ruler",
+            circles.cubic_semicircle_from_tangent,
+            "arc",
+            "tangent meets y = -1 at x-, y = 1 at x+ = 1/x-; weights 1/(3 x-^(2/3)), 1/(3 x+^(2/3))",
+            "§7",
             (Parameter("x_minus", float, 1.0, "x_minus > 0"),),
         ),
         Construction(
-            "circle", circles.circle, "circle",
-            "any degree 2..12: (D^2 - N^2, 2ND, D^2 + N^2) with u = N/D speed-optimal; positive weights from degree 5", "§5",
+            "circle",
+            circles.circle,
+            "circle",
+            "any degree 2..12: (D^2 - N^2, 2ND, D^2 + N^2) with u = N/D speed-optimal; positive weights from degree 5",
+            "§5",
             (
                 Parameter("degree", int, 6, "2 <= degree <= 12"),
                 Parameter("parametrization", str, "optimal", "'optimal' or 'elevated'"),
             ),
         ),
         Construction(
-            "arc", circles.arc, "arc",
-            "one span of any degree 2..12, symmetric about +x, speed-optimal for degree >= 4", "§5-6",
+            "arc",
+            circles.arc,
+            "arc",
+            "one span of any degree 2..12, symmetric about +x, speed-optimal for degree >= 4",
+            "§5-6",
             (
                 Parameter("sweep", float, 4.71238898038469, "0 < sweep < 2*pi (degree 2: < pi, 3: < 4*pi/3)"),
                 Parameter("degree", int, 6, "2 <= degree <= 12"),

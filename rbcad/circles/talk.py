@@ -2,11 +2,11 @@ r"""Exact circles and circular arcs as rational Bézier curves and B-splines.
 
 Every construction of the talk *Krožnica v racionalni Bezierjevi obliki*
 (Kišek & Kralj, 2019), with the slides' errors corrected (see
-``shared/docs/circle-math.md``), plus circles and arcs of any degree.
+``docs/maths.md`` in the rbcad source), plus circles and arcs of any degree.
 
 Each function returns a curve on the unit circle centred at the origin unless
 ``radius=`` and ``center=`` are given; angles are in radians.  A construction
-is *exact* (rows of sympy numbers, see :mod:`rbcad.certificates`) when
+is *exact* (rows of sympy numbers, see :mod:`rbcad.analysis.certificate`) when
 ``exact=True`` or when a shape parameter is a Fraction or a sympy number, for
 example ``quadratic_arc(sympy.pi / 2)``; otherwise its rows are float64.
 
@@ -25,14 +25,22 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import finite_float, integer
-from rbcad.circles._common import EPS, _angle, _check_positive, _rows, _simplify_rows, place
+from rbcad._validate import finite_float, integer, positive_number
+from rbcad.circles._common import EPS, _angle, _check_positive, _rows, _simplify_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 
-__all__ = ["quadratic_arc", "quadratic_circle", "quartic_circle", "quintic_circle", "cubic_arc", "cubic_semicircle", "cubic_semicircle_from_tangent"]
+__all__ = [
+    "quadratic_arc",
+    "quadratic_circle",
+    "quartic_circle",
+    "quintic_circle",
+    "cubic_arc",
+    "cubic_semicircle",
+    "cubic_semicircle_from_tangent",
+]
 
 
 # --------------------------------------------------------------- quadratics
@@ -58,7 +66,7 @@ def quadratic_arc(sweep: Any, *, radius: Any = 1, center: Any = (0, 0), exact: b
     if not m.exact and c <= 8 * EPS:
         raise ParameterRangeError(f"sweep must lie in (0, pi) radians, got {sweep!r} (cos(sweep/2) rounds to 0)")
     rows = [[c, -s, 1], [1, 0, c], [c, s, 1]]
-    return place(RationalBezier.from_homogeneous(_rows(rows, m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(_rows(rows, m)), radius, center)
 
 
 def _arc_rows(start: Any, stop: Any, m: Math) -> list[list[Any]]:
@@ -88,11 +96,11 @@ def quadratic_circle(pieces: int = 4, *, radius: Any = 1, center: Any = (0, 0), 
     step = 2 * m.pi / k
     arcs = [RationalBezier.from_homogeneous(_rows(_arc_rows(step * i, step * (i + 1), m), m)) for i in range(k)]
     if m.exact:  # the seam row must equal the first row exactly
-        breaks = [Fraction(i, k) for i in range(k + 1)]
+        breaks: list[Any] = [Fraction(i, k) for i in range(k + 1)]
     else:
         breaks = [i / k for i in range(k + 1)]
     spline = RationalBSpline.from_beziers(arcs, breaks)
-    return place(spline, radius, center)
+    return sized(spline, radius, center)
 
 
 # ------------------------------------------------------------ quartic family
@@ -146,7 +154,7 @@ def quartic_circle(
     ]
     curve = RationalBezier.from_homogeneous(_rows(rows, m))
     _check_denominator(curve, f"x1 = {x1!r}, w2 = {w2!r}")
-    return place(curve, radius, center)
+    return sized(curve, radius, center)
 
 
 def _check_denominator(curve: RationalBezier, what: str) -> None:
@@ -181,7 +189,7 @@ def quintic_circle(x1: Any = 0.0, w2: Any = 1.0, *, radius: Any = 1, center: Any
         f"quintic_circle(x1={x1!r}, w2={w2!r})",
         "positive weights need |x1| < 1/4 and 3*w2 > 2*|x1|",
     )
-    return place(quintic, radius, center)
+    return sized(quintic, radius, center)
 
 
 # ---------------------------------------------------------------- cubics
@@ -219,9 +227,7 @@ def cubic_arc(
     """
     m = Math(wants_exact(exact, sweep, b))
     theta = _angle("sweep", sweep, 0.0, float(2 * np.pi), m) / 2
-    bb = m.num(finite_float("b", b) if not m.exact else b)
-    if not bb > 0:
-        raise ParameterRangeError(f"b must be > 0, got {b!r}")
+    bb = m.num(positive_number("b", b))
     c, s = m.cos(theta), m.sin(theta)
     quadratic = RationalBezier.from_homogeneous(_rows([[c, -s, 1], [1, 0, c], [c, s, 1]], m))
     rho = 1 / m.sqrt(bb)
@@ -231,7 +237,7 @@ def cubic_arc(
     if not allow_nonpositive:
         bound = "sweep < 4*pi/3 at b = 1; in general cos(sweep/2) > -min(b, 1/b)**1.5 / 2"
         _check_positive(cubic, f"cubic_arc(sweep={sweep!r}, b={b!r})", f"positive weights need {bound} (or pass allow_nonpositive=True)")
-    return place(cubic, radius, center)
+    return sized(cubic, radius, center)
 
 
 def cubic_semicircle(alpha: Any = 1.0, *, radius: Any = 1, center: Any = (0, 0), exact: bool = False) -> RationalBezier:
@@ -243,13 +249,11 @@ def cubic_semicircle(alpha: Any = 1.0, *, radius: Any = 1, center: Any = (0, 0),
     ``alpha = 1`` is the elevated quadratic semicircle (speed ratio 2).
     """
     m = Math(wants_exact(exact, alpha))
-    a = m.num(finite_float("alpha", alpha) if not m.exact else alpha)
-    if not a > 0:
-        raise ParameterRangeError(f"alpha must be > 0, got {alpha!r}")
+    a = m.num(positive_number("alpha", alpha))
     w1 = 1 / (3 * a * a)
     w2 = a * a / 3
     rows = [[0, -1, 1], [2 * a**3 * w1, -w1, w1], [2 / a**3 * w2, w2, w2], [0, 1, 1]]
-    return place(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
 
 
 def cubic_semicircle_from_tangent(x_minus: Any, *, radius: Any = 1, center: Any = (0, 0), exact: bool = False) -> RationalBezier:
@@ -267,11 +271,9 @@ def cubic_semicircle_from_tangent(x_minus: Any, *, radius: Any = 1, center: Any 
         ``x_minus > 0``: where the tangent meets :math:`y = -1`.
     """
     m = Math(wants_exact(exact, x_minus))
-    xm = m.num(finite_float("x_minus", x_minus) if not m.exact else x_minus)
-    if not xm > 0:
-        raise ParameterRangeError(f"x_minus must be > 0 (the tangent must meet y = -1 right of the axis), got {x_minus!r}")
+    xm = m.num(positive_number("x_minus", x_minus))
     xp = 1 / xm
     w1 = 1 / (3 * m.root(xm * xm, 3))
     w2 = 1 / (3 * m.root(xp * xp, 3))
     rows = [[0, -1, 1], [2 * xm * w1, -w1, w1], [2 * xp * w2, w2, w2], [0, 1, 1]]
-    return place(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)

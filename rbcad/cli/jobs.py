@@ -15,18 +15,20 @@ import json
 import math
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from rbcad import analysis
+from rbcad._files import atomic_write
+from rbcad._validate import positive_float
 from rbcad.circles import registry
+from rbcad.constants import SOLID_KINDS
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
 
-__all__ = ["parse_param", "build", "gallery", "check_file", "SOLIDS", "GALLERY_TIMESTAMP"]
-
-SOLIDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")
+__all__ = ["parse_param", "build", "gallery", "check_file", "SOLID_BUILDERS", "GALLERY_TIMESTAMP"]
 #: Fixed STEP header time stamp of gallery files (so a second run rewrites identical bytes).
 GALLERY_TIMESTAMP = "2026-01-01T00:00:00"
 
@@ -57,7 +59,7 @@ def eval_number(text: str) -> float:
     if not all(c in "0123456789.+-*/e() pi" for c in cleaned):
         raise ValueError(text)
     try:
-        value = eval(cleaned, {"__builtins__": {}}, {"pi": math.pi})  # noqa: S307 - characters are whitelisted
+        value = eval(cleaned, {"__builtins__": {}}, {"pi": math.pi})
     except Exception:
         raise ValueError(text) from None
     return float(value)
@@ -87,15 +89,14 @@ def build(
 ) -> dict[str, Any]:
     """Build one construction; write STEP (and STL, PNG); return the comparison report as a dict."""
     from rbcad.occ.compare import compare_edge, compare_solid
-    from rbcad.occ.step import export_step
     from rbcad.occ.curves import to_topods_edge
+    from rbcad.occ.step import export_step
 
     construction = registry.get(name)
     params = dict(params or {})
-    if not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
-        raise ParameterRangeError(f"--radius must be > 0 and finite, got {radius!r}")
-    if solid is not None and solid not in SOLIDS:
-        raise ParameterRangeError(f"--solid must be one of {', '.join(SOLIDS)}, got {solid!r}")
+    radius = positive_float("--radius", radius)
+    if solid is not None and solid not in SOLID_KINDS:
+        raise ParameterRangeError(f"--solid must be one of {', '.join(SOLID_KINDS)}, got {solid!r}")
     curve = construction.build(**params)
     report: dict[str, Any] = {"construction": name, "params": params, "radius": radius, "center": list(center), "normal": list(normal)}
     report["degree"] = curve.degree
@@ -106,7 +107,7 @@ def build(
     report["radial_error"] = analysis.radial_error(curve, samples=20001)
     report["certificate"] = _certificate(construction, params)
     origin, xdir, n = _frame(center, normal)
-    placed = curve.scale(radius).place(origin, xdir, n)
+    placed = curve.scale(radius).place(origin, n, xdir)
     edge = to_topods_edge(placed)
     edge_report = compare_edge(edge, origin, n, radius)
     report["edge"] = {
@@ -157,46 +158,93 @@ def _certificate(construction: registry.Construction, params: dict[str, Any]) ->
         return {"exact": False, "is_zero": cert.is_zero, "relative": cert.relative}
 
 
-def _solid(kind: str, construction: registry.Construction, curve: Any, radius: float, height: float, major: float | None, origin: Any, normal: Any) -> tuple[Any, Any]:
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
-    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+def _extrude(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
 
     from rbcad.occ import solids
     from rbcad.occ.faces import planar_face
 
-    if not (math.isfinite(height) and height > 0):
-        raise ParameterRangeError(f"--height must be > 0, got {height!r}")
-    axis = gp_Ax2(gp_Pnt(*origin), gp_Dir(*normal))
-    closed = construction.kind == "circle"
-    degree = curve.degree if curve.degree >= 5 and not hasattr(curve, "knots") else 6
-    if kind == "extrude":
-        if not closed:
-            raise ShapeError(f"--solid extrude needs a full circle; {construction.name} is an arc")
-        from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
-        from OCP.gp import gp_Vec
+    if construction.kind != "circle":
+        raise ShapeError(f"--solid extrude needs a full circle; {construction.name} is an arc")
+    center, xdir, n = _frame(center, normal)
+    face = planar_face(curve.scale(radius).place(center, n, xdir))
+    prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * height)))
+    return solids.check_solid(solids.one_solid(prism.Shape()))
 
-        origin_t, xdir, n = _frame(origin, normal)
-        face = planar_face(curve.scale(radius).place(origin_t, xdir, n))
-        prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * height)))
-        return solids.check_solid(solids.one_solid(prism.Shape())), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
-    if kind == "revolve":
-        if closed or not _is_semicircle(curve):
-            raise ShapeError(f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {construction.name} is not one")
-        return solids.sphere(radius, profile_degree=max(3, curve.degree), origin=origin, direction=normal), BRepPrimAPI_MakeSphere(gp_Pnt(*origin), radius).Shape()
-    if kind == "torus":
-        if not closed:
-            raise ShapeError(f"--solid torus needs a full circle; {construction.name} is an arc")
-        big = major if major is not None else 3 * radius
-        return solids.torus(big, radius, profile_degree=max(curve.degree, 2), origin=origin, direction=normal), BRepPrimAPI_MakeTorus(axis, big, radius).Shape()
-    degree = max(degree, 5)
-    if kind == "nurbs-cylinder":
-        return solids.cylinder(radius, height, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
-    if kind == "nurbs-sphere":
-        return solids.sphere(radius, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeSphere(gp_Pnt(*origin), radius).Shape()
-    if kind == "nurbs-torus":
-        big = major if major is not None else 3 * radius
-        return solids.torus(big, radius, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeTorus(axis, big, radius).Shape()
-    return solids.cone(radius, radius / 2, height, degree=degree, nurbs=True, origin=origin, direction=normal), BRepPrimAPI_MakeCone(axis, radius, radius / 2, height).Shape()
+
+def _revolve(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+    from rbcad.occ import solids
+
+    if construction.kind == "circle" or not _is_semicircle(curve):
+        raise ShapeError(
+            f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {construction.name} is not one"
+        )
+    return solids.sphere(radius, profile_degree=max(3, curve.degree), center=center, normal=normal)
+
+
+def _torus(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+    from rbcad.occ import solids
+
+    if construction.kind != "circle":
+        raise ShapeError(f"--solid torus needs a full circle; {construction.name} is an arc")
+    return solids.torus(major, radius, profile_degree=max(curve.degree, 2), center=center, normal=normal)
+
+
+def _nurbs(kind: str) -> Callable[..., Any]:
+    """The all-NURBS solid ``kind``, its circles of the construction's degree when that is a single span of degree >= 5, else 6."""
+
+    def make(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+        from rbcad.occ import solids
+
+        degree = curve.degree if curve.degree >= 5 and len(curve.beziers()) == 1 else 6
+        axis = {"center": center, "normal": normal, "degree": degree, "nurbs": True}
+        if kind == "cylinder":
+            return solids.cylinder(radius, height, **axis)
+        if kind == "sphere":
+            return solids.sphere(radius, **axis)
+        if kind == "torus":
+            return solids.torus(major, radius, **axis)
+        return solids.cone(radius, radius / 2, height, **axis)
+
+    return make
+
+
+def _native(kind: str, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+    """OpenCascade's own primitive that the rbcad solid ``kind`` is compared with."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    axis = gp_Ax2(gp_Pnt(*center), gp_Dir(*normal))
+    if kind in ("extrude", "nurbs-cylinder"):
+        return BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
+    if kind in ("revolve", "nurbs-sphere"):
+        return BRepPrimAPI_MakeSphere(gp_Pnt(*center), radius).Shape()
+    if kind in ("torus", "nurbs-torus"):
+        return BRepPrimAPI_MakeTorus(axis, major, radius).Shape()
+    return BRepPrimAPI_MakeCone(axis, radius, radius / 2, height).Shape()
+
+
+#: ``--solid`` kind -> how rbcad makes it from the construction's curve.
+SOLID_BUILDERS: dict[str, Callable[..., Any]] = {
+    "extrude": _extrude,
+    "revolve": _revolve,
+    "torus": _torus,
+    "nurbs-cylinder": _nurbs("cylinder"),
+    "nurbs-sphere": _nurbs("sphere"),
+    "nurbs-torus": _nurbs("torus"),
+    "nurbs-cone": _nurbs("cone"),
+}
+assert tuple(SOLID_BUILDERS) == SOLID_KINDS
+
+
+def _solid(
+    kind: str, construction: registry.Construction, curve: Any, radius: float, height: float, major: float | None, center: Any, normal: Any
+) -> tuple[Any, Any]:
+    height = positive_float("--height", height)
+    big = 3 * radius if major is None else positive_float("--major-radius", major)
+    shape = SOLID_BUILDERS[kind](curve, construction, radius, height, big, center, normal)
+    return shape, _native(kind, radius, height, big, center, normal)
 
 
 def _is_semicircle(curve: Any) -> bool:
@@ -228,7 +276,9 @@ def check_file(path: str | Path, tol: float) -> dict[str, Any]:
         raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
     if b"END-ISO-10303-21" not in tail:
         raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
-    code = "import json, sys\nfrom rbcad.occ.stepcheck import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
+    code = (
+        "import json, sys\nfrom rbcad.occ.stepcheck import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
+    )
     result = subprocess.run([sys.executable, "-c", code, str(source), repr(float(tol))], capture_output=True, text=True)
     if result.returncode != 0:
         last = (result.stderr.strip().splitlines() or ["no message"])[-1]
@@ -299,9 +349,4 @@ def _gallery_readme(folder: Path, reports: list[dict[str, Any]]) -> None:
     for r in reports:
         if "png" in r:
             lines.append(f"![{r['construction']}](figures/{r['construction']}.png)")
-    text = "\n".join(lines) + "\n"
-    target = folder / "README.md"
-    tmp = target.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(target)
-
+    atomic_write(folder / "README.md", "\n".join(lines) + "\n")

@@ -1,13 +1,14 @@
-"""The ``rbcad`` command: a thin shell over the library (:mod:`rbcad.jobs`).
+"""The ``rbcad`` command: a thin shell over the library (:mod:`rbcad.cli.jobs`).
 
 Exit codes: 0 success; 1 a check failed (``selfcheck``, or ``check --strict``
 with a rational curve that is not an exact circle); 2 bad input (one line on
 stderr, never a traceback).
 
-``rbcad check --json`` prints one JSON document, schema version 1::
+``rbcad check --json`` prints one JSON document, schema version
+:data:`rbcad.constants.CHECK_SCHEMA_VERSION` (1), explained in ``docs/check.md``::
 
     {"schema": "rbcad-check", "version": 1, "tolerance": REL,
-     "files": [{"file": PATH, "file_unit": "INCH"|"MILLIMETRE"|..., "length_unit": "mm",
+     "files": [{"file": PATH, "file_unit": "INCH"|"MILLIMETRE"|..., "length_unit": "mm", "tolerance": REL,
                 "summary": {"exact": N, "near": N, "not_circle": N, "pcurves": N,
                             "native_circles": N, "native_circle_radii": [R, ...], "other_curves": N, "bspline_surfaces": N,
                             "surfaces_exact": {"cylinder": N, "cone": N, "sphere": N, "torus": N, "plane": N}},
@@ -25,18 +26,22 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from rbcad import __version__
+from rbcad._validate import positive_float
+from rbcad.constants import CHECK_SCHEMA_VERSION, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
 from rbcad.errors import RbcadError
 
 __all__ = ["main", "build_parser"]
 
 CHECK_TOL_HELP = (
-    "relative tolerance for 'exact' (default 1e-9): real exporters print 11-12 significant digits, so an "
-    "exact circle read back deviates by up to ~1e-10 of its radius; 1e-9 keeps a factor 10 of margin. "
-    "Curves within 1e-3 are reported 'near', others 'not_circle'."
+    f"relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}): real exporters print 11-12 significant digits, so an "
+    f"exact circle read back deviates by up to ~1e-10 of its radius; {CHECK_TOLERANCE:g} keeps a factor 10 of margin. "
+    f"Curves within {NEAR_TOLERANCE:g} are reported 'near', others 'not_circle'. See docs/check.md."
 )
 
 
@@ -55,7 +60,7 @@ def _vector(text: str) -> tuple[float, float, float]:
         raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
     if len(values) != 3:
         raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}")
-    return values  # type: ignore[return-value]
+    return values
 
 
 def _selfcheck(args: argparse.Namespace) -> int:
@@ -74,14 +79,19 @@ def _list(args: argparse.Namespace) -> int:
 
     if args.json:
         data = [
-            {"name": c.name, "kind": c.kind, "description": c.description, "reference": c.reference,
-             "parameters": [{"name": p.name, "type": p.type.__name__, "default": p.default, "valid": p.valid} for p in c.parameters]}
+            {
+                "name": c.name,
+                "kind": c.kind,
+                "description": c.description,
+                "reference": c.reference,
+                "parameters": [{"name": p.name, "type": p.type.__name__, "default": p.default, "valid": p.valid} for p in c.parameters],
+            }
             for c in CONSTRUCTIONS.values()
         ]
         print(json.dumps(data, indent=1))
         return 0
     for c in CONSTRUCTIONS.values():
-        print(f"{c.name}  ({c.kind}, circle-math.md {c.reference})")
+        print(f"{c.name}  ({c.kind}, docs/maths.md {c.reference})")
         print(f"    {c.description}")
         for p in c.parameters:
             print(f"    --param {p.name}=<{p.type.__name__}>  default {p.default!r}; valid: {p.valid}")
@@ -89,8 +99,8 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _params(name: str, items: list[str]) -> dict[str, Any]:
-    from rbcad.cli.jobs import parse_param
     from rbcad.circles.registry import get
+    from rbcad.cli.jobs import parse_param
 
     construction = get(name)
     return dict(parse_param(construction, item) for item in items)
@@ -100,22 +110,40 @@ def _build(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import build
 
     report = build(
-        args.name, args.output, radius=args.radius, center=args.center, normal=args.normal, params=_params(args.name, args.param),
-        solid=args.solid, height=args.height, major_radius=args.major_radius, stl=args.stl, png=args.png,
+        args.name,
+        args.output,
+        radius=args.radius,
+        center=args.center,
+        normal=args.normal,
+        params=_params(args.name, args.param),
+        solid=args.solid,
+        height=args.height,
+        major_radius=args.major_radius,
+        stl=args.stl,
+        png=args.png,
     )
     if args.json:
         print(json.dumps(report, indent=1, default=float))
         return 0
     edge = report["edge"]
-    print(f"{args.name}: degree {report['degree']}, {report['poles']} poles, weights {report['weight_range'][0]:.6g} .. {report['weight_range'][1]:.6g}")
-    print(f"  speed ratio {report['speed_ratio']:.7f}, radial error {report['radial_error']:.2e}, "
-          f"certificate {'exact' if report['certificate']['exact'] else 'float'} {'zero' if report['certificate']['is_zero'] else 'NONZERO'}")
-    print(f"  vs native circle: distance {max(edge['max_distance'], edge['max_distance_native']):.2e}, length error {edge['length_rel_error']:.2e}, "
-          f"recognized as a circle: {'yes' if edge['recognized'] else 'NO'}" + (f", disc area error {edge['area_rel_error']:.2e}" if edge["area_rel_error"] is not None else ""))
+    print(
+        f"{args.name}: degree {report['degree']}, {report['poles']} poles, weights {report['weight_range'][0]:.6g} .. {report['weight_range'][1]:.6g}"
+    )
+    print(
+        f"  speed ratio {report['speed_ratio']:.7f}, radial error {report['radial_error']:.2e}, "
+        f"certificate {'exact' if report['certificate']['exact'] else 'float'} {'zero' if report['certificate']['is_zero'] else 'NONZERO'}"
+    )
+    print(
+        f"  vs native circle: distance {max(edge['max_distance'], edge['max_distance_native']):.2e}, length error {edge['length_rel_error']:.2e}, "
+        f"recognized as a circle: {'yes' if edge['recognized'] else 'NO'}"
+        + (f", disc area error {edge['area_rel_error']:.2e}" if edge["area_rel_error"] is not None else "")
+    )
     if "solid" in report:
         s = report["solid"]
-        print(f"  solid {s['kind']}: volume error {s['volume_rel_error']:.2e}, area error {s['area_rel_error']:.2e}, "
-              f"distance {max(s['max_distance'], s['max_distance_native']):.2e}, valid {s['valid']}")
+        print(
+            f"  solid {s['kind']}: volume error {s['volume_rel_error']:.2e}, area error {s['area_rel_error']:.2e}, "
+            f"distance {max(s['max_distance'], s['max_distance_native']):.2e}, valid {s['valid']}"
+        )
     print(f"  wrote {report['step']}" + "".join(f", {report[k]}" for k in ("stl", "png") if k in report))
     return 0
 
@@ -157,18 +185,19 @@ def _gallery(args: argparse.Namespace) -> int:
 def _check(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import check_file
 
-    if not (args.tol > 0):
-        raise RbcadError(f"--tol must be > 0, got {args.tol!r}")
+    positive_float("--tol", args.tol)
     reports = [check_file(path, args.tol) for path in args.files]
     if args.json:
-        print(json.dumps({"schema": "rbcad-check", "version": 1, "tolerance": args.tol, "files": reports}, indent=1))
+        print(json.dumps({"schema": "rbcad-check", "version": CHECK_SCHEMA_VERSION, "tolerance": args.tol, "files": reports}, indent=1))
     else:
         for r in reports:
             s = r["summary"]
             unit = "" if r["file_unit"] in ("MILLIMETRE", "unknown") else f" (file unit {r['file_unit']}; lengths below in mm)"
             print(f"{r['file']}{unit}")
-            print(f"  rational 3-D curves: {s['exact']} exact circles, {s['near']} near-circles, {s['not_circle']} not circles; "
-                  f"{s['pcurves']} rational 2-D pcurves; {s['native_circles']} native circles; {s['other_curves']} other curves")
+            print(
+                f"  rational 3-D curves: {s['exact']} exact circles, {s['near']} near-circles, {s['not_circle']} not circles; "
+                f"{s['pcurves']} rational 2-D pcurves; {s['native_circles']} native circles; {s['other_curves']} other curves"
+            )
             if s["native_circle_radii"]:
                 print("  native circle radii (mm): " + ", ".join(f"{r:.9g}" for r in s["native_circle_radii"]))
             if s["bspline_surfaces"]:
@@ -179,8 +208,10 @@ def _check(args: argparse.Namespace) -> int:
                     print(f"    not a circle: degree {c['degree']}, deviation {c['max_rel_deviation']:.2e}")
                 else:
                     centre = ", ".join(f"{v:.6g}" for v in c["center"])
-                    print(f"    {c['status']}: radius {c['radius']:.9g} mm at ({centre}), sweep {c['sweep'] * 57.29577951308232:.6g} deg, "
-                          f"deviation {c['max_rel_deviation']:.1e}")
+                    print(
+                        f"    {c['status']}: radius {c['radius']:.9g} mm at ({centre}), sweep {math.degrees(c['sweep']):.6g} deg, "
+                        f"deviation {c['max_rel_deviation']:.1e}"
+                    )
     if args.strict and any(r["summary"]["near"] + r["summary"]["not_circle"] for r in reports):
         return 1
     return 0
@@ -195,14 +226,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=_list)
 
-    p = commands.add_parser("build", help="build one construction (and solid), write STEP, compare with native", description="Build a construction, write full-precision STEP and print the comparison with the native circle or solid.")
+    p = commands.add_parser(
+        "build",
+        help="build one construction (and solid), write STEP, compare with native",
+        description="Build a construction, write full-precision STEP and print the comparison with the native circle or solid.",
+    )
     p.add_argument("name", help="a construction name (see 'rbcad list')")
     p.add_argument("-o", "--output", required=True, help="the STEP file to write")
     p.add_argument("--radius", type=float, default=1.0, help="radius (> 0), default 1")
     p.add_argument("--center", type=_vector, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="centre, default 0,0,0")
     p.add_argument("--normal", type=_vector, default=(0.0, 0.0, 1.0), metavar="X,Y,Z", help="plane normal, default 0,0,1")
-    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (repeatable); angles may use pi")
-    p.add_argument("--solid", choices=["extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone"], help="make a solid")
+    p.add_argument(
+        "--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (repeatable); angles may use pi"
+    )
+    p.add_argument("--solid", choices=SOLID_KINDS, help="make a solid")
     p.add_argument("--height", type=float, default=1.0, help="height of extruded / cylinder / cone solids, default 1")
     p.add_argument("--major-radius", type=float, default=None, help="major radius of a torus (default 3 x radius)")
     p.add_argument("--stl", default=None, help="also write an STL mesh of the solid")
@@ -210,25 +247,39 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_build)
 
-    p = commands.add_parser("plot", help="picture of a construction (PNG or SVG)", description="Draw a construction: curve, control polygon, weights, points at infinity.")
+    p = commands.add_parser(
+        "plot",
+        help="picture of a construction (PNG or SVG)",
+        description="Draw a construction: curve, control polygon, weights, points at infinity.",
+    )
     p.add_argument("name")
     p.add_argument("-o", "--output", required=True, help="OUT.png or OUT.svg")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--speed", action="store_true", help="draw the speed profile |C'(t)| instead")
     p.set_defaults(run=_plot)
 
-    p = commands.add_parser("gallery", help="every construction and solid to STEP, STL, PNG and a README", description="Write the gallery (deterministic files).")
+    p = commands.add_parser(
+        "gallery",
+        help="every construction and solid to STEP, STL, PNG and a README",
+        description="Write the gallery (deterministic files).",
+    )
     p.add_argument("--out", default="exports", help="the folder to write (must exist), default exports")
     p.set_defaults(run=_gallery)
 
-    p = commands.add_parser("check", help="are the rational curves of STEP files exact circles?", description="Check STEP files from any CAD system for exact circles and canonical B-spline surfaces.")
+    p = commands.add_parser(
+        "check",
+        help="are the rational curves of STEP files exact circles?",
+        description="Check STEP files from any CAD system for exact circles and canonical B-spline surfaces.",
+    )
     p.add_argument("files", nargs="+", metavar="FILE.step")
     p.add_argument("--json", action="store_true", help="print JSON (schema in 'rbcad.cli' docs; version 1)")
-    p.add_argument("--tol", type=float, default=1e-9, metavar="REL", help=CHECK_TOL_HELP)
+    p.add_argument("--tol", type=float, default=CHECK_TOLERANCE, metavar="REL", help=CHECK_TOL_HELP)
     p.add_argument("--strict", action="store_true", help="exit 1 when any rational curve is not an exact circle")
     p.set_defaults(run=_check)
 
-    p = commands.add_parser("selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check.")
+    p = commands.add_parser(
+        "selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check."
+    )
     p.add_argument("--samples", type=int, default=100_001, help="parameters per curve (default 100001)")
     p.set_defaults(run=_selfcheck)
     return parser

@@ -25,16 +25,20 @@ Picture (a quadratic arc; the middle row has weight :math:`\cos\varphi`)::
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rbcad._hazmat import bernstein as _bernstein
-from rbcad.kernel.curve import RationalCurve
 from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact
 from rbcad._validate import as_parameters, as_rows, finite_float, integer
 from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad.kernel.curve import RationalCurve
+
+if TYPE_CHECKING:
+    from rbcad.kernel.bspline import RationalBSpline
 
 __all__ = ["RationalBezier"]
 
@@ -75,7 +79,7 @@ class RationalBezier(RationalCurve):
         pts = as_rows("points", points)
         n_rows, dim = pts.shape
         if dim < 1:
-            raise ShapeError("points must have at least one coordinate column, got shape " f"{pts.shape}")
+            raise ShapeError(f"points must have at least one coordinate column, got shape {pts.shape}")
         if weights is None:
             w = np.ones(n_rows, dtype=pts.dtype)
             if is_exact(pts):
@@ -95,7 +99,7 @@ class RationalBezier(RationalCurve):
         self._set(rows)
 
     @classmethod
-    def from_homogeneous(cls, rows: Any) -> "RationalBezier":
+    def from_homogeneous(cls, rows: Any) -> RationalBezier:
         r"""A curve from its homogeneous rows :math:`(\tilde x_i, \ldots, w_i)`.
 
         Parameters
@@ -117,7 +121,7 @@ class RationalBezier(RationalCurve):
             raise ZeroDenominatorError("every weight is zero: W(t) = 0 everywhere, so the curve has no point")
         self._store_rows(rows)
 
-    def _with_rows(self, rows: np.ndarray) -> "RationalBezier":
+    def _with_rows(self, rows: np.ndarray) -> RationalBezier:
         return RationalBezier.from_homogeneous(rows)
 
     # ------------------------------------------------------------------ data
@@ -131,7 +135,25 @@ class RationalBezier(RationalCurve):
         """The parameter interval, always ``(0, 1)`` (as :attr:`RationalBSpline.domain`)."""
         return 0, 1
 
-    def to_float(self) -> "RationalBezier":
+    def beziers(self) -> list[RationalBezier]:
+        """``[self]``: a Bézier curve is its own single piece."""
+        return [self]
+
+    def bezier_intervals(self) -> list[tuple[int, int]]:
+        """``[(0, 1)]``, the one piece's interval."""
+        return [(0, 1)]
+
+    def to_bspline(self) -> RationalBSpline:
+        """The same curve as one clamped span on [0, 1] (knots ``0`` and ``1``, each ``n + 1`` times)."""
+        from rbcad.kernel.bspline import RationalBSpline
+
+        n = self.degree
+        if n == 0:
+            raise ShapeError("a degree-0 curve is a single point, not a spline")
+        zero, one = (Fraction(0), Fraction(1)) if self.is_exact else (0.0, 1.0)
+        return RationalBSpline(n, self._rows, [zero] * (n + 1) + [one] * (n + 1))
+
+    def to_float(self) -> RationalBezier:
         """The same curve with float64 rows."""
         return RationalBezier.from_homogeneous(self.float_homogeneous)
 
@@ -218,7 +240,7 @@ class RationalBezier(RationalCurve):
             )
 
     # ------------------------------------------------------ exact operations
-    def elevate(self, times: int = 1) -> "RationalBezier":
+    def elevate(self, times: int = 1) -> RationalBezier:
         r"""The same curve (same parametrization) in degree ``n + times``.
 
         :math:`\tilde P'_i = \sum_j \binom{n}{j}\binom{r}{i-j}/\binom{n+r}{i}\,\tilde P_j`.
@@ -226,7 +248,7 @@ class RationalBezier(RationalCurve):
         times = integer("times", times, 0)
         return RationalBezier.from_homogeneous(_bernstein.elevate(self._rows, times))
 
-    def split(self, t: Any) -> tuple["RationalBezier", "RationalBezier"]:
+    def split(self, t: Any) -> tuple[RationalBezier, RationalBezier]:
         """The pieces over [0, t] and [t, 1], each reparametrized to [0, 1] (de Casteljau).
 
         ``t`` must lie strictly inside (0, 1).  Exact curves split exactly at
@@ -236,7 +258,7 @@ class RationalBezier(RationalCurve):
         left, right = _bernstein.de_casteljau_split(self._rows, u)
         return RationalBezier.from_homogeneous(left), RationalBezier.from_homogeneous(right)
 
-    def subdivide(self, parameters: Sequence[Any]) -> list["RationalBezier"]:
+    def subdivide(self, parameters: Sequence[Any]) -> list[RationalBezier]:
         """The pieces between consecutive ``parameters`` (strictly increasing, inside (0, 1))."""
         values = [self._parameter_inside("parameters", p) for p in parameters]
         if any(b <= a for a, b in zip(values, values[1:])):
@@ -258,7 +280,7 @@ class RationalBezier(RationalCurve):
             raise ParameterRangeError(f"{name} must lie strictly inside (0, 1), got {t}")
         return u
 
-    def reparametrize(self, rho: Any) -> "RationalBezier":
+    def reparametrize(self, rho: Any) -> RationalBezier:
         r"""Möbius reparametrization with fixed ends: :math:`\tilde P_i \to \rho^i \tilde P_i`.
 
         Same curve and end points, another parametrization: the new curve at
@@ -270,11 +292,11 @@ class RationalBezier(RationalCurve):
         factors = np.array([value**i for i in range(self.degree + 1)], dtype=self._rows.dtype)
         return RationalBezier.from_homogeneous(self._rows * factors[:, None])
 
-    def reversed(self) -> "RationalBezier":
+    def reversed(self) -> RationalBezier:
         """The same curve traversed backwards: :math:`C_{rev}(t) = C(1 - t)`."""
         return RationalBezier.from_homogeneous(self._rows[::-1].copy())
 
-    def multiply(self, coefficients: Any) -> "RationalBezier":
+    def multiply(self, coefficients: Any) -> RationalBezier:
         r"""Multiply every homogeneous row polynomial by a scalar polynomial.
 
         ``coefficients`` are the Bernstein coefficients (degree ``m``) of a
@@ -289,6 +311,7 @@ class RationalBezier(RationalCurve):
         if not any(_nonzero(c) for c in coeffs):
             raise ParameterRangeError("coefficients must not all be zero (the zero polynomial kills the curve)")
         return RationalBezier.from_homogeneous(bernstein_product(self._rows, coeffs[:, None]))
+
 
 def _nonzero(value: Any) -> bool:
     return bool(value != 0)

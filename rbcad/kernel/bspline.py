@@ -14,19 +14,20 @@ unclamped representation of one period (its last ``p`` rows repeat its first
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
-from rbcad.kernel.curve import RationalCurve
 from rbcad._hazmat import bernstein as _bernstein
 from rbcad._hazmat import bspline as _bspline
 from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact, to_float_array
 from rbcad._validate import as_knots, as_parameters, as_rows, finite_float, integer
-from rbcad.kernel.bezier import RationalBezier
 from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.curve import RationalCurve, projective_distance
 
 __all__ = ["RationalBSpline", "JointContinuity"]
 
@@ -91,7 +92,7 @@ class RationalBSpline(RationalCurve):
     True
     """
 
-    __slots__ = ("_degree", "_knots", "_float_knots", "_period_rows", "_pieces")
+    __slots__ = ("_degree", "_float_knots", "_knots", "_period_rows", "_pieces")
 
     def __init__(self, degree: int, homogeneous: Any, knots: Any) -> None:
         p = integer("degree", degree, 1)
@@ -132,18 +133,18 @@ class RationalBSpline(RationalCurve):
         self._pieces: tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None = None
         self._store_rows(rows)
 
-    def _with_rows(self, rows: np.ndarray) -> "RationalBSpline":
+    def _with_rows(self, rows: np.ndarray) -> RationalBSpline:
         return RationalBSpline._make(self._degree, rows, self._knots, self._period_rows)
 
     @classmethod
-    def _make(cls, p: int, rows: np.ndarray, knots: np.ndarray, period_rows: int | None = None) -> "RationalBSpline":
+    def _make(cls, p: int, rows: np.ndarray, knots: np.ndarray, period_rows: int | None = None) -> RationalBSpline:
         spline = cls.__new__(cls)
         spline._init(p, np.array(rows), np.array(knots), period_rows)
         return spline
 
     # ----------------------------------------------------------- builders
     @classmethod
-    def periodic(cls, degree: int, homogeneous: Any, knots: Any) -> "RationalBSpline":
+    def periodic(cls, degree: int, homogeneous: Any, knots: Any) -> RationalBSpline:
         r"""A closed, periodic spline from the rows and knots of one period.
 
         Parameters
@@ -184,7 +185,7 @@ class RationalBSpline(RationalCurve):
         *,
         periodic: bool = False,
         rtol: float = 1e-12,
-    ) -> "RationalBSpline":
+    ) -> RationalBSpline:
         r"""Join a chain of rational Bézier pieces into one spline.
 
         Parameters
@@ -294,7 +295,11 @@ class RationalBSpline(RationalCurve):
         keep = [(v, c) for v, c in zip(values, counts) if lo <= v <= hi]
         return np.array([v for v, _ in keep], dtype=self._knots.dtype), np.array([c for _, c in keep])
 
-    def to_float(self) -> "RationalBSpline":
+    def to_bspline(self) -> RationalBSpline:
+        """The spline itself (the shared curve interface)."""
+        return self
+
+    def to_float(self) -> RationalBSpline:
         """The same spline with float64 rows and knots."""
         return RationalBSpline._make(self._degree, self.float_homogeneous, self._float_knots, self._period_rows)
 
@@ -372,7 +377,7 @@ class RationalBSpline(RationalCurve):
         return as_parameters("u", u, float(lo), float(hi))
 
     # ------------------------------------------------------ exact operations
-    def insert_knot(self, u: Any, times: int = 1) -> "RationalBSpline":
+    def insert_knot(self, u: Any, times: int = 1) -> RationalBSpline:
         """The same curve with the knot ``u`` (inside the domain) inserted ``times`` times (Boehm).
 
         The resulting multiplicity may not exceed ``p``.  Exact splines stay
@@ -393,7 +398,7 @@ class RationalBSpline(RationalCurve):
         knots, rows = _bspline.insert_knot(self._degree, self._knots, self._rows, value, times)
         return RationalBSpline._make(self._degree, rows, knots)
 
-    def _periodic_insert(self, value: Any, times: int) -> "RationalBSpline":
+    def _periodic_insert(self, value: Any, times: int) -> RationalBSpline:
         # Insert into every period of a three-period copy, then read the middle period back.
         p = self._degree
         rows, flat = self.periodic_data()
@@ -405,7 +410,7 @@ class RationalBSpline(RationalCurve):
             knots3, rows3 = _bspline.insert_knot(p, knots3, rows3, value + period * shift, times)
         return _read_middle_period(p, knots3, rows3, flat[0] + period, period, n + times)
 
-    def clamped(self) -> "RationalBSpline":
+    def clamped(self) -> RationalBSpline:
         """The same curve on the same domain with clamped end knots (knot insertion at the ends)."""
         p = self._degree
         knots, rows = self._knots, self._rows
@@ -442,7 +447,7 @@ class RationalBSpline(RationalCurve):
         n_pieces = (rows.shape[0] - 1) // p
         return [RationalBezier.from_homogeneous(rows[i * p : i * p + p + 1]) for i in range(n_pieces)]
 
-    def reversed(self) -> "RationalBSpline":
+    def reversed(self) -> RationalBSpline:
         """The same curve traversed backwards on the same domain: :math:`C_{rev}(u) = C(a + b - u)`."""
         lo, hi = self.domain
         knots = (lo + hi) - self._knots[::-1]
@@ -454,15 +459,6 @@ class RationalBSpline(RationalCurve):
         return RationalBSpline._make(self._degree, rows, knots)
 
     # ---------------------------------------------------------- continuity
-    def is_closed(self, rtol: float = 1e-12) -> bool:
-        """True when the curve ends where it starts (relative to the size of its rows)."""
-        first, last = self._end_rows()
-        return _projective_distance(first, last) <= rtol or (self.is_exact and _projective_distance(first, last) == 0)
-
-    def _end_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        pieces = self.beziers()
-        return pieces[0].float_homogeneous[0], pieces[-1].float_homogeneous[-1]
-
     def continuity(self, rtol: float = 1e-10) -> list[JointContinuity]:
         """Continuity at every interior knot and, for a closed curve, at the seam.
 
@@ -488,7 +484,7 @@ class RationalBSpline(RationalCurve):
 # ---------------------------------------------------------------- helpers
 def _breakpoints(breakpoints: Any, k: int, exact: bool) -> np.ndarray:
     if breakpoints is None:
-        values = [Fraction(i) for i in range(k + 1)] if exact else [float(i) for i in range(k + 1)]
+        values: list[Any] = [Fraction(i) for i in range(k + 1)] if exact else [float(i) for i in range(k + 1)]
         return np.array(values, dtype=object if exact else float)
     array = as_knots("breakpoints", breakpoints)
     if array.shape[0] != k + 1:
@@ -519,7 +515,7 @@ def _join_factor(end: np.ndarray, start: np.ndarray, rtol: float, exact: bool, w
     e = np.asarray(end, dtype=float)
     s = np.asarray(start, dtype=float)
     factor = float(np.dot(s, e) / np.dot(e, e))
-    if factor == 0 or np.linalg.norm(s - factor * e) > rtol * 4 * max(np.linalg.norm(s), 1e-300):
+    if factor == 0 or np.linalg.norm(s - factor * e) > rtol * 4 * max(float(np.linalg.norm(s)), 1e-300):
         raise ShapeError(f"the pieces do not join: {what} is required, but {e.tolist()} and {s.tolist()} are different points")
     return factor
 
@@ -598,29 +594,21 @@ def _periodic_from_chain(cls: type, p: int, pieces: list[np.ndarray], breaks: np
     return _read_middle_period(p, knots, rows, breaks[0] + period, period, n)
 
 
-def _projective_distance(a: np.ndarray, b: np.ndarray) -> float:
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    if a[-1] != 0 and b[-1] != 0:
-        pa, pb = a[:-1] / a[-1], b[:-1] / b[-1]
-        return float(np.linalg.norm(pa - pb) / max(np.linalg.norm(pa), np.linalg.norm(pb), 1.0))
-    ua, ub = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    return float(min(np.linalg.norm(ua - ub), np.linalg.norm(ua + ub)))
-
-
-def _joint(left: RationalBezier, right: RationalBezier, h1: float, h2: float, u: float, mult: int, seam: bool, p: int, rtol: float) -> JointContinuity:
+def _joint(
+    left: RationalBezier, right: RationalBezier, h1: float, h2: float, u: float, mult: int, seam: bool, p: int, rtol: float
+) -> JointContinuity:
     lrows, rrows = left.float_homogeneous, right.float_homogeneous
-    if _projective_distance(lrows[-1], rrows[0]) > 1e-12:
+    if projective_distance(lrows[-1], rrows[0]) > 1e-12:
         return JointContinuity(u, mult, seam, -1, -1, -1, float("nan"))
     factor = float(np.dot(rrows[0], lrows[-1]) / np.dot(lrows[-1], lrows[-1]))
     homogeneous = _homogeneous_order(lrows, rrows / factor, h1, h2, rtol, False)
     top = p + 1
     dl = [d / h1**j for j, d in enumerate(left.derivatives(1.0, top))]
     dr = [d / h2**j for j, d in enumerate(right.derivatives(0.0, top))]
-    size = max(np.linalg.norm(dl[0]), np.linalg.norm(dr[0]), 1.0)
+    size = max(float(np.linalg.norm(dl[0])), float(np.linalg.norm(dr[0])), 1.0)
     parametric = -1
     for j in range(top + 1):
-        scale = max(np.linalg.norm(dl[j]), np.linalg.norm(dr[j]), size * 1e-300)
+        scale = max(float(np.linalg.norm(dl[j])), float(np.linalg.norm(dr[j])), size * 1e-300)
         if np.linalg.norm(dl[j] - dr[j]) <= rtol * max(scale, size if j == 0 else 0.0):
             parametric = j
         else:
@@ -633,7 +621,7 @@ def _joint(left: RationalBezier, right: RationalBezier, h1: float, h2: float, u:
         geometric = 1
         kl = _curvature_vector(dl[1], dl[2])
         kr = _curvature_vector(dr[1], dr[2])
-        if np.linalg.norm(kl - kr) <= rtol * 10 * max(np.linalg.norm(kl), np.linalg.norm(kr), 1.0 / size):
+        if np.linalg.norm(kl - kr) <= rtol * 10 * max(float(np.linalg.norm(kl)), float(np.linalg.norm(kr)), 1.0 / size):
             geometric = 2
     return JointContinuity(u, mult, seam, homogeneous, parametric, geometric, angle)
 

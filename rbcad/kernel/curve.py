@@ -1,8 +1,15 @@
-"""What rational Bézier curves and B-splines share: homogeneous rows and affine maps."""
+r"""The one curve interface: what rational Bézier curves and B-splines share.
+
+Both store homogeneous rows :math:`(w_i b_i, w_i)` and answer the same questions
+(:attr:`~RationalCurve.domain`, :meth:`~RationalCurve.beziers`,
+:meth:`~RationalCurve.bezier_intervals`, :meth:`~RationalCurve.is_closed`,
+:meth:`~RationalCurve.to_bspline`, :meth:`~RationalCurve.continuity`, evaluation),
+so code that takes "a curve" never asks which kind it has.
+"""
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -10,20 +17,26 @@ from rbcad._hazmat.exact import exact_array, is_exact, to_float_array
 from rbcad._validate import as_rows, finite_float
 from rbcad.errors import ParameterRangeError, ShapeError
 
-__all__ = ["RationalCurve", "float_domain"]
+if TYPE_CHECKING:
+    from rbcad.kernel.bezier import RationalBezier
+    from rbcad.kernel.bspline import JointContinuity, RationalBSpline
+
+__all__ = ["RationalCurve", "float_domain", "projective_distance"]
 
 Self = TypeVar("Self", bound="RationalCurve")
 
 
 class RationalCurve:
-    """Base of :class:`~rbcad.RationalBezier` and :class:`~rbcad.RationalBSpline`.
+    """Base of :class:`~rbcad.RationalBezier` and :class:`~rbcad.RationalBSpline`: the shared curve interface.
 
     Holds the read-only homogeneous rows :math:`(w_i b_i, w_i)` and provides
     the maps that act on them row by row.  Subclasses implement
-    ``_with_rows(rows)``: the same kind of curve (same knots) with new rows.
+    ``_with_rows(rows)`` (the same kind of curve, same knots, new rows),
+    :attr:`degree`, :attr:`domain`, :meth:`beziers`, :meth:`bezier_intervals`,
+    :meth:`to_bspline` and evaluation.
     """
 
-    __slots__ = ("_rows", "_float_rows")
+    __slots__ = ("_float_rows", "_rows")
 
     _rows: np.ndarray
     _float_rows: np.ndarray | None
@@ -37,6 +50,52 @@ class RationalCurve:
 
     def _with_rows(self: Self, rows: np.ndarray) -> Self:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    # ------------------------------------------------------ the interface
+    @property
+    def degree(self) -> int:  # pragma: no cover - abstract
+        """The degree of the curve (of every Bézier piece)."""
+        raise NotImplementedError
+
+    @property
+    def domain(self) -> tuple[Any, Any]:  # pragma: no cover - abstract
+        """The parameter interval ``(lo, hi)``."""
+        raise NotImplementedError
+
+    def __call__(self, t: Any) -> np.ndarray:  # pragma: no cover - abstract
+        """The point(s) of the curve at the parameter(s) ``t`` (vectorised)."""
+        raise NotImplementedError
+
+    def derivative(self, t: Any, order: int = 1) -> np.ndarray:  # pragma: no cover - abstract
+        """The ``order``-th derivative of the rational curve at ``t``."""
+        raise NotImplementedError
+
+    def homogeneous_at(self, t: Any) -> np.ndarray:  # pragma: no cover - abstract
+        r"""The homogeneous point(s) :math:`(\tilde X(t), W(t))`."""
+        raise NotImplementedError
+
+    def beziers(self) -> list[RationalBezier]:  # pragma: no cover - abstract
+        """The rational Bézier pieces, one per non-empty knot span, each on [0, 1]."""
+        raise NotImplementedError
+
+    def bezier_intervals(self) -> list[tuple[Any, Any]]:  # pragma: no cover - abstract
+        """The parameter interval of each Bézier piece."""
+        raise NotImplementedError
+
+    def to_bspline(self) -> RationalBSpline:  # pragma: no cover - abstract
+        """The same curve as a :class:`~rbcad.RationalBSpline` (a Bézier curve: one clamped span on [0, 1])."""
+        raise NotImplementedError
+
+    def continuity(self, rtol: float = 1e-10) -> list[JointContinuity]:
+        """Continuity at every interior knot and, for a closed curve, at the seam (:meth:`RationalBSpline.continuity`)."""
+        return self.to_bspline().continuity(rtol)
+
+    def is_closed(self, rtol: float = 1e-12) -> bool:
+        """True when the curve ends where it starts (relative to the size of its rows; exactly, for exact rows)."""
+        pieces = self.beziers()
+        first, last = pieces[0].float_homogeneous[0], pieces[-1].float_homogeneous[-1]
+        distance = projective_distance(first, last)
+        return distance <= rtol or (self.is_exact and distance == 0)
 
     # ------------------------------------------------------------------ data
     @property
@@ -135,16 +194,18 @@ class RationalCurve:
             raise ShapeError(f"rotate is defined for d = 2 or 3, this curve has d = {self.dim}")
         return self._about(linear, center)
 
-    def place(self: Self, origin: Any = (0, 0, 0), xdir: Any = (1, 0, 0), normal: Any = (0, 0, 1)) -> Self:
-        r"""Lift a planar curve into 3-D, onto the plane through ``origin`` with ``normal``.
+    def place(self: Self, center: Any = (0, 0, 0), normal: Any = (0, 0, 1), xdir: Any = (1, 0, 0)) -> Self:
+        r"""Lift a planar curve into 3-D, onto the plane through ``center`` with ``normal``.
 
-        The curve's x axis goes to ``xdir`` (made orthogonal to ``normal``),
+        The curve's origin goes to ``center`` (a circle about the origin gets
+        that centre), its x axis to ``xdir`` (made orthogonal to ``normal``),
         its y axis to :math:`e_y = n \times e_x`:
-        :math:`(x, y) \mapsto o + x\,e_x + y\,e_y`.
+        :math:`(x, y) \mapsto c + x\,e_x + y\,e_y`.  The same vocabulary
+        (``center``, ``normal``, ``xdir``) places every rbcad curve, edge and solid.
         """
         if self.dim != 2:
             raise ShapeError(f"place lifts a planar (d = 2) curve, this one has d = {self.dim}")
-        o = np.asarray(self._vector("origin", origin, 3), dtype=float)
+        o = np.asarray(self._vector("center", center, 3), dtype=float)
         n = _unit("normal", normal, 3)
         x = _unit("xdir", xdir, 3)
         x = x - np.dot(x, n) * n
@@ -204,9 +265,20 @@ def _unit(name: str, vector: Any, dim: int) -> np.ndarray:
     return v / norm
 
 
+def projective_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """How far apart two homogeneous points are: relative Euclidean distance, or for directions the angle chord."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a[-1] != 0 and b[-1] != 0:
+        pa, pb = a[:-1] / a[-1], b[:-1] / b[-1]
+        return float(np.linalg.norm(pa - pb)) / max(float(np.linalg.norm(pa)), float(np.linalg.norm(pb)), 1.0)
+    ua, ub = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    return min(float(np.linalg.norm(ua - ub)), float(np.linalg.norm(ua + ub)))
+
+
 def float_domain(curve: Any) -> tuple[float, float]:
     """``curve.domain`` as floats, or a ShapeError for anything that is not an rbcad curve."""
     if not isinstance(curve, RationalCurve):
         raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
-    lo, hi = curve.domain  # type: ignore[attr-defined]
+    lo, hi = curve.domain
     return float(lo), float(hi)

@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat import bernstein as _bernstein
-from rbcad._hazmat.exact import is_exact, to_float_array
+from rbcad._hazmat.exact import demands_exact, is_exact, to_float_array
 from rbcad._validate import as_parameters, as_rows
-from rbcad.kernel.bezier import RationalBezier
 from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad.kernel.bezier import RationalBezier
 
 __all__ = ["RationalBezierSurface", "revolve", "implicit_certificate"]
 
@@ -39,8 +39,10 @@ class RationalBezierSurface:
 
     __slots__ = ("_rows",)
 
+    _rows: np.ndarray
+
     def __init__(self, homogeneous: Any) -> None:
-        rows = np.asarray(homogeneous, dtype=object if _any_exact(homogeneous) else float)
+        rows: np.ndarray = np.asarray(homogeneous, dtype=object if demands_exact(homogeneous) else float)
         if rows.ndim != 3 or rows.shape[2] != 4 or rows.shape[0] < 2 or rows.shape[1] < 2:
             raise ShapeError(f"homogeneous must have shape (n+1, m+1, 4) with n, m >= 1, got {rows.shape}")
         flat = as_rows("homogeneous", rows.reshape(-1, 4))
@@ -58,7 +60,8 @@ class RationalBezierSurface:
     @property
     def degrees(self) -> tuple[int, int]:
         """``(n, m)``: the degrees in u and in v."""
-        return self._rows.shape[0] - 1, self._rows.shape[1] - 1
+        shape: tuple[int, ...] = self._rows.shape
+        return shape[0] - 1, shape[1] - 1
 
     @property
     def weights(self) -> np.ndarray:
@@ -91,11 +94,6 @@ class RationalBezierSurface:
     def __repr__(self) -> str:
         n, m = self.degrees
         return f"RationalBezierSurface(degrees=({n}, {m}), {'exact' if self.is_exact else 'float'})"
-
-
-def _any_exact(values: Any) -> bool:
-    array = np.asarray(values, dtype=object)
-    return any(not isinstance(v, (float, int, np.floating, np.integer)) for v in array.ravel())
 
 
 def revolve(profile: RationalBezier, circle: RationalBezier) -> RationalBezierSurface:
@@ -140,9 +138,9 @@ def _product_2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         for k in range(n2 + 1):
             cu = ratio(comb(n1, i) * comb(n2, k), comb(n1 + n2, i + k), exact)
             for j in range(m1 + 1):
-                for l in range(m2 + 1):
-                    cv = ratio(comb(m1, j) * comb(m2, l), comb(m1 + m2, j + l), exact)
-                    out[i + k, j + l] = out[i + k, j + l] + cu * cv * (a[i, j] * b[k, l])
+                for q in range(m2 + 1):
+                    cv = ratio(comb(m1, j) * comb(m2, q), comb(m1 + m2, j + q), exact)
+                    out[i + k, j + q] = out[i + k, j + q] + cu * cv * (a[i, j] * b[k, q])
     return out
 
 
@@ -160,13 +158,20 @@ def implicit_certificate(surface: RationalBezierSurface, kind: str, **size: Any)
 
     Exact surfaces (with exact sizes) give exact coefficients.
     """
-    needed = {"cylinder": ("radius",), "sphere": ("radius",), "cone": ("radius1", "radius2", "height"), "torus": ("major_radius", "minor_radius")}
+    needed = {
+        "cylinder": ("radius",),
+        "sphere": ("radius",),
+        "cone": ("radius1", "radius2", "height"),
+        "torus": ("major_radius", "minor_radius"),
+    }
     if kind not in needed:
         raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {kind!r}")
     missing = [name for name in needed[kind] if name not in size]
     extra = sorted(set(size) - set(needed[kind]))
     if missing or extra:
-        raise ParameterRangeError(f"a {kind} certificate takes the sizes {', '.join(needed[kind])}; missing {missing or 'none'}, unknown {extra or 'none'}")
+        raise ParameterRangeError(
+            f"a {kind} certificate takes the sizes {', '.join(needed[kind])}; missing {missing or 'none'}, unknown {extra or 'none'}"
+        )
     rows = surface.homogeneous
     x, y, z, w = (rows[..., k] for k in range(4))
     if not surface.is_exact:
@@ -189,4 +194,3 @@ def implicit_certificate(surface: RationalBezierSurface, kind: str, **size: Any)
         inner = xy + sq(z, z) + (big * big - small * small) * ww
         return sq(inner, inner) - 4 * big * big * sq(ww, xy)
     raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {kind!r}")
-

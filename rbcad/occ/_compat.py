@@ -2,8 +2,11 @@
 
 OCP 8.0 replaced the TColgp/TColStd array classes by ``OCP.collections``
 (``Array1_gp_Pnt``, ``Array1_double``, ``Array1_int``, ``Array2_gp_Pnt``,
-``Array2_double``) and renamed the static downcast ``TopoDS.Edge_s`` to
-``TopoDS.Edge``.  Everything else in rbcad imports these from here.
+``Array2_double``) and dropped the ``_s`` spelling of the static downcasts
+(``TopoDS.Edge_s`` is ``TopoDS.Edge`` only).  Everything else in rbcad imports
+these from here.  Other static methods keep their ``_s`` name in both
+(``BRep_Tool.Curve_s``, ``BRepGProp.VolumePropertiesGK_s``, ``TopExp.MapShapes_s``,
+checked by ``tests/test_occ_curves.py``), so rbcad calls those directly.
 """
 
 from __future__ import annotations
@@ -13,30 +16,27 @@ from typing import Any
 from OCP.TopoDS import TopoDS
 
 try:  # OCP >= 8.0
-    from OCP.collections import (  # type: ignore[import-not-found]
-        Array1_double as Array1OfReal,
-        Array1_gp_Pnt as Array1OfPnt,
-        Array1_gp_Pnt2d as Array1OfPnt2d,
-        Array1_int as Array1OfInteger,
-        Array2_double as Array2OfReal,
-        Array2_gp_Pnt as Array2OfPnt,
-    )
-
-    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape  # type: ignore
-    from OCP.collections import Sequence_TDF_Label as LabelSequence  # type: ignore
-    from OCP.collections import List_TopoDS_Shape as ListOfShape  # type: ignore
+    from OCP.collections import Array1_double as Array1OfReal
+    from OCP.collections import Array1_gp_Pnt as Array1OfPnt
+    from OCP.collections import Array1_gp_Pnt2d as Array1OfPnt2d
+    from OCP.collections import Array1_int as Array1OfInteger
+    from OCP.collections import Array2_double as Array2OfReal
+    from OCP.collections import Array2_gp_Pnt as Array2OfPnt
+    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape
+    from OCP.collections import List_TopoDS_Shape as ListOfShape
+    from OCP.collections import Sequence_TDF_Label as LabelSequence
 
     OCP_COLLECTIONS = True
 except ImportError:  # OCP 7.9
-    from OCP.TColgp import TColgp_Array1OfPnt as Array1OfPnt  # type: ignore[no-redef]
-    from OCP.TColgp import TColgp_Array1OfPnt2d as Array1OfPnt2d  # type: ignore[no-redef]
-    from OCP.TColgp import TColgp_Array2OfPnt as Array2OfPnt  # type: ignore[no-redef]
-    from OCP.TColStd import TColStd_Array1OfInteger as Array1OfInteger  # type: ignore[no-redef]
-    from OCP.TColStd import TColStd_Array1OfReal as Array1OfReal  # type: ignore[no-redef]
-    from OCP.TColStd import TColStd_Array2OfReal as Array2OfReal  # type: ignore[no-redef]
-    from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape  # type: ignore[no-redef]
-    from OCP.TDF import TDF_LabelSequence as LabelSequence  # type: ignore[no-redef]
-    from OCP.TopTools import TopTools_ListOfShape as ListOfShape  # type: ignore[no-redef]
+    from OCP.TColgp import TColgp_Array1OfPnt as Array1OfPnt
+    from OCP.TColgp import TColgp_Array1OfPnt2d as Array1OfPnt2d
+    from OCP.TColgp import TColgp_Array2OfPnt as Array2OfPnt
+    from OCP.TColStd import TColStd_Array1OfInteger as Array1OfInteger
+    from OCP.TColStd import TColStd_Array1OfReal as Array1OfReal
+    from OCP.TColStd import TColStd_Array2OfReal as Array2OfReal
+    from OCP.TDF import TDF_LabelSequence as LabelSequence
+    from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape
+    from OCP.TopTools import TopTools_ListOfShape as ListOfShape
 
     OCP_COLLECTIONS = False
 
@@ -52,10 +52,31 @@ __all__ = [
     "ListOfShape",
     "OCP_COLLECTIONS",
     "topods_edge",
+    "topods_face",
+    "topods_shell",
+    "topods_solid",
 ]
 
 
+def _downcast(kind: str) -> Any:
+    return getattr(TopoDS, kind, None) or getattr(TopoDS, kind + "_s")
+
+
 def topods_edge(shape: Any) -> Any:
-    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Edge`` (``TopoDS.Edge`` or ``TopoDS.Edge_s``)."""
-    downcast = getattr(TopoDS, "Edge", None) or TopoDS.Edge_s
-    return downcast(shape)
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Edge``."""
+    return _downcast("Edge")(shape)
+
+
+def topods_face(shape: Any) -> Any:
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Face``."""
+    return _downcast("Face")(shape)
+
+
+def topods_shell(shape: Any) -> Any:
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Shell``."""
+    return _downcast("Shell")(shape)
+
+
+def topods_solid(shape: Any) -> Any:
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Solid``."""
+    return _downcast("Solid")(shape)

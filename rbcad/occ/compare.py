@@ -28,8 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import as_rows, finite_float, integer
+from rbcad._validate import integer, positive_float, vector
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.occ._compat import topods_face
 from rbcad.occ.shapes import edges_of
 
 __all__ = ["EdgeComparison", "compare_edge", "circle_frame", "SolidComparison", "compare_solid"]
@@ -52,7 +53,7 @@ class EdgeComparison:
     area_rel_error: float | None
 
     def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
-        """The issue-4 targets: distances <= ``distance * size``, length/area <= ``relative``, recognised."""
+        """Distances <= ``distance * size``, length and disc area within ``relative``, and recognised as a circle."""
         area_ok = self.area_rel_error is None or self.area_rel_error <= relative
         return (
             self.max_distance <= distance * size
@@ -63,18 +64,11 @@ class EdgeComparison:
         )
 
 
-def _vector(name: str, value: Any) -> np.ndarray:
-    v = np.asarray(as_rows(name, value, ndim=1), dtype=float)
-    if v.shape != (3,):
-        raise ShapeError(f"{name} must be a 3-vector, got {v.shape[0]} entries")
-    return v
-
-
 def circle_frame(normal: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """An orthonormal ``(x, y, n)`` for the plane with ``normal`` (x chosen like OpenCascade's gp_Ax2)."""
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
-    n = _vector("normal", normal)
+    n = vector("normal", normal, 3)
     length = float(np.linalg.norm(n))
     if length == 0:
         raise ParameterRangeError("normal must be a non-zero vector")
@@ -111,11 +105,9 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
 
     from rbcad.occ.curves import curve_of_edge
 
-    c = _vector("center", center)
+    c = vector("center", center, 3)
     x_axis, y_axis, n = circle_frame(normal)
-    r = finite_float("radius", radius)
-    if r <= 0:
-        raise ParameterRangeError(f"radius must be > 0, got {radius!r}")
+    r = positive_float("radius", radius)
     samples = integer("samples", samples, 3)
     found = list(edges_of(edge))
     if len(found) != 1:
@@ -197,7 +189,6 @@ def _disc_area_error(edge: Any, radius: float) -> float:
     return abs(props.Mass() - area) / area
 
 
-
 @dataclass(frozen=True)
 class SolidComparison:
     """What :func:`compare_solid` measured (model units; relative errors dimensionless)."""
@@ -213,7 +204,7 @@ class SolidComparison:
     valid: bool
 
     def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
-        """The issue-5 targets: distances <= ``distance * size``, volume and area <= ``relative``, valid."""
+        """Valid, distances <= ``distance * size`` both ways, volume and area within ``relative``."""
         return (
             self.valid
             and self.max_distance <= distance * size
@@ -230,13 +221,11 @@ def _face_samples(shape: Any, per_direction: int) -> np.ndarray:
     from OCP.gp import gp_Pnt2d
     from OCP.TopAbs import TopAbs_FACE, TopAbs_IN
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
-    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
     points = []
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
     while explorer.More():
-        face = downcast(explorer.Current())
+        face = topods_face(explorer.Current())
         surface = BRepAdaptor_Surface(face)
         classifier = BRepClass_FaceClassifier()
         us = np.linspace(surface.FirstUParameter(), surface.LastUParameter(), per_direction + 2)[1:-1]
@@ -268,24 +257,22 @@ def _max_distance_to(points: np.ndarray, shape: Any) -> float:
     from OCP.ShapeAnalysis import ShapeAnalysis_Curve, ShapeAnalysis_Surface
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_ON
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
     from rbcad.occ._compat import topods_edge
     from rbcad.occ.measure import box_size
 
-    face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
-    surface_of = getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface
+    surface_of = BRep_Tool.Surface_s
     size = box_size(shape)
     tolerance = 1e-13 * size
     faces = []
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
     while explorer.More():
-        face = face_of(explorer.Current())
+        face = topods_face(explorer.Current())
         edges = []
         edge_explorer = TopExp_Explorer(face, TopAbs_EDGE)
         while edge_explorer.More():
             edge = topods_edge(edge_explorer.Current())
-            if not (getattr(BRep_Tool, "Degenerated_s", None) or BRep_Tool.Degenerated)(edge):
+            if not BRep_Tool.Degenerated_s(edge):
                 adaptor = BRepAdaptor_Curve(edge)
                 edges.append((adaptor, adaptor.FirstParameter(), adaptor.LastParameter()))
             edge_explorer.Next()
@@ -303,7 +290,7 @@ def _max_distance_to(points: np.ndarray, shape: Any) -> float:
             if classifier.State() in (TopAbs_IN, TopAbs_ON):
                 best = min(best, float(analysis.Gap()))
             else:
-                for adaptor, first, last in edges:
+                for adaptor, first, _last in edges:
                     best = min(best, float(projector.Project(adaptor, point, tolerance, gp_Pnt(), first)))
             if best <= tolerance:
                 break
@@ -323,8 +310,8 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
     """
     from OCP.BRepCheck import BRepCheck_Analyzer
 
-    from rbcad.occ.shapes import unwrap
     from rbcad.occ.measure import area, volume
+    from rbcad.occ.shapes import unwrap
 
     ours, theirs = unwrap(solid), unwrap(native)
     samples = integer("samples", samples, 2)

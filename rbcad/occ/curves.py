@@ -5,9 +5,9 @@ distinct knots and multiplicities, and refuses weights <= 0
 (``Standard_ConstructionError: Weights values too small``).  A curve whose
 Bézier rows have zero or negative weights while its denominator stays
 positive on the domain (the quartic circles) is first refined by knot
-insertion, which leaves the curve unchanged and drives the B-spline weights
-towards the values of ``W`` (positive).  A denominator that vanishes on the
-domain cannot be represented: that is an rbcad error.
+insertion (:func:`rbcad.kernel.refine.positive_weights`), which leaves the
+curve unchanged.  A denominator that vanishes on the domain cannot be
+represented: that is an rbcad error.
 """
 
 from __future__ import annotations
@@ -18,86 +18,13 @@ import numpy as np
 
 from rbcad._hazmat.bspline import distinct
 from rbcad._hazmat.exact import to_float_array
-from rbcad.kernel.bezier import RationalBezier
+from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
-from rbcad.errors import OpenCascadeError, ShapeError, ZeroDenominatorError
+from rbcad.kernel.curve import RationalCurve, float_domain
+from rbcad.kernel.refine import positive_weights
 from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
 
-__all__ = ["as_spline", "positive_weights", "to_geom", "from_geom", "to_topods_edge", "curve_of_edge"]
-
-#: Refinement levels (each halves every span) tried before giving up on positive weights.
-MAX_REFINEMENTS = 10
-
-
-def as_spline(curve: RationalBezier | RationalBSpline) -> RationalBSpline:
-    """A :class:`RationalBSpline` of ``curve`` (a Bézier curve becomes one clamped span on [0, 1])."""
-    if isinstance(curve, RationalBSpline):
-        return curve
-    if isinstance(curve, RationalBezier):
-        n = curve.degree
-        if n == 0:
-            raise ShapeError("a degree-0 curve is a single point, not an edge")
-        return RationalBSpline(n, curve.homogeneous, [0] * (n + 1) + [1] * (n + 1))
-    raise ShapeError(f"curve must be a RationalBezier or RationalBSpline, got {type(curve).__name__}")
-
-
-def _denominator_minimum(spline: RationalBSpline) -> tuple[float, float]:
-    """(min W, where) over the domain, from 64 samples per span refined around the minimum."""
-    lo, hi = (float(v) for v in spline.domain)
-    pieces = max(1, len(spline.bezier_intervals()))
-    u = np.linspace(lo, hi, 64 * pieces + 1)
-    w = spline.homogeneous_at(u)[:, -1]
-    i = int(np.argmin(w))
-    local = np.linspace(u[max(i - 1, 0)], u[min(i + 1, u.shape[0] - 1)], 2001)
-    wl = spline.homogeneous_at(local)[:, -1]
-    j = int(np.argmin(wl))
-    return float(min(w.min(), wl.min())), float(local[j] if wl[j] <= w[i] else u[i])
-
-
-def positive_weights(curve: RationalBezier | RationalBSpline) -> RationalBSpline:
-    """The same curve as a spline whose weights are all > 0 (knot insertion at span midpoints).
-
-    Raises
-    ------
-    ZeroDenominatorError
-        The denominator ``W`` vanishes (or changes sign) on the domain: no
-        representation with positive weights exists.
-    """
-    spline = as_spline(curve).to_float()
-    w = spline.weights
-    if np.all(w > 0):
-        return spline
-    if np.all(w <= 0):  # the same curve with every row negated
-        spline = _negated(spline)
-        if np.all(spline.weights > 0):
-            return spline
-    low, where = _denominator_minimum(spline)
-    if low <= 0:
-        high = float(np.max(np.abs(spline.homogeneous_at(np.linspace(*(float(v) for v in spline.domain), 257))[:, -1])))
-        if low < 0 and -low >= high:
-            spline = _negated(spline)
-        else:
-            raise ZeroDenominatorError(
-                f"the denominator W(u) reaches {low:.3g} <= 0 at u = {where:.6g}: the curve runs through a point at "
-                "infinity there, which no B-spline with positive weights (and so no OpenCascade curve) can represent"
-            )
-    for _ in range(MAX_REFINEMENTS):
-        if np.all(spline.weights > 0):
-            return spline
-        for a, b in spline.bezier_intervals():
-            spline = spline.insert_knot((float(a) + float(b)) / 2)
-    if np.all(spline.weights > 0):
-        return spline
-    raise ZeroDenominatorError(
-        f"after {MAX_REFINEMENTS} halvings of every span some weight is still <= 0 (min W = {low:.3g}): "
-        "the denominator is too close to zero for OpenCascade"
-    )
-
-
-def _negated(spline: RationalBSpline) -> RationalBSpline:
-    """The same curve with every homogeneous row negated (W -> -W)."""
-    matrix = -np.eye(spline.dim + 1)
-    return spline.transform(matrix)
+__all__ = ["to_geom", "from_geom", "to_topods_edge", "curve_of_edge"]
 
 
 def _canonical_periodic(spline: RationalBSpline) -> tuple[np.ndarray, np.ndarray]:
@@ -143,12 +70,12 @@ def _rows_3d(rows: np.ndarray) -> np.ndarray:
     raise ShapeError(f"OpenCascade curves are 2-D (placed at z = 0) or 3-D; this curve has d = {d}")
 
 
-def to_geom(curve: RationalBezier | RationalBSpline, *, periodic: bool | None = None) -> Any:
+def to_geom(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
     """An OpenCascade ``Geom_BSplineCurve`` equal to ``curve`` (a 2-D curve lies in z = 0).
 
     Parameters
     ----------
-    curve : RationalBezier or RationalBSpline
+    curve : RationalCurve
     periodic : bool, optional
         ``True``: a periodic OpenCascade curve (the curve must be closed);
         ``False``: clamped; default: periodic exactly when ``curve`` is.
@@ -156,10 +83,11 @@ def to_geom(curve: RationalBezier | RationalBSpline, *, periodic: bool | None = 
     Notes
     -----
     Weights <= 0 are removed by knot insertion when the denominator is
-    positive (:func:`positive_weights`).  All-equal weights give a curve that
+    positive (:func:`rbcad.kernel.refine.positive_weights`).  All-equal weights give a curve that
     OpenCascade calls non-rational; it is still the same curve.
     """
-    spline = as_spline(curve)
+    float_domain(curve)  # an rbcad curve, or a ShapeError
+    spline = curve.to_bspline()
     if periodic is None:
         periodic = spline.is_periodic
     if periodic and not spline.is_periodic:
@@ -219,7 +147,7 @@ def from_geom(geom: Any) -> RationalBSpline:
     return RationalBSpline(degree, rows, flat)
 
 
-def to_topods_edge(curve: RationalBezier | RationalBSpline, *, periodic: bool | None = None) -> Any:
+def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
     """A ``TopoDS_Edge`` on :func:`to_geom`'s curve."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 
@@ -240,8 +168,8 @@ def curve_of_edge(edge: Any) -> tuple[Any, float, float]:
     from OCP.BRep import BRep_Tool
 
     shape = topods_edge(edge)
-    curve_at = getattr(BRep_Tool, "Curve_s", None) or BRep_Tool.Curve
-    range_of = getattr(BRep_Tool, "Range_s", None) or BRep_Tool.Range
+    curve_at = BRep_Tool.Curve_s
+    range_of = BRep_Tool.Range_s
     curve = curve_at(shape, 0.0, 0.0)
     if curve is None:
         raise OpenCascadeError("the edge has no 3-D curve")

@@ -2,27 +2,25 @@
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from rbcad.analysis.measures import plane_of
-from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.bspline import RationalBSpline
 from rbcad.errors import NotPlanarError, OpenCascadeError, ShapeError
-from rbcad.occ.curves import as_spline, to_topods_edge
+from rbcad.kernel.curve import RationalCurve
+from rbcad.occ.curves import to_topods_edge
 
 __all__ = ["closed_wire", "planar_face"]
 
-Curve = RationalBezier | RationalBSpline
 
-
-def closed_wire(curve: Curve, *, split_spans: bool = False) -> Any:
+def closed_wire(curve: RationalCurve, *, split_spans: bool = False) -> Any:
     """A closed ``TopoDS_Wire`` of a closed 3-D curve (one edge, or one per Bézier span)."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
 
-    spline = as_spline(curve)
+    spline = curve.to_bspline()
     if not spline.is_closed():
         raise ShapeError("a face boundary must be a closed curve; this one does not end where it starts")
-    pieces = spline.beziers() if split_spans else [spline]
+    pieces: list[RationalCurve] = list(spline.beziers()) if split_spans else [spline]
     maker = BRepBuilderAPI_MakeWire()
     for piece in pieces:
         maker.Add(to_topods_edge(piece))
@@ -31,7 +29,7 @@ def closed_wire(curve: Curve, *, split_spans: bool = False) -> Any:
     return maker.Wire()
 
 
-def planar_face(outer: Curve, holes: Sequence[Curve] = (), *, split_spans: bool = False) -> Any:
+def planar_face(outer: RationalCurve, holes: Sequence[RationalCurve] = (), *, split_spans: bool = False) -> Any:
     """A planar ``TopoDS_Face`` bounded by the closed curve ``outer`` with ``holes`` cut out.
 
     Every curve must be closed and all must lie in one plane

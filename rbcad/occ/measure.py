@@ -2,7 +2,8 @@ r"""Areas and volumes of OpenCascade shapes that do not depend on BRepGProp's we
 
 ``BRepGProp.SurfaceProperties`` on faces bounded by rational B-spline edges
 or lying on rational B-spline surfaces is off by 1e-8 .. 4e-3 depending on
-``eps`` (in either direction, see the pinned tests), so areas here are
+``eps`` (in either direction; ``docs/opencascade.md`` §4–5, pinned by
+``test_trap_brepgprop_area_of_one_multi_span_rational_edge``), so areas here are
 integrated directly:
 
 * a **planar** face: Green's theorem on its boundary,
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import OpenCascadeError
+from rbcad.occ._compat import topods_face
 
 __all__ = ["face_area", "area", "volume", "box_size"]
 
@@ -54,6 +56,7 @@ def _planar_area(face: Any, plane: Any) -> float:
     from OCP.gp import gp_Pnt, gp_Vec
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
     from OCP.TopExp import TopExp_Explorer
+
     from rbcad.occ._compat import topods_edge
 
     position = plane.Position()
@@ -112,13 +115,11 @@ def area(shape: Any) -> float:
     """The total area of every face of ``shape``."""
     from OCP.TopAbs import TopAbs_FACE
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
-    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
     total = 0.0
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
     while explorer.More():
-        total += face_area(downcast(explorer.Current()))
+        total += face_area(topods_face(explorer.Current()))
         explorer.Next()
     return total
 
@@ -142,6 +143,6 @@ def box_size(shape: Any) -> float:
     from OCP.BRepBndLib import BRepBndLib
 
     box = Bnd_Box()
-    (getattr(BRepBndLib, "Add_s", None) or BRepBndLib.Add)(shape, box, False)
+    BRepBndLib.Add_s(shape, box, False)
     low, high = box.CornerMin(), box.CornerMax()
     return float(max(high.X() - low.X(), high.Y() - low.Y(), high.Z() - low.Z()))

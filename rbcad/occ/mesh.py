@@ -11,14 +11,15 @@ writes STL, PLY or GLB atomically.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rbcad._validate import finite_float
-from rbcad.errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError
+from rbcad._files import atomic_write, writable_target
+from rbcad._validate import finite_float, positive_float
+from rbcad.errors import OpenCascadeError, RbcadError, ShapeError
+from rbcad.occ._compat import topods_face
 from rbcad.occ.shapes import unwrap
 
 __all__ = ["to_trimesh", "export_mesh"]
@@ -28,7 +29,7 @@ def _trimesh() -> Any:
     try:
         import trimesh
     except ImportError as exc:  # pragma: no cover - only without the extra
-        raise RbcadError("rbcad.mesh needs trimesh: pip install 'rbcad[mesh]'") from exc
+        raise RbcadError("rbcad.occ.mesh needs trimesh: pip install 'rbcad[mesh]'") from exc
     return trimesh
 
 
@@ -39,25 +40,21 @@ def to_trimesh(shape: Any, tolerance: float, *, angular_tolerance: float = 0.5) 
     from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopLoc import TopLoc_Location
-    from OCP.TopoDS import TopoDS
 
     trimesh = _trimesh()
-    tol = finite_float("tolerance", tolerance)
-    if tol <= 0:
-        raise ParameterRangeError(f"tolerance must be > 0 (model units), got {tolerance!r}")
+    tol = positive_float("tolerance", tolerance)
     solid = unwrap(shape)
     mesher = BRepMesh_IncrementalMesh(solid, tol, False, finite_float("angular_tolerance", angular_tolerance), True)
     mesher.Perform()
     if not mesher.IsDone():
         raise OpenCascadeError("BRepMesh_IncrementalMesh failed")
-    downcast = getattr(TopoDS, "Face", None) or TopoDS.Face_s
-    triangulation_of = getattr(BRep_Tool, "Triangulation_s", None) or BRep_Tool.Triangulation
+    triangulation_of = BRep_Tool.Triangulation_s
     vertices: list[np.ndarray] = []
     faces: list[np.ndarray] = []
     offset = 0
     explorer = TopExp_Explorer(solid, TopAbs_FACE)
     while explorer.More():
-        face = downcast(explorer.Current())
+        face = topods_face(explorer.Current())
         location = TopLoc_Location()
         triangulation = triangulation_of(face, location)
         if triangulation is None:
@@ -86,21 +83,7 @@ def to_trimesh(shape: Any, tolerance: float, *, angular_tolerance: float = 0.5) 
 
 def export_mesh(mesh: Any, path: str | os.PathLike[str]) -> Path:
     """Write ``mesh`` as STL, PLY or GLB (by the suffix), atomically."""
-    target = Path(path)
-    kind = target.suffix.lower().lstrip(".")
+    kind = Path(path).suffix.lower().lstrip(".")
     if kind not in ("stl", "ply", "glb"):
-        raise ShapeError(f"path must end in .stl, .ply or .glb, got {target.name!r}")
-    if not target.parent.is_dir():
-        raise RbcadError(f"the folder {str(target.parent)!r} does not exist")
-    data = mesh.export(file_type=kind)
-    if isinstance(data, str):
-        data = data.encode()
-    descriptor, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(descriptor, "wb") as handle:
-            handle.write(data)
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return target
+        raise ShapeError(f"path must end in .stl, .ply or .glb, got {Path(path).name!r}")
+    return atomic_write(writable_target(path), mesh.export(file_type=kind))

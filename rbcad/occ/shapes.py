@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 from rbcad.errors import ShapeError
 
@@ -25,10 +26,11 @@ def edges_of(shape: Any) -> Iterator[Any]:
     """Every distinct ``TopoDS_Edge`` of ``shape`` (shared edges once)."""
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp
+
     from rbcad.occ._compat import IndexedMapOfShape, topods_edge
 
     edge_map = IndexedMapOfShape()
-    mapper = getattr(TopExp, "MapShapes_s", None) or TopExp.MapShapes
+    mapper = TopExp.MapShapes_s
     mapper(unwrap(shape), TopAbs_EDGE, edge_map)
     for i in range(1, edge_map.Extent() + 1):
         yield topods_edge(edge_map.FindKey(i))

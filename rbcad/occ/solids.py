@@ -7,9 +7,11 @@ Two families:
   rational curves);
 * **all-NURBS**: every face a ``Geom_BSplineSurface`` that rbcad builds as the
   homogeneous tensor product of a profile and a circle
-  (:func:`rbcad.surface.revolve`), sewn into a closed shell.
+  (:func:`rbcad.kernel.surface.revolve`), sewn into a closed shell.
 
-Lengths in model units; the axis is z, the base at z = 0.
+Lengths in model units.  Every solid is built about the z axis with its base
+(or centre) at the origin, then placed with ``center`` and ``normal`` (the axis
+direction), the vocabulary of every rbcad factory.
 """
 
 from __future__ import annotations
@@ -18,22 +20,16 @@ import math
 from typing import Any
 
 from rbcad import circles
-from rbcad._validate import finite_float, integer
-from rbcad.kernel.bezier import RationalBezier
+from rbcad._validate import finite_float, integer, positive_float
 from rbcad.errors import OpenCascadeError, ParameterRangeError
+from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.surface import revolve
+from rbcad.occ._compat import topods_shell, topods_solid
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import volume
 from rbcad.occ.surfaces import surface_face
 
 __all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "one_solid", "placed", "washer", "elbow", "plate_with_holes"]
-
-
-def _positive(name: str, value: Any) -> float:
-    number = finite_float(name, value)
-    if number <= 0:
-        raise ParameterRangeError(f"{name} must be > 0, got {value!r}")
-    return number
 
 
 def _circle(degree: int, radius: float = 1.0) -> Any:
@@ -43,9 +39,8 @@ def _circle(degree: int, radius: float = 1.0) -> Any:
 
 def _single_span_circle(degree: int) -> RationalBezier:
     degree = integer("degree", degree, 5, circles.MAX_DEGREE)
-    curve = circles.circle(degree)
-    assert isinstance(curve, RationalBezier)
-    return curve
+    (span,) = circles.circle(degree).beziers()  # from degree 5 on, one span with positive weights
+    return span
 
 
 def _revolve_face(face: Any, angle: float = 2 * math.pi) -> Any:
@@ -63,13 +58,11 @@ def one_solid(shape: Any) -> Any:
     """The first ``TopoDS_Solid`` inside ``shape`` (an rbcad error if there is none)."""
     from OCP.TopAbs import TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
     explorer = TopExp_Explorer(shape, TopAbs_SOLID)
     if not explorer.More():
         raise OpenCascadeError("the operation produced no solid")
-    downcast = getattr(TopoDS, "Solid", None) or TopoDS.Solid_s
-    return downcast(explorer.Current())
+    return topods_solid(explorer.Current())
 
 
 def _sew(faces: list[Any], tolerance: float) -> Any:
@@ -77,7 +70,6 @@ def _sew(faces: list[Any], tolerance: float) -> Any:
     from OCP.ShapeFix import ShapeFix_Solid
     from OCP.TopAbs import TopAbs_SHELL
     from OCP.TopExp import TopExp_Explorer
-    from OCP.TopoDS import TopoDS
 
     sewing = BRepBuilderAPI_Sewing(tolerance)
     for face in faces:
@@ -86,7 +78,7 @@ def _sew(faces: list[Any], tolerance: float) -> Any:
     sewn = sewing.SewedShape()
     explorer = TopExp_Explorer(sewn, TopAbs_SHELL)
     if explorer.More():
-        shell = (getattr(TopoDS, "Shell", None) or TopoDS.Shell_s)(explorer.Current())
+        shell = topods_shell(explorer.Current())
     else:  # a single face sewn to itself (seams closed) stays a face: wrap it in a shell
         from OCP.BRep import BRep_Builder
         from OCP.TopAbs import TopAbs_FACE
@@ -121,7 +113,7 @@ def check_solid(solid: Any) -> Any:
     return solid
 
 
-def placed(shape: Any, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+def placed(shape: Any, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)) -> Any:
     """``shape`` (built about the z axis) moved so that its axis runs from ``origin`` along ``direction``.
 
     Raises
@@ -133,12 +125,12 @@ def placed(shape: Any, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> A
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
     from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Trsf
 
-    o = [finite_float("origin", v) for v in origin]
-    d = [finite_float("direction", v) for v in direction]
+    o = [finite_float("center", v) for v in center]
+    d = [finite_float("normal", v) for v in normal]
     if len(o) != 3 or len(d) != 3:
-        raise ParameterRangeError(f"origin and direction must be 3-vectors, got {len(o)} and {len(d)} entries")
+        raise ParameterRangeError(f"center and normal must be 3-vectors, got {len(o)} and {len(d)} entries")
     if float(np.linalg.norm(d)) <= 1e-12 * max(1.0, float(np.linalg.norm(o))):
-        raise ParameterRangeError(f"direction must be a non-zero vector (the solid's axis), got {tuple(direction)!r}")
+        raise ParameterRangeError(f"normal must be a non-zero vector (the solid's axis), got {tuple(normal)!r}")
     if o == [0.0, 0.0, 0.0] and d[0] == d[1] == 0 and d[2] > 0:
         return shape
     move = gp_Trsf()
@@ -150,49 +142,59 @@ def _segment(a: tuple[float, float], b: tuple[float, float]) -> RationalBezier:
     return RationalBezier([list(a), list(b)])
 
 
-def cylinder(radius: float, height: float, *, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+def cylinder(
+    radius: float, height: float, *, degree: int = 6, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+) -> Any:
     """A cylinder about z of ``radius`` and ``height`` (base at z = 0)."""
-    r, h = _positive("radius", radius), _positive("height", height)
+    r, h = positive_float("radius", radius), positive_float("height", height)
     if not nurbs:
         from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
         from OCP.gp import gp_Vec
 
-        face = planar_face(_circle(degree, r).place((0, 0, 0), (1, 0, 0), (0, 0, 1)))
+        face = planar_face(_circle(degree, r).place((0, 0, 0), (0, 0, 1), (1, 0, 0)))
         maker = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, h))
-        return placed(check_solid(one_solid(maker.Shape())), origin, direction)
+        return placed(check_solid(one_solid(maker.Shape())), center, normal)
     circle = _single_span_circle(degree)
     faces = [
         surface_face(revolve(_segment((r, 0), (r, h)), circle)),
         surface_face(revolve(_segment((0, 0), (r, 0)), circle)),
         surface_face(revolve(_segment((r, h), (0, h)), circle)),
     ]
-    return placed(check_solid(_sew(faces, 1e-7 * max(r, h))), origin, direction)
+    return placed(check_solid(_sew(faces, 1e-7 * max(r, h))), center, normal)
 
 
-def cone(radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+def cone(
+    radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+) -> Any:
     """A (truncated) cone about z: radius ``radius1`` at z = 0, ``radius2`` (>= 0) at z = ``height``."""
-    r1, h = _positive("radius1", radius1), _positive("height", height)
+    r1, h = positive_float("radius1", radius1), positive_float("height", height)
     r2 = finite_float("radius2", radius2)
     if r2 < 0:
         raise ParameterRangeError(f"radius2 must be >= 0, got {radius2!r}")
     if not nurbs:
         from rbcad.kernel.bspline import RationalBSpline
 
-        outline = RationalBSpline.from_beziers(
-            [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
-        ) if r2 > 0 else RationalBSpline.from_beziers([_segment((0, 0), (r1, 0)), _segment((r1, 0), (0, h)), _segment((0, h), (0, 0))])
-        face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
-        return placed(check_solid(_revolve_face(face)), origin, direction)
+        outline = (
+            RationalBSpline.from_beziers(
+                [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
+            )
+            if r2 > 0
+            else RationalBSpline.from_beziers([_segment((0, 0), (r1, 0)), _segment((r1, 0), (0, h)), _segment((0, h), (0, 0))])
+        )
+        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), split_spans=True)
+        return placed(check_solid(_revolve_face(face)), center, normal)
     circle = _single_span_circle(degree)
     faces = [surface_face(revolve(_segment((r1, 0), (r2, h)), circle)), surface_face(revolve(_segment((0, 0), (r1, 0)), circle))]
     if r2 > 0:
         faces.append(surface_face(revolve(_segment((r2, h), (0, h)), circle)))
-    return placed(check_solid(_sew(faces, 1e-7 * max(r1, r2, h))), origin, direction)
+    return placed(check_solid(_sew(faces, 1e-7 * max(r1, r2, h))), center, normal)
 
 
-def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+def sphere(
+    radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+) -> Any:
     """A sphere about the origin: the cubic semicircle (or a higher-degree one) revolved about z."""
-    r = _positive("radius", radius)
+    r = positive_float("radius", radius)
     profile_degree = integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE)
     if profile_degree < 3:
         raise ParameterRangeError("profile_degree must be >= 3: a quadratic arc cannot span 180 degrees with positive weights")
@@ -201,25 +203,35 @@ def sphere(radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bo
         from rbcad.kernel.bspline import RationalBSpline
 
         outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
-        face = planar_face(outline.place((0, 0, 0), (1, 0, 0), (0, -1, 0)), split_spans=True)
-        return placed(check_solid(_revolve_face(face)), origin, direction)
+        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), split_spans=True)
+        return placed(check_solid(_revolve_face(face)), center, normal)
     circle = _single_span_circle(degree)
-    return placed(check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r)), origin, direction)
+    return placed(check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r)), center, normal)
 
 
-def torus(major_radius: float, minor_radius: float, *, profile_degree: int = 6, degree: int = 6, nurbs: bool = False, origin: Any = (0, 0, 0), direction: Any = (0, 0, 1)) -> Any:
+def torus(
+    major_radius: float,
+    minor_radius: float,
+    *,
+    profile_degree: int = 6,
+    degree: int = 6,
+    nurbs: bool = False,
+    center: Any = (0, 0, 0),
+    normal: Any = (0, 0, 1),
+) -> Any:
     """A ring torus about z: tube of ``minor_radius`` around the circle of ``major_radius``."""
-    big, small = _positive("major_radius", major_radius), _positive("minor_radius", minor_radius)
+    big, small = positive_float("major_radius", major_radius), positive_float("minor_radius", minor_radius)
     if small >= big:
         raise ParameterRangeError(f"minor_radius must be < major_radius for a ring torus, got {small!r} >= {big!r}")
     tube = circles.circle(integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE), radius=small, center=(big, 0))
     if not nurbs:
-        face = planar_face(tube.place((0, 0, 0), (1, 0, 0), (0, -1, 0)))
-        return placed(check_solid(_revolve_face(face)), origin, direction)
-    if not isinstance(tube, RationalBezier):
+        face = planar_face(tube.place((0, 0, 0), (0, -1, 0), (1, 0, 0)))
+        return placed(check_solid(_revolve_face(face)), center, normal)
+    spans = tube.beziers()
+    if len(spans) != 1:
         raise ParameterRangeError("an all-NURBS torus needs profile_degree >= 5 (a single-span tube circle)")
     circle = _single_span_circle(degree)
-    return placed(check_solid(_sew([surface_face(revolve(tube, circle))], 1e-7 * big)), origin, direction)
+    return placed(check_solid(_sew([surface_face(revolve(spans[0], circle))], 1e-7 * big)), center, normal)
 
 
 # ------------------------------------------------------------------ everyday parts
@@ -228,10 +240,14 @@ def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree
     from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
     from OCP.gp import gp_Vec
 
-    big, small, t = _positive("outer_radius", outer_radius), _positive("inner_radius", inner_radius), _positive("thickness", thickness)
+    big, small, t = (
+        positive_float("outer_radius", outer_radius),
+        positive_float("inner_radius", inner_radius),
+        positive_float("thickness", thickness),
+    )
     if small >= big:
         raise ParameterRangeError(f"inner_radius must be < outer_radius, got {small!r} >= {big!r}")
-    frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
+    frame = ((0, 0, 0), (0, 0, 1), (1, 0, 0))
     face = planar_face(_circle(degree, big).place(*frame), [_circle(degree, small).place(*frame)])
     return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
 
@@ -241,16 +257,16 @@ def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: 
 
     With ``wall`` (thickness, < ``pipe_radius``), a hollow elbow.
     """
-    big, small = _positive("bend_radius", bend_radius), _positive("pipe_radius", pipe_radius)
+    big, small = positive_float("bend_radius", bend_radius), positive_float("pipe_radius", pipe_radius)
     sweep = finite_float("angle", angle)
     if not 0 < sweep < 360:
         raise ParameterRangeError(f"angle must lie in (0, 360) degrees, got {angle!r}")
     if small >= big:
         raise ParameterRangeError(f"pipe_radius must be < bend_radius, got {small!r} >= {big!r}")
-    frame = ((0, 0, 0), (1, 0, 0), (0, -1, 0))
+    frame = ((0, 0, 0), (0, -1, 0), (1, 0, 0))
     holes = []
     if wall is not None:
-        thickness = _positive("wall", wall)
+        thickness = positive_float("wall", wall)
         if thickness >= small:
             raise ParameterRangeError(f"wall must be < pipe_radius, got {thickness!r} >= {small!r}")
         holes = [circles.circle(degree, radius=small - thickness, center=(big, 0)).place(*frame)]
@@ -276,7 +292,9 @@ def plate_with_holes(
     from rbcad.kernel.bspline import RationalBSpline
     from rbcad.occ._compat import ListOfShape
 
-    a, b, t, r = (_positive(n, v) for n, v in (("length", length), ("width", width), ("thickness", thickness), ("hole_radius", hole_radius)))
+    a, b, t, r = (
+        positive_float(n, v) for n, v in (("length", length), ("width", width), ("thickness", thickness), ("hole_radius", hole_radius))
+    )
     nr, nc = integer("rows", rows, 1), integer("columns", columns, 1)
     pitch_x, pitch_y = a / nc, b / nr
     if 2 * r >= min(pitch_x, pitch_y):
@@ -297,7 +315,7 @@ def plate_with_holes(
         return check_solid(one_solid(cut.Shape()))
     corners = [(0.0, 0.0), (a, 0.0), (a, b), (0.0, b), (0.0, 0.0)]
     outline = RationalBSpline.from_beziers([_segment(p, q) for p, q in zip(corners, corners[1:])])
-    frame = ((0, 0, 0), (1, 0, 0), (0, 0, 1))
+    frame = ((0, 0, 0), (0, 0, 1), (1, 0, 0))
     hole = _circle(degree, r)
     holes = [hole.translate([x, y]).place(*frame) for x, y in centres]
     face = planar_face(outline.place(*frame), holes)

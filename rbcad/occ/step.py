@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import io as _io
 import os
-import tempfile
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
+from rbcad._files import atomic_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
 from rbcad.occ.shapes import unwrap
 
@@ -43,7 +44,9 @@ def _named(shapes: Any) -> list[tuple[str, Any]]:
     if isinstance(shapes, Mapping):
         items = list(shapes.items())
     elif isinstance(shapes, (list, tuple)) and not hasattr(shapes, "wrapped"):
-        items = [(s if isinstance(s, tuple) and len(s) == 2 and isinstance(s[0], str) else (f"shape-{i + 1}", s)) for i, s in enumerate(shapes)]
+        items = [
+            (s if isinstance(s, tuple) and len(s) == 2 and isinstance(s[0], str) else (f"shape-{i + 1}", s)) for i, s in enumerate(shapes)
+        ]
     else:
         items = [("shape-1", shapes)]
     if not items:
@@ -59,11 +62,11 @@ def _named(shapes: Any) -> list[tuple[str, Any]]:
 class _Quiet:
     """Silence OpenCascade's transfer statistics on stdout while a file is read or written."""
 
-    def __enter__(self) -> "_Quiet":
+    def __enter__(self) -> _Quiet:
         from OCP.Message import Message, Message_Gravity
 
         self._printers = []
-        messenger = (getattr(Message, "DefaultMessenger_s", None) or Message.DefaultMessenger)()
+        messenger = Message.DefaultMessenger_s()
         printers = messenger.Printers()
         for printer in printers:
             self._printers.append((printer, printer.GetTraceLevel()))
@@ -104,19 +107,6 @@ def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | 
     return buffer.getvalue()
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    descriptor, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(descriptor, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-
-
 def export_step(
     shapes: Any, path: str | os.PathLike[str], schema: str = "AP214", *, full_precision: bool = True, timestamp: str | None = None
 ) -> Path:
@@ -140,11 +130,7 @@ def export_step(
     pathlib.Path
         ``path``.
     """
-    target = Path(path)
-    if not target.parent.is_dir():
-        raise StepError(f"cannot write {str(target)!r}: the folder {str(target.parent)!r} does not exist")
-    if target.is_dir():
-        raise StepError(f"cannot write {str(target)!r}: it is a folder")
+    target = writable_target(path, StepError)
     named = _named(shapes)
     from OCP.STEPCAFControl import STEPCAFControl_Writer
     from OCP.STEPControl import STEPControl_StepModelType
@@ -166,8 +152,7 @@ def export_step(
         inner = writer.ChangeWriter()
         float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
         data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format, timestamp)
-    _atomic_write(target, data)
-    return target
+    return atomic_write(target, data)
 
 
 def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
@@ -207,7 +192,7 @@ def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
         label = labels.Value(i)
         attribute = TDataStd_Name()
         name = attribute.Get().ToExtString() if label.FindAttribute(TDataStd_Name.GetID_s(), attribute) else f"shape-{i}"
-        shape = (getattr(tool, "GetShape_s", None) or tool.GetShape)(label)
+        shape = tool.GetShape_s(label)
         out.append(StepShape(str(name), shape))
     return out
 

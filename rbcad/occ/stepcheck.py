@@ -5,7 +5,7 @@ many faces share it and however many times an assembly places it: shapes are
 compared without their locations); lengths are in mm whatever unit the file
 uses (OpenCascade's reader converts; ``file_unit`` says what the file had).
 Rational 2-D pcurves are counted from the file's entities
-(:mod:`rbcad.steptext`), apart from the 3-D curves.
+(:mod:`rbcad.occ.steptext`), apart from the 3-D curves.
 """
 
 from __future__ import annotations
@@ -13,14 +13,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from rbcad.analysis.recognize import DEFAULT_TOL, classify_circle
-from rbcad.occ.steptext import length_unit, rational_curve_dimensions
+from rbcad.analysis.recognize import classify_circle
+from rbcad.constants import CHECK_TOLERANCE
+from rbcad.kernel.refine import trimmed
+from rbcad.occ._compat import topods_face
 from rbcad.occ.curves import curve_of_edge, from_geom
+from rbcad.occ.steptext import length_unit, rational_curve_dimensions
 
-__all__ = ["inspect_step", "SCHEMA_VERSION"]
-
-#: Version of the JSON document ``rbcad check --json`` prints (see docs in rbcad.cli).
-SCHEMA_VERSION = 1
+__all__ = ["inspect_step"]
 
 
 def _unlocated(shape: Any) -> Any:
@@ -46,20 +46,18 @@ def _distinct(shape: Any, kind: Any, downcast: Any) -> list[Any]:
     return out
 
 
-def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
-    """The check report of one STEP file as a JSON-ready dict (schema version :data:`SCHEMA_VERSION`)."""
+def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, Any]:
+    """The check report of one STEP file as a JSON-ready dict (schema version :data:`rbcad.constants.CHECK_SCHEMA_VERSION`)."""
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
     from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-    from OCP.TopoDS import TopoDS
 
-    from rbcad.occ.step import import_step
     from rbcad.occ._compat import topods_edge
+    from rbcad.occ.step import import_step
 
     source = Path(path)
     shapes = import_step(source)
-    face_of = getattr(TopoDS, "Face", None) or TopoDS.Face_s
     curves = []
     native_circles = 0
     native_radii: set[float] = set()
@@ -82,7 +80,7 @@ def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
         spline = from_geom(geom)
         lo, hi = (float(v) for v in spline.domain)
         if first > lo or last < hi:  # the edge uses part of the curve
-            spline = _trimmed(spline, first, last)
+            spline = trimmed(spline, first, last)
         fit = classify_circle(spline, tol)
         entry = fit.as_dict()
         entry["degree"] = spline.degree
@@ -90,8 +88,8 @@ def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
         curves.append(entry)
     surfaces = []
     for item in shapes:
-        for face in _distinct(item.shape, TopAbs_FACE, face_of):
-            surface = (getattr(BRep_Tool, "Surface_s", None) or BRep_Tool.Surface)(face)
+        for face in _distinct(item.shape, TopAbs_FACE, topods_face):
+            surface = BRep_Tool.Surface_s(face)
             if isinstance(surface, Geom_BSplineSurface):
                 size = _face_size(face)
                 analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(tol * size)
@@ -119,23 +117,6 @@ def inspect_step(path: str | Path, tol: float = DEFAULT_TOL) -> dict[str, Any]:
         "curves": curves,
         "surfaces": surfaces,
     }
-
-
-def _trimmed(spline: Any, first: float, last: float) -> Any:
-    """The part of ``spline`` between ``first`` and ``last`` (exact knot insertion)."""
-    from rbcad.kernel.bspline import RationalBSpline
-
-    lo, hi = (float(v) for v in spline.domain)
-    current = spline.clamped() if spline.is_periodic else spline
-    for u in (first, last):
-        if lo < u < hi:
-            s = sum(1 for k in current.knots if k == u)
-            if s < current.degree:
-                current = current.insert_knot(u, current.degree - s)
-    pieces = current.beziers()
-    intervals = current.bezier_intervals()
-    keep = [(p, a, b) for p, (a, b) in zip(pieces, intervals) if float(a) >= first - 1e-15 and float(b) <= last + 1e-15]
-    return RationalBSpline.from_beziers([p for p, _, _ in keep], [float(keep[0][1])] + [float(b) for _, _, b in keep])
 
 
 def _face_size(face: Any) -> float:

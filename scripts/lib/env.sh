@@ -1,11 +1,11 @@
 # Shared by scripts/test, scripts/demo and scripts/bench: create or refresh a virtual environment.
 # ensure_env DIR CONSTRAINTS EXTRAS  -- DIR/bin/python exists afterwards with rbcad installed (editable)
-# with EXTRAS, every package pinned by CONSTRAINTS.  A stamp (hash of the constraint file and of
+# with EXTRAS, every package pinned by CONSTRAINTS.  A stamp (hash of the constraint file, of the extras and of
 # pyproject.toml) makes a second call a no-op until one of them changes.
 ensure_env() {
   local dir=$1 constraints=$2 extras=$3
   local stamp
-  stamp=$(cat "$constraints" pyproject.toml | sha256sum | cut -d' ' -f1)
+  stamp=$( (cat "$constraints" pyproject.toml; echo "$extras") | sha256sum | cut -d' ' -f1)
   if [[ -x $dir/bin/python && -f $dir/.rbcad-stamp && $(cat "$dir/.rbcad-stamp") == "$stamp" ]]; then
     return 0
   fi

@@ -1,0 +1,21 @@
+"""Values that the library and the command share, each defined once.
+
+* :data:`CHECK_TOLERANCE` — ``rbcad check``'s relative tolerance for "an exact
+  circle": exporters print 11–12 significant digits, so exact circles read back
+  from real files deviate by up to ~1e-10 of their radius; 1e-9 keeps a factor
+  10 of margin and is still far below any modelling tolerance.
+* :data:`NEAR_TOLERANCE` — below it (and above the first) a curve is a
+  "near-circle".
+* :data:`CHECK_SCHEMA_VERSION` — version of the JSON document of
+  ``rbcad check --json`` (schema in :mod:`rbcad.cli.main`).
+* :data:`SOLID_KINDS` — the solids ``rbcad build --solid`` makes.
+"""
+
+from __future__ import annotations
+
+__all__ = ["CHECK_TOLERANCE", "NEAR_TOLERANCE", "CHECK_SCHEMA_VERSION", "SOLID_KINDS"]
+
+CHECK_TOLERANCE = 1e-9
+NEAR_TOLERANCE = 1e-3
+CHECK_SCHEMA_VERSION = 1
+SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")

@@ -1,0 +1,117 @@
+r"""Exact knot-insertion refinements of a curve: positive weights, and the part between two parameters.
+
+Knot insertion (Boehm) changes the representation, never the curve.  Two
+uses need it:
+
+* :func:`positive_weights` — a B-spline whose Bézier rows have weights
+  :math:`\le 0` while its denominator :math:`W(u)` stays positive on the domain
+  (the quartic circles, with points at infinity) is refined at span midpoints
+  until every weight is positive.  Each halving moves the B-spline weights
+  towards the values of :math:`W` (the control polygon of a refined spline
+  converges to the function), so the loop ends when :math:`\min W > 0`.  A
+  denominator that vanishes on the domain admits no positive-weight form.
+* :func:`trimmed` — the part of a curve between ``first`` and ``last`` (what an
+  OpenCascade edge uses of its curve): knots inserted to full multiplicity at
+  both ends, the pieces in between kept.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from rbcad.errors import ParameterRangeError, ZeroDenominatorError
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.kernel.curve import RationalCurve, float_domain
+
+__all__ = ["positive_weights", "trimmed", "MAX_REFINEMENTS"]
+
+#: Refinement levels (each halves every span) tried before giving up on positive weights.
+MAX_REFINEMENTS = 10
+
+
+def _denominator_minimum(spline: RationalBSpline) -> tuple[float, float]:
+    """(min W, where) over the domain, from 64 samples per span refined around the minimum."""
+    lo, hi = float_domain(spline)
+    pieces = max(1, len(spline.bezier_intervals()))
+    u = np.linspace(lo, hi, 64 * pieces + 1)
+    w = spline.homogeneous_at(u)[:, -1]
+    i = int(np.argmin(w))
+    local = np.linspace(u[max(i - 1, 0)], u[min(i + 1, u.shape[0] - 1)], 2001)
+    wl = spline.homogeneous_at(local)[:, -1]
+    j = int(np.argmin(wl))
+    return float(min(w.min(), wl.min())), float(local[j] if wl[j] <= w[i] else u[i])
+
+
+def _negated(spline: RationalBSpline) -> RationalBSpline:
+    """The same curve with every homogeneous row negated (W -> -W)."""
+    return spline.transform(-np.eye(spline.dim + 1))
+
+
+def positive_weights(curve: RationalCurve) -> RationalBSpline:
+    """The same curve as a float spline whose weights are all > 0 (knot insertion at span midpoints).
+
+    Raises
+    ------
+    ZeroDenominatorError
+        The denominator ``W`` vanishes (or changes sign) on the domain: no
+        representation with positive weights exists.
+    """
+    float_domain(curve)  # an rbcad curve, or a ShapeError
+    spline = curve.to_bspline().to_float()
+    w = spline.weights
+    if np.all(w > 0):
+        return spline
+    if np.all(w <= 0):  # the same curve with every row negated
+        spline = _negated(spline)
+        if np.all(spline.weights > 0):
+            return spline
+    low, where = _denominator_minimum(spline)
+    if low <= 0:
+        high = float(np.max(np.abs(spline.homogeneous_at(np.linspace(*float_domain(spline), 257))[:, -1])))
+        if low < 0 and -low >= high:
+            spline = _negated(spline)
+        else:
+            raise ZeroDenominatorError(
+                f"the denominator W(u) reaches {low:.3g} <= 0 at u = {where:.6g}: the curve runs through a point at "
+                "infinity there, which no B-spline with positive weights (and so no OpenCascade curve) can represent"
+            )
+    for _ in range(MAX_REFINEMENTS):
+        if np.all(spline.weights > 0):
+            return spline
+        for a, b in spline.bezier_intervals():
+            spline = spline.insert_knot((float(a) + float(b)) / 2)
+    if np.all(spline.weights > 0):
+        return spline
+    raise ZeroDenominatorError(
+        f"after {MAX_REFINEMENTS} halvings of every span some weight is still <= 0 (min W = {low:.3g}): "
+        "the denominator is too close to zero for OpenCascade"
+    )
+
+
+def trimmed(curve: RationalCurve, first: Any, last: Any) -> RationalBSpline:
+    """The part of ``curve`` on ``[first, last]`` (inside its domain) as a clamped spline on that interval.
+
+    Exact for exact curves and parameters; a periodic spline is clamped first.
+    """
+    lo, hi = float_domain(curve)
+    a, b = float(first), float(last)
+    if not lo <= a < b <= hi:
+        raise ParameterRangeError(f"first and last must satisfy {lo} <= first < last <= {hi} (the domain), got {first!r}, {last!r}")
+    current = curve.to_bspline()
+    current = current.clamped() if current.is_periodic else current
+    for u in (first, last):
+        if lo < float(u) < hi:
+            s = sum(1 for k in current.knots if k == u)
+            if s < current.degree:
+                current = current.insert_knot(u, current.degree - s)
+    keep = [
+        (piece, start, stop)
+        for piece, (start, stop) in zip(current.beziers(), current.bezier_intervals())
+        if float(start) >= a - 1e-15 and float(stop) <= b + 1e-15
+    ]
+    breaks = [keep[0][1]] + [stop for _, _, stop in keep]
+    if not current.is_exact:
+        breaks = [float(v) for v in breaks]
+    return RationalBSpline.from_beziers([piece for piece, _, _ in keep], breaks)

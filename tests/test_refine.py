@@ -1,0 +1,95 @@
+"""Exact knot-insertion refinements (rbcad.kernel.refine), without OpenCascade."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from rbcad import ParameterRangeError, RationalBezier, RationalBSpline, ShapeError, ZeroDenominatorError, circles
+from rbcad.circles import registry
+from rbcad.kernel.refine import positive_weights, trimmed
+
+
+@pytest.mark.parametrize("x1, w2", [(0.0, 1 / 3), (0.0, 1.0), (0.3, 1.0), (-0.5, 0.7), (0.9, 2.0)])
+def test_quartic_weights_after_one_knot_match_the_formula(x1, w2):
+    """docs/maths.md §3: one knot at 1/2 gives (1, (1+x1)/2, (x1+w2)/2, (w2-x1)/2, (1-x1)/2, 1)."""
+    spline = positive_weights(circles.quartic_circle(x1, w2))
+    expected = [1, (1 + x1) / 2, (x1 + w2) / 2, (w2 - x1) / 2, (1 - x1) / 2, 1]
+    assert np.allclose(spline.weights, expected, rtol=0, atol=4e-16)
+    assert list(spline.knots) == [0, 0, 0, 0, 0, 0.5, 1, 1, 1, 1, 1]
+
+
+def test_positive_weights_keeps_the_curve_to_a_few_ulps():
+    """Knot insertion is exact in exact arithmetic; in float each inserted row is a convex combination,
+    so the curve moves by a few ulps of its size (here: unit circles, 1e-15 absolute)."""
+    for name, construction in registry.CONSTRUCTIONS.items():
+        curve = construction.build()
+        spline = positive_weights(curve)
+        assert np.all(spline.weights > 0), name
+        u = np.linspace(*(float(v) for v in curve.domain), 4001)
+        assert np.max(np.abs(spline(u) - curve(u))) <= 2e-15, name
+
+
+def test_positive_weights_refuses_a_denominator_that_vanishes():
+    through_infinity = RationalBezier.from_homogeneous([[0.0, 1.0, 1.0], [1.0, 0.0, -1.0], [2.0, -1.0, 1.0]])
+    with pytest.raises(ZeroDenominatorError, match="point at\\s+infinity"):
+        positive_weights(through_infinity)
+
+
+def test_positive_weights_of_an_all_negative_curve_negates_the_rows():
+    arc = circles.quadratic_arc(1.0)
+    negated = RationalBezier.from_homogeneous(-arc.float_homogeneous)
+    spline = positive_weights(negated)
+    u = np.linspace(0, 1, 101)
+    assert np.all(spline.weights > 0) and np.max(np.abs(spline(u) - arc(u))) <= 1e-15
+
+
+def test_trimmed_is_the_same_curve_on_the_sub_interval():
+    circle = circles.quadratic_circle()
+    part = trimmed(circle, 0.1, 0.6)
+    assert [float(v) for v in part.domain] == [0.1, 0.6]
+    u = np.linspace(0.1, 0.6, 501)
+    assert np.max(np.abs(part(u) - circle(u))) <= 2e-15
+    assert part.is_clamped and not part.is_closed()
+
+
+def test_trimmed_exact_stays_exact():
+    circle = circles.quadratic_circle(exact=True)
+    part = trimmed(circle, Fraction(1, 4), Fraction(3, 4))
+    assert part.is_exact and list(part.domain) == [Fraction(1, 4), Fraction(3, 4)]
+    assert part.beziers()[0].homogeneous.tolist() == circle.beziers()[1].homogeneous.tolist()
+
+
+def test_trimmed_of_a_periodic_spline_and_of_a_bezier():
+    periodic = RationalBSpline.from_beziers(circles.quadratic_circle().beziers(), [0, 1, 2, 3, 4], periodic=True)
+    part = trimmed(periodic, 0.5, 3.5)
+    u = np.linspace(0.5, 3.5, 301)
+    assert np.max(np.abs(part(u) - periodic(u))) <= 2e-15
+    arc = circles.arc(np.pi, 6)
+    half = trimmed(arc, 0.0, 0.5)
+    assert np.max(np.abs(half(np.linspace(0, 0.5, 101)) - arc(np.linspace(0, 0.5, 101)))) <= 2e-15
+
+
+@pytest.mark.parametrize("first, last", [(0.6, 0.1), (-0.5, 0.5), (0.2, 1.5), (0.3, 0.3)])
+def test_trimmed_refuses_parameters_outside_the_domain(first, last):
+    with pytest.raises(ParameterRangeError, match="first and last must satisfy"):
+        trimmed(circles.quadratic_circle(), first, last)
+
+
+def test_one_curve_interface():
+    """A Bézier curve and a spline answer the same questions (no isinstance anywhere)."""
+    arc = circles.arc(np.pi, 6)
+    circle = circles.circle(3)
+    for curve in (arc, circle):
+        pieces, intervals = curve.beziers(), curve.bezier_intervals()
+        assert len(pieces) == len(intervals)
+        spline = curve.to_bspline()
+        u = np.linspace(0, 1, 101)
+        assert np.max(np.abs(spline(u) - curve(u))) <= 1e-15
+        assert spline.to_bspline() is spline
+    assert circle.is_closed() and not arc.is_closed() and circles.circle(6).is_closed()
+    assert [j.seam for j in circles.circle(6).continuity()] == [True]
+    with pytest.raises(ShapeError, match="single point"):
+        RationalBezier([[1.0, 2.0]]).to_bspline()
