@@ -37,24 +37,27 @@ def median_time(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     return statistics.median(times), result
 
 
-def native(kind: str, *size: float) -> Any:
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
-
-    maker = {
-        "cylinder": BRepPrimAPI_MakeCylinder,
-        "cone": BRepPrimAPI_MakeCone,
-        "sphere": BRepPrimAPI_MakeSphere,
-        "torus": BRepPrimAPI_MakeTorus,
-    }[kind]
-    return maker(*size).Shape()
-
-
 def end_to_end(repeat: int, folder: Path) -> list[str]:
     cases = [
-        ("cylinder", lambda: solids.cylinder(2, 5), lambda: solids.cylinder(2, 5, nurbs=True), lambda: native("cylinder", 2.0, 5.0)),
-        ("cone", lambda: solids.cone(3, 1, 4), lambda: solids.cone(3, 1, 4, nurbs=True), lambda: native("cone", 3.0, 1.0, 4.0)),
-        ("sphere", lambda: solids.sphere(3), lambda: solids.sphere(3, nurbs=True), lambda: native("sphere", 3.0)),
-        ("torus", lambda: solids.torus(5, 1.5), lambda: solids.torus(5, 1.5, nurbs=True), lambda: native("torus", 5.0, 1.5)),
+        (
+            "cylinder",
+            lambda: solids.cylinder(2, 5),
+            lambda: solids.cylinder(2, 5, nurbs=True),
+            lambda: solids.native_primitive("cylinder", 2.0, 5.0),
+        ),
+        (
+            "cone",
+            lambda: solids.cone(3, 1, 4),
+            lambda: solids.cone(3, 1, 4, nurbs=True),
+            lambda: solids.native_primitive("cone", 3.0, 1.0, 4.0),
+        ),
+        ("sphere", lambda: solids.sphere(3), lambda: solids.sphere(3, nurbs=True), lambda: solids.native_primitive("sphere", 3.0)),
+        (
+            "torus",
+            lambda: solids.torus(5, 1.5),
+            lambda: solids.torus(5, 1.5, nurbs=True),
+            lambda: solids.native_primitive("torus", 5.0, 1.5),
+        ),
     ]
     lines = [
         "## 4. End to end (build + full-precision STEP)",

@@ -18,27 +18,20 @@ from rbcad import RbcadError
 from rbcad.occ import solids
 from rbcad.occ.compare import compare_solid
 
-
-def native(kind, *size):
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
-
-    maker = {
-        "cylinder": BRepPrimAPI_MakeCylinder,
-        "cone": BRepPrimAPI_MakeCone,
-        "sphere": BRepPrimAPI_MakeSphere,
-        "torus": BRepPrimAPI_MakeTorus,
-    }[kind]
-    return maker(*size).Shape()
-
-
 CASES = {
-    "cylinder": (lambda s, n: solids.cylinder(2 * s, 5 * s, nurbs=n), lambda s: native("cylinder", 2 * s, 5 * s)),
-    "cylinder-deg9": (lambda s, n: solids.cylinder(2 * s, 5 * s, degree=9, nurbs=n), lambda s: native("cylinder", 2 * s, 5 * s)),
-    "cone": (lambda s, n: solids.cone(3 * s, 1 * s, 4 * s, nurbs=n), lambda s: native("cone", 3 * s, 1 * s, 4 * s)),
-    "cone-apex": (lambda s, n: solids.cone(3 * s, 0, 4 * s, nurbs=n), lambda s: native("cone", 3 * s, 0.0, 4 * s)),
-    "sphere": (lambda s, n: solids.sphere(3 * s, nurbs=n), lambda s: native("sphere", 3 * s)),
-    "sphere-5x8": (lambda s, n: solids.sphere(3 * s, profile_degree=5, degree=8, nurbs=n), lambda s: native("sphere", 3 * s)),
-    "torus": (lambda s, n: solids.torus(5 * s, 1.5 * s, nurbs=n), lambda s: native("torus", 5 * s, 1.5 * s)),
+    "cylinder": (lambda s, n: solids.cylinder(2 * s, 5 * s, nurbs=n), lambda s: solids.native_primitive("cylinder", 2 * s, 5 * s)),
+    "cylinder-deg9": (
+        lambda s, n: solids.cylinder(2 * s, 5 * s, degree=9, nurbs=n),
+        lambda s: solids.native_primitive("cylinder", 2 * s, 5 * s),
+    ),
+    "cone": (lambda s, n: solids.cone(3 * s, 1 * s, 4 * s, nurbs=n), lambda s: solids.native_primitive("cone", 3 * s, 1 * s, 4 * s)),
+    "cone-apex": (lambda s, n: solids.cone(3 * s, 0, 4 * s, nurbs=n), lambda s: solids.native_primitive("cone", 3 * s, 0.0, 4 * s)),
+    "sphere": (lambda s, n: solids.sphere(3 * s, nurbs=n), lambda s: solids.native_primitive("sphere", 3 * s)),
+    "sphere-5x8": (
+        lambda s, n: solids.sphere(3 * s, profile_degree=5, degree=8, nurbs=n),
+        lambda s: solids.native_primitive("sphere", 3 * s),
+    ),
+    "torus": (lambda s, n: solids.torus(5 * s, 1.5 * s, nurbs=n), lambda s: solids.native_primitive("torus", 5 * s, 1.5 * s)),
 }
 
 
@@ -77,7 +70,10 @@ def test_everyday_parts_equal_their_native_versions():
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeTorus
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
-    washer = compare_solid(solids.washer(10, 4, 2), BRepAlgoAPI_Cut(native("cylinder", 10.0, 2.0), native("cylinder", 4.0, 2.0)).Shape())
+    washer = compare_solid(
+        solids.washer(10, 4, 2),
+        BRepAlgoAPI_Cut(solids.native_primitive("cylinder", 10.0, 2.0), solids.native_primitive("cylinder", 4.0, 2.0)).Shape(),
+    )
     assert washer.within(10)
     axis = gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
     twin = BRepAlgoAPI_Cut(
@@ -136,6 +132,7 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path):
         (lambda: solids.plate_with_holes(10, 10, 1, 3, 2, 2), "hole_radius must be <"),
         (lambda: solids.cylinder(1, 1, normal=(0, 0, 0)), "normal must be a non-zero vector"),
         (lambda: solids.sphere(1, center=(0, 0)), "3-vectors"),
+        (lambda: solids.native_primitive("cube", 1.0), "kind must be one of cylinder, cone, sphere, torus"),
     ],
 )
 def test_bad_input(call, message):

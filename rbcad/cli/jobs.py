@@ -212,17 +212,18 @@ def _nurbs(kind: str) -> Callable[..., Any]:
 
 def _native(kind: str, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
     """OpenCascade's own primitive that the rbcad solid ``kind`` is compared with."""
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ.solids import native_primitive
 
     axis = gp_Ax2(gp_Pnt(*center), gp_Dir(*normal))
     if kind in ("extrude", "nurbs-cylinder"):
-        return BRepPrimAPI_MakeCylinder(axis, radius, height).Shape()
+        return native_primitive("cylinder", axis, radius, height)
     if kind in ("revolve", "nurbs-sphere"):
-        return BRepPrimAPI_MakeSphere(gp_Pnt(*center), radius).Shape()
+        return native_primitive("sphere", gp_Pnt(*center), radius)
     if kind in ("torus", "nurbs-torus"):
-        return BRepPrimAPI_MakeTorus(axis, major, radius).Shape()
-    return BRepPrimAPI_MakeCone(axis, radius, radius / 2, height).Shape()
+        return native_primitive("torus", axis, major, radius)
+    return native_primitive("cone", axis, radius, radius / 2, height)
 
 
 #: ``--solid`` kind -> how rbcad makes it from the construction's curve.

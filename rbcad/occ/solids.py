@@ -29,7 +29,19 @@ from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import volume
 from rbcad.occ.surfaces import surface_face
 
-__all__ = ["cylinder", "sphere", "torus", "cone", "check_solid", "one_solid", "placed", "washer", "elbow", "plate_with_holes"]
+__all__ = [
+    "native_primitive",
+    "cylinder",
+    "sphere",
+    "torus",
+    "cone",
+    "check_solid",
+    "one_solid",
+    "placed",
+    "washer",
+    "elbow",
+    "plate_with_holes",
+]
 
 
 def _circle(degree: int, radius: float = 1.0) -> Any:
@@ -52,6 +64,25 @@ def _revolve_face(face: Any, angle: float = 2 * math.pi) -> Any:
     if not maker.IsDone():
         raise OpenCascadeError("BRepPrimAPI_MakeRevol failed")
     return one_solid(maker.Shape())
+
+
+def native_primitive(kind: str, *arguments: Any) -> Any:
+    """OpenCascade's own primitive, the twin an rbcad solid is compared with: ``BRepPrimAPI_Make<Kind>(*arguments)``.
+
+    ``kind`` is ``"cylinder"``, ``"cone"``, ``"sphere"`` or ``"torus"``; ``arguments`` are the maker's
+    (for example ``radius, height``, or a ``gp_Ax2`` first to place it).
+    """
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
+
+    makers = {
+        "cylinder": BRepPrimAPI_MakeCylinder,
+        "cone": BRepPrimAPI_MakeCone,
+        "sphere": BRepPrimAPI_MakeSphere,
+        "torus": BRepPrimAPI_MakeTorus,
+    }
+    if kind not in makers:
+        raise ParameterRangeError(f"kind must be one of {', '.join(makers)}, got {kind!r}")
+    return makers[kind](*arguments).Shape()
 
 
 def one_solid(shape: Any) -> Any:
