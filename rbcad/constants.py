@@ -9,13 +9,19 @@
 * :data:`CHECK_SCHEMA_VERSION` — version of the JSON document of
   ``rbcad check --json`` (schema in :mod:`rbcad.cli.main`).
 * :data:`SOLID_KINDS` — the solids ``rbcad build --solid`` makes.
+* :data:`DEFAULT_DEGREE` — the degree of a circle or arc when none is asked
+  (build123d and CadQuery objects, ``rbcad build circle``): 8, the lowest degree
+  whose one-edge circle OpenCascade's own integrators measure to ~1e-16 (degree 6:
+  ~7e-14, degree 4-5: ~1e-10, degree 2-3: ~3e-3; :mod:`rbcad.occ.representation`),
+  with all weights positive and 10 poles in the measurable representation.
 """
 
 from __future__ import annotations
 
-__all__ = ["CHECK_TOLERANCE", "NEAR_TOLERANCE", "CHECK_SCHEMA_VERSION", "SOLID_KINDS"]
+__all__ = ["CHECK_TOLERANCE", "NEAR_TOLERANCE", "CHECK_SCHEMA_VERSION", "SOLID_KINDS", "DEFAULT_DEGREE"]
 
 CHECK_TOLERANCE = 1e-9
 NEAR_TOLERANCE = 1e-3
 CHECK_SCHEMA_VERSION = 1
 SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")
+DEFAULT_DEGREE = 8

@@ -71,7 +71,7 @@ def test_sketch_and_solid_from_a_rational_circle():
 def test_edges_wires_and_planes():
     spline = circles.quadratic_circle(4)
     assert len(to_edges(spline)) == 4
-    wire = to_wire(spline, Plane.YZ, split_spans=True)
+    wire = to_wire(spline, Plane.YZ, representation="per-span")
     assert wire.is_closed and len(wire.edges()) == 4
     edge = to_edge(circles.circle(6, radius=2), Plane(origin=(1, 1, 1), z_dir=(1, 1, 0)))
     assert compare_edge(edge, (1, 1, 1), (1, 1, 0), 2).within(2)
@@ -127,3 +127,103 @@ def test_build123d_solids_against_build123d_primitives():
         assert compare_solid(ours, native, samples=8, native_samples=4).within(10)
     washer = solids.washer(10, 4, 2)
     assert isinstance(washer, Solid) and washer.volume == pytest.approx(math.pi * (100 - 16) * 2, rel=1e-4)
+
+
+# ------------------------------------------------- OpenCascade's own numbers inside a build123d model
+FLANGE_VOLUME = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
+
+
+def _flange_builder(disc):
+    from build123d import PolarLocations
+
+    with BuildPart() as flange:
+        with BuildSketch():
+            disc(50)
+            with PolarLocations(35, 6):
+                disc(5, mode=Mode.SUBTRACT)
+            disc(15, mode=Mode.SUBTRACT)
+        extrude(amount=10)
+    return flange.part
+
+
+def test_flange_of_default_rational_discs_has_opencascades_volume_right():
+    """The issue's bound: part.volume (BRepGProp, no eps) within 1e-12 of the exact volume, as the native twin."""
+    from build123d import Circle
+
+    from rbcad.build123d import RationalDisc
+
+    part, twin = _flange_builder(RationalDisc), _flange_builder(Circle)
+    assert part.is_valid and len(part.faces()) == len(twin.faces()) == 10
+    assert abs(part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
+    assert abs(part.area - twin.area) / twin.area <= 1e-12
+    assert abs(part.volume - twin.volume) / twin.volume <= 1e-12
+
+
+def test_flange_in_builder_line_mode_and_algebra_mode():
+    from build123d import PolarLocations
+
+    with BuildPart() as builder:
+        with BuildSketch():
+            with BuildLine():
+                RationalCircle(50)
+            make_face()
+            for k in range(6):
+                with BuildLine():
+                    RationalCircle(5, center=(35 * math.cos(k * math.pi / 3), 35 * math.sin(k * math.pi / 3)))
+                make_face(mode=Mode.SUBTRACT)
+            with BuildLine():
+                RationalCircle(15)
+            make_face(mode=Mode.SUBTRACT)
+        extrude(amount=10)
+    assert len(builder.part.faces()) == 10
+    assert abs(builder.part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
+
+    from rbcad.build123d import RationalDisc
+
+    sketch = RationalDisc(50) - PolarLocations(35, 6) * RationalDisc(5) - RationalDisc(15)
+    part = extrude(sketch, 10)
+    assert part.is_valid and abs(part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
+
+
+def test_rational_disc_honours_locations_align_and_mode():
+    from build123d import Align, GridLocations
+
+    from rbcad.build123d import RationalDisc
+
+    with BuildSketch() as grid, GridLocations(20, 20, 2, 2):
+        RationalDisc(5, degree=6)
+    assert len(grid.sketch.faces()) == 4
+    assert abs(grid.sketch.area - 4 * math.pi * 25) / (100 * math.pi) <= 1e-12
+    with BuildSketch() as corner:
+        RationalDisc(5, align=(Align.MIN, Align.MIN))
+    box = corner.sketch.bounding_box()
+    assert abs(box.min.X) <= 1e-6 and abs(box.max.X - 10) <= 1e-6  # (build123d boxes carry the 1e-7 tolerance)
+    with BuildSketch() as washer:
+        RationalDisc(10)
+        RationalDisc(4, mode=Mode.SUBTRACT)
+    assert abs(washer.sketch.area - math.pi * 84) / (84 * math.pi) <= 1e-12
+
+
+def test_talk_forms_stay_one_keyword_away():
+    """degree=2 and the quartic are still there; OpenCascade's own volume of their one-edge prism is off
+    (3e-3 and 1e-10: the pinned traps in tests/test_occ_measurable.py); representation='per-span' fixes it."""
+    from rbcad.build123d import RationalDisc
+
+    exact = math.pi * 100 * 2
+    quadratic = extrude(RationalDisc(10, degree=2), 2)
+    assert 1e-3 < abs(quadratic.volume - exact) / exact < 1e-2
+    split = extrude(RationalDisc(10, construction="quadratic-circle", pieces=8, representation="per-span"), 2)
+    assert abs(split.volume - exact) / exact <= 1e-12
+    quartic = extrude(RationalDisc(10, construction="quartic-circle"), 2)
+    assert quartic.is_valid and abs(quartic.volume - exact) / exact < 1e-8
+
+
+def test_representation_keyword_errors():
+    from rbcad.build123d import RationalDisc
+
+    with pytest.raises(ParameterRangeError, match="representation must be one of"):
+        RationalCircle(1, representation="fast")
+    with pytest.raises(ParameterRangeError, match="per-span"):
+        RationalCircle(1, representation="per-span")
+    with pytest.raises(ParameterRangeError, match="radius must be > 0"):
+        RationalDisc(-1)

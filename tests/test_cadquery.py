@@ -34,7 +34,7 @@ def test_arcs_and_wires():
     arc = arc_edge(4, angle1=10, angle2=250, degree=4)
     report = compare_edge(arc, (0, 0, 0), (0, 0, 1), 4)
     assert report.within(4) and report.sweep == pytest.approx(math.radians(240), abs=1e-12)
-    wire = to_wire(circles.quadratic_circle(3), split_spans=True)
+    wire = to_wire(circles.quadratic_circle(3), representation="per-span")
     assert isinstance(wire, cq.Wire) and len(wire.Edges()) == 3 and wire.IsClosed()
     assert len(to_edges(circles.quadratic_circle(5))) == 5
     assert isinstance(to_edge(circles.arc(1.0, 7), (0, 0, 1), (1, 0, 0), (0, 1, 0)), cq.Edge)
@@ -63,3 +63,39 @@ def test_cadquery_solids():
     assert compare_solid(sphere, cq.Solid.makeSphere(2.0, angleDegrees1=-90), samples=8, native_samples=4).within(4)
     with pytest.raises(ParameterRangeError, match="kind must be one of"):
         solid("cube", 1.0)
+
+
+# ------------------------------------------------- the Workplane plugin and CadQuery's own numbers
+def test_workplane_rational_circle_extrudes_with_cadquerys_volume_right():
+    import rbcad.cadquery  # noqa: F401 - registers Workplane.rationalCircle
+
+    solid = cq.Workplane().rationalCircle(10, degree=6).extrude(3).val()
+    assert solid.isValid() and abs(solid.Volume() - math.pi * 300) / (math.pi * 300) <= 1e-12
+    default = cq.Workplane("XZ").rationalCircle(10).extrude(3).val()
+    assert abs(default.Volume() - math.pi * 300) / (math.pi * 300) <= 1e-12
+    assert abs(default.Area() - (2 * math.pi * 100 + 2 * math.pi * 10 * 3)) / default.Area() <= 1e-12
+
+
+def test_workplane_rational_circle_under_push_points_and_polar_array():
+    pushed = cq.Workplane().pushPoints([(0, 0), (20, 0), (0, 20)]).rationalCircle(3).extrude(2)
+    assert len(pushed.vals()) == 1 and len(pushed.val().Solids()) == 3
+    assert abs(pushed.val().Volume() - 3 * math.pi * 9 * 2) / (54 * math.pi) <= 1e-12
+    flange = cq.Workplane().rationalCircle(50).extrude(10).faces(">Z").workplane().polarArray(35, 0, 360, 6).rationalCircle(5).cutBlind(-10)
+    flange = flange.faces(">Z").workplane().rationalCircle(15).cutBlind(-10)
+    twin = cq.Workplane().circle(50).extrude(10).faces(">Z").workplane().polarArray(35, 0, 360, 6).circle(5).cutBlind(-10)
+    twin = twin.faces(">Z").workplane().circle(15).cutBlind(-10)
+    exact = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
+    ours, theirs = flange.val(), twin.val()
+    assert ours.isValid() and len(ours.Faces()) == len(theirs.Faces())
+    assert abs(ours.Volume() - exact) / exact <= 1e-12 and abs(theirs.Volume() - exact) / exact <= 1e-12
+
+
+def test_workplane_rational_circle_for_construction_and_errors():
+    for method in ("circle", "rationalCircle"):  # the same behaviour as CadQuery's own circle
+        construction = getattr(cq.Workplane(), method)(5, forConstruction=True)
+        assert len(construction.vals()) == 1 and construction.ctx.pendingWires == []
+        assert len(getattr(cq.Workplane(), method)(5).ctx.pendingWires) == 1
+    with pytest.raises(ParameterRangeError, match="radius must be > 0"):
+        cq.Workplane().rationalCircle(0)
+    with pytest.raises(ParameterRangeError, match="representation must be one of"):
+        cq.Workplane().rationalCircle(1, representation="fast")

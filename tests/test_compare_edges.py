@@ -103,7 +103,7 @@ def test_trap_step_reader_makes_closed_curves_periodic(tmp_path):
     from rbcad.occ.shapes import edges_of
     from rbcad.occ.step import export_step, import_step
 
-    path = export_step(to_topods_edge(circles.quadratic_circle(4)), tmp_path / "c.step")
+    path = export_step(to_topods_edge(circles.quadratic_circle(4), representation="as-built"), tmp_path / "c.step")
     (edge,) = list(edges_of(import_step(path)[0].shape))
     geom, _, _ = curve_of_edge(edge)
     assert geom.IsPeriodic() and geom.NbPoles() == 8

@@ -132,7 +132,7 @@ def test_trap_weights_without_argument_aborts_on_ocp_8():
     """
     code = (
         "from rbcad import circles\nfrom rbcad.occ.curves import to_geom\n"
-        "g = to_geom(circles.circle(6))\nw = g.Weights()\nprint(w.Length())\n"
+        "g = to_geom(circles.circle(6), representation='as-built')\nw = g.Weights()\nprint(w.Length())\n"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.stdout.strip() == "7"

@@ -1,11 +1,22 @@
 """rbcad for build123d (the ``build123d`` extra): exact edges, wires, faces, builder/algebra objects and solids.
 
 A thin adapter over :mod:`rbcad.occ`: :mod:`rbcad.build123d.curves` (edges,
-wires, faces, ``RationalCircle``, ``RationalArc``) and
+wires, faces, ``RationalCircle``, ``RationalArc``, ``RationalDisc``) and
 :mod:`rbcad.build123d.solids` (cylinders, cones, spheres, tori, everyday parts).
 """
 
 from rbcad.build123d import solids
-from rbcad.build123d.curves import RationalArc, RationalCircle, arc_curve, circle_curve, to_edge, to_edges, to_face, to_wire
+from rbcad.build123d.curves import RationalArc, RationalCircle, RationalDisc, arc_curve, circle_curve, to_edge, to_edges, to_face, to_wire
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "circle_curve", "arc_curve", "solids"]
+__all__ = [
+    "to_edge",
+    "to_edges",
+    "to_wire",
+    "to_face",
+    "RationalArc",
+    "RationalCircle",
+    "RationalDisc",
+    "circle_curve",
+    "arc_curve",
+    "solids",
+]

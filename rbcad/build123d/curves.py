@@ -1,22 +1,32 @@
-"""rbcad curves as build123d edges, wires and builder/algebra objects (the ``build123d`` extra).
+"""rbcad curves as build123d edges, wires, faces and builder/algebra objects (the ``build123d`` extra).
 
-* :func:`to_edge` / :func:`to_edges` / :func:`to_wire`: exact OpenCascade
-  rational B-spline edges placed on a build123d ``Plane``.
-* :class:`RationalArc` and :class:`RationalCircle`: objects in the style of
-  build123d's ``CenterArc`` (subclasses of ``BaseEdgeObject``), usable in
-  builder mode (``with BuildLine(): RationalCircle(10)``) and algebra mode
-  (``edge = RationalCircle(10)``).  Angles are in **degrees**, as everywhere
-  in build123d.
+* :func:`to_edge` / :func:`to_edges` / :func:`to_wire` / :func:`to_face`: exact
+  OpenCascade rational B-spline edges (and planar faces) placed on a build123d ``Plane``.
+* :class:`RationalCircle` and :class:`RationalArc`: edge objects in the style of
+  build123d's ``CenterArc`` (``BaseEdgeObject``), for ``BuildLine`` and algebra mode.
+* :class:`RationalDisc`: a sketch object like build123d's ``Circle``
+  (``BaseSketchObject``): used directly in ``BuildSketch``, it honours
+  ``Locations``/``PolarLocations``/``GridLocations`` and ``mode``.
+
+Angles are in **degrees**, as everywhere in build123d.  The default degree,
+:data:`rbcad.constants.DEFAULT_DEGREE` (8), and the default
+``representation="measurable"`` were chosen by measurement so that build123d's
+own ``.length``, ``.area`` and ``.volume`` are right to ~1e-15
+(:mod:`rbcad.occ.representation`); ``degree=2`` or
+``construction="quartic-circle"`` give the talk's forms.
 
 Example::
 
-    from build123d import BuildLine, BuildSketch, make_face, extrude
-    from rbcad.build123d import RationalCircle
+    from build123d import BuildPart, BuildSketch, PolarLocations, Mode, extrude
+    from rbcad.build123d import RationalDisc
 
-    with BuildSketch() as disc:
-        with BuildLine():
-            RationalCircle(10, degree=6)
-        make_face()
+    with BuildPart() as flange:
+        with BuildSketch():
+            RationalDisc(50)
+            with PolarLocations(35, 6):
+                RationalDisc(5, mode=Mode.SUBTRACT)
+        extrude(amount=10)
+    flange.part.volume   # pi * (50**2 - 6 * 5**2) * 10 to ~1e-15
 """
 
 from __future__ import annotations
@@ -24,15 +34,17 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from build123d import BaseEdgeObject, Edge, Face, Mode, Plane, Vector, Wire
+from build123d import Align, BaseEdgeObject, BaseSketchObject, Edge, Face, Mode, Plane, Vector, Wire
 
 from rbcad import circles
 from rbcad._validate import finite_float, integer, positive_float
+from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.kernel.curve import RationalCurve
 from rbcad.occ.curves import to_topods_edge
+from rbcad.occ.representation import DEFAULT_REPRESENTATION, edge_curves, one_edge
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "circle_curve", "arc_curve"]
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "RationalArc", "RationalCircle", "RationalDisc", "circle_curve", "arc_curve"]
 
 
 def _placed(curve: RationalCurve, plane: Plane) -> RationalCurve:
@@ -50,19 +62,25 @@ def _placed(curve: RationalCurve, plane: Plane) -> RationalCurve:
     raise ShapeError(f"curves for build123d are 2-D or 3-D; this one has d = {curve.dim}")
 
 
-def to_edge(curve: RationalCurve, plane: Plane = Plane.XY, *, periodic: bool | None = None) -> Edge:
-    """One build123d ``Edge`` whose curve is exactly ``curve`` (a 2-D curve is drawn on ``plane``)."""
-    return Edge(to_topods_edge(_placed(curve, plane), periodic=periodic))
+def to_edge(
+    curve: RationalCurve, plane: Plane = Plane.XY, *, periodic: bool | None = None, representation: str = DEFAULT_REPRESENTATION
+) -> Edge:
+    """One build123d ``Edge`` whose curve is exactly ``curve`` (a 2-D curve is drawn on ``plane``).
+
+    ``representation``: ``"measurable"`` (default) or ``"as-built"``, see :mod:`rbcad.occ.representation`.
+    """
+    return Edge(to_topods_edge(_placed(curve, plane), periodic=periodic, representation=representation))
 
 
-def to_edges(curve: RationalCurve, plane: Plane = Plane.XY) -> list[Edge]:
-    """One ``Edge`` per Bézier span (each a single-span rational B-spline)."""
-    return [to_edge(piece, plane) for piece in curve.beziers()]
+def to_edges(curve: RationalCurve, plane: Plane = Plane.XY, *, representation: str = "per-span") -> list[Edge]:
+    """The edges of ``curve``: one per Bézier span (the default ``"per-span"``), or one (``"measurable"``, ``"as-built"``)."""
+    placed = _placed(curve, plane)
+    return [Edge(to_topods_edge(piece, representation="as-built")) for piece in edge_curves(placed, representation)]
 
 
-def to_wire(curve: RationalCurve, plane: Plane = Plane.XY, *, split_spans: bool = False) -> Wire:
-    """A ``Wire`` of the curve: one edge, or one edge per Bézier span with ``split_spans``."""
-    edges = to_edges(curve, plane) if split_spans else [to_edge(curve, plane)]
+def to_wire(curve: RationalCurve, plane: Plane = Plane.XY, *, representation: str = DEFAULT_REPRESENTATION) -> Wire:
+    """A ``Wire`` of the curve: one edge, or one edge per Bézier span with ``representation="per-span"``."""
+    edges = to_edges(curve, plane, representation=representation)
     try:
         return Wire(edges)
     except Exception as exc:
@@ -70,15 +88,19 @@ def to_wire(curve: RationalCurve, plane: Plane = Plane.XY, *, split_spans: bool 
 
 
 def to_face(
-    outer: RationalCurve, holes: tuple[RationalCurve, ...] | list[RationalCurve] = (), plane: Plane = Plane.XY, *, split_spans: bool = False
+    outer: RationalCurve,
+    holes: tuple[RationalCurve, ...] | list[RationalCurve] = (),
+    plane: Plane = Plane.XY,
+    *,
+    representation: str = DEFAULT_REPRESENTATION,
 ) -> Face:
     """A planar ``Face`` bounded by the closed ``outer`` curve, minus ``holes`` (a disc, an annulus, a plate)."""
     from rbcad.occ.faces import planar_face
 
-    return Face(planar_face(_placed(outer, plane), [_placed(h, plane) for h in holes], split_spans=split_spans))
+    return Face(planar_face(_placed(outer, plane), [_placed(h, plane) for h in holes], representation=representation))
 
 
-def circle_curve(radius: float, *, degree: int = 2, construction: str | None = None, **params: Any) -> RationalCurve:
+def circle_curve(radius: float, *, degree: int = DEFAULT_DEGREE, construction: str | None = None, **params: Any) -> RationalCurve:
     """The planar rbcad curve of a full circle of ``radius`` at the origin starting on +x.
 
     ``construction`` names a registry entry (``rbcad.circles.registry``) of kind
@@ -95,7 +117,7 @@ def circle_curve(radius: float, *, degree: int = 2, construction: str | None = N
     return entry.build(radius=r, **params)
 
 
-def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int = 2, **params: Any) -> RationalCurve:
+def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int = DEFAULT_DEGREE, **params: Any) -> RationalCurve:
     """The planar rbcad arc of ``radius`` from ``start_angle`` over ``arc_size`` degrees (negative: clockwise)."""
     r = positive_float("radius", radius)
     size = finite_float("arc_size", arc_size)
@@ -116,11 +138,13 @@ class RationalCircle(BaseEdgeObject):
 
     Args:
         radius (float): circle radius (> 0)
-        degree (int): 2..12 (2 and 3: a spline of arcs; from 5 on one span, positive weights)
+        degree (int): 2..12, default 8 (2 and 3: a spline of arcs; from 5 on one span, positive weights)
         construction (str, optional): a named rbcad construction of kind "circle"
             (e.g. "quartic-circle"), instead of ``degree``
         center (VectorLike): centre, in the builder's plane (algebra mode: global)
         periodic (bool): make the OpenCascade curve periodic (default: clamped)
+        representation (str): "measurable" (default: OpenCascade's own length, area and
+            volume are right) or "as-built" (the construction's own knots)
         mode (Mode, optional): combination mode. Defaults to Mode.ADD
         **params: construction parameters (e.g. ``parametrization="elevated"``)
     """
@@ -128,16 +152,17 @@ class RationalCircle(BaseEdgeObject):
     def __init__(
         self,
         radius: float,
-        degree: int = 2,
+        degree: int = DEFAULT_DEGREE,
         construction: str | None = None,
         center: Any = (0, 0, 0),
         periodic: bool = False,
+        representation: str = DEFAULT_REPRESENTATION,
         mode: Mode = Mode.ADD,
         **params: Any,
     ) -> None:
         curve = circle_curve(radius, degree=degree, construction=construction, **params)
         self.rbcad_curve = curve
-        edge = to_edge(curve, Plane(origin=Vector(center)), periodic=periodic)
+        edge = to_edge(curve, Plane(origin=Vector(center)), periodic=periodic, representation=one_edge(representation))
         super().__init__(edge, mode=mode)
 
 
@@ -149,7 +174,8 @@ class RationalArc(BaseEdgeObject):
         radius (float): radius (> 0)
         start_angle (float): start angle from the x axis, degrees
         arc_size (float): angular size, degrees, in (-360, 360) without 0 (negative: clockwise)
-        degree (int): 2..12 (2: arc_size < 180, 3: < 240, otherwise < 360)
+        degree (int): 2..12, default 8 (2: arc_size < 180, 3: < 240, otherwise < 360)
+        representation (str): "measurable" (default) or "as-built"
         mode (Mode, optional): combination mode. Defaults to Mode.ADD
         **params: e.g. ``parametrization="elevated"``
     """
@@ -160,11 +186,45 @@ class RationalArc(BaseEdgeObject):
         radius: float,
         start_angle: float,
         arc_size: float,
-        degree: int = 2,
+        degree: int = DEFAULT_DEGREE,
+        representation: str = DEFAULT_REPRESENTATION,
         mode: Mode = Mode.ADD,
         **params: Any,
     ) -> None:
         curve = arc_curve(radius, start_angle, arc_size, degree=degree, **params)
         self.rbcad_curve = curve
-        edge = to_edge(curve, Plane(origin=Vector(center)))
+        edge = to_edge(curve, Plane(origin=Vector(center)), representation=one_edge(representation))
         super().__init__(edge, mode=mode)
+
+
+class RationalDisc(BaseSketchObject):
+    """Sketch object: a disc bounded by one exact rational circle (like build123d's ``Circle``).
+
+    Used in ``BuildSketch`` it is placed at every active location
+    (``Locations``, ``PolarLocations``, ``GridLocations``) and combined by ``mode``.
+
+    Args:
+        radius (float): circle radius (> 0)
+        degree (int): 2..12, default 8
+        construction (str, optional): a named rbcad construction of kind "circle", instead of ``degree``
+        align (Align | tuple[Align, Align], optional): align MIN, CENTER, or MAX of object.
+            Defaults to (Align.CENTER, Align.CENTER)
+        representation (str): "measurable" (default), "as-built" or "per-span"
+        mode (Mode, optional): combination mode. Defaults to Mode.ADD
+        **params: construction parameters
+    """
+
+    def __init__(
+        self,
+        radius: float,
+        degree: int = DEFAULT_DEGREE,
+        construction: str | None = None,
+        align: Align | tuple[Align, Align] | None = (Align.CENTER, Align.CENTER),
+        representation: str = DEFAULT_REPRESENTATION,
+        mode: Mode = Mode.ADD,
+        **params: Any,
+    ) -> None:
+        curve = circle_curve(radius, degree=degree, construction=construction, **params)
+        self.rbcad_curve = curve
+        self.radius = radius
+        super().__init__(to_face(curve, representation=representation), 0, align, mode)

@@ -1,10 +1,14 @@
-"""rbcad for CadQuery (the ``cadquery`` extra): exact ``cq.Edge``/``cq.Wire``/``cq.Face`` and solids.
+"""rbcad for CadQuery (the ``cadquery`` extra): exact ``cq.Edge``/``cq.Wire``/``cq.Face``, solids and a Workplane method.
 
-A thin adapter over :mod:`rbcad.occ`: :mod:`rbcad.cadquery.curves` and
-:mod:`rbcad.cadquery.solids`.
+A thin adapter over :mod:`rbcad.occ`: :mod:`rbcad.cadquery.curves`,
+:mod:`rbcad.cadquery.solids` and :mod:`rbcad.cadquery.workplane` (importing
+this package registers ``cq.Workplane.rationalCircle``).
 """
 
-from rbcad.cadquery.curves import arc_edge, circle_edge, to_edge, to_edges, to_face, to_wire
+from rbcad.cadquery import workplane
+from rbcad.cadquery.curves import arc_curve, arc_edge, circle_curve, circle_edge, to_edge, to_edges, to_face, to_wire
 from rbcad.cadquery.solids import solid
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge"]
+workplane.register()
+
+__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge", "circle_curve", "arc_curve"]

@@ -16,6 +16,7 @@ import math
 import subprocess
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,7 @@ from rbcad._validate import positive_float
 from rbcad.circles import registry
 from rbcad.constants import SOLID_KINDS
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
+from rbcad.occ.representation import DEFAULT_REPRESENTATION, one_edge
 
 __all__ = ["parse_param", "build", "gallery", "check_file", "SOLID_BUILDERS", "GALLERY_TIMESTAMP"]
 #: Fixed STEP header time stamp of gallery files (so a second run rewrites identical bytes).
@@ -86,10 +88,16 @@ def build(
     stl: str | Path | None = None,
     png: str | Path | None = None,
     timestamp: str | None = None,
+    representation: str = DEFAULT_REPRESENTATION,
 ) -> dict[str, Any]:
-    """Build one construction; write STEP (and STL, PNG); return the comparison report as a dict."""
+    """Build one construction; write STEP (and STL, PNG); return the comparison report as a dict.
+
+    ``representation`` (:mod:`rbcad.occ.representation`) is how the curve is handed to
+    OpenCascade; the report's ``written`` says what the STEP file holds, and the ``occ_*``
+    entries are OpenCascade's own numbers (what build123d and CadQuery report).
+    """
     from rbcad.occ.compare import compare_edge, compare_solid
-    from rbcad.occ.curves import to_topods_edge
+    from rbcad.occ.curves import curve_of_edge, from_geom, to_topods_edge
     from rbcad.occ.step import export_step
 
     construction = registry.get(name)
@@ -108,7 +116,15 @@ def build(
     report["certificate"] = _certificate(construction, params)
     origin, xdir, n = _frame(center, normal)
     placed = curve.scale(radius).place(origin, n, xdir)
-    edge = to_topods_edge(placed)
+    edge = to_topods_edge(placed, representation=one_edge(representation))
+    written = from_geom(curve_of_edge(edge)[0])
+    low, high = analysis.weight_range(written)
+    report["written"] = {
+        "degree": written.degree,
+        "poles": int(written.homogeneous.shape[0]),
+        "spans": len(written.bezier_intervals()),
+        "weight_range": [low + 0.0, high + 0.0],
+    }
     edge_report = compare_edge(edge, origin, n, radius)
     report["edge"] = {
         "max_distance": edge_report.max_distance,
@@ -118,10 +134,12 @@ def build(
         "recognized": edge_report.recognized,
         "recognized_radius": edge_report.recognized_radius,
         "sweep": edge_report.sweep,
+        "occ_length_rel_error": edge_report.occ_length_rel_error,
+        "occ_area_rel_error": edge_report.occ_area_rel_error,
     }
     shapes: dict[str, Any] = {name: edge}
     if solid is not None:
-        shape, native = _solid(solid, construction, curve, radius, height, major_radius, origin, n)
+        shape, native = _solid(solid, construction, curve, radius, height, major_radius, origin, n, representation)
         comparison = compare_solid(shape, native, samples=10, native_samples=5)
         report["solid"] = {
             "kind": solid,
@@ -130,6 +148,8 @@ def build(
             "max_distance": comparison.max_distance,
             "max_distance_native": comparison.max_distance_native,
             "valid": comparison.valid,
+            "occ_volume_rel_error": comparison.occ_volume_rel_error,
+            "occ_area_rel_error": comparison.occ_area_rel_error,
         }
         shapes = {f"{name}-{solid}": shape}
         if stl is not None:
@@ -158,54 +178,68 @@ def _certificate(construction: registry.Construction, params: dict[str, Any]) ->
         return {"exact": False, "is_zero": cert.is_zero, "relative": cert.relative}
 
 
-def _extrude(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+@dataclass(frozen=True)
+class _SolidJob:
+    """What a ``--solid`` builder needs: the construction's curve and the sizes and placement asked for."""
+
+    curve: Any
+    construction: registry.Construction
+    radius: float
+    height: float
+    major_radius: float
+    center: Any
+    normal: Any
+    representation: str
+
+
+def _extrude(job: _SolidJob) -> Any:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
     from OCP.gp import gp_Vec
 
     from rbcad.occ import solids
     from rbcad.occ.faces import planar_face
 
-    if construction.kind != "circle":
-        raise ShapeError(f"--solid extrude needs a full circle; {construction.name} is an arc")
-    center, xdir, n = _frame(center, normal)
-    face = planar_face(curve.scale(radius).place(center, n, xdir))
-    prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * height)))
+    if job.construction.kind != "circle":
+        raise ShapeError(f"--solid extrude needs a full circle; {job.construction.name} is an arc")
+    center, xdir, n = _frame(job.center, job.normal)
+    face = planar_face(job.curve.scale(job.radius).place(center, n, xdir), representation=job.representation)
+    prism = BRepPrimAPI_MakePrism(face, gp_Vec(*(np.asarray(n) * job.height)))
     return solids.check_solid(solids.one_solid(prism.Shape()))
 
 
-def _revolve(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+def _revolve(job: _SolidJob) -> Any:
     from rbcad.occ import solids
 
-    if construction.kind == "circle" or not _is_semicircle(curve):
+    if job.construction.kind == "circle" or not _is_semicircle(job.curve):
         raise ShapeError(
-            f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {construction.name} is not one"
+            f"--solid revolve needs a semicircle (an arc of 180 degrees) to revolve about its chord; {job.construction.name} is not one"
         )
-    return solids.sphere(radius, profile_degree=max(3, curve.degree), center=center, normal=normal)
+    return solids.sphere(job.radius, profile_degree=max(3, job.curve.degree), center=job.center, normal=job.normal)
 
 
-def _torus(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+def _torus(job: _SolidJob) -> Any:
     from rbcad.occ import solids
 
-    if construction.kind != "circle":
-        raise ShapeError(f"--solid torus needs a full circle; {construction.name} is an arc")
-    return solids.torus(major, radius, profile_degree=max(curve.degree, 2), center=center, normal=normal)
+    if job.construction.kind != "circle":
+        raise ShapeError(f"--solid torus needs a full circle; {job.construction.name} is an arc")
+    return solids.torus(job.major_radius, job.radius, profile_degree=max(job.curve.degree, 2), center=job.center, normal=job.normal)
 
 
-def _nurbs(kind: str) -> Callable[..., Any]:
+def _nurbs(kind: str) -> Callable[[_SolidJob], Any]:
     """The all-NURBS solid ``kind``, its circles of the construction's degree when that is a single span of degree >= 5, else 6."""
 
-    def make(curve: Any, construction: registry.Construction, radius: float, height: float, major: float, center: Any, normal: Any) -> Any:
+    def make(job: _SolidJob) -> Any:
         from rbcad.occ import solids
 
-        degree = curve.degree if curve.degree >= 5 and len(curve.beziers()) == 1 else 6
-        axis = {"center": center, "normal": normal, "degree": degree, "nurbs": True}
+        degree = job.curve.degree if job.curve.degree >= 5 and len(job.curve.beziers()) == 1 else 6
+        axis = {"center": job.center, "normal": job.normal, "degree": degree, "nurbs": True}
         if kind == "cylinder":
-            return solids.cylinder(radius, height, **axis)
+            return solids.cylinder(job.radius, job.height, **axis)
         if kind == "sphere":
-            return solids.sphere(radius, **axis)
+            return solids.sphere(job.radius, **axis)
         if kind == "torus":
-            return solids.torus(major, radius, **axis)
-        return solids.cone(radius, radius / 2, height, **axis)
+            return solids.torus(job.major_radius, job.radius, **axis)
+        return solids.cone(job.radius, job.radius / 2, job.height, **axis)
 
     return make
 
@@ -227,7 +261,7 @@ def _native(kind: str, radius: float, height: float, major: float, center: Any, 
 
 
 #: ``--solid`` kind -> how rbcad makes it from the construction's curve.
-SOLID_BUILDERS: dict[str, Callable[..., Any]] = {
+SOLID_BUILDERS: dict[str, Callable[[_SolidJob], Any]] = {
     "extrude": _extrude,
     "revolve": _revolve,
     "torus": _torus,
@@ -240,11 +274,19 @@ assert tuple(SOLID_BUILDERS) == SOLID_KINDS
 
 
 def _solid(
-    kind: str, construction: registry.Construction, curve: Any, radius: float, height: float, major: float | None, center: Any, normal: Any
+    kind: str,
+    construction: registry.Construction,
+    curve: Any,
+    radius: float,
+    height: float,
+    major: float | None,
+    center: Any,
+    normal: Any,
+    representation: str = DEFAULT_REPRESENTATION,
 ) -> tuple[Any, Any]:
     height = positive_float("--height", height)
     big = 3 * radius if major is None else positive_float("--major-radius", major)
-    shape = SOLID_BUILDERS[kind](curve, construction, radius, height, big, center, normal)
+    shape = SOLID_BUILDERS[kind](_SolidJob(curve, construction, radius, height, big, center, normal, representation))
     return shape, _native(kind, radius, height, big, center, normal)
 
 
@@ -326,9 +368,13 @@ def _gallery_readme(folder: Path, reports: list[dict[str, Any]]) -> None:
         "",
         "Generated by `rbcad gallery` (`scripts/demo`); every file here is rewritten identically by a second run.",
         "Each row: one construction at radius 1 (or a solid made from it), its STEP file (17 significant digits),",
-        "and the comparison with OpenCascade's native circle or solid.",
+        "and the comparison with OpenCascade's native circle or solid. *construction*: the curve as rbcad builds it;",
+        "*written*: the same curve as the file holds it (representation `measurable`: knots added, and weights <= 0",
+        "removed, by exact knot insertion). Errors are relative; each pair is rbcad's own measurement / OpenCascade's",
+        "own default `BRepGProp` number (what build123d's `.length/.area/.volume` and CadQuery's `.Volume()` report).",
         "",
-        "| file | degree | poles | weights | speed ratio | certificate | edge distance | length err | recognized | solid volume err | solid area err | solid distance |",
+        "| file | construction: degree, poles, weights | written: poles, spans, weights | speed ratio | certificate | edge distance | recognized "
+        "| length err | disc area err (OCC) | solid volume err | solid area err | solid distance |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in reports:
@@ -336,15 +382,18 @@ def _gallery_readme(folder: Path, reports: list[dict[str, Any]]) -> None:
         cert_text = ("exact 0" if cert["is_zero"] else "exact NONZERO") if cert["exact"] else f"float {cert['relative']:.1e}"
         solid = r.get("solid")
         solid_cells = (
-            f"{solid['volume_rel_error']:.1e} | {solid['area_rel_error']:.1e} | {max(solid['max_distance'], solid['max_distance_native']):.1e}"
+            f"{solid['volume_rel_error']:.1e} / {solid['occ_volume_rel_error']:.1e} | {solid['area_rel_error']:.1e} / {solid['occ_area_rel_error']:.1e} | "
+            f"{max(solid['max_distance'], solid['max_distance_native']):.1e}"
             if solid
             else "| |"
         )
-        edge = r["edge"]
+        edge, written = r["edge"], r["written"]
+        disc = "" if edge["occ_area_rel_error"] is None else f"{edge['occ_area_rel_error']:.1e}"
         lines.append(
-            f"| [{r['label']}]({r['label']}.step) | {r['degree']} | {r['poles']} | {r['weight_range'][0]:.4g} .. {r['weight_range'][1]:.4g} | "
-            f"{r['speed_ratio']:.7f} | {cert_text} | {max(edge['max_distance'], edge['max_distance_native']):.1e} | "
-            f"{edge['length_rel_error']:.1e} | {'yes' if edge['recognized'] else 'NO'} | {solid_cells} |"
+            f"| [{r['label']}]({r['label']}.step) | {r['degree']}, {r['poles']}, {r['weight_range'][0]:.4g} .. {r['weight_range'][1]:.4g} | "
+            f"{written['poles']}, {written['spans']}, {written['weight_range'][0]:.4g} .. {written['weight_range'][1]:.4g} | "
+            f"{r['speed_ratio']:.7f} | {cert_text} | {max(edge['max_distance'], edge['max_distance_native']):.1e} | {'yes' if edge['recognized'] else 'NO'} | "
+            f"{edge['length_rel_error']:.1e} / {edge['occ_length_rel_error']:.1e} | {disc} | {solid_cells} |"
         )
     lines += ["", "## Pictures", ""]
     for r in reports:

@@ -35,6 +35,7 @@ from rbcad import __version__
 from rbcad._validate import positive_float
 from rbcad.constants import CHECK_SCHEMA_VERSION, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
 from rbcad.errors import RbcadError
+from rbcad.occ.representation import DEFAULT_REPRESENTATION, ONE_EDGE_REPRESENTATIONS
 
 __all__ = ["main", "build_parser"]
 
@@ -121,6 +122,7 @@ def _build(args: argparse.Namespace) -> int:
         major_radius=args.major_radius,
         stl=args.stl,
         png=args.png,
+        representation=args.representation,
     )
     if args.json:
         print(json.dumps(report, indent=1, default=float))
@@ -138,11 +140,18 @@ def _build(args: argparse.Namespace) -> int:
         f"recognized as a circle: {'yes' if edge['recognized'] else 'NO'}"
         + (f", disc area error {edge['area_rel_error']:.2e}" if edge["area_rel_error"] is not None else "")
     )
+    written = report["written"]
+    print(
+        f"  written ({args.representation}): degree {written['degree']}, {written['poles']} poles, {written['spans']} spans; "
+        f"OpenCascade's own length error {edge['occ_length_rel_error']:.2e}"
+        + (f", disc area error {edge['occ_area_rel_error']:.2e}" if edge["occ_area_rel_error"] is not None else "")
+    )
     if "solid" in report:
         s = report["solid"]
         print(
             f"  solid {s['kind']}: volume error {s['volume_rel_error']:.2e}, area error {s['area_rel_error']:.2e}, "
-            f"distance {max(s['max_distance'], s['max_distance_native']):.2e}, valid {s['valid']}"
+            f"distance {max(s['max_distance'], s['max_distance_native']):.2e}, valid {s['valid']}; "
+            f"OpenCascade's own volume error {s['occ_volume_rel_error']:.2e}, area error {s['occ_area_rel_error']:.2e}"
         )
     print(f"  wrote {report['step']}" + "".join(f", {report[k]}" for k in ("stl", "png") if k in report))
     return 0
@@ -244,6 +253,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--major-radius", type=float, default=None, help="major radius of a torus (default 3 x radius)")
     p.add_argument("--stl", default=None, help="also write an STL mesh of the solid")
     p.add_argument("--png", default=None, help="also write a picture of the construction")
+    p.add_argument(
+        "--representation",
+        choices=ONE_EDGE_REPRESENTATIONS,
+        default=DEFAULT_REPRESENTATION,
+        help="how the curve is handed to OpenCascade (default measurable: knots added so that OpenCascade's own "
+        "length/area/volume are right; as-built: the construction's own knots); see rbcad.occ.representation",
+    )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_build)
 

@@ -13,6 +13,9 @@ uses need it:
 * :func:`trimmed` — the part of a curve between ``first`` and ``last`` (what an
   OpenCascade edge uses of its curve): knots inserted to full multiplicity at
   both ends, the pieces in between kept.
+* :func:`subdivided` — every Bézier span cut into ``parts`` equal spans by
+  single knots (the same curve, more knots: what OpenCascade's integrators need,
+  :mod:`rbcad.occ.representation`).
 """
 
 from __future__ import annotations
@@ -21,11 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import integer
 from rbcad.errors import ParameterRangeError, ZeroDenominatorError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve, float_domain
 
-__all__ = ["positive_weights", "trimmed", "MAX_REFINEMENTS"]
+__all__ = ["positive_weights", "trimmed", "subdivided", "MAX_REFINEMENTS"]
 
 #: Refinement levels (each halves every span) tried before giving up on positive weights.
 MAX_REFINEMENTS = 10
@@ -115,3 +119,22 @@ def trimmed(curve: RationalCurve, first: Any, last: Any) -> RationalBSpline:
     if not current.is_exact:
         breaks = [float(v) for v in breaks]
     return RationalBSpline.from_beziers([piece for piece, _, _ in keep], breaks)
+
+
+def subdivided(curve: RationalCurve, parts: int) -> RationalBSpline:
+    r"""The same curve with every Bézier span cut into ``parts`` equal spans (single knots, Boehm insertion).
+
+    A span :math:`[a, b]` gets the knots :math:`a + j\,(b - a)/\text{parts}`,
+    :math:`j = 1, \dots, \text{parts} - 1`; exact curves get exact (Fraction)
+    knots and stay exact.  Periodic splines stay periodic.
+    """
+    parts = integer("parts", parts, 1)
+    spline = curve.to_bspline()
+    if parts == 1:
+        return spline
+    exact = spline.is_exact
+    for a, b in list(spline.bezier_intervals()):
+        start, step = (a, (b - a) / parts) if exact else (float(a), (float(b) - float(a)) / parts)
+        for j in range(1, parts):
+            spline = spline.insert_knot(start + j * step)
+    return spline

@@ -14,6 +14,9 @@ circle of a given centre, normal and radius:
   (``GeomConvert_CurveToAnaCurve.ComputeCircle``, confirmed by
   ``ShapeAnalysis_CanonicalRecognition.IsCircle``) finds a circle, with
   ``recognized_center`` / ``recognized_radius`` / ``recognized_normal``;
+* ``occ_length_rel_error`` (and, closed, ``occ_area_rel_error`` of the disc):
+  OpenCascade's own default ``BRepGProp`` numbers, the ones build123d's
+  ``.length``/``.area`` and CadQuery's ``.Area()`` report;
 * for a closed edge, ``area_rel_error`` of the planar face bounded by it
   against :math:`\pi r^2`, from ``BRepGProp.SurfaceProperties`` with
   ``eps = 1e-9`` (the default call is off by up to 4e-3 on a single
@@ -30,6 +33,7 @@ import numpy as np
 
 from rbcad._validate import integer, positive_float, vector
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
+from rbcad.occ import measure as occ_measure
 from rbcad.occ._compat import topods_face
 from rbcad.occ.shapes import edges_of
 
@@ -51,6 +55,8 @@ class EdgeComparison:
     recognized_radius: float | None
     recognized_normal: tuple[float, float, float] | None
     area_rel_error: float | None
+    occ_length_rel_error: float
+    occ_area_rel_error: float | None
 
     def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
         """Distances <= ``distance * size``, length and disc area within ``relative``, and recognised as a circle."""
@@ -140,6 +146,7 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
     expected_length = r * abs(sweep)
     recognized, rc, rr, rn = _recognize(shape, geom, first, last, size)
     area_error = _disc_area_error(shape, r) if closed else None
+    occ_area = abs(occ_measure.occ_area(_disc(shape)) - math.pi * r * r) / (math.pi * r * r) if closed else None
     return EdgeComparison(
         max_distance=max_distance,
         max_distance_native=float(native_distance),
@@ -152,6 +159,8 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
         recognized_radius=rr,
         recognized_normal=rn,
         area_rel_error=area_error,
+        occ_length_rel_error=abs(occ_measure.occ_length(shape) - expected_length) / expected_length,
+        occ_area_rel_error=occ_area,
     )
 
 
@@ -173,18 +182,21 @@ def _recognize(edge: Any, geom: Any, first: float, last: float, size: float) -> 
     return True, tuple(circ.Location().Coord()), float(circ.Radius()), tuple(circ.Axis().Direction().Coord())
 
 
-def _disc_area_error(edge: Any, radius: float) -> float:
+def _disc(edge: Any) -> Any:
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+
+    try:
+        return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(edge).Wire(), True).Face()
+    except Exception as exc:
+        raise OpenCascadeError(f"could not make the disc face: {type(exc).__name__}: {exc}") from exc
+
+
+def _disc_area_error(edge: Any, radius: float) -> float:
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
-    try:
-        wire = BRepBuilderAPI_MakeWire(edge).Wire()
-        face = BRepBuilderAPI_MakeFace(wire, True).Face()
-        props = GProp_GProps()
-        BRepGProp.SurfaceProperties_s(face, props, 1e-9)
-    except Exception as exc:
-        raise OpenCascadeError(f"could not make the disc face: {type(exc).__name__}: {exc}") from exc
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(_disc(edge), props, 1e-9)
     area = math.pi * radius * radius
     return abs(props.Mass() - area) / area
 
@@ -202,6 +214,8 @@ class SolidComparison:
     max_distance: float
     max_distance_native: float
     valid: bool
+    occ_volume_rel_error: float
+    occ_area_rel_error: float
 
     def within(self, size: float, distance: float = 1e-12, relative: float = 1e-9) -> bool:
         """Valid, distances <= ``distance * size`` both ways, volume and area within ``relative``."""
@@ -306,7 +320,9 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
     ``solid`` (inside the face) to the boundary of ``native``;
     ``max_distance_native``: the same from ``native`` (``native_samples``²
     per face) to ``solid``.  ``valid``: ``BRepCheck_Analyzer`` and a positive
-    volume.
+    volume.  ``occ_volume_rel_error`` / ``occ_area_rel_error``: OpenCascade's own
+    default ``BRepGProp`` numbers of both shapes (what build123d's ``.volume``/``.area``
+    and CadQuery's ``.Volume()``/``.Area()`` report), compared.
     """
     from OCP.BRepCheck import BRepCheck_Analyzer
 
@@ -329,4 +345,6 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
         max_distance=_max_distance_to(_face_samples(ours, samples), theirs),
         max_distance_native=_max_distance_to(_face_samples(theirs, native_samples), ours),
         valid=bool(BRepCheck_Analyzer(ours).IsValid()) and v > 0,
+        occ_volume_rel_error=abs(occ_measure.occ_volume(ours) - occ_measure.occ_volume(theirs)) / abs(occ_measure.occ_volume(theirs)),
+        occ_area_rel_error=abs(occ_measure.occ_area(ours) - occ_measure.occ_area(theirs)) / abs(occ_measure.occ_area(theirs)),
     )

@@ -23,6 +23,7 @@ from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve, float_domain
 from rbcad.kernel.refine import positive_weights
 from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
+from rbcad.occ.representation import DEFAULT_REPRESENTATION, measurable, one_edge
 
 __all__ = ["to_geom", "from_geom", "to_topods_edge", "curve_of_edge"]
 
@@ -70,7 +71,7 @@ def _rows_3d(rows: np.ndarray) -> np.ndarray:
     raise ShapeError(f"OpenCascade curves are 2-D (placed at z = 0) or 3-D; this curve has d = {d}")
 
 
-def to_geom(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
+def to_geom(curve: RationalCurve, *, periodic: bool | None = None, representation: str = DEFAULT_REPRESENTATION) -> Any:
     """An OpenCascade ``Geom_BSplineCurve`` equal to ``curve`` (a 2-D curve lies in z = 0).
 
     Parameters
@@ -79,6 +80,10 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
     periodic : bool, optional
         ``True``: a periodic OpenCascade curve (the curve must be closed);
         ``False``: clamped; default: periodic exactly when ``curve`` is.
+    representation : {"measurable", "as-built"}
+        ``"measurable"`` (default): knots added so that OpenCascade's own
+        integrators are right (:mod:`rbcad.occ.representation`);
+        ``"as-built"``: the construction's own knots.
 
     Notes
     -----
@@ -97,6 +102,8 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
         spline = RationalBSpline.from_beziers(spline.to_float().beziers(), to_float_array(values), periodic=True)
     if not periodic and spline.is_periodic:
         spline = spline.clamped()
+    if one_edge(representation) == "measurable":
+        spline = measurable(spline)
     spline = positive_weights(spline)
     from OCP.Geom import Geom_BSplineCurve
 
@@ -147,11 +154,11 @@ def from_geom(geom: Any) -> RationalBSpline:
     return RationalBSpline(degree, rows, flat)
 
 
-def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None) -> Any:
+def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None, representation: str = DEFAULT_REPRESENTATION) -> Any:
     """A ``TopoDS_Edge`` on :func:`to_geom`'s curve."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 
-    geom = to_geom(curve, periodic=periodic)
+    geom = to_geom(curve, periodic=periodic, representation=representation)
     try:
         maker = BRepBuilderAPI_MakeEdge(geom)
         if not maker.IsDone():

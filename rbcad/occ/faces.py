@@ -6,56 +6,56 @@ from collections.abc import Sequence
 from typing import Any
 
 from rbcad.analysis.measures import plane_of
-from rbcad.errors import NotPlanarError, OpenCascadeError, ShapeError
+from rbcad.errors import NotPlanarError, OpenCascadeError, RbcadError, ShapeError
 from rbcad.kernel.curve import RationalCurve
 from rbcad.occ.curves import to_topods_edge
+from rbcad.occ.representation import DEFAULT_REPRESENTATION, check_representation, edge_curves
 
 __all__ = ["closed_wire", "planar_face"]
 
 
-def closed_wire(curve: RationalCurve, *, split_spans: bool = False) -> Any:
-    """A closed ``TopoDS_Wire`` of a closed 3-D curve (one edge, or one per Bézier span)."""
+def closed_wire(curve: RationalCurve, *, representation: str = DEFAULT_REPRESENTATION) -> Any:
+    """A closed ``TopoDS_Wire`` of a closed 3-D curve: one edge, or one per Bézier span (``representation="per-span"``)."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
 
-    spline = curve.to_bspline()
-    if not spline.is_closed():
+    if not curve.is_closed():
         raise ShapeError("a face boundary must be a closed curve; this one does not end where it starts")
-    pieces: list[RationalCurve] = list(spline.beziers()) if split_spans else [spline]
     maker = BRepBuilderAPI_MakeWire()
-    for piece in pieces:
-        maker.Add(to_topods_edge(piece))
+    for piece in edge_curves(curve, representation):
+        maker.Add(to_topods_edge(piece, representation="as-built"))
     if not maker.IsDone():
         raise OpenCascadeError(f"BRepBuilderAPI_MakeWire failed with error {maker.Error()}")
     return maker.Wire()
 
 
-def planar_face(outer: RationalCurve, holes: Sequence[RationalCurve] = (), *, split_spans: bool = False) -> Any:
+def planar_face(outer: RationalCurve, holes: Sequence[RationalCurve] = (), *, representation: str = DEFAULT_REPRESENTATION) -> Any:
     """A planar ``TopoDS_Face`` bounded by the closed curve ``outer`` with ``holes`` cut out.
 
     Every curve must be closed and all must lie in one plane
     (:func:`rbcad.analysis.plane_of`); hole orientation is fixed by
-    ``ShapeFix_Face``.
+    ``ShapeFix_Face``.  ``representation``: see :mod:`rbcad.occ.representation`.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.ShapeFix import ShapeFix_Face
 
+    check_representation(representation)
     point, normal = plane_of(outer)
     for i, hole in enumerate(holes):
         p, n = plane_of(hole)
         if abs(abs(float(n @ normal)) - 1) > 1e-12 or abs(float((p - point) @ normal)) > 1e-9 * max(1.0, float(abs(point).max())):
             raise NotPlanarError(f"holes[{i}] does not lie in the plane of the outer boundary")
     try:
-        maker = BRepBuilderAPI_MakeFace(closed_wire(outer, split_spans=split_spans), True)
+        maker = BRepBuilderAPI_MakeFace(closed_wire(outer, representation=representation), True)
         for hole in holes:
-            maker.Add(closed_wire(hole, split_spans=split_spans))
+            maker.Add(closed_wire(hole, representation=representation))
         if not maker.IsDone():
             raise OpenCascadeError(f"BRepBuilderAPI_MakeFace failed with error {maker.Error()}")
         fixer = ShapeFix_Face(maker.Face())
         fixer.FixOrientation()
         fixer.Perform()
         face = fixer.Face()
-    except (OpenCascadeError, ShapeError):
+    except RbcadError:
         raise
     except Exception as exc:
         raise OpenCascadeError(f"could not make the face: {type(exc).__name__}: {exc}") from exc

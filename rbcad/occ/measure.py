@@ -26,7 +26,7 @@ import numpy as np
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
 
-__all__ = ["face_area", "area", "volume", "box_size"]
+__all__ = ["face_area", "area", "volume", "box_size", "occ_length", "occ_area", "occ_volume"]
 
 #: Gauss–Legendre points per continuity interval (exact for polynomials of degree 63).
 ORDER = 32
@@ -135,6 +135,34 @@ def volume(shape: Any) -> float:
     except Exception as exc:
         raise OpenCascadeError(f"volume integration failed: {type(exc).__name__}: {exc}") from exc
     return float(props.Mass())
+
+
+def _brepgprop(shape: Any, kind: str) -> float:
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    method = {"length": BRepGProp.LinearProperties_s, "area": BRepGProp.SurfaceProperties_s, "volume": BRepGProp.VolumeProperties_s}[kind]
+    try:
+        method(shape, props)
+    except Exception as exc:
+        raise OpenCascadeError(f"BRepGProp {kind} failed: {type(exc).__name__}: {exc}") from exc
+    return float(props.Mass())
+
+
+def occ_length(shape: Any) -> float:
+    """OpenCascade's own length: ``BRepGProp.LinearProperties`` without eps, as build123d's ``.length`` computes it."""
+    return _brepgprop(shape, "length")
+
+
+def occ_area(shape: Any) -> float:
+    """OpenCascade's own area: ``BRepGProp.SurfaceProperties`` without eps (build123d ``.area``, CadQuery ``.Area()``)."""
+    return _brepgprop(shape, "area")
+
+
+def occ_volume(shape: Any) -> float:
+    """OpenCascade's own volume: ``BRepGProp.VolumeProperties`` without eps (build123d ``.volume``, CadQuery ``.Volume()``)."""
+    return _brepgprop(shape, "volume")
 
 
 def box_size(shape: Any) -> float:

@@ -212,7 +212,7 @@ def cone(
             if r2 > 0
             else RationalBSpline.from_beziers([_segment((0, 0), (r1, 0)), _segment((r1, 0), (0, h)), _segment((0, h), (0, 0))])
         )
-        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), split_spans=True)
+        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), representation="per-span")
         return placed(check_solid(_revolve_face(face)), center, normal)
     circle = _single_span_circle(degree)
     faces = [surface_face(revolve(_segment((r1, 0), (r2, h)), circle)), surface_face(revolve(_segment((0, 0), (r1, 0)), circle))]
@@ -234,7 +234,7 @@ def sphere(
         from rbcad.kernel.bspline import RationalBSpline
 
         outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
-        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), split_spans=True)
+        face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), representation="per-span")
         return placed(check_solid(_revolve_face(face)), center, normal)
     circle = _single_span_circle(degree)
     return placed(check_solid(_sew([surface_face(revolve(meridian, circle))], 1e-7 * r)), center, normal)

@@ -1,0 +1,196 @@
+"""OpenCascade's own numbers on rbcad geometry: the representation policy (rbcad.occ.representation), measured.
+
+What a build123d or CadQuery user reads is ``BRepGProp`` without eps (build123d ``.length/.area/.volume``,
+CadQuery ``.Area()/.Volume()``).  These tests pin both the policy (default representation: OpenCascade's
+numbers within 1e-12 relative of the exact ones, the issue's bound; measured <= 7.3e-14 at degree 6 and
+<= 3e-16 from degree 8) and the measurements that led to it, so that an OCP release that changes
+``BRepGProp`` is noticed.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("OCP")
+
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
+from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
+
+from rbcad import ParameterRangeError, circles
+from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge
+from rbcad.occ.faces import planar_face
+from rbcad.occ.measure import occ_area, occ_length, occ_volume
+from rbcad.occ.representation import TARGET_GAUSS_POINTS, edge_curves, gauss_points, measurable
+
+
+def _rel(value: float, exact: float) -> float:
+    return abs(value - exact) / abs(exact)
+
+
+def _prism(face, height):
+    return BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, height)).Shape()
+
+
+def _numbers(curve, radius, center, representation="measurable"):
+    """OpenCascade's own length, disc area, prism volume and area, torus volume: relative errors."""
+    height, big = 2 * radius, 3 * radius
+    placed = curve.scale(radius).translate(center).place()
+    face = planar_face(placed, representation=representation)
+    edges = [to_topods_edge(piece, representation="as-built") for piece in edge_curves(placed, representation)]
+    length = sum(occ_length(e) for e in edges)
+    prism = _prism(face, height)
+    tube = curve.scale(radius).translate([big, 0]).place((0, 0, 0), (0, -1, 0), (1, 0, 0))
+    torus = BRepPrimAPI_MakeRevol(
+        planar_face(tube, representation=representation), gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2 * math.pi, True
+    )
+    r2 = radius * radius
+    return {
+        "length": _rel(length, 2 * math.pi * radius),
+        "disc": _rel(occ_area(face), math.pi * r2),
+        "prism volume": _rel(occ_volume(prism), math.pi * r2 * height),
+        "prism area": _rel(occ_area(prism), 2 * math.pi * r2 + 2 * math.pi * radius * height),
+        "torus volume": _rel(occ_volume(torus.Shape()), 2 * math.pi**2 * big * r2),
+    }
+
+
+@pytest.mark.parametrize("degree", range(6, 13))
+@pytest.mark.parametrize("radius, center", [(1.0, (0.0, 0.0)), (1e-3, (2e-3, -1e-3)), (1e3, (4e3, 1e3))])
+def test_default_representation_makes_opencascade_measure_circles_right(degree, radius, center):
+    errors = _numbers(circles.circle(degree), radius, center)
+    assert max(errors.values()) <= 1e-12, errors
+
+
+@pytest.mark.parametrize("degree", [6, 8, 12])
+@pytest.mark.parametrize("sweep", [30, 90, 180, 270, 350])
+def test_default_representation_makes_opencascade_measure_arcs_right(degree, sweep):
+    """A circular segment (arc + chord), extruded: OpenCascade's area and volume against the exact ones."""
+    from rbcad import RationalBezier, RationalBSpline
+
+    theta = math.radians(sweep)
+    arc = circles.arc(theta, degree)
+    a, b = arc(0.0), arc(1.0)
+    segment = RationalBSpline.from_beziers([arc.to_bspline().to_float().beziers()[0], RationalBezier([list(b), list(a)])])
+    face = planar_face(segment.place(), representation="per-span")
+    exact_area = (theta - math.sin(theta)) / 2
+    assert _rel(occ_area(face), exact_area) <= 1e-12
+    assert _rel(occ_volume(_prism(face, 1.0)), exact_area) <= 1e-12
+    assert _rel(occ_length(to_topods_edge(arc.place())), theta) <= 1e-12
+
+
+def test_the_measurable_curve_is_the_same_curve():
+    """Knot insertion does not move the curve: OpenCascade's points at rbcad's parameters, to a few ulps."""
+    for degree in (2, 4, 6, 8, 12):
+        curve = circles.circle(degree, radius=7.5, center=(1.0, -2.0))
+        geom = to_geom(curve)
+        u = np.linspace(0.0, 1.0, 1001)
+        ours = curve(u)
+        theirs = np.array([geom.Value(float(t)).Coord()[:2] for t in u])
+        assert np.max(np.abs(theirs - ours)) <= 8 * np.spacing(10.0), degree
+        spline = from_geom(geom)
+        assert len(spline.bezier_intervals()) == len(measurable(curve).bezier_intervals()) or degree == 4
+
+
+def test_measurable_uses_the_gauss_points_it_targets():
+    for degree in range(2, 13):
+        spline = measurable(circles.circle(degree))
+        assert gauss_points(spline.degree, len(spline.bezier_intervals())) >= TARGET_GAUSS_POINTS
+    assert gauss_points(8, 100) == 61 and gauss_points(1, 1) == 4
+
+
+@pytest.mark.parametrize("representation", ["sometimes", "", None, 3])
+def test_bad_representation_is_an_rbcad_error(representation):
+    with pytest.raises(ParameterRangeError, match="representation must be one of 'measurable', 'as-built', 'per-span'"):
+        to_geom(circles.circle(6), representation=representation)
+    with pytest.raises(ParameterRangeError, match="representation"):
+        planar_face(circles.circle(6).place(), representation=representation)
+
+
+def test_per_span_is_not_one_curve():
+    with pytest.raises(ParameterRangeError, match="per-span"):
+        to_geom(circles.circle(2), representation="per-span")
+
+
+# ---------------------------------------------------------------- the measurements behind the policy
+def test_trap_single_knots_add_gauss_points_on_a_planar_face():
+    """BRepGProp integrates a planar face with one Gauss interval per edge and 2(p+1)k points: the degree-6
+    circle as built (1 span, 14 points) is 6e-10 off, with one knot more (28 points) 3e-16."""
+    curve = circles.circle(6)
+    as_built = _numbers(curve, 1.0, (0.0, 0.0), "as-built")
+    refined = _numbers(curve, 1.0, (0.0, 0.0), "measurable")
+    assert 1e-10 < as_built["disc"] < 1e-8
+    assert refined["disc"] < 1e-14
+
+
+def test_trap_lateral_faces_need_a_uniform_parametrization():
+    """The lateral face of a prism or revolution is integrated with 18 points over the whole basis curve, whatever
+    its knots: the quadratic 4-arc circle stays 3e-3 off in one edge (and OpenCascade's own degree-2 NURBS circle
+    1.3e-3), degree 4/5 ~1e-10; one edge per span fixes it (8 quadratic arcs: 1e-16)."""
+    for representation in ("as-built", "measurable"):
+        errors = _numbers(circles.circle(2), 1.0, (0.0, 0.0), representation)
+        assert 1e-3 < errors["prism volume"] < 1e-2
+    assert 1e-11 < _numbers(circles.circle(5), 1.0, (0.0, 0.0))["torus volume"] < 1e-9
+    per_span = _numbers(circles.quadratic_circle(8), 1.0, (0.0, 0.0), "per-span")
+    assert max(per_span.values()) <= 1e-12, per_span
+    from OCP.Convert import Convert_ParameterisationType
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+
+    own = GeomConvert.CurveToBSplineCurve_s(
+        Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 1.0), Convert_ParameterisationType.Convert_TgtThetaOver2
+    )
+    face = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(own).Edge()).Wire(), True).Face()
+    assert 1e-4 < _rel(occ_volume(_prism(face, 1.0)), math.pi) < 1e-2
+
+
+def test_trap_brepgprop_with_eps_never_refines_the_lateral_face():
+    """With eps, BRepGProp integrates a prism's lateral face with ~6 points over the whole circle and never refines
+    that direction: no one-edge circle gets within eps=1e-9 (degree 8: 4e-6; OpenCascade's own QuasiAngular
+    degree-6 circle: 4e-5).  CadQuery's Volume(tol) takes this path; rbcad's own measure (Gauss-Kronrod) does not."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    from rbcad.occ.measure import volume
+
+    solid = _prism(planar_face(circles.circle(8).place()), 1.0)
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(solid, props, 1e-9)
+    assert 1e-7 < _rel(props.Mass(), math.pi) < 1e-4
+    assert _rel(occ_volume(solid), math.pi) < 1e-14 and _rel(volume(solid), math.pi) < 1e-14
+
+
+def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge():
+    """BRepFeat_MakeDPrism.PerformThruAll (CadQuery's cutThruAll) ends the process (SIGSEGV) on a face bounded by
+    one closed B-spline edge — OpenCascade's own NURBS circle as much as rbcad's; a native circle works.  rbcad
+    cannot change it: cut with cutBlind / an extruded cut, or representation='per-span' (several edges)."""
+    code = (
+        "import sys\n"
+        "from OCP.BRepFeat import BRepFeat_MakeDPrism\n"
+        "from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder\n"
+        "from OCP.TopoDS import TopoDS_Face\n"
+        "from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire, BRepBuilderAPI_MakeFace\n"
+        "from OCP.Geom import Geom_Circle\n"
+        "from OCP.gp import gp_Ax2, gp_Pnt, gp_Dir\n"
+        "from OCP.GeomConvert import GeomConvert\n"
+        "circle = Geom_Circle(gp_Ax2(gp_Pnt(35, 0, 10), gp_Dir(0, 0, 1)), 5.0)\n"
+        "curve = circle if sys.argv[1] == 'native' else GeomConvert.CurveToBSplineCurve_s(circle)\n"
+        "face = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(curve).Edge()).Wire(), True).Face()\n"
+        "feature = BRepFeat_MakeDPrism(BRepPrimAPI_MakeCylinder(50, 10).Shape(), face, TopoDS_Face(), 0.0, False, False)\n"
+        "feature.PerformThruAll()\n"
+        "print(feature.Shape().IsNull())\n"
+    )
+    native = subprocess.run([sys.executable, "-c", code, "native"], capture_output=True, text=True, timeout=120)
+    bspline = subprocess.run([sys.executable, "-c", code, "bspline"], capture_output=True, text=True, timeout=120)
+    assert native.returncode == 0 and native.stdout.strip() == "False"
+    assert bspline.returncode < 0, "OpenCascade no longer crashes here: drop the warning in docs/opencascade.md"
+
+
+def test_edge_curve_read_back_is_what_was_written():
+    edge = to_topods_edge(circles.quartic_circle().place())
+    written = from_geom(curve_of_edge(edge)[0])
+    assert written.degree == 4 and np.all(written.weights > 0)
