@@ -147,3 +147,14 @@ def test_solids_on_any_axis():
     ours = solids.cylinder(2, 5, nurbs=True, center=(1, 2, 3), normal=(1, 1, 0))
     twin = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0)), 2, 5).Shape()
     assert compare_solid(ours, twin, samples=8, native_samples=4).within(5)
+
+
+@pytest.mark.parametrize("name", ["cylinder", "cone", "cone-apex", "sphere", "torus"])
+@pytest.mark.parametrize("nurbs", [False, True])
+def test_opencascades_own_numbers_on_default_solids(name, nurbs):
+    """What build123d's .volume/.area and CadQuery's .Volume()/.Area() report (BRepGProp without eps) on rbcad's
+    default solids (degree 8 circles and profiles) equals the native twin's to 1e-12 (measured <= 4e-16;
+    the former defaults, degree 5/6 and the cubic semicircle, gave up to 2.6e-8: docs/opencascade.md §12)."""
+    ours, theirs = CASES[name]
+    report = compare_solid(ours(1.0, nurbs), theirs(1.0), samples=4, native_samples=3)
+    assert report.occ_volume_rel_error <= 1e-12 and report.occ_area_rel_error <= 1e-12, report

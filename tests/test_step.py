@@ -105,3 +105,79 @@ def test_writes_are_atomic_and_errors_are_clear(tmp_path):
     (tmp_path / "text.step").write_text("hello")
     with pytest.raises(StepError, match="not a STEP file"):
         import_step(tmp_path / "text.step")
+
+
+# ------------------------------------------------------------ the file as strict readers see it
+def _entity_counts(path):
+    import re
+
+    text = path.read_text()
+    return {
+        k: len(re.findall(rf"[=,(\s]{k}\s*\(", text))
+        for k in ("VERTEX_LOOP", "EDGE_LOOP", "EDGE_CURVE", "SEAM_CURVE", "VERTEX_POINT", "ADVANCED_FACE")
+    }
+
+
+def test_trap_step_writer_writes_a_revolved_torus_without_its_edges(tmp_path):
+    """OpenCascade's writer makes a VERTEX_LOOP of any wire whose edges read as one seam back and forth; the wire
+    BRepPrimAPI_MakeRevol stores for a revolved closed profile (E1, E1', E2', E2) reads so, and the torus face is
+    written without edges.  Pinned with OpenCascade's plain writer; rbcad's export_step reorders (next test)."""
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_StepModelType, STEPControl_Writer
+
+    from rbcad.occ import solids
+
+    writer = STEPControl_Writer()
+    writer.Transfer(solids.torus(3, 1), STEPControl_StepModelType.STEPControl_AsIs)
+    path = tmp_path / "plain.step"
+    assert writer.Write(str(path)) == IFSelect_ReturnStatus.IFSelect_RetDone
+    counts = _entity_counts(path)
+    assert counts["VERTEX_LOOP"] == 1 and counts["EDGE_CURVE"] == 0, counts
+
+
+@pytest.mark.parametrize("nurbs", [False, True])
+def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nurbs, tmp_path):
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    from rbcad.occ import solids
+    from rbcad.occ.measure import volume
+
+    solid = solids.torus(3, 1, nurbs=nurbs)
+    path = export_step(solid, tmp_path / "torus.step")
+    counts = _entity_counts(path)
+    assert counts["EDGE_LOOP"] == 1 and counts["VERTEX_LOOP"] == 0 and counts["SEAM_CURVE"] == 2, counts
+    vertices, edges, faces = counts["VERTEX_POINT"], counts["EDGE_CURVE"], counts["ADVANCED_FACE"]
+    assert vertices - edges + faces == 0  # a torus (genus 1)
+    again = import_step(path)[0].shape
+    assert BRepCheck_Analyzer(again).IsValid()
+    assert abs(volume(again) - volume(solid)) <= 1e-14 * volume(solid)
+
+
+@pytest.mark.parametrize("nurbs", [False, True])
+def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, tmp_path):
+    """A complete sphere is written with one VERTEX_LOOP at a pole (the CAX-IF practice OpenCascade follows for its
+    native sphere too): V - E + F = 1 - 0 + 1 = 2."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeSphere
+
+    from rbcad.occ import solids
+
+    ours = _entity_counts(export_step(solids.sphere(1, nurbs=nurbs), tmp_path / "ours.step"))
+    native = _entity_counts(export_step(BRepPrimAPI_MakeSphere(1.0).Shape(), tmp_path / "native.step"))
+    assert ours == native and ours["VERTEX_LOOP"] == 1 and ours["EDGE_CURVE"] == 0
+
+
+@pytest.mark.parametrize("kind", ["sphere", "torus", "cylinder", "cone"])
+def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path):
+    """The all-NURBS faces are built from the exact constructions and rounded once: where 0, 1 or 2 is meant the
+    file says 0, 1 or 2 (formerly 6.1232339957367660E-17 and 1.9999999999999998E+00)."""
+    from rbcad.occ import solids
+
+    make = {
+        "sphere": lambda: solids.sphere(1, nurbs=True),
+        "torus": lambda: solids.torus(2, 1, nurbs=True),
+        "cylinder": lambda: solids.cylinder(1, 2, nurbs=True),
+        "cone": lambda: solids.cone(2, 1, 2, nurbs=True),
+    }[kind]
+    reals = [float(x) for x in step_reals(export_step(make(), tmp_path / f"{kind}.step"))]
+    assert not [x for x in reals if 0 < abs(x) < 1e-12]
+    assert not [x for x in reals if abs(x) > 1e-12 and 0 < abs(x - round(x)) < 1e-12]

@@ -105,7 +105,7 @@ def build(
     radius = positive_float("--radius", radius)
     if solid is not None and solid not in SOLID_KINDS:
         raise ParameterRangeError(f"--solid must be one of {', '.join(SOLID_KINDS)}, got {solid!r}")
-    curve = construction.build(**params)
+    curve = _rounded_once(construction, params)
     report: dict[str, Any] = {"construction": name, "params": params, "radius": radius, "center": list(center), "normal": list(normal)}
     report["degree"] = curve.degree
     report["poles"] = int(curve.homogeneous.shape[0])
@@ -167,6 +167,14 @@ def build(
         plot.save(plot.curve_figure(curve, title=name), png)
         report["png"] = str(png)
     return report
+
+
+def _rounded_once(construction: registry.Construction, params: dict[str, Any]) -> Any:
+    """The construction built exactly and rounded once to float (0 stays 0 in the file), else built in float."""
+    try:
+        return construction.build(**params, exact=True).to_float()
+    except (RbcadError, TypeError):
+        return construction.build(**params)
 
 
 def _certificate(construction: registry.Construction, params: dict[str, Any]) -> dict[str, Any]:

@@ -55,6 +55,7 @@ __all__ = [
     "topods_face",
     "topods_shell",
     "topods_solid",
+    "topods_wire",
 ]
 
 
@@ -75,6 +76,11 @@ def topods_face(shape: Any) -> Any:
 def topods_shell(shape: Any) -> Any:
     """Downcast a ``TopoDS_Shape`` to ``TopoDS_Shell``."""
     return _downcast("Shell")(shape)
+
+
+def topods_wire(shape: Any) -> Any:
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Wire``."""
+    return _downcast("Wire")(shape)
 
 
 def topods_solid(shape: Any) -> Any:

@@ -17,10 +17,12 @@ direction), the vocabulary of every rbcad factory.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from typing import Any
 
 from rbcad import circles
 from rbcad._validate import finite_float, integer, positive_float
+from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.surface import revolve
@@ -44,14 +46,27 @@ __all__ = [
 ]
 
 
-def _circle(degree: int, radius: float = 1.0) -> Any:
+def _exact(value: float) -> Fraction:
+    """A size as the exact rational of its binary value: products with exact rows are then rounded once."""
+    return Fraction(value)
+
+
+def _circle(degree: int, radius: float = 1.0, center: tuple[float, float] = (0.0, 0.0)) -> Any:
+    """The exact circle of ``degree``, rounded once to float (so 0 stays 0 and 2 stays 2 in the written file)."""
     degree = integer("degree", degree, 2, circles.MAX_DEGREE)
-    return circles.circle(degree, radius=radius)
+    exact = circles.circle(degree, radius=_exact(radius), center=tuple(_exact(v) for v in center), exact=True)
+    return exact.to_float()
+
+
+def _exact_circle(degree: int, radius: float, center: tuple[float, float]) -> Any:
+    degree = integer("profile_degree", degree, 2, circles.MAX_DEGREE)
+    return circles.circle(degree, radius=_exact(radius), center=tuple(_exact(v) for v in center), exact=True)
 
 
 def _single_span_circle(degree: int) -> RationalBezier:
+    """The exact unit circle of ``degree`` >= 5 as one Bézier span (its rows exact: revolve them, round once)."""
     degree = integer("degree", degree, 5, circles.MAX_DEGREE)
-    (span,) = circles.circle(degree).beziers()  # from degree 5 on, one span with positive weights
+    (span,) = circles.circle(degree, exact=True).beziers()  # from degree 5 on, one span with positive weights
     return span
 
 
@@ -170,11 +185,12 @@ def placed(shape: Any, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)) -> Any:
 
 
 def _segment(a: tuple[float, float], b: tuple[float, float]) -> RationalBezier:
-    return RationalBezier([list(a), list(b)])
+    """The straight segment from ``a`` to ``b``, with exact rows (the binary values of the sizes)."""
+    return RationalBezier([[_exact(v) for v in a], [_exact(v) for v in b]])
 
 
 def cylinder(
-    radius: float, height: float, *, degree: int = 6, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+    radius: float, height: float, *, degree: int = DEFAULT_DEGREE, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
 ) -> Any:
     """A cylinder about z of ``radius`` and ``height`` (base at z = 0)."""
     r, h = positive_float("radius", radius), positive_float("height", height)
@@ -195,7 +211,14 @@ def cylinder(
 
 
 def cone(
-    radius1: float, radius2: float, height: float, *, degree: int = 6, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+    radius1: float,
+    radius2: float,
+    height: float,
+    *,
+    degree: int = DEFAULT_DEGREE,
+    nurbs: bool = False,
+    center: Any = (0, 0, 0),
+    normal: Any = (0, 0, 1),
 ) -> Any:
     """A (truncated) cone about z: radius ``radius1`` at z = 0, ``radius2`` (>= 0) at z = ``height``."""
     r1, h = positive_float("radius1", radius1), positive_float("height", height)
@@ -222,14 +245,23 @@ def cone(
 
 
 def sphere(
-    radius: float, *, profile_degree: int = 3, degree: int = 5, nurbs: bool = False, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)
+    radius: float,
+    *,
+    profile_degree: int = DEFAULT_DEGREE,
+    degree: int = DEFAULT_DEGREE,
+    nurbs: bool = False,
+    center: Any = (0, 0, 0),
+    normal: Any = (0, 0, 1),
 ) -> Any:
-    """A sphere about the origin: the cubic semicircle (or a higher-degree one) revolved about z."""
+    """A sphere about the origin: a semicircle of ``profile_degree`` (default 8; 3: the talk's cubic semicircle) revolved about z."""
     r = positive_float("radius", radius)
     profile_degree = integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE)
     if profile_degree < 3:
         raise ParameterRangeError("profile_degree must be >= 3: a quadratic arc cannot span 180 degrees with positive weights")
-    meridian = circles.arc(math.pi, profile_degree).scale(r)  # from (0, -r) through (r, 0) to (0, r)
+    import sympy
+
+    # from (0, -r) through (r, 0) to (0, r); exact rows, so the poles on the axis are exactly 0
+    meridian = circles.arc(sympy.pi, profile_degree, exact=True).scale(_exact(r))
     if not nurbs:
         from rbcad.kernel.bspline import RationalBSpline
 
@@ -244,8 +276,8 @@ def torus(
     major_radius: float,
     minor_radius: float,
     *,
-    profile_degree: int = 6,
-    degree: int = 6,
+    profile_degree: int = DEFAULT_DEGREE,
+    degree: int = DEFAULT_DEGREE,
     nurbs: bool = False,
     center: Any = (0, 0, 0),
     normal: Any = (0, 0, 1),
@@ -254,7 +286,7 @@ def torus(
     big, small = positive_float("major_radius", major_radius), positive_float("minor_radius", minor_radius)
     if small >= big:
         raise ParameterRangeError(f"minor_radius must be < major_radius for a ring torus, got {small!r} >= {big!r}")
-    tube = circles.circle(integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE), radius=small, center=(big, 0))
+    tube = _circle(profile_degree, small, (big, 0.0)) if not nurbs else _exact_circle(profile_degree, small, (big, 0.0))
     if not nurbs:
         face = planar_face(tube.place((0, 0, 0), (0, -1, 0), (1, 0, 0)))
         return placed(check_solid(_revolve_face(face)), center, normal)
@@ -266,7 +298,7 @@ def torus(
 
 
 # ------------------------------------------------------------------ everyday parts
-def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree: int = 6) -> Any:
+def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree: int = DEFAULT_DEGREE) -> Any:
     """A flat washer: the annulus between two rbcad circles, extruded along z."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
     from OCP.gp import gp_Vec
@@ -283,7 +315,7 @@ def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree
     return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
 
 
-def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: float | None = None, degree: int = 6) -> Any:
+def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: float | None = None, degree: int = DEFAULT_DEGREE) -> Any:
     """A pipe elbow: a torus segment of ``angle`` degrees (a tube of ``pipe_radius`` bent at ``bend_radius``).
 
     With ``wall`` (thickness, < ``pipe_radius``), a hollow elbow.
@@ -300,13 +332,21 @@ def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: 
         thickness = positive_float("wall", wall)
         if thickness >= small:
             raise ParameterRangeError(f"wall must be < pipe_radius, got {thickness!r} >= {small!r}")
-        holes = [circles.circle(degree, radius=small - thickness, center=(big, 0)).place(*frame)]
-    face = planar_face(circles.circle(degree, radius=small, center=(big, 0)).place(*frame), holes)
+        holes = [_circle(degree, small - thickness, (big, 0.0)).place(*frame)]
+    face = planar_face(_circle(degree, small, (big, 0.0)).place(*frame), holes)
     return check_solid(_revolve_face(face, math.radians(sweep)))
 
 
 def plate_with_holes(
-    length: float, width: float, thickness: float, hole_radius: float, rows: int, columns: int, *, degree: int = 6, native: bool = False
+    length: float,
+    width: float,
+    thickness: float,
+    hole_radius: float,
+    rows: int,
+    columns: int,
+    *,
+    degree: int = DEFAULT_DEGREE,
+    native: bool = False,
 ) -> Any:
     """A rectangular plate (corner at the origin) with a ``rows`` x ``columns`` grid of round holes.
 

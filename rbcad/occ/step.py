@@ -24,7 +24,7 @@ from rbcad._files import atomic_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
 from rbcad.occ.shapes import unwrap
 
-__all__ = ["export_step", "import_step", "StepShape", "SCHEMAS", "FULL_PRECISION_FORMAT"]
+__all__ = ["export_step", "import_step", "StepShape", "SCHEMAS", "FULL_PRECISION_FORMAT", "loops_in_parameter_order"]
 
 #: rbcad schema names -> OpenCascade's ``write.step.schema`` values.
 SCHEMAS = {"AP203": "AP203", "AP214": "AP214IS", "AP242": "AP242DIS"}
@@ -55,8 +55,49 @@ def _named(shapes: Any) -> list[tuple[str, Any]]:
     for name, shape in items:
         if not isinstance(name, str) or not name:
             raise ShapeError(f"shape names must be non-empty strings, got {name!r}")
-        out.append((name, unwrap(shape)))
+        out.append((name, loops_in_parameter_order(unwrap(shape))))
     return out
+
+
+def loops_in_parameter_order(shape: Any, tolerance: float = 1e-7) -> Any:
+    """``shape`` with every face's wires ordered so that each edge's pcurve starts where the previous one ends.
+
+    OpenCascade's STEP writer (``TopoDSToStep_MakeStepWire``) writes a wire whose
+    non-degenerate edges read as one seam back and forth as a ``VERTEX_LOOP`` (right for a
+    complete sphere, the CAX-IF practice).  ``BRepPrimAPI_MakeRevol`` stores the wire of a
+    revolved closed profile (a torus) as ``E1, E1', E2', E2`` — closed in 3-D, not in the face's
+    parameter plane — which the writer takes for one seam: the torus face is written without
+    its edges (Euler–Poincaré of a sphere).  Reordering by the pcurves
+    (``ShapeAnalysis_WireOrder`` in 2-D) writes both seams.  The shape is the same; only the
+    order of the edges in the wires changes.
+    """
+    from OCP.BRepTools import BRepTools_ReShape
+    from OCP.ShapeAnalysis import ShapeAnalysis_Wire, ShapeAnalysis_WireOrder
+    from OCP.ShapeFix import ShapeFix_Wire
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_WIRE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_face, topods_wire
+
+    reshape = BRepTools_ReShape()
+    changed = False
+    faces = TopExp_Explorer(shape, TopAbs_FACE)
+    while faces.More():
+        face = topods_face(faces.Current())
+        wires = TopExp_Explorer(face, TopAbs_WIRE)
+        while wires.More():
+            wire = topods_wire(wires.Current())
+            analysis = ShapeAnalysis_Wire(wire, face, tolerance)
+            if analysis.CheckOrder(True, False):  # out of order in the parameter plane
+                order = ShapeAnalysis_WireOrder(False, tolerance)
+                analysis.CheckOrder(order, True, False)
+                fixer = ShapeFix_Wire(wire, face, tolerance)
+                if fixer.FixReorder(order):
+                    reshape.Replace(wire, fixer.Wire())
+                    changed = True
+            wires.Next()
+        faces.Next()
+    return reshape.Apply(shape) if changed else shape
 
 
 class _Quiet:
