@@ -133,26 +133,16 @@ def test_build123d_solids_against_build123d_primitives():
 FLANGE_VOLUME = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
 
 
-def _flange_builder(disc):
-    from build123d import PolarLocations
-
-    with BuildPart() as flange:
-        with BuildSketch():
-            disc(50)
-            with PolarLocations(35, 6):
-                disc(5, mode=Mode.SUBTRACT)
-            disc(15, mode=Mode.SUBTRACT)
-        extrude(amount=10)
-    return flange.part
-
-
 def test_flange_of_default_rational_discs_has_opencascades_volume_right():
-    """The issue's bound: part.volume (BRepGProp, no eps) within 1e-12 of the exact volume, as the native twin."""
-    from build123d import Circle
+    """The issue's bound: part.volume (BRepGProp, no eps) within 1e-12 of the exact volume, as the native twin
+    (the flange of examples/build123d_parts.py: RationalDisc against build123d's Circle)."""
+    import sys
+    from pathlib import Path
 
-    from rbcad.build123d import RationalDisc
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
+    import build123d_parts as parts
 
-    part, twin = _flange_builder(RationalDisc), _flange_builder(Circle)
+    part, twin = parts.flange(), parts.flange(native=True)
     assert part.is_valid and len(part.faces()) == len(twin.faces()) == 10
     assert abs(part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
     assert abs(part.area - twin.area) / twin.area <= 1e-12
@@ -227,3 +217,20 @@ def test_representation_keyword_errors():
         RationalCircle(1, representation="per-span")
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         RationalDisc(-1)
+
+
+def test_circle_radius_selects_rational_and_native_circles():
+    """build123d's Edge.radius (and so SortBy.RADIUS) knows native circles only: on an rbcad edge it raises
+    ValueError (pinned); rbcad.build123d.circle_radius works on both, as a sort_by/filter_by key."""
+    from build123d import Axis, Circle, Edge, SortBy
+
+    from rbcad.build123d import RationalDisc, circle_radius
+
+    part = extrude(RationalDisc(50) - RationalDisc(15), 10)
+    top = part.edges().group_by(Axis.Z)[-1]
+    with pytest.raises(ValueError, match="could not be reduced to a circle"):
+        top.sort_by(SortBy.RADIUS)
+    assert [round(circle_radius(e), 12) for e in top.sort_by(lambda e: circle_radius(e, 0.0))] == [15.0, 50.0]
+    assert circle_radius(Circle(7).edges()[0]) == pytest.approx(7, rel=1e-15)
+    assert circle_radius(RationalArc((0, 0), 3, 0, 120).edges()[0]) == pytest.approx(3, rel=1e-12)
+    assert circle_radius(Edge.make_line((0, 0), (1, 0)), "no circle") == "no circle"

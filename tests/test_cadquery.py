@@ -99,3 +99,12 @@ def test_workplane_rational_circle_for_construction_and_errors():
         cq.Workplane().rationalCircle(0)
     with pytest.raises(ParameterRangeError, match="representation must be one of"):
         cq.Workplane().rationalCircle(1, representation="fast")
+
+
+def test_circle_radius_selects_rational_and_native_circles():
+    from rbcad.cadquery import circle_radius
+
+    part = cq.Workplane().rationalCircle(50).extrude(10).faces(">Z").workplane().circle(15).cutBlind(-10)
+    radii = sorted(round(circle_radius(e, 0.0), 12) for e in part.faces(">Z").edges().vals())
+    assert radii == [15.0, 50.0]
+    assert circle_radius(cq.Edge.makeLine(cq.Vector(0, 0, 0), cq.Vector(1, 0, 0))) is None

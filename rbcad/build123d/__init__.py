@@ -7,8 +7,10 @@ wires, faces, ``RationalCircle``, ``RationalArc``, ``RationalDisc``) and
 
 from rbcad.build123d import solids
 from rbcad.build123d.curves import RationalArc, RationalCircle, RationalDisc, arc_curve, circle_curve, to_edge, to_edges, to_face, to_wire
+from rbcad.occ.curves import circle_radius
 
 __all__ = [
+    "circle_radius",
     "to_edge",
     "to_edges",
     "to_wire",

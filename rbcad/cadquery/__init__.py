@@ -8,7 +8,9 @@ this package registers ``cq.Workplane.rationalCircle``).
 from rbcad.cadquery import workplane
 from rbcad.cadquery.curves import arc_curve, arc_edge, circle_curve, circle_edge, to_edge, to_edges, to_face, to_wire
 from rbcad.cadquery.solids import solid
+from rbcad.occ.curves import circle_radius
 
 workplane.register()
 
-__all__ = ["to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge", "circle_curve", "arc_curve"]
+
+__all__ = ["circle_radius", "to_edge", "to_edges", "to_wire", "to_face", "solid", "circle_edge", "arc_edge", "circle_curve", "arc_curve"]

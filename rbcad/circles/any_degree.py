@@ -2,6 +2,7 @@ r"""Circles and arcs of any degree 2..12, with stored speed-optimal parametrizat
 
 from __future__ import annotations
 
+import functools
 from fractions import Fraction
 from typing import Any
 
@@ -90,13 +91,20 @@ def circle(
     if parametrization not in ("optimal", "elevated"):
         raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
     if n <= 3:
-        k = integer("pieces", 4 if pieces is None else pieces, 3)
-        spline = quadratic_circle(k, exact=exact)
+        integer("pieces", 4 if pieces is None else pieces, 3)
+    elif pieces not in (None, 1):
+        raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {pieces!r}")
+    return sized(_unit_circle(n, parametrization, pieces, bool(exact)), radius, center)
+
+
+@functools.lru_cache(maxsize=128)
+def _unit_circle(n: int, parametrization: str, pieces: int | None, exact: bool) -> RationalBezier | RationalBSpline:
+    """The unit circle of :func:`circle`, built once per argument set (curves are immutable)."""
+    if n <= 3:
+        spline = quadratic_circle(4 if pieces is None else pieces, exact=exact)
         if n == 3:
             spline = RationalBSpline.from_beziers([piece.elevate() for piece in spline.beziers()], spline.breakpoints()[0])
-        return sized(spline, radius, center)
-    if pieces not in (None, 1):
-        raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {pieces!r}")
+        return spline
     if parametrization == "elevated":
         base = quartic_circle(0, Fraction(1, 3)) if exact else quartic_circle()
         curve = base.elevate(n - 4)
@@ -110,7 +118,7 @@ def circle(
         curve = curve_from_polynomials(nn, dd, full=True).elevate(n - even)
     if n >= 5:
         _check_positive(curve, f"circle(degree={n})", "this is a bug: degree >= 5 circles have positive weights")
-    return sized(curve, radius, center)
+    return curve
 
 
 def arc(

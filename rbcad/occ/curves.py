@@ -18,14 +18,16 @@ import numpy as np
 
 from rbcad._hazmat.bspline import distinct
 from rbcad._hazmat.exact import to_float_array
+from rbcad.analysis.recognize import classify_circle
+from rbcad.constants import CHECK_TOLERANCE
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve, float_domain
-from rbcad.kernel.refine import positive_weights
+from rbcad.kernel.refine import positive_weights, trimmed
 from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, measurable, one_edge
 
-__all__ = ["to_geom", "from_geom", "to_topods_edge", "curve_of_edge"]
+__all__ = ["to_geom", "from_geom", "to_topods_edge", "curve_of_edge", "spline_of_edge", "circle_radius"]
 
 
 def _canonical_periodic(spline: RationalBSpline) -> tuple[np.ndarray, np.ndarray]:
@@ -182,3 +184,36 @@ def curve_of_edge(edge: Any) -> tuple[Any, float, float]:
         raise OpenCascadeError("the edge has no 3-D curve")
     first, last = range_of(shape)
     return curve, float(first), float(last)
+
+
+def spline_of_edge(edge: Any) -> RationalBSpline | None:
+    """The part of a B-spline edge's 3-D curve that the edge uses, as a :class:`RationalBSpline` (else ``None``)."""
+    from OCP.Geom import Geom_BSplineCurve
+
+    geom, first, last = curve_of_edge(edge)
+    if not isinstance(geom, Geom_BSplineCurve):
+        return None
+    spline = from_geom(geom)
+    lo, hi = (float(v) for v in spline.domain)
+    return trimmed(spline, first, last) if first > lo or last < hi else spline
+
+
+def circle_radius(edge: Any, default: Any = None, tol: float = CHECK_TOLERANCE) -> Any:
+    """The radius of an edge that is a circle or an arc — native (``Geom_Circle``) or an exact rational B-spline.
+
+    build123d's ``Edge.radius`` / ``SortBy.RADIUS`` and CadQuery's ``RadiusNthSelector`` know native
+    circles only (a B-spline edge raises there); this works for both, e.g.
+    ``edges.sort_by(lambda e: circle_radius(e, 0.0))``.  Edges that are no circle (within the relative
+    ``tol``, :mod:`rbcad.analysis.recognize`) give ``default``.
+    """
+    from OCP.Geom import Geom_Circle
+
+    shape = getattr(edge, "wrapped", edge)
+    geom, _, _ = curve_of_edge(shape)
+    if isinstance(geom, Geom_Circle):
+        return float(geom.Radius())
+    spline = spline_of_edge(shape)
+    if spline is None:
+        return default
+    fit = classify_circle(spline, tol)
+    return fit.radius if fit.status == "exact" else default

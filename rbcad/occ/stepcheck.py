@@ -15,9 +15,8 @@ from typing import Any
 
 from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
-from rbcad.kernel.refine import trimmed
 from rbcad.occ._compat import topods_face
-from rbcad.occ.curves import curve_of_edge, from_geom
+from rbcad.occ.curves import curve_of_edge, spline_of_edge
 from rbcad.occ.steptext import length_unit, rational_curve_dimensions
 
 __all__ = ["inspect_step"]
@@ -67,7 +66,7 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         seen_edges.extend(_distinct(item.shape, TopAbs_EDGE, topods_edge))
     for edge in seen_edges:
         try:
-            geom, first, last = curve_of_edge(edge)
+            geom, _, _ = curve_of_edge(edge)
         except Exception:
             continue
         if isinstance(geom, Geom_Circle):
@@ -77,10 +76,8 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         if not (isinstance(geom, Geom_BSplineCurve) and geom.IsRational()):
             other_curves += 1
             continue
-        spline = from_geom(geom)
-        lo, hi = (float(v) for v in spline.domain)
-        if first > lo or last < hi:  # the edge uses part of the curve
-            spline = trimmed(spline, first, last)
+        spline = spline_of_edge(edge)
+        assert spline is not None
         fit = classify_circle(spline, tol)
         entry = fit.as_dict()
         entry["degree"] = spline.degree

@@ -1,0 +1,103 @@
+#!/usr/bin/env python
+"""Section 7 of benchmarks/RESULTS.md: real build123d parts from rbcad circles beside their native twins.
+
+For the four parts of ``examples/build123d_parts.py`` (median of ``--repeat`` runs, milliseconds):
+
+* **build** — the part as a user builds it (sketch, extrude/revolve, the boolean cuts of the holes);
+* **boolean** — one more cut on the finished part, a box through the rim (faces on rbcad curves meet a box);
+* **fillet** — ``fillet`` of radius 2 on the longest top edge (the flange's rim; where the part has one);
+* **STEP** — the size of the full-precision STEP file (``rbcad.occ.step.export_step``, 17 digits, both).
+
+Each as rbcad / native and their ratio; the targets are build <= 1.5x and STEP <= 2x.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
+
+import build123d_parts as parts
+from bench_solids import STAMP, median_time
+from build123d import Axis, Box, Pos, SortBy, fillet
+
+from rbcad.occ.step import export_step
+
+PARTS = ["flange", "slot_plate", "pulley", "bent_pipe"]
+
+
+def median_ms(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
+    seconds, result = median_time(function, repeat)
+    return 1000 * seconds, result
+
+
+def _cut(part: Any) -> Any:
+    box = part.bounding_box()
+    return part - Pos(box.max.X, 0, (box.min.Z + box.max.Z) / 2) * Box(10, 10, 4 * (box.max.Z - box.min.Z + 1))
+
+
+def _fillet(part: Any) -> Any:
+    return fillet(part.edges().group_by(Axis.Z)[-1].sort_by(SortBy.LENGTH)[-1], 2.0)
+
+
+def measure(name: str, native: bool, repeat: int, folder: Path) -> dict[str, float]:
+    make = getattr(parts, name)
+    build, part = median_ms(lambda: make(native=native), repeat)
+    boolean, _ = median_ms(lambda: _cut(part), repeat)
+    try:
+        fillet_ms, _ = median_ms(lambda: _fillet(part), repeat)
+    except Exception:  # the pipe's top edges are not filletable with radius 2
+        fillet_ms = float("nan")
+    path = export_step({name: part}, folder / f"{name}-{'native' if native else 'rbcad'}.step", timestamp=STAMP)
+    return {"build": build, "boolean": boolean, "fillet": fillet_ms, "step": path.stat().st_size / 1024}
+
+
+def table(repeat: int) -> list[str]:
+    lines = [
+        "## 7. Real parts beside their native twins (build123d)",
+        "",
+        "`examples/build123d_parts.py`, built with rbcad circles (default degree 8, representation `measurable`) and",
+        f"with build123d's own circles; medians of {repeat} runs in ms, STEP in KiB (both written by rbcad's 17-digit",
+        "writer). Ratio = rbcad / native; targets: build <= 1.5x, STEP <= 2x. The volumes agree to 1e-12 (fillets",
+        "and the shell: 1e-8, OpenCascade's approximation), asserted by tests/test_parts.py.",
+        "",
+        "| part | build rbcad / native (ratio) | boolean (ratio) | fillet (ratio) | STEP KiB (ratio) |",
+        "|---|---|---|---|---|",
+    ]
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for name in PARTS:
+            ours, twin = measure(name, False, repeat, folder), measure(name, True, repeat, folder)
+
+            def cell(key: str, unit: str = "", digits: int = 1) -> str:
+                a, b = ours[key], twin[key]
+                if a != a or b != b:  # nan: not applicable
+                    return "—"
+                return f"{a:.{digits}f} / {b:.{digits}f}{unit} ({a / b:.2f}x)"
+
+            lines.append(f"| {name} | {cell('build')} | {cell('boolean')} | {cell('fillet')} | {cell('step', digits=1)} |")
+    lines += [
+        "",
+        "Where rbcad is behind: a B-spline circle is a B_SPLINE_CURVE_WITH_KNOTS of 10 poles in STEP where a native",
+        "circle is one CIRCLE entity, and its lateral faces are surfaces of linear extrusion or revolution over that",
+        "curve (not CYLINDRICAL_SURFACE), which booleans and fillets intersect numerically instead of analytically.",
+        "",
+    ]
+    return lines
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print("\n".join(table(args.repeat)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
