@@ -8,6 +8,10 @@
   "near-circle".
 * :data:`CHECK_SCHEMA_VERSION` — version of the JSON document of
   ``rbcad check --json`` (schema in :mod:`rbcad.cli.main`).
+* :data:`CHECK_TIMEOUT`, :data:`CHECK_MEMORY_MB` — the wall-clock limit (s) and the address-space limit
+  (MiB) of the child process that reads one file for ``rbcad check``: OpenCascade's reader can hang on a
+  hostile number (``5.E999``) or grow without bound; reading and classifying the CAx-IF sample takes
+  1.1 s and 280 MB resident (700 MB of address space, mostly OpenCascade's libraries).
 * :data:`SOLID_KINDS` — the solids ``rbcad build --solid`` makes.
 * :data:`DEFAULT_DEGREE` — the degree of a circle or arc when none is asked
   (build123d and CadQuery objects, ``rbcad build circle``): 8, the lowest degree
@@ -18,10 +22,20 @@
 
 from __future__ import annotations
 
-__all__ = ["CHECK_TOLERANCE", "NEAR_TOLERANCE", "CHECK_SCHEMA_VERSION", "SOLID_KINDS", "DEFAULT_DEGREE"]
+__all__ = [
+    "CHECK_TOLERANCE",
+    "NEAR_TOLERANCE",
+    "CHECK_SCHEMA_VERSION",
+    "CHECK_TIMEOUT",
+    "CHECK_MEMORY_MB",
+    "SOLID_KINDS",
+    "DEFAULT_DEGREE",
+]
 
 CHECK_TOLERANCE = 1e-9
 NEAR_TOLERANCE = 1e-3
 CHECK_SCHEMA_VERSION = 1
+CHECK_TIMEOUT = 300.0
+CHECK_MEMORY_MB = 2048
 SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")
 DEFAULT_DEGREE = 8

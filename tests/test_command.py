@@ -186,3 +186,58 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
 def test_every_subcommand_has_help(command):
     out = rbcad(command, "--help")
     assert out.returncode == 0 and "usage: rbcad" in out.stdout
+
+
+# ------------------------------------------------------------ hostile files (issue: check survives them)
+def _hostile(tmp_path, kind):
+    """A copy of the CAx-IF sample with one number pushed to an extreme."""
+    import re
+
+    text = (SAMPLES / "as1-oc-214.stp").read_text()
+    if kind.startswith("weight"):
+        match = re.search(r"RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", text)
+        weights = match.group(1).split(",")
+        weights[1] = {"weight-1e300": "1.E300", "weight-1e8": "1.E8", "weight-0": "0."}[kind]
+        text = text[: match.start(1)] + ",".join(weights) + text[match.end(1) :]
+    else:
+        match = re.search(r"CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text)
+        text = text[: match.start(1)] + "1.E400" + text[match.end(1) :]
+    path = tmp_path / f"{kind}.stp"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
+def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path):
+    """A weight of 1e300 used to give 'exact' (every sample on one pole); 1e8 made the child grow to 24 GB (a full
+    N x N SVD).  Now: not exact, and the whole check fits in 1 GiB of address space."""
+    for kind in ("weight-1e300", "weight-1e8"):
+        out = rbcad("check", "--json", "--memory", "1024", _hostile(tmp_path, kind))
+        assert out.returncode == 0, out.stderr
+        summary = json.loads(out.stdout)["files"][0]["summary"]
+        assert summary["exact"] == 27 and summary["near"] + summary["not_circle"] == 1
+        assert rbcad("check", "--strict", _hostile(tmp_path, kind)).returncode == 1
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
+def test_nothing_is_dropped_silently(tmp_path):
+    """A weight of 0 makes OpenCascade's reader drop two edges; a coordinate of 1e400 makes 56 curves unreadable:
+    both are counted and explained (text and JSON), and --strict fails."""
+    for kind, count in (("weight-0", 1), ("point-1e400", 56)):
+        path = _hostile(tmp_path, kind)
+        data = json.loads(rbcad("check", "--json", path).stdout)["files"][0]
+        assert data["summary"]["unreadable"] == count == len(data["unreadable"])
+        assert all(problem["reason"] for problem in data["unreadable"])
+        text = rbcad("check", path)
+        assert text.returncode == 0 and "could not read or classify" in text.stdout
+        assert rbcad("check", "--strict", path).returncode == 1
+    ok = json.loads(rbcad("check", "--json", SAMPLES / "as1-oc-214.stp").stdout)["files"][0]
+    assert ok["summary"]["unreadable"] == 0 and ok["unreadable"] == []
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
+def test_check_limits_are_one_line_errors():
+    sample = SAMPLES / "as1-oc-214.stp"
+    assert_bad_input(rbcad("check", "--timeout", "0.05", sample), "took longer than --timeout 0.05 s")
+    assert_bad_input(rbcad("check", "--timeout", "-1", sample), "--timeout must be > 0")
+    assert_bad_input(rbcad("check", "--memory", "10", sample), "--memory must lie in [1024, 1048576]")

@@ -43,6 +43,50 @@ class CircleFit:
         return asdict(self)
 
 
+def _certified(curve: Any, center: np.ndarray, radius: float, normal: np.ndarray, tol: float) -> bool:
+    r"""The check independent of the samples: the Bernstein coefficients :math:`c_k` of :math:`|\tilde X - cW|^2 - r^2W^2`
+    (and :math:`n\cdot(\tilde X - cW)` in 3-D) of every Bézier piece, each against the sum of the absolute values
+    of its own terms, are below ``10 * tol``.
+
+    Judging each coefficient by its own terms (not by the largest one) is what catches extreme weights: with a
+    weight of 1e300 every sample sits on one pole, the fit is perfect, and the coefficients that betray the
+    curve are 1e-300 of the largest — but of the order of their own terms.  Rows are first divided by their
+    largest entry (the same curve), so nothing overflows.  The fitted centre and radius are known only to
+    ``delta = tol * radius``; that uncertainty is part of each coefficient's scale.
+    """
+    from rbcad._hazmat import bernstein as _bernstein
+
+    d = curve.dim
+    c = np.asarray(center, dtype=float)[:d]
+    n = np.asarray(normal, dtype=float)
+    for piece in curve.beziers():
+        rows = np.asarray(piece.float_homogeneous, dtype=float)
+        top = float(np.max(np.abs(rows)))
+        if not np.isfinite(top) or top == 0:
+            return False
+        rows = rows / top
+        w = rows[:, -1:]
+        rel = rows[:, :-1] - w * c
+        delta = tol * radius
+        size = np.abs(rows[:, :-1]) + np.abs(w) * np.abs(c)
+        loose = size + np.abs(w) * delta  # the centre known to delta
+        ww = _bernstein.product(np.abs(w), np.abs(w))[:, 0]
+        scale = _bernstein.product(size, size).sum(axis=1) + radius * radius * ww
+        # what the fit's uncertainty alone can leave in each coefficient
+        slack = _bernstein.product(loose, loose).sum(axis=1) + (radius + delta) ** 2 * ww - scale
+        checks = [
+            (_bernstein.product(rel, rel).sum(axis=1) - radius * radius * _bernstein.product(w, w)[:, 0], 10 * tol * scale + 10 * slack)
+        ]
+        if d == 3:
+            checks.append((rel @ n, 10 * tol * np.linalg.norm(loose, axis=1)))
+        for values, allowed in checks:
+            if not (np.all(np.isfinite(values)) and np.all(np.isfinite(allowed))):
+                return False
+            if np.any(np.abs(values) > allowed):
+                return False
+    return True
+
+
 def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = NEAR_TOLERANCE, per_span: int = 64) -> CircleFit:
     """Fit a circle to ``curve`` (2-D or 3-D RationalBezier / RationalBSpline) and classify it."""
     lo, hi = float_domain(curve)
@@ -56,7 +100,7 @@ def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = 
     extent = float(np.max(np.linalg.norm(points - centroid, axis=1)))
     if not np.isfinite(extent) or extent == 0:
         return CircleFit("not_circle", None, None, None, None, math.inf)
-    _, _, vt = np.linalg.svd(points - centroid)
+    _, _, vt = np.linalg.svd(points - centroid, full_matrices=False)  # thin: O(N) memory in the samples
     normal = vt[2]
     x_axis, y_axis = vt[0], vt[1]
     local = (points - centroid) @ np.c_[x_axis, y_axis]
@@ -81,6 +125,8 @@ def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = 
     if angles[-1] < angles[0]:
         normal = -normal
     status = "exact" if deviation <= tol else ("near" if deviation <= near_tol else "not_circle")
+    if status == "exact" and not _certified(curve, center, radius, normal, tol):
+        status = "near" if deviation <= near_tol else "not_circle"
     if status == "not_circle":
         return CircleFit(status, None, None, None, None, deviation)
     clean = tuple(float(v) + 0.0 for v in normal)

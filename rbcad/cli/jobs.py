@@ -26,7 +26,7 @@ from rbcad import analysis
 from rbcad._files import atomic_write
 from rbcad._validate import positive_float
 from rbcad.circles import registry
-from rbcad.constants import SOLID_KINDS
+from rbcad.constants import CHECK_MEMORY_MB, CHECK_TIMEOUT, SOLID_KINDS
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, one_edge
 
@@ -303,8 +303,13 @@ def _is_semicircle(curve: Any) -> bool:
     return bool(np.linalg.norm(ends[0] + ends[1]) <= 1e-12)
 
 
-def check_file(path: str | Path, tol: float) -> dict[str, Any]:
-    """Inspect one STEP file in a child process; a StepError for anything that is not a readable STEP file."""
+def check_file(path: str | Path, tol: float, timeout: float = CHECK_TIMEOUT, memory_mb: int = CHECK_MEMORY_MB) -> dict[str, Any]:
+    """Inspect one STEP file in a child process; a StepError for anything that is not a readable STEP file.
+
+    The child gets ``timeout`` seconds of wall-clock time and ``memory_mb`` MiB of address space
+    (:data:`rbcad.constants.CHECK_TIMEOUT`, :data:`~rbcad.constants.CHECK_MEMORY_MB`): a file that makes
+    OpenCascade's reader hang or grow is a one-line error naming the file and the limit, never a hung batch.
+    """
     source = Path(path)
     if source.is_dir():
         raise StepError(f"{source}: is a folder, not a STEP file")
@@ -330,11 +335,28 @@ def check_file(path: str | Path, tol: float) -> dict[str, Any]:
     code = (
         "import json, sys\nfrom rbcad.occ.stepcheck import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"
     )
-    result = subprocess.run([sys.executable, "-c", code, str(source), repr(float(tol))], capture_output=True, text=True)
+
+    def limit_memory() -> None:  # in the child, before it runs
+        import resource
+
+        resource.setrlimit(resource.RLIMIT_AS, (memory_mb << 20, memory_mb << 20))
+
+    try:
+        result = subprocess.run(
+            [sys.executable, "-c", code, str(source), repr(float(tol))],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            preexec_fn=limit_memory,
+        )
+    except subprocess.TimeoutExpired:
+        raise StepError(f"{source}: reading it took longer than --timeout {timeout:g} s (OpenCascade's reader; raise --timeout)") from None
     if result.returncode != 0:
-        last = (result.stderr.strip().splitlines() or ["no message"])[-1]
+        lines = result.stderr.strip().splitlines() or ["no message"]
+        if any(sign in line for line in lines for sign in ("MemoryError", "bad_alloc", "failed to map segment", "Cannot allocate memory")):
+            raise StepError(f"{source}: reading it needs more than --memory {memory_mb} MiB (raise --memory)")
         how = f"signal {-result.returncode}" if result.returncode < 0 else f"exit {result.returncode}"
-        raise StepError(f"{source}: OpenCascade could not read it ({how}: {last})")
+        raise StepError(f"{source}: it could not be read or checked ({how}: {lines[-1]})")
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 

@@ -10,12 +10,13 @@ stderr, never a traceback).
     {"schema": "rbcad-check", "version": 1, "tolerance": REL,
      "files": [{"file": PATH, "file_unit": "INCH"|"MILLIMETRE"|..., "length_unit": "mm", "tolerance": REL,
                 "summary": {"exact": N, "near": N, "not_circle": N, "pcurves": N,
-                            "native_circles": N, "native_circle_radii": [R, ...], "other_curves": N, "bspline_surfaces": N,
+                            "native_circles": N, "native_circle_radii": [R, ...], "other_curves": N, "bspline_surfaces": N, "unreadable": N,
                             "surfaces_exact": {"cylinder": N, "cone": N, "sphere": N, "torus": N, "plane": N}},
                 "curves": [{"status": "exact"|"near"|"not_circle", "radius": R|null,
                             "center": [x, y, z]|null, "normal": [x, y, z]|null, "sweep": RAD|null,
                             "max_rel_deviation": D, "degree": P, "poles": N}, ...],
-                "surfaces": [{"rational": bool, "status": "cylinder"|"cone"|"sphere"|"torus"|"plane"|"other"}, ...]},
+                "surfaces": [{"rational": bool, "status": "cylinder"|"cone"|"sphere"|"torus"|"plane"|"other"}, ...],
+                "unreadable": [{"kind": "edge"|"rational curve"|"face", "index": I|null, "reason": TEXT}, ...]},
                ...]}
 
 Lengths are in mm whatever the file's unit (``file_unit`` says which it was);
@@ -33,7 +34,7 @@ from typing import Any
 
 from rbcad import __version__
 from rbcad._validate import positive_float
-from rbcad.constants import CHECK_SCHEMA_VERSION, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
+from rbcad.constants import CHECK_MEMORY_MB, CHECK_SCHEMA_VERSION, CHECK_TIMEOUT, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
 from rbcad.errors import RbcadError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, ONE_EDGE_REPRESENTATIONS
 
@@ -195,7 +196,10 @@ def _check(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import check_file
 
     positive_float("--tol", args.tol)
-    reports = [check_file(path, args.tol) for path in args.files]
+    timeout = positive_float("--timeout", args.timeout)
+    if not 1024 <= args.memory <= 1 << 20:
+        raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {args.memory}")
+    reports = [check_file(path, args.tol, timeout, args.memory) for path in args.files]
     if args.json:
         print(json.dumps({"schema": "rbcad-check", "version": CHECK_SCHEMA_VERSION, "tolerance": args.tol, "files": reports}, indent=1))
     else:
@@ -207,6 +211,11 @@ def _check(args: argparse.Namespace) -> int:
                 f"  rational 3-D curves: {s['exact']} exact circles, {s['near']} near-circles, {s['not_circle']} not circles; "
                 f"{s['pcurves']} rational 2-D pcurves; {s['native_circles']} native circles; {s['other_curves']} other curves"
             )
+            if s["unreadable"]:
+                print(f"  could not read or classify {s['unreadable']} entities:")
+                for problem in r["unreadable"][:10]:
+                    where = "" if problem["index"] is None else f" {problem['index']}"
+                    print(f"    {problem['kind']}{where}: {problem['reason']}")
             if s["native_circle_radii"]:
                 print("  native circle radii (mm): " + ", ".join(f"{r:.9g}" for r in s["native_circle_radii"]))
             if s["bspline_surfaces"]:
@@ -221,7 +230,7 @@ def _check(args: argparse.Namespace) -> int:
                         f"    {c['status']}: radius {c['radius']:.9g} mm at ({centre}), sweep {math.degrees(c['sweep']):.6g} deg, "
                         f"deviation {c['max_rel_deviation']:.1e}"
                     )
-    if args.strict and any(r["summary"]["near"] + r["summary"]["not_circle"] for r in reports):
+    if args.strict and any(r["summary"]["near"] + r["summary"]["not_circle"] + r["summary"]["unreadable"] for r in reports):
         return 1
     return 0
 
@@ -290,7 +299,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("files", nargs="+", metavar="FILE.step")
     p.add_argument("--json", action="store_true", help="print JSON (schema in 'rbcad.cli' docs; version 1)")
     p.add_argument("--tol", type=float, default=CHECK_TOLERANCE, metavar="REL", help=CHECK_TOL_HELP)
-    p.add_argument("--strict", action="store_true", help="exit 1 when any rational curve is not an exact circle")
+    p.add_argument(
+        "--strict", action="store_true", help="exit 1 when any rational curve is not an exact circle, or anything was unreadable"
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=CHECK_TIMEOUT,
+        metavar="SECONDS",
+        help=f"wall-clock limit for reading one file (default {CHECK_TIMEOUT:g}); the reader runs in a child process",
+    )
+    p.add_argument(
+        "--memory",
+        type=int,
+        default=CHECK_MEMORY_MB,
+        metavar="MIB",
+        help=f"address-space limit of that child in MiB (default {CHECK_MEMORY_MB}, range 1024..1048576)",
+    )
     p.set_defaults(run=_check)
 
     p = commands.add_parser(

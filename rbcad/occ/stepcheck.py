@@ -17,7 +17,7 @@ from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
 from rbcad.occ._compat import topods_face
 from rbcad.occ.curves import curve_of_edge, spline_of_edge
-from rbcad.occ.steptext import length_unit, rational_curve_dimensions
+from rbcad.occ.steptext import edge_rational_curves, length_unit, rational_curve_dimensions
 
 __all__ = ["inspect_step"]
 
@@ -64,10 +64,14 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     seen_edges: list[Any] = []
     for item in shapes:
         seen_edges.extend(_distinct(item.shape, TopAbs_EDGE, topods_edge))
-    for edge in seen_edges:
+    unreadable: list[dict[str, Any]] = []
+    for index, edge in enumerate(seen_edges):
+        if BRep_Tool.Degenerated_s(edge):  # a pole or an apex: no curve, nothing to classify
+            continue
         try:
             geom, _, _ = curve_of_edge(edge)
-        except Exception:
+        except Exception as exc:  # no 3-D curve, or OpenCascade refused it: counted, never dropped
+            unreadable.append(_problem("edge", index, exc))
             continue
         if isinstance(geom, Geom_Circle):
             native_circles += 1
@@ -76,24 +80,42 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         if not (isinstance(geom, Geom_BSplineCurve) and geom.IsRational()):
             other_curves += 1
             continue
-        spline = spline_of_edge(edge)
-        assert spline is not None
-        fit = classify_circle(spline, tol)
+        try:
+            spline = spline_of_edge(edge)
+            assert spline is not None
+            fit = classify_circle(spline, tol)
+        except Exception as exc:  # a curve rbcad cannot represent or classify: counted with its reason
+            unreadable.append(_problem("rational curve", index, exc))
+            continue
         entry = fit.as_dict()
         entry["degree"] = spline.degree
         entry["poles"] = int(geom.NbPoles())
         curves.append(entry)
-    surfaces = []
+    surfaces: list[dict[str, Any]] = []
     for item in shapes:
         for face in _distinct(item.shape, TopAbs_FACE, topods_face):
-            surface = BRep_Tool.Surface_s(face)
-            if isinstance(surface, Geom_BSplineSurface):
-                size = _face_size(face)
-                analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(tol * size)
-                kind = _surface_kind(analytic)
-                surfaces.append({"rational": bool(surface.IsURational() or surface.IsVRational()), "status": kind})
+            try:
+                surface = BRep_Tool.Surface_s(face)
+                if not isinstance(surface, Geom_BSplineSurface):
+                    continue
+                analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(tol * _face_size(face))
+            except Exception as exc:
+                unreadable.append(_problem("face", len(surfaces), exc))
+                continue
+            surfaces.append({"rational": bool(surface.IsURational() or surface.IsVRational()), "status": _surface_kind(analytic)})
     text = source.read_text(errors="replace")
     pcurves = sum(1 for d in rational_curve_dimensions(text) if d == 2)
+    in_file = len(edge_rational_curves(text))
+    reached = len(curves) + sum(1 for p in unreadable if p["kind"] == "rational curve")
+    if in_file > reached:  # OpenCascade's reader dropped edges (a weight of 0, a broken reference, ...)
+        unreadable.append(
+            {
+                "kind": "rational curve",
+                "index": None,
+                "reason": f"{in_file - reached} of the file's {in_file} rational B-spline edge curves did not reach the model "
+                "(OpenCascade's reader dropped them: a weight <= 0, a broken reference, ...)",
+            }
+        )
     summary = {
         "exact": sum(1 for c in curves if c["status"] == "exact"),
         "near": sum(1 for c in curves if c["status"] == "near"),
@@ -104,6 +126,7 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         "other_curves": other_curves,
         "bspline_surfaces": len(surfaces),
         "surfaces_exact": {k: sum(1 for s in surfaces if s["status"] == k) for k in ("cylinder", "cone", "sphere", "torus", "plane")},
+        "unreadable": len(unreadable),
     }
     return {
         "file": str(source),
@@ -113,7 +136,14 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         "summary": summary,
         "curves": curves,
         "surfaces": surfaces,
+        "unreadable": unreadable,
     }
+
+
+def _problem(kind: str, index: int, exc: BaseException) -> dict[str, Any]:
+    """One entity that could not be read or classified: what, which (its index among the file's distinct ones), why."""
+    message = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return {"kind": kind, "index": index, "reason": f"{type(exc).__name__}: {message}"[:300]}
 
 
 def _face_size(face: Any) -> float:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["entities", "length_unit", "rational_curve_dimensions"]
+__all__ = ["entities", "length_unit", "rational_curve_dimensions", "edge_rational_curves"]
 
 _ENTITY = re.compile(r"#(\d+)\s*=\s*(.*?);\s*(?=#\d+\s*=|ENDSEC)", re.S)
 
@@ -52,3 +52,23 @@ def rational_curve_dimensions(text: str) -> list[int]:
         if coordinates:
             dims.append(len([c for c in coordinates.group(1).split(",") if c.strip()]))
     return dims
+
+
+def edge_rational_curves(text: str) -> set[int]:
+    """The ``#id`` of every rational B-spline curve that is the 3-D curve of an ``EDGE_CURVE`` (directly or
+    through a ``SURFACE_CURVE`` / ``SEAM_CURVE``): what ``rbcad check`` must classify, one each."""
+    table = entities(text)
+    found = set()
+    for body in table.values():
+        edge = re.match(r"EDGE_CURVE\s*\(\s*'[^']*'\s*,\s*#\d+\s*,\s*#\d+\s*,\s*#(\d+)", body)
+        if not edge:
+            continue
+        ref = int(edge.group(1))
+        curve = table.get(ref, "")
+        wrapped = re.match(r"(?:SURFACE_CURVE|SEAM_CURVE)\s*\(\s*'[^']*'\s*,\s*#(\d+)", curve)
+        if wrapped:
+            ref = int(wrapped.group(1))
+            curve = table.get(ref, "")
+        if "RATIONAL_B_SPLINE_CURVE" in curve:
+            found.add(ref)
+    return found

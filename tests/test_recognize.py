@@ -1,0 +1,68 @@
+"""Circle recognition (rbcad.analysis.recognize): exact circles are 'exact', anything else never is.
+
+"exact" needs both the sampled deviation and a check independent of the samples: the Bernstein coefficients
+of |X~ - cW|^2 - r^2 W^2, each judged against its own terms (so extreme weights cannot hide a piece whose
+samples all sit on one pole).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from rbcad import RationalBezier, circles
+from rbcad.analysis.recognize import classify_circle
+from rbcad.circles import registry
+
+
+@pytest.mark.parametrize("name", registry.CONSTRUCTIONS)
+def test_every_construction_is_exact(name):
+    assert classify_circle(registry.CONSTRUCTIONS[name].build()).status == "exact"
+
+
+@pytest.mark.parametrize("degree", range(2, 13))
+def test_placed_circles_are_exact_with_their_radius(degree):
+    curve = circles.circle(degree, radius=7.5, center=(1e3, -2e3)).place((0, 0, 5), (0, 1, 1), (1, 0, 0))
+    fit = classify_circle(curve)
+    assert fit.status == "exact" and fit.radius == pytest.approx(7.5, rel=1e-12)
+
+
+@pytest.mark.parametrize("weight", [1e300, 1e100, 1e8, 1e-8, 1e-100, 1e-300])
+def test_extreme_weights_are_never_exact(weight):
+    """A weight of 1e300 puts every interior sample on one pole: the fit is perfect (deviation 5e-16) but the
+    curve is no circle; it was reported 'exact' before the independent check."""
+    arc = circles.quadratic_arc(np.pi / 2)
+    assert classify_circle(RationalBezier(arc.points, [1, weight, 1])).status != "exact"
+    cubic = circles.cubic_arc(np.pi)
+    assert classify_circle(RationalBezier(cubic.points, [1, weight, 1 / 3, 1])).status != "exact"
+
+
+def test_many_samples_stay_linear_in_memory():
+    """A thin SVD: 10^5 samples fit in a few MB (the full one needed N x N, 24 GB for a real file)."""
+    spline = circles.quadratic_circle(1000)
+    fit = classify_circle(spline, per_span=100)
+    assert fit.status == "exact"
+
+
+@given(
+    degree=st.integers(2, 12),
+    row=st.integers(0, 64),
+    relative=st.floats(1e-7, 1e-2),
+    sign=st.sampled_from([-1.0, 1.0]),
+)
+def test_perturbed_circles_are_never_exact(degree, row, relative, sign):
+    """Any weight of an exact circle moved by more than the tolerance (1e-9) makes it not exact."""
+    from rbcad import RationalBSpline
+
+    spline = circles.circle(degree).to_bspline().to_float()
+    rows = np.array(spline.homogeneous)
+    finite = np.flatnonzero(rows[:, -1] != 0)  # rows at infinity (degree 4) have no point to keep
+    i = int(finite[row % finite.size])
+    point = rows[i, :-1] / rows[i, -1]
+    rows[i, -1] *= 1 + sign * relative  # the same control point, another weight
+    rows[i, :-1] = point * rows[i, -1]
+    if i in (0, rows.shape[0] - 1):  # keep the curve closed: move both end rows alike
+        rows[0] = rows[-1] = rows[i]
+    assert classify_circle(RationalBSpline(spline.degree, rows, spline.knots)).status != "exact"
