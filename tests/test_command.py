@@ -241,3 +241,23 @@ def test_check_limits_are_one_line_errors():
     assert_bad_input(rbcad("check", "--timeout", "0.05", sample), "took longer than --timeout 0.05 s")
     assert_bad_input(rbcad("check", "--timeout", "-1", sample), "--timeout must be > 0")
     assert_bad_input(rbcad("check", "--memory", "10", sample), "--memory must lie in [1024, 1048576]")
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
+def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path):
+    """Part 21 treats comments as white space and keywords case-insensitively; OpenCascade reads such files."""
+    text = (SAMPLES / "as1-oc-214.stp").read_text()
+    path = tmp_path / "commented.stp"
+    path.write_text("/* written by a tool that comments first */\n" + text.replace("END-ISO-10303-21;", "End-ISO-10303-21;"))
+    out = rbcad("check", "--json", path)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["files"][0]["summary"]["exact"] == 28
+
+
+def test_tolerance_has_a_range(tmp_path):
+    from rbcad import RationalBezier
+    from rbcad.occ.curves import to_topods_edge
+    from rbcad.occ.step import export_step
+
+    good = export_step(to_topods_edge(RationalBezier([[0, 0], [1, 1], [2, 0]], [1, 0.5, 1])), tmp_path / "g.step")
+    assert_bad_input(rbcad("check", good, "--tol", "1e10"), "--tol must be > 0 and < 0.001")

@@ -29,6 +29,7 @@ from rbcad.circles import registry
 from rbcad.constants import CHECK_MEMORY_MB, CHECK_TIMEOUT, SOLID_KINDS
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, one_edge
+from rbcad.occ.steptext import ends_as_step, starts_as_step
 
 __all__ = ["parse_param", "build", "gallery", "check_file", "SOLID_BUILDERS", "GALLERY_TIMESTAMP"]
 #: Fixed STEP header time stamp of gallery files (so a second run rewrites identical bytes).
@@ -328,9 +329,9 @@ def check_file(path: str | Path, tol: float, timeout: float = CHECK_TIMEOUT, mem
         raise StepError(f"{source}: the file is empty")
     if b"\0" in head:
         raise StepError(f"{source}: a binary file, not STEP (ISO 10303-21) text")
-    if not head.lstrip().startswith(b"ISO-10303-21"):
+    if not starts_as_step(head):
         raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
-    if b"END-ISO-10303-21" not in tail:
+    if not ends_as_step(tail):
         raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
     code = (
         "import json, sys\nfrom rbcad.occ.stepcheck import inspect_step\nprint(json.dumps(inspect_step(sys.argv[1], float(sys.argv[2]))))\n"

@@ -43,7 +43,7 @@ __all__ = ["main", "build_parser"]
 CHECK_TOL_HELP = (
     f"relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}): real exporters print 11-12 significant digits, so an "
     f"exact circle read back deviates by up to ~1e-10 of its radius; {CHECK_TOLERANCE:g} keeps a factor 10 of margin. "
-    f"Curves within {NEAR_TOLERANCE:g} are reported 'near', others 'not_circle'. See docs/check.md."
+    f"Curves within {NEAR_TOLERANCE:g} are reported 'near', others 'not_circle'; valid range (0, {NEAR_TOLERANCE:g}). See docs/check.md."
 )
 
 
@@ -195,7 +195,8 @@ def _gallery(args: argparse.Namespace) -> int:
 def _check(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import check_file
 
-    positive_float("--tol", args.tol)
+    if not 0 < args.tol < NEAR_TOLERANCE:
+        raise RbcadError(f"--tol must be > 0 and < {NEAR_TOLERANCE:g} (relative; 'near' begins there), got {args.tol!r}")
     timeout = positive_float("--timeout", args.timeout)
     if not 1024 <= args.memory <= 1 << 20:
         raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {args.memory}")

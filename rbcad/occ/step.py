@@ -23,6 +23,7 @@ from typing import Any
 from rbcad._files import atomic_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
 from rbcad.occ.shapes import unwrap
+from rbcad.occ.steptext import starts_as_step
 
 __all__ = ["export_step", "import_step", "StepShape", "SCHEMAS", "FULL_PRECISION_FORMAT", "loops_in_parameter_order"]
 
@@ -204,8 +205,8 @@ def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
     if source.stat().st_size == 0:
         raise StepError(f"cannot read {str(source)!r}: the file is empty")
     with open(source, "rb") as handle:
-        head = handle.read(64)
-    if not head.lstrip().startswith(b"ISO-10303-21"):
+        head = handle.read(4096)
+    if not starts_as_step(head):
         raise StepError(f"cannot read {str(source)!r}: not a STEP file (it does not start with ISO-10303-21)")
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPCAFControl import STEPCAFControl_Reader

@@ -10,9 +10,27 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["entities", "length_unit", "rational_curve_dimensions", "edge_rational_curves"]
+__all__ = ["entities", "length_unit", "rational_curve_dimensions", "edge_rational_curves", "starts_as_step", "ends_as_step"]
 
 _ENTITY = re.compile(r"#(\d+)\s*=\s*(.*?);\s*(?=#\d+\s*=|ENDSEC)", re.S)
+
+
+_COMMENTS_AND_SPACE = re.compile(rb"\A(?:\s+|/\*.*?\*/)*", re.S)
+
+
+def starts_as_step(head: bytes) -> bool:
+    """True when ``head`` (the file's first bytes) opens an ISO 10303-21 exchange structure.
+
+    Part 21 treats comments (``/* ... */``) as white space and keywords case-insensitively, so both may
+    come before ``ISO-10303-21;`` and it may be written in any case.
+    """
+    body = head[_COMMENTS_AND_SPACE.match(head).end() :]  # type: ignore[union-attr]
+    return body[:12].upper() == b"ISO-10303-21"
+
+
+def ends_as_step(tail: bytes) -> bool:
+    """True when ``tail`` (the file's last bytes) holds the closing ``END-ISO-10303-21`` keyword, in any case."""
+    return b"END-ISO-10303-21" in tail.upper()
 
 
 def entities(text: str) -> dict[int, str]:
