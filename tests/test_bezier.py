@@ -263,3 +263,20 @@ def test_vectorised_shapes():
     assert arc(np.zeros((0,))).shape == (0, 3)
     assert len(arc.derivatives(np.linspace(0, 1, 4), 2)) == 3
     assert arc.dim == 3 and arc.degree == 2 and not arc.is_exact
+
+
+def test_degree_is_bounded_where_float_binomials_stay_finite():
+    """C(n, k) overflows float64 beyond n = 1029: the kernel refuses degree > 1000 up front (elevate(2000) used to
+    raise OverflowError at evaluation, elevate(10**6) ran for minutes)."""
+    from rbcad.kernel.curve import MAX_KERNEL_DEGREE
+
+    arc = RationalBezier([[1, 0], [1, 1], [0, 1]], [1, np.sqrt(0.5), 1])
+    high = arc.elevate(MAX_KERNEL_DEGREE - 2)
+    t = np.linspace(0, 1, 11)
+    assert high.degree == MAX_KERNEL_DEGREE and np.max(np.abs(high(t) - arc(t))) <= 1e-13
+    with pytest.raises(ParameterRangeError, match="times must be >= 0 and <= 998"):
+        arc.elevate(2000)
+    with pytest.raises(ParameterRangeError, match="times must be"):
+        arc.elevate(10**6)
+    with pytest.raises(ShapeError, match="degree must be <= 1000"):
+        RationalBezier(np.zeros((1002, 2)) + [[1.0, 0.0]])

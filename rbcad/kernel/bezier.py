@@ -35,7 +35,7 @@ from rbcad._hazmat import bernstein as _bernstein
 from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact
 from rbcad._validate import as_parameters, as_rows, finite_float, integer
 from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
-from rbcad.kernel.curve import RationalCurve
+from rbcad.kernel.curve import MAX_KERNEL_DEGREE, RationalCurve
 
 if TYPE_CHECKING:
     from rbcad.kernel.bspline import RationalBSpline
@@ -115,6 +115,10 @@ class RationalBezier(RationalCurve):
         return curve
 
     def _set(self, rows: np.ndarray) -> None:
+        if rows.shape[0] - 1 > MAX_KERNEL_DEGREE:
+            raise ShapeError(
+                f"the degree must be <= {MAX_KERNEL_DEGREE} (float binomials overflow beyond), got {rows.shape[0] - 1} (from {rows.shape[0]} rows)"
+            )
         if not any(_nonzero(v) for v in rows.ravel()):
             raise ShapeError("the homogeneous rows are all zero: that is no curve")
         if all(not _nonzero(w) for w in rows[:, -1]):
@@ -245,7 +249,7 @@ class RationalBezier(RationalCurve):
 
         :math:`\tilde P'_i = \sum_j \binom{n}{j}\binom{r}{i-j}/\binom{n+r}{i}\,\tilde P_j`.
         """
-        times = integer("times", times, 0)
+        times = integer("times", times, 0, MAX_KERNEL_DEGREE - self.degree)
         return RationalBezier.from_homogeneous(_bernstein.elevate(self._rows, times))
 
     def split(self, t: Any) -> tuple[RationalBezier, RationalBezier]:

@@ -27,7 +27,7 @@ from rbcad._hazmat.exact import exact_array, exact_scalar, is_exact, to_float_ar
 from rbcad._validate import as_knots, as_parameters, as_rows, finite_float, integer
 from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
 from rbcad.kernel.bezier import RationalBezier
-from rbcad.kernel.curve import RationalCurve, projective_distance
+from rbcad.kernel.curve import MAX_KERNEL_DEGREE, RationalCurve, projective_distance
 
 __all__ = ["RationalBSpline", "JointContinuity"]
 
@@ -95,7 +95,7 @@ class RationalBSpline(RationalCurve):
     __slots__ = ("_degree", "_float_knots", "_knots", "_period_rows", "_pieces")
 
     def __init__(self, degree: int, homogeneous: Any, knots: Any) -> None:
-        p = integer("degree", degree, 1)
+        p = integer("degree", degree, 1, MAX_KERNEL_DEGREE)
         rows = as_rows("homogeneous", homogeneous, min_rows=p + 1)
         if rows.shape[1] < 2:
             raise ShapeError(f"homogeneous rows need d+1 >= 2 columns, got shape {rows.shape}")
@@ -161,7 +161,7 @@ class RationalBSpline(RationalCurve):
             periodically, as in the periodic extension
             :math:`u_{i+N} = u_i + T`).
         """
-        p = integer("degree", degree, 1)
+        p = integer("degree", degree, 1, MAX_KERNEL_DEGREE)
         rows = as_rows("homogeneous", homogeneous, min_rows=max(p, 2))
         flat = as_knots("knots", knots)
         n = rows.shape[0]

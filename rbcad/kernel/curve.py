@@ -21,7 +21,11 @@ if TYPE_CHECKING:
     from rbcad.kernel.bezier import RationalBezier
     from rbcad.kernel.bspline import JointContinuity, RationalBSpline
 
-__all__ = ["RationalCurve", "float_domain", "projective_distance"]
+__all__ = ["RationalCurve", "float_domain", "projective_distance", "MAX_KERNEL_DEGREE"]
+
+#: The largest degree the float evaluation supports: its binomial coefficients C(n, k) must be finite in
+#: float64 (C(1029, 514) is the last below 1.8e308); 1000 keeps a margin.
+MAX_KERNEL_DEGREE = 1000
 
 Self = TypeVar("Self", bound="RationalCurve")
 
