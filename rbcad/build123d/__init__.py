@@ -2,10 +2,12 @@
 
 A thin adapter over :mod:`rbcad.occ`: :mod:`rbcad.build123d.curves` (edges,
 wires, faces, ``RationalCircle``, ``RationalArc``, ``RationalDisc``) and
-:mod:`rbcad.build123d.solids` (cylinders, cones, spheres, tori, everyday parts).
+:mod:`rbcad.build123d.solids` (cylinders, cones, spheres, tori, everyday parts) and
+:mod:`rbcad.build123d.convert` (whole shapes to exact NURBS of one degree, and back).
 """
 
 from rbcad.build123d import solids
+from rbcad.build123d.convert import to_native, to_nurbs
 from rbcad.build123d.curves import RationalArc, RationalCircle, RationalDisc, arc_curve, circle_curve, to_edge, to_edges, to_face, to_wire
 from rbcad.occ.curves import circle_radius
 
@@ -21,4 +23,6 @@ __all__ = [
     "circle_curve",
     "arc_curve",
     "solids",
+    "to_nurbs",
+    "to_native",
 ]

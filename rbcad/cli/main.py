@@ -229,6 +229,14 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if args.strict and any(verdict(r) == "review" for r in reports) else 0
 
 
+def _convert(args: argparse.Namespace) -> int:
+    from rbcad.cli.convert import convert_file, report_lines
+
+    report = convert_file(args.input, args.output, args.to, args.degree, args.tol)
+    print(json.dumps(report, indent=1) if args.json else "\n".join(report_lines(report)))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="rbcad", description="Exact circles as rational Bézier / NURBS curves: build, plot, export, check.")
     parser.add_argument("--version", action="version", version=f"rbcad {__version__}")
@@ -317,6 +325,30 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"address-space limit of that child in MiB (default {CHECK_MEMORY_MB}, range 1024..1048576)",
     )
     p.set_defaults(run=_check)
+
+    p = commands.add_parser(
+        "convert",
+        help="a STEP model to exact NURBS of one degree, or back to native circles and surfaces",
+        description="Convert every curve and surface of a STEP model: --to nurbs makes each an exact B-spline of --degree "
+        "(lines, planes, circles, cylinders, cones, spheres, tori, revolutions, extrusions exact; topology kept); --to native "
+        "replaces each B-spline that is exactly a circle, line, plane, cylinder, cone, sphere or torus by OpenCascade's native "
+        "geometry. Names, assembly structure and colours are kept; 17 digits; OUTPUT is written atomically.",
+    )
+    p.add_argument("input", metavar="INPUT", help="the STEP file to read")
+    p.add_argument("output", metavar="OUTPUT", help="the STEP file to write (not INPUT)")
+    p.add_argument("--to", choices=("nurbs", "native"), required=True, help="nurbs: all B-splines of --degree; native: analytic geometry")
+    p.add_argument(
+        "--degree", type=int, default=8, metavar="P", help="degree of every curve and surface with --to nurbs (2..12, default 8)"
+    )
+    p.add_argument(
+        "--tol",
+        type=float,
+        default=CHECK_TOLERANCE,
+        metavar="REL",
+        help=f"with --to native: relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}, range (0, 1e-3))",
+    )
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(run=_convert)
 
     p = commands.add_parser(
         "selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check."

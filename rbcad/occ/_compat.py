@@ -56,6 +56,7 @@ __all__ = [
     "topods_shell",
     "topods_solid",
     "topods_wire",
+    "topods_vertex",
 ]
 
 
@@ -86,3 +87,8 @@ def topods_wire(shape: Any) -> Any:
 def topods_solid(shape: Any) -> Any:
     """Downcast a ``TopoDS_Shape`` to ``TopoDS_Solid``."""
     return _downcast("Solid")(shape)
+
+
+def topods_vertex(shape: Any) -> Any:
+    """Downcast a ``TopoDS_Shape`` to ``TopoDS_Vertex``."""
+    return _downcast("Vertex")(shape)

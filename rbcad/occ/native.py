@@ -511,7 +511,7 @@ def _gk_volume(shape: Any) -> float:
     return volume(shape)
 
 
-def to_native(shape: Any, tol: float = CHECK_TOLERANCE) -> NativeResult:
+def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) -> NativeResult:
     """Replace every exactly analytic B-spline curve and surface of ``shape`` by OpenCascade's native geometry.
 
     Parameters
@@ -522,6 +522,9 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE) -> NativeResult:
         Relative tolerance in (0, :data:`MAX_TOLERANCE`): of a curve's radius or length (its certificate,
         :mod:`rbcad.analysis.recognize`), of a face's size for surfaces.  Default
         :data:`rbcad.constants.CHECK_TOLERANCE` (1e-9), what ``rbcad check`` calls exact.
+    copy : bool
+        ``False`` replaces the geometry of ``shape`` itself, in one attempt (the STEP converter does so, keeping an
+        XCAF document's names and colours); a face whose conversion comes out invalid is then reported, not redone.
 
     Returns
     -------
@@ -555,13 +558,13 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE) -> NativeResult:
     occ_before, gk_before = _occ_volume(original), _gk_volume(original)
     size = box_size(original)
     excluded: set[int] = set()  # faces whose conversion came out invalid: kept as they are on the next attempt
-    for _attempt in range(3):
+    for _attempt in range(3 if copy else 1):
         try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
-            copy = ShapeCustom.ScaleShape_s(original, 1.0)
+            work = ShapeCustom.ScaleShape_s(original, 1.0) if copy else original
         except Exception as exc:
             raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
-        edges = [topods_edge(e) for e in _distinct(copy, TopAbs_EDGE)]
-        faces = [topods_face(f) for f in _distinct(copy, TopAbs_FACE)]
+        edges = [topods_edge(e) for e in _distinct(work, TopAbs_EDGE)]
+        faces = [topods_face(f) for f in _distinct(work, TopAbs_FACE)]
         curve_new: dict[int, tuple[Any, float, float]] = {}
         edge_index = IndexedMapOfShape()
         for edge in edges:
@@ -630,7 +633,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE) -> NativeResult:
                     _degenerate_pcurves(builder, faces[j], links[j])
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
-            BRepTools.RemoveUnusedPCurves_s(copy)
+            BRepTools.RemoveUnusedPCurves_s(work)
             pcurve_deviation = 0.0
             for face, edge, _ in todo:
                 deviation = _pcurve_deviation(edge, face)
@@ -642,25 +645,25 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE) -> NativeResult:
                 BRepTools.UpdateFaceUVPoints_s(faces[j])
         except Exception as exc:
             raise OpenCascadeError(f"updating the geometry failed: {type(exc).__name__}: {exc}") from exc
-        bad = {j for j in surface_new if not _valid(faces[j])} if valid_before and not _valid(copy) else set()
+        bad = {j for j in surface_new if not _valid(faces[j])} if valid_before and not _valid(work) else set()
         if not bad or bad <= excluded:
             break
         excluded |= bad
     report = NativeReport(
         before=before,
-        after=kind_counts(copy),
+        after=kind_counts(work),
         curves_replaced=len(curve_new),
         surfaces_replaced=len(surface_new),
         max_displacement=displacement,
         relative_displacement=displacement / size if size > 0 else 0.0,
         size=size,
         valid_before=valid_before,
-        valid_after=_valid(copy),
+        valid_after=_valid(work),
         occ_volume_before=occ_before,
-        occ_volume_after=_occ_volume(copy),
+        occ_volume_after=_occ_volume(work),
         volume_before=gk_before,
-        volume_after=_gk_volume(copy),
+        volume_after=_gk_volume(work),
         pcurve_deviation=pcurve_deviation,
         tolerance=tol,
     )
-    return NativeResult(copy, report)
+    return NativeResult(work, report)

@@ -26,6 +26,7 @@ from rbcad.occ.shapes import unwrap
 from rbcad.occ.steptext import starts_as_step
 
 __all__ = [
+    "convert_step",
     "export_step",
     "import_step",
     "read_step",
@@ -301,3 +302,67 @@ def step_reals(path: str | os.PathLike[str]) -> Iterable[str]:
     text = Path(path).read_text(errors="replace")
     data = text.split("DATA;", 1)[-1]
     return re.findall(r"(?<![\w.#'])[-+]?\d+\.\d*(?:E[-+]?\d+)?(?![\w'])", data)
+
+
+def convert_step(
+    source: str | os.PathLike[str], target: str | os.PathLike[str], transform: Any, schema: str = "AP214", *, timestamp: str | None = None
+) -> Any:
+    """Read a STEP file as an XCAF document, change its geometry in place with ``transform``, write it to ``target``.
+
+    ``transform(shape)`` receives one compound of every top-level shape of the document and must replace its
+    geometry in place (:func:`rbcad.occ.nurbs.to_nurbs` and :func:`rbcad.occ.native.to_native` with
+    ``copy=False``); the document's labels point at the same sub-shapes, so product names, assembly structure,
+    colours and layers are written back as they were read.  17 significant digits; ``target`` is written atomically
+    (its folder must exist) and only once everything has succeeded.  Returns what ``transform`` returned.
+    """
+    destination = writable_target(target, StepError)
+    source_path = Path(source)
+    if not source_path.is_file():
+        raise StepError(f"cannot read {str(source_path)!r}: no such file")
+    with open(source_path, "rb") as handle:
+        head = handle.read(4096)
+    if not starts_as_step(head):
+        raise StepError(f"cannot read {str(source_path)!r}: not a STEP file (it does not start with ISO-10303-21)")
+    from OCP.BRep import BRep_Builder
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPCAFControl import STEPCAFControl_Reader, STEPCAFControl_Writer
+    from OCP.STEPControl import STEPControl_StepModelType
+    from OCP.TCollection import TCollection_ExtendedString
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.TopoDS import TopoDS_Compound
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+    from rbcad.occ._compat import LabelSequence
+
+    with _Quiet():
+        reader = STEPCAFControl_Reader()
+        reader.SetNameMode(True)
+        reader.SetColorMode(True)
+        reader.SetLayerMode(True)
+        if reader.ReadFile(str(source_path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise StepError(f"cannot read {str(source_path)!r}: OpenCascade's STEP reader failed")
+        document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
+        if not reader.Transfer(document):
+            raise StepError(f"cannot read {str(source_path)!r}: the transfer of its entities failed")
+    tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
+    labels = LabelSequence()
+    tool.GetFreeShapes(labels)
+    if labels.Length() == 0:
+        raise StepError(f"{str(source_path)!r} holds no shape")
+    builder, compound = BRep_Builder(), TopoDS_Compound()
+    builder.MakeCompound(compound)
+    for i in range(1, labels.Length() + 1):
+        builder.Add(compound, tool.GetShape_s(labels.Value(i)))
+    result = transform(compound)
+    with _Quiet():
+        _set_schema(schema)
+        writer = STEPCAFControl_Writer()
+        writer.SetNameMode(True)
+        writer.SetColorMode(True)
+        writer.SetLayerMode(True)
+        if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
+            raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
+        inner = writer.ChangeWriter()
+        data = _model_bytes(inner.Model(), inner.WS().Protocol(), FULL_PRECISION_FORMAT, timestamp)
+    atomic_write(destination, data)
+    return result

@@ -1,0 +1,43 @@
+"""Whole build123d shapes to exact NURBS of one degree and back to native geometry (the ``build123d`` extra).
+
+:func:`to_nurbs` and :func:`to_native` return the same kind of object they were given (``Part``, ``Solid``,
+``Compound``, ``Face``, ...), so ``part.volume`` and the rest work on the result::
+
+    from build123d import Box, Cylinder
+    from rbcad.build123d import to_nurbs
+
+    part = Box(20, 20, 5) - Cylinder(4, 10)
+    nurbs = to_nurbs(part, degree=5)   # every edge and face a B-spline of degree 5, exact
+    nurbs.volume                       # 20 * 20 * 5 - pi * 4**2 * 5 to ~1e-15
+
+The report (distances, pcurves, volumes before and after) is :func:`rbcad.occ.nurbs.to_nurbs`'s.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+from build123d import Shape
+from build123d.topology import downcast
+
+from rbcad.constants import CHECK_TOLERANCE
+from rbcad.occ import native as _native
+from rbcad.occ import nurbs as _nurbs
+
+__all__ = ["to_nurbs", "to_native"]
+
+S = TypeVar("S", bound=Shape)
+
+
+def _same_kind(shape: S, converted: Any) -> S:
+    return type(shape)(downcast(converted))
+
+
+def to_nurbs(shape: S, degree: int = 8) -> S:
+    """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`."""
+    return _same_kind(shape, _nurbs.to_nurbs(shape, degree).shape)
+
+
+def to_native(shape: S, tol: float = CHECK_TOLERANCE) -> S:
+    """``shape`` with every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`."""
+    return _same_kind(shape, _native.to_native(shape, tol).shape)

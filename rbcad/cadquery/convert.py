@@ -1,0 +1,50 @@
+"""Whole CadQuery shapes to exact NURBS of one degree and back to native geometry (the ``cadquery`` extra).
+
+:func:`to_nurbs` and :func:`to_native` take a ``cq.Shape`` (returning the same kind) or a ``cq.Workplane``
+(returning a Workplane whose stack holds the converted objects); importing :mod:`rbcad.cadquery` also adds the
+Workplane methods ``toNurbs`` and ``toNative``::
+
+    import cadquery as cq
+    import rbcad.cadquery  # noqa: F401  (registers the methods)
+
+    plate = cq.Workplane().box(20, 20, 5).faces(">Z").workplane().hole(8).toNurbs(degree=5)
+    plate.val().Volume()   # 20 * 20 * 5 - pi * 4**2 * 5 to ~1e-15
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+import cadquery as cq
+
+from rbcad.constants import CHECK_TOLERANCE
+from rbcad.occ import native as _native
+from rbcad.occ import nurbs as _nurbs
+
+__all__ = ["to_nurbs", "to_native", "register"]
+
+T = TypeVar("T", cq.Shape, cq.Workplane)
+
+
+def _each(shape: Any, convert: Any) -> Any:
+    if isinstance(shape, cq.Workplane):
+        return shape.newObject([_each(item, convert) if isinstance(item, cq.Shape) else item for item in shape.vals()])
+    return cq.Shape.cast(convert(shape))
+
+
+def to_nurbs(shape: T, degree: int = 8) -> T:
+    """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`."""
+    result: T = _each(shape, lambda s: _nurbs.to_nurbs(s, degree).shape)
+    return result
+
+
+def to_native(shape: T, tol: float = CHECK_TOLERANCE) -> T:
+    """Every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`."""
+    result: T = _each(shape, lambda s: _native.to_native(s, tol).shape)
+    return result
+
+
+def register() -> None:
+    """Add ``toNurbs`` and ``toNative`` to ``cq.Workplane`` (done on ``import rbcad.cadquery``)."""
+    cq.Workplane.toNurbs = to_nurbs  # type: ignore[attr-defined]
+    cq.Workplane.toNative = to_native  # type: ignore[attr-defined]

@@ -1,0 +1,1024 @@
+r"""Whole shapes to exact NURBS of one degree: every edge a ``Geom_BSplineCurve``, every face a ``Geom_BSplineSurface``.
+
+:func:`to_nurbs` takes any shape (solid, shell, compound, an assembly read from STEP) and returns a copy whose
+every 3-D curve and every surface is a B-spline of degree ``p`` in every direction, all weights positive:
+
+* **lines and planes** are elevated exactly (equally spaced poles: the parameter stays the old one);
+* **circles and ellipses** become the arc of :func:`rbcad.circles.angular.angle_arc` on the *same* parameter range
+  (:math:`C(\theta_0)` and :math:`C(\theta_1)` exactly where the old curve had them), mapped affinely:
+  :math:`C + a\,x(t)\,X + b\,y(t)\,Y`;
+* **cylinders, cones, spheres, tori and surfaces of revolution** are the homogeneous tensor product of that arc
+  (in :math:`u`, over the face's own angular range) with their profile (a line, an arc, or the converted basis
+  curve), :math:`H_{kj} = w_j\,[W_k\,c_j + X_k\,e_{1j} + Y_k\,e_{2j}]` for the circle's homogeneous poles
+  :math:`(X_k, Y_k, W_k)` and a profile pole of weight :math:`w_j` at axial point :math:`c_j` with radial vectors
+  :math:`e_{1j}, e_{2j}` (the NURBS Book §8.5, any degree); **surfaces of linear extrusion** are the basis curve
+  times an elevated line;
+* **B-spline and Bézier curves and surfaces** of degree :math:`\le p` are elevated exactly
+  (``IncreaseDegree``: the same parameters).
+
+Every rational direction is then given the knots of the ``"measurable"`` representation
+(:mod:`rbcad.occ.representation`: single knots until :math:`2(p+1)k \ge 30`) so that OpenCascade's own
+``BRepGProp`` integrates the result right.
+
+**Parameters and pcurves.**  Each face keeps its parameter rectangle (``BRepTools.UVBounds``), so a pcurve
+that is an isoline of an angular direction is the *same* ``Geom2d_Line`` on the new surface, and the edge on it
+is given the new surface's isocurve as its 3-D curve (``UIso``/``VIso``, reparametrised by the old line): the
+pcurve is then exact by construction.  On a plane every pcurve is the affine projection of the new 3-D curve's
+poles (exact).  Every other pcurve is kept when it still fits the new curve on the new surface (sampled,
+within :data:`EXACT_TOLERANCE` of the model's size) and otherwise projected as OpenCascade's shape healing does
+(``ShapeFix_Edge.FixAddPCurve``), measured and reported per face: its edge's tolerance grows to cover it.
+
+Topology is kept: the geometry of a copy (``ShapeCustom.ScaleShape(shape, 1)``, which keeps instanced parts
+shared, docs/opencascade.md §17) is replaced in place with ``BRep_Builder``; solids, shells, faces, wires, edges
+and vertices, their orientations and locations, stay as they were.  Nothing is approximated silently:
+curves and surfaces that cannot be brought to degree ``p`` exactly (a B-spline of higher degree, an offset
+surface) are kept or approximated and counted in the report.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rbcad._validate import integer
+from rbcad.circles.angular import angle_arc
+from rbcad.circles.any_degree import MAX_DEGREE
+from rbcad.errors import OpenCascadeError, ShapeError
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.occ._compat import (
+    Array1OfInteger,
+    Array1OfPnt2d,
+    Array1OfReal,
+    Array2OfPnt,
+    Array2OfReal,
+    IndexedMapOfShape,
+    topods_edge,
+    topods_face,
+)
+from rbcad.occ.native import _distinct, _pcurve_deviation, _valid, kind_counts
+from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
+from rbcad.occ.shapes import unwrap
+
+__all__ = ["to_nurbs", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
+
+MIN_DEGREE = 2
+#: the highest degree :func:`to_nurbs` makes (that of the stored optimal circles, :data:`rbcad.circles.MAX_DEGREE`).
+MAX_NURBS_DEGREE = MAX_DEGREE
+#: a pcurve or a surface within this of the model's size (relative) is exact: a few ulps of float64 coordinates.
+EXACT_TOLERANCE = 1e-12
+_PCURVE_SAMPLES = 23  # as BRepCheck samples
+_GRID = 7  # per direction, for the distance between each face and its conversion
+
+
+# ---------------------------------------------------------------- report
+
+
+@dataclass(frozen=True)
+class FacePcurves:
+    """A face whose pcurves could not all be kept exact: which face (index among the distinct faces), its kind, how many
+    pcurves were fitted, the fit's error (distance between the fitted and the mapped boundary, on the new surface) and
+    the largest distance between those pcurves and their 3-D curves (which includes the file's own gap)."""
+
+    face: int
+    kind: str
+    fitted: int
+    fit_error: float
+    deviation: float
+
+
+@dataclass(frozen=True)
+class NurbsReport:
+    """What :func:`to_nurbs` did (lengths in model units, mm for shapes read from STEP).
+
+    Attributes
+    ----------
+    degree : int
+        The degree asked for.
+    before, after : dict
+        Count of each kind of curve and surface (:data:`rbcad.occ.native.CURVE_KINDS`, ``SURFACE_KINDS``) over the
+        distinct edges (degenerate ones left out) and faces.
+    edges, faces : int
+        Distinct edges (not degenerate) and faces.
+    exact_edges, exact_faces : int
+        Those now exact B-splines of degree ``degree``.
+    kept : dict
+        ``{"edges": n, "faces": n}`` left as they were: B-splines of a higher degree (no exact lowering exists).
+    approximated : dict
+        ``{"edges": n, "faces": n}`` converted by OpenCascade's ``GeomConvert`` without exactness (offset curves and
+        surfaces, and whatever else is not a conic, an elementary surface, a revolution, an extrusion or a B-spline).
+    max_distance, relative_distance : float
+        The largest sampled distance between a converted curve or surface and the original (both ways), and that
+        over ``size``.
+    pcurves, exact_pcurves : int
+        Pcurves (a seam's two counted twice) and those as exact as before: within :data:`EXACT_TOLERANCE` of the size,
+        or of the gap the input had there (a file's edges can lie off their faces by its tolerance).
+    pcurve_deviation, pcurve_deviation_before : float
+        The largest sampled distance between a pcurve (on its surface) and its edge's 3-D curve, after and before.
+    fitted_faces : list of FacePcurves
+        Every face with a fitted (approximated) pcurve.
+    size : float
+        The largest side of the bounding box.
+    valid_before, valid_after : bool
+        ``BRepCheck_Analyzer(shape).IsValid()``.
+    occ_volume_before, occ_volume_after, volume_before, volume_after, occ_area_before, occ_area_after : float
+        OpenCascade's own volume and area (``BRepGProp`` without eps: build123d's ``.volume``/``.area``, CadQuery's
+        ``.Volume()``/``.Area()``) and the Gauss–Kronrod volume (:func:`rbcad.occ.measure.volume`).
+    seconds : float
+        Time of the conversion (without the measurements before and after).
+    """
+
+    degree: int
+    before: dict[str, int]
+    after: dict[str, int]
+    edges: int
+    faces: int
+    exact_edges: int
+    exact_faces: int
+    kept: dict[str, int]
+    approximated: dict[str, int]
+    max_distance: float
+    relative_distance: float
+    pcurves: int
+    exact_pcurves: int
+    pcurve_deviation: float
+    pcurve_deviation_before: float
+    fitted_faces: list[FacePcurves]
+    size: float
+    valid_before: bool
+    valid_after: bool
+    occ_volume_before: float
+    occ_volume_after: float
+    volume_before: float
+    volume_after: float
+    occ_area_before: float
+    occ_area_after: float
+    seconds: float = field(default=0.0)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The report as a JSON-ready dict."""
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class NurbsResult:
+    """The converted shape (a ``TopoDS_Shape``) and its report."""
+
+    shape: Any
+    report: NurbsReport
+
+
+# ---------------------------------------------------------------- numpy <-> OpenCascade
+
+
+def _distinct_knots(flat: np.ndarray) -> tuple[list[float], list[int]]:
+    values: list[float] = []
+    mults: list[int] = []
+    for k in np.asarray(flat, dtype=float):
+        if values and k == values[-1]:
+            mults[-1] += 1
+        else:
+            values.append(float(k))
+            mults.append(1)
+    return values, mults
+
+
+def _knot_arrays(flat: np.ndarray) -> tuple[Any, Any]:
+    values, mults = _distinct_knots(flat)
+    knots, multiplicities = Array1OfReal(1, len(values)), Array1OfInteger(1, len(values))
+    for i, (k, m) in enumerate(zip(values, mults), start=1):
+        knots.SetValue(i, k)
+        multiplicities.SetValue(i, m)
+    return knots, multiplicities
+
+
+def _curve_geom(rows: np.ndarray, flat: np.ndarray, degree: int) -> Any:
+    """A clamped ``Geom_BSplineCurve`` (rows ``(w x, w y, w z, w)``) or ``Geom2d_BSplineCurve`` (rows ``(w u, w v, w)``)."""
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.Geom2d import Geom2d_BSplineCurve
+    from OCP.gp import gp_Pnt, gp_Pnt2d
+
+    from rbcad.occ._compat import Array1OfPnt
+
+    rows = np.asarray(rows, dtype=float)
+    w = rows[:, -1]
+    if np.any(w <= 0):
+        raise OpenCascadeError(f"a converted curve has a weight <= 0 ({w.min():.3g}); this is a bug")
+    points = rows[:, :-1] / w[:, None]
+    weights = Array1OfReal(1, len(rows))
+    if rows.shape[1] == 4:
+        poles = Array1OfPnt(1, len(rows))
+        for i, (p, weight) in enumerate(zip(points, w), start=1):
+            poles.SetValue(i, gp_Pnt(*map(float, p)))
+            weights.SetValue(i, float(weight))
+        return Geom_BSplineCurve(poles, weights, *_knot_arrays(flat), degree, False)
+    poles2 = Array1OfPnt2d(1, len(rows))
+    for i, (p, weight) in enumerate(zip(points, w), start=1):
+        poles2.SetValue(i, gp_Pnt2d(*map(float, p)))
+        weights.SetValue(i, float(weight))
+    return Geom2d_BSplineCurve(poles2, weights, *_knot_arrays(flat), degree, False)
+
+
+def _surface_geom(net: np.ndarray, uflat: np.ndarray, vflat: np.ndarray, pu: int, pv: int) -> Any:
+    """A clamped ``Geom_BSplineSurface`` of the homogeneous net ``net[i_u, i_v] = (w x, w y, w z, w)``."""
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    w = net[..., 3]
+    if np.any(w <= 0):
+        raise OpenCascadeError(f"a converted surface has a weight <= 0 ({w.min():.3g}); this is a bug")
+    points = net[..., :3] / w[..., None]
+    nu, nv = w.shape
+    poles, weights = Array2OfPnt(1, nu, 1, nv), Array2OfReal(1, nu, 1, nv)
+    for i in range(nu):
+        for j in range(nv):
+            poles.SetValue(i + 1, j + 1, gp_Pnt(*map(float, points[i, j])))
+            weights.SetValue(i + 1, j + 1, float(w[i, j]))
+    uk, um = _knot_arrays(uflat)
+    vk, vm = _knot_arrays(vflat)
+    return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, pu, pv, False, False)
+
+
+def _curve_rows(geom: Any) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(homogeneous rows, flat knots, degree)`` of a clamped ``Geom_BSplineCurve``."""
+    from rbcad.occ.curves import from_geom
+
+    spline = from_geom(geom)
+    return np.asarray(spline.float_homogeneous, dtype=float), np.asarray(spline.knots, dtype=float), spline.degree
+
+
+def _clamped_line(first: float, last: float, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(t_i, flat knots)``: the parameters of the equally spaced poles of a line elevated to ``degree`` on [first, last]."""
+    return np.linspace(first, last, degree + 1), np.r_[[first] * (degree + 1), [last] * (degree + 1)]
+
+
+def _arc(first: float, last: float, degree: int) -> RationalBSpline:
+    """The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``)."""
+    return measurable(angle_arc(first, last, degree))
+
+
+# ---------------------------------------------------------------- curves
+
+
+@dataclass
+class _Curve:
+    geom: Any  # Geom_BSplineCurve in the frame the old curve was stored in
+    same_parameter: bool  # the new curve is the old one at the same parameter
+    status: str  # "exact", "kept" (higher degree), "approximated"
+    arc: RationalBSpline | None = None  # the angle_arc behind a circle or ellipse (its parameter map)
+
+
+def _unwrapped_curve(curve: Any) -> Any:
+    from OCP.Geom import Geom_TrimmedCurve
+
+    while isinstance(curve, Geom_TrimmedCurve):
+        curve = curve.BasisCurve()
+    return curve
+
+
+def _conic_rows(position: Any, a: float, b: float, arc: RationalBSpline) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of :math:`C + a x(t) X + b y(t) Y` over the unit ``arc`` (a circle: ``a = b``)."""
+    h = np.asarray(arc.float_homogeneous, dtype=float)
+    c = np.array(position.Location().Coord())
+    x, y = np.array(position.XDirection().Coord()), np.array(position.YDirection().Coord())
+    rows = np.empty((len(h), 4))
+    rows[:, :3] = np.outer(h[:, 2], c) + a * np.outer(h[:, 0], x) + b * np.outer(h[:, 1], y)
+    rows[:, 3] = h[:, 2]
+    return rows, np.asarray(arc.knots, dtype=float)
+
+
+def _spans_for_gauss(degree: int, spans: int) -> int:
+    """How many parts to cut each span in, so that ``BRepGProp`` puts :data:`TARGET_GAUSS_POINTS` on the curve or direction."""
+    return max(1, math.ceil(TARGET_GAUSS_POINTS / (2 * (degree + 1) * spans)))
+
+
+def _subdivide(knots: list[float], parts: int, insert: Callable[[float], None]) -> None:
+    for a, b in zip(knots[:-1], knots[1:]):
+        for k in range(1, parts):
+            insert(a + (b - a) * k / parts)
+
+
+def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
+    """A copy of a B-spline curve or surface raised to ``degree`` (each direction), or the copy and ``"kept"``.
+
+    A rational one also gets the ``"measurable"`` knots (single knots inserted, exact) of
+    :mod:`rbcad.occ.representation`.
+    """
+    copy = geom.Copy()
+    from OCP.Geom import Geom_BSplineSurface
+
+    if isinstance(copy, Geom_BSplineSurface):
+        if copy.UDegree() > degree or copy.VDegree() > degree:
+            return copy, "kept"
+        copy.IncreaseDegree(degree, degree)
+        if copy.IsURational():
+            knots = [copy.UKnot(i) for i in range(1, copy.NbUKnots() + 1)]
+            _subdivide(knots, _spans_for_gauss(degree, len(knots) - 1), lambda u: copy.InsertUKnot(u, 1, 0.0, True))
+        if copy.IsVRational():
+            knots = [copy.VKnot(i) for i in range(1, copy.NbVKnots() + 1)]
+            _subdivide(knots, _spans_for_gauss(degree, len(knots) - 1), lambda v: copy.InsertVKnot(v, 1, 0.0, True))
+        return copy, "exact"
+    if copy.Degree() > degree:
+        return copy, "kept"
+    copy.IncreaseDegree(degree)
+    if copy.IsRational():
+        knots = [copy.Knot(i) for i in range(1, copy.NbKnots() + 1)]
+        _subdivide(knots, _spans_for_gauss(degree, len(knots) - 1), lambda t: copy.InsertKnot(t, 1, 0.0, True))
+    return copy, "exact"
+
+
+def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve:
+    """The B-spline of ``degree`` that replaces the 3-D ``curve`` on [first, last] (same frame)."""
+    from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Circle, Geom_Ellipse, Geom_Line, Geom_TrimmedCurve
+    from OCP.GeomConvert import GeomConvert
+
+    basis = _unwrapped_curve(curve)
+    if isinstance(basis, Geom_Line):
+        ts, flat = _clamped_line(first, last, degree)
+        points = np.array([basis.Value(float(t)).Coord() for t in ts])
+        return _Curve(_curve_geom(np.c_[points, np.ones(len(ts))], flat, degree), True, "exact")
+    if isinstance(basis, (Geom_Circle, Geom_Ellipse)):
+        arc = _arc(first, last, degree)
+        a, b = (basis.Radius(), basis.Radius()) if isinstance(basis, Geom_Circle) else (basis.MajorRadius(), basis.MinorRadius())
+        rows, flat = _conic_rows(basis.Position(), a, b, arc)
+        return _Curve(_curve_geom(rows, flat, degree), False, "exact", arc)
+    if isinstance(basis, Geom_BSplineCurve):
+        geom, status = _elevated(basis, degree)
+        return _Curve(geom, True, status)
+    if isinstance(basis, Geom_BezierCurve):
+        geom, status = _elevated(GeomConvert.CurveToBSplineCurve_s(basis), degree)
+        return _Curve(geom, True, status)
+    # parabolas and hyperbolas (exact, another parameter), offset and other curves (approximated)
+    from OCP.Geom import Geom_Hyperbola, Geom_Parabola
+
+    converted = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(basis, first, last))
+    geom, status = _elevated(converted, degree)
+    if status == "exact" and not isinstance(basis, (Geom_Hyperbola, Geom_Parabola)):
+        status = "approximated"
+    return _Curve(geom, isinstance(basis, Geom_Parabola), status)
+
+
+def _profile_rows(curve: Any, first: float, last: float, degree: int) -> tuple[np.ndarray, np.ndarray, _Curve]:
+    """``(homogeneous 3-D rows, flat knots, conversion)`` of a converted basis curve."""
+    converted = _convert_curve(curve, first, last, degree)
+    rows, flat, p = _curve_rows(converted.geom)
+    if p != degree:
+        converted.status = "kept"
+    return rows, flat, converted
+
+
+# ---------------------------------------------------------------- surfaces
+
+
+@dataclass
+class _Surface:
+    geom: Any  # Geom_BSplineSurface in the frame the old surface was stored in
+    same_u: bool  # u' = u: the new surface has the old u parameter
+    same_v: bool
+    status: str
+    planar: Any = None  # the old Geom_Plane (pcurves are projections on it)
+    u_arc: RationalBSpline | None = None  # the angle_arc of a direction whose parameter changed (its map)
+    v_arc: RationalBSpline | None = None
+
+    @property
+    def invertible(self) -> bool:
+        """Every direction is either the old parameter or an angle_arc's (so old (u, v) -> new (u, v) is known)."""
+        return self.status == "exact" and (self.same_u or self.u_arc is not None) and (self.same_v or self.v_arc is not None)
+
+
+def _revolution_net(
+    circle: RationalBSpline, axial: np.ndarray, radial1: np.ndarray, radial2: np.ndarray, weights: np.ndarray
+) -> np.ndarray:
+    r""":math:`H_{kj} = w_j [W_k c_j + X_k e_{1j} + Y_k e_{2j}]`, weight :math:`W_k w_j` (rows ``k`` the circle's)."""
+    h = np.asarray(circle.float_homogeneous, dtype=float)
+    X, Y, W = h[:, 0][:, None, None], h[:, 1][:, None, None], h[:, 2][:, None, None]
+    wj = weights[None, :, None]
+    net = np.empty((len(h), len(weights), 4))
+    net[..., :3] = wj * (W * axial[None] + X * radial1[None] + Y * radial2[None])
+    net[..., 3] = W[..., 0] * weights[None, :]
+    return net
+
+
+def _elementary_profile(
+    surface: Any, v0: float, v1: float, degree: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, RationalBSpline | None]:
+    """The meridian of a cylinder, cone, sphere or torus: rows ``(radial a_j, axial b_j, w_j)``, flat knots, weights,
+    and the arc of its parameter (None: a straight meridian keeps the old parameter)."""
+    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface
+
+    if isinstance(surface, (Geom_CylindricalSurface, Geom_ConicalSurface)):
+        vs, flat = _clamped_line(v0, v1, degree)
+        radius = surface.Radius() if isinstance(surface, Geom_CylindricalSurface) else surface.RefRadius()
+        if isinstance(surface, Geom_ConicalSurface):
+            angle = surface.SemiAngle()
+            a, b = radius + vs * math.sin(angle), vs * math.cos(angle)
+        else:
+            a, b = np.full(len(vs), radius), vs
+        return np.c_[a, b, np.ones(len(vs))], flat, np.ones(len(vs)), None
+    arc = _arc(v0, v1, degree)
+    h = np.asarray(arc.float_homogeneous, dtype=float)
+    w = h[:, 2]
+    x, y = h[:, 0] / w, h[:, 1] / w
+    if isinstance(surface, Geom_SphericalSurface):
+        r = surface.Radius()
+        a, b = r * x, r * y
+    else:  # torus
+        a, b = surface.MajorRadius() + surface.MinorRadius() * x, surface.MinorRadius() * y
+    return np.c_[a, b, w], np.asarray(arc.knots, dtype=float), w, arc
+
+
+def _balanced(converted: _Surface) -> _Surface:
+    r"""``converted`` with single knots inserted in :math:`v` until it has as many spans as in :math:`u` (exact).
+
+    OpenCascade's volume (``BRepGProp_Gauss``, Vinert, without eps) integrates each face along :math:`u` from its
+    first parameter with :math:`\min(\max(N_{edge}, N_v), 61)` Gauss points in one interval, where
+    :math:`N_v = 2\max(4, (p_v + 1)\,k_v)` counts the *v* spans: a cylinder whose straight direction has one span
+    gets 12 points around its whole circle (degree 5: 2.7e-7 off).  With :math:`k_v \ge k_u` the count is that of
+    the circle's ``"measurable"`` knots (docs/opencascade.md §21).
+    """
+    geom = converted.geom
+    ku, kv = geom.NbUKnots() - 1, geom.NbVKnots() - 1
+    if kv >= ku:
+        return converted
+    knots = [geom.VKnot(i) for i in range(1, geom.NbVKnots() + 1)]
+    _subdivide(knots, math.ceil(ku / kv), lambda v: geom.InsertVKnot(v, 1, 0.0, True))
+    return converted
+
+
+def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], degree: int) -> _Surface:
+    """The B-spline surface of ``degree`` x ``degree`` that replaces ``surface`` on its face's parameter rectangle."""
+    from OCP.Geom import (
+        Geom_BezierSurface,
+        Geom_BSplineSurface,
+        Geom_ConicalSurface,
+        Geom_CylindricalSurface,
+        Geom_OffsetSurface,
+        Geom_Plane,
+        Geom_RectangularTrimmedSurface,
+        Geom_SphericalSurface,
+        Geom_SurfaceOfLinearExtrusion,
+        Geom_SurfaceOfRevolution,
+        Geom_ToroidalSurface,
+    )
+    from OCP.GeomConvert import GeomConvert
+
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    u0, u1, v0, v1 = bounds
+    if isinstance(surface, Geom_Plane):
+        pos = surface.Position()
+        o, x, y = (np.array(v.Coord()) for v in (pos.Location(), pos.XDirection(), pos.YDirection()))
+        us, uflat = _clamped_line(u0, u1, degree)
+        vs, vflat = _clamped_line(v0, v1, degree)
+        net = np.ones((degree + 1, degree + 1, 4))
+        net[..., :3] = o + us[:, None, None] * x + vs[None, :, None] * y
+        return _Surface(_surface_geom(net, uflat, vflat, degree, degree), True, True, "exact", planar=surface)
+    if isinstance(surface, (Geom_CylindricalSurface, Geom_ConicalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)):
+        pos = surface.Position()
+        o, x, y, z = (np.array(v.Coord()) for v in (pos.Location(), pos.XDirection(), pos.YDirection(), pos.Direction()))
+        circle = _arc(u0, u1, degree)
+        rows, vflat, w, v_arc = _elementary_profile(surface, v0, v1, degree)
+        a, b = rows[:, 0], rows[:, 1]  # Euclidean radial and axial coordinates of the meridian's poles
+        axial = o[None, :] + b[:, None] * z[None, :]
+        net = _revolution_net(circle, axial, a[:, None] * x[None, :], a[:, None] * y[None, :], w)
+        geom = _surface_geom(net, np.asarray(circle.knots, dtype=float), vflat, degree, degree)
+        return _balanced(_Surface(geom, False, v_arc is None, "exact", u_arc=circle, v_arc=v_arc))
+    if isinstance(surface, Geom_SurfaceOfRevolution):
+        axis = surface.Axis()
+        a0, z = np.array(axis.Location().Coord()), np.array(axis.Direction().Coord())
+        rows, vflat, basis = _profile_rows(surface.BasisCurve(), v0, v1, degree)
+        w = rows[:, 3]
+        points = rows[:, :3] / w[:, None]
+        h = (points - a0) @ z
+        q = points - a0 - np.outer(h, z)
+        circle = _arc(u0, u1, degree)
+        net = _revolution_net(circle, a0 + np.outer(h, z), q, np.cross(z, q), w)
+        pv = len(vflat) - len(rows) - 1
+        geom = _surface_geom(net, np.asarray(circle.knots, dtype=float), vflat, degree, pv)
+        return _balanced(_Surface(geom, False, basis.same_parameter, basis.status, u_arc=circle, v_arc=basis.arc))
+    if isinstance(surface, Geom_SurfaceOfLinearExtrusion):
+        d = np.array(surface.Direction().Coord())
+        rows, uflat, basis = _profile_rows(surface.BasisCurve(), u0, u1, degree)
+        pu = len(uflat) - len(rows) - 1
+        vs, vflat = _clamped_line(v0, v1, degree)
+        w = rows[:, 3]
+        net = np.empty((len(rows), degree + 1, 4))
+        net[..., :3] = rows[:, None, :3] + w[:, None, None] * vs[None, :, None] * d
+        net[..., 3] = w[:, None]
+        return _balanced(_Surface(_surface_geom(net, uflat, vflat, pu, degree), basis.same_parameter, True, basis.status, u_arc=basis.arc))
+    if isinstance(surface, Geom_BSplineSurface):
+        geom, status = _elevated(surface, degree)
+        return _balanced(_Surface(geom, True, True, status))
+    if isinstance(surface, Geom_BezierSurface):
+        geom, status = _elevated(GeomConvert.SurfaceToBSplineSurface_s(surface), degree)
+        return _Surface(geom, True, True, status)
+    if isinstance(surface, Geom_OffsetSurface):
+        surface = Geom_RectangularTrimmedSurface(surface, u0, u1, v0, v1)
+    geom, status = _elevated(GeomConvert.SurfaceToBSplineSurface_s(surface), degree)
+    return _Surface(geom, False, False, "approximated" if status == "exact" else status)
+
+
+# ---------------------------------------------------------------- pcurves
+
+
+def _iso_line(pcurve: Any) -> tuple[float, float, int, float] | None:
+    """``(u0, v0, direction 0 = along u / 1 = along v, sign)`` of a pcurve that is an isoline ``P0 + s (±1, 0)`` or ``(0, ±1)``."""
+    from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+
+    while isinstance(pcurve, Geom2d_TrimmedCurve):
+        pcurve = pcurve.BasisCurve()
+    if not isinstance(pcurve, Geom2d_Line):
+        return None
+    origin, direction = pcurve.Location(), pcurve.Direction()
+    du, dv = direction.X(), direction.Y()
+    if abs(dv) <= 1e-15 and abs(abs(du) - 1) <= 1e-15:
+        return origin.X(), origin.Y(), 0, math.copysign(1.0, du)
+    if abs(du) <= 1e-15 and abs(abs(dv) - 1) <= 1e-15:
+        return origin.X(), origin.Y(), 1, math.copysign(1.0, dv)
+    return None
+
+
+def _isocurve(surface: Any, line: tuple[float, float, int, float], first: float, last: float) -> Any:
+    r"""The 3-D curve :math:`s \mapsto S(P_0 + s\,d)` of an isoline pcurve, as a B-spline in ``s`` (None if off the surface)."""
+    u_origin, v_origin, along, sign = line
+    iso = surface.VIso(v_origin) if along == 0 else surface.UIso(u_origin)
+    start = u_origin if along == 0 else v_origin
+    rows, flat, p = _curve_rows(iso)
+    if sign > 0:
+        knots = flat - start
+    else:  # s = start - x: reversed
+        knots, rows = start - flat[::-1], rows[::-1]
+    slack = 1e-12 * max(1.0, abs(first), abs(last))
+    if not (knots[0] <= first + slack and last - slack <= knots[-1]):
+        return None
+    return _curve_geom(rows, knots, p)
+
+
+def _plane_pcurve(curve: Any, to_plane: Any, plane: Any) -> Any:
+    """The pcurve on ``plane`` of a 3-D B-spline curve lying on it: its poles projected (exact: the map is affine)."""
+    rows, flat, p = _curve_rows(curve)
+    w = rows[:, 3]
+    points = rows[:, :3] / w[:, None]
+    if to_plane is not None:
+        from OCP.gp import gp_Pnt
+
+        points = np.array([gp_Pnt(*map(float, q)).Transformed(to_plane).Coord() for q in points])
+    pos = plane.Position()
+    o, x, y = (np.array(v.Coord()) for v in (pos.Location(), pos.XDirection(), pos.YDirection()))
+    uv = np.c_[(points - o) @ x, (points - o) @ y]
+    return _curve_geom(np.c_[uv * w[:, None], w], flat, p)
+
+
+def _transformation(location: Any) -> Any:
+    """The ``gp_Trsf`` of a ``TopLoc_Location``, or None for the identity."""
+    return None if location.IsIdentity() else location.Transformation()
+
+
+def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
+    r"""The parameters :math:`x` of ``arc`` (an :func:`angle_arc` on :math:`[a, b]`) at which it reaches ``angle``.
+
+    The arc's angle :math:`a + \arg(A(x)/e^{ia})` increases with :math:`x` from :math:`a` to :math:`b`; 60 steps of
+    bisection (vectorised) give :math:`x` to the last bit of :math:`b - a`.
+    """
+    a, b = (float(v) for v in arc.domain)
+    target = np.clip(np.asarray(angle, dtype=float), a, b)
+    lo, hi = np.full(target.shape, a), np.full(target.shape, b)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        point = np.asarray(arc(mid), dtype=float).reshape(-1, 2)
+        turned = np.mod(np.arctan2(point[:, 1], point[:, 0]) - a, 2 * math.pi)
+        if b - a > 1.5 * math.pi:  # near the end of a whole turn the angle wraps to ~0
+            turned = np.where((mid - a > 0.75 * (b - a)) & (turned < math.pi / 2), turned + 2 * math.pi, turned)
+        below = a + turned < target
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def _basis(degree: int, knots: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The B-spline basis functions of ``degree`` on the clamped ``knots`` at ``s``: a (len(s), n) matrix."""
+    n = len(knots) - degree - 1
+    spline = RationalBSpline(degree, np.c_[np.eye(n), np.ones(n)], knots)
+    return np.asarray(spline(s), dtype=float).reshape(len(s), n)
+
+
+_FIT_DEGREE = 7
+
+
+def _fitted_pcurve(
+    use: Any, converted: _Surface, old_surface: Any, old_location: Any, allowed: float, same_parameter: bool
+) -> tuple[Any, float] | None:
+    r"""A pcurve on the new surface for an edge whose old pcurve no longer fits: ``(Geom2d_BSplineCurve, fit error)``.
+
+    At sample parameters :math:`s` of the edge's new 3-D curve :math:`C'`, the old surface parameters are the old
+    pcurve's at :math:`s` when the edge kept its parameter (so the face keeps its domain even where the file's 3-D
+    curve is off its surface), else those of :math:`C'(s)` found by OpenCascade's
+    ``ShapeAnalysis_Surface.NextValueOfUV`` (continued from the old pcurve's start, so no seam is jumped), mapped to the new parameters by inverting the face's angle arcs
+    (:func:`_arc_parameter`), and fitted by least squares with a spline of degree 7 whose knots are the curve's own
+    knots, each span cut into 2, 4, ... 32 parts until, sampled, the fitted pcurve runs within ``allowed`` (on the new
+    surface, in 3-D) of the mapped one.  The fit error is that distance; the pcurve's distance to the 3-D curve also
+    holds the file's own gap between its edges and faces.
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.gp import gp_Pnt2d
+    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+    from OCP.TopLoc import TopLoc_Location
+
+    location = TopLoc_Location()
+    curve = BRep_Tool.Curve_s(use.edge, location, 0.0, 0.0)
+    if curve is None or use.first_pcurve is None:
+        return None
+    first, last = BRep_Tool.Range_s(use.edge)
+    move = _transformation(old_location.Inverted().Multiplied(location))
+    _, flat, _ = _curve_rows(curve)
+    breaks = np.unique(np.r_[first, flat[(flat > first) & (flat < last)], last])
+    analysis = ShapeAnalysis_Surface(old_surface)
+    periods = (old_surface.UPeriod() if old_surface.IsUPeriodic() else 0.0, old_surface.VPeriod() if old_surface.IsVPeriodic() else 0.0)
+    q = _FIT_DEGREE
+    nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
+    best: tuple[Any, float] | None = None
+    for parts in (2, 4, 8, 16, 32):
+        edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
+        fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
+        check_s = 0.5 * (edges_[:-1] + edges_[1:])
+        s_all = np.unique(np.r_[first, fit_s, check_s, last])
+        points = []
+        for t in s_all:
+            point = curve.Value(float(t))
+            points.append(point.Transformed(move) if move is not None else point)
+        previous = use.first_pcurve.Value(float(first))
+        old_uv = np.empty((len(s_all), 2))
+        if same_parameter:  # the edge kept its parameter: the old pcurve is the face's boundary, whatever the 3-D curve's gap
+            for k, t in enumerate(s_all):
+                value = use.first_pcurve.Value(float(t))
+                old_uv[k] = value.X(), value.Y()
+        for k, point in enumerate([] if same_parameter else points):
+            found = analysis.NextValueOfUV(previous, point, 1e-15, -1.0)
+            u, v = found.X(), found.Y()
+            if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
+                u += round((previous.X() - u) / periods[0]) * periods[0]
+            if periods[1]:
+                v += round((previous.Y() - v) / periods[1]) * periods[1]
+            previous = gp_Pnt2d(u, v)
+            old_uv[k] = u, v
+        new_uv = old_uv.copy()
+        if converted.u_arc is not None:
+            new_uv[:, 0] = _arc_parameter(converted.u_arc, old_uv[:, 0])
+        if converted.v_arc is not None:
+            new_uv[:, 1] = _arc_parameter(converted.v_arc, old_uv[:, 1])
+        knots = np.r_[[first] * q, edges_, [last] * q]
+        matrix = _basis(q, knots, s_all)
+        coefficients, *_ = np.linalg.lstsq(matrix, new_uv, rcond=None)
+        geom = _curve_geom(np.c_[coefficients, np.ones(len(coefficients))], knots, q)
+        worst = 0.0  # how far the fitted boundary runs from the mapped one, on the new surface (not the file's own gap)
+        for t, (u, v) in zip(s_all, new_uv):
+            uv = geom.Value(float(t))
+            worst = max(worst, float(converted.geom.Value(uv.X(), uv.Y()).Distance(converted.geom.Value(float(u), float(v)))))
+        if best is None or worst < best[1]:
+            best = (geom, worst)
+        if worst <= allowed:
+            break
+    return best
+
+
+def _raise_tolerance(edge: Any, tolerance: float) -> None:
+    """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance``."""
+    from OCP.BRep import BRep_Tool
+    from OCP.ShapeFix import ShapeFix_ShapeTolerance
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_vertex
+
+    setter = ShapeFix_ShapeTolerance()
+    setter.SetTolerance(edge, tolerance, TopAbs_EDGE)
+    explorer = TopExp_Explorer(edge, TopAbs_VERTEX)
+    while explorer.More():
+        vertex = topods_vertex(explorer.Current())
+        if BRep_Tool.Tolerance_s(vertex) < tolerance:
+            setter.SetTolerance(vertex, tolerance, TopAbs_VERTEX)
+        explorer.Next()
+
+
+# ---------------------------------------------------------------- distances
+
+
+def _curve_distance(old: Any, new: Any, first: float, last: float) -> float:
+    """The largest sampled distance between two curves over [first, last], both ways (projections)."""
+    from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
+
+    worst = 0.0
+    for t in np.linspace(first, last, _PCURVE_SAMPLES):
+        for a, b in ((new, old), (old, new)):
+            point = a.Value(float(t))
+            projector = GeomAPI_ProjectPointOnCurve(point, b)
+            distance = projector.LowerDistance() if projector.NbPoints() else point.Distance(b.Value(float(t)))
+            worst = max(worst, float(distance))
+    return worst
+
+
+def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, float], same_parameter: bool) -> float:
+    """The largest sampled distance between two surfaces on the rectangle ``bounds``, both ways."""
+    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
+
+    u0, u1, v0, v1 = bounds
+    worst = 0.0
+    for u in np.linspace(u0, u1, _GRID):
+        for v in np.linspace(v0, v1, _GRID):
+            if same_parameter:
+                worst = max(worst, float(old.Value(float(u), float(v)).Distance(new.Value(float(u), float(v)))))
+                continue
+            for a, b in ((new, old), (old, new)):
+                point = a.Value(float(u), float(v))
+                projector = GeomAPI_ProjectPointOnSurf(point, b)
+                worst = max(worst, float(projector.LowerDistance()) if projector.NbPoints() else math.inf)
+    return worst
+
+
+# ---------------------------------------------------------------- the shape
+
+
+@dataclass
+class _Use:
+    """One face's use of an edge: the edge as the face holds it, whether it is a seam there, its old pcurve(s)."""
+
+    face: int
+    edge: Any
+    seam: bool
+    first_pcurve: Any
+    second_pcurve: Any
+    gap: float = 0.0  # the distance between this pcurve and the 3-D curve before the conversion
+
+
+def _measures(shape: Any) -> tuple[bool, float, float, float]:
+    from rbcad.occ.measure import occ_area, occ_volume, volume
+
+    return _valid(shape), occ_volume(shape), volume(shape), occ_area(shape)
+
+
+def to_nurbs(
+    shape: Any, degree: int = 8, *, copy: bool = True, verify: bool = True, progress: Callable[[int, int], None] | None = None
+) -> NurbsResult:
+    r"""Every curve and surface of ``shape`` as an exact B-spline of ``degree`` (each direction), topology kept.
+
+    Parameters
+    ----------
+    shape : TopoDS_Shape or build123d / CadQuery shape
+        Any shape: solid, shell, compound, an assembly read from STEP.  Not modified (unless ``copy=False``).
+    degree : int
+        :data:`MIN_DEGREE` .. :data:`MAX_NURBS_DEGREE` (default 8: OpenCascade's own integrals of the result are
+        right to ~1e-15, :mod:`rbcad.occ.representation`).
+    copy : bool
+        ``False`` replaces the geometry of ``shape`` itself (the STEP converter does so, keeping an XCAF document's
+        names and colours, which point at its sub-shapes).
+    verify : bool
+        Measure the distance between every converted curve and surface and its original (both ways, sampled),
+        reported in :attr:`NurbsReport.max_distance`; ``False`` skips it (0 is reported).
+    progress : callable, optional
+        Called as ``progress(done, total)`` over the faces and edges.
+
+    Returns
+    -------
+    NurbsResult
+        The new shape and its :class:`NurbsReport`.
+
+    Raises
+    ------
+    ParameterRangeError
+        ``degree`` is not an integer in [2, 12].
+    ShapeError
+        ``shape`` is not an OpenCascade shape, or is null.
+    OpenCascadeError
+        OpenCascade refused to copy or update the shape.
+    """
+    import time
+
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.BRepTools import BRepTools
+    from OCP.ShapeBuild import ShapeBuild_Edge
+    from OCP.ShapeCustom import ShapeCustom
+    from OCP.ShapeFix import ShapeFix_Edge
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+
+    from rbcad.occ.measure import box_size
+
+    p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
+    original = unwrap(shape)
+    before = kind_counts(original)
+    valid_before, occ_before, gk_before, area_before = _measures(original)
+    size = box_size(original)
+    started = time.perf_counter()
+    if copy:
+        try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
+            work = ShapeCustom.ScaleShape_s(original, 1.0)
+        except Exception as exc:
+            raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
+    else:
+        work = original
+    edges = [topods_edge(e) for e in _distinct(work, TopAbs_EDGE)]
+    faces = [topods_face(f) for f in _distinct(work, TopAbs_FACE)]
+    total = len(edges) + len(faces)
+    edge_index = IndexedMapOfShape()
+    for edge in edges:
+        edge_index.Add(edge)
+    try:
+        # ---- surfaces, and every face's use of its edges (old pcurves read before anything changes)
+        old_surfaces: list[tuple[Any, Any, tuple[float, float, float, float]]] = []
+        new_surfaces: list[_Surface] = []
+        uses: dict[int, list[_Use]] = {}
+        for j, face in enumerate(faces):
+            location = TopLoc_Location()
+            surface = BRep_Tool.Surface_s(face, location)
+            bounds = tuple(float(v) for v in BRepTools.UVBounds_s(face))
+            old_surfaces.append((surface, location, bounds))  # type: ignore[arg-type]
+            new_surfaces.append(_convert_surface(surface, bounds, p))  # type: ignore[arg-type]
+            seen: set[int] = set()
+            explorer = TopExp_Explorer(face, TopAbs_EDGE)
+            while explorer.More():
+                edge = topods_edge(explorer.Current())
+                i = edge_index.FindIndex(edge.Located(TopLoc_Location())) - 1
+                if i not in seen:
+                    seen.add(i)
+                    seam = bool(BRep_Tool.IsClosed_s(edge, face))
+                    forward = topods_edge(edge.Oriented(TopAbs_FORWARD))
+                    # read on the FORWARD face: BRep_Tool swaps a seam's two pcurves on a REVERSED one, BRep_Builder
+                    # stores them as given (docs/opencascade.md §22)
+                    as_stored = topods_face(face.Oriented(TopAbs_FORWARD))
+                    first = BRep_Tool.CurveOnSurface_s(forward, as_stored, 0.0, 0.0)
+                    second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), as_stored, 0.0, 0.0) if seam else None
+                    uses.setdefault(i, []).append(_Use(j, forward, seam, first, second))
+                explorer.Next()
+            if progress is not None:
+                progress(j + 1, total)
+        for i, face_uses in uses.items():  # the input's own gaps between pcurves and 3-D curves
+            if not BRep_Tool.Degenerated_s(edges[i]):
+                for use in face_uses:
+                    use.gap = _pcurve_deviation(use.edge, faces[use.face])
+        # ---- curves: an isoline of a converted angular direction takes the new surface's isocurve
+        new_curves: dict[int, tuple[Any, Any, Any, bool, str]] = {}  # i -> (edge to update, its location, geom, same parameter, status)
+        old_curves: dict[int, tuple[Any, float, float]] = {}
+        for i, edge in enumerate(edges):
+            if BRep_Tool.Degenerated_s(edge):
+                continue
+            first, last = BRep_Tool.Range_s(edge)
+            location = TopLoc_Location()
+            curve = BRep_Tool.Curve_s(edge, location, 0.0, 0.0)
+            if curve is None:
+                continue
+            old_curves[i] = (curve, first, last)
+            made = None
+            for use in uses.get(i, []):
+                converted = new_surfaces[use.face]
+                line = _iso_line(use.first_pcurve) if use.first_pcurve is not None else None
+                if converted.status != "exact" or line is None or (converted.same_u, converted.same_v)[line[2]]:
+                    continue
+                iso = _isocurve(converted.geom, line, first, last)
+                if iso is None:
+                    continue
+                use_location = TopLoc_Location()
+                BRep_Tool.Curve_s(use.edge, use_location, 0.0, 0.0)
+                move = _transformation(use_location.Inverted().Multiplied(old_surfaces[use.face][1]))
+                if move is not None:
+                    iso.Transform(move)
+                made = (use.edge, use_location, iso, False, "exact")
+                break
+            if made is None:
+                converted_curve = _convert_curve(curve, first, last, p)
+                made = (edge, location, converted_curve.geom, converted_curve.same_parameter, converted_curve.status)
+            new_curves[i] = made
+            if progress is not None:
+                progress(len(faces) + i + 1, total)
+        # ---- replace: surfaces, curves, then every pcurve
+        builder = BRep_Builder()
+        for j, face in enumerate(faces):
+            if new_surfaces[j].status != "kept":
+                builder.UpdateFace(face, new_surfaces[j].geom, old_surfaces[j][1], BRep_Tool.Tolerance_s(face))
+        for edge, location, geom, _, status in new_curves.values():
+            if status != "kept":
+                builder.UpdateEdge(edge, geom, location, BRep_Tool.Tolerance_s(edge))
+        fixer, remover = ShapeFix_Edge(), ShapeBuild_Edge()
+        fit_errors: dict[tuple[int, int], float] = {}
+        for i, face_uses in uses.items():
+            degenerate = BRep_Tool.Degenerated_s(edges[i])
+            changed = i in new_curves and new_curves[i][4] != "kept" and not new_curves[i][3]
+            for use in face_uses:
+                face, converted = faces[use.face], new_surfaces[use.face]
+                tolerance = BRep_Tool.Tolerance_s(use.edge)
+                unchanged = (converted.same_u and converted.same_v) or converted.status == "kept"
+                if unchanged and not changed and converted.planar is None:
+                    if converted.status != "kept" and use.first_pcurve is not None:  # the same pcurve, keyed to the new surface
+                        if use.seam:
+                            builder.UpdateEdge(use.edge, use.first_pcurve, use.second_pcurve, face, tolerance)
+                        else:
+                            builder.UpdateEdge(use.edge, use.first_pcurve, face, tolerance)
+                    continue  # the surface and the edge's parameter are as they were: so is the pcurve (exact or not)
+                if converted.planar is not None and not degenerate and converted.status != "kept":
+                    curve_location = TopLoc_Location()
+                    curve = BRep_Tool.Curve_s(use.edge, curve_location, 0.0, 0.0)
+                    to_plane = _transformation(old_surfaces[use.face][1].Inverted().Multiplied(curve_location))
+                    from OCP.Geom import Geom_BSplineCurve
+
+                    if not isinstance(curve, Geom_BSplineCurve):  # a kept curve of another kind: cannot happen (all are B-splines)
+                        raise OpenCascadeError(f"edge {i} has no B-spline curve after conversion ({type(curve).__name__})")
+                    builder.UpdateEdge(use.edge, _plane_pcurve(curve, to_plane, converted.planar), face, tolerance)
+                    continue
+                if use.first_pcurve is not None:  # the old pcurve, keyed to the new surface: kept if it still fits
+                    if use.seam:
+                        builder.UpdateEdge(use.edge, use.first_pcurve, use.second_pcurve, face, tolerance)
+                    else:
+                        builder.UpdateEdge(use.edge, use.first_pcurve, face, tolerance)
+                if degenerate:
+                    continue
+                allowed = EXACT_TOLERANCE * max(size, 1e-300)
+                if use.first_pcurve is None or _pcurve_deviation(use.edge, face) > allowed:
+                    fitted = None
+                    if not use.seam and converted.invertible:
+                        same = i not in new_curves or new_curves[i][3] or new_curves[i][4] == "kept"
+                        fitted = _fitted_pcurve(use, converted, old_surfaces[use.face][0], old_surfaces[use.face][1], allowed, same)
+                    if fitted is not None:
+                        builder.UpdateEdge(use.edge, fitted[0], face, tolerance)
+                        fit_errors[(i, use.face)] = fitted[1]
+                    else:
+                        remover.RemovePCurve(use.edge, face)
+                        fixer.FixAddPCurve(use.edge, face, use.seam)
+                        fit_errors[(i, use.face)] = math.nan
+        BRepTools.RemoveUnusedPCurves_s(work)
+        # ---- measure every pcurve; an edge whose fitted pcurve exceeds its tolerance gets the tolerance raised (its
+        # vertices too), never its 3-D curve changed (ShapeFix_Edge.FixSameParameter may re-approximate it)
+        pcurves = exact_pcurves = 0
+        pcurve_deviation = gap_before = 0.0
+        by_face: dict[int, list[tuple[float, float]]] = {}
+        for i, face_uses in uses.items():
+            if BRep_Tool.Degenerated_s(edges[i]):
+                continue
+            for use in face_uses:
+                face = faces[use.face]
+                deviation = _pcurve_deviation(use.edge, face)
+                if (i, use.face) in fit_errors:
+                    if deviation > BRep_Tool.Tolerance_s(use.edge):
+                        _raise_tolerance(use.edge, 1.5 * deviation)
+                    error = fit_errors[(i, use.face)]
+                    by_face.setdefault(use.face, []).append((deviation if math.isnan(error) else error, deviation))
+                count = 2 if use.seam else 1
+                pcurves += count
+                if deviation <= max(EXACT_TOLERANCE * size, use.gap * (1 + 1e-6) + 1e-300):
+                    exact_pcurves += count
+                pcurve_deviation = max(pcurve_deviation, deviation)
+                gap_before = max(gap_before, use.gap)
+        for face in faces:
+            BRepTools.UpdateFaceUVPoints_s(face)
+    except (OpenCascadeError, ShapeError):
+        raise
+    except Exception as exc:
+        raise OpenCascadeError(f"converting the shape to NURBS failed: {type(exc).__name__}: {exc}") from exc
+    seconds = time.perf_counter() - started
+    distance = 0.0
+    if verify:
+        for j, converted in enumerate(new_surfaces):
+            if converted.status != "kept":
+                old, _, bounds = old_surfaces[j]
+                distance = max(distance, _surface_distance(old, converted.geom, bounds, converted.same_u and converted.same_v))
+        for i, (curve, first, last) in old_curves.items():
+            if new_curves[i][4] != "kept":
+                new = BRep_Tool.Curve_s(edges[i], TopLoc_Location(), 0.0, 0.0)
+                distance = max(distance, _curve_distance(curve, new, first, last))
+    from rbcad.occ.native import _surface_kind
+
+    statuses_e = [status for (_, _, _, _, status) in new_curves.values()]
+    statuses_f = [s.status for s in new_surfaces]
+    valid_after, occ_after, gk_after, area_after = _measures(work)
+    report = NurbsReport(
+        degree=p,
+        before=before,
+        after=kind_counts(work),
+        edges=len(new_curves),
+        faces=len(faces),
+        exact_edges=statuses_e.count("exact"),
+        exact_faces=statuses_f.count("exact"),
+        kept={"edges": statuses_e.count("kept"), "faces": statuses_f.count("kept")},
+        approximated={"edges": statuses_e.count("approximated"), "faces": statuses_f.count("approximated")},
+        max_distance=distance,
+        relative_distance=distance / size if size > 0 else 0.0,
+        pcurves=pcurves,
+        exact_pcurves=exact_pcurves,
+        pcurve_deviation=pcurve_deviation,
+        pcurve_deviation_before=gap_before,
+        fitted_faces=[
+            FacePcurves(j, _surface_kind(faces[j]), len(d), max(e for e, _ in d), max(g for _, g in d)) for j, d in sorted(by_face.items())
+        ],
+        size=size,
+        valid_before=valid_before,
+        valid_after=valid_after,
+        occ_volume_before=occ_before,
+        occ_volume_after=occ_after,
+        volume_before=gk_before,
+        volume_after=gk_after,
+        occ_area_before=area_before,
+        occ_area_after=area_after,
+        seconds=seconds,
+    )
+    return NurbsResult(work, report)
