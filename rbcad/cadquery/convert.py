@@ -46,5 +46,5 @@ def to_native(shape: T, tol: float = CHECK_TOLERANCE) -> T:
 
 def register() -> None:
     """Add ``toNurbs`` and ``toNative`` to ``cq.Workplane`` (done on ``import rbcad.cadquery``)."""
-    cq.Workplane.toNurbs = to_nurbs  # type: ignore[attr-defined]
-    cq.Workplane.toNative = to_native  # type: ignore[attr-defined]
+    cq.Workplane.toNurbs = to_nurbs
+    cq.Workplane.toNative = to_native

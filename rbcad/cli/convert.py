@@ -98,10 +98,13 @@ def report_lines(report: dict[str, Any]) -> list[str]:
         lines.append(f"  largest pcurve deviation: {r['pcurve_deviation']:.2g} mm")
     lines.append(f"  before: {_counts(r['before'])}")
     lines.append(f"  after:  {_counts(r['after'])}")
-    lines.append(f"  volume (Gauss-Kronrod): {change(r['volume_before'], r['volume_after'])}")
+    exact = "span by span" if r["to"] == "nurbs" else "Gauss-Kronrod"
+    lines.append(f"  volume ({exact}): {change(r['volume_before'], r['volume_after'])}")
+    if "area_before" in r:
+        lines.append(f"  area ({exact}): {change(r['area_before'], r['area_after'])}")
     gk_before, gk_after = r["volume_before"], r["volume_after"]
     occ = [(r["occ_volume_before"], gk_before), (r["occ_volume_after"], gk_after)]
-    errors = [f"{v:.12g} ({(v - ref) / ref:+.1e} from Gauss-Kronrod)" if ref else f"{v:.12g}" for v, ref in occ]
+    errors = [f"{v:.12g} ({(v - ref) / ref:+.1e} from {exact})" if ref else f"{v:.12g}" for v, ref in occ]
     lines.append(f"  volume (OpenCascade's own, as build123d .volume): {errors[0]} -> {errors[1]}")
     lines.append(f"  valid (BRepCheck): {r['valid_before']} -> {r['valid_after']}")
     return lines

@@ -57,6 +57,7 @@ __all__ = [
     "topods_solid",
     "topods_wire",
     "topods_vertex",
+    "box2d_bounds",
 ]
 
 
@@ -92,3 +93,12 @@ def topods_solid(shape: Any) -> Any:
 def topods_vertex(shape: Any) -> Any:
     """Downcast a ``TopoDS_Shape`` to ``TopoDS_Vertex``."""
     return _downcast("Vertex")(shape)
+
+
+def box2d_bounds(box: Any) -> tuple[float, float, float, float]:
+    """``(xmin, xmax, ymin, ymax)`` of a ``Bnd_Box2d`` (gap included): OCP 8.0's ``Get()`` returns a struct pybind11
+    cannot convert, so its ``GetXMin`` & co. are used there; OCP 7.9 has only ``Get()``."""
+    if hasattr(box, "GetXMin"):
+        return float(box.GetXMin()), float(box.GetXMax()), float(box.GetYMin()), float(box.GetYMax())
+    xmin, ymin, xmax, ymax = box.Get()
+    return float(xmin), float(xmax), float(ymin), float(ymax)

@@ -124,14 +124,14 @@ def area(shape: Any) -> float:
     return total
 
 
-def volume(shape: Any) -> float:
-    """Volume by ``BRepGProp.VolumePropertiesGK`` (Gauss–Kronrod)."""
+def volume(shape: Any, eps: float = 1e-10) -> float:
+    """Volume by ``BRepGProp.VolumePropertiesGK`` (Gauss–Kronrod, adaptive to the relative error ``eps``)."""
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
     try:
-        BRepGProp.VolumePropertiesGK_s(shape, props, 1e-10)
+        BRepGProp.VolumePropertiesGK_s(shape, props, eps)
     except Exception as exc:
         raise OpenCascadeError(f"volume integration failed: {type(exc).__name__}: {exc}") from exc
     return float(props.Mass())

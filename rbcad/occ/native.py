@@ -321,6 +321,23 @@ def _curve_replacement(edge: Any, tol: float) -> tuple[Any, float, float] | None
 # ---------------------------------------------------------------- surfaces
 
 
+def _plane_of_poles(surface: Any, allowed: float) -> Any:
+    """The ``Geom_Plane`` through the poles of a B-spline surface when they all lie within ``allowed`` of one plane
+    (then so does the surface: it is in their convex hull), else None."""
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Dir, gp_Pnt
+
+    poles = np.array([surface.Pole(i, j).Coord() for i in range(1, surface.NbUPoles() + 1) for j in range(1, surface.NbVPoles() + 1)])
+    centre = poles.mean(axis=0)
+    _, singular, vt = np.linalg.svd(poles - centre, full_matrices=False)
+    if len(singular) < 3 or singular[1] <= 0:
+        return None
+    normal = vt[2]
+    if float(np.max(np.abs((poles - centre) @ normal))) > allowed:
+        return None
+    return Geom_Plane(gp_Pnt(*centre), gp_Dir(*normal))
+
+
 def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
     from OCP.BRep import BRep_Tool
@@ -336,7 +353,9 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if not isinstance(surface, Geom_BSplineSurface):
         return None
     allowed = tol * max(box_size(face), 1e-300)
-    analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
+    analytic = _plane_of_poles(surface, allowed)  # GeomConvert_SurfToAnaSurf misses elevated planes (§24)
+    if analytic is None:
+        analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
     if analytic is None or not isinstance(analytic, Geom_ElementarySurface):
         return None
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
@@ -496,6 +515,54 @@ def _fix_periodic_pcurves(face: Any) -> None:
         explorer.Next()
 
 
+def _order_seam_pcurves(builder: Any, face: Any) -> None:
+    """Give each seam of ``face`` its two pcurves in the order that makes the face valid.
+
+    A seam projected on a new periodic surface should get its second pcurve one period away
+    (``ShapeFix_Edge.FixAddPCurve``), but which of the two belongs to the edge's FORWARD use depends on where the
+    new surface's own seam lies, and when the old seam lies on the new surface's seam both can come out the same
+    (measured on a converted filleted boss, docs/opencascade.md §24).  When the face is invalid, the pair is swapped
+    (read on the FORWARD face, §22), or the second set one period either way, and the first order that makes the
+    face valid is kept.
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.gp import gp_Vec2d
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+
+    if BRepCheck_Analyzer(face).IsValid():
+        return
+    forward_face = topods_face(face.Oriented(TopAbs_FORWARD))
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    seams = []
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        if BRep_Tool.IsClosed_s(edge, face) and edge.Orientation() == TopAbs_FORWARD:
+            seams.append(edge)
+        explorer.Next()
+    surface = BRep_Tool.Surface_s(face)
+    shifts = [(surface.UPeriod(), 0.0)] if surface.IsUPeriodic() else []
+    shifts += [(0.0, surface.VPeriod())] if surface.IsVPeriodic() else []
+    for edge in seams:
+        first = BRep_Tool.CurveOnSurface_s(edge, forward_face, 0.0, 0.0)
+        second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward_face, 0.0, 0.0)
+        if first is None or second is None:
+            continue
+        tolerance = BRep_Tool.Tolerance_s(edge)
+        # swapped; or, when both landed on the same side, the second one period either way
+        candidates = [(second, first)]
+        for du, dv in shifts:
+            for sign in (1.0, -1.0):
+                moved = first.Translated(gp_Vec2d(sign * du, sign * dv))
+                candidates += [(first, moved), (moved, first)]
+        for one, other in candidates:
+            builder.UpdateEdge(edge, one, other, face, tolerance)
+            if BRepCheck_Analyzer(face).IsValid():
+                return
+        builder.UpdateEdge(edge, first, second, face, tolerance)
+
+
 # ---------------------------------------------------------------- the shape
 
 
@@ -631,6 +698,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 _fix_periodic_pcurves(faces[j])
                 if j in links:
                     _degenerate_pcurves(builder, faces[j], links[j])
+                _order_seam_pcurves(builder, faces[j])
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)

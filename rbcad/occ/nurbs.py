@@ -56,6 +56,7 @@ from rbcad.occ._compat import (
     Array2OfPnt,
     Array2OfReal,
     IndexedMapOfShape,
+    box2d_bounds,
     topods_edge,
     topods_face,
 )
@@ -124,9 +125,11 @@ class NurbsReport:
         The largest side of the bounding box.
     valid_before, valid_after : bool
         ``BRepCheck_Analyzer(shape).IsValid()``.
-    occ_volume_before, occ_volume_after, volume_before, volume_after, occ_area_before, occ_area_after : float
+    volume_before, volume_after, area_before, area_after : float
+        Volume and area integrated span by span (:mod:`rbcad.occ.integrals`: the reference, ~1e-15).
+    occ_volume_before, occ_volume_after, occ_area_before, occ_area_after : float
         OpenCascade's own volume and area (``BRepGProp`` without eps: build123d's ``.volume``/``.area``, CadQuery's
-        ``.Volume()``/``.Area()``) and the Gauss–Kronrod volume (:func:`rbcad.occ.measure.volume`).
+        ``.Volume()``/``.Area()``).
     seconds : float
         Time of the conversion (without the measurements before and after).
     """
@@ -154,6 +157,8 @@ class NurbsReport:
     occ_volume_after: float
     volume_before: float
     volume_after: float
+    area_before: float
+    area_after: float
     occ_area_before: float
     occ_area_after: float
     seconds: float = field(default=0.0)
@@ -477,6 +482,7 @@ def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], de
         net[..., :3] = o + us[:, None, None] * x + vs[None, :, None] * y
         return _Surface(_surface_geom(net, uflat, vflat, degree, degree), True, True, "exact", planar=surface)
     if isinstance(surface, (Geom_CylindricalSurface, Geom_ConicalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)):
+        u0, u1, v0, v1 = _angular(bounds, True, isinstance(surface, Geom_ToroidalSurface))
         pos = surface.Position()
         o, x, y, z = (np.array(v.Coord()) for v in (pos.Location(), pos.XDirection(), pos.YDirection(), pos.Direction()))
         circle = _arc(u0, u1, degree)
@@ -487,6 +493,7 @@ def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], de
         geom = _surface_geom(net, np.asarray(circle.knots, dtype=float), vflat, degree, degree)
         return _balanced(_Surface(geom, False, v_arc is None, "exact", u_arc=circle, v_arc=v_arc))
     if isinstance(surface, Geom_SurfaceOfRevolution):
+        u0, u1, v0, v1 = _angular(bounds, True, False)
         axis = surface.Axis()
         a0, z = np.array(axis.Location().Coord()), np.array(axis.Direction().Coord())
         rows, vflat, basis = _profile_rows(surface.BasisCurve(), v0, v1, degree)
@@ -539,6 +546,54 @@ def _iso_line(pcurve: Any) -> tuple[float, float, int, float] | None:
     if abs(du) <= 1e-15 and abs(abs(dv) - 1) <= 1e-15:
         return origin.X(), origin.Y(), 1, math.copysign(1.0, dv)
     return None
+
+
+def _spans_the_face(line: tuple[float, float, int, float], first: float, last: float, bounds: tuple[float, float, float, float]) -> bool:
+    """Does the isoline pcurve run over the face's whole range in the direction it varies (both ends on its bounds)?"""
+    u_origin, v_origin, along, sign = line
+    start = u_origin if along == 0 else v_origin
+    ends = sorted((start + sign * first, start + sign * last))
+    lo, hi = (bounds[0], bounds[1]) if along == 0 else (bounds[2], bounds[3])
+    slack = 1e-12 * max(1.0, abs(lo), abs(hi))
+    return abs(ends[0] - lo) <= slack and abs(ends[1] - hi) <= slack
+
+
+def _face_bounds(face: Any) -> tuple[float, float, float, float]:
+    """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
+    pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
+    from OCP.Bnd import Bnd_Box2d
+    from OCP.BndLib import BndLib_Add2dCurve
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
+    from OCP.TopExp import TopExp_Explorer
+
+    box = Bnd_Box2d()
+    forward = topods_face(face.Oriented(TopAbs_FORWARD))
+    explorer = TopExp_Explorer(forward, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+        if pcurve is None:
+            return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
+        first, last = BRep_Tool.Range_s(edge)
+        BndLib_Add2dCurve.AddOptimal_s(pcurve, first, last, 0.0, box)
+    if box.IsVoid():
+        return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
+    box.SetGap(0.0)
+    return box2d_bounds(box)
+
+
+def _angular(bounds: tuple[float, float, float, float], u: bool, v: bool) -> tuple[float, float, float, float]:
+    """``bounds`` with an angular direction that overshoots a whole turn by rounding brought back to exactly 2 pi."""
+    u0, u1, v0, v1 = bounds
+    turn = 2 * math.pi
+    if u and turn < u1 - u0 <= turn * (1 + 1e-9):
+        u1 = u0 + turn
+    if v and turn < v1 - v0 <= turn * (1 + 1e-9):
+        v1 = v0 + turn
+    return u0, u1, v0, v1
 
 
 def _isocurve(surface: Any, line: tuple[float, float, int, float], first: float, last: float) -> Any:
@@ -607,18 +662,45 @@ def _basis(degree: int, knots: np.ndarray, s: np.ndarray) -> np.ndarray:
 _FIT_DEGREE = 7
 
 
+def _identity(t: np.ndarray) -> np.ndarray:
+    return t
+
+
+def _angle_of(arc: RationalBSpline) -> Callable[[np.ndarray], np.ndarray]:
+    """The old parameter of a circle or ellipse converted with the unit ``arc``: the angle its point has at ``t``."""
+    a, b = (float(v) for v in arc.domain)
+
+    def angle(t: np.ndarray) -> np.ndarray:
+        """At increasing ``t`` (steps below half a turn): the first angle in [a, a + 2 pi), the rest unwrapped from it."""
+        point = np.asarray(arc(np.clip(t, a, b)), dtype=float).reshape(-1, 2)
+        raw = np.arctan2(point[:, 1], point[:, 0])
+        start = float(np.mod(raw[0] - a, 2 * math.pi))
+        if start > 2 * math.pi - 1e-9 and t[0] - a < math.pi:  # -1e-17 on the start: that is a, not a + 2 pi
+            start -= 2 * math.pi
+        return a + start + np.unwrap(raw - raw[0])
+
+    return angle
+
+
 def _fitted_pcurve(
-    use: Any, converted: _Surface, old_surface: Any, old_location: Any, allowed: float, same_parameter: bool
+    use: Any,
+    converted: _Surface,
+    old_surface: Any,
+    old_location: Any,
+    allowed: float,
+    old_parameter: Callable[[np.ndarray], np.ndarray] | None,
 ) -> tuple[Any, float] | None:
     r"""A pcurve on the new surface for an edge whose old pcurve no longer fits: ``(Geom2d_BSplineCurve, fit error)``.
 
     At sample parameters :math:`s` of the edge's new 3-D curve :math:`C'`, the old surface parameters are the old
-    pcurve's at :math:`s` when the edge kept its parameter (so the face keeps its domain even where the file's 3-D
-    curve is off its surface), else those of :math:`C'(s)` found by OpenCascade's
+    pcurve's at the old edge parameter ``old_parameter(s)`` when it is known (the same :math:`s`, or the angle of a
+    converted circle or ellipse: so the face keeps its domain even where the file's 3-D curve is off its surface),
+    else those of :math:`C'(s)` found by OpenCascade's
     ``ShapeAnalysis_Surface.NextValueOfUV`` (continued from the old pcurve's start, so no seam is jumped), mapped to the new parameters by inverting the face's angle arcs
-    (:func:`_arc_parameter`), and fitted by least squares with a spline of degree 7 whose knots are the curve's own
-    knots, each span cut into 2, 4, ... 32 parts until, sampled, the fitted pcurve runs within ``allowed`` (on the new
-    surface, in 3-D) of the mapped one.  The fit error is that distance; the pcurve's distance to the 3-D curve also
+    (:func:`_arc_parameter`), and fitted by least squares with a spline of degree 7 that is only C0 where the mapped
+    boundary may have a kink (the 3-D curve's knots, the old pcurve's, where it crosses a joint of the face's angle
+    arcs: :func:`rbcad.occ.integrals.smooth_pieces`), each piece cut into 1, 2, ... 16 spans until, sampled, the
+    fitted pcurve runs within ``allowed`` (on the new surface, in 3-D) of the mapped one.  The fit error is that distance; the pcurve's distance to the 3-D curve also
     holds the file's own gap between its edges and faces.
     """
     from OCP.BRep import BRep_Tool
@@ -632,15 +714,42 @@ def _fitted_pcurve(
         return None
     first, last = BRep_Tool.Range_s(use.edge)
     move = _transformation(old_location.Inverted().Multiplied(location))
+    from rbcad.occ.integrals import pcurve_knots, smooth_pieces
+
     _, flat, _ = _curve_rows(curve)
-    breaks = np.unique(np.r_[first, flat[(flat > first) & (flat < last)], last])
+    # the mapped boundary is smooth between the 3-D curve's knots, the old pcurve's (at their new parameters), and the
+    # parameters where the old pcurve crosses a joint of the face's angle arcs (where the inverse map has a kink)
+    u_lines = np.unique(np.asarray(converted.u_arc.knots, dtype=float)) if converted.u_arc is not None else np.array([])
+    v_lines = np.unique(np.asarray(converted.v_arc.knots, dtype=float)) if converted.v_arc is not None else np.array([])
+    inner = list(flat[(flat > first) & (flat < last)])
+    if old_parameter is not None:
+        mapped = old_parameter
+
+        def old_uv_at(t: float) -> tuple[float, float]:
+            old = float(mapped(np.linspace(first, t, 9))[-1])  # from the start in small steps: the right turn of the angle
+            value = use.first_pcurve.Value(old)
+            return float(value.X()), float(value.Y())
+
+        ts = np.linspace(first, last, 257)
+        olds = mapped(ts)
+        old_knots = pcurve_knots(use.first_pcurve, float(olds.min()), float(olds.max()))
+        knot_params = [
+            float(np.interp(k, olds, ts)) if olds[-1] > olds[0] else float(np.interp(k, olds[::-1], ts[::-1])) for k in old_knots
+        ]
+        pieces = smooth_pieces(old_uv_at, first, last, u_lines, v_lines)
+        inner += [t for a, b in pieces for t in (a, b)] + knot_params
+    candidates = np.unique(np.clip(np.r_[first, inner, last], first, last))
+    gap = 1e-9 * (last - first)  # closer breaks are one (the kernel merges knots within ulps of each other)
+    kept = [first] + [float(t) for t in candidates[1:-1] if t - first > gap and last - t > gap]
+    breaks = np.array([t for k, t in enumerate(kept) if k == 0 or t - kept[k - 1] > gap] + [last])
     analysis = ShapeAnalysis_Surface(old_surface)
     periods = (old_surface.UPeriod() if old_surface.IsUPeriodic() else 0.0, old_surface.VPeriod() if old_surface.IsVPeriodic() else 0.0)
     q = _FIT_DEGREE
     nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
     best: tuple[Any, float] | None = None
-    for parts in (2, 4, 8, 16, 32):
+    for parts in (1, 2, 4, 8, 16):
         edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
+        joints = breaks[1:-1]  # where the mapped boundary may have a kink: knots of multiplicity q (C0) there
         fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
         check_s = 0.5 * (edges_[:-1] + edges_[1:])
         s_all = np.unique(np.r_[first, fit_s, check_s, last])
@@ -650,11 +759,11 @@ def _fitted_pcurve(
             points.append(point.Transformed(move) if move is not None else point)
         previous = use.first_pcurve.Value(float(first))
         old_uv = np.empty((len(s_all), 2))
-        if same_parameter:  # the edge kept its parameter: the old pcurve is the face's boundary, whatever the 3-D curve's gap
-            for k, t in enumerate(s_all):
+        if old_parameter is not None:  # the old pcurve is the face's boundary, whatever the file's 3-D curve's gap
+            for k, t in enumerate(old_parameter(s_all)):
                 value = use.first_pcurve.Value(float(t))
                 old_uv[k] = value.X(), value.Y()
-        for k, point in enumerate([] if same_parameter else points):
+        for k, point in enumerate([] if old_parameter is not None else points):
             found = analysis.NextValueOfUV(previous, point, 1e-15, -1.0)
             u, v = found.X(), found.Y()
             if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
@@ -668,7 +777,8 @@ def _fitted_pcurve(
             new_uv[:, 0] = _arc_parameter(converted.u_arc, old_uv[:, 0])
         if converted.v_arc is not None:
             new_uv[:, 1] = _arc_parameter(converted.v_arc, old_uv[:, 1])
-        knots = np.r_[[first] * q, edges_, [last] * q]
+        interior = np.sort(np.r_[edges_[1:-1], np.repeat(joints, q - 1)])
+        knots = np.r_[[first] * (q + 1), interior, [last] * (q + 1)]
         matrix = _basis(q, knots, s_all)
         coefficients, *_ = np.linalg.lstsq(matrix, new_uv, rcond=None)
         geom = _curve_geom(np.c_[coefficients, np.ones(len(coefficients))], knots, q)
@@ -741,6 +851,18 @@ def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, flo
 
 
 @dataclass
+class _NewCurve:
+    """An edge's new 3-D curve: the edge and location to update, the curve, whether it keeps the old parameter."""
+
+    edge: Any
+    location: Any
+    geom: Any
+    same_parameter: bool
+    status: str
+    arc: RationalBSpline | None = None  # a converted circle's or ellipse's unit arc: its parameter map
+
+
+@dataclass
 class _Use:
     """One face's use of an edge: the edge as the face holds it, whether it is a seam there, its old pcurve(s)."""
 
@@ -752,10 +874,13 @@ class _Use:
     gap: float = 0.0  # the distance between this pcurve and the 3-D curve before the conversion
 
 
-def _measures(shape: Any) -> tuple[bool, float, float, float]:
-    from rbcad.occ.measure import occ_area, occ_volume, volume
+def _measures(shape: Any) -> tuple[bool, float, float, float, float]:
+    """Validity, OpenCascade's own volume, the span-by-span volume and area (:mod:`rbcad.occ.integrals`), OpenCascade's area."""
+    from rbcad.occ.integrals import integrals
+    from rbcad.occ.measure import occ_area, occ_volume
 
-    return _valid(shape), occ_volume(shape), volume(shape), occ_area(shape)
+    area, volume = integrals(shape)
+    return _valid(shape), occ_volume(shape), volume, area, occ_area(shape)
 
 
 def to_nurbs(
@@ -809,7 +934,7 @@ def to_nurbs(
     p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     original = unwrap(shape)
     before = kind_counts(original)
-    valid_before, occ_before, gk_before, area_before = _measures(original)
+    valid_before, occ_before, volume_before, area_before, occ_area_before = _measures(original)
     size = box_size(original)
     started = time.perf_counter()
     if copy:
@@ -833,9 +958,9 @@ def to_nurbs(
         for j, face in enumerate(faces):
             location = TopLoc_Location()
             surface = BRep_Tool.Surface_s(face, location)
-            bounds = tuple(float(v) for v in BRepTools.UVBounds_s(face))
-            old_surfaces.append((surface, location, bounds))  # type: ignore[arg-type]
-            new_surfaces.append(_convert_surface(surface, bounds, p))  # type: ignore[arg-type]
+            bounds = _face_bounds(face)
+            old_surfaces.append((surface, location, bounds))
+            new_surfaces.append(_convert_surface(surface, bounds, p))
             seen: set[int] = set()
             explorer = TopExp_Explorer(face, TopAbs_EDGE)
             while explorer.More():
@@ -859,7 +984,7 @@ def to_nurbs(
                 for use in face_uses:
                     use.gap = _pcurve_deviation(use.edge, faces[use.face])
         # ---- curves: an isoline of a converted angular direction takes the new surface's isocurve
-        new_curves: dict[int, tuple[Any, Any, Any, bool, str]] = {}  # i -> (edge to update, its location, geom, same parameter, status)
+        new_curves: dict[int, _NewCurve] = {}
         old_curves: dict[int, tuple[Any, float, float]] = {}
         for i, edge in enumerate(edges):
             if BRep_Tool.Degenerated_s(edge):
@@ -876,6 +1001,9 @@ def to_nurbs(
                 line = _iso_line(use.first_pcurve) if use.first_pcurve is not None else None
                 if converted.status != "exact" or line is None or (converted.same_u, converted.same_v)[line[2]]:
                     continue
+                if not _spans_the_face(line, first, last, old_surfaces[use.face][2]):
+                    continue  # the new surface's parameter map fixes only the ends of the face's range: inside it, the
+                    # isocurve would start and end elsewhere on the circle than the old edge (its pcurve is fitted)
                 iso = _isocurve(converted.geom, line, first, last)
                 if iso is None:
                     continue
@@ -884,11 +1012,13 @@ def to_nurbs(
                 move = _transformation(use_location.Inverted().Multiplied(old_surfaces[use.face][1]))
                 if move is not None:
                     iso.Transform(move)
-                made = (use.edge, use_location, iso, False, "exact")
+                made = _NewCurve(use.edge, use_location, iso, False, "exact")
                 break
             if made is None:
                 converted_curve = _convert_curve(curve, first, last, p)
-                made = (edge, location, converted_curve.geom, converted_curve.same_parameter, converted_curve.status)
+                made = _NewCurve(
+                    edge, location, converted_curve.geom, converted_curve.same_parameter, converted_curve.status, converted_curve.arc
+                )
             new_curves[i] = made
             if progress is not None:
                 progress(len(faces) + i + 1, total)
@@ -897,14 +1027,14 @@ def to_nurbs(
         for j, face in enumerate(faces):
             if new_surfaces[j].status != "kept":
                 builder.UpdateFace(face, new_surfaces[j].geom, old_surfaces[j][1], BRep_Tool.Tolerance_s(face))
-        for edge, location, geom, _, status in new_curves.values():
-            if status != "kept":
-                builder.UpdateEdge(edge, geom, location, BRep_Tool.Tolerance_s(edge))
+        for made in new_curves.values():
+            if made.status != "kept":
+                builder.UpdateEdge(made.edge, made.geom, made.location, BRep_Tool.Tolerance_s(made.edge))
         fixer, remover = ShapeFix_Edge(), ShapeBuild_Edge()
         fit_errors: dict[tuple[int, int], float] = {}
         for i, face_uses in uses.items():
             degenerate = BRep_Tool.Degenerated_s(edges[i])
-            changed = i in new_curves and new_curves[i][4] != "kept" and not new_curves[i][3]
+            changed = i in new_curves and new_curves[i].status != "kept" and not new_curves[i].same_parameter
             for use in face_uses:
                 face, converted = faces[use.face], new_surfaces[use.face]
                 tolerance = BRep_Tool.Tolerance_s(use.edge)
@@ -937,8 +1067,12 @@ def to_nurbs(
                 if use.first_pcurve is None or _pcurve_deviation(use.edge, face) > allowed:
                     fitted = None
                     if not use.seam and converted.invertible:
-                        same = i not in new_curves or new_curves[i][3] or new_curves[i][4] == "kept"
-                        fitted = _fitted_pcurve(use, converted, old_surfaces[use.face][0], old_surfaces[use.face][1], allowed, same)
+                        made = new_curves.get(i)
+                        same = made is None or made.same_parameter or made.status == "kept"
+                        old_parameter = _identity if same else (_angle_of(made.arc) if made is not None and made.arc is not None else None)
+                        fitted = _fitted_pcurve(
+                            use, converted, old_surfaces[use.face][0], old_surfaces[use.face][1], allowed, old_parameter
+                        )
                     if fitted is not None:
                         builder.UpdateEdge(use.edge, fitted[0], face, tolerance)
                         fit_errors[(i, use.face)] = fitted[1]
@@ -983,14 +1117,14 @@ def to_nurbs(
                 old, _, bounds = old_surfaces[j]
                 distance = max(distance, _surface_distance(old, converted.geom, bounds, converted.same_u and converted.same_v))
         for i, (curve, first, last) in old_curves.items():
-            if new_curves[i][4] != "kept":
+            if new_curves[i].status != "kept":
                 new = BRep_Tool.Curve_s(edges[i], TopLoc_Location(), 0.0, 0.0)
                 distance = max(distance, _curve_distance(curve, new, first, last))
     from rbcad.occ.native import _surface_kind
 
-    statuses_e = [status for (_, _, _, _, status) in new_curves.values()]
+    statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
-    valid_after, occ_after, gk_after, area_after = _measures(work)
+    valid_after, occ_after, volume_after, area_after, occ_area_after = _measures(work)
     report = NurbsReport(
         degree=p,
         before=before,
@@ -1015,10 +1149,12 @@ def to_nurbs(
         valid_after=valid_after,
         occ_volume_before=occ_before,
         occ_volume_after=occ_after,
-        volume_before=gk_before,
-        volume_after=gk_after,
-        occ_area_before=area_before,
-        occ_area_after=area_after,
+        volume_before=volume_before,
+        volume_after=volume_after,
+        area_before=area_before,
+        area_after=area_after,
+        occ_area_before=occ_area_before,
+        occ_area_after=occ_area_after,
         seconds=seconds,
     )
     return NurbsResult(work, report)

@@ -1,0 +1,309 @@
+r"""Area and volume of shapes with trimmed B-spline faces, integrated span by span: the reference for exactness.
+
+OpenCascade's integrators are not a reference for rational B-spline faces: ``BRepGProp`` without eps uses one
+Gauss interval per face direction (docs/opencascade.md §21) and ``VolumePropertiesGK`` stops at ~8e-10 on a
+torus of degree 3 (measured; its own error estimate stays at ~1e-8 whatever ``Eps`` and ``IsUseSpan``).  Here
+every face integral is written as a boundary integral in the face's parameter plane (Green's theorem):
+
+.. math::
+
+   \iint_D g(u, v)\,du\,dv = \oint_{\partial D} G(u, v)\,dv, \qquad G(u, v) = \int_{u_0}^{u} g(s, v)\,ds,
+
+with :math:`g = |S_u \times S_v|` for the area and :math:`g = z\,(S_u \times S_v)_z` for the volume (the divergence
+theorem with the field :math:`(0, 0, z)`, which OpenCascade's ``VolumePropertiesGK`` with the plane :math:`z = 0` uses
+too, so that faces left to it add up; lengths in model units, the shape's own placement applied).  The outer integral runs over
+each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface;
+the inner one is cut at the surface's :math:`u` knots.  Every piece is then smooth and gets
+:data:`ORDER`-point Gauss–Legendre; the surface is evaluated in numpy from its homogeneous poles (vectorised,
+:func:`rbcad.kernel.bspline.RationalBSpline` bases).  Faces on other surfaces (planes, cylinders, ...) are left to
+OpenCascade's adaptive integrators face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`,
+``SurfaceProperties`` with eps 1e-13), exact to ~1e-15 on them (measured).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+
+from rbcad.errors import OpenCascadeError
+from rbcad.occ._compat import topods_edge, topods_face
+
+__all__ = ["integrals", "exact_volume", "exact_area", "smooth_pieces", "pcurve_knots", "ORDER"]
+
+#: Gauss–Legendre points per smooth piece, in each direction.
+ORDER = 24
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
+_CROSSING_SAMPLES = 64
+_BLOCK = 2048  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 4 doubles)
+
+
+def _local_bases(degree: int, flat: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
+    first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),)
+    (Cox–de Boor, the NURBS Book A2.2/A2.3, vectorised over ``x``)."""
+    n = len(flat) - degree - 1
+    x = np.clip(np.asarray(x, dtype=float), flat[degree], flat[n])
+    span = np.clip(np.searchsorted(flat, x, side="right") - 1, degree, n - 1)  # flat[span] <= x < flat[span + 1]
+    p = degree
+    values = np.zeros((len(x), p + 1))
+    values[:, 0] = 1.0
+    left = np.zeros((len(x), p + 1))
+    right = np.zeros((len(x), p + 1))
+    lower = None
+    for j in range(1, p + 1):
+        left[:, j] = x - flat[span + 1 - j]
+        right[:, j] = flat[span + j] - x
+        saved = np.zeros(len(x))
+        if j == p:
+            lower = values[:, :p].copy()  # the degree p - 1 functions, for the derivatives
+        for r in range(j):
+            denominator = right[:, r + 1] + left[:, j - r]
+            temp = np.divide(values[:, r], denominator, out=np.zeros(len(x)), where=denominator != 0)
+            values[:, r] = saved + right[:, r + 1] * temp
+            saved = left[:, j - r] * temp
+        values[:, j] = saved
+    derivative = np.zeros((len(x), p + 1))
+    if p > 0 and lower is not None:  # N'_{i,p} = p (N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))
+        for r in range(p + 1):
+            i = span - p + r
+            if r > 0:
+                d = flat[i + p] - flat[i]
+                derivative[:, r] += np.divide(p * lower[:, r - 1], d, out=np.zeros(len(x)), where=d != 0)
+            if r < p:
+                d = flat[i + p + 1] - flat[i + 1]
+                derivative[:, r] -= np.divide(p * lower[:, r], d, out=np.zeros(len(x)), where=d != 0)
+    return values, derivative, span - p
+
+
+def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The local bases of :func:`_local_bases` as dense (len(x), n) matrices."""
+    values, derivative, first = local
+    rows = np.arange(len(first))[:, None]
+    columns = first[:, None] + np.arange(values.shape[1])[None, :]
+    basis, slope = np.zeros((len(first), n)), np.zeros((len(first), n))
+    basis[rows, columns] = values
+    slope[rows, columns] = derivative
+    return basis, slope
+
+
+class _Patch:
+    """A ``Geom_BSplineSurface`` as homogeneous poles and flat knots, evaluated in numpy (placed by ``trsf``)."""
+
+    def __init__(self, surface: Any, trsf: Any) -> None:
+        nu, nv = surface.NbUPoles(), surface.NbVPoles()
+        net = np.empty((nu, nv, 4))
+        for i in range(1, nu + 1):
+            for j in range(1, nv + 1):
+                p, w = surface.Pole(i, j), surface.Weight(i, j)
+                net[i - 1, j - 1] = (p.X() * w, p.Y() * w, p.Z() * w, w)
+        self.net = net
+        self.pu, self.pv = surface.UDegree(), surface.VDegree()
+        self.uflat = np.array([surface.UKnot(i) for i in range(1, surface.NbUKnots() + 1) for _ in range(surface.UMultiplicity(i))])
+        self.vflat = np.array([surface.VKnot(i) for i in range(1, surface.NbVKnots() + 1) for _ in range(surface.VMultiplicity(i))])
+        self.uknots, self.vknots = np.unique(self.uflat), np.unique(self.vflat)
+        if trsf is None:
+            self.rotation, self.translation = np.eye(3), np.zeros(3)
+        else:
+            self.rotation = np.array([[trsf.Value(r, c) for c in (1, 2, 3)] for r in (1, 2, 3)])
+            self.translation = np.array([trsf.Value(r, 4) for r in (1, 2, 3)])
+
+    def _placed(self, a: np.ndarray, au: np.ndarray, av: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        w = a[..., 3:4]
+        point = a[..., :3] / w
+        su = (au[..., :3] - point * au[..., 3:4]) / w
+        sv = (av[..., :3] - point * av[..., 3:4]) / w
+        normal = np.cross(su, sv) @ self.rotation.T * np.linalg.det(self.rotation)
+        return point @ self.rotation.T + self.translation, normal
+
+    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
+        bu, du = _dense(_local_bases(self.pu, self.uflat, u), self.net.shape[0])
+        bv, dv = _dense(_local_bases(self.pv, self.vflat, v), self.net.shape[1])
+        along_v = np.tensordot(self.net, bv, axes=([1], [1]))  # (a, 4, K)
+        along_dv = np.tensordot(self.net, dv, axes=([1], [1]))
+        a = np.tensordot(bu, along_v, axes=([1], [0])).transpose(0, 2, 1)  # (M, K, 4)
+        au = np.tensordot(du, along_v, axes=([1], [0])).transpose(0, 2, 1)
+        av = np.tensordot(bu, along_dv, axes=([1], [0])).transpose(0, 2, 1)
+        return self._placed(a, au, av)
+
+    def frame(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals :math:`S_u \\times S_v` (placed) at the parameter pairs ``(u, v)``: only the
+        :math:`(p_u + 1)(p_v + 1)` poles that matter at each pair are gathered."""
+        bu, du, iu = _local_bases(self.pu, self.uflat, u)
+        bv, dv, iv = _local_bases(self.pv, self.vflat, v)
+        rows = iu[:, None, None] + np.arange(self.pu + 1)[None, :, None]
+        columns = iv[:, None, None] + np.arange(self.pv + 1)[None, None, :]
+        local = self.net[rows, columns]  # (P, pu + 1, pv + 1, 4)
+        along_v = np.einsum("pb,pabk->pak", bv, local)
+        along_dv = np.einsum("pb,pabk->pak", dv, local)
+        a = np.einsum("pa,pak->pk", bu, along_v)
+        au = np.einsum("pa,pak->pk", du, along_v)
+        av = np.einsum("pa,pak->pk", bu, along_dv)
+        return self._placed(a, au, av)
+
+
+def pcurve_knots(pcurve: Any, first: float, last: float) -> list[float]:
+    """The knots of a B-spline pcurve (a trimmed one's basis) strictly inside ``(first, last)``."""
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_TrimmedCurve
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if not isinstance(basis, Geom2d_BSplineCurve):
+        return []
+    return [k for k in (basis.Knot(i) for i in range(1, basis.NbKnots() + 1)) if first < k < last]
+
+
+def _integrands(point: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:math:`|S_u \\times S_v|` and :math:`z (S_u \\times S_v)_z` (last axis: coordinates)."""
+    return np.linalg.norm(normal, axis=-1), point[..., 2] * normal[..., 2]
+
+
+def _inner(patch: _Patch, us: np.ndarray, vs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r""":math:`G(u_k, v_k) = \int_{u_0}^{u_k} g(s, v_k)\,ds` for the area and the volume integrands.
+
+    Whole knot spans below :math:`u_k` share their Gauss nodes in :math:`u` across every :math:`v_k`: one tensor
+    evaluation (span nodes x outer points); the last, partial span is evaluated point by point.
+    """
+    knots = patch.uknots
+    lo, hi = knots[:-1], knots[1:]
+    half = 0.5 * (hi - lo)
+    nodes = (lo[:, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
+    weights = (half[:, None] * _WEIGHTS[None, :]).ravel()
+    point, normal = patch.grid(nodes, vs)  # (spans * ORDER, K, 3)
+    g_area, g_volume = _integrands(point, normal)
+    spans = len(lo)
+    full_area = (weights[:, None] * g_area).reshape(spans, ORDER, -1).sum(axis=1)  # (spans, K)
+    full_volume = (weights[:, None] * g_volume).reshape(spans, ORDER, -1).sum(axis=1)
+    below = hi[:, None] < us[None, :]  # spans wholly between u0 and u_k (one ending at u_k is the partial one)
+    area = np.sum(np.where(below, full_area, 0.0), axis=0)
+    vol = np.sum(np.where(below, full_volume, 0.0), axis=0)
+    index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
+    start = np.minimum(lo[index], us)
+    part = 0.5 * (us - start)
+    su = start[:, None] + part[:, None] * (_NODES[None, :] + 1)  # (K, ORDER)
+    sv = np.repeat(vs[:, None], ORDER, axis=1)
+    point, normal = patch.frame(su.ravel(), sv.ravel())
+    p_area, p_volume = _integrands(point, normal)
+    area += np.sum((part[:, None] * _WEIGHTS[None, :]) * p_area.reshape(-1, ORDER), axis=1)
+    vol += np.sum((part[:, None] * _WEIGHTS[None, :]) * p_volume.reshape(-1, ORDER), axis=1)
+    return area, vol
+
+
+def smooth_pieces(
+    value: Callable[[float], tuple[float, float]], first: float, last: float, u_lines: Any, v_lines: Any, knots: Iterable[float] = ()
+) -> list[tuple[float, float]]:
+    """``[first, last]`` cut at ``knots`` and wherever the parameter curve ``value(t) = (u, v)`` crosses one of the
+    lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a function of it is smooth.
+
+    Crossings are found on 64 samples and refined by bisection to the last bit; a sample on a line is a cut.
+    """
+    cuts = {first, last} | {float(k) for k in knots if first < k < last}
+    ts = np.linspace(first, last, _CROSSING_SAMPLES + 1)
+    uv = np.array([value(float(t)) for t in ts])
+    for column, lines in ((0, np.asarray(u_lines, dtype=float)), (1, np.asarray(v_lines, dtype=float))):
+        for line in lines:
+            side = np.sign(uv[:, column] - line)
+            cuts |= {float(t) for t in ts[1:-1][side[1:-1] == 0]}  # a sample right on the line
+            for k in np.nonzero(side[:-1] * side[1:] < 0)[0]:
+                lo, hi = ts[k], ts[k + 1]
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    if np.sign(value(mid)[column] - line) == side[k]:
+                        lo = mid
+                    else:
+                        hi = mid
+                cuts.add(0.5 * (lo + hi))
+    ordered = sorted(cuts)
+    return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
+
+
+def _face_integrals(face: Any) -> tuple[float, float]:
+    """``(area, volume contribution)`` of a face on a B-spline surface (see the module)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.gp import gp_Pnt2d, gp_Vec2d
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+
+    location = TopLoc_Location()
+    surface = BRep_Tool.Surface_s(face, location)
+    patch = _Patch(surface, None if location.IsIdentity() else location.Transformation())
+    u0 = float(patch.uflat[0])
+    forward = topods_face(face.Oriented(TopAbs_FORWARD))
+    outer_u, outer_v, outer_w = [], [], []
+    explorer = TopExp_Explorer(forward, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+        if pcurve is None:
+            raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
+        first, last = BRep_Tool.Range_s(edge, forward)
+        sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
+
+        def at(t: float, c: Any = pcurve) -> tuple[float, float]:
+            value = c.Value(t)
+            return float(value.X()), float(value.Y())
+
+        pieces = smooth_pieces(at, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last))
+        for a, b in pieces:
+            half = 0.5 * (b - a)
+            for t, weight in zip(a + half * (_NODES + 1), half * _WEIGHTS):
+                point, tangent = gp_Pnt2d(), gp_Vec2d()
+                pcurve.D1(float(t), point, tangent)
+                if tangent.Y() != 0.0:
+                    outer_u.append(point.X())
+                    outer_v.append(point.Y())
+                    outer_w.append(sign * weight * tangent.Y())
+    if not outer_w:
+        return 0.0, 0.0
+    us, vs, ws = np.array(outer_u), np.array(outer_v), np.array(outer_w)
+    us = np.clip(us, u0, float(patch.uflat[-1]))
+    area, vol = 0.0, 0.0
+    for block in range(0, len(us), _BLOCK):
+        block_area, block_volume = _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
+        area += float(ws[block : block + _BLOCK] @ block_area)
+        vol += float(ws[block : block + _BLOCK] @ block_volume)
+    orientation = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
+    return abs(area), orientation * vol
+
+
+def integrals(shape: Any) -> tuple[float, float]:
+    """``(area, volume)`` of every face of ``shape`` (each placed occurrence), B-spline faces span by span."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepGProp import BRepGProp
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.GProp import GProp_GProps
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+
+    plane = gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
+    area = vol = 0.0
+    explorer = TopExp_Explorer(shape, TopAbs_FACE)
+    while explorer.More():
+        face = topods_face(explorer.Current())
+        explorer.Next()
+        if isinstance(BRep_Tool.Surface_s(face), Geom_BSplineSurface):
+            a, v = _face_integrals(face)
+        else:  # the volume between the face and the plane z = 0: the same field (0, 0, z) as above, so faces add up
+            props, surface_props = GProp_GProps(), GProp_GProps()
+            BRepGProp.VolumePropertiesGK_s(face, props, plane, 1e-13)
+            BRepGProp.SurfaceProperties_s(face, surface_props, 1e-13)
+            a, v = surface_props.Mass(), props.Mass()
+        area += a
+        vol += v
+    return area, vol
+
+
+def exact_volume(shape: Any) -> float:
+    """The volume of ``shape`` (:func:`integrals`)."""
+    return integrals(shape)[1]
+
+
+def exact_area(shape: Any) -> float:
+    """The area of ``shape`` (:func:`integrals`)."""
+    return integrals(shape)[0]

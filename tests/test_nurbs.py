@@ -1,0 +1,526 @@
+"""``rbcad.occ.nurbs.to_nurbs``: whole shapes to exact NURBS of one degree, topology kept, OpenCascade's numbers right.
+
+Tolerances: geometry (sampled distance both ways between each converted curve or surface and its original) within
+1e-12 of the model's size, a few ulps of its coordinates; volumes and areas integrated span by span
+(:mod:`rbcad.occ.integrals`, measured ~1e-15 against closed forms) within 1e-12; OpenCascade's own volume (``BRepGProp`` without eps, build123d's ``.volume``)
+within 1e-9 from degree 5 on — degrees 2..4 are pinned separately: their whole turns are splines with joints, which
+BRepGProp's single Gauss interval per face cannot integrate (``test_trap_*`` below, docs/opencascade.md §21).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache, lru_cache
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("OCP")
+
+from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.occ import native, nurbs, solids
+from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
+from rbcad.occ.integrals import integrals
+from rbcad.occ.measure import occ_area, occ_volume, volume
+from tests.helpers import SAMPLES
+
+DEGREES = (2, 3, 5, 8)
+SAMPLE_FILES = ("as1-oc-214.stp", "as1_pe_203.stp", "base_interface_AP214.STEP", "featuretype.STEP", "screw.step")
+needs_samples = pytest.mark.skipif(not (SAMPLES / "as1-oc-214.stp").is_file(), reason="shared/step-samples not present")
+
+
+def _gk(shape: Any) -> float:
+    """The volume integrated span by span (:mod:`rbcad.occ.integrals`, ~1e-15; OpenCascade's Gauss–Kronrod is not
+    reliable on rational B-spline faces, ``test_trap_gauss_kronrod_...``)."""
+    return integrals(shape)[1]
+
+
+def _topology(shape: Any) -> dict[str, int]:
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
+    from OCP.TopExp import TopExp
+
+    out = {}
+    for name, kind in (
+        ("solids", TopAbs_SOLID),
+        ("shells", TopAbs_SHELL),
+        ("faces", TopAbs_FACE),
+        ("wires", TopAbs_WIRE),
+        ("edges", TopAbs_EDGE),
+        ("vertices", TopAbs_VERTEX),
+    ):
+        placed = IndexedMapOfShape()
+        TopExp.MapShapes_s(shape, kind, placed)
+        out[name] = placed.Extent()
+        out["distinct " + name] = len(native._distinct(shape, kind))
+    return out
+
+
+def _degrees(shape: Any) -> tuple[set[tuple[str, int]], set[tuple[str, int, int]]]:
+    """``{(class, degree)}`` of the distinct edges' 3-D curves and ``{(class, u degree, v degree)}`` of the faces' surfaces."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+
+    curves = set()
+    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+        if not BRep_Tool.Degenerated_s(edge):
+            curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+            curves.add((type(curve).__name__, curve.Degree() if hasattr(curve, "Degree") else -1))
+    surfaces = set()
+    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+        surface = BRep_Tool.Surface_s(face)
+        degrees = (surface.UDegree(), surface.VDegree()) if hasattr(surface, "UDegree") else (-1, -1)
+        surfaces.add((type(surface).__name__, *degrees))
+    return curves, surfaces
+
+
+def _min_weight(shape: Any) -> float:
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+
+    smallest = math.inf
+    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+        s = BRep_Tool.Surface_s(face)
+        smallest = min([smallest] + [s.Weight(i, j) for i in range(1, s.NbUPoles() + 1) for j in range(1, s.NbVPoles() + 1)])
+    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+        if not BRep_Tool.Degenerated_s(edge):
+            c = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+            smallest = min([smallest] + [c.Weight(i) for i in range(1, c.NbPoles() + 1)])
+    return smallest
+
+
+def _valid(shape: Any) -> bool:
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    return bool(BRepCheck_Analyzer(shape).IsValid())
+
+
+def _native_models() -> dict[str, Any]:
+    """OpenCascade's own primitives and booleans: every elementary surface, seams, poles, an apex, REVERSED faces."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
+    from OCP.BRepFilletAPI import BRepFilletAPI_MakeFillet
+    from OCP.BRepPrimAPI import (
+        BRepPrimAPI_MakeBox,
+        BRepPrimAPI_MakeCone,
+        BRepPrimAPI_MakeCylinder,
+        BRepPrimAPI_MakeSphere,
+        BRepPrimAPI_MakeTorus,
+    )
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    box = BRepPrimAPI_MakeBox(gp_Pnt(-10, -10, 0), 20, 20, 5).Shape()
+    hole = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, -1), gp_Dir(0, 0, 1)), 4, 10).Shape()
+    plate = BRepAlgoAPI_Cut(box, hole).Shape()
+    boss = BRepAlgoAPI_Fuse(box, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, 5), gp_Dir(0, 0, 1)), 3, 4).Shape()).Shape()
+    fillet = BRepFilletAPI_MakeFillet(boss)
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.GeomAbs import GeomAbs_Circle
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    explorer = TopExp_Explorer(boss, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        curve = BRepAdaptor_Curve(edge)
+        if curve.GetType() == GeomAbs_Circle and abs(curve.Circle().Location().Z() - 5) < 1e-9:
+            fillet.Add(1.0, edge)
+        explorer.Next()
+    return {
+        "box": BRepPrimAPI_MakeBox(1, 2, 3).Shape(),
+        "cylinder": BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0)), 2.5, 7).Shape(),
+        "cone": BRepPrimAPI_MakeCone(3, 1, 4).Shape(),
+        "apex cone": BRepPrimAPI_MakeCone(3, 0, 4).Shape(),
+        "sphere": BRepPrimAPI_MakeSphere(gp_Pnt(1, -2, 0.5), 3).Shape(),
+        "torus": BRepPrimAPI_MakeTorus(5, 1.5).Shape(),
+        "torus quarter": BRepPrimAPI_MakeTorus(gp_Ax2(), 5, 1.5, math.pi / 2).Shape(),
+        "plate with hole": plate,
+        "filleted boss": fillet.Shape(),
+    }
+
+
+@lru_cache(maxsize=1)
+def _models() -> dict[str, Any]:
+    return _native_models()
+
+
+MODELS = tuple(_native_models())
+
+
+@cache
+def _converted(name: str, degree: int) -> nurbs.NurbsResult:
+    return nurbs.to_nurbs(_models()[name], degree)
+
+
+# ------------------------------------------------------------------ native models x degrees
+
+
+@pytest.mark.parametrize("degree", DEGREES)
+@pytest.mark.parametrize("name", MODELS)
+def test_every_curve_and_surface_becomes_an_exact_bspline_of_the_degree(name: str, degree: int) -> None:
+    result = _converted(name, degree)
+    curves, surfaces = _degrees(result.shape)
+    assert curves == {("Geom_BSplineCurve", degree)}
+    assert surfaces == {("Geom_BSplineSurface", degree, degree)}
+    assert _min_weight(result.shape) > 0
+    report = result.report
+    assert report.exact_faces == report.faces and report.exact_edges == report.edges
+    assert report.kept == {"edges": 0, "faces": 0} and report.approximated == {"edges": 0, "faces": 0}
+    assert report.relative_distance <= 1e-12  # measured <= 1.7e-15
+    assert report.exact_pcurves == report.pcurves and not report.fitted_faces
+
+
+@pytest.mark.parametrize("degree", DEGREES)
+@pytest.mark.parametrize("name", MODELS)
+def test_topology_validity_and_exact_volume_are_kept(name: str, degree: int) -> None:
+    original, result = _models()[name], _converted(name, degree)
+    assert _topology(result.shape) == _topology(original)
+    assert _valid(original) and _valid(result.shape) and result.report.valid_after
+    assert _gk(result.shape) == pytest.approx(_gk(original), rel=1e-12)  # measured <= 5e-15
+
+
+@pytest.mark.parametrize("degree", (5, 6, 8, 12))
+@pytest.mark.parametrize("name", MODELS)
+def test_opencascades_own_volume_and_area_are_right_from_degree_5(name: str, degree: int) -> None:
+    """BRepGProp without eps — what build123d's ``part.volume`` and CadQuery's ``Volume()`` report (measured <= 4e-15)."""
+    original = _models()[name]
+    shape = _converted(name, degree).shape if degree in DEGREES else nurbs.to_nurbs(original, degree, verify=False).shape
+    assert occ_volume(shape) == pytest.approx(_gk(original), rel=1e-9)
+    assert occ_area(shape) == pytest.approx(occ_area(original), rel=1e-9)
+
+
+def test_the_input_is_not_modified_and_copy_false_converts_in_place() -> None:
+    shape = _native_models()["plate with hole"]
+    before = _degrees(shape)
+    nurbs.to_nurbs(shape, 5)
+    assert _degrees(shape) == before
+    result = nurbs.to_nurbs(shape, 5, copy=False)
+    assert result.shape.IsSame(shape)
+    assert _degrees(shape) == ({("Geom_BSplineCurve", 5)}, {("Geom_BSplineSurface", 5, 5)})
+
+
+def test_the_parameters_of_edges_and_vertices_are_kept() -> None:
+    """A converted circle edge runs over the same parameter range, its ends exactly where the old ones were."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE
+
+    original = _models()["filleted boss"]
+    result = _converted("filleted boss", 8).shape
+    old = [topods_edge(e) for e in native._distinct(original, TopAbs_EDGE)]
+    new = [topods_edge(e) for e in native._distinct(result, TopAbs_EDGE)]
+    for a, b in zip(old, new):
+        if BRep_Tool.Degenerated_s(a):
+            continue
+        assert BRep_Tool.Range_s(a) == BRep_Tool.Range_s(b)
+        first, last = BRep_Tool.Range_s(a)
+        for t in (first, last, 0.5 * (first + last)):
+            p, q = BRep_Tool.Curve_s(a, 0.0, 0.0).Value(t), BRep_Tool.Curve_s(b, 0.0, 0.0).Value(t)
+            if t in (first, last):
+                assert p.Distance(q) <= 1e-14 * 20
+
+
+def test_progress_is_reported_over_faces_and_edges() -> None:
+    calls: list[tuple[int, int]] = []
+    nurbs.to_nurbs(_models()["cylinder"], 5, progress=lambda done, total: calls.append((done, total)))
+    assert calls and calls[-1][0] == calls[-1][1] == 3 + 3  # 3 faces, 3 edges (two circles and the seam)
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+
+
+# ------------------------------------------------------------------ rbcad's own solids (the gallery's)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: solids.cylinder(2, 5),
+        lambda: solids.cylinder(2, 5, nurbs=True),
+        lambda: solids.cone(3, 1, 4),
+        lambda: solids.sphere(3),
+        lambda: solids.torus(5, 1.5, nurbs=True),
+        lambda: solids.washer(10, 4, 2),
+        lambda: solids.elbow(20, 5, 90, wall=1),
+        lambda: solids.plate_with_holes(60, 40, 5, 4, 2, 3),
+    ],
+    ids=["cylinder", "nurbs-cylinder", "cone", "sphere", "nurbs-torus", "washer", "elbow", "plate"],
+)
+@pytest.mark.parametrize("degree", (3, 8))
+def test_rbcad_solids_convert_exactly(make: Any, degree: int) -> None:
+    """Prisms and revolutions over rbcad curves (surfaces of extrusion and revolution of B-splines) and all-NURBS solids."""
+    shape = make()
+    result = nurbs.to_nurbs(shape, degree)
+    curves, surfaces = _degrees(result.shape)
+    report = result.report
+    placed = {k: v for k, v in _topology(shape).items() if not k.startswith("distinct")}
+    assert report.valid_after and {k: v for k, v in _topology(result.shape).items() if not k.startswith("distinct")} == placed
+    assert report.relative_distance <= 1e-12
+    assert _gk(result.shape) == pytest.approx(_gk(shape), rel=1e-12)
+    if degree == 8:  # rbcad's own curves are of degree 8: all of them can be degree 8
+        assert curves == {("Geom_BSplineCurve", 8)} and surfaces == {("Geom_BSplineSurface", 8, 8)}
+        assert occ_volume(result.shape) == pytest.approx(_gk(shape), rel=1e-9)
+    else:  # degree-8 circles cannot be lowered: kept, and counted
+        assert report.kept["edges"] + report.kept["faces"] > 0
+
+
+# ------------------------------------------------------------------ the shared STEP samples x degrees
+
+
+@cache
+def _sample(name: str) -> Any:
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    from rbcad.occ.step import import_step
+
+    builder, compound = BRep_Builder(), TopoDS_Compound()
+    builder.MakeCompound(compound)
+    for item in import_step(SAMPLES / name):
+        builder.Add(compound, item.shape)
+    return compound
+
+
+@needs_samples
+@pytest.mark.parametrize("degree", DEGREES)
+@pytest.mark.parametrize("name", SAMPLE_FILES)
+def test_step_samples_convert_with_topology_validity_and_volume_kept(name: str, degree: int) -> None:
+    """Every sample x degree: valid, same topology, geometry within 1e-12 of the size, the same volume.
+
+    The screw's B-spline edges lie up to 3e-4 mm off their tori in the file itself (``pcurve_deviation_before``), so
+    its new pcurves are fitted to the old face boundaries (within 1e-12 of the size) and its volume is kept to 1e-9.
+    Curves and surfaces of a degree above ``degree`` are kept (no exact lowering exists) and counted.
+    """
+    original = _sample(name)
+    result = nurbs.to_nurbs(original, degree)
+    report = result.report
+    assert report.valid_before and report.valid_after
+    assert _topology(result.shape) == _topology(original)
+    assert report.relative_distance <= 1e-12
+    assert report.exact_edges + report.kept["edges"] == report.edges
+    assert report.exact_faces + report.kept["faces"] == report.faces
+    assert report.approximated == {"edges": 0, "faces": 0}
+    rel = 1e-9 if name == "screw.step" else 1e-12
+    assert report.volume_after == pytest.approx(report.volume_before, rel=rel)
+    for face in report.fitted_faces:
+        assert face.fit_error <= 1e-12 * report.size
+    assert report.pcurve_deviation <= max(report.pcurve_deviation_before, 1e-12 * report.size) * (1 + 1e-6)
+    if degree >= 5:
+        assert report.kept == {"edges": 0, "faces": 0}
+
+
+@needs_samples
+@pytest.mark.parametrize("name", SAMPLE_FILES)
+def test_step_samples_opencascade_volume_is_no_worse_and_mostly_right(name: str) -> None:
+    """OpenCascade's own volume at degree 8, against Gauss–Kronrod of the original.
+
+    Measured after / before: as1 1.2e-8 / 6.1e-6 (its 28 polynomial near-circle arcs lie 2.8e-5 mm off their
+    cylinders in the file), featuretype 1.1e-6 / 4.4e-4 (one freeform B-spline face of the file, its own knots), the
+    screw 9e-7 / 9e-7 (its B-spline edges 3e-4 mm off their tori), the others ~1e-15.
+    """
+    original = _sample(name)
+    exact = _gk(original)
+    report = nurbs.to_nurbs(original, 8, verify=False).report
+    before = abs(report.occ_volume_before / exact - 1)
+    after = abs(report.occ_volume_after / exact - 1)
+    limit = {"as1-oc-214.stp": 3e-8, "featuretype.STEP": 3e-6, "screw.step": 2e-6}.get(name, 1e-9)
+    assert after <= max(limit, 1e-9)
+    assert after <= before + 1e-12
+
+
+# ------------------------------------------------------------------ round trip native -> nurbs -> native
+
+
+def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
+    """Each distinct face's surface kind with its parameters, and each circle's radius and centre, sorted."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Circle, GeomAbs_Cone, GeomAbs_Cylinder, GeomAbs_Sphere, GeomAbs_Torus
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+
+    out = []
+    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+        surface = BRepAdaptor_Surface(face, False)
+        kind = surface.GetType()
+        if kind == GeomAbs_Cylinder:
+            out.append(("cylinder", (surface.Cylinder().Radius(),)))
+        elif kind == GeomAbs_Cone:  # its reference radius depends on where its frame sits on the axis: the apex does not
+            out.append(("cone", (abs(surface.Cone().SemiAngle()), *surface.Cone().Apex().Coord())))
+        elif kind == GeomAbs_Sphere:
+            out.append(("sphere", (surface.Sphere().Radius(), *surface.Sphere().Location().Coord())))
+        elif kind == GeomAbs_Torus:
+            out.append(("torus", (surface.Torus().MajorRadius(), surface.Torus().MinorRadius())))
+        else:
+            out.append((native._surface_kind(face), ()))
+    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+        if BRep_Tool.Degenerated_s(edge):
+            continue
+        curve = BRepAdaptor_Curve(edge)
+        if curve.GetType() == GeomAbs_Circle:
+            out.append(("circle", (curve.Circle().Radius(), *curve.Circle().Location().Coord())))
+        else:
+            out.append((native._curve_kind(edge), ()))
+    return sorted((kind, tuple(round(v, 9) + 0.0 for v in values)) for kind, values in out)
+
+
+@pytest.mark.parametrize("degree", (5, 8))
+@pytest.mark.parametrize("name", ["cylinder", "cone", "sphere", "torus", "plate with hole", "filleted boss"])
+def test_round_trip_native_nurbs_native_gives_back_the_types_and_parameters(name: str, degree: int) -> None:
+    original = _models()[name]
+    back = native.to_native(_converted(name, degree).shape).shape
+    a, b = _analytic(original), _analytic(back)
+    assert [kind for kind, _ in a] == [kind for kind, _ in b]
+    for (_, p), (_, q) in zip(a, b):
+        assert np.allclose(p, q, rtol=1e-9, atol=1e-9 * 20)
+    assert _valid(back)
+    assert _gk(back) == pytest.approx(_gk(original), rel=1e-12)
+
+
+# ------------------------------------------------------------------ rbcad check finds the former circles exact
+
+
+@needs_samples
+@pytest.mark.parametrize("degree", (2, 5, 8))
+def test_check_after_to_nurbs_finds_every_former_circle_exact_with_its_parameters(tmp_path: Any, degree: int) -> None:
+    from rbcad.occ.step import export_step
+    from rbcad.occ.stepcheck import inspect_step
+
+    original = _models()["filleted boss"]
+    path = tmp_path / f"boss-{degree}.step"
+    export_step(nurbs.to_nurbs(original, degree).shape, path)
+    report = inspect_step(path)
+    circles = sorted((round(c["radius"], 9), tuple(round(v, 9) for v in c["center"])) for c in report["curves"] if c["status"] == "exact")
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.GeomAbs import GeomAbs_Circle
+    from OCP.TopAbs import TopAbs_EDGE
+
+    expected = []
+    for edge in map(topods_edge, native._distinct(original, TopAbs_EDGE)):
+        curve = BRepAdaptor_Curve(edge)
+        if curve.GetType() == GeomAbs_Circle:
+            expected.append((round(curve.Circle().Radius(), 9), tuple(round(v, 9) + 0.0 for v in curve.Circle().Location().Coord())))
+    assert circles == sorted(expected)
+    assert report["summary"]["near"] == 0 and report["summary"]["not_circle"] == 0
+
+
+# ------------------------------------------------------------------ bad input
+
+
+@pytest.mark.parametrize("degree", [1, 13, 2.5, "8", None, True])
+def test_bad_degree_is_one_line_rbcad_error(degree: Any) -> None:
+    with pytest.raises(ParameterRangeError, match="degree"):
+        nurbs.to_nurbs(_models()["box"], degree)
+
+
+def test_not_a_shape_is_an_rbcad_error() -> None:
+    from OCP.TopoDS import TopoDS_Shape
+
+    with pytest.raises(ShapeError):
+        nurbs.to_nurbs("box", 5)
+    with pytest.raises(ShapeError):
+        nurbs.to_nurbs(TopoDS_Shape(), 5)
+
+
+# ------------------------------------------------------------------ OpenCascade traps found here
+
+
+def _cylinder_with_v_spans(degree: int, balance: bool) -> Any:
+    """A native cylinder converted, with or without the v knots that match its u spans."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+
+    original = nurbs._balanced
+    try:
+        if not balance:
+            nurbs._balanced = lambda converted: converted  # type: ignore[assignment]
+        return nurbs.to_nurbs(BRepPrimAPI_MakeCylinder(2, 5).Shape(), degree, verify=False).shape
+    finally:
+        nurbs._balanced = original
+
+
+def test_trap_brepgprop_volume_counts_v_spans_for_the_u_integral() -> None:
+    """BRepGProp_Gauss (volume, no eps) integrates each face along u from its first parameter in ONE interval with
+    min(max(N_edge, N_v), 61) points, N_v = 2 max(4, (p_v + 1) k_v) counting the *v* spans: a degree-5 NURBS cylinder
+    whose straight direction has one span gets 12 points around its circle, 2.7e-7 off (measured); with as many v
+    spans as u spans, 4.5e-16.  A future OCCT that counts u spans (or splits at knots) makes the first check fail."""
+    exact = math.pi * 4 * 5
+    assert abs(occ_volume(_cylinder_with_v_spans(5, balance=False)) / exact - 1) > 1e-8
+    assert abs(occ_volume(_cylinder_with_v_spans(5, balance=True)) / exact - 1) < 1e-13
+
+
+@pytest.mark.parametrize("degree", (2, 3, 4))
+def test_trap_brepgprop_cannot_integrate_a_whole_turn_of_degree_up_to_4(degree: int) -> None:
+    """A whole turn of degree <= 4 is a spline of several arcs (no single span has positive weights): its speed has
+    kinks at the joints, and BRepGProp's single Gauss interval of at most 61 points converges only algebraically
+    there.  Measured on a NURBS torus: 5.7e-4 (degree 2), 9.6e-5 (3), 3.4e-5 (4) whatever the knots; from degree 5
+    (one span) 1e-15.  Pinned so that an OCCT that splits its integrals at knots is noticed."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeTorus
+
+    torus = BRepPrimAPI_MakeTorus(5, 2).Shape()
+    shape = nurbs.to_nurbs(torus, degree, verify=False).shape
+    assert abs(occ_volume(shape) / _gk(torus) - 1) > 1e-6
+    assert _gk(shape) == pytest.approx(_gk(torus), rel=1e-12)  # the geometry is exact: only the integration is off
+
+
+def test_trap_seam_pcurves_read_on_a_reversed_face_come_back_swapped() -> None:
+    """BRep_Tool.CurveOnSurface reverses the edge on a REVERSED face before choosing a seam's pcurve, but
+    BRep_Builder.UpdateEdge(E, C1, C2, F) stores C1 for E's own orientation whatever F's: reading a hole's seam on
+    its (REVERSED) face and storing the pair back swaps them — the face's domain turns inside out (measured: a
+    plate with a hole gained 2/3 pi of volume).  rbcad reads on the FORWARD face (docs/opencascade.md §22)."""
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+
+    shape = nurbs.to_nurbs(_native_models()["plate with hole"], 5, verify=False).shape  # a copy we may break
+    hole = next(f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if f.Orientation() == TopAbs_REVERSED)
+    explorer = TopExp_Explorer(hole, TopAbs_EDGE)
+    seam = None
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        if BRep_Tool.IsClosed_s(edge, hole):
+            seam = topods_edge(edge.Oriented(TopAbs_FORWARD))
+        explorer.Next()
+    assert seam is not None
+    as_read = (BRep_Tool.CurveOnSurface_s(seam, hole, 0.0, 0.0), BRep_Tool.CurveOnSurface_s(topods_edge(seam.Reversed()), hole, 0.0, 0.0))
+    on_forward = topods_face(hole.Oriented(TopAbs_FORWARD))
+    as_stored = (
+        BRep_Tool.CurveOnSurface_s(seam, on_forward, 0.0, 0.0),
+        BRep_Tool.CurveOnSurface_s(topods_edge(seam.Reversed()), on_forward, 0.0, 0.0),
+    )
+    assert as_read[0].Value(1.0).X() == as_stored[1].Value(1.0).X() != as_stored[0].Value(1.0).X()
+    before = _gk(shape)
+    BRep_Builder().UpdateEdge(seam, as_read[0], as_read[1], hole, BRep_Tool.Tolerance_s(seam))
+    assert abs(_gk(shape) - before) > 1.0
+
+
+def test_trap_gauss_kronrod_volume_stops_short_on_a_cubic_torus() -> None:
+    """``BRepGProp.VolumePropertiesGK`` on the degree-3 NURBS torus: 8.3e-10 off whatever ``Eps`` (1e-10..1e-14) and
+    ``IsUseSpan``, its own error estimate ~1.6e-8 (measured); degrees 2, 4, 5, 8: ~1e-15.  The span-by-span
+    integrals agree with the closed form to 1e-15 at every degree, so they, not Gauss–Kronrod, are the reference."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeTorus
+
+    exact = 2 * math.pi**2 * 5 * 1.5**2
+    shape = nurbs.to_nurbs(BRepPrimAPI_MakeTorus(5, 1.5).Shape(), 3, verify=False).shape
+    assert abs(volume(shape, eps=1e-13) / exact - 1) > 1e-10
+    area, vol = integrals(shape)
+    assert vol == pytest.approx(exact, rel=1e-14) and area == pytest.approx(4 * math.pi**2 * 5 * 1.5, rel=1e-14)
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_span_by_span_integrals_match_opencascade_on_native_faces(name: str) -> None:
+    """On OpenCascade's own analytic faces (where its adaptive integrators are exact) the two agree to 1e-14."""
+    shape = _models()[name]
+    area, vol = integrals(shape)
+    assert vol == pytest.approx(volume(shape, eps=1e-13), rel=1e-14)
+    assert area == pytest.approx(occ_area(shape), rel=1e-14)
+
+
+def test_trap_scale_shape_unshares_a_face_a_solid_places_twice() -> None:
+    """``ShapeCustom.ScaleShape(shape, 1)`` — the copy that keeps an assembly's instanced parts shared
+    (docs/opencascade.md §17) — gives a prism's two caps (one face placed twice by ``BRepPrimAPI_MakePrism``) a
+    copy each: the same faces, edges and vertices by placement, one more distinct face (measured 2 -> 3).  Converted
+    shapes are counted by placement for that reason (docs/opencascade.md §23)."""
+    from OCP.ShapeCustom import ShapeCustom
+
+    prism = solids.cylinder(2, 5)
+    copy = ShapeCustom.ScaleShape_s(prism, 1.0)
+    before, after = _topology(prism), _topology(copy)
+    assert {k: v for k, v in before.items() if not k.startswith("distinct")} == {
+        k: v for k, v in after.items() if not k.startswith("distinct")
+    }
+    assert (before["distinct faces"], after["distinct faces"]) == (2, 3)
