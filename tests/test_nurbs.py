@@ -228,24 +228,23 @@ def test_progress_is_reported_over_faces_and_edges() -> None:
 # ------------------------------------------------------------------ rbcad's own solids (the gallery's)
 
 
-@pytest.mark.parametrize(
-    "make",
-    [
-        lambda: solids.cylinder(2, 5),
-        lambda: solids.cylinder(2, 5, nurbs=True),
-        lambda: solids.cone(3, 1, 4),
-        lambda: solids.sphere(3),
-        lambda: solids.torus(5, 1.5, nurbs=True),
-        lambda: solids.washer(10, 4, 2),
-        lambda: solids.elbow(20, 5, 90, wall=1),
-        lambda: solids.plate_with_holes(60, 40, 5, 4, 2, 3),
-    ],
-    ids=["cylinder", "nurbs-cylinder", "cone", "sphere", "nurbs-torus", "washer", "elbow", "plate"],
-)
+RBCAD_SOLIDS = {
+    "cylinder": lambda: solids.cylinder(2, 5),
+    "nurbs-cylinder": lambda: solids.cylinder(2, 5, nurbs=True),
+    "cone": lambda: solids.cone(3, 1, 4),  # a revolution of straight lines only: nothing of degree 8 in it
+    "sphere": lambda: solids.sphere(3),
+    "nurbs-torus": lambda: solids.torus(5, 1.5, nurbs=True),
+    "washer": lambda: solids.washer(10, 4, 2),
+    "elbow": lambda: solids.elbow(20, 5, 90, wall=1),
+    "plate": lambda: solids.plate_with_holes(60, 40, 5, 4, 2, 3),
+}
+
+
+@pytest.mark.parametrize("name", RBCAD_SOLIDS)
 @pytest.mark.parametrize("degree", (3, 8))
-def test_rbcad_solids_convert_exactly(make: Any, degree: int) -> None:
+def test_rbcad_solids_convert_exactly(name: str, degree: int) -> None:
     """Prisms and revolutions over rbcad curves (surfaces of extrusion and revolution of B-splines) and all-NURBS solids."""
-    shape = make()
+    shape = RBCAD_SOLIDS[name]()
     result = nurbs.to_nurbs(shape, degree)
     curves, surfaces = _degrees(result.shape)
     report = result.report
@@ -256,8 +255,32 @@ def test_rbcad_solids_convert_exactly(make: Any, degree: int) -> None:
     if degree == 8:  # rbcad's own curves are of degree 8: all of them can be degree 8
         assert curves == {("Geom_BSplineCurve", 8)} and surfaces == {("Geom_BSplineSurface", 8, 8)}
         assert occ_volume(result.shape) == pytest.approx(_gk(shape), rel=1e-9)
-    else:  # degree-8 circles cannot be lowered: kept, and counted
+    elif name != "cone":  # degree-8 circles cannot be lowered: kept, and counted
         assert report.kept["edges"] + report.kept["faces"] > 0
+
+
+def test_trap_brepgprop_cannot_integrate_a_c0_face() -> None:
+    """A prism of a face whose outline is ONE edge, a C0 polyline B-spline (what rbcad's plate was until this issue),
+    has one lateral face across the four corners: BRepGProp integrates it in one Gauss interval (docs/opencascade.md
+    §21), 2.8 % off as a surface of extrusion and 0.85 % off once a B-spline (measured); the span-by-span integral
+    is exact.  rbcad's plate now has one edge per side (``hole_representation``), so OpenCascade measures it right."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
+    from OCP.gp import gp_Vec
+
+    from rbcad.kernel.bspline import RationalBSpline
+    from rbcad.occ.faces import planar_face
+
+    corners = [(0.0, 0.0), (60.0, 0.0), (60.0, 40.0), (0.0, 40.0), (0.0, 0.0)]
+    outline = RationalBSpline.from_beziers([solids._segment(p, q) for p, q in zip(corners, corners[1:])])
+    hole = solids._circle(8, 4).translate([30, 20])
+    frame = ((0, 0, 0), (0, 0, 1), (1, 0, 0))
+    one_edge = BRepPrimAPI_MakePrism(planar_face(outline.place(*frame), [hole.place(*frame)]), gp_Vec(0, 0, 5)).Shape()
+    exact = (60 * 40 - math.pi * 16) * 5
+    assert abs(occ_volume(one_edge) / exact - 1) > 1e-3
+    assert abs(occ_volume(nurbs.to_nurbs(one_edge, 8, verify=False).shape) / exact - 1) > 1e-3
+    assert _gk(one_edge) == pytest.approx(exact, rel=1e-13)
+    plate = RBCAD_SOLIDS["plate"]()
+    assert occ_volume(plate) == pytest.approx((60 * 40 - 6 * math.pi * 16) * 5, rel=1e-12)
 
 
 # ------------------------------------------------------------------ the shared STEP samples x degrees
@@ -277,6 +300,11 @@ def _sample(name: str) -> Any:
     return compound
 
 
+@cache
+def _sample_converted(name: str, degree: int) -> nurbs.NurbsResult:
+    return nurbs.to_nurbs(_sample(name), degree)
+
+
 @needs_samples
 @pytest.mark.parametrize("degree", DEGREES)
 @pytest.mark.parametrize("name", SAMPLE_FILES)
@@ -284,11 +312,11 @@ def test_step_samples_convert_with_topology_validity_and_volume_kept(name: str, 
     """Every sample x degree: valid, same topology, geometry within 1e-12 of the size, the same volume.
 
     The screw's B-spline edges lie up to 3e-4 mm off their tori in the file itself (``pcurve_deviation_before``), so
-    its new pcurves are fitted to the old face boundaries (within 1e-12 of the size) and its volume is kept to 1e-9.
+    its new pcurves are fitted to the old face boundaries (within 1e-12 of the size): its volume is kept too.
     Curves and surfaces of a degree above ``degree`` are kept (no exact lowering exists) and counted.
     """
     original = _sample(name)
-    result = nurbs.to_nurbs(original, degree)
+    result = _sample_converted(name, degree)
     report = result.report
     assert report.valid_before and report.valid_after
     assert _topology(result.shape) == _topology(original)
@@ -296,8 +324,8 @@ def test_step_samples_convert_with_topology_validity_and_volume_kept(name: str, 
     assert report.exact_edges + report.kept["edges"] == report.edges
     assert report.exact_faces + report.kept["faces"] == report.faces
     assert report.approximated == {"edges": 0, "faces": 0}
-    rel = 1e-9 if name == "screw.step" else 1e-12
-    assert report.volume_after == pytest.approx(report.volume_before, rel=rel)
+    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-12)  # measured <= 1.4e-13 (the screw)
+    assert report.area_after == pytest.approx(report.area_before, rel=1e-12)
     for face in report.fitted_faces:
         assert face.fit_error <= 1e-12 * report.size
     assert report.pcurve_deviation <= max(report.pcurve_deviation_before, 1e-12 * report.size) * (1 + 1e-6)
@@ -314,9 +342,8 @@ def test_step_samples_opencascade_volume_is_no_worse_and_mostly_right(name: str)
     cylinders in the file), featuretype 1.1e-6 / 4.4e-4 (one freeform B-spline face of the file, its own knots), the
     screw 9e-7 / 9e-7 (its B-spline edges 3e-4 mm off their tori), the others ~1e-15.
     """
-    original = _sample(name)
-    exact = _gk(original)
-    report = nurbs.to_nurbs(original, 8, verify=False).report
+    report = _sample_converted(name, 8).report
+    exact = report.volume_before
     before = abs(report.occ_volume_before / exact - 1)
     after = abs(report.occ_volume_after / exact - 1)
     limit = {"as1-oc-214.stp": 3e-8, "featuretype.STEP": 3e-6, "screw.step": 2e-6}.get(name, 1e-9)
@@ -460,22 +487,28 @@ def test_trap_brepgprop_cannot_integrate_a_whole_turn_of_degree_up_to_4(degree: 
 def test_trap_seam_pcurves_read_on_a_reversed_face_come_back_swapped() -> None:
     """BRep_Tool.CurveOnSurface reverses the edge on a REVERSED face before choosing a seam's pcurve, but
     BRep_Builder.UpdateEdge(E, C1, C2, F) stores C1 for E's own orientation whatever F's: reading a hole's seam on
-    its (REVERSED) face and storing the pair back swaps them — the face's domain turns inside out (measured: a
-    plate with a hole gained 2/3 pi of volume).  rbcad reads on the FORWARD face (docs/opencascade.md §22)."""
+    its (REVERSED) face and storing the pair back swaps them — the shape turns invalid (measured before the fix: a
+    build123d plate with a hole gained 2/3 pi of ``part.volume``).  rbcad reads on the FORWARD face (docs/opencascade.md
+    §22)."""
     from OCP.BRep import BRep_Builder, BRep_Tool
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
     from OCP.TopExp import TopExp_Explorer
 
     shape = nurbs.to_nurbs(_native_models()["plate with hole"], 5, verify=False).shape  # a copy we may break
-    hole = next(f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if f.Orientation() == TopAbs_REVERSED)
-    explorer = TopExp_Explorer(hole, TopAbs_EDGE)
-    seam = None
-    while explorer.More():
-        edge = topods_edge(explorer.Current())
-        if BRep_Tool.IsClosed_s(edge, hole):
-            seam = topods_edge(edge.Oriented(TopAbs_FORWARD))
-        explorer.Next()
-    assert seam is not None
+
+    def seam_of(face: Any) -> Any:
+        explorer = TopExp_Explorer(face, TopAbs_EDGE)
+        while explorer.More():
+            edge = topods_edge(explorer.Current())
+            if BRep_Tool.IsClosed_s(edge, face):
+                return topods_edge(edge.Oriented(TopAbs_FORWARD))
+            explorer.Next()
+        return None
+
+    hole = next(
+        f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if f.Orientation() == TopAbs_REVERSED and seam_of(f) is not None
+    )
+    seam = seam_of(hole)
     as_read = (BRep_Tool.CurveOnSurface_s(seam, hole, 0.0, 0.0), BRep_Tool.CurveOnSurface_s(topods_edge(seam.Reversed()), hole, 0.0, 0.0))
     on_forward = topods_face(hole.Oriented(TopAbs_FORWARD))
     as_stored = (
@@ -483,9 +516,11 @@ def test_trap_seam_pcurves_read_on_a_reversed_face_come_back_swapped() -> None:
         BRep_Tool.CurveOnSurface_s(topods_edge(seam.Reversed()), on_forward, 0.0, 0.0),
     )
     assert as_read[0].Value(1.0).X() == as_stored[1].Value(1.0).X() != as_stored[0].Value(1.0).X()
-    before = _gk(shape)
+    assert _valid(shape)
+    BRep_Builder().UpdateEdge(seam, as_stored[0], as_stored[1], hole, BRep_Tool.Tolerance_s(seam))
+    assert _valid(shape)  # read on the FORWARD face: stored back as it was
     BRep_Builder().UpdateEdge(seam, as_read[0], as_read[1], hole, BRep_Tool.Tolerance_s(seam))
-    assert abs(_gk(shape) - before) > 1.0
+    assert not _valid(shape)  # read on the REVERSED face: swapped
 
 
 def test_trap_gauss_kronrod_volume_stops_short_on_a_cubic_torus() -> None:

@@ -28,18 +28,28 @@ def closed_wire(curve: RationalCurve, *, representation: str = DEFAULT_REPRESENT
     return maker.Wire()
 
 
-def planar_face(outer: RationalCurve, holes: Sequence[RationalCurve] = (), *, representation: str = DEFAULT_REPRESENTATION) -> Any:
+def planar_face(
+    outer: RationalCurve,
+    holes: Sequence[RationalCurve] = (),
+    *,
+    representation: str = DEFAULT_REPRESENTATION,
+    hole_representation: str | None = None,
+) -> Any:
     """A planar ``TopoDS_Face`` bounded by the closed curve ``outer`` with ``holes`` cut out.
 
     Every curve must be closed and all must lie in one plane
     (:func:`rbcad.analysis.plane_of`); hole orientation is fixed by
-    ``ShapeFix_Face``.  ``representation``: see :mod:`rbcad.occ.representation`.
+    ``ShapeFix_Face``.  ``representation``: see :mod:`rbcad.occ.representation`; ``hole_representation`` (default:
+    the same) that of the holes — a polygon outline wants ``"per-span"`` (one edge per side: a prism of it then has
+    one flat face per side, which OpenCascade measures right; one edge around the corners makes one C0 lateral face
+    that ``BRepGProp`` integrates 2.8 % off, docs/opencascade.md §21) while its round holes stay one edge each.
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.ShapeFix import ShapeFix_Face
 
     check_representation(representation)
+    hole_representation = check_representation(representation if hole_representation is None else hole_representation)
     point, normal = plane_of(outer)
     for i, hole in enumerate(holes):
         p, n = plane_of(hole)
@@ -48,7 +58,7 @@ def planar_face(outer: RationalCurve, holes: Sequence[RationalCurve] = (), *, re
     try:
         maker = BRepBuilderAPI_MakeFace(closed_wire(outer, representation=representation), True)
         for hole in holes:
-            maker.Add(closed_wire(hole, representation=representation))
+            maker.Add(closed_wire(hole, representation=hole_representation))
         if not maker.IsDone():
             raise OpenCascadeError(f"BRepBuilderAPI_MakeFace failed with error {maker.Error()}")
         fixer = ShapeFix_Face(maker.Face())

@@ -29,6 +29,7 @@ from rbcad.kernel.surface import revolve
 from rbcad.occ._compat import topods_shell, topods_solid
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import volume
+from rbcad.occ.representation import DEFAULT_REPRESENTATION
 from rbcad.occ.surfaces import surface_face
 
 __all__ = [
@@ -389,5 +390,5 @@ def plate_with_holes(
     frame = ((0, 0, 0), (0, 0, 1), (1, 0, 0))
     hole = _circle(degree, r)
     holes = [hole.translate([x, y]).place(*frame) for x, y in centres]
-    face = planar_face(outline.place(*frame), holes)
+    face = planar_face(outline.place(*frame), holes, representation="per-span", hole_representation=DEFAULT_REPRESENTATION)
     return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
