@@ -148,7 +148,9 @@ def test_as1_step_is_smaller_and_reads_back_native(tmp_path: Any) -> None:
     stamp = "2026-01-01T00:00:00"
     before = export_step(_as1(), tmp_path / "bspline.step", timestamp=stamp).stat().st_size
     after = export_step(_as1_native().shape, tmp_path / "native.step", timestamp=stamp).stat().st_size
-    assert after < 0.95 * before  # measured 1 479 525 -> 1 368 477 bytes (-7.5 %, OCP 8.0)
+    # measured 1 479 525 -> 1 465 020 bytes (OCP 8.0): the native circles and cylinders save more than the pcurves
+    # fitted to the old boundaries cost (1 368 477 when the kept near-circle arcs' pcurves were only projected)
+    assert after < before
     (back,) = import_step(tmp_path / "native.step")
     curves, surfaces = _geometry_types(back.shape)  # the writer writes every placed instance on its own
     assert curves.get("Geom_Circle", 0) >= 28 and surfaces.get("Geom_CylindricalSurface", 0) >= 28
@@ -265,8 +267,9 @@ def test_nurbs_convert_round_trip_gives_back_opencascades_primitives(kind: str, 
 
 def test_boolean_result_keeps_its_approximate_intersection_edges() -> None:
     """A cut of two NURBS cylinders: the cylinders and the holed caps become native, the intersection curves
-    (OpenCascade's approximations) stay B-splines with pcurves projected on the new surfaces.  Their pcurves bound
-    the faces, so the integrated volume moves within the edges' tolerance: measured 1.7e-9 relative."""
+    (OpenCascade's approximations, up to 1.4e-7 mm off the faces' old pcurves) stay B-splines.  Their new pcurves are
+    fitted to the old boundaries, not projected from those curves: the span-by-span volume moves 2.2e-12 (measured;
+    1.7e-9 when projected), and the pcurves are as far from the 3-D curves as the boolean left them."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
 
     block = solids.cylinder(3.0, 4.0, nurbs=True)
@@ -278,8 +281,11 @@ def test_boolean_result_keeps_its_approximate_intersection_edges() -> None:
     assert _topology(result.shape) == _topology(shape)
     assert (report.after["cylinder"], report.after["plane"], report.after["bspline_surface"]) == (2, 2, 0)
     assert report.after["circle"] == 2 and report.after["bspline_curve"] == 2
-    assert report.pcurve_deviation <= 1e-7
-    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-8)
+    assert report.pcurve_deviation <= 2e-7  # measured 1.37e-7: the boolean's own gap between its curves and faces
+    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-9)
+    from rbcad.occ.integrals import integrals
+
+    assert integrals(result.shape)[1] == pytest.approx(integrals(shape)[1], rel=1e-11)
 
 
 def test_native_circles_run_between_the_same_vertices_in_the_same_direction() -> None:

@@ -402,7 +402,6 @@ def test_round_trip_native_nurbs_native_gives_back_the_types_and_parameters(name
 # ------------------------------------------------------------------ rbcad check finds the former circles exact
 
 
-@needs_samples
 @pytest.mark.parametrize("degree", (2, 5, 8))
 def test_check_after_to_nurbs_finds_every_former_circle_exact_with_its_parameters(tmp_path: Any, degree: int) -> None:
     from rbcad.occ.step import export_step
@@ -424,6 +423,10 @@ def test_check_after_to_nurbs_finds_every_former_circle_exact_with_its_parameter
             expected.append((round(curve.Circle().Radius(), 9), tuple(round(v, 9) + 0.0 for v in curve.Circle().Location().Coord())))
     assert circles == sorted(expected)
     assert report["summary"]["near"] == 0 and report["summary"]["not_circle"] == 0
+    kinds: dict[str, int] = {}
+    for surface in report["surfaces"]:
+        kinds[surface["status"]] = kinds.get(surface["status"], 0) + 1
+    assert kinds == {"plane": 7, "cylinder": 1, "torus": 1}  # every face of the boss, as it was
 
 
 # ------------------------------------------------------------------ bad input
@@ -559,3 +562,21 @@ def test_trap_scale_shape_unshares_a_face_a_solid_places_twice() -> None:
         k: v for k, v in after.items() if not k.startswith("distinct")
     }
     assert (before["distinct faces"], after["distinct faces"]) == (2, 3)
+
+
+@needs_samples
+@pytest.mark.parametrize("name", SAMPLE_FILES)
+def test_step_samples_back_to_native_after_nurbs(name: str) -> None:
+    """Both directions on every sample: degree 8, then back; valid, the same volume, the analytic faces back."""
+    original = _sample(name)
+    back = native.to_native(_sample_converted(name, 8).shape)
+    report = back.report
+    assert report.valid_after
+    # the screw's B-spline edges lie up to 3e-4 mm off their tori in the file: projected from those curves, its new
+    # pcurves moved the faces' domains by 5.1e-7 of the volume; fitted to the old boundaries, 1.5e-11 (measured)
+    rel = 1e-10 if name == "screw.step" else 1e-12
+    assert integrals(back.shape)[1] == pytest.approx(integrals(original)[1], rel=rel)
+    before = native.kind_counts(original)
+    analytic = ("plane", "cylinder", "cone", "sphere", "torus")
+    # every analytic face comes back analytic (the B-spline faces of the file, as1's cylinders, become analytic too)
+    assert sum(report.after[k] for k in analytic) >= sum(before[k] for k in analytic)

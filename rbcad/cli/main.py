@@ -4,6 +4,11 @@ Exit codes: 0 success; 1 a check failed (``selfcheck``, or ``check --strict``
 with a rational curve that is not an exact circle, or an unreadable entity); 2 bad input, or a file
 of a ``check`` batch that could not be checked (one line on stderr, never a traceback).
 
+``rbcad convert INPUT OUTPUT --to nurbs --degree P`` / ``--to native [--tol T]`` converts a STEP model
+(:mod:`rbcad.cli.convert`: :func:`rbcad.occ.nurbs.to_nurbs`, :func:`rbcad.occ.native.to_native`), ``--json`` prints
+the report (the fields of :class:`rbcad.occ.nurbs.NurbsReport` or :class:`rbcad.occ.native.NativeReport` with
+``input``, ``output``, ``to`` and ``seconds``).
+
 ``rbcad check --json`` prints one JSON document, schema version
 :data:`rbcad.constants.CHECK_SCHEMA_VERSION` (1), explained in ``docs/check.md``::
 

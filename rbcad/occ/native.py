@@ -73,7 +73,7 @@ from rbcad.errors import OpenCascadeError, ParameterRangeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.shapes import unwrap
 
-__all__ = ["to_native", "NativeResult", "NativeReport", "kind_counts", "CURVE_KINDS", "SURFACE_KINDS", "MAX_TOLERANCE"]
+__all__ = ["to_native", "NativeResult", "NativeReport", "kind_counts", "analytic_surface", "CURVE_KINDS", "SURFACE_KINDS", "MAX_TOLERANCE"]
 
 #: the largest relative tolerance :func:`to_native` accepts (above it, "exact" would mean a visible change).
 MAX_TOLERANCE = 1e-3
@@ -338,13 +338,24 @@ def _plane_of_poles(surface: Any, allowed: float) -> Any:
     return Geom_Plane(gp_Pnt(*centre), gp_Dir(*normal))
 
 
+def analytic_surface(surface: Any, allowed: float) -> Any:
+    """The plane, cylinder, cone, sphere or torus a B-spline ``surface`` is within ``allowed`` (model units) of, or None.
+
+    Planes by their coplanar poles first (``GeomConvert_SurfToAnaSurf`` misses elevated planes, docs/opencascade.md
+    §24), then ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical``.  Shared with ``rbcad check``.
+    """
+    from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
+
+    found = _plane_of_poles(surface, allowed)
+    return found if found is not None else GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
+
+
 def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
     from OCP.BRep import BRep_Tool
     from OCP.BRepTools import BRepTools
     from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-    from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
     from OCP.gp import gp_Pnt, gp_Vec
 
     from rbcad.occ.measure import box_size
@@ -353,9 +364,7 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if not isinstance(surface, Geom_BSplineSurface):
         return None
     allowed = tol * max(box_size(face), 1e-300)
-    analytic = _plane_of_poles(surface, allowed)  # GeomConvert_SurfToAnaSurf misses elevated planes (§24)
-    if analytic is None:
-        analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
+    analytic = analytic_surface(surface, allowed)
     if analytic is None or not isinstance(analytic, Geom_ElementarySurface):
         return None
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
@@ -486,7 +495,7 @@ def _pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
     surface = BRep_Tool.Surface_s(face)
     first, last = BRep_Tool.Range_s(edge)
     worst = 0.0
-    for oriented in (edge, edge.Reversed()):
+    for oriented in (edge, edge.Reversed()) if BRep_Tool.IsClosed_s(edge, face) else (edge,):  # a seam has two
         pcurve = BRep_Tool.CurveOnSurface_s(topods_edge(oriented), face, 0.0, 0.0)
         if curve is None or pcurve is None:
             return math.inf
@@ -513,6 +522,106 @@ def _fix_periodic_pcurves(face: Any) -> None:
         for k in range(1, fixer.NbEdges() + 1):
             fixer.FixSeam(k)
         explorer.Next()
+
+
+def _replaced(edge: Any, edge_index: Any, curve_new: dict[int, Any]) -> bool:
+    from OCP.TopLoc import TopLoc_Location
+
+    return edge_index.FindIndex(edge.Located(TopLoc_Location())) - 1 in curve_new
+
+
+def _old_boundary(face: Any, edge: Any) -> tuple[Any, Any, float, float] | None:
+    """``(old pcurve, old surface in the face's frame, first, last)`` of an edge on a face, read before any change."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_FORWARD
+
+    forward = topods_face(face.Oriented(TopAbs_FORWARD))
+    pcurve = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
+    if pcurve is None:
+        return None
+    first, last = BRep_Tool.Range_s(edge)
+    return pcurve, BRep_Tool.Surface_s(face), float(first), float(last)
+
+
+def _fit_to_old_boundary(
+    builder: Any, face: Any, edge: Any, boundary: tuple[Any, Any, float, float], trigger: float, allowed: float
+) -> None:
+    """Replace the projected pcurve of a kept edge on a face with a new surface by one fitted to the old boundary.
+
+    The old boundary :math:`S_{old}(c_{old}(t))` lies on the new surface within the conversion's tolerance; its
+    parameters there (``ShapeAnalysis_Surface.NextValueOfUV``, continued from the projected pcurve's start so the
+    same turn of a periodic surface is kept) are fitted by :func:`rbcad.occ.nurbs.fit_pcurve`, C0 at the old pcurve's
+    knots and where it crosses the old surface's knot lines — when the projection strays more than ``trigger`` (the
+    conversion's tolerance) from that boundary.  The fitted pcurve is kept only when it is within ``allowed`` of it: then the face's domain — and its area and volume — are the old ones, even where
+    the file's 3-D curve is off the face (as1's near-circle arcs, the screw's B-spline edges).
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt2d
+    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+    from OCP.TopAbs import TopAbs_FORWARD
+
+    from rbcad.occ.integrals import pcurve_knots, smooth_pieces
+    from rbcad.occ.nurbs import clean_breaks, fit_pcurve
+
+    pcurve, old_surface, first, last = boundary
+    new_surface = BRep_Tool.Surface_s(face)
+    current = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), topods_face(face.Oriented(TopAbs_FORWARD)), 0.0, 0.0)
+    if current is None:
+        return
+    analysis = ShapeAnalysis_Surface(new_surface)
+    periods = (new_surface.UPeriod() if new_surface.IsUPeriodic() else 0.0, new_surface.VPeriod() if new_surface.IsVPeriodic() else 0.0)
+
+    def target(ts: np.ndarray) -> np.ndarray:
+        previous = current.Value(float(ts[0]))
+        out = np.empty((len(ts), 2))
+        for k, t in enumerate(ts):
+            uv = pcurve.Value(float(t))
+            found = analysis.NextValueOfUV(previous, old_surface.Value(uv.X(), uv.Y()), 1e-15, -1.0)
+            u, v = found.X(), found.Y()
+            if periods[0]:
+                u += round((previous.X() - u) / periods[0]) * periods[0]
+            if periods[1]:
+                v += round((previous.Y() - v) / periods[1]) * periods[1]
+            previous = gp_Pnt2d(u, v)
+            out[k] = u, v
+        return out
+
+    lines: tuple[Any, Any] = (np.array([]), np.array([]))
+    if isinstance(old_surface, Geom_BSplineSurface):
+        lines = (
+            np.array([old_surface.UKnot(i) for i in range(2, old_surface.NbUKnots())]),
+            np.array([old_surface.VKnot(i) for i in range(2, old_surface.NbVKnots())]),
+        )
+
+    def at(t: float) -> tuple[float, float]:
+        value = pcurve.Value(t)
+        return float(value.X()), float(value.Y())
+
+    pieces = smooth_pieces(at, first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last))
+    breaks = clean_breaks(first, last, [t for a, b in pieces for t in (a, b)])
+    tolerance = BRep_Tool.Tolerance_s(edge)
+    ts = np.linspace(first, last, 257)  # dense: a projection can stray between BRepCheck's 23 samples
+    wanted = target(ts)
+    projected = max(
+        float(new_surface.Value(*current.Value(float(t)).Coord()).Distance(new_surface.Value(float(u), float(v))))
+        for t, (u, v) in zip(ts, wanted)
+    )
+    if projected <= trigger:
+        return  # the projection runs along the old boundary within the conversion's tolerance: keep it (smaller)
+    fitted, error = fit_pcurve(target, first, last, breaks, new_surface, allowed)
+    if error > allowed:
+        return
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    gap = max(float(curve.Value(float(t)).Distance(old_surface.Value(*pcurve.Value(float(t)).Coord()))) for t in ts)
+    builder.UpdateEdge(edge, fitted, face, tolerance)
+    deviation = _pcurve_deviation(edge, face)
+    if deviation > max(tolerance, gap * (1 + 1e-6)):  # farther from the 3-D curve than the file had it: keep the projection
+        builder.UpdateEdge(edge, current, face, tolerance)
+    elif deviation > tolerance:  # as far as the file had it (its own gap): the tolerance must say so
+        from rbcad.occ.nurbs import _raise_tolerance
+
+        _raise_tolerance(edge, 1.01 * deviation)
 
 
 def _order_seam_pcurves(builder: Any, face: Any) -> None:
@@ -679,6 +788,14 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                     todo.append((face, edge, bool(BRep_Tool.IsClosed_s(edge, face))))
                 explorer.Next()
         links = {j: _degenerate_links(faces[j]) for j in surface_new if _has_degenerate_edge(faces[j])}
+        # an edge that keeps its curve on a face that gets a new surface: its new pcurve will be fitted to the old
+        # boundary (the old pcurve on the old surface), not projected from its 3-D curve, which a file may have off the face
+        boundaries = [_old_boundary(face, edge) for face, edge, seam in todo]
+        replaced_faces = {id(faces[j]) for j in surface_new}
+        boundaries = [
+            b if b is not None and not seam and id(face) in replaced_faces and not _replaced(edge, edge_index, curve_new) else None
+            for b, (face, edge, seam) in zip(boundaries, todo)
+        ]
         builder = BRep_Builder()
         fixer = ShapeFix_Edge()
         remover = ShapeBuild_Edge()
@@ -699,6 +816,9 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 if j in links:
                     _degenerate_pcurves(builder, faces[j], links[j])
                 _order_seam_pcurves(builder, faces[j])
+            for (face, edge, _), boundary in zip(todo, boundaries):
+                if boundary is not None:
+                    _fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)

@@ -131,7 +131,8 @@ class NurbsReport:
         OpenCascade's own volume and area (``BRepGProp`` without eps: build123d's ``.volume``/``.area``, CadQuery's
         ``.Volume()``/``.Area()``).
     seconds : float
-        Time of the conversion (without the measurements before and after).
+        Time of the conversion: the copy, the new curves, surfaces and pcurves, the tolerances (not the measurements
+        of this report).
     """
 
     degree: int
@@ -738,58 +739,80 @@ def _fitted_pcurve(
         ]
         pieces = smooth_pieces(old_uv_at, first, last, u_lines, v_lines)
         inner += [t for a, b in pieces for t in (a, b)] + knot_params
-    candidates = np.unique(np.clip(np.r_[first, inner, last], first, last))
-    gap = 1e-9 * (last - first)  # closer breaks are one (the kernel merges knots within ulps of each other)
-    kept = [first] + [float(t) for t in candidates[1:-1] if t - first > gap and last - t > gap]
-    breaks = np.array([t for k, t in enumerate(kept) if k == 0 or t - kept[k - 1] > gap] + [last])
+    breaks = clean_breaks(first, last, inner)
     analysis = ShapeAnalysis_Surface(old_surface)
     periods = (old_surface.UPeriod() if old_surface.IsUPeriodic() else 0.0, old_surface.VPeriod() if old_surface.IsVPeriodic() else 0.0)
-    q = _FIT_DEGREE
-    nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
-    best: tuple[Any, float] | None = None
-    for parts in (1, 2, 4, 8, 16):
-        edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
-        joints = breaks[1:-1]  # where the mapped boundary may have a kink: knots of multiplicity q (C0) there
-        fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
-        check_s = 0.5 * (edges_[:-1] + edges_[1:])
-        s_all = np.unique(np.r_[first, fit_s, check_s, last])
-        points = []
-        for t in s_all:
-            point = curve.Value(float(t))
-            points.append(point.Transformed(move) if move is not None else point)
-        previous = use.first_pcurve.Value(float(first))
+
+    def target(s_all: np.ndarray) -> np.ndarray:
+        """The mapped old boundary at ``s_all`` (increasing, from ``first``), in the new surface's parameters."""
         old_uv = np.empty((len(s_all), 2))
         if old_parameter is not None:  # the old pcurve is the face's boundary, whatever the file's 3-D curve's gap
             for k, t in enumerate(old_parameter(s_all)):
                 value = use.first_pcurve.Value(float(t))
                 old_uv[k] = value.X(), value.Y()
-        for k, point in enumerate([] if old_parameter is not None else points):
-            found = analysis.NextValueOfUV(previous, point, 1e-15, -1.0)
-            u, v = found.X(), found.Y()
-            if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
-                u += round((previous.X() - u) / periods[0]) * periods[0]
-            if periods[1]:
-                v += round((previous.Y() - v) / periods[1]) * periods[1]
-            previous = gp_Pnt2d(u, v)
-            old_uv[k] = u, v
+        else:
+            previous = use.first_pcurve.Value(float(first))
+            for k, t in enumerate(s_all):
+                point = curve.Value(float(t))
+                found = analysis.NextValueOfUV(previous, point.Transformed(move) if move is not None else point, 1e-15, -1.0)
+                u, v = found.X(), found.Y()
+                if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
+                    u += round((previous.X() - u) / periods[0]) * periods[0]
+                if periods[1]:
+                    v += round((previous.Y() - v) / periods[1]) * periods[1]
+                previous = gp_Pnt2d(u, v)
+                old_uv[k] = u, v
         new_uv = old_uv.copy()
         if converted.u_arc is not None:
             new_uv[:, 0] = _arc_parameter(converted.u_arc, old_uv[:, 0])
         if converted.v_arc is not None:
             new_uv[:, 1] = _arc_parameter(converted.v_arc, old_uv[:, 1])
+        return new_uv
+
+    return fit_pcurve(target, first, last, breaks, converted.geom, allowed)
+
+
+def clean_breaks(first: float, last: float, values: Any) -> np.ndarray:
+    """``first``, the ``values`` strictly inside, ``last``, sorted, none closer than 1e-9 of the range to another (the
+    kernel merges knots within ulps of each other)."""
+    candidates = np.unique(np.clip(np.r_[first, np.asarray(values, dtype=float), last], first, last))
+    gap = 1e-9 * (last - first)
+    kept = [first] + [float(t) for t in candidates[1:-1] if t - first > gap and last - t > gap]
+    return np.array([t for k, t in enumerate(kept) if k == 0 or t - kept[k - 1] > gap] + [last])
+
+
+def fit_pcurve(
+    target: Callable[[np.ndarray], np.ndarray], first: float, last: float, breaks: np.ndarray, surface: Any, allowed: float
+) -> tuple[Any, float]:
+    r"""A ``Geom2d_BSplineCurve`` on ``[first, last]`` fitted to the parameter curve ``target(s) -> (N, 2)``.
+
+    Least squares with a spline of degree 7, only C0 at the interior ``breaks`` (where the target may have a kink),
+    each piece cut into 1, 2, 4, 8, 16 spans, sampled at Chebyshev points (16 per span), until it runs within
+    ``allowed`` of the target on ``surface`` (the 3-D distance between ``S(fit(s))`` and ``S(target(s))``, also at
+    the spans' midpoints).  Returns the best fit and that distance.
+    """
+    q = _FIT_DEGREE
+    nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
+    best: tuple[Any, float] | None = None
+    joints = breaks[1:-1]
+    for parts in (1, 2, 4, 8, 16):
+        edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
+        fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
+        s_all = np.unique(np.r_[first, fit_s, 0.5 * (edges_[:-1] + edges_[1:]), last])
+        wanted = target(s_all)
         interior = np.sort(np.r_[edges_[1:-1], np.repeat(joints, q - 1)])
         knots = np.r_[[first] * (q + 1), interior, [last] * (q + 1)]
-        matrix = _basis(q, knots, s_all)
-        coefficients, *_ = np.linalg.lstsq(matrix, new_uv, rcond=None)
+        coefficients, *_ = np.linalg.lstsq(_basis(q, knots, s_all), wanted, rcond=None)
         geom = _curve_geom(np.c_[coefficients, np.ones(len(coefficients))], knots, q)
-        worst = 0.0  # how far the fitted boundary runs from the mapped one, on the new surface (not the file's own gap)
-        for t, (u, v) in zip(s_all, new_uv):
+        worst = 0.0  # how far the fitted boundary runs from the target one, on the surface
+        for t, (u, v) in zip(s_all, wanted):
             uv = geom.Value(float(t))
-            worst = max(worst, float(converted.geom.Value(uv.X(), uv.Y()).Distance(converted.geom.Value(float(u), float(v)))))
+            worst = max(worst, float(surface.Value(uv.X(), uv.Y()).Distance(surface.Value(float(u), float(v)))))
         if best is None or worst < best[1]:
             best = (geom, worst)
         if worst <= allowed:
             break
+    assert best is not None
     return best
 
 
@@ -979,10 +1002,12 @@ def to_nurbs(
                 explorer.Next()
             if progress is not None:
                 progress(j + 1, total)
-        for i, face_uses in uses.items():  # the input's own gaps between pcurves and 3-D curves
+        measuring = time.perf_counter()
+        for i, face_uses in uses.items():  # the input's own gaps between pcurves and 3-D curves (a measurement)
             if not BRep_Tool.Degenerated_s(edges[i]):
                 for use in face_uses:
                     use.gap = _pcurve_deviation(use.edge, faces[use.face])
+        measured = time.perf_counter() - measuring
         # ---- curves: an isoline of a converted angular direction takes the new surface's isocurve
         new_curves: dict[int, _NewCurve] = {}
         old_curves: dict[int, tuple[Any, float, float]] = {}
@@ -1086,30 +1111,31 @@ def to_nurbs(
         pcurves = exact_pcurves = 0
         pcurve_deviation = gap_before = 0.0
         by_face: dict[int, list[tuple[float, float]]] = {}
-        for i, face_uses in uses.items():
+        for (i, j), error in fit_errors.items():  # part of the conversion: the tolerances must cover the new pcurves
+            edge = next(use.edge for use in uses[i] if use.face == j)
+            deviation = _pcurve_deviation(edge, faces[j])
+            if deviation > BRep_Tool.Tolerance_s(edge):
+                _raise_tolerance(edge, 1.5 * deviation)
+            by_face.setdefault(j, []).append((deviation if math.isnan(error) else error, deviation))
+        for face in faces:
+            BRepTools.UpdateFaceUVPoints_s(face)
+        seconds = time.perf_counter() - started - measured
+        for i, face_uses in uses.items():  # measurements
             if BRep_Tool.Degenerated_s(edges[i]):
                 continue
             for use in face_uses:
                 face = faces[use.face]
                 deviation = _pcurve_deviation(use.edge, face)
-                if (i, use.face) in fit_errors:
-                    if deviation > BRep_Tool.Tolerance_s(use.edge):
-                        _raise_tolerance(use.edge, 1.5 * deviation)
-                    error = fit_errors[(i, use.face)]
-                    by_face.setdefault(use.face, []).append((deviation if math.isnan(error) else error, deviation))
                 count = 2 if use.seam else 1
                 pcurves += count
                 if deviation <= max(EXACT_TOLERANCE * size, use.gap * (1 + 1e-6) + 1e-300):
                     exact_pcurves += count
                 pcurve_deviation = max(pcurve_deviation, deviation)
                 gap_before = max(gap_before, use.gap)
-        for face in faces:
-            BRepTools.UpdateFaceUVPoints_s(face)
     except (OpenCascadeError, ShapeError):
         raise
     except Exception as exc:
         raise OpenCascadeError(f"converting the shape to NURBS failed: {type(exc).__name__}: {exc}") from exc
-    seconds = time.perf_counter() - started
     distance = 0.0
     if verify:
         for j, converted in enumerate(new_surfaces):

@@ -56,10 +56,10 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     """
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
-    from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     from rbcad.occ._compat import topods_edge
+    from rbcad.occ.native import analytic_surface
     from rbcad.occ.step import read_step
 
     source = Path(path)
@@ -111,7 +111,7 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
                 if not isinstance(surface, Geom_BSplineSurface):
                     continue
                 where["id"] = read.entity_id(face)
-                analytic = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(tol * _face_size(face))
+                analytic = analytic_surface(surface, tol * _face_size(face))
             except Exception as exc:
                 where["id"] = where["id"] if where["id"] is not None else read.entity_id(face)
                 unreadable.append(_problem("face", where, exc))
