@@ -148,9 +148,7 @@ def test_as1_step_is_smaller_and_reads_back_native(tmp_path: Any) -> None:
     stamp = "2026-01-01T00:00:00"
     before = export_step(_as1(), tmp_path / "bspline.step", timestamp=stamp).stat().st_size
     after = export_step(_as1_native().shape, tmp_path / "native.step", timestamp=stamp).stat().st_size
-    # measured 1 479 525 -> 1 465 020 bytes (OCP 8.0): the native circles and cylinders save more than the pcurves
-    # fitted to the old boundaries cost (1 368 477 when the kept near-circle arcs' pcurves were only projected)
-    assert after < before
+    assert after < 0.95 * before  # measured 1 479 525 -> 1 368 480 bytes (-7.5 %, OCP 8.0)
     (back,) = import_step(tmp_path / "native.step")
     curves, surfaces = _geometry_types(back.shape)  # the writer writes every placed instance on its own
     assert curves.get("Geom_Circle", 0) >= 28 and surfaces.get("Geom_CylindricalSurface", 0) >= 28

@@ -144,8 +144,9 @@ class _Patch:
         return self._placed(a, au, av)
 
 
-def pcurve_knots(pcurve: Any, first: float, last: float) -> list[float]:
-    """The knots of a B-spline pcurve (a trimmed one's basis) strictly inside ``(first, last)``."""
+def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None = None) -> list[float]:
+    """The knots of a B-spline pcurve (a trimmed one's basis) strictly inside ``(first, last)``; with ``continuity``,
+    only those where the pcurve is at most that smooth (C^k, k = degree - multiplicity)."""
     from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_TrimmedCurve
 
     basis = pcurve
@@ -153,7 +154,12 @@ def pcurve_knots(pcurve: Any, first: float, last: float) -> list[float]:
         basis = basis.BasisCurve()
     if not isinstance(basis, Geom2d_BSplineCurve):
         return []
-    return [k for k in (basis.Knot(i) for i in range(1, basis.NbKnots() + 1)) if first < k < last]
+    degree = basis.Degree()
+    return [
+        basis.Knot(i)
+        for i in range(1, basis.NbKnots() + 1)
+        if first < basis.Knot(i) < last and (continuity is None or degree - basis.Multiplicity(i) <= continuity)
+    ]
 
 
 def _integrands(point: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -598,7 +598,9 @@ def _fit_to_old_boundary(
         value = pcurve.Value(t)
         return float(value.X()), float(value.Y())
 
-    pieces = smooth_pieces(at, first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last))
+    # C0 where the old pcurve crosses a knot line of the old surface (its parametrisation may kink there) and at the
+    # old pcurve's own knots where it is at most C1; elsewhere the fit's simple knots do (fewer joints write smaller)
+    pieces = smooth_pieces(at, first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last, continuity=1))
     breaks = clean_breaks(first, last, [t for a, b in pieces for t in (a, b)])
     tolerance = BRep_Tool.Tolerance_s(edge)
     ts = np.linspace(first, last, 257)  # dense: a projection can stray between BRepCheck's 23 samples
