@@ -644,7 +644,7 @@ def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
     lo, hi = np.full(target.shape, a), np.full(target.shape, b)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        point = np.asarray(arc(mid), dtype=float).reshape(-1, 2)
+        point = _points_2d(arc, mid)
         turned = np.mod(np.arctan2(point[:, 1], point[:, 0]) - a, 2 * math.pi)
         if b - a > 1.5 * math.pi:  # near the end of a whole turn the angle wraps to ~0
             turned = np.where((mid - a > 0.75 * (b - a)) & (turned < math.pi / 2), turned + 2 * math.pi, turned)
@@ -655,9 +655,17 @@ def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
 
 def _basis(degree: int, knots: np.ndarray, s: np.ndarray) -> np.ndarray:
     """The B-spline basis functions of ``degree`` on the clamped ``knots`` at ``s``: a (len(s), n) matrix."""
-    n = len(knots) - degree - 1
-    spline = RationalBSpline(degree, np.c_[np.eye(n), np.ones(n)], knots)
-    return np.asarray(spline(s), dtype=float).reshape(len(s), n)
+    from rbcad.occ.integrals import _dense, _local_bases
+
+    return _dense(_local_bases(degree, np.asarray(knots, dtype=float), s), len(knots) - degree - 1)[0]
+
+
+def _points_2d(spline: RationalBSpline, x: np.ndarray) -> np.ndarray:
+    """A 2-D rational spline at ``x`` (vectorised Cox–de Boor on its homogeneous rows): (len(x), 2)."""
+    rows = np.asarray(spline.float_homogeneous, dtype=float)
+    basis = _basis(spline.degree, np.asarray(spline.knots, dtype=float), np.asarray(x, dtype=float))
+    h = basis @ rows
+    return h[:, :2] / h[:, 2:3]
 
 
 _FIT_DEGREE = 7
@@ -673,7 +681,7 @@ def _angle_of(arc: RationalBSpline) -> Callable[[np.ndarray], np.ndarray]:
 
     def angle(t: np.ndarray) -> np.ndarray:
         """At increasing ``t`` (steps below half a turn): the first angle in [a, a + 2 pi), the rest unwrapped from it."""
-        point = np.asarray(arc(np.clip(t, a, b)), dtype=float).reshape(-1, 2)
+        point = _points_2d(arc, np.clip(t, a, b))
         raw = np.arctan2(point[:, 1], point[:, 0])
         start = float(np.mod(raw[0] - a, 2 * math.pi))
         if start > 2 * math.pi - 1e-9 and t[0] - a < math.pi:  # -1e-17 on the start: that is a, not a + 2 pi
@@ -802,7 +810,8 @@ def fit_pcurve(
         wanted = target(s_all)
         interior = np.sort(np.r_[edges_[1:-1], np.repeat(joints, q - 1)])
         knots = np.r_[[first] * (q + 1), interior, [last] * (q + 1)]
-        coefficients, *_ = np.linalg.lstsq(_basis(q, knots, s_all), wanted, rcond=None)
+        matrix = _basis(q, knots, s_all)  # a B-spline collocation matrix at Chebyshev points: well conditioned
+        coefficients = np.linalg.solve(matrix.T @ matrix, matrix.T @ wanted)
         geom = _curve_geom(np.c_[coefficients, np.ones(len(coefficients))], knots, q)
         worst = 0.0  # how far the fitted boundary runs from the target one, on the surface
         for t, (u, v) in zip(s_all, wanted):
