@@ -237,13 +237,11 @@ class StepRead:
         return None if number is None else self._ids[number - 1]
 
 
-def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None) -> StepRead:
-    """Read a STEP file (lengths in mm): its named top-level shapes and a map back to the file's ``#id``.
+def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
+    """``(reader, XCAF document)`` of a STEP file: product names always, colours and layers with ``styles``.
 
-    ``record_ids`` are the ids of the file's DATA records in file order
-    (:func:`rbcad.occ.steptext.entities`); when their number differs from the model's, ids are unknown (None).
+    Raises StepError for a missing, empty or non-STEP file, or one OpenCascade cannot read or transfer.
     """
-    source = Path(path)
     if not source.is_file():
         raise StepError(f"cannot read {str(source)!r}: no such file")
     if source.stat().st_size == 0:
@@ -255,21 +253,36 @@ def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None)
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPCAFControl import STEPCAFControl_Reader
     from OCP.TCollection import TCollection_ExtendedString
-    from OCP.TDataStd import TDataStd_Name
     from OCP.TDocStd import TDocStd_Document
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
-
-    from rbcad.occ._compat import LabelSequence
 
     with _Quiet():
         reader = STEPCAFControl_Reader()
         reader.SetNameMode(True)
+        if styles:
+            reader.SetColorMode(True)
+            reader.SetLayerMode(True)
         status = reader.ReadFile(str(source))
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise StepError(f"cannot read {str(source)!r}: OpenCascade's STEP reader returned {status}")
         document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
         if not reader.Transfer(document):
             raise StepError(f"cannot read {str(source)!r}: the transfer of its entities failed")
+    return reader, document
+
+
+def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None) -> StepRead:
+    """Read a STEP file (lengths in mm): its named top-level shapes and a map back to the file's ``#id``.
+
+    ``record_ids`` are the ids of the file's DATA records in file order
+    (:func:`rbcad.occ.steptext.entities`); when their number differs from the model's, ids are unknown (None).
+    """
+    source = Path(path)
+    reader, document = _read_document(source, styles=False)
+    from OCP.TDataStd import TDataStd_Name
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+    from rbcad.occ._compat import LabelSequence
+
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()
     tool.GetFreeShapes(labels)
@@ -317,33 +330,15 @@ def convert_step(
     """
     destination = writable_target(target, StepError)
     source_path = Path(source)
-    if not source_path.is_file():
-        raise StepError(f"cannot read {str(source_path)!r}: no such file")
-    with open(source_path, "rb") as handle:
-        head = handle.read(4096)
-    if not starts_as_step(head):
-        raise StepError(f"cannot read {str(source_path)!r}: not a STEP file (it does not start with ISO-10303-21)")
+    _reader, document = _read_document(source_path, styles=True)  # kept alive with the document until the end
     from OCP.BRep import BRep_Builder
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.STEPCAFControl import STEPCAFControl_Reader, STEPCAFControl_Writer
+    from OCP.STEPCAFControl import STEPCAFControl_Writer
     from OCP.STEPControl import STEPControl_StepModelType
-    from OCP.TCollection import TCollection_ExtendedString
-    from OCP.TDocStd import TDocStd_Document
     from OCP.TopoDS import TopoDS_Compound
     from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
     from rbcad.occ._compat import LabelSequence
 
-    with _Quiet():
-        reader = STEPCAFControl_Reader()
-        reader.SetNameMode(True)
-        reader.SetColorMode(True)
-        reader.SetLayerMode(True)
-        if reader.ReadFile(str(source_path)) != IFSelect_ReturnStatus.IFSelect_RetDone:
-            raise StepError(f"cannot read {str(source_path)!r}: OpenCascade's STEP reader failed")
-        document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
-        if not reader.Transfer(document):
-            raise StepError(f"cannot read {str(source_path)!r}: the transfer of its entities failed")
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()
     tool.GetFreeShapes(labels)
