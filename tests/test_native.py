@@ -94,13 +94,14 @@ def test_as1_rational_circles_and_bspline_cylinders_become_native() -> None:
     assert curves_before == {"Geom_Line": 42, "Geom_BSplineCurve": 84}
     assert surfaces_before == {"Geom_Plane": 25, "Geom_BSplineSurface": 28}
     # 28 rational circles -> Geom_Circle, 28 degree-1 B-spline segments -> Geom_Line, 28 B-spline cylinders -> native;
-    # the 28 polynomial degree-5 arcs (5.2e-6 of their radius off a circle: "near" for rbcad check) stay B-splines
-    assert curves == {"Geom_Line": 70, "Geom_Circle": 28, "Geom_BSplineCurve": 28}
+    # the 28 polynomial degree-5 arcs (5.2e-6 of their radius off a circle: "near" for rbcad check) -> the circles in
+    # which their planes and the native cylinders meet (within each edge's tolerance)
+    assert curves == {"Geom_Line": 70, "Geom_Circle": 56}
     assert surfaces == {"Geom_Plane": 25, "Geom_CylindricalSurface": 28}
     report = result.report
-    assert report.before["circle"] == 0 and report.after["circle"] == 28
+    assert report.before["circle"] == 0 and report.after["circle"] == 56
     assert report.before["bspline_surface"] == 28 and report.after["cylinder"] == 28 and report.after["bspline_surface"] == 0
-    assert (report.curves_replaced, report.surfaces_replaced) == (56, 28)
+    assert (report.curves_replaced, report.surfaces_replaced, report.curves_from_faces) == (84, 28, 28)
 
 
 @needs_samples
@@ -109,28 +110,34 @@ def test_as1_topology_and_validity_are_kept() -> None:
     assert _topology(result.shape) == _topology(_as1())
     assert _topology(result.shape)["distinct edges"] == 126  # instances of one part still share it
     assert result.report.valid_before and result.report.valid_after and _valid(result.shape)
-    # measured 7.5e-12 mm (3.7e-14 of the model's 200 mm): the file's circles are exact to its 17 digits
-    assert result.report.max_displacement <= 1e-9 * result.report.size
-    # measured 2.8e-5 mm: the polynomial arcs that stay B-splines lie 5.2e-6 of their 5 mm radius off the cylinders;
-    # the pcurves projected on them are within each edge's tolerance (BRepCheck above)
-    assert result.report.pcurve_deviation <= 5e-5
+    # measured 2.86e-5 mm: the polynomial arcs were that far (5.2e-6 of a 5 mm radius) from where their faces meet,
+    # within 1.05 x their own tolerance (2.83e-5 mm); the file's rational circles moved 7.5e-12 mm
+    assert result.report.max_displacement <= 3e-5
+    # measured 2.2e-10 mm (1.1e-12 of the size): the pcurves of the circles on the native cylinders, whose axes
+    # (GeomConvert_SurfToAnaSurf's fit of the file's B-splines) lean 4e-11 rad from their planes' normals
+    assert result.report.pcurve_deviation <= 1e-9 * result.report.size
 
 
 @needs_samples
 def test_as1_opencascades_volume_is_right_after_conversion() -> None:
-    """BRepGProp's own volume against Gauss–Kronrod (``measure.volume``, 1e-10 adaptive) of the same shape.
+    """BRepGProp's own volume against the span-by-span volume (:func:`rbcad.occ.integrals.integrals`) of the same
+    shape, and against Gauss–Kronrod (``measure.volume``, 1e-10 adaptive).
 
-    Measured: before 6.1e-6 (OCP 8.0) / 2.9e-6 (OCP 7.9) off, after 1.0e-8 / 1.7e-10.  The rest is the 28
-    polynomial arcs that stay B-splines (their pcurves on the native cylinders are projections), so the
-    tolerance here is 1e-7, not the 1e-12 of the all-exact solids below.
+    Measured (OCP 8.0): before 6.1e-6 off (the B-spline cylinders), after 5.2e-13 and 2.3e-14: every edge is now a
+    circle or line on its faces, so the solid is closed exactly and every integrator agrees.  The file itself is not
+    closed (its polynomial arcs lay 2.8e-5 mm from where their faces meet), so its volume is only defined to ~1e-8:
+    the converted solid's volume is 5.5e-9 from the file's span-by-span one and 3.3e-9 from its Gauss–Kronrod one.
     """
-    report = _as1_native().report
-    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-12)  # the same solid
-    before = abs(report.occ_volume_before / report.volume_before - 1)
-    after = abs(report.occ_volume_after / report.volume_after - 1)
-    assert before > 1e-6
-    assert after < 1e-7
-    assert report.occ_volume_after == pytest.approx(occ_volume(_as1_native().shape), rel=1e-15)
+    from rbcad.occ.integrals import integrals
+
+    result = _as1_native()
+    report = result.report
+    span_before, span_after = integrals(_as1())[1], integrals(result.shape)[1]
+    assert abs(report.occ_volume_before / span_before - 1) > 1e-6
+    assert report.occ_volume_after == pytest.approx(span_after, rel=1e-12)
+    assert report.occ_volume_after == pytest.approx(report.volume_after, rel=1e-12)
+    assert span_after == pytest.approx(span_before, rel=2e-8)  # the file's own gap, see above
+    assert report.occ_volume_after == pytest.approx(occ_volume(result.shape), rel=1e-15)
 
 
 @needs_samples
@@ -263,12 +270,14 @@ def test_nurbs_convert_round_trip_gives_back_opencascades_primitives(kind: str, 
     _check_exact_volume(result, exact)
 
 
-def test_boolean_result_keeps_its_approximate_intersection_edges() -> None:
-    """A cut of two NURBS cylinders: the cylinders and the holed caps become native, the intersection curves
-    (OpenCascade's approximations, up to 1.4e-7 mm off the faces' old pcurves) stay B-splines.  Their new pcurves are
-    fitted to the old boundaries, not projected from those curves: the span-by-span volume moves 2.2e-12 (measured;
-    1.7e-9 when projected), and the pcurves are as far from the 3-D curves as the boolean left them."""
+def test_boolean_result_edges_become_the_circles_its_faces_meet_in() -> None:
+    """A cut of two NURBS cylinders: the cylinders and the holed caps become native, and the boolean's intersection
+    curves (OpenCascade's B-spline approximations, 2.6e-7 mm off) the circles in which the caps and the hole meet.
+    The solid closes up exactly: its volume, span by span and OpenCascade's own, is 32 pi to a few ulps (measured
+    -2.1e-15 and 2.2e-16; before: 9.1e-10 and -2.4e-7, the boolean's own gap)."""
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+
+    from rbcad.occ.integrals import integrals
 
     block = solids.cylinder(3.0, 4.0, nurbs=True)
     tool = solids.cylinder(1.0, 10.0, nurbs=True, center=(0.5, 0.0, -1.0))
@@ -278,12 +287,13 @@ def test_boolean_result_keeps_its_approximate_intersection_edges() -> None:
     assert report.valid_before and report.valid_after
     assert _topology(result.shape) == _topology(shape)
     assert (report.after["cylinder"], report.after["plane"], report.after["bspline_surface"]) == (2, 2, 0)
-    assert report.after["circle"] == 2 and report.after["bspline_curve"] == 2
-    assert report.pcurve_deviation <= 2e-7  # measured 1.37e-7: the boolean's own gap between its curves and faces
-    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-9)
-    from rbcad.occ.integrals import integrals
-
-    assert integrals(result.shape)[1] == pytest.approx(integrals(shape)[1], rel=1e-11)
+    assert (report.after["circle"], report.after["bspline_curve"], report.curves_from_faces) == (4, 0, 2)
+    assert 1e-7 < report.max_displacement < 1e-6  # measured 2.57e-7 mm: where the boolean had the hole's edges
+    assert report.pcurve_deviation <= 1e-12 * report.size  # measured 1.8e-15 mm
+    exact = 32 * math.pi
+    assert abs(integrals(shape)[1] / exact - 1) > 1e-10  # the boolean's gap (measured 9.1e-10)
+    assert integrals(result.shape)[1] == pytest.approx(exact, rel=2e-14)  # 20 ulps of Gauss-Legendre sums
+    assert occ_volume(result.shape) == pytest.approx(exact, rel=2e-14)
 
 
 def test_native_circles_run_between_the_same_vertices_in_the_same_direction() -> None:
@@ -428,10 +438,9 @@ def test_trap_fix_remove_pcurve_keeps_a_good_pcurve() -> None:
         face, edge = planar_circle_edges(BRepBuilderAPI_Copy(_as1(), True, False).Shape())[0]  # the file's pcurves, stored
         found = native._curve_replacement(edge, 1e-9)
         assert found is not None
-        circle, last, _ = found
         result = remove(edge, face)
-        BRep_Builder().UpdateEdge(edge, circle, BRep_Tool.Tolerance_s(edge))
-        BRep_Builder().Range(edge, 0.0, last)
+        BRep_Builder().UpdateEdge(edge, found.curve, BRep_Tool.Tolerance_s(edge))
+        BRep_Builder().Range(edge, found.first, found.last)
         deviations.append((result, native._pcurve_deviation(edge, face)))
     (fix_result, kept), (_, removed) = deviations
     assert fix_result is False and kept > 1.0  # pin: the old pcurve is still used
@@ -470,3 +479,145 @@ def test_trap_brepadaptor_curve2d_without_pcurve_crashes_the_process() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert "made" in done.stdout
     assert "survived" not in done.stdout and done.returncode != 0  # pin: the process dies (SIGSEGV measured)
+
+
+# ------------------------------------------------------------------ ellipses, swept surfaces, faces that meet in circles
+
+
+def _obliquely_cut_cylinder() -> Any:
+    """A native cylinder of radius 2 cut by a plane through (0, 0, 4) tilted 30 degrees about x: an ellipse edge of
+    semi-axes 2 / cos 30 and 2, volume 16 pi (the plane halves the solid about its axis height 4)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt, gp_Trsf
+
+    turn = gp_Trsf()
+    turn.SetRotation(gp_Ax1(gp_Pnt(0, 0, 4), gp_Dir(1, 0, 0)), math.radians(30))
+    box = BRepBuilderAPI_Transform(BRepPrimAPI_MakeBox(gp_Pnt(-5, -5, 4), 10, 10, 10).Shape(), turn).Shape()
+    return BRepAlgoAPI_Cut(BRepPrimAPI_MakeCylinder(2.0, 6.0).Shape(), box).Shape()
+
+
+@pytest.mark.parametrize("degree", [2, 3, 5, 8])
+def test_ellipses_come_back_native_with_their_semi_axes(degree: int) -> None:
+    """native -> nurbs (the ellipse a rational B-spline of the degree) -> native: a Geom_Ellipse again, the same
+    centre, axes and semi-axes, between the same vertices; OpenCascade's volume 16 pi within 1e-12 (measured
+    4e-14: the ellipse's pcurve on the cylinder fitted to its exact parameters, docs/opencascade.md §25; the
+    boolean's own pcurve leaves the input at 2.7e-10)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_Ellipse
+    from OCP.TopAbs import TopAbs_EDGE
+
+    from rbcad.occ.nurbs import to_nurbs
+
+    shape = _obliquely_cut_cylinder()
+    nurbs = to_nurbs(shape, degree).shape
+    assert native.kind_counts(nurbs)["ellipse"] == 0
+    result = native.to_native(nurbs)
+    report = result.report
+    assert report.valid_after and _topology(result.shape) == _topology(shape)
+    assert {k: v for k, v in report.after.items() if v} == {"line": 1, "circle": 1, "ellipse": 1, "plane": 2, "cylinder": 1}
+    old = [topods_edge(e) for e in native._distinct(shape, TopAbs_EDGE)]
+    new = [topods_edge(e) for e in native._distinct(result.shape, TopAbs_EDGE)]
+    for a, b in zip(old, new):
+        ca, cb = BRep_Tool.Curve_s(a, 0.0, 0.0), BRep_Tool.Curve_s(b, 0.0, 0.0)
+        if isinstance(ca, Geom_Ellipse):
+            assert isinstance(cb, Geom_Ellipse)
+            assert cb.MajorRadius() == pytest.approx(2 / math.cos(math.radians(30)), rel=1e-13)
+            assert cb.MinorRadius() == pytest.approx(2.0, rel=1e-13)
+            assert cb.Location().Distance(ca.Location()) <= 1e-13
+            assert abs(cb.Position().XDirection().Dot(ca.Position().XDirection())) == pytest.approx(1.0, abs=1e-13)
+            for end in (0, 1):  # the same vertices, in the same direction
+                ta = BRep_Tool.Range_s(a)[end]
+                tb = BRep_Tool.Range_s(b)[end]
+                assert ca.Value(ta).Distance(cb.Value(tb)) <= 1e-12
+    assert report.pcurve_deviation <= 1e-12 * report.size  # measured 1.7e-12 mm on a size of 10
+    assert occ_volume(result.shape) == pytest.approx(16 * math.pi, rel=1e-12)
+
+
+def test_trap_fix_add_pcurve_interpolates_an_ellipse_on_a_cylinder_at_brepchecks_samples_only() -> None:
+    """Pin: ``ShapeFix_Edge.FixAddPCurve`` gives the ellipse edge of a cut cylinder a cubic pcurve that meets the
+    ellipse at BRepCheck's 23 sample parameters (measured 2.1e-15 mm) and strays 1.1e-4 mm between them; the face
+    checks valid.  ``to_native`` refits such pcurves to the exact parameters (``_fit_to_curve``), docs/opencascade.md §25."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.Geom import Geom_CylindricalSurface, Geom_Ellipse
+    from OCP.ShapeBuild import ShapeBuild_Edge
+    from OCP.ShapeFix import ShapeFix_Edge
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+
+    shape = _obliquely_cut_cylinder()
+    face = next(
+        f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if isinstance(BRep_Tool.Surface_s(f), Geom_CylindricalSurface)
+    )
+    edge = next(e for e in map(topods_edge, _explore(face, TopAbs_EDGE)) if isinstance(BRep_Tool.Curve_s(e, 0.0, 0.0), Geom_Ellipse))
+
+    def stray(samples: int) -> float:
+        curve, surface = BRep_Tool.Curve_s(edge, 0.0, 0.0), BRep_Tool.Surface_s(face)
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+        first, last = BRep_Tool.Range_s(edge)
+        return max(
+            curve.Value(float(t)).Distance(surface.Value(*pcurve.Value(float(t)).Coord())) for t in np.linspace(first, last, samples)
+        )
+
+    ShapeBuild_Edge().RemovePCurve(edge, face)
+    ShapeFix_Edge().FixAddPCurve(edge, face, False)
+    assert stray(23) < 1e-12
+    assert stray(257) > 1e-5
+    assert BRepCheck_Analyzer(shape).IsValid()
+
+
+def _explore(shape: Any, kind: Any) -> list[Any]:
+    from OCP.TopExp import TopExp_Explorer
+
+    out = []
+    explorer = TopExp_Explorer(shape, kind)
+    while explorer.More():
+        out.append(explorer.Current())
+        explorer.Next()
+    return out
+
+
+@pytest.mark.parametrize(
+    ("name", "make", "exact", "after"),
+    [
+        ("cylinder", lambda: solids.cylinder(2.0, 3.0), 12 * math.pi, {"line": 1, "circle": 2, "plane": 2, "cylinder": 1}),
+        ("sphere", lambda: solids.sphere(2.0), 32 * math.pi / 3, {"circle": 1, "sphere": 1}),
+        ("torus", lambda: solids.torus(5.0, 1.0), 10 * math.pi**2, {"circle": 2, "torus": 1}),
+        ("washer", lambda: solids.washer(3.0, 1.0, 1.0), 8 * math.pi, {"line": 2, "circle": 4, "plane": 2, "cylinder": 2}),
+        ("elbow", lambda: solids.elbow(5.0, 1.0), 2.5 * math.pi**2, {"circle": 3, "plane": 2, "torus": 1}),
+        (
+            "plate",
+            lambda: solids.plate_with_holes(20.0, 20.0, 2.0, 1.0, 2, 2),
+            800 - 8 * math.pi,
+            {"line": 16, "circle": 8, "plane": 6, "cylinder": 4},
+        ),
+        # the caps are revolutions of a segment from the axis: planes cannot hold their degenerate edge, so they stay
+        ("cone", lambda: solids.cone(2.0, 1.0, 3.0), 7 * math.pi, {"line": 1, "circle": 2, "bspline_curve": 2, "cone": 1, "revolution": 2}),
+    ],
+)
+def test_rbcad_prisms_and_revolutions_become_native(name: str, make: Any, exact: float, after: dict[str, int]) -> None:
+    """Surfaces of extrusion and revolution over rbcad's B-spline circles and lines (``GeomConvert_SurfToAnaSurf``
+    reads their basis curves) become cylinders, planes, spheres and tori, their circles ``Geom_Circle``; the same
+    solid by placement (a cap placed twice gets a copy each, §23), valid, OpenCascade's volume the closed form within
+    1e-13 (measured <= 6.7e-16)."""
+    shape = make()
+    result = native.to_native(shape)
+    report = result.report
+    assert report.valid_after
+    assert {k: v for k, v in report.after.items() if v} == after
+    placed = {k: v for k, v in _topology(shape).items() if not k.startswith("distinct")}
+    assert {k: v for k, v in _topology(result.shape).items() if not k.startswith("distinct")} == placed
+    assert report.max_displacement <= 1e-13 * report.size
+    assert occ_volume(result.shape) == pytest.approx(exact, rel=1e-13)
+
+
+@needs_samples
+def test_polynomial_arcs_take_the_circle_their_faces_meet_in_at_a_loose_tol_too() -> None:
+    """At tol 1e-5 the certificate passes as1's polynomial near-circle arcs (5.2e-6 of their radius off); they still
+    take the circle in which their plane and native cylinder meet, not their own fitted circle, so the solid closes."""
+    from rbcad.occ.integrals import integrals
+
+    result = native.to_native(_as1(), 1e-5)
+    assert result.report.curves_from_faces == 28 and result.report.after["bspline_curve"] == 0
+    assert result.report.occ_volume_after == pytest.approx(integrals(result.shape)[1], rel=1e-12)

@@ -574,8 +574,13 @@ def test_step_samples_back_to_native_after_nurbs(name: str) -> None:
     assert report.valid_after
     # the screw's B-spline edges lie up to 3e-4 mm off their tori in the file: projected from those curves, its new
     # pcurves moved the faces' domains by 5.1e-7 of the volume; fitted to the old boundaries, 1.5e-11 (measured)
-    rel = 1e-10 if name == "screw.step" else 1e-12
+    # as1's polynomial near-circle arcs lie 2.8e-5 mm from where their faces meet: back native they become those
+    # circles, the solid closes up and its volume moves 5.5e-9 (the file's own gap; measured), OpenCascade's with it
+    rel = {"screw.step": 1e-10, "as1-oc-214.stp": 2e-8}.get(name, 1e-12)
     assert integrals(back.shape)[1] == pytest.approx(integrals(original)[1], rel=rel)
+    if name == "as1-oc-214.stp":
+        assert report.curves_from_faces == 28
+        assert occ_volume(back.shape) == pytest.approx(integrals(back.shape)[1], rel=1e-12)
     before = native.kind_counts(original)
     analytic = ("plane", "cylinder", "cone", "sphere", "torus")
     # every analytic face comes back analytic (the B-spline faces of the file, as1's cylinders, become analytic too)

@@ -91,7 +91,9 @@ def report_lines(report: dict[str, Any]) -> list[str]:
             )
     else:
         lines.append(f"{r['input']} -> {r['output']}: exact B-splines to native geometry, tol {r['tolerance']:g} ({r['seconds']:.2f} s)")
-        lines.append(f"  replaced: {r['curves_replaced']} curves, {r['surfaces_replaced']} surfaces")
+        met = r.get("curves_from_faces", 0)
+        where = f" ({met} of them the circles their faces meet in, within their edges' tolerance)" if met else ""
+        lines.append(f"  replaced: {r['curves_replaced']} curves{where}, {r['surfaces_replaced']} surfaces")
         lines.append(
             f"  largest displacement: {r['max_displacement']:.2g} mm ({r['relative_displacement']:.1e} of the size {r['size']:.6g} mm)"
         )

@@ -27,7 +27,7 @@ from rbcad.kernel.refine import positive_weights, trimmed
 from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, measurable, one_edge
 
-__all__ = ["to_geom", "from_geom", "to_topods_edge", "curve_of_edge", "spline_of_edge", "circle_radius"]
+__all__ = ["to_geom", "from_geom", "bspline_rows", "to_topods_edge", "curve_of_edge", "spline_of_edge", "circle_radius"]
 
 
 def _canonical_periodic(spline: RationalBSpline) -> tuple[np.ndarray, np.ndarray]:
@@ -129,11 +129,12 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None, representatio
         ) from exc
 
 
-def from_geom(geom: Any) -> RationalBSpline:
-    """The :class:`RationalBSpline` of an OpenCascade ``Geom_BSplineCurve`` (3-D rows).
+def bspline_rows(geom: Any) -> tuple[int, np.ndarray, np.ndarray, bool]:
+    """``(degree, homogeneous rows (w x, w y, w z, w), flat knots, periodic)`` of an OpenCascade ``Geom_BSplineCurve``.
 
-    Weights are read one by one with ``Weight(i)`` (``Weights()`` has aborted
-    the process in OCP 8.0).
+    The flat knots of a clamped curve repeat each knot by its multiplicity; of a periodic one, they are the first
+    knot then every later one by its multiplicity (:meth:`RationalBSpline.periodic`'s convention).  Weights are read
+    one by one with ``Weight(i)`` (``Weights()`` has aborted the process in OCP 8.0).
     """
     try:
         degree = geom.Degree()
@@ -146,14 +147,20 @@ def from_geom(geom: Any) -> RationalBSpline:
             rows[i - 1] = (p.X() * w, p.Y() * w, p.Z() * w, w)
         knots = [geom.Knot(i) for i in range(1, geom.NbKnots() + 1)]
         mults = [geom.Multiplicity(i) for i in range(1, geom.NbKnots() + 1)]
-        periodic = geom.IsPeriodic()
+        periodic = bool(geom.IsPeriodic())
     except AttributeError as exc:
         raise ShapeError(f"geom must be an OpenCascade Geom_BSplineCurve, got {type(geom).__name__}") from exc
     if periodic:
-        flat = [knots[0]] + [k for k, m in zip(knots[1:], mults[1:]) for _ in range(m)]
-        return RationalBSpline.periodic(degree, rows, flat)
-    flat = [k for k, m in zip(knots, mults) for _ in range(m)]
-    return RationalBSpline(degree, rows, flat)
+        return degree, rows, np.array([knots[0]] + [k for k, m in zip(knots[1:], mults[1:]) for _ in range(m)]), True
+    return degree, rows, np.repeat(np.array(knots, dtype=float), mults), False
+
+
+def from_geom(geom: Any) -> RationalBSpline:
+    """The :class:`RationalBSpline` of an OpenCascade ``Geom_BSplineCurve`` (3-D rows, :func:`bspline_rows`)."""
+    degree, rows, flat, periodic = bspline_rows(geom)
+    if periodic:
+        return RationalBSpline.periodic(degree, rows, list(flat))
+    return RationalBSpline(degree, rows, list(flat))
 
 
 def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None, representation: str = DEFAULT_REPRESENTATION) -> Any:

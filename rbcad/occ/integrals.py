@@ -199,31 +199,50 @@ def _inner(patch: _Patch, us: np.ndarray, vs: np.ndarray) -> tuple[np.ndarray, n
 
 
 def smooth_pieces(
-    value: Callable[[float], tuple[float, float]], first: float, last: float, u_lines: Any, v_lines: Any, knots: Iterable[float] = ()
+    values: Callable[[np.ndarray], np.ndarray], first: float, last: float, u_lines: Any, v_lines: Any, knots: Iterable[float] = ()
 ) -> list[tuple[float, float]]:
-    """``[first, last]`` cut at ``knots`` and wherever the parameter curve ``value(t) = (u, v)`` crosses one of the
-    lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a function of it is smooth.
+    """``[first, last]`` cut at ``knots`` and wherever the parameter curve ``values(ts) = (N, 2)`` array of ``(u, v)``
+    crosses one of the lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a
+    function of it is smooth.
 
-    Crossings are found on 64 samples and refined by bisection to the last bit; a sample on a line is a cut.
+    Crossings are found on 64 samples and refined by bisection to the last bit, all crossings at once (60 calls of
+    ``values``); a sample on a line is a cut.
     """
     cuts = {first, last} | {float(k) for k in knots if first < k < last}
     ts = np.linspace(first, last, _CROSSING_SAMPLES + 1)
-    uv = np.array([value(float(t)) for t in ts])
+    uv = np.asarray(values(ts), dtype=float).reshape(len(ts), 2)
+    lo_list, hi_list, columns, levels, sides = [], [], [], [], []
     for column, lines in ((0, np.asarray(u_lines, dtype=float)), (1, np.asarray(v_lines, dtype=float))):
         for line in lines:
             side = np.sign(uv[:, column] - line)
             cuts |= {float(t) for t in ts[1:-1][side[1:-1] == 0]}  # a sample right on the line
             for k in np.nonzero(side[:-1] * side[1:] < 0)[0]:
-                lo, hi = ts[k], ts[k + 1]
-                for _ in range(60):
-                    mid = 0.5 * (lo + hi)
-                    if np.sign(value(mid)[column] - line) == side[k]:
-                        lo = mid
-                    else:
-                        hi = mid
-                cuts.add(0.5 * (lo + hi))
+                lo_list.append(ts[k])
+                hi_list.append(ts[k + 1])
+                columns.append(column)
+                levels.append(line)
+                sides.append(side[k])
+    if lo_list:
+        lo, hi = np.array(lo_list), np.array(hi_list)
+        column_index, level, start_side = np.array(columns), np.array(levels), np.array(sides)
+        rows = np.arange(len(lo))
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            at = np.asarray(values(mid), dtype=float).reshape(len(mid), 2)[rows, column_index]
+            same = np.sign(at - level) == start_side
+            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        cuts |= {float(t) for t in 0.5 * (lo + hi)}
     ordered = sorted(cuts)
     return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
+
+
+def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points (for :func:`smooth_pieces`)."""
+
+    def values(ts: np.ndarray) -> np.ndarray:
+        return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
+
+    return values
 
 
 def _face_integrals(face: Any) -> tuple[float, float]:
@@ -250,11 +269,9 @@ def _face_integrals(face: Any) -> tuple[float, float]:
         first, last = BRep_Tool.Range_s(edge, forward)
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
 
-        def at(t: float, c: Any = pcurve) -> tuple[float, float]:
-            value = c.Value(t)
-            return float(value.X()), float(value.Y())
-
-        pieces = smooth_pieces(at, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last))
+        pieces = smooth_pieces(
+            pcurve_values(pcurve), first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last)
+        )
         for a, b in pieces:
             half = 0.5 * (b - a)
             for t, weight in zip(a + half * (_NODES + 1), half * _WEIGHTS):

@@ -3,21 +3,29 @@ r"""B-spline geometry that is exactly analytic, replaced by OpenCascade's native
 :func:`to_native` takes any shape (solid, shell, compound, an assembly read from STEP) and returns a copy
 in which
 
-* every **rational B-spline edge** that :func:`rbcad.analysis.recognize.classify_circle` finds ``"exact"``
+* every **B-spline edge** that :func:`rbcad.analysis.recognize.classify_circle` finds ``"exact"``
   (sampled fit *and* its independent Bernstein certificate, relative tolerance ``tol``) lies on a
   ``Geom_Circle`` with the fitted centre, normal and radius;
+* every **rational B-spline edge** that :func:`rbcad.analysis.conics.classify_conic` finds an ellipse lies on a
+  ``Geom_Ellipse`` with its centre, axes and semi-axes;
 * every **B-spline edge whose poles are collinear** (within ``tol`` of its length, so the curve is on the
   segment: the convex-hull certificate) and project in order along it lies on a ``Geom_Line``;
-* every **B-spline face** that OpenCascade's ``GeomConvert_SurfToAnaSurf`` converts within ``tol`` × the
-  face's size — and whose sampled distance to the converted surface is within that too (rbcad measures it
+* every **B-spline edge between a plane and a coaxial cylinder, cone, sphere or torus** (native already or
+  after the conversion) that is no exact circle itself but lies within its own tolerance of the circle they meet
+  in lies on that circle (:func:`_intersection_circle`: as1-oc-214.stp's 28 polynomial near-circle arcs; a
+  boolean's approximated intersection curves): the faces then close up exactly;
+* every **B-spline face, surface of extrusion or surface of revolution** that OpenCascade's
+  ``GeomConvert_SurfToAnaSurf`` converts within ``tol`` × the face's size (it reads the basis curve of a swept
+  surface) — and whose sampled distance to the converted surface is within that too (rbcad measures it
   itself) — lies on the plane, cylinder, cone, sphere or torus found.
 
 Topology is kept: the same solids, faces, edges and vertices (the shape is copied with
 ``ShapeCustom.ScaleShape(shape, 1)``, which keeps the parts an assembly places several times shared —
 ``BRepBuilderAPI_Copy`` does not, ``docs/opencascade.md`` §17 — and its geometry is replaced in place with
-``BRep_Builder``).  A new circle starts at the edge's first vertex (its x axis points there) and turns along
-the edge, so the edge runs between the same vertices in the same direction; a new line is parametrised by
-arc length from the first vertex.  The 3-D curves change their parametrisation, so the pcurves of every
+``BRep_Builder``; a face a solid places twice, such as a prism's caps, gets a copy each, §23).  A new circle
+starts at the edge's first vertex (its x axis points there) and turns along the edge, so the edge runs between
+the same vertices in the same direction; a new ellipse runs from the first vertex's angle the same way; a new
+line is parametrised by arc length from the first vertex.  The 3-D curves change their parametrisation, so the pcurves of every
 replaced edge, and every pcurve on a replaced face, are rebuilt: old ones removed
 (``ShapeBuild_Edge.RemovePCurve``, not ``ShapeFix_Edge.FixRemovePCurve``, which keeps good-looking ones, §19),
 new ones projected as OpenCascade's own shape healing does (``ShapeFix_Edge.FixAddPCurve``:
@@ -40,7 +48,14 @@ What is *not* replaced, so that nothing exact becomes approximate and topology s
   that edge to sit on);
 * a face whose conversion came out invalid (``BRepCheck_Analyzer`` on the face) when the input was valid: the
   conversion is redone with that face kept;
-* polynomial B-spline arcs (no polynomial is a circle) and ellipses (not recognised yet).
+* polynomial B-spline arcs (no polynomial is a circle) that lie on no plane-and-revolution pair: only a loose
+  ``tol`` certifies them;
+* the disc caps of rbcad's cones and NURBS cylinders: a plane cannot hold their degenerate edge at the centre,
+  and dropping it (and the seam that leads to it) would change the topology.
+
+A pcurve projected on a curved face that is no isoline (an ellipse on a cylinder) is refitted to the exact
+parameters of its edge where the projection strays (:func:`_fit_to_curve`, docs/opencascade.md §25); a face with
+two seams (a torus) has their pcurve pairs ordered together (:func:`_order_seam_pcurves`).
 
 OpenCascade has all the pieces (``ShapeCustom_Surface.ConvertToAnalytical``,
 ``GeomConvert_CurveToAnaCurve``, ``ShapeAnalysis_CanonicalRecognition``) but no whole-shape command:
@@ -61,9 +76,10 @@ beside the Gauss–Kronrod volume of :func:`rbcad.occ.measure.volume`.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -108,6 +124,10 @@ class NativeReport:
         (degenerate ones left out) and faces.
     curves_replaced, surfaces_replaced : int
         Distinct edges and faces whose geometry was replaced.
+    curves_from_faces : int
+        Of ``curves_replaced``, the B-spline edges that are no exact circle themselves (as1-oc-214.stp's polynomial
+        near-circle arcs: no polynomial is a circle) but lie, within their own tolerance, on the circle in which their plane and coaxial cylinder, cone, sphere or torus
+        meet, and now lie on it exactly (see :func:`_intersection_circle`).
     max_displacement : float
         The largest sampled distance from a replaced curve or surface to its replacement (0 if none).
     relative_displacement : float
@@ -142,6 +162,7 @@ class NativeReport:
     volume_after: float
     pcurve_deviation: float = 0.0
     tolerance: float = field(default=CHECK_TOLERANCE)
+    curves_from_faces: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -239,44 +260,179 @@ def _valid(shape: Any) -> bool:
 # ---------------------------------------------------------------- curves
 
 
+class _Replacement(NamedTuple):
+    """A native curve for an edge: the curve, the edge's new parameter range on it, and the largest sampled distance
+    from the old curve to it (model units)."""
+
+    curve: Any
+    first: float
+    last: float
+    displacement: float
+
+
 def _samples(spline: Any) -> np.ndarray:
     u = np.unique(np.concatenate([np.linspace(float(a), float(b), _SAMPLES_PER_SPAN + 1) for a, b in spline.bezier_intervals()]))
     return np.asarray(spline(u), dtype=float)
 
 
-def _native_circle(spline: Any, tol: float) -> tuple[Any, float, float] | None:
-    """``(Geom_Circle, last parameter, displacement)`` for an exact circle (first parameter 0), else None."""
+def _circle_along(points: np.ndarray, center: np.ndarray, normal: np.ndarray, radius: float, closed: bool) -> _Replacement | None:
+    """The ``Geom_Circle`` (range from 0) of the circle (``center``, ``normal``, ``radius``) run along the
+    sampled curve ``points``: it starts at the curve's start (its x axis points there, so parameter 0 is the first
+    vertex) and turns the way the curve does; ``closed`` gives it the whole turn.  None when the curve does not turn
+    monotonically about the normal (not a simple arc).  The displacement is the largest sampled distance to the circle."""
     from OCP.Geom import Geom_Circle
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
-    fit = classify_circle(spline, tol)
-    if fit.status != "exact" or fit.radius is None or fit.center is None or fit.normal is None:
-        return None
-    center, normal, radius = np.array(fit.center), np.array(fit.normal), float(fit.radius)
-    points = _samples(spline)
-    start, end = points[0], points[-1]
+    start = points[0]
     x_axis = (start - center) - ((start - center) @ normal) * normal
-    x_axis /= np.linalg.norm(x_axis)
+    norm = float(np.linalg.norm(x_axis))
+    if not norm > 0:
+        return None
+    x_axis /= norm
     rel = points - center
     height = rel @ normal
     planar = np.linalg.norm(rel - np.outer(height, normal), axis=1)
     displacement = float(np.max(np.hypot(planar - radius, height)))
     angles = np.unwrap(np.arctan2(rel @ np.cross(normal, x_axis), rel @ x_axis))
-    if angles[-1] < angles[0]:  # a guard: classify_circle orients its normal by the travel already
+    if angles[-1] < angles[0]:
         normal = -normal
         angles = -angles
     if np.any(np.diff(angles) <= 0):  # not monotone about the normal: not a simple arc
         return None
-    closed = float(np.linalg.norm(end - start)) <= max(tol * radius, 1e-12)
     last = 2 * math.pi if closed else float(angles[-1])
     if not 0 < last <= 2 * math.pi * (1 + 1e-12):
         return None
     circle = Geom_Circle(gp_Ax2(gp_Pnt(*center), gp_Dir(*normal), gp_Dir(*x_axis)), radius)
-    return circle, min(last, 2 * math.pi), displacement
+    return _Replacement(circle, 0.0, min(last, 2 * math.pi), displacement)
 
 
-def _native_line(spline: Any, tol: float) -> tuple[Any, float, float] | None:
-    """``(Geom_Line, length, displacement)`` for a B-spline on a straight segment (first parameter 0), else None."""
+def _native_circle(spline: Any, tol: float) -> _Replacement | None:
+    """The ``Geom_Circle`` of an exact circle (:func:`rbcad.analysis.recognize.classify_circle`), else None."""
+    fit = classify_circle(spline, tol)
+    if fit.status != "exact" or fit.radius is None or fit.center is None or fit.normal is None:
+        return None
+    points = _samples(spline)
+    radius = float(fit.radius)
+    closed = float(np.linalg.norm(points[-1] - points[0])) <= max(tol * radius, 1e-12)
+    return _circle_along(points, np.array(fit.center), np.array(fit.normal), radius, closed)
+
+
+def _intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> _Replacement | None:
+    r"""The ``Geom_Circle`` of a B-spline edge between a plane and a cylinder, cone, sphere
+    or torus whose axis is normal to it, where the edge's curve lies within the edge's own tolerance of the circle
+    the two surfaces meet in; else None.
+
+    A B-rep edge is wherever its faces meet, within its tolerance; its 3-D curve is one approximation of that.  When
+    the faces are analytic and meet in a circle, the circle is the exact edge.  The plane :math:`n \cdot x = d`
+    meets a surface of revolution about the axis :math:`(o, a)`, :math:`a \parallel n`, at the height
+    :math:`h = (d - n \cdot o) / (n \cdot a)` along it, in the circle about :math:`o + h a` of radius :math:`r`
+    (cylinder), :math:`r_0 + h \tan\alpha` (cone), :math:`\sqrt{R^2 - h^2}` (sphere) or
+    :math:`R \pm \sqrt{r^2 - h^2}` (torus: the one nearer the curve).  as1-oc-214.stp's 28 polynomial near-circle
+    arcs (5.2e-6 of their radius off, within their 2.6e-5 mm tolerance) become the circles their plane and native
+    cylinder meet in, so the faces close up exactly.
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Plane, Geom_SphericalSurface, Geom_ToroidalSurface
+    from OCP.TopExp import TopExp
+
+    from rbcad.occ.curves import spline_of_edge
+
+    planes = [s for s in surfaces if isinstance(s, Geom_Plane)]
+    turned = [s for s in surfaces if not isinstance(s, Geom_Plane)]
+    if not planes or not turned:
+        return None
+    normal = np.array(planes[0].Position().Direction().Coord())
+    origin = np.array(planes[0].Location().Coord())
+    for other in planes[1:]:  # coplanar faces on both sides
+        if abs(abs(float(normal @ np.array(other.Position().Direction().Coord()))) - 1) > tol:
+            return None
+    spline = spline_of_edge(edge)
+    if spline is None:
+        return None
+    points = _samples(spline)
+    found: list[tuple[np.ndarray, float]] = []
+    for surface in turned:
+        axis = np.array(surface.Position().Direction().Coord())
+        centre = np.array(surface.Position().Location().Coord())
+        if not isinstance(surface, Geom_SphericalSurface) and float(np.linalg.norm(np.cross(axis, normal))) > tol:
+            return None
+        if isinstance(surface, Geom_SphericalSurface):
+            axis = normal
+        height = float((origin - centre) @ normal) / float(axis @ normal)
+        at = centre + height * axis
+        if isinstance(surface, Geom_CylindricalSurface):
+            radii = [surface.Radius()]
+        elif isinstance(surface, Geom_ConicalSurface):
+            radii = [surface.RefRadius() + height * math.tan(surface.SemiAngle())]
+        elif isinstance(surface, Geom_SphericalSurface):
+            radii = [math.sqrt(max(surface.Radius() ** 2 - height**2, 0.0))]
+        elif isinstance(surface, Geom_ToroidalSurface):
+            half = math.sqrt(max(surface.MinorRadius() ** 2 - height**2, 0.0))
+            radii = [surface.MajorRadius() + half, surface.MajorRadius() - half]
+        else:
+            return None
+        spread = np.linalg.norm((points - at) - np.outer((points - at) @ normal, normal), axis=1)
+        radius = min(radii, key=lambda r: float(np.max(np.abs(spread - r))))
+        found.append((at, radius))
+    at, radius = found[0]
+    if not radius > 0 or any(np.linalg.norm(c - at) > tol * radius or abs(r - radius) > tol * radius for c, r in found[1:]):
+        return None
+    # the curve is within the edge's tolerance of the plane (height) and of the other surface (radially): then the
+    # faces meet where the edge is, and the circle is the edge (at most sqrt(2) x the tolerance from the old curve).
+    # 5 % over the tolerance is let through: a file sets it from BRepCheck's 23 samples, and between them the curve
+    # strays a little farther (as1's two half-circles of radius 7.5: 2.856e-5 mm at 32 samples per span, tolerance 2.826e-5)
+    rel = points - at
+    height = np.abs(rel @ normal)
+    radial = np.abs(np.linalg.norm(rel - np.outer(rel @ normal, normal), axis=1) - radius)
+    allowed = min(1.05 * BRep_Tool.Tolerance_s(edge), MAX_TOLERANCE * radius)
+    if float(np.max(height)) > allowed or float(np.max(radial)) > allowed:
+        return None
+    first_vertex, last_vertex = TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge)
+    return _circle_along(points, at, normal, radius, bool(first_vertex.IsSame(last_vertex)))
+
+
+def _native_ellipse(spline: Any, tol: float) -> _Replacement | None:
+    r"""The ``Geom_Ellipse`` of a rational B-spline that :func:`rbcad.analysis.conics.classify_conic` finds an
+    ellipse (centre :math:`c`, unit axes :math:`X, Y`, semi-axes :math:`a \ge b`), else None.
+
+    The edge runs over :math:`[\theta_0, \theta_0 + \Delta]` of :math:`E(\theta) = c + a\cos\theta\,X +
+    b\sin\theta\,Y`, with :math:`\theta_0 = \operatorname{atan2}(y/b, x/a) \in [0, 2\pi)` at the first vertex and
+    the normal :math:`X \times Y` turned so that :math:`\theta` grows along the edge (the same vertices, the same
+    direction).  The displacement is the largest sampled :math:`|P - E(\theta(P))|` (an upper bound of the distance).
+    """
+    from OCP.Geom import Geom_Ellipse
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.analysis.conics import classify_conic
+
+    fit = classify_conic(spline, tol)
+    if fit.kind != "ellipse" or fit.center is None or fit.axes is None or fit.semi_axes is None:
+        return None
+    center, major, minor = (np.array(v, dtype=float) for v in (fit.center, *fit.axes))
+    a, b = (float(v) for v in fit.semi_axes)
+    if not a >= b > 0:
+        return None
+    points = _samples(spline)
+    rel = points - center
+    angles = np.unwrap(np.arctan2((rel @ minor) / b, (rel @ major) / a))
+    if angles[-1] < angles[0]:  # turn the other way about the normal: Y -> -Y
+        minor, angles = -minor, -angles
+    if np.any(np.diff(angles) <= 0):
+        return None
+    normal = np.cross(major, minor)
+    on = np.outer(a * np.cos(angles), major) + np.outer(b * np.sin(angles), minor)
+    displacement = float(np.max(np.linalg.norm(rel - on, axis=1)))
+    first = float(angles[0] % (2 * math.pi))
+    closed = float(np.linalg.norm(points[-1] - points[0])) <= max(tol * a, 1e-12)
+    sweep = 2 * math.pi if closed else float(angles[-1] - angles[0])
+    if not 0 < sweep <= 2 * math.pi * (1 + 1e-12):
+        return None
+    ellipse = Geom_Ellipse(gp_Ax2(gp_Pnt(*center), gp_Dir(*normal), gp_Dir(*major)), a, b)
+    return _Replacement(ellipse, first, first + min(sweep, 2 * math.pi), displacement)
+
+
+def _native_line(spline: Any, tol: float) -> _Replacement | None:
+    """The ``Geom_Line`` (range 0 to the length) of a B-spline on a straight segment, else None."""
     from OCP.Geom import Geom_Line
     from OCP.gp import gp_Dir, gp_Pnt
 
@@ -297,10 +453,10 @@ def _native_line(spline: Any, tol: float) -> tuple[Any, float, float] | None:
         return None
     rel = points - start
     displacement = float(np.max(np.linalg.norm(rel - np.outer(rel @ direction, direction), axis=1)))
-    return Geom_Line(gp_Pnt(*start), gp_Dir(*direction)), length, displacement
+    return _Replacement(Geom_Line(gp_Pnt(*start), gp_Dir(*direction)), 0.0, length, displacement)
 
 
-def _curve_replacement(edge: Any, tol: float) -> tuple[Any, float, float] | None:
+def _curve_replacement(edge: Any, tol: float) -> _Replacement | None:
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BSplineCurve
 
@@ -314,8 +470,12 @@ def _curve_replacement(edge: Any, tol: float) -> tuple[Any, float, float] | None
     spline = spline_of_edge(edge)
     if spline is None:
         return None
-    found = _native_circle(spline, tol) if geom.IsRational() else None  # no polynomial is a circle
-    return found if found is not None else _native_line(spline, tol)
+    found = _native_line(spline, tol)
+    if found is None:  # a polynomial arc only within a loose tol: the certificate decides
+        found = _native_circle(spline, tol)
+    if found is None and geom.IsRational():  # no polynomial is an ellipse (classify_conic would say so, slower)
+        found = _native_ellipse(spline, tol)
+    return found
 
 
 # ---------------------------------------------------------------- surfaces
@@ -344,9 +504,10 @@ def analytic_surface(surface: Any, allowed: float) -> Any:
     Planes by their coplanar poles first (``GeomConvert_SurfToAnaSurf`` misses elevated planes, docs/opencascade.md
     §24), then ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical``.  Shared with ``rbcad check``.
     """
+    from OCP.Geom import Geom_BSplineSurface
     from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
 
-    found = _plane_of_poles(surface, allowed)
+    found = _plane_of_poles(surface, allowed) if isinstance(surface, Geom_BSplineSurface) else None
     return found if found is not None else GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
 
 
@@ -354,14 +515,14 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
     from OCP.BRep import BRep_Tool
     from OCP.BRepTools import BRepTools
-    from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface
+    from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface, Geom_SweptSurface
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
     from OCP.gp import gp_Pnt, gp_Vec
 
     from rbcad.occ.measure import box_size
 
     surface = BRep_Tool.Surface_s(face)
-    if not isinstance(surface, Geom_BSplineSurface):
+    if not isinstance(surface, (Geom_BSplineSurface, Geom_SweptSurface)):
         return None
     allowed = tol * max(box_size(face), 1e-300)
     analytic = analytic_surface(surface, allowed)
@@ -488,20 +649,32 @@ def _is_elementary_face(face: Any) -> bool:
 
 
 def _pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
-    """The largest distance between ``edge``'s 3-D curve and its pcurves on ``face`` (both of a seam), at the same parameters."""
+    """The largest distance between ``edge``'s 3-D curve and its pcurves on ``face`` (both of a seam), at the same
+    parameters: ``samples`` evenly spaced, as ``BRepCheck`` samples (``BRepLib_ValidateEdge``, OpenCascade's own
+    check, in C++: 7x faster than sampling from Python, the same distances to 1e-14 mm on featuretype.STEP)."""
+    from OCP.Adaptor3d import Adaptor3d_CurveOnSurface
     from OCP.BRep import BRep_Tool
+    from OCP.BRepLib import BRepLib_ValidateEdge
+    from OCP.Geom2dAdaptor import Geom2dAdaptor_Curve
+    from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
-    surface = BRep_Tool.Surface_s(face)
+    if curve is None:
+        return math.inf
     first, last = BRep_Tool.Range_s(edge)
+    reference = GeomAdaptor_Curve(curve, first, last)
+    surface = GeomAdaptor_Surface(BRep_Tool.Surface_s(face))
     worst = 0.0
     for oriented in (edge, edge.Reversed()) if BRep_Tool.IsClosed_s(edge, face) else (edge,):  # a seam has two
         pcurve = BRep_Tool.CurveOnSurface_s(topods_edge(oriented), face, 0.0, 0.0)
-        if curve is None or pcurve is None:
+        if pcurve is None:
             return math.inf
-        for t in np.linspace(first, last, samples):
-            uv = pcurve.Value(float(t))
-            worst = max(worst, curve.Value(float(t)).Distance(surface.Value(uv.X(), uv.Y())))
+        check = BRepLib_ValidateEdge(reference, Adaptor3d_CurveOnSurface(Geom2dAdaptor_Curve(pcurve, first, last), surface), True)
+        check.SetControlPointsNumber(samples - 1)
+        check.Process()
+        if not check.IsDone():
+            return math.inf
+        worst = max(worst, float(check.GetMaxDistance()))
     return worst
 
 
@@ -561,7 +734,7 @@ def _fit_to_old_boundary(
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
     from OCP.TopAbs import TopAbs_FORWARD
 
-    from rbcad.occ.integrals import pcurve_knots, smooth_pieces
+    from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
     from rbcad.occ.nurbs import clean_breaks, fit_pcurve
 
     pcurve, old_surface, first, last = boundary
@@ -594,13 +767,9 @@ def _fit_to_old_boundary(
             np.array([old_surface.VKnot(i) for i in range(2, old_surface.NbVKnots())]),
         )
 
-    def at(t: float) -> tuple[float, float]:
-        value = pcurve.Value(t)
-        return float(value.X()), float(value.Y())
-
     # C0 where the old pcurve crosses a knot line of the old surface (its parametrisation may kink there) and at the
     # old pcurve's own knots where it is at most C1; elsewhere the fit's simple knots do (fewer joints write smaller)
-    pieces = smooth_pieces(at, first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last, continuity=1))
+    pieces = smooth_pieces(pcurve_values(pcurve), first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last, continuity=1))
     breaks = clean_breaks(first, last, [t for a, b in pieces for t in (a, b)])
     tolerance = BRep_Tool.Tolerance_s(edge)
     ts = np.linspace(first, last, 257)  # dense: a projection can stray between BRepCheck's 23 samples
@@ -624,6 +793,57 @@ def _fit_to_old_boundary(
         from rbcad.occ.nurbs import _raise_tolerance
 
         _raise_tolerance(edge, 1.01 * deviation)
+
+
+def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float | None:
+    r"""Refit the projected pcurve of a replaced edge on a curved analytic face where it strays from the edge's curve.
+
+    ``ShapeFix_Edge.FixAddPCurve`` (``ShapeConstruct_ProjectCurveOnSurface``) interpolates a curve that is no
+    isoline (an ellipse on a cylinder: :math:`v = v_0 + k\cos(u - u_0)`, not rational in the ellipse's angle)
+    through a few points only: measured 1e-6 mm between them on a cut cylinder of radius 2, so OpenCascade's volume
+    of the round trip native -> nurbs -> native was 2.7e-6 off (the file's own boolean: 2.7e-10).  Here the exact
+    parameters of the 3-D curve's points on the surface (``ShapeAnalysis_Surface.NextValueOfUV`` from the projected
+    pcurve, so the same turn of a periodic surface is kept) are fitted by :func:`rbcad.occ.nurbs.fit_pcurve` when the
+    projection strays more than ``allowed`` at 257 points.  Returns the new pcurve's distance, or None if kept.
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom2d import Geom2d_Line
+    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+    from OCP.TopAbs import TopAbs_FORWARD
+
+    from rbcad.occ.nurbs import fit_pcurve
+
+    current = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), topods_face(face.Oriented(TopAbs_FORWARD)), 0.0, 0.0)
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    if current is None or curve is None or isinstance(current, Geom2d_Line):
+        return None
+    surface = BRep_Tool.Surface_s(face)
+    first, last = (float(t) for t in BRep_Tool.Range_s(edge))
+    analysis = ShapeAnalysis_Surface(surface)
+    periods = (surface.UPeriod() if surface.IsUPeriodic() else 0.0, surface.VPeriod() if surface.IsVPeriodic() else 0.0)
+
+    def target(ts: np.ndarray) -> np.ndarray:
+        out = np.empty((len(ts), 2))
+        for k, t in enumerate(ts):
+            guess = current.Value(float(t))
+            found = analysis.NextValueOfUV(guess, curve.Value(float(t)), 1e-15, -1.0)
+            u, v = found.X(), found.Y()
+            if periods[0]:  # the turn of the projected pcurve, not the one the surface's own range starts at
+                u += round((guess.X() - u) / periods[0]) * periods[0]
+            if periods[1]:
+                v += round((guess.Y() - v) / periods[1]) * periods[1]
+            out[k] = u, v
+        return out
+
+    ts = np.linspace(first, last, 257)
+    stray = max(float(curve.Value(float(t)).Distance(surface.Value(*current.Value(float(t)).Coord()))) for t in ts)
+    if stray <= allowed:
+        return None
+    fitted, error = fit_pcurve(target, first, last, np.array([first, last]), surface, allowed)
+    if not error <= max(allowed, 1e-3 * stray):  # not a clear gain: keep the projection
+        return None
+    builder.UpdateEdge(edge, fitted, face, BRep_Tool.Tolerance_s(edge))
+    return error
 
 
 def _order_seam_pcurves(builder: Any, face: Any) -> None:
@@ -655,23 +875,30 @@ def _order_seam_pcurves(builder: Any, face: Any) -> None:
     surface = BRep_Tool.Surface_s(face)
     shifts = [(surface.UPeriod(), 0.0)] if surface.IsUPeriodic() else []
     shifts += [(0.0, surface.VPeriod())] if surface.IsVPeriodic() else []
+    options = []  # per seam: (edge, tolerance, [its pcurve pairs to try, as it is first])
     for edge in seams:
         first = BRep_Tool.CurveOnSurface_s(edge, forward_face, 0.0, 0.0)
         second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward_face, 0.0, 0.0)
         if first is None or second is None:
             continue
-        tolerance = BRep_Tool.Tolerance_s(edge)
         # swapped; or, when both landed on the same side, the second one period either way
-        candidates = [(second, first)]
+        pairs = [(first, second), (second, first)]
         for du, dv in shifts:
             for sign in (1.0, -1.0):
                 moved = first.Translated(gp_Vec2d(sign * du, sign * dv))
-                candidates += [(first, moved), (moved, first)]
-        for one, other in candidates:
-            builder.UpdateEdge(edge, one, other, face, tolerance)
-            if BRepCheck_Analyzer(face).IsValid():
-                return
-        builder.UpdateEdge(edge, first, second, face, tolerance)
+                pairs += [(first, moved), (moved, first)]
+        options.append((edge, BRep_Tool.Tolerance_s(edge), pairs))
+    # every combination (a torus has two seams, which may both need it: at most 5 x 5 face checks)
+    combinations = itertools.product(*(range(len(pairs)) for _, _, pairs in options)) if len(options) <= 2 else iter(())
+    for choice in combinations:
+        if not any(choice):
+            continue  # as it is: invalid
+        for (edge, tolerance, pairs), k in zip(options, choice):
+            builder.UpdateEdge(edge, pairs[k][0], pairs[k][1], face, tolerance)
+        if BRepCheck_Analyzer(face).IsValid():
+            return
+    for edge, tolerance, pairs in options:
+        builder.UpdateEdge(edge, pairs[0][0], pairs[0][1], face, tolerance)
 
 
 # ---------------------------------------------------------------- the shape
@@ -720,6 +947,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     """
     from OCP.BRep import BRep_Builder, BRep_Tool
     from OCP.BRepTools import BRepTools
+    from OCP.Geom import Geom_BSplineCurve, Geom_Line
     from OCP.ShapeBuild import ShapeBuild_Edge
     from OCP.ShapeCustom import ShapeCustom
     from OCP.ShapeFix import ShapeFix_Edge
@@ -743,7 +971,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
         edges = [topods_edge(e) for e in _distinct(work, TopAbs_EDGE)]
         faces = [topods_face(f) for f in _distinct(work, TopAbs_FACE)]
-        curve_new: dict[int, tuple[Any, float, float]] = {}
+        curve_new: dict[int, _Replacement] = {}
         edge_index = IndexedMapOfShape()
         for edge in edges:
             edge_index.Add(edge)
@@ -771,7 +999,25 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 explorer.Next()
         for i in [i for i in curve_new if not all(j in surface_new or _is_elementary_face(faces[j]) for j in faces_of.get(i, ()))]:
             del curve_new[i]
-        displacement = max([c[2] for c in curve_new.values()] + [s[1] for s in surface_new.values()] + [0.0])
+        # a B-spline edge left between a plane and a coaxial surface of revolution: the circle they meet in
+        from_faces = 0
+        for i, edge in enumerate(edges):
+            around = faces_of.get(i, set())
+            if not around or not all(j in surface_new or _is_elementary_face(faces[j]) for j in around):
+                continue
+            geom = None if BRep_Tool.Degenerated_s(edge) else BRep_Tool.Curve_s(edge, 0.0, 0.0)
+            if not isinstance(geom, Geom_BSplineCurve):
+                continue
+            # a rational circle or ellipse certified exact, and any line, stay as found; a polynomial arc that a loose
+            # tol certifies still takes the circle its faces meet in, which closes the solid exactly
+            if i in curve_new and (geom.IsRational() or isinstance(curve_new[i].curve, Geom_Line)):
+                continue
+            met = [surface_new[j][0] if j in surface_new else BRep_Tool.Surface_s(faces[j]) for j in sorted(around)]
+            circle = _intersection_circle(edge, met, tol)
+            if circle is not None:
+                curve_new[i] = circle
+                from_faces += 1
+        displacement = max([c.displacement for c in curve_new.values()] + [s[1] for s in surface_new.values()] + [0.0])
         if not curve_new and not surface_new:
             report = NativeReport(
                 before, before, 0, 0, 0.0, 0.0, size, valid_before, valid_before, occ_before, occ_before, gk_before, gk_before, 0.0, tol
@@ -807,10 +1053,10 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 builder.UpdateFace(face, analytic, TopLoc_Location(), BRep_Tool.Tolerance_s(face))
             for face, edge, _ in todo:  # old pcurves of replaced edges on kept faces (not FixRemovePCurve: it keeps good ones)
                 remover.RemovePCurve(edge, face)
-            for i, (curve, last, _) in curve_new.items():
+            for i, replacement in curve_new.items():
                 edge = edges[i]
-                builder.UpdateEdge(edge, curve, BRep_Tool.Tolerance_s(edge))
-                builder.Range(edge, 0.0, last)
+                builder.UpdateEdge(edge, replacement.curve, BRep_Tool.Tolerance_s(edge))
+                builder.Range(edge, replacement.first, replacement.last)
             for face, edge, seam in todo:
                 fixer.FixAddPCurve(edge, face, seam)  # a seam: the second pcurve is the first moved by one period
             for j in surface_new:  # pcurves projected on a periodic surface can land a period away from the seam's
@@ -818,9 +1064,11 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 if j in links:
                     _degenerate_pcurves(builder, faces[j], links[j])
                 _order_seam_pcurves(builder, faces[j])
-            for (face, edge, _), boundary in zip(todo, boundaries):
+            for (face, edge, seam), boundary in zip(todo, boundaries):
                 if boundary is not None:
                     _fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
+                elif not seam and _replaced(edge, edge_index, curve_new) and _surface_kind(face) != "plane":
+                    _fit_to_curve(builder, face, edge, 1e-12 * max(size, 1e-300))
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)
@@ -844,6 +1092,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         after=kind_counts(work),
         curves_replaced=len(curve_new),
         surfaces_replaced=len(surface_new),
+        curves_from_faces=from_faces,
         max_displacement=displacement,
         relative_displacement=displacement / size if size > 0 else 0.0,
         size=size,

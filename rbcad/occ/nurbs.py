@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -249,20 +250,28 @@ def _surface_geom(net: np.ndarray, uflat: np.ndarray, vflat: np.ndarray, pu: int
 
 
 def _curve_rows(geom: Any) -> tuple[np.ndarray, np.ndarray, int]:
-    """``(homogeneous rows, flat knots, degree)`` of a clamped ``Geom_BSplineCurve``."""
-    from rbcad.occ.curves import from_geom
+    """``(homogeneous rows, flat knots, degree)`` of a clamped ``Geom_BSplineCurve`` (read straight from OpenCascade:
+    no kernel curve is built; a periodic one is unclamped by :func:`rbcad.occ.curves.from_geom`)."""
+    from rbcad.occ.curves import bspline_rows, from_geom
 
-    spline = from_geom(geom)
-    return np.asarray(spline.float_homogeneous, dtype=float), np.asarray(spline.knots, dtype=float), spline.degree
+    degree, rows, flat, periodic = bspline_rows(geom)
+    if periodic:
+        spline = from_geom(geom)
+        return np.asarray(spline.float_homogeneous, dtype=float), np.asarray(spline.knots, dtype=float), spline.degree
+    return rows, flat, degree
 
 
 def _clamped_line(first: float, last: float, degree: int) -> tuple[np.ndarray, np.ndarray]:
     """``(t_i, flat knots)``: the parameters of the equally spaced poles of a line elevated to ``degree`` on [first, last]."""
-    return np.linspace(first, last, degree + 1), np.r_[[first] * (degree + 1), [last] * (degree + 1)]
+    return np.linspace(first, last, degree + 1), np.repeat(np.array([first, last], dtype=float), degree + 1)
 
 
+@lru_cache(maxsize=4096)
 def _arc(first: float, last: float, degree: int) -> RationalBSpline:
-    """The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``)."""
+    """The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``).
+
+    Cached: a model's circles and surfaces of revolution mostly share a few angular ranges (whole turns, quarter
+    turns), and the arc is read, never changed."""
     return measurable(angle_arc(first, last, degree))
 
 
@@ -636,21 +645,38 @@ def _transformation(location: Any) -> Any:
 def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
     r"""The parameters :math:`x` of ``arc`` (an :func:`angle_arc` on :math:`[a, b]`) at which it reaches ``angle``.
 
-    The arc's angle :math:`a + \arg(A(x)/e^{ia})` increases with :math:`x` from :math:`a` to :math:`b`; 60 steps of
-    bisection (vectorised) give :math:`x` to the last bit of :math:`b - a`.
+    The arc's angle increases with :math:`x` from :math:`a` to :math:`b`.  A first guess interpolates a table of
+    the angle at 64 points per span; Newton's steps :math:`x \leftarrow x - \delta/\theta'(x)` follow, with
+    :math:`\delta = \operatorname{atan2}(T \times P, T \cdot P)` the signed angle from the target direction
+    :math:`T` to the point :math:`P = A(x)` (no wrap at :math:`\pm\pi`) and
+    :math:`\theta' = (P \times P')/|P|^2`, until a step is within 4 ulps of :math:`b - a` (quadratic convergence:
+    3 to 5 steps instead of the 60 of bisection).
     """
     a, b = (float(v) for v in arc.domain)
     target = np.clip(np.asarray(angle, dtype=float), a, b)
-    lo, hi = np.full(target.shape, a), np.full(target.shape, b)
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        point = _points_2d(arc, mid)
-        turned = np.mod(np.arctan2(point[:, 1], point[:, 0]) - a, 2 * math.pi)
-        if b - a > 1.5 * math.pi:  # near the end of a whole turn the angle wraps to ~0
-            turned = np.where((mid - a > 0.75 * (b - a)) & (turned < math.pi / 2), turned + 2 * math.pi, turned)
-        below = a + turned < target
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    return 0.5 * (lo + hi)
+    spans = max(1, len(arc.bezier_intervals()))
+    grid = np.linspace(a, b, 64 * spans + 1)
+    table = _points_2d(arc, grid)
+    turned = a + np.unwrap(np.arctan2(table[:, 1], table[:, 0]) - a)
+    turned -= turned[0] - a  # the table's first angle is a itself
+    x = np.interp(target, turned, grid)
+    tx, ty = np.cos(target), np.sin(target)
+    rows = np.asarray(arc.float_homogeneous, dtype=float)
+    knots = np.asarray(arc.knots, dtype=float)
+    from rbcad.occ.integrals import _dense, _local_bases
+
+    for _ in range(12):
+        basis, slope = _dense(_local_bases(arc.degree, knots, x), len(rows))
+        h, dh = basis @ rows, slope @ rows
+        point = h[:, :2] / h[:, 2:3]
+        velocity = (dh[:, :2] - point * dh[:, 2:3]) / h[:, 2:3]
+        delta = np.arctan2(tx * point[:, 1] - ty * point[:, 0], tx * point[:, 0] + ty * point[:, 1])
+        rate = (point[:, 0] * velocity[:, 1] - point[:, 1] * velocity[:, 0]) / np.sum(point * point, axis=1)
+        step = delta / rate
+        x = np.clip(x - step, a, b)
+        if float(np.max(np.abs(step), initial=0.0)) <= 4 * np.finfo(float).eps * (b - a):
+            break
+    return x
 
 
 def _basis(degree: int, knots: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -733,14 +759,20 @@ def _fitted_pcurve(
     inner = list(flat[(flat > first) & (flat < last)])
     if old_parameter is not None:
         mapped = old_parameter
-
-        def old_uv_at(t: float) -> tuple[float, float]:
-            old = float(mapped(np.linspace(first, t, 9))[-1])  # from the start in small steps: the right turn of the angle
-            value = use.first_pcurve.Value(old)
-            return float(value.X()), float(value.Y())
-
         ts = np.linspace(first, last, 257)
         olds = mapped(ts)
+
+        steps = np.linspace(first, last, 17)  # an angle turns less than half a turn between these
+
+        def old_uv_at(t: np.ndarray) -> np.ndarray:
+            # the old parameters at any t (in any order): mapped with the steps, in increasing order from the start,
+            # so that an angle is unwrapped onto the right turn
+            merged = np.concatenate([steps, np.atleast_1d(np.asarray(t, dtype=float))])
+            order = np.argsort(merged, kind="stable")
+            old = np.empty_like(merged)
+            old[order] = mapped(merged[order])
+            return np.array([use.first_pcurve.Value(float(x)).Coord() for x in old[len(steps) :]], dtype=float).reshape(-1, 2)
+
         old_knots = pcurve_knots(use.first_pcurve, float(olds.min()), float(olds.max()))
         knot_params = [
             float(np.interp(k, olds, ts)) if olds[-1] > olds[0] else float(np.interp(k, olds[::-1], ts[::-1])) for k in old_knots
@@ -795,7 +827,7 @@ def fit_pcurve(
     r"""A ``Geom2d_BSplineCurve`` on ``[first, last]`` fitted to the parameter curve ``target(s) -> (N, 2)``.
 
     Least squares with a spline of degree 7, only C0 at the interior ``breaks`` (where the target may have a kink),
-    each piece cut into 1, 2, 4, 8, 16 spans, sampled at Chebyshev points (16 per span), until it runs within
+    each piece cut into 1, 2, 4, ..., 32 spans, sampled at Chebyshev points (16 per span), until it runs within
     ``allowed`` of the target on ``surface`` (the 3-D distance between ``S(fit(s))`` and ``S(target(s))``, also at
     the spans' midpoints).  Returns the best fit and that distance.
     """
@@ -803,7 +835,7 @@ def fit_pcurve(
     nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
     best: tuple[Any, float] | None = None
     joints = breaks[1:-1]
-    for parts in (1, 2, 4, 8, 16):
+    for parts in (1, 2, 4, 8, 16, 32):
         edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
         fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
         s_all = np.unique(np.r_[first, fit_s, 0.5 * (edges_[:-1] + edges_[1:]), last])
