@@ -205,8 +205,8 @@ def smooth_pieces(
     crosses one of the lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a
     function of it is smooth.
 
-    Crossings are found on 64 samples and refined by bisection to the last bit, all crossings at once (60 calls of
-    ``values``); a sample on a line is a cut.
+    Crossings are found on 64 samples and refined to the last bit, all crossings at once: each bracket cut in 16
+    parts per call of ``values``, 14 calls; a sample on a line is a cut.
     """
     cuts = {first, last} | {float(k) for k in knots if first < k < last}
     ts = np.linspace(first, last, _CROSSING_SAMPLES + 1)
@@ -223,14 +223,19 @@ def smooth_pieces(
                 levels.append(line)
                 sides.append(side[k])
     if lo_list:
+        # every bracket cut in 16 at once, 14 times (16**14 > 2**53: to the last bit), in one call of values each
         lo, hi = np.array(lo_list), np.array(hi_list)
         column_index, level, start_side = np.array(columns), np.array(levels), np.array(sides)
-        rows = np.arange(len(lo))
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            at = np.asarray(values(mid), dtype=float).reshape(len(mid), 2)[rows, column_index]
-            same = np.sign(at - level) == start_side
-            lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+        fractions = np.linspace(0.0, 1.0, 17)[1:-1]
+        for _ in range(14):
+            inner = lo[:, None] + (hi - lo)[:, None] * fractions[None, :]  # (crossings, 15)
+            at = np.asarray(values(inner.ravel()), dtype=float).reshape(len(lo), len(fractions), 2)
+            chosen = np.take_along_axis(at, column_index[:, None, None].repeat(len(fractions), axis=1), axis=2)[..., 0]
+            same = np.sign(chosen - level[:, None]) == start_side[:, None]  # still on the start's side
+            count = np.sum(np.cumprod(same, axis=1), axis=1)  # how many of the 15 lie before the crossing
+            padded = np.concatenate([lo[:, None], inner, hi[:, None]], axis=1)
+            rows = np.arange(len(lo))
+            lo, hi = padded[rows, count], padded[rows, count + 1]
         cuts |= {float(t) for t in 0.5 * (lo + hi)}
     ordered = sorted(cuts)
     return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]

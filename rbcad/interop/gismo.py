@@ -1,0 +1,173 @@
+r"""rbcad curves and surfaces as G+Smo geometry: its XML (``Nurbs``, ``TensorNurbs2`` in a ``MultiPatch``), read by pygismo.
+
+G+Smo (the C++ isogeometric library; ``pygismo`` is its Python binding) keeps a NURBS as its B-spline basis, the
+weights :math:`w_i` and the *Euclidean* control points :math:`P_i` (``coefs``, one row per point; for a tensor
+product u runs fastest), so rbcad's homogeneous rows :math:`(w_i P_i, w_i)` are divided out (half an ulp per
+coordinate).  pygismo binds no NURBS class to build or write one (``pygismo.nurbs`` has B-splines only), so the XML is
+written here, as G+Smo's own ``gsXml`` reads it, every number with Python's shortest repr (17 significant digits
+at most: each double comes back to the bit); :func:`read_gismo` reads it back with ``pygismo.io.gsFileData`` into a
+``gsMultiPatch``.  Interfaces and boundaries of multi-patch solids are not written yet.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.kernel.surface import RationalBezierSurface
+
+__all__ = ["gismo_xml", "write_gismo", "read_gismo", "GismoPatches"]
+
+
+def _numbers(values: Any) -> str:
+    return " ".join(repr(float(v)) for v in np.asarray(values, dtype=float).ravel())
+
+
+def _rows(points: np.ndarray) -> str:
+    return "\n".join(_numbers(row) for row in points)
+
+
+def _knot_basis(degree: int, knots: Any, index: int | None = None) -> str:
+    attribute = "" if index is None else f' index="{index}"'
+    return f'<Basis type="BSplineBasis"{attribute}><KnotVector degree="{degree}">{_numbers(knots)}</KnotVector></Basis>'
+
+
+def _geometry(obj: Any, identifier: int) -> tuple[str, int]:
+    """The ``<Geometry>`` element of one curve or surface, and its parametric dimension."""
+    if isinstance(obj, RationalBezier | RationalBSpline):
+        if obj.dim not in (2, 3):
+            raise ShapeError(f"G+Smo geometry here is 2-D or 3-D; this curve has d = {obj.dim}")
+        spline = obj if isinstance(obj, RationalBSpline) else RationalBSpline.from_beziers([obj], [0.0, 1.0])
+        rows = np.asarray(spline.float_homogeneous, dtype=float)
+        weights = rows[:, -1]
+        if np.any(weights <= 0):
+            raise ShapeError(
+                f"weights must be > 0 for G+Smo (it stores Euclidean control points); this curve has one of {weights.min():.17g}"
+            )
+        basis = f'<Basis type="NurbsBasis">{_knot_basis(spline.degree, spline.knots)}<weights>{_numbers(weights)}</weights></Basis>'
+        coefs = f'<coefs geoDim="{obj.dim}">\n{_rows(rows[:, :-1] / weights[:, None])}\n</coefs>'
+        return f'<Geometry type="Nurbs" id="{identifier}">{basis}\n{coefs}</Geometry>', 1
+    if isinstance(obj, RationalBezierSurface):
+        rows = np.asarray(obj.homogeneous, dtype=float)  # (n + 1, m + 1, 4)
+        weights = rows[..., 3]
+        if np.any(weights <= 0):
+            raise ShapeError(
+                f"weights must be > 0 for G+Smo (it stores Euclidean control points); this surface has one of {weights.min():.17g}"
+            )
+        n, m = obj.degrees
+        points = (rows[..., :3] / weights[..., None]).transpose(1, 0, 2).reshape(-1, 3)  # u fastest
+        tensor = "".join(_knot_basis(k, [0.0] * (k + 1) + [1.0] * (k + 1), index) for index, k in enumerate((n, m)))
+        basis = (
+            f'<Basis type="TensorNurbsBasis2"><Basis type="TensorBSplineBasis2">{tensor}</Basis>'
+            f"<weights>{_numbers(weights.T)}</weights></Basis>"
+        )
+        coefs = f'<coefs geoDim="3">\n{_rows(points)}\n</coefs>'
+        return f'<Geometry type="TensorNurbs2" id="{identifier}">{basis}\n{coefs}</Geometry>', 2
+    raise ShapeError(f"G+Smo export takes a RationalBezier, RationalBSpline or RationalBezierSurface, got {type(obj).__name__}")
+
+
+def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
+    """G+Smo XML of rbcad curves and surfaces (one, or a list of the same parametric dimension): each a ``Geometry``
+    (ids 0, 1, ...) and one ``MultiPatch`` that lists them.
+
+    Raises
+    ------
+    ParameterRangeError
+        Nothing to write, or curves and surfaces mixed (a multi-patch has one parametric dimension).
+    ShapeError
+        An object G+Smo cannot hold here.
+    """
+    items = list(objects) if isinstance(objects, list | tuple) else [objects]
+    if not items:
+        raise ParameterRangeError("objects must hold at least one curve or surface, got none")
+    made = [_geometry(item, k) for k, item in enumerate(items)]
+    dimensions = {dimension for _, dimension in made}
+    if len(dimensions) != 1:
+        raise ParameterRangeError("objects must be all curves or all surfaces (one MultiPatch has one parametric dimension), got both")
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<xml>", f"<!-- {comment.replace('--', '- -')} -->"]
+    lines += [element for element, _ in made]
+    lines.append(
+        f'<MultiPatch parDim="{dimensions.pop()}" id={quoteattr(str(len(items)))}><patches type="id_range">0 {len(items) - 1}</patches></MultiPatch>'
+    )
+    lines.append("</xml>")
+    return "\n".join(lines) + "\n"
+
+
+def write_gismo(objects: Any, path: str | os.PathLike[str]) -> Path:
+    """Write :func:`gismo_xml` to ``path``, atomically."""
+    from rbcad._files import atomic_write
+
+    return atomic_write(path, gismo_xml(objects))
+
+
+class GismoPatches:
+    """The patches of a ``gsMultiPatch`` that stay valid: each one keeps the multi-patch alive.
+
+    pygismo's ``gsMultiPatch.patch(k)`` returns a reference into the multi-patch without keeping it alive, so
+    ``read(...).patch(0).eval(...)`` on a temporary reads freed memory and kills the process (pinned by
+    ``tests/test_interop_gismo.py::test_trap_pygismo_patch_of_a_temporary_multipatch_crashes``).  ``patches[k]``
+    here is that patch (every ``gsGeometry`` method: ``eval``, ``parDim``, ``coefs``, ...) holding its multi-patch.
+    """
+
+    def __init__(self, multipatch: Any, source: Any = None) -> None:
+        self.multipatch = multipatch
+        self._source = source  # the gsFileData it was read from, kept alive with it
+
+    def __len__(self) -> int:
+        return int(self.multipatch.nPatches())
+
+    def __getitem__(self, index: int) -> Any:
+        if not -len(self) <= index < len(self):
+            raise IndexError(f"patch index must lie in [0, {len(self)}), got {index}")
+        return _Kept(self, self.multipatch.patch(index % len(self)))
+
+
+class _Kept:
+    """A pygismo patch and the multi-patch it lives in."""
+
+    def __init__(self, owner: Any, patch: Any) -> None:
+        self._owner = owner
+        self._patch = patch
+
+    def __getattr__(self, name: str) -> Any:
+        value = getattr(self._patch, name)
+        if not callable(value):
+            return value
+        owner = self  # `read_gismo(p)[0].eval(x)`: the bound method alone would let the multi-patch go before the call
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            _ = owner  # held by this closure as long as the method is
+            return value(*args, **kwargs)
+
+        return call
+
+
+def read_gismo(path: str | os.PathLike[str]) -> GismoPatches:
+    """The patches of the ``gsMultiPatch`` of a G+Smo XML file, read by pygismo's ``gsFileData``.
+
+    Raises
+    ------
+    ParameterRangeError
+        ``path`` is not a file, or holds no multi-patch pygismo can read.
+    ShapeError
+        pygismo is not installed.
+    """
+    try:
+        import pygismo
+    except ImportError as exc:
+        raise ShapeError("pygismo is not installed: pip install 'rbcad[iga]'") from exc
+    name = os.fspath(path)
+    if not Path(name).is_file():
+        raise ParameterRangeError(f"path must name an existing G+Smo XML file, got {name!r}")
+    patches = pygismo.core.gsMultiPatch()
+    source = pygismo.io.gsFileData(name)
+    if not source.getAnyFirst(patches) or patches.nPatches() == 0:
+        raise ParameterRangeError(f"path must name a G+Smo XML file with a MultiPatch, got {name!r}")
+    return GismoPatches(patches, source)

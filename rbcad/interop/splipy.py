@@ -1,0 +1,123 @@
+r"""rbcad curves and surfaces as splipy objects, and GoTools ``.g2`` files through splipy's own writer.
+
+splipy (SINTEF's spline library, used by the isogeometric solver IFEM) stores a rational spline in projective
+coordinates, exactly as rbcad does: a curve of degree :math:`p` is ``Curve(BSplineBasis(p + 1, knots), rows,
+rational=True)`` with rows :math:`(w_i x_i, w_i y_i[, w_i z_i], w_i)`, and
+
+.. math:: C(t) = \frac{\sum_i N_{i,p}(t)\, w_i P_i}{\sum_i N_{i,p}(t)\, w_i},
+
+the same NURBS (the NURBS Book eq. 4.1).  So :func:`to_splipy` copies rows and knots unchanged, to the bit; a
+Bézier is the B-spline with knots :math:`0^{p+1} 1^{p+1}`; a tensor-product surface
+``RationalBezierSurface`` becomes ``Surface(basis_u, basis_v, rows)`` with u running fastest in splipy's list of
+control points.  Equal weights make a non-rational splipy object (what splipy itself builds for polynomials).
+
+:func:`write_g2` writes through ``splipy.io.G2``, atomically.  splipy's writer formats every number with
+``%.16g``: 16 significant digits, one short of the 17 that give every double back (pinned by
+``tests/test_interop_splipy.py::test_trap_splipy_g2_writes_16_significant_digits``), so a ``.g2`` file read back
+evaluates within a few ulps of rbcad's curve, not to the bit; and it appends ``.g2`` to a file name without it
+(``test_trap_splipy_g2_appends_its_suffix``), so the atomic write lets it write beside its temporary file.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
+from rbcad.kernel.surface import RationalBezierSurface
+
+__all__ = ["to_splipy", "write_g2", "read_g2"]
+
+
+def _splipy() -> Any:
+    try:
+        import splipy
+    except ImportError as exc:  # an optional extra
+        raise ShapeError("splipy is not installed: pip install 'rbcad[iga]'") from exc
+    return splipy
+
+
+def _rational(rows: np.ndarray) -> bool:
+    weights = rows[..., -1]
+    return bool(np.any(weights != weights.flat[0]) or weights.flat[0] != 1)
+
+
+def to_splipy(obj: Any) -> Any:
+    """A ``splipy.Curve`` (from a 2-D or 3-D :class:`~rbcad.RationalBezier` / :class:`~rbcad.RationalBSpline`) or a
+    ``splipy.Surface`` (from a :class:`~rbcad.kernel.surface.RationalBezierSurface`): the same rows and knots.
+
+    Raises
+    ------
+    ShapeError
+        ``obj`` is none of these, or splipy is not installed.
+    """
+    splipy = _splipy()
+    if isinstance(obj, RationalBezier | RationalBSpline):
+        if obj.dim not in (2, 3):
+            raise ShapeError(f"splipy holds 2-D and 3-D curves; this one has d = {obj.dim}")
+        spline = obj if isinstance(obj, RationalBSpline) else RationalBSpline.from_beziers([obj], [0.0, 1.0])
+        rows = np.asarray(spline.float_homogeneous, dtype=float)
+        basis = splipy.BSplineBasis(spline.degree + 1, np.asarray(spline.knots, dtype=float))
+        rational = _rational(rows)
+        return splipy.Curve(basis, rows if rational else rows[:, :-1] / rows[:, -1:], rational=rational)
+    if isinstance(obj, RationalBezierSurface):
+        rows = np.asarray(obj.homogeneous, dtype=float)  # (n + 1, m + 1, 4)
+        (n, m), rational = obj.degrees, _rational(rows)
+        bases = [splipy.BSplineBasis(k + 1, [0.0] * (k + 1) + [1.0] * (k + 1)) for k in (n, m)]
+        points = rows if rational else rows[..., :-1] / rows[..., -1:]
+        flat = points.transpose(1, 0, 2).reshape(-1, points.shape[2])  # u runs fastest
+        return splipy.Surface(*bases, flat, rational=rational)
+    raise ShapeError(f"to_splipy takes a RationalBezier, RationalBSpline or RationalBezierSurface, got {type(obj).__name__}")
+
+
+def write_g2(objects: Any, path: str | os.PathLike[str]) -> Path:
+    """Write rbcad curves and surfaces (one, or a list) to a GoTools ``.g2`` file with splipy's writer, atomically.
+
+    Raises
+    ------
+    ParameterRangeError
+        Nothing to write.
+    ShapeError, WriteError
+        An object splipy cannot hold; the file cannot be written (nothing is left half-written).
+    """
+    from rbcad._files import atomic_path
+
+    items = list(objects) if isinstance(objects, list | tuple) else [objects]
+    if not items:
+        raise ParameterRangeError("objects must hold at least one curve or surface, got none")
+    converted = [to_splipy(item) for item in items]
+    splipy_io = __import__("splipy.io", fromlist=["G2"])
+    with atomic_path(path) as temporary:
+        # splipy's G2 appends ".g2" to a name that lacks it (pinned): it writes beside the temporary file, then moves in
+        beside = Path(str(temporary) + ".g2")
+        try:
+            with splipy_io.G2(str(beside)) as writer:
+                writer.write(converted)
+            os.replace(beside, temporary)
+        finally:
+            beside.unlink(missing_ok=True)
+    return Path(path)
+
+
+def read_g2(path: str | os.PathLike[str]) -> list[Any]:
+    """The splipy objects of a ``.g2`` file, read by splipy's own reader (``splipy.io.G2``).
+
+    Raises
+    ------
+    ParameterRangeError
+        ``path`` does not end in ``.g2`` (splipy would read ``path + ".g2"`` instead) or is not a file.
+    """
+    _splipy()
+    name = os.fspath(path)
+    if not name.endswith(".g2"):
+        raise ParameterRangeError(f"path must name a .g2 file (splipy reads NAME + '.g2' otherwise), got {name!r}")
+    if not Path(name).is_file():
+        raise ParameterRangeError(f"path must name an existing .g2 file, got {name!r}")
+    splipy_io = __import__("splipy.io", fromlist=["G2"])
+    with splipy_io.G2(name) as reader:
+        return list(reader.read())
