@@ -9,6 +9,8 @@ of a ``check`` batch that could not be checked (one line on stderr, never a trac
 the report (the fields of :class:`rbcad.occ.nurbs.NurbsReport` or :class:`rbcad.occ.native.NativeReport` with
 ``input``, ``output``, ``to`` and ``seconds``).
 
+``rbcad export INPUT OUTPUT`` writes a construction or a STEP model as exact NURBS in the format of OUTPUT's suffix
+(:mod:`rbcad.cli.export`: ``.g2``, ``.xml``, ``.3dm``, ``.dxf``, ``.igs``/``.iges``, ``.step``/``.stp``).
 ``rbcad check --json`` prints one JSON document, schema version
 :data:`rbcad.constants.CHECK_SCHEMA_VERSION` (1), explained in ``docs/check.md``::
 
@@ -242,6 +244,26 @@ def _convert(args: argparse.Namespace) -> int:
     return 0
 
 
+def _export(args: argparse.Namespace) -> int:
+    from rbcad.cli.export import export_file
+
+    is_name = not (Path(args.input).suffix.lower() in (".step", ".stp") or Path(args.input).exists())
+    params = _params(args.input, args.param) if is_name else {}
+    report = export_file(
+        args.input, args.output, degree=args.degree, params=params, radius=args.radius, center=args.center, normal=args.normal
+    )
+    if args.json:
+        print(json.dumps(report, indent=1))
+    else:
+        what = (
+            f"degree {report['degree']}, {report['poles']} poles"
+            if "poles" in report
+            else f"{report['shapes']} shapes, every curve and surface of degree {report['degree']}"
+        )
+        print(f"{report['input']} -> {report['output']} ({report['format']}): {what}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="rbcad", description="Exact circles as rational Bézier / NURBS curves: build, plot, export, check.")
     parser.add_argument("--version", action="version", version=f"rbcad {__version__}")
@@ -354,6 +376,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_convert)
+
+    p = commands.add_parser(
+        "export",
+        help="exact NURBS to splipy (.g2), G+Smo (.xml), Rhino (.3dm), DXF, IGES or STEP, the format from OUTPUT's suffix",
+        description="Write a construction (as in 'rbcad build') or a STEP model as exact NURBS in the format of OUTPUT's suffix: "
+        ".g2 (splipy), .xml (G+Smo), .3dm (rhino3dm), .dxf (exact SPLINE, ezdxf), .igs/.iges and .step/.stp (17 digits, "
+        "OpenCascade). A STEP model goes to .step and .igs/.iges, every curve and surface of --degree. Written atomically.",
+    )
+    p.add_argument("input", metavar="INPUT", help="a construction name (see 'rbcad list') or a STEP file")
+    p.add_argument("output", metavar="OUTPUT", help="the file to write: its suffix is the format")
+    p.add_argument("--degree", type=int, default=None, metavar="P", help="elevate to degree P (2..12; a STEP model: default 8)")
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (see 'rbcad list')")
+    p.add_argument("--radius", type=float, default=1.0, help="radius (> 0), default 1")
+    p.add_argument("--center", type=_vector, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="centre, default 0,0,0")
+    p.add_argument("--normal", type=_vector, default=(0.0, 0.0, 1.0), metavar="X,Y,Z", help="plane normal, default 0,0,1")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(run=_export)
 
     p = commands.add_parser(
         "selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check."

@@ -1,0 +1,140 @@
+"""``rbcad export INPUT OUTPUT``: exact NURBS to the tools that consume them, the format from OUTPUT's suffix.
+
+INPUT is a construction name (as in ``rbcad build``: ``--param``, ``--radius``, ``--center``, ``--normal``) or a STEP
+file.  A construction goes to every format: ``.g2`` (splipy's writer), ``.xml`` (G+Smo, read back by pygismo),
+``.3dm`` (rhino3dm), ``.dxf`` (an exact SPLINE through ezdxf), ``.igs``/``.iges`` and ``.step``/``.stp`` (17 digits,
+through OpenCascade); ``--degree P`` elevates it (exactly) to degree P.  A STEP model goes to ``.step`` and
+``.igs``/``.iges``, every curve and surface an exact B-spline of ``--degree`` (:func:`rbcad.occ.nurbs.to_nurbs`,
+default 8); its faces as splipy, G+Smo or Rhino patches are not written yet (exit 2 says so).  Every file is written
+atomically; bad input exits 2 with one line.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rbcad.errors import ParameterRangeError, ShapeError
+
+__all__ = ["export_file", "FORMATS"]
+
+#: OUTPUT's suffix -> format
+FORMATS = {".g2": "g2", ".xml": "gismo", ".3dm": "3dm", ".dxf": "dxf", ".igs": "iges", ".iges": "iges", ".step": "step", ".stp": "step"}
+_STEP_SUFFIXES = (".step", ".stp")
+
+
+def _format(output: str | Path) -> str:
+    suffix = Path(output).suffix.lower()
+    if suffix not in FORMATS:
+        raise ParameterRangeError(
+            f"OUTPUT must end in one of {', '.join(FORMATS)} (the format), got {suffix or 'no suffix'!r} in {str(output)!r}"
+        )
+    return FORMATS[suffix]
+
+
+def _elevated(curve: Any, degree: int | None) -> Any:
+    """``curve`` raised to ``degree`` (each Bézier piece elevated exactly), or as it is."""
+    from rbcad._validate import integer
+    from rbcad.circles.any_degree import MAX_DEGREE
+    from rbcad.kernel.bezier import RationalBezier
+    from rbcad.kernel.bspline import RationalBSpline
+
+    if degree is None:
+        return curve
+    p = integer("--degree", degree, 2, MAX_DEGREE)
+    if p < curve.degree:
+        raise ParameterRangeError(
+            f"--degree must be at least the construction's degree {curve.degree} (elevation is exact, reduction is not), got {p}"
+        )
+    if isinstance(curve, RationalBezier):
+        return curve.elevate(p - curve.degree)
+    spans = [piece.elevate(p - curve.degree) for piece in curve.beziers()]
+    breaks = [float(a) for a, _ in curve.bezier_intervals()] + [float(curve.bezier_intervals()[-1][1])]
+    return RationalBSpline.from_beziers(spans, breaks)
+
+
+def _construction(name: str, params: dict[str, Any], radius: float, center: Any, normal: Any, degree: int | None) -> Any:
+    from rbcad._validate import model_length
+    from rbcad.circles import registry
+    from rbcad.occ.compare import circle_frame
+
+    curve = _elevated(registry.get(name).build(**params), degree)
+    x, _, n = circle_frame(normal)
+    return curve.scale(model_length("--radius", radius)).place(
+        tuple(float(v) for v in center), tuple(float(v) for v in n), tuple(float(v) for v in x)
+    )
+
+
+def export_file(
+    source: str | Path,
+    output: str | Path,
+    *,
+    degree: int | None = None,
+    params: dict[str, Any] | None = None,
+    radius: float = 1.0,
+    center: Any = (0.0, 0.0, 0.0),
+    normal: Any = (0.0, 0.0, 1.0),
+) -> dict[str, Any]:
+    """Write INPUT (a construction name or a STEP file) to OUTPUT in the format of its suffix; the report as a dict."""
+    kind = _format(output)
+    source_path = Path(source)
+    if source_path.suffix.lower() in _STEP_SUFFIXES or source_path.exists():
+        return _export_step(source_path, Path(output), kind, degree)
+    curve = _construction(str(source), dict(params or {}), radius, center, normal, degree)
+    name = str(source)
+    if kind == "g2":
+        from rbcad.interop.splipy import write_g2
+
+        write_g2([curve], output)
+    elif kind == "gismo":
+        from rbcad.interop.gismo import write_gismo
+
+        write_gismo(curve, output)
+    elif kind == "3dm":
+        from rbcad.interop.rhino import write_3dm
+
+        write_3dm({name: curve}, output)
+    elif kind == "dxf":
+        from rbcad.interop.dxf import write_dxf
+
+        write_dxf({name: curve}, output)
+    else:
+        from rbcad.occ.curves import to_topods_edge
+
+        edge = to_topods_edge(curve)
+        if kind == "iges":
+            from rbcad.occ.iges import export_iges
+
+            export_iges(edge, output)
+        else:
+            from rbcad.occ.step import export_step
+
+            export_step({name: edge}, output)
+    rows = curve.homogeneous
+    return {"input": name, "output": str(output), "format": kind, "degree": int(curve.degree), "poles": int(rows.shape[0])}
+
+
+def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> dict[str, Any]:
+    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.step import import_step
+
+    if kind not in ("step", "iges"):
+        raise ShapeError(
+            f"a STEP model goes to .step or .igs/.iges; {output.suffix} holds rbcad constructions (curves) only for now, got INPUT {str(source)!r}"
+        )
+    if not source.is_file():
+        raise ParameterRangeError(f"INPUT must be a construction name (see 'rbcad list') or an existing STEP file, got {str(source)!r}")
+    if output.resolve() == source.resolve():
+        raise ParameterRangeError(f"OUTPUT must not be INPUT ({str(source)!r}): the model would be overwritten while it is read")
+    shapes = import_step(source)
+    p = 8 if degree is None else degree
+    converted = [(item.name, to_nurbs(item.shape, p).shape) for item in shapes]
+    if kind == "iges":
+        from rbcad.occ.iges import export_iges
+
+        export_iges([shape for _, shape in converted], output, mode="brep")
+    else:
+        from rbcad.occ.step import export_step
+
+        export_step(dict(converted), output)
+    return {"input": str(source), "output": str(output), "format": kind, "degree": p, "shapes": len(converted)}
