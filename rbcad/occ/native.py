@@ -189,15 +189,9 @@ def _tolerance(tol: Any) -> float:
 
 def _distinct(shape: Any, kind: Any) -> list[Any]:
     """Every distinct sub-shape of ``kind``, without its location (the frame its geometry is stored in)."""
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopLoc import TopLoc_Location
+    from rbcad.occ.shapes import distinct
 
-    seen = IndexedMapOfShape()
-    explorer = TopExp_Explorer(shape, kind)
-    while explorer.More():
-        seen.Add(explorer.Current().Located(TopLoc_Location()))
-        explorer.Next()
-    return [seen.FindKey(i) for i in range(1, seen.Extent() + 1)]
+    return distinct(shape, kind)
 
 
 def _curve_kind(edge: Any) -> str:

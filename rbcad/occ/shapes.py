@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of"]
+__all__ = ["unwrap", "edges_of", "distinct"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -34,3 +34,40 @@ def edges_of(shape: Any) -> Iterator[Any]:
     mapper(unwrap(shape), TopAbs_EDGE, edge_map)
     for i in range(1, edge_map.Extent() + 1):
         yield topods_edge(edge_map.FindKey(i))
+
+
+def distinct(shape: Any, kind: Any, *, located: bool = False) -> list[Any]:
+    """Every distinct sub-shape of ``kind`` (``TopAbs_EDGE``, ``TopAbs_FACE``, ...) of ``shape``, each shared or placed
+    instance once (compared without its location), downcast (``TopoDS_Edge``, ``TopoDS_Face``, ...), in the order
+    ``TopExp_Explorer`` meets them.
+
+    ``located=False`` gives each without its location: the frame its geometry is stored in, what ``BRep_Builder``
+    updates in place (``to_nurbs``, ``to_native``).  ``located=True`` gives its first occurrence as placed in
+    ``shape``: geometry in the model's frame (``rbcad check``).
+    """
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+
+    from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face, topods_shell, topods_solid, topods_vertex, topods_wire
+
+    downcasts = {
+        TopAbs_EDGE: topods_edge,
+        TopAbs_FACE: topods_face,
+        TopAbs_WIRE: topods_wire,
+        TopAbs_SHELL: topods_shell,
+        TopAbs_SOLID: topods_solid,
+        TopAbs_VERTEX: topods_vertex,
+    }
+    downcast = downcasts.get(kind, lambda s: s)
+    seen = IndexedMapOfShape()
+    out = []
+    explorer = TopExp_Explorer(shape, kind)
+    while explorer.More():
+        current = explorer.Current()
+        bare = current.Located(TopLoc_Location())
+        if not seen.Contains(bare):
+            seen.Add(bare)
+            out.append(downcast(current if located else bare))
+        explorer.Next()
+    return out

@@ -17,34 +17,10 @@ from typing import Any
 from rbcad.analysis.conics import ConicFit, classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
-from rbcad.occ._compat import topods_face
 from rbcad.occ.curves import curve_of_edge, spline_of_edge
 from rbcad.occ.steptext import edge_curve, edge_rational_curves, entities, length_unit, rational_curve_dimensions
 
 __all__ = ["inspect_step"]
-
-
-def _unlocated(shape: Any) -> Any:
-    from OCP.TopLoc import TopLoc_Location
-
-    return shape.Located(TopLoc_Location())
-
-
-def _distinct(shape: Any, kind: Any, downcast: Any) -> list[Any]:
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import IndexedMapOfShape
-
-    seen = IndexedMapOfShape()
-    out = []
-    explorer = TopExp_Explorer(shape, kind)
-    while explorer.More():
-        bare = _unlocated(explorer.Current())
-        if not seen.Contains(bare):
-            seen.Add(bare)
-            out.append(downcast(explorer.Current()))
-        explorer.Next()
-    return out
 
 
 def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, Any]:
@@ -58,8 +34,8 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
-    from rbcad.occ._compat import topods_edge
     from rbcad.occ.native import analytic_surface
+    from rbcad.occ.shapes import distinct
     from rbcad.occ.step import read_step
 
     source = Path(path)
@@ -72,7 +48,7 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     other_curves = 0
     seen_edges: list[Any] = []
     for item in read.shapes:
-        seen_edges.extend(_distinct(item.shape, TopAbs_EDGE, topods_edge))
+        seen_edges.extend(distinct(item.shape, TopAbs_EDGE, located=True))
     unreadable: list[dict[str, Any]] = []
     in_file = edge_rational_curves(table)
     reached: set[int] = set()  # the #id of every rational curve that reached the model
@@ -104,7 +80,7 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
         _classify(edge, geom, where, tol, curves, unreadable)
     surfaces: list[dict[str, Any]] = []
     for item in read.shapes:
-        for index, face in enumerate(_distinct(item.shape, TopAbs_FACE, topods_face)):
+        for index, face in enumerate(distinct(item.shape, TopAbs_FACE, located=True)):
             where = {"index": index, "id": None}
             try:
                 surface = BRep_Tool.Surface_s(face)
