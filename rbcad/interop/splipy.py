@@ -91,12 +91,13 @@ def write_g2(objects: Any, path: str | os.PathLike[str]) -> Path:
     if not items:
         raise ParameterRangeError("objects must hold at least one curve or surface, got none")
     converted = [to_splipy(item) for item in items]
-    splipy_io = __import__("splipy.io", fromlist=["G2"])
+    from splipy.io import G2
+
     with atomic_path(path) as temporary:
         # splipy's G2 appends ".g2" to a name that lacks it (pinned): it writes beside the temporary file, then moves in
         beside = Path(str(temporary) + ".g2")
         try:
-            with splipy_io.G2(str(beside)) as writer:
+            with G2(str(beside)) as writer:
                 writer.write(converted)
             os.replace(beside, temporary)
         finally:
@@ -118,6 +119,7 @@ def read_g2(path: str | os.PathLike[str]) -> list[Any]:
         raise ParameterRangeError(f"path must name a .g2 file (splipy reads NAME + '.g2' otherwise), got {name!r}")
     if not Path(name).is_file():
         raise ParameterRangeError(f"path must name an existing .g2 file, got {name!r}")
-    splipy_io = __import__("splipy.io", fromlist=["G2"])
-    with splipy_io.G2(name) as reader:
+    from splipy.io import G2
+
+    with G2(name) as reader:
         return list(reader.read())
