@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.interop._nurbs import as_bspline, euclidean
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 
@@ -46,14 +47,8 @@ def _spline(curve: Any) -> tuple[int, list[float], list[tuple[float, float, floa
         raise ShapeError(
             f"degree must be <= {MAX_DXF_DEGREE} for a DXF SPLINE written by ezdxf (its basis takes orders up to 11), got {curve.degree}"
         )
-    spline = curve if isinstance(curve, RationalBSpline) else RationalBSpline.from_beziers([curve], [0.0, 1.0])
-    rows = np.asarray(spline.float_homogeneous, dtype=float)
-    weights = rows[:, -1]
-    if np.any(weights <= 0):
-        raise ShapeError(
-            f"weights must be > 0 in a DXF SPLINE (it stores Euclidean control points); this curve has one of {weights.min():.17g}"
-        )
-    points = rows[:, :-1] / weights[:, None]
+    spline = as_bspline(curve)
+    points, weights = euclidean(np.asarray(spline.float_homogeneous, dtype=float), "in a DXF SPLINE", "curve")
     if points.shape[1] == 2:
         points = np.c_[points, np.zeros(len(points))]
     return (

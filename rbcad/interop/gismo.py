@@ -19,6 +19,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.interop._nurbs import as_bspline, euclidean
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBezierSurface
@@ -44,25 +45,15 @@ def _geometry(obj: Any, identifier: int) -> tuple[str, int]:
     if isinstance(obj, RationalBezier | RationalBSpline):
         if obj.dim not in (2, 3):
             raise ShapeError(f"G+Smo geometry here is 2-D or 3-D; this curve has d = {obj.dim}")
-        spline = obj if isinstance(obj, RationalBSpline) else RationalBSpline.from_beziers([obj], [0.0, 1.0])
-        rows = np.asarray(spline.float_homogeneous, dtype=float)
-        weights = rows[:, -1]
-        if np.any(weights <= 0):
-            raise ShapeError(
-                f"weights must be > 0 for G+Smo (it stores Euclidean control points); this curve has one of {weights.min():.17g}"
-            )
+        spline = as_bspline(obj)
+        points, weights = euclidean(np.asarray(spline.float_homogeneous, dtype=float), "for G+Smo", "curve")
         basis = f'<Basis type="NurbsBasis">{_knot_basis(spline.degree, spline.knots)}<weights>{_numbers(weights)}</weights></Basis>'
-        coefs = f'<coefs geoDim="{obj.dim}">\n{_rows(rows[:, :-1] / weights[:, None])}\n</coefs>'
+        coefs = f'<coefs geoDim="{obj.dim}">\n{_rows(points)}\n</coefs>'
         return f'<Geometry type="Nurbs" id="{identifier}">{basis}\n{coefs}</Geometry>', 1
     if isinstance(obj, RationalBezierSurface):
-        rows = np.asarray(obj.homogeneous, dtype=float)  # (n + 1, m + 1, 4)
-        weights = rows[..., 3]
-        if np.any(weights <= 0):
-            raise ShapeError(
-                f"weights must be > 0 for G+Smo (it stores Euclidean control points); this surface has one of {weights.min():.17g}"
-            )
+        grid, weights = euclidean(np.asarray(obj.homogeneous, dtype=float), "for G+Smo", "surface")  # (n + 1, m + 1, .)
         n, m = obj.degrees
-        points = (rows[..., :3] / weights[..., None]).transpose(1, 0, 2).reshape(-1, 3)  # u fastest
+        points = grid.transpose(1, 0, 2).reshape(-1, 3)  # u fastest
         tensor = "".join(_knot_basis(k, [0.0] * (k + 1) + [1.0] * (k + 1), index) for index, k in enumerate((n, m)))
         basis = (
             f'<Basis type="TensorNurbsBasis2"><Basis type="TensorBSplineBasis2">{tensor}</Basis>'

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError, WriteError
+from rbcad.interop._nurbs import as_bspline
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBezierSurface
@@ -56,7 +57,7 @@ def to_rhino(obj: Any) -> Any:
     if isinstance(obj, RationalBezier | RationalBSpline):
         if obj.dim not in (2, 3):
             raise ShapeError(f"a Rhino NurbsCurve holds 2-D and 3-D curves; this one has d = {obj.dim}")
-        spline = obj if isinstance(obj, RationalBSpline) else RationalBSpline.from_beziers([obj], [0.0, 1.0])
+        spline = as_bspline(obj)
         rows = _lifted(np.asarray(spline.float_homogeneous, dtype=float))
         knots = np.asarray(spline.knots, dtype=float)[1:-1]
         curve = rhino3dm.NurbsCurve(3, True, spline.degree + 1, len(rows))

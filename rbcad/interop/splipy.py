@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.interop._nurbs import as_bspline
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBezierSurface
@@ -60,7 +61,7 @@ def to_splipy(obj: Any) -> Any:
     if isinstance(obj, RationalBezier | RationalBSpline):
         if obj.dim not in (2, 3):
             raise ShapeError(f"splipy holds 2-D and 3-D curves; this one has d = {obj.dim}")
-        spline = obj if isinstance(obj, RationalBSpline) else RationalBSpline.from_beziers([obj], [0.0, 1.0])
+        spline = as_bspline(obj)
         rows = np.asarray(spline.float_homogeneous, dtype=float)
         basis = splipy.BSplineBasis(spline.degree + 1, np.asarray(spline.knots, dtype=float))
         rational = _rational(rows)
