@@ -16,7 +16,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parent.parent / "rbcad"
 CAD = {"OCP", "build123d", "cadquery"}
 #: Optional libraries that a pure import must not load either (they load when a function needs them).
-OPTIONAL = {"matplotlib", "trimesh", "scipy", "splipy", "rhino3dm", "pygismo"}
+OPTIONAL = {"matplotlib", "trimesh", "scipy", "splipy", "rhino3dm", "pygismo", "nutils", "treelog"}
 CAD_LAYERS = ("occ", "build123d", "cadquery", "cli")
 
 

@@ -408,6 +408,14 @@ def _gallery_readme(folder: Path, reports: list[dict[str, Any]]) -> None:
             f"{r['speed_ratio']:.7f} | {cert_text} | {max(edge['max_distance'], edge['max_distance_native']):.1e} | {'yes' if edge['recognized'] else 'NO'} | "
             f"{edge['length_rel_error']:.1e} / {edge['occ_length_rel_error']:.1e} | {disc} | {solid_cells} |"
         )
+    lines += [
+        "",
+        "## Isogeometric analysis",
+        "",
+        "Poisson's equation on a quarter annulus, solved by nutils on these exact circles and on polynomial ones of the",
+        "same degree: [iga-poisson.md](iga-poisson.md) (written by `examples/iga_poisson.py`, which `scripts/demo` runs",
+        "after the gallery).",
+    ]
     lines += ["", "## Pictures", ""]
     for r in reports:
         if "png" in r:
