@@ -130,10 +130,3 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(args: tuple[str, ...
     assert len(lines) == 1 and lines[0].startswith("rbcad: error: ") and fragment in lines[0], result.stderr
     assert "Traceback" not in result.stderr
     assert not list(tmp_path.iterdir())
-
-
-@pytest.mark.skipif(not (SAMPLES / "screw.step").is_file(), reason="shared/step-samples not beside the clone")
-def test_a_step_model_to_a_curve_format_says_why_not(tmp_path: Path) -> None:
-    result = rbcad("export", SAMPLES / "screw.step", tmp_path / "screw.g2")
-    assert result.returncode == 2 and "a STEP model goes to .step or .igs/.iges" in result.stderr
-    assert not list(tmp_path.iterdir())

@@ -91,7 +91,7 @@ def test_3dm_reads_back_with_its_layers_and_the_same_points(tmp_path: Path) -> N
 
 
 def test_bad_input_gets_one_line_errors(tmp_path: Path) -> None:
-    with pytest.raises(ShapeError, match="to_rhino takes a RationalBezier"):
+    with pytest.raises(ShapeError, match="to_rhino takes an rbcad curve, RationalBezierSurface or RationalBSplineSurface"):
         to_rhino(3.0)
     with pytest.raises(ShapeError, match="this one has d = 4"):
         to_rhino(RationalBezier.from_homogeneous([[0, 0, 0, 0, 1], [1, 0, 0, 0, 1]]))

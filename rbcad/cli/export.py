@@ -3,10 +3,12 @@
 INPUT is a construction name (as in ``rbcad build``: ``--param``, ``--radius``, ``--center``, ``--normal``) or a STEP
 file.  A construction goes to every format: ``.g2`` (splipy's writer), ``.xml`` (G+Smo, read back by pygismo),
 ``.3dm`` (rhino3dm), ``.dxf`` (an exact SPLINE through ezdxf), ``.igs``/``.iges`` and ``.step``/``.stp`` (17 digits,
-through OpenCascade); ``--degree P`` elevates it (exactly) to degree P.  A STEP model goes to ``.step`` and
-``.igs``/``.iges``, every curve and surface an exact B-spline of ``--degree`` (:func:`rbcad.occ.nurbs.to_nurbs`,
-default 8); its faces as splipy, G+Smo or Rhino patches are not written yet (exit 2 says so).  Every file is written
-atomically; bad input exits 2 with one line.
+through OpenCascade); ``--degree P`` elevates it (exactly) to degree P.  A STEP model is first made all-NURBS of
+``--degree`` (:func:`rbcad.occ.nurbs.to_nurbs`, default 8), then goes to ``.step`` and ``.igs``/``.iges`` whole, and to
+``.g2``, ``.xml`` and ``.3dm`` as untrimmed patches (:func:`rbcad.occ.patches.multipatch`: the G+Smo file with the
+interfaces and boundaries; the 3dm file a layer per product); a model with trimmed faces cannot be patches (exit 2
+names the face), nor can a model go to ``.dxf`` (2-D profiles).  Every file is written atomically; bad input exits
+2 with one line.
 """
 
 from __future__ import annotations
@@ -118,9 +120,9 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
     from rbcad.occ.nurbs import to_nurbs
     from rbcad.occ.step import import_step
 
-    if kind not in ("step", "iges"):
+    if kind == "dxf":
         raise ShapeError(
-            f"a STEP model goes to .step or .igs/.iges; {output.suffix} holds rbcad constructions (curves) only for now, got INPUT {str(source)!r}"
+            f"a STEP model does not go to .dxf (2-D profiles: export a construction, or a build123d sketch), got INPUT {str(source)!r}"
         )
     if not source.is_file():
         raise ParameterRangeError(f"INPUT must be a construction name (see 'rbcad list') or an existing STEP file, got {str(source)!r}")
@@ -129,6 +131,9 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
     shapes = import_step(source)
     p = 8 if degree is None else degree
     converted = [(item.name, to_nurbs(item.shape, p).shape) for item in shapes]
+    report: dict[str, Any] = {"input": str(source), "output": str(output), "format": kind, "degree": p, "shapes": len(converted)}
+    if kind in ("g2", "gismo", "3dm"):
+        return report | _export_patches(source, output, kind, converted)
     if kind == "iges":
         from rbcad.occ.iges import export_iges
 
@@ -137,4 +142,35 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
         from rbcad.occ.step import export_step
 
         export_step(dict(converted), output)
-    return {"input": str(source), "output": str(output), "format": kind, "degree": p, "shapes": len(converted)}
+    return report
+
+
+def _export_patches(source: Path, output: Path, kind: str, converted: list[tuple[str, Any]]) -> dict[str, Any]:
+    """The all-NURBS model's faces as untrimmed patches: splipy surfaces, one G+Smo multi-patch, Rhino surfaces."""
+    from rbcad.occ.patches import multipatch
+    from rbcad.occ.shapes import compound
+
+    try:
+        per_shape = [(name, multipatch(shape)) for name, shape in converted]
+        whole = multipatch(compound([shape for _, shape in converted])) if kind == "gismo" else None
+    except ShapeError as exc:
+        raise ShapeError(f"{source.name}: {exc}; .g2, .xml and .3dm hold untrimmed patches (.step and .igs hold any model)") from None
+    if whole is not None:
+        from rbcad.interop.gismo import write_gismo
+
+        write_gismo(whole, output)
+    elif kind == "g2":
+        from rbcad.interop.splipy import write_g2
+
+        write_g2([surface for _, patches in per_shape for surface in patches.surfaces], output)
+    else:
+        from rbcad.interop.rhino import write_3dm
+
+        write_3dm([(name, surface) for name, patches in per_shape for surface in patches.surfaces], output)
+    everything = whole or per_shape[0][1]
+    return {
+        "patches": sum(len(patches.surfaces) for _, patches in per_shape),
+        "interfaces": len(everything.interfaces) if whole is not None else sum(len(m.interfaces) for _, m in per_shape),
+        "boundary_sides": len(everything.boundaries) if whole is not None else sum(len(m.boundaries) for _, m in per_shape),
+        "degenerate_sides": len(everything.degenerate) if whole is not None else sum(len(m.degenerate) for _, m in per_shape),
+    }

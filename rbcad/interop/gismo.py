@@ -6,7 +6,7 @@ product u runs fastest), so rbcad's homogeneous rows :math:`(w_i P_i, w_i)` are 
 coordinate).  pygismo binds no NURBS class to build or write one (``pygismo.nurbs`` has B-splines only), so the XML is
 written here, as G+Smo's own ``gsXml`` reads it, every number with Python's shortest repr (17 significant digits
 at most: each double comes back to the bit); :func:`read_gismo` reads it back with ``pygismo.io.gsFileData`` into a
-``gsMultiPatch``.  Interfaces and boundaries of multi-patch solids are not written yet.
+``gsMultiPatch``, with the interfaces and boundaries of a multi-patch shape (:mod:`rbcad.kernel.multipatch`).
 """
 
 from __future__ import annotations
@@ -19,10 +19,11 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError
-from rbcad.interop._nurbs import as_bspline, euclidean
+from rbcad.interop._nurbs import as_bspline, as_bspline_surface, euclidean
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
-from rbcad.kernel.surface import RationalBezierSurface
+from rbcad.kernel.multipatch import MultiPatch
+from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
 
 __all__ = ["gismo_xml", "write_gismo", "read_gismo", "GismoPatches"]
 
@@ -50,11 +51,11 @@ def _geometry(obj: Any, identifier: int) -> tuple[str, int]:
         basis = f'<Basis type="NurbsBasis">{_knot_basis(spline.degree, spline.knots)}<weights>{_numbers(weights)}</weights></Basis>'
         coefs = f'<coefs geoDim="{obj.dim}">\n{_rows(points)}\n</coefs>'
         return f'<Geometry type="Nurbs" id="{identifier}">{basis}\n{coefs}</Geometry>', 1
-    if isinstance(obj, RationalBezierSurface):
-        grid, weights = euclidean(np.asarray(obj.homogeneous, dtype=float), "for G+Smo", "surface")  # (n + 1, m + 1, .)
-        n, m = obj.degrees
+    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface):
+        surface = as_bspline_surface(obj)
+        grid, weights = euclidean(np.asarray(surface.homogeneous, dtype=float), "for G+Smo", "surface")  # (N, M, .)
         points = grid.transpose(1, 0, 2).reshape(-1, 3)  # u fastest
-        tensor = "".join(_knot_basis(k, [0.0] * (k + 1) + [1.0] * (k + 1), index) for index, k in enumerate((n, m)))
+        tensor = "".join(_knot_basis(k, knots, index) for index, (k, knots) in enumerate(zip(surface.degrees, surface.knots, strict=True)))
         basis = (
             f'<Basis type="TensorNurbsBasis2"><Basis type="TensorBSplineBasis2">{tensor}</Basis>'
             f"<weights>{_numbers(weights.T)}</weights></Basis>"
@@ -66,7 +67,9 @@ def _geometry(obj: Any, identifier: int) -> tuple[str, int]:
 
 def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
     """G+Smo XML of rbcad curves and surfaces (one, or a list of the same parametric dimension): each a ``Geometry``
-    (ids 0, 1, ...) and one ``MultiPatch`` that lists them.
+    (ids 0, 1, ...) and one ``MultiPatch`` that lists them; of a :class:`~rbcad.kernel.multipatch.MultiPatch`
+    (:func:`rbcad.occ.patches.multipatch`), its patches with their ``<interfaces>`` and ``<boundary>`` (degenerate
+    sides among the boundary sides, as G+Smo's own ``computeTopology`` lists them).
 
     Raises
     ------
@@ -75,7 +78,8 @@ def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
     ShapeError
         An object G+Smo cannot hold here.
     """
-    items = list(objects) if isinstance(objects, list | tuple) else [objects]
+    topology = objects if isinstance(objects, MultiPatch) else None
+    items = list(topology.surfaces) if topology else list(objects) if isinstance(objects, list | tuple) else [objects]
     if not items:
         raise ParameterRangeError("objects must hold at least one curve or surface, got none")
     made = [_geometry(item, k) for k, item in enumerate(items)]
@@ -84,8 +88,16 @@ def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
         raise ParameterRangeError("objects must be all curves or all surfaces (one MultiPatch has one parametric dimension), got both")
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<xml>", f"<!-- {comment.replace('--', '- -')} -->"]
     lines += [element for element, _ in made]
+    joins = ""
+    if topology:
+        if topology.interfaces:
+            joins += "\n<interfaces>" + "\n".join(join.gismo() for join in topology.interfaces) + "</interfaces>"
+        sides = sorted(topology.boundaries + topology.degenerate)
+        if sides:
+            joins += "\n<boundary>" + "\n".join(f"{patch} {side}" for patch, side in sides) + "</boundary>"
     lines.append(
-        f'<MultiPatch parDim="{dimensions.pop()}" id={quoteattr(str(len(items)))}><patches type="id_range">0 {len(items) - 1}</patches></MultiPatch>'
+        f'<MultiPatch parDim="{dimensions.pop()}" id={quoteattr(str(len(items)))}><patches type="id_range">0 {len(items) - 1}</patches>'
+        f"{joins}</MultiPatch>"
     )
     lines.append("</xml>")
     return "\n".join(lines) + "\n"

@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError, WriteError
-from rbcad.interop._nurbs import as_bspline
+from rbcad.interop._nurbs import as_bspline, as_bspline_surface
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
-from rbcad.kernel.surface import RationalBezierSurface
+from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
 
 __all__ = ["to_rhino", "write_3dm", "read_3dm", "ARCHIVE_VERSION"]
 
@@ -46,7 +46,7 @@ def _lifted(rows: np.ndarray) -> np.ndarray:
 
 
 def to_rhino(obj: Any) -> Any:
-    """A ``rhino3dm.NurbsCurve`` (2-D or 3-D rbcad curve) or ``rhino3dm.NurbsSurface`` (``RationalBezierSurface``).
+    """A ``rhino3dm.NurbsCurve`` (2-D or 3-D rbcad curve) or ``rhino3dm.NurbsSurface`` (``RationalBezierSurface`` or ``RationalBSplineSurface``).
 
     Raises
     ------
@@ -66,20 +66,21 @@ def to_rhino(obj: Any) -> Any:
         for i, k in enumerate(knots):
             curve.Knots[i] = float(k)
         result = curve
-    elif isinstance(obj, RationalBezierSurface):
-        rows = np.asarray(obj.homogeneous, dtype=float)
-        n, m = obj.degrees
-        surface = rhino3dm.NurbsSurface.Create(3, True, n + 1, m + 1, n + 1, m + 1)
-        for i in range(n + 1):
-            for j in range(m + 1):
+    elif isinstance(obj, RationalBezierSurface | RationalBSplineSurface):
+        patch = as_bspline_surface(obj)
+        rows = np.asarray(patch.homogeneous, dtype=float)
+        (p, q), (count_u, count_v) = patch.degrees, rows.shape[:2]
+        surface = rhino3dm.NurbsSurface.Create(3, True, p + 1, q + 1, count_u, count_v)
+        for i in range(count_u):
+            for j in range(count_v):
                 x, y, z, w = (float(v) for v in rows[i, j])
                 surface.Points[i, j] = rhino3dm.Point4d(x, y, z, w)
-        for knots, degree in ((surface.KnotsU, n), (surface.KnotsV, m)):
-            for i in range(2 * degree):
-                knots[i] = 0.0 if i < degree else 1.0
+        for target, knots in ((surface.KnotsU, patch.knots[0]), (surface.KnotsV, patch.knots[1])):
+            for i, k in enumerate(np.asarray(knots, dtype=float)[1:-1]):  # openNURBS drops the first and last knot
+                target[i] = float(k)
         result = surface
     else:
-        raise ShapeError(f"to_rhino takes a RationalBezier, RationalBSpline or RationalBezierSurface, got {type(obj).__name__}")
+        raise ShapeError(f"to_rhino takes an rbcad curve, RationalBezierSurface or RationalBSplineSurface, got {type(obj).__name__}")
     if not result.IsValid:
         raise ShapeError(f"openNURBS calls the converted {type(obj).__name__} invalid")
     return result

@@ -8,7 +8,8 @@ rational=True)`` with rows :math:`(w_i x_i, w_i y_i[, w_i z_i], w_i)`, and
 
 the same NURBS (the NURBS Book eq. 4.1).  So :func:`to_splipy` copies rows and knots unchanged, to the bit; a
 Bézier is the B-spline with knots :math:`0^{p+1} 1^{p+1}`; a tensor-product surface
-``RationalBezierSurface`` becomes ``Surface(basis_u, basis_v, rows)`` with u running fastest in splipy's list of
+``RationalBezierSurface`` or ``RationalBSplineSurface`` (a face of an all-NURBS solid:
+``rbcad.occ.patches``) becomes ``Surface(basis_u, basis_v, rows)`` with u running fastest in splipy's list of
 control points.  Equal weights make a non-rational splipy object (what splipy itself builds for polynomials).
 
 :func:`write_g2` writes through ``splipy.io.G2``, atomically.  splipy's writer formats every number with
@@ -27,10 +28,10 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ParameterRangeError, ShapeError
-from rbcad.interop._nurbs import as_bspline
+from rbcad.interop._nurbs import as_bspline, as_bspline_surface
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
-from rbcad.kernel.surface import RationalBezierSurface
+from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
 
 __all__ = ["to_splipy", "write_g2", "read_g2"]
 
@@ -66,14 +67,17 @@ def to_splipy(obj: Any) -> Any:
         basis = splipy.BSplineBasis(spline.degree + 1, np.asarray(spline.knots, dtype=float))
         rational = _rational(rows)
         return splipy.Curve(basis, rows if rational else rows[:, :-1] / rows[:, -1:], rational=rational)
-    if isinstance(obj, RationalBezierSurface):
-        rows = np.asarray(obj.homogeneous, dtype=float)  # (n + 1, m + 1, 4)
-        (n, m), rational = obj.degrees, _rational(rows)
-        bases = [splipy.BSplineBasis(k + 1, [0.0] * (k + 1) + [1.0] * (k + 1)) for k in (n, m)]
+    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface):
+        surface = as_bspline_surface(obj)
+        rows = np.asarray(surface.homogeneous, dtype=float)  # (N, M, 4)
+        rational = _rational(rows)
+        bases = [
+            splipy.BSplineBasis(k + 1, np.asarray(knots, dtype=float)) for k, knots in zip(surface.degrees, surface.knots, strict=True)
+        ]
         points = rows if rational else rows[..., :-1] / rows[..., -1:]
         flat = points.transpose(1, 0, 2).reshape(-1, points.shape[2])  # u runs fastest
         return splipy.Surface(*bases, flat, rational=rational)
-    raise ShapeError(f"to_splipy takes a RationalBezier, RationalBSpline or RationalBezierSurface, got {type(obj).__name__}")
+    raise ShapeError(f"to_splipy takes an rbcad curve, RationalBezierSurface or RationalBSplineSurface, got {type(obj).__name__}")
 
 
 def write_g2(objects: Any, path: str | os.PathLike[str]) -> Path:

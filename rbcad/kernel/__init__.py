@@ -7,7 +7,7 @@ from rbcad.kernel.bernstein import bernstein_basis, bernstein_elevate, bernstein
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import JointContinuity, RationalBSpline
 from rbcad.kernel.curve import RationalCurve
-from rbcad.kernel.surface import RationalBezierSurface, implicit_certificate, revolve
+from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface, implicit_certificate, revolve
 
 __all__ = [
     "RationalCurve",
@@ -18,6 +18,7 @@ __all__ = [
     "bernstein_basis",
     "bernstein_elevate",
     "RationalBezierSurface",
+    "RationalBSplineSurface",
     "revolve",
     "implicit_certificate",
 ]

@@ -26,12 +26,13 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat import bernstein as _bernstein
+from rbcad._hazmat import bspline as _bspline
 from rbcad._hazmat.exact import demands_exact, is_exact, to_float_array
-from rbcad._validate import as_parameters, as_rows
-from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad._validate import as_knots, as_parameters, as_rows, integer
+from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
 from rbcad.kernel.bezier import RationalBezier
 
-__all__ = ["RationalBezierSurface", "revolve", "implicit_certificate"]
+__all__ = ["RationalBezierSurface", "RationalBSplineSurface", "revolve", "implicit_certificate"]
 
 
 class RationalBezierSurface:
@@ -94,6 +95,115 @@ class RationalBezierSurface:
     def __repr__(self) -> str:
         n, m = self.degrees
         return f"RationalBezierSurface(degrees=({n}, {m}), {'exact' if self.is_exact else 'float'})"
+
+
+class RationalBSplineSurface:
+    r"""A rational tensor-product B-spline (NURBS) surface in 3-D: degrees :math:`(p, q)`, knot vectors
+    :math:`U, V` and homogeneous rows :math:`\tilde P_{ij} = (w_{ij} b_{ij}, w_{ij})` of shape ``(N, M, 4)``:
+
+    .. math:: S(u, v) = \frac{\sum_{ij} N_{i,p}(u) N_{j,q}(v)\, w_{ij} b_{ij}}{\sum_{ij} N_{i,p}(u) N_{j,q}(v)\, w_{ij}}
+
+    (the NURBS Book eq. 4.15), on the domain :math:`[U_p, U_N] \times [V_q, V_M]`.  Float rows; each knot vector
+    non-decreasing with ``N + p + 1`` (``M + q + 1``) entries, no interior knot more than :math:`p` (:math:`q`)
+    times.  What OpenCascade's ``Geom_BSplineSurface`` holds (``rbcad.occ.surfaces.bspline_surface``) and what
+    splipy, G+Smo and openNURBS take (:mod:`rbcad.interop`).
+    """
+
+    __slots__ = ("_degrees", "_knots", "_rows")
+
+    _rows: np.ndarray
+    _degrees: tuple[int, int]
+    _knots: tuple[np.ndarray, np.ndarray]
+
+    def __init__(self, degrees: Any, homogeneous: Any, knots_u: Any, knots_v: Any) -> None:
+        try:
+            p_raw, q_raw = degrees
+        except (TypeError, ValueError):
+            raise ShapeError(f"degrees must be a pair (p, q), got {degrees!r}") from None
+        p, q = integer("degrees[0]", p_raw, 1, 32), integer("degrees[1]", q_raw, 1, 32)
+        rows = np.asarray(as_rows("homogeneous", homogeneous, ndim=3), dtype=float)
+        if rows.shape[2] != 4:
+            raise ShapeError(f"homogeneous must have shape (N, M, 4), got {rows.shape}")
+        knots = []
+        for name, degree, count in (("knots_u", p, rows.shape[0]), ("knots_v", q, rows.shape[1])):
+            u = np.asarray(as_knots(name, knots_u if name == "knots_u" else knots_v), dtype=float)
+            if u.shape[0] != count + degree + 1:
+                raise KnotVectorError(
+                    f"{name} must have {count} + {degree} + 1 = {count + degree + 1} entries for {count} rows of degree {degree}, got {u.shape[0]}"
+                )
+            if not u[degree] < u[count]:
+                raise KnotVectorError(f"{name}: the domain [{u[degree]}, {u[count]}] must have positive length")
+            values, counts = _bspline.distinct(u[degree + 1 : count])
+            for value, repeated in zip(values, counts, strict=True):
+                if u[degree] < value < u[count] and repeated > degree:
+                    raise KnotVectorError(f"{name}: the interior knot {value} is repeated {repeated} times, more than the degree {degree}")
+            u.setflags(write=False)
+            knots.append(u)
+        if np.all(rows[..., 3] == 0):
+            raise ZeroDenominatorError("every weight is zero")
+        rows.setflags(write=False)
+        self._rows, self._degrees, self._knots = rows, (p, q), (knots[0], knots[1])
+
+    @classmethod
+    def from_bezier(cls, surface: RationalBezierSurface) -> RationalBSplineSurface:
+        """The same surface with knots :math:`0^{n+1} 1^{n+1}` and :math:`0^{m+1} 1^{m+1}`."""
+        n, m = surface.degrees
+        return cls((n, m), to_float_array(surface.homogeneous), [0.0] * (n + 1) + [1.0] * (n + 1), [0.0] * (m + 1) + [1.0] * (m + 1))
+
+    @property
+    def homogeneous(self) -> np.ndarray:
+        """The read-only ``(N, M, 4)`` rows."""
+        return self._rows
+
+    @property
+    def degrees(self) -> tuple[int, int]:
+        """``(p, q)``: the degrees in u and in v."""
+        return self._degrees
+
+    @property
+    def knots(self) -> tuple[np.ndarray, np.ndarray]:
+        """The read-only knot vectors ``(U, V)``."""
+        return self._knots
+
+    @property
+    def weights(self) -> np.ndarray:
+        """The ``(N, M)`` weights."""
+        return self._rows[..., 3].copy()
+
+    @property
+    def domain(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """:math:`((U_p, U_N), (V_q, V_M))`."""
+        (p, q), (u, v) = self._degrees, self._knots
+        n, m = self._rows.shape[:2]
+        return (float(u[p]), float(u[n])), (float(v[q]), float(v[m]))
+
+    def _basis(self, axis: int, t: Any) -> np.ndarray:
+        """The dense ``(len(t), N)`` matrix :math:`N_{i,p}(t_k)` of one direction (NURBS Book A2.2)."""
+        degree, knots, count = self._degrees[axis], self._knots[axis], self._rows.shape[axis]
+        low, high = self.domain[axis]
+        flat, _ = as_parameters("uv"[axis], t, low, high)
+        flat = np.atleast_1d(np.asarray(flat, dtype=float))
+        spans = _bspline.find_spans(degree, knots, count, flat)
+        values = _bspline.basis_functions(degree, knots, spans, flat)
+        dense = np.zeros((flat.shape[0], count))
+        np.put_along_axis(dense, spans[:, None] - degree + np.arange(degree + 1), values, axis=1)
+        return dense
+
+    def homogeneous_at(self, u: Any, v: Any) -> np.ndarray:
+        """:math:`(\tilde X, \tilde Y, \tilde Z, W)` on the grid ``u x v``: shape ``(len(u), len(v), 4)``."""
+        return np.einsum("ai,ijk,bj->abk", self._basis(0, u), self._rows, self._basis(1, v))
+
+    def __call__(self, u: Any, v: Any) -> np.ndarray:
+        """Points :math:`S(u, v)` on the grid ``u x v``: shape ``(len(u), len(v), 3)``."""
+        lifted = self.homogeneous_at(u, v)
+        w = lifted[..., 3]
+        if np.any(w == 0):
+            raise ZeroDenominatorError("W(u, v) = 0 on the requested grid: the surface is at infinity there")
+        return lifted[..., :3] / w[..., None]
+
+    def __repr__(self) -> str:
+        (p, q), (n, m) = self._degrees, self._rows.shape[:2]
+        return f"RationalBSplineSurface(degrees=({p}, {q}), rows=({n}, {m}))"
 
 
 def revolve(profile: RationalBezier, circle: RationalBezier) -> RationalBezierSurface:

@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -71,3 +71,15 @@ def distinct(shape: Any, kind: Any, *, located: bool = False) -> list[Any]:
             out.append(downcast(current if located else bare))
         explorer.Next()
     return out
+
+
+def compound(shapes: Any) -> Any:
+    """One ``TopoDS_Compound`` holding ``shapes`` (OCP shapes, or build123d / CadQuery ones), shared sub-shapes kept shared."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    builder, result = BRep_Builder(), TopoDS_Compound()
+    builder.MakeCompound(result)
+    for shape in shapes:
+        builder.Add(result, unwrap(shape))
+    return result

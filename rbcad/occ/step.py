@@ -22,7 +22,7 @@ from typing import Any
 
 from rbcad._files import atomic_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
-from rbcad.occ.shapes import unwrap
+from rbcad.occ.shapes import compound, unwrap
 from rbcad.occ.steptext import starts_as_step
 
 __all__ = [
@@ -331,10 +331,8 @@ def convert_step(
     destination = writable_target(target, StepError)
     source_path = Path(source)
     _reader, document = _read_document(source_path, styles=True)  # kept alive with the document until the end
-    from OCP.BRep import BRep_Builder
     from OCP.STEPCAFControl import STEPCAFControl_Writer
     from OCP.STEPControl import STEPControl_StepModelType
-    from OCP.TopoDS import TopoDS_Compound
     from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
     from rbcad.occ._compat import LabelSequence
@@ -344,11 +342,7 @@ def convert_step(
     tool.GetFreeShapes(labels)
     if labels.Length() == 0:
         raise StepError(f"{str(source_path)!r} holds no shape")
-    builder, compound = BRep_Builder(), TopoDS_Compound()
-    builder.MakeCompound(compound)
-    for i in range(1, labels.Length() + 1):
-        builder.Add(compound, tool.GetShape_s(labels.Value(i)))
-    result = transform(compound)
+    result = transform(compound([tool.GetShape_s(labels.Value(i)) for i in range(1, labels.Length() + 1)]))
     with _Quiet():
         _set_schema(schema)
         writer = STEPCAFControl_Writer()

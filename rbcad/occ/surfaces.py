@@ -7,11 +7,11 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat.exact import to_float_array
-from rbcad.errors import NonPositiveWeightError, OpenCascadeError
-from rbcad.kernel.surface import RationalBezierSurface
+from rbcad.errors import NonPositiveWeightError, OpenCascadeError, ShapeError
+from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
 from rbcad.occ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
 
-__all__ = ["to_geom_surface", "surface_face"]
+__all__ = ["to_geom_surface", "surface_face", "bspline_surface"]
 
 
 def to_geom_surface(surface: RationalBezierSurface) -> Any:
@@ -62,3 +62,36 @@ def surface_face(surface: RationalBezierSurface, tolerance: float = 1e-9) -> Any
         raise
     except Exception as exc:
         raise OpenCascadeError(f"could not make a face on the patch: {type(exc).__name__}: {exc}") from exc
+
+
+def bspline_surface(geom: Any) -> RationalBSplineSurface:
+    """The :class:`~rbcad.kernel.surface.RationalBSplineSurface` of an OpenCascade ``Geom_BSplineSurface``.
+
+    A periodic direction is read through a copy made non-periodic (``SetUNotPeriodic``: the same surface, clamped
+    knots, OpenCascade's own exact conversion); weights one by one (``Weight(i, j)``), as for curves.
+    """
+    try:
+        if geom.IsUPeriodic() or geom.IsVPeriodic():
+            geom = geom.Copy()
+            if geom.IsUPeriodic():
+                geom.SetUNotPeriodic()
+            if geom.IsVPeriodic():
+                geom.SetVNotPeriodic()
+        count_u, count_v = geom.NbUPoles(), geom.NbVPoles()
+        rational = geom.IsURational() or geom.IsVRational()
+        rows = np.empty((count_u, count_v, 4))
+        for i in range(1, count_u + 1):
+            for j in range(1, count_v + 1):
+                pole = geom.Pole(i, j)
+                w = geom.Weight(i, j) if rational else 1.0
+                rows[i - 1, j - 1] = (pole.X() * w, pole.Y() * w, pole.Z() * w, w)
+        knots_u = np.repeat(
+            [geom.UKnot(i) for i in range(1, geom.NbUKnots() + 1)], [geom.UMultiplicity(i) for i in range(1, geom.NbUKnots() + 1)]
+        )
+        knots_v = np.repeat(
+            [geom.VKnot(i) for i in range(1, geom.NbVKnots() + 1)], [geom.VMultiplicity(i) for i in range(1, geom.NbVKnots() + 1)]
+        )
+        degrees = (geom.UDegree(), geom.VDegree())
+    except AttributeError as exc:
+        raise ShapeError(f"geom must be an OpenCascade Geom_BSplineSurface, got {type(geom).__name__}") from exc
+    return RationalBSplineSurface(degrees, rows, knots_u, knots_v)
