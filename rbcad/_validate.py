@@ -19,6 +19,7 @@ __all__ = [
     "model_length",
     "model_reach",
     "as_knots",
+    "direction_knots",
     "integer",
     "vector",
 ]
@@ -178,3 +179,23 @@ def as_knots(name: str, values: Any) -> np.ndarray:
         i = decreasing[0]
         raise KnotVectorError(f"{name} must be non-decreasing, but {name}[{i}] = {array[i]} > {name}[{i + 1}] = {array[i + 1]}")
     return array
+
+
+def direction_knots(name: str, values: Any, degree: int, count: int) -> np.ndarray:
+    """The read-only float knot vector of one direction of a tensor-product spline of ``count`` rows of ``degree``:
+    ``count + degree + 1`` non-decreasing knots, a domain of positive length, no interior knot more than ``degree`` times."""
+    from rbcad._hazmat.bspline import distinct
+
+    u = np.asarray(as_knots(name, values), dtype=float)
+    if u.shape[0] != count + degree + 1:
+        raise KnotVectorError(
+            f"{name} must have {count} + {degree} + 1 = {count + degree + 1} entries for {count} rows of degree {degree}, got {u.shape[0]}"
+        )
+    if not u[degree] < u[count]:
+        raise KnotVectorError(f"{name}: the domain [{u[degree]}, {u[count]}] must have positive length")
+    values_, counts = distinct(u[degree + 1 : count])
+    for value, repeated in zip(values_, counts, strict=True):
+        if u[degree] < value < u[count] and repeated > degree:
+            raise KnotVectorError(f"{name}: the interior knot {value} is repeated {repeated} times, more than the degree {degree}")
+    u.setflags(write=False)
+    return u

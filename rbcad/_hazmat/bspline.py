@@ -171,6 +171,14 @@ def basis_functions(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray)
     return basis
 
 
+def dense_basis(p: int, knots: np.ndarray, count: int, t: np.ndarray) -> np.ndarray:
+    """The dense ``(len(t), count)`` matrix :math:`N_{i,p}(t_k)` of a knot vector (one direction of a tensor product)."""
+    spans = find_spans(p, knots, count, t)
+    dense = np.zeros((t.shape[0], count))
+    np.put_along_axis(dense, spans[:, None] - p + np.arange(p + 1), basis_functions(p, knots, spans, t), axis=1)
+    return dense
+
+
 def evaluate(p: int, knots: np.ndarray, rows: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Polynomial spline values at the 1-D float array ``t``; shape ``(len(t), k)``."""
     out = np.empty((t.shape[0], rows.shape[1]))

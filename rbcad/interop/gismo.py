@@ -1,4 +1,5 @@
-r"""rbcad curves and surfaces as G+Smo geometry: its XML (``Nurbs``, ``TensorNurbs2`` in a ``MultiPatch``), read by pygismo.
+r"""rbcad curves, surfaces and volumes as G+Smo geometry: its XML (``Nurbs``, ``TensorNurbs2``, ``TensorNurbs3`` in a
+``MultiPatch``), read by pygismo.
 
 G+Smo (the C++ isogeometric library; ``pygismo`` is its Python binding) keeps a NURBS as its B-spline basis, the
 weights :math:`w_i` and the *Euclidean* control points :math:`P_i` (``coefs``, one row per point; for a tensor
@@ -24,6 +25,7 @@ from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.multipatch import MultiPatch
 from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
+from rbcad.kernel.volume import RationalBSplineVolume
 
 __all__ = ["gismo_xml", "write_gismo", "read_gismo", "GismoPatches"]
 
@@ -51,18 +53,22 @@ def _geometry(obj: Any, identifier: int) -> tuple[str, int]:
         basis = f'<Basis type="NurbsBasis">{_knot_basis(spline.degree, spline.knots)}<weights>{_numbers(weights)}</weights></Basis>'
         coefs = f'<coefs geoDim="{obj.dim}">\n{_rows(points)}\n</coefs>'
         return f'<Geometry type="Nurbs" id="{identifier}">{basis}\n{coefs}</Geometry>', 1
-    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface):
-        surface = as_bspline_surface(obj)
-        grid, weights = euclidean(np.asarray(surface.homogeneous, dtype=float), "for G+Smo", "surface")  # (N, M, .)
-        points = grid.transpose(1, 0, 2).reshape(-1, 3)  # u fastest
-        tensor = "".join(_knot_basis(k, knots, index) for index, (k, knots) in enumerate(zip(surface.degrees, surface.knots, strict=True)))
+    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface | RationalBSplineVolume):
+        tensor = as_bspline_surface(obj) if isinstance(obj, RationalBezierSurface) else obj
+        d = len(tensor.degrees)
+        grid, weights = euclidean(np.asarray(tensor.homogeneous, dtype=float), "for G+Smo", "surface" if d == 2 else "volume")
+        order = (*reversed(range(d)), d)  # u fastest
+        points = grid.transpose(order).reshape(-1, 3)
+        bases = "".join(_knot_basis(k, knots, index) for index, (k, knots) in enumerate(zip(tensor.degrees, tensor.knots, strict=True)))
         basis = (
-            f'<Basis type="TensorNurbsBasis2"><Basis type="TensorBSplineBasis2">{tensor}</Basis>'
-            f"<weights>{_numbers(weights.T)}</weights></Basis>"
+            f'<Basis type="TensorNurbsBasis{d}"><Basis type="TensorBSplineBasis{d}">{bases}</Basis>'
+            f"<weights>{_numbers(weights.transpose(order[:-1]))}</weights></Basis>"
         )
         coefs = f'<coefs geoDim="3">\n{_rows(points)}\n</coefs>'
-        return f'<Geometry type="TensorNurbs2" id="{identifier}">{basis}\n{coefs}</Geometry>', 2
-    raise ShapeError(f"G+Smo export takes a RationalBezier, RationalBSpline or RationalBezierSurface, got {type(obj).__name__}")
+        return f'<Geometry type="TensorNurbs{d}" id="{identifier}">{basis}\n{coefs}</Geometry>', d
+    raise ShapeError(
+        f"G+Smo export takes an rbcad curve, RationalBezierSurface, RationalBSplineSurface or RationalBSplineVolume, got {type(obj).__name__}"
+    )
 
 
 def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:

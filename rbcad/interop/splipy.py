@@ -10,7 +10,8 @@ the same NURBS (the NURBS Book eq. 4.1).  So :func:`to_splipy` copies rows and k
 Bézier is the B-spline with knots :math:`0^{p+1} 1^{p+1}`; a tensor-product surface
 ``RationalBezierSurface`` or ``RationalBSplineSurface`` (a face of an all-NURBS solid:
 ``rbcad.occ.patches``) becomes ``Surface(basis_u, basis_v, rows)`` with u running fastest in splipy's list of
-control points.  Equal weights make a non-rational splipy object (what splipy itself builds for polynomials).
+control points; a ``RationalBSplineVolume`` (rbcad's solids as one trivariate patch) becomes ``Volume`` the same
+way.  Equal weights make a non-rational splipy object (what splipy itself builds for polynomials).
 
 :func:`write_g2` writes through ``splipy.io.G2``, atomically.  splipy's writer formats every number with
 ``%.16g``: 16 significant digits, one short of the 17 that give every double back (pinned by
@@ -32,6 +33,7 @@ from rbcad.interop._nurbs import as_bspline, as_bspline_surface
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
+from rbcad.kernel.volume import RationalBSplineVolume
 
 __all__ = ["to_splipy", "write_g2", "read_g2"]
 
@@ -50,8 +52,9 @@ def _rational(rows: np.ndarray) -> bool:
 
 
 def to_splipy(obj: Any) -> Any:
-    """A ``splipy.Curve`` (from a 2-D or 3-D :class:`~rbcad.RationalBezier` / :class:`~rbcad.RationalBSpline`) or a
-    ``splipy.Surface`` (from a :class:`~rbcad.kernel.surface.RationalBezierSurface`): the same rows and knots.
+    """A ``splipy.Curve`` (from a 2-D or 3-D :class:`~rbcad.RationalBezier` / :class:`~rbcad.RationalBSpline`), a
+    ``splipy.Surface`` (from a ``RationalBezierSurface`` or ``RationalBSplineSurface``) or a ``splipy.Volume`` (from a
+    :class:`~rbcad.kernel.volume.RationalBSplineVolume`, :mod:`rbcad.circles.volumes`): the same rows and knots.
 
     Raises
     ------
@@ -67,17 +70,17 @@ def to_splipy(obj: Any) -> Any:
         basis = splipy.BSplineBasis(spline.degree + 1, np.asarray(spline.knots, dtype=float))
         rational = _rational(rows)
         return splipy.Curve(basis, rows if rational else rows[:, :-1] / rows[:, -1:], rational=rational)
-    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface):
-        surface = as_bspline_surface(obj)
-        rows = np.asarray(surface.homogeneous, dtype=float)  # (N, M, 4)
+    if isinstance(obj, RationalBezierSurface | RationalBSplineSurface | RationalBSplineVolume):
+        tensor = as_bspline_surface(obj) if isinstance(obj, RationalBezierSurface) else obj
+        rows = np.asarray(tensor.homogeneous, dtype=float)  # (N, M[, L], 4)
         rational = _rational(rows)
-        bases = [
-            splipy.BSplineBasis(k + 1, np.asarray(knots, dtype=float)) for k, knots in zip(surface.degrees, surface.knots, strict=True)
-        ]
+        bases = [splipy.BSplineBasis(k + 1, np.asarray(knots, dtype=float)) for k, knots in zip(tensor.degrees, tensor.knots, strict=True)]
         points = rows if rational else rows[..., :-1] / rows[..., -1:]
-        flat = points.transpose(1, 0, 2).reshape(-1, points.shape[2])  # u runs fastest
-        return splipy.Surface(*bases, flat, rational=rational)
-    raise ShapeError(f"to_splipy takes an rbcad curve, RationalBezierSurface or RationalBSplineSurface, got {type(obj).__name__}")
+        flat = points.transpose(*reversed(range(len(bases))), len(bases)).reshape(-1, points.shape[-1])  # u runs fastest
+        return (splipy.Surface if len(bases) == 2 else splipy.Volume)(*bases, flat, rational=rational)
+    raise ShapeError(
+        f"to_splipy takes an rbcad curve, RationalBezierSurface, RationalBSplineSurface or RationalBSplineVolume, got {type(obj).__name__}"
+    )
 
 
 def write_g2(objects: Any, path: str | os.PathLike[str]) -> Path:

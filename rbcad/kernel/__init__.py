@@ -1,4 +1,4 @@
-"""The kernel: homogeneous rational Bézier curves and B-splines, Bernstein algebra, tensor-product surfaces.
+"""The kernel: homogeneous rational Bézier curves and B-splines, Bernstein algebra, tensor-product surfaces and volumes.
 
 Pure numpy (sympy or Fractions for exact rows); nothing here imports OpenCascade.
 """
@@ -8,6 +8,7 @@ from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import JointContinuity, RationalBSpline
 from rbcad.kernel.curve import RationalCurve
 from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface, implicit_certificate, revolve
+from rbcad.kernel.volume import RationalBSplineVolume
 
 __all__ = [
     "RationalCurve",
@@ -19,6 +20,7 @@ __all__ = [
     "bernstein_elevate",
     "RationalBezierSurface",
     "RationalBSplineSurface",
+    "RationalBSplineVolume",
     "revolve",
     "implicit_certificate",
 ]

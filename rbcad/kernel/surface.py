@@ -28,8 +28,8 @@ import numpy as np
 from rbcad._hazmat import bernstein as _bernstein
 from rbcad._hazmat import bspline as _bspline
 from rbcad._hazmat.exact import demands_exact, is_exact, to_float_array
-from rbcad._validate import as_knots, as_parameters, as_rows, integer
-from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError, ZeroDenominatorError
+from rbcad._validate import as_parameters, as_rows, direction_knots, integer
+from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
 from rbcad.kernel.bezier import RationalBezier
 
 __all__ = ["RationalBezierSurface", "RationalBSplineSurface", "revolve", "implicit_certificate"]
@@ -124,21 +124,7 @@ class RationalBSplineSurface:
         rows = np.asarray(as_rows("homogeneous", homogeneous, ndim=3), dtype=float)
         if rows.shape[2] != 4:
             raise ShapeError(f"homogeneous must have shape (N, M, 4), got {rows.shape}")
-        knots = []
-        for name, degree, count in (("knots_u", p, rows.shape[0]), ("knots_v", q, rows.shape[1])):
-            u = np.asarray(as_knots(name, knots_u if name == "knots_u" else knots_v), dtype=float)
-            if u.shape[0] != count + degree + 1:
-                raise KnotVectorError(
-                    f"{name} must have {count} + {degree} + 1 = {count + degree + 1} entries for {count} rows of degree {degree}, got {u.shape[0]}"
-                )
-            if not u[degree] < u[count]:
-                raise KnotVectorError(f"{name}: the domain [{u[degree]}, {u[count]}] must have positive length")
-            values, counts = _bspline.distinct(u[degree + 1 : count])
-            for value, repeated in zip(values, counts, strict=True):
-                if u[degree] < value < u[count] and repeated > degree:
-                    raise KnotVectorError(f"{name}: the interior knot {value} is repeated {repeated} times, more than the degree {degree}")
-            u.setflags(write=False)
-            knots.append(u)
+        knots = [direction_knots("knots_u", knots_u, p, rows.shape[0]), direction_knots("knots_v", knots_v, q, rows.shape[1])]
         if np.all(rows[..., 3] == 0):
             raise ZeroDenominatorError("every weight is zero")
         rows.setflags(write=False)
@@ -178,16 +164,9 @@ class RationalBSplineSurface:
         return (float(u[p]), float(u[n])), (float(v[q]), float(v[m]))
 
     def _basis(self, axis: int, t: Any) -> np.ndarray:
-        """The dense ``(len(t), N)`` matrix :math:`N_{i,p}(t_k)` of one direction (NURBS Book A2.2)."""
-        degree, knots, count = self._degrees[axis], self._knots[axis], self._rows.shape[axis]
         low, high = self.domain[axis]
         flat, _ = as_parameters("uv"[axis], t, low, high)
-        flat = np.atleast_1d(np.asarray(flat, dtype=float))
-        spans = _bspline.find_spans(degree, knots, count, flat)
-        values = _bspline.basis_functions(degree, knots, spans, flat)
-        dense = np.zeros((flat.shape[0], count))
-        np.put_along_axis(dense, spans[:, None] - degree + np.arange(degree + 1), values, axis=1)
-        return dense
+        return _bspline.dense_basis(self._degrees[axis], self._knots[axis], self._rows.shape[axis], np.atleast_1d(flat))
 
     def homogeneous_at(self, u: Any, v: Any) -> np.ndarray:
         """:math:`(\tilde X, \tilde Y, \tilde Z, W)` on the grid ``u x v``: shape ``(len(u), len(v), 4)``."""
