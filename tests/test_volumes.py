@@ -147,3 +147,26 @@ def test_volume_evaluates_as_splipy_does(p: int, q: int, r: int, extra: int, see
 def test_bad_input_names_the_parameter(call: Any, error: type[Exception], fragment: str) -> None:
     with pytest.raises(error, match=re.escape(fragment)):
         call()
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_gismo_seams_are_the_ones_gismo_computes(name: str, tmp_path: Path) -> None:
+    """The interfaces and boundary rbcad writes for one volume (its seams: around the axis, and around the torus's
+    tube) are line for line what G+Smo's ``computeTopology`` finds on the bare patch (pygismo)."""
+    pygismo = pytest.importorskip("pygismo", reason="pygismo is in the [iga] extra")
+    from rbcad.interop.gismo import gismo_xml, read_gismo
+
+    xml = gismo_xml(CASES[name][0]())
+    bare = re.sub(r"\n<boundary>.*?</boundary>", "", re.sub(r"\n<interfaces>.*?</interfaces>", "", xml, flags=re.S), flags=re.S)
+    (tmp_path / "bare.xml").write_text(bare)
+    patch = read_gismo(tmp_path / "bare.xml")
+    assert patch.multipatch.computeTopology(1e-9, False, False)
+    data = pygismo.io.gsFileData()
+    data.add(patch.multipatch)
+    data.save(str(tmp_path / "gismo"))
+    theirs = (tmp_path / "gismo.xml").read_text()
+    for tag in ("interfaces", "boundary"):
+        ours_found, theirs_found = (re.search(rf"<{tag}>(.*?)</{tag}>", text, re.S) for text in (xml, theirs))
+        assert (ours_found.group(1).split() if ours_found else []) == (theirs_found.group(1).split() if theirs_found else []), tag
+    expected_seams = 2 if name.startswith("torus") else 1
+    assert xml.count("\n") and len(re.search(r"<interfaces>(.*?)</interfaces>", xml, re.S).group(1).split()) == 10 * expected_seams

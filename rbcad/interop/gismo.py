@@ -23,7 +23,7 @@ from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.interop._nurbs import as_bspline, as_bspline_surface, euclidean
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
-from rbcad.kernel.multipatch import MultiPatch
+from rbcad.kernel.multipatch import MultiPatch, seams
 from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
 from rbcad.kernel.volume import RationalBSplineVolume
 
@@ -75,7 +75,8 @@ def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
     """G+Smo XML of rbcad curves and surfaces (one, or a list of the same parametric dimension): each a ``Geometry``
     (ids 0, 1, ...) and one ``MultiPatch`` that lists them; of a :class:`~rbcad.kernel.multipatch.MultiPatch`
     (:func:`rbcad.occ.patches.multipatch`), its patches with their ``<interfaces>`` and ``<boundary>`` (degenerate
-    sides among the boundary sides, as G+Smo's own ``computeTopology`` lists them).
+    sides among the boundary sides, as G+Smo's own ``computeTopology`` lists them).  Separate surfaces and volumes
+    get each its own seams as interfaces (:func:`rbcad.kernel.multipatch.seams`) and its other sides as boundary.
 
     Raises
     ------
@@ -94,13 +95,20 @@ def gismo_xml(objects: Any, comment: str = "written by rbcad") -> str:
         raise ParameterRangeError("objects must be all curves or all surfaces (one MultiPatch has one parametric dimension), got both")
     lines = ['<?xml version="1.0" encoding="UTF-8"?>', "<xml>", f"<!-- {comment.replace('--', '- -')} -->"]
     lines += [element for element, _ in made]
-    joins = ""
     if topology:
-        if topology.interfaces:
-            joins += "\n<interfaces>" + "\n".join(join.gismo() for join in topology.interfaces) + "</interfaces>"
-        sides = sorted(topology.boundaries + topology.degenerate)
-        if sides:
-            joins += "\n<boundary>" + "\n".join(f"{patch} {side}" for patch, side in sides) + "</boundary>"
+        interfaces, sides = list(topology.interfaces), sorted(topology.boundaries + topology.degenerate)
+    else:  # separate patches: each one's own seams (a closed surface's or a solid's closing sides)
+        interfaces, sides = [], []
+        for k, item in enumerate(items):
+            if isinstance(item, RationalBezierSurface | RationalBSplineSurface | RationalBSplineVolume):
+                found, others = seams(as_bspline_surface(item) if isinstance(item, RationalBezierSurface) else item, k)
+                interfaces += found
+                sides += others
+    joins = ""
+    if interfaces:
+        joins += "\n<interfaces>" + "\n".join(join.gismo() for join in interfaces) + "</interfaces>"
+    if sides:
+        joins += "\n<boundary>" + "\n".join(f"{patch} {side}" for patch, side in sides) + "</boundary>"
     lines.append(
         f'<MultiPatch parDim="{dimensions.pop()}" id={quoteattr(str(len(items)))}><patches type="id_range">0 {len(items) - 1}</patches>'
         f"{joins}</MultiPatch>"

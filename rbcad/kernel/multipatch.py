@@ -11,8 +11,10 @@ side  name    where
 4     north   :math:`v = v_{max}`
 ====  ======  =====================
 
-An :class:`Interface` joins a whole side of one patch to a whole side of another (or of the same patch: a seam);
-``same_direction`` says whether the two sides' own parameters run the same way along it.  A side on no other
+A volume's sides 5 (front, :math:`w = w_{min}`) and 6 (back, :math:`w = w_{max}`) follow.  An :class:`Interface`
+joins a whole side of one patch to a whole side of another (or of the same patch: a seam); ``same_direction`` says
+whether the two sides' own parameters run the same way along it (for a volume's seam: every tangent direction).
+:func:`seams` finds the seams of one surface or volume patch (a cylinder's or torus's closing sides).  A side on no other
 patch is a *boundary*; a side that collapses to a point (a sphere's pole, a disc's centre) is *degenerate*.
 """
 
@@ -21,12 +23,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from rbcad.kernel.surface import RationalBSplineSurface
+import numpy as np
 
-__all__ = ["Interface", "MultiPatch", "SIDE_NAMES"]
+from rbcad.kernel.surface import RationalBSplineSurface
+from rbcad.kernel.volume import RationalBSplineVolume
+
+__all__ = ["Interface", "MultiPatch", "SIDE_NAMES", "seams"]
 
 #: G+Smo's side numbers and names.
-SIDE_NAMES = {1: "west", 2: "east", 3: "south", 4: "north"}
+SIDE_NAMES = {1: "west", 2: "east", 3: "south", 4: "north", 5: "front", 6: "back"}
 
 
 class Interface(NamedTuple):
@@ -37,6 +42,7 @@ class Interface(NamedTuple):
     other: int
     other_side: int
     same_direction: bool
+    dimension: int = 2
 
     def gismo(self) -> str:
         r"""G+Smo's ``<interfaces>`` line: ``p1 s1 p2 s2``, then the direction map and the orientations.
@@ -47,10 +53,14 @@ class Interface(NamedTuple):
         (checked line by line in ``tests/test_patches.py``; G+Smo matches degrees of freedom by the tangent ones).
         """
         normal, other_normal = (self.side - 1) // 2, (self.other_side - 1) // 2
-        direction_map = [0, 0]
-        direction_map[normal], direction_map[1 - normal] = other_normal, 1 - other_normal
-        orientation = [0, 0]
-        orientation[1 - normal] = int(self.same_direction)
+        if self.dimension == 2:
+            direction_map = [0, 0]
+            direction_map[normal], direction_map[1 - normal] = other_normal, 1 - other_normal
+        elif normal == other_normal:  # a volume's seam: the identity map
+            direction_map = [0, 1, 2]
+        else:
+            raise ValueError("a volume interface is written here between sides of the same direction only (a seam)")
+        orientation = [int(self.same_direction)] * self.dimension
         orientation[normal] = int((self.side % 2) == (self.other_side % 2))
         return " ".join(str(v) for v in (self.patch, self.side, self.other, self.other_side, *direction_map, *orientation))
 
@@ -67,3 +77,35 @@ class MultiPatch:
     interfaces: tuple[Interface, ...]
     boundaries: tuple[tuple[int, int], ...]
     degenerate: tuple[tuple[int, int], ...]
+
+
+def _side_points(tensor: RationalBSplineSurface | RationalBSplineVolume, side: int, samples: int) -> np.ndarray:
+    """The side's points on a grid of ``samples`` per tangent direction (its own parameters increasing)."""
+    axis, high = (side - 1) // 2, side % 2 == 0
+    grids = [np.linspace(low, top, samples) for low, top in tensor.domain]
+    grids[axis] = np.array([tensor.domain[axis][1 if high else 0]])
+    points = tensor(*grids)
+    return np.take(points, 0, axis=axis)
+
+
+def seams(
+    tensor: RationalBSplineSurface | RationalBSplineVolume, patch: int = 0, tolerance: float = 1e-12
+) -> tuple[tuple[Interface, ...], tuple[tuple[int, int], ...]]:
+    """The seams of one patch, and its other sides: ``(interfaces, boundary sides)``.
+
+    Sides :math:`2d + 1` and :math:`2d + 2` are a seam when they are the same points at the same parameters, within
+    ``tolerance`` of the patch's size (sampled on 17 points per tangent direction); every other side is a boundary
+    side (degenerate ones included, as G+Smo's ``computeTopology`` lists them).
+    """
+    dimension = len(tensor.degrees)
+    rows = np.asarray(tensor.homogeneous, dtype=float).reshape(-1, 4)
+    size = float(np.max(np.ptp(rows[:, :3] / rows[:, 3:], axis=0))) or 1.0  # the control net's extent
+    interfaces: list[Interface] = []
+    boundaries: list[tuple[int, int]] = []
+    for axis in range(dimension):
+        low, high = _side_points(tensor, 2 * axis + 1, 17), _side_points(tensor, 2 * axis + 2, 17)
+        if np.max(np.abs(low - high)) <= tolerance * size:
+            interfaces.append(Interface(patch, 2 * axis + 1, patch, 2 * axis + 2, True, dimension))
+        else:
+            boundaries += [(patch, 2 * axis + 1), (patch, 2 * axis + 2)]
+    return tuple(interfaces), tuple(boundaries)
