@@ -86,11 +86,7 @@ class RationalBezierSurface:
 
     def __call__(self, u: Any, v: Any) -> np.ndarray:
         """Points :math:`S(u, v)` on the grid ``u x v``: shape ``(len(u), len(v), 3)``."""
-        lifted = self.homogeneous_at(u, v)
-        w = lifted[..., 3]
-        if np.any(w == 0):
-            raise ZeroDenominatorError("W(u, v) = 0 on the requested grid: the surface is at infinity there")
-        return lifted[..., :3] / w[..., None]
+        return _divided(self.homogeneous_at(u, v))
 
     def __repr__(self) -> str:
         n, m = self.degrees
@@ -174,15 +170,19 @@ class RationalBSplineSurface:
 
     def __call__(self, u: Any, v: Any) -> np.ndarray:
         """Points :math:`S(u, v)` on the grid ``u x v``: shape ``(len(u), len(v), 3)``."""
-        lifted = self.homogeneous_at(u, v)
-        w = lifted[..., 3]
-        if np.any(w == 0):
-            raise ZeroDenominatorError("W(u, v) = 0 on the requested grid: the surface is at infinity there")
-        return lifted[..., :3] / w[..., None]
+        return _divided(self.homogeneous_at(u, v))
 
     def __repr__(self) -> str:
         (p, q), (n, m) = self._degrees, self._rows.shape[:2]
         return f"RationalBSplineSurface(degrees=({p}, {q}), rows=({n}, {m}))"
+
+
+def _divided(lifted: np.ndarray) -> np.ndarray:
+    """Points ``X~ / W`` of homogeneous grid values; a zero ``W`` is a point at infinity (an rbcad error)."""
+    w = lifted[..., 3]
+    if np.any(w == 0):
+        raise ZeroDenominatorError("W(u, v) = 0 on the requested grid: the surface is at infinity there")
+    return lifted[..., :3] / w[..., None]
 
 
 def revolve(profile: RationalBezier, circle: RationalBezier) -> RationalBezierSurface:
