@@ -110,7 +110,7 @@ def test_interface_lines_follow_gismo_conventions() -> None:
 
 # -- OpenCascade faces as patches -----------------------------------------------------------------------------------------
 
-pytest.importorskip("OCP")
+pytest.importorskip("OCP", reason="OpenCascade (OCP) comes with build123d or CadQuery; scripts/test installs both environments")
 
 
 def _solids() -> dict[str, Any]:
