@@ -20,6 +20,7 @@ __all__ = [
     "model_reach",
     "as_knots",
     "direction_knots",
+    "relative_tolerance",
     "integer",
     "vector",
 ]
@@ -91,6 +92,18 @@ def as_parameters(name: str, t: Any, low: float, high: float) -> tuple[np.ndarra
         bad = flat[(flat < low) | (flat > high)][0]
         raise ParameterRangeError(f"{name} must lie in [{low}, {high}] (the curve's domain), got {bad}")
     return flat, scalar
+
+
+def relative_tolerance(name: str, value: Any, high: float, meaning: str = "relative") -> float:
+    """``value`` as a float in the open interval ``(0, high)``: the one check of every relative tolerance
+    (``to_native``'s ``tol``, ``rbcad check`` and ``rbcad convert``'s ``--tol``, ``classify_conic``'s ``tol``)."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if isinstance(value, bool) or not (math.isfinite(number) and 0 < number < high):
+        raise ParameterRangeError(f"{name} must be > 0 and < {high:g} ({meaning}), got {value!r}")
+    return number
 
 
 def finite_float(name: str, value: Any) -> float:

@@ -21,7 +21,7 @@ from rbcad import RationalBezier, RationalBSpline, circles
 from rbcad.analysis.conics import ConicFit, classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.circles import registry
-from rbcad.errors import ShapeError
+from rbcad.errors import ParameterRangeError, ShapeError
 
 HALF = sp.sqrt(2) / 2
 #: x^2/4 + y^2 = 1, the quarter from (2, 0) to (0, 1)
@@ -195,7 +195,7 @@ def test_bad_input_is_an_rbcad_error():
         classify_conic([[0, 0], [1, 1]])
     with pytest.raises(ShapeError, match="2-D or 3-D"):
         classify_conic(RationalBezier([[0], [1], [3]], [1, 2, 1]))
-    with pytest.raises(ShapeError, match="tol"):
+    with pytest.raises(ParameterRangeError, match=r"tol must be > 0 and < 0\.001 \(relative\), got 0\.5"):
         classify_conic(ELLIPSE, tol=0.5)
 
 

@@ -63,6 +63,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import relative_tolerance
 from rbcad.constants import CHECK_TOLERANCE
 from rbcad.errors import ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -356,8 +357,7 @@ def classify_conic(curve: Any, tol: float = CHECK_TOLERANCE) -> ConicFit:
         raise ShapeError(f"classify_conic needs a RationalBezier or RationalBSpline, got {type(curve).__name__}")
     if curve.dim not in (2, 3):
         raise ShapeError(f"classify_conic needs a 2-D or 3-D curve, this one has d = {curve.dim}")
-    if not (isinstance(tol, float | int) and 0 < tol < 1e-3):
-        raise ShapeError(f"tol must be a number in (0, 1e-3), got {tol!r}")
+    relative_tolerance("tol", tol, 1e-3)
     pieces = np.stack([np.asarray(p.float_homogeneous, dtype=float) for p in curve.beziers()])  # (m, n+1, d+1)
     m, size_rows, _ = pieces.shape
     n = size_rows - 1

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from rbcad._validate import relative_tolerance
 from rbcad.errors import RbcadError
 
 __all__ = ["convert_file", "report_lines", "DIRECTIONS"]
@@ -32,8 +33,8 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
         raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
     if to == "nurbs" and not MIN_DEGREE <= degree <= MAX_NURBS_DEGREE:
         raise RbcadError(f"--degree must lie in [{MIN_DEGREE}, {MAX_NURBS_DEGREE}], got {degree!r}")
-    if to == "native" and not 0 < tol < MAX_TOLERANCE:
-        raise RbcadError(f"--tol must be > 0 and < {MAX_TOLERANCE:g} (relative), got {tol!r}")
+    if to == "native":
+        relative_tolerance("--tol", tol, MAX_TOLERANCE)
     if Path(source).resolve() == Path(target).resolve():
         raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {target!r} for both")
     started = time.perf_counter()

@@ -47,7 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from rbcad import __version__
-from rbcad._validate import positive_float
+from rbcad._validate import positive_float, relative_tolerance
 from rbcad.cli.check import MAX_JOBS
 from rbcad.constants import CHECK_MEMORY_MB, CHECK_SCHEMA_VERSION, CHECK_TIMEOUT, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
 from rbcad.errors import RbcadError
@@ -204,8 +204,7 @@ def _check(args: argparse.Namespace) -> int:
     from rbcad.cli.check import check_batch, check_targets, report_lines, summary_table, verdict
     from rbcad.cli.progress import Progress
 
-    if not 0 < args.tol < NEAR_TOLERANCE:
-        raise RbcadError(f"--tol must be > 0 and < {NEAR_TOLERANCE:g} (relative; 'near' begins there), got {args.tol!r}")
+    relative_tolerance("--tol", args.tol, NEAR_TOLERANCE, "relative; 'near' begins there")
     timeout = positive_float("--timeout", args.timeout)
     if not 1024 <= args.memory <= 1 << 20:
         raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {args.memory}")
@@ -255,11 +254,15 @@ def _export(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(report, indent=1))
     else:
-        what = (
-            f"degree {report['degree']}, {report['poles']} poles"
-            if "poles" in report
-            else f"{report['shapes']} shapes, every curve and surface of degree {report['degree']}"
-        )
+        if "poles" in report:
+            what = f"degree {report['degree']}, {report['poles']} poles"
+        elif "patches" in report:
+            what = (
+                f"{report['shapes']} shapes as {report['patches']} patches of degree {report['degree']}, {report['interfaces']} interfaces, "
+                f"{report['boundary_sides']} boundary and {report['degenerate_sides']} degenerate sides"
+            )
+        else:
+            what = f"{report['shapes']} shapes, every curve and surface of degree {report['degree']}"
         print(f"{report['input']} -> {report['output']} ({report['format']}): {what}")
     return 0
 
@@ -382,7 +385,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="exact NURBS to splipy (.g2), G+Smo (.xml), Rhino (.3dm), DXF, IGES or STEP, the format from OUTPUT's suffix",
         description="Write a construction (as in 'rbcad build') or a STEP model as exact NURBS in the format of OUTPUT's suffix: "
         ".g2 (splipy), .xml (G+Smo), .3dm (rhino3dm), .dxf (exact SPLINE, ezdxf), .igs/.iges and .step/.stp (17 digits, "
-        "OpenCascade). A STEP model goes to .step and .igs/.iges, every curve and surface of --degree. Written atomically.",
+        "OpenCascade). A STEP model becomes exact NURBS of --degree: whole to .step and .igs/.iges; its faces as untrimmed "
+        "patches to .g2, .xml (with the multi-patch interfaces and boundary) and .3dm (a layer per product) - a trimmed face "
+        "exits 2 naming it. Written atomically.",
     )
     p.add_argument("input", metavar="INPUT", help="a construction name (see 'rbcad list') or a STEP file")
     p.add_argument("output", metavar="OUTPUT", help="the file to write: its suffix is the format")

@@ -83,11 +83,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from rbcad._validate import relative_tolerance
 from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
-from rbcad.errors import OpenCascadeError, ParameterRangeError
+from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
-from rbcad.occ.shapes import unwrap
+from rbcad.occ.shapes import stored_pcurves, unwrap
 
 __all__ = ["to_native", "NativeResult", "NativeReport", "kind_counts", "analytic_surface", "CURVE_KINDS", "SURFACE_KINDS", "MAX_TOLERANCE"]
 
@@ -175,16 +176,6 @@ class NativeResult:
 
     shape: Any
     report: NativeReport
-
-
-def _tolerance(tol: Any) -> float:
-    try:
-        value = float(tol)
-    except (TypeError, ValueError):
-        raise ParameterRangeError(f"tol must be a real number in (0, {MAX_TOLERANCE:g}), got {tol!r}") from None
-    if not (math.isfinite(value) and 0 < value < MAX_TOLERANCE):
-        raise ParameterRangeError(f"tol must lie in (0, {MAX_TOLERANCE:g}) (a relative tolerance), got {tol!r}")
-    return value
 
 
 def _distinct(shape: Any, kind: Any) -> list[Any]:
@@ -700,10 +691,8 @@ def _replaced(edge: Any, edge_index: Any, curve_new: dict[int, Any]) -> bool:
 def _old_boundary(face: Any, edge: Any) -> tuple[Any, Any, float, float] | None:
     """``(old pcurve, old surface in the face's frame, first, last)`` of an edge on a face, read before any change."""
     from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_FORWARD
 
-    forward = topods_face(face.Oriented(TopAbs_FORWARD))
-    pcurve = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
+    pcurve = stored_pcurves(edge, face)[0]
     if pcurve is None:
         return None
     first, last = BRep_Tool.Range_s(edge)
@@ -726,14 +715,13 @@ def _fit_to_old_boundary(
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt2d
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-    from OCP.TopAbs import TopAbs_FORWARD
 
     from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
     from rbcad.occ.nurbs import clean_breaks, fit_pcurve
 
     pcurve, old_surface, first, last = boundary
     new_surface = BRep_Tool.Surface_s(face)
-    current = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), topods_face(face.Oriented(TopAbs_FORWARD)), 0.0, 0.0)
+    current = stored_pcurves(edge, face)[0]
     if current is None:
         return
     analysis = ShapeAnalysis_Surface(new_surface)
@@ -803,11 +791,10 @@ def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float |
     from OCP.BRep import BRep_Tool
     from OCP.Geom2d import Geom2d_Line
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-    from OCP.TopAbs import TopAbs_FORWARD
 
     from rbcad.occ.nurbs import fit_pcurve
 
-    current = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), topods_face(face.Oriented(TopAbs_FORWARD)), 0.0, 0.0)
+    current = stored_pcurves(edge, face)[0]
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if current is None or curve is None or isinstance(current, Geom2d_Line):
         return None
@@ -853,12 +840,11 @@ def _order_seam_pcurves(builder: Any, face: Any) -> None:
     from OCP.BRep import BRep_Tool
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.gp import gp_Vec2d
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
     from OCP.TopExp import TopExp_Explorer
 
     if BRepCheck_Analyzer(face).IsValid():
         return
-    forward_face = topods_face(face.Oriented(TopAbs_FORWARD))
     explorer = TopExp_Explorer(face, TopAbs_EDGE)
     seams = []
     while explorer.More():
@@ -871,8 +857,7 @@ def _order_seam_pcurves(builder: Any, face: Any) -> None:
     shifts += [(0.0, surface.VPeriod())] if surface.IsVPeriodic() else []
     options = []  # per seam: (edge, tolerance, [its pcurve pairs to try, as it is first])
     for edge in seams:
-        first = BRep_Tool.CurveOnSurface_s(edge, forward_face, 0.0, 0.0)
-        second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward_face, 0.0, 0.0)
+        first, second = stored_pcurves(edge, face)
         if first is None or second is None:
             continue
         # swapped; or, when both landed on the same side, the second one period either way
@@ -952,7 +937,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     from rbcad.occ.measure import box_size
 
     original = unwrap(shape)
-    tol = _tolerance(tol)
+    tol = relative_tolerance("tol", tol, MAX_TOLERANCE)
     before = kind_counts(original)
     valid_before = _valid(original)
     occ_before, gk_before = _occ_volume(original), _gk_volume(original)

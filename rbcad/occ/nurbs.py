@@ -63,7 +63,7 @@ from rbcad.occ._compat import (
 )
 from rbcad.occ.native import _distinct, _pcurve_deviation, _valid, kind_counts
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
-from rbcad.occ.shapes import unwrap
+from rbcad.occ.shapes import stored_pcurves, unwrap
 
 __all__ = ["to_nurbs", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
 
@@ -989,7 +989,7 @@ def to_nurbs(
     from OCP.ShapeBuild import ShapeBuild_Edge
     from OCP.ShapeCustom import ShapeCustom
     from OCP.ShapeFix import ShapeFix_Edge
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopLoc import TopLoc_Location
 
@@ -1034,11 +1034,8 @@ def to_nurbs(
                     seen.add(i)
                     seam = bool(BRep_Tool.IsClosed_s(edge, face))
                     forward = topods_edge(edge.Oriented(TopAbs_FORWARD))
-                    # read on the FORWARD face: BRep_Tool swaps a seam's two pcurves on a REVERSED one, BRep_Builder
-                    # stores them as given (docs/opencascade.md §22)
-                    as_stored = topods_face(face.Oriented(TopAbs_FORWARD))
-                    first = BRep_Tool.CurveOnSurface_s(forward, as_stored, 0.0, 0.0)
-                    second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), as_stored, 0.0, 0.0) if seam else None
+                    first, second = stored_pcurves(edge, face)  # as BRep_Builder stores them (docs/opencascade.md §22)
+                    second = second if seam else None
                     uses.setdefault(i, []).append(_Use(j, forward, seam, first, second))
                 explorer.Next()
             if progress is not None:

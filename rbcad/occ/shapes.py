@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -83,3 +83,18 @@ def compound(shapes: Any) -> Any:
     for shape in shapes:
         builder.Add(result, unwrap(shape))
     return result
+
+
+def stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
+    """The pcurves of ``edge`` on ``face`` as ``BRep_Builder`` stores them: ``(the FORWARD edge's, the REVERSED
+    edge's)``, both read on the FORWARD face (``BRep_Tool`` swaps a seam's two pcurves on a REVERSED face:
+    docs/opencascade.md §22).  On an edge that is no seam the two are the same curve; None where there is none."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_FORWARD, TopAbs_REVERSED
+
+    from rbcad.occ._compat import topods_edge, topods_face
+
+    forward = topods_face(face.Oriented(TopAbs_FORWARD))
+    first = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
+    second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward, 0.0, 0.0)
+    return first, second
