@@ -121,7 +121,9 @@ def test_trap_splipy_g2_appends_its_suffix(tmp_path: Path) -> None:
 
 
 def test_bad_input_gets_one_line_errors(tmp_path: Path) -> None:
-    with pytest.raises(ShapeError, match="to_splipy takes an rbcad curve, RationalBezierSurface, RationalBSplineSurface or RationalBSplineVolume, got str"):
+    with pytest.raises(
+        ShapeError, match="to_splipy takes an rbcad curve, RationalBezierSurface, RationalBSplineSurface or RationalBSplineVolume, got str"
+    ):
         to_splipy("circle")
     with pytest.raises(ShapeError, match="this one has d = 4"):
         to_splipy(RationalBezier.from_homogeneous([[0, 0, 0, 0, 1], [1, 0, 0, 0, 1]]))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from functools import cache, lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -537,6 +538,31 @@ def test_trap_gauss_kronrod_volume_stops_short_on_a_cubic_torus() -> None:
     assert abs(volume(shape, eps=1e-13) / exact - 1) > 1e-10
     area, vol = integrals(shape)
     assert vol == pytest.approx(exact, rel=1e-14) and area == pytest.approx(4 * math.pi**2 * 5 * 1.5, rel=1e-14)
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "torus"])
+def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: Path) -> None:
+    """rbcad's NURBS cylinder and torus read back from STEP have B-spline faces periodic in v (measured): their poles
+    and knots are read as OpenCascade's clamped copy, so the span-by-span integrals are the closed forms (read as a
+    clamped spline's, every basis function was zero and both were NaN)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_FACE
+
+    from rbcad.occ.shapes import distinct
+    from rbcad.occ.step import export_step, import_step
+
+    made = (
+        solids.cylinder(1.0, 2.0, degree=6, nurbs=True)
+        if kind == "cylinder"
+        else solids.torus(3.0, 1.0, degree=6, profile_degree=6, nurbs=True)
+    )
+    (item,) = import_step(export_step({kind: made}, tmp_path / f"{kind}.step"))
+    assert any(BRep_Tool.Surface_s(face).IsVPeriodic() for face in distinct(item.shape, TopAbs_FACE))
+    area, vol = integrals(item.shape)
+    if kind == "cylinder":
+        assert vol == pytest.approx(2 * math.pi, rel=1e-14) and area == pytest.approx(6 * math.pi, rel=1e-14)
+    else:
+        assert vol == pytest.approx(6 * math.pi**2, rel=1e-14) and area == pytest.approx(12 * math.pi**2, rel=1e-14)
 
 
 @pytest.mark.parametrize("name", MODELS)

@@ -89,19 +89,20 @@ def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np
 
 
 class _Patch:
-    """A ``Geom_BSplineSurface`` as homogeneous poles and flat knots, evaluated in numpy (placed by ``trsf``)."""
+    """A ``Geom_BSplineSurface`` as homogeneous poles and flat knots, evaluated in numpy (placed by ``trsf``).
+
+    Read through :func:`rbcad.occ.surfaces.bspline_surface`: a periodic surface's poles and knots (one period, its
+    own flat-knot convention) are not a clamped spline's, so it is read as OpenCascade's clamped copy of itself
+    (an rbcad NURBS cylinder read back from STEP is periodic in v: read directly, every basis function was zero there
+    and the span-by-span volume NaN; ``tests/test_patches.py``)."""
 
     def __init__(self, surface: Any, trsf: Any) -> None:
-        nu, nv = surface.NbUPoles(), surface.NbVPoles()
-        net = np.empty((nu, nv, 4))
-        for i in range(1, nu + 1):
-            for j in range(1, nv + 1):
-                p, w = surface.Pole(i, j), surface.Weight(i, j)
-                net[i - 1, j - 1] = (p.X() * w, p.Y() * w, p.Z() * w, w)
-        self.net = net
-        self.pu, self.pv = surface.UDegree(), surface.VDegree()
-        self.uflat = np.array([surface.UKnot(i) for i in range(1, surface.NbUKnots() + 1) for _ in range(surface.UMultiplicity(i))])
-        self.vflat = np.array([surface.VKnot(i) for i in range(1, surface.NbVKnots() + 1) for _ in range(surface.VMultiplicity(i))])
+        from rbcad.occ.surfaces import bspline_surface
+
+        spline = bspline_surface(surface)  # a periodic direction clamped: its poles and knots as a clamped spline's
+        self.net = np.asarray(spline.homogeneous)
+        self.pu, self.pv = spline.degrees
+        self.uflat, self.vflat = (np.asarray(k) for k in spline.knots)
         self.uknots, self.vknots = np.unique(self.uflat), np.unique(self.vflat)
         if trsf is None:
             self.rotation, self.translation = np.eye(3), np.zeros(3)
