@@ -540,15 +540,7 @@ def test_trap_gauss_kronrod_volume_stops_short_on_a_cubic_torus() -> None:
     assert vol == pytest.approx(exact, rel=1e-14) and area == pytest.approx(4 * math.pi**2 * 5 * 1.5, rel=1e-14)
 
 
-@pytest.mark.parametrize("kind", ["cylinder", "torus"])
-def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: Path) -> None:
-    """rbcad's NURBS cylinder and torus read back from STEP have B-spline faces periodic in v (measured): their poles
-    and knots are read as OpenCascade's clamped copy, so the span-by-span integrals are the closed forms (read as a
-    clamped spline's, every basis function was zero and both were NaN)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_FACE
-
-    from rbcad.occ.shapes import distinct
+def _read_back(kind: str, folder: Path) -> Any:
     from rbcad.occ.step import export_step, import_step
 
     made = (
@@ -556,9 +548,29 @@ def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: P
         if kind == "cylinder"
         else solids.torus(3.0, 1.0, degree=6, profile_degree=6, nurbs=True)
     )
-    (item,) = import_step(export_step({kind: made}, tmp_path / f"{kind}.step"))
-    assert any(BRep_Tool.Surface_s(face).IsVPeriodic() for face in distinct(item.shape, TopAbs_FACE))
-    area, vol = integrals(item.shape)
+    (item,) = import_step(export_step({kind: made}, folder / f"{kind}.step"))
+    return made, item.shape
+
+
+def test_trap_step_reader_makes_closed_bspline_surfaces_periodic(tmp_path: Path) -> None:
+    """Pin (docs/opencascade.md §27): rbcad's NURBS cylinder has clamped B-spline faces closed in v; written to STEP
+    and read back by OpenCascade, they are periodic in v (``IsVPeriodic``), their poles and knots one period's."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_FACE
+
+    from rbcad.occ.shapes import distinct, unwrap
+
+    made, back = _read_back("cylinder", tmp_path)
+    assert not any(BRep_Tool.Surface_s(face).IsVPeriodic() for face in distinct(unwrap(made), TopAbs_FACE))
+    assert all(BRep_Tool.Surface_s(face).IsVPeriodic() for face in distinct(back, TopAbs_FACE))
+
+
+@pytest.mark.parametrize("kind", ["cylinder", "torus"])
+def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: Path) -> None:
+    """Periodic B-spline faces (§27) are read as OpenCascade's clamped copy, so the span-by-span integrals are the
+    closed forms (read as a clamped spline's, every basis function was zero and both were NaN)."""
+    _, back = _read_back(kind, tmp_path)
+    area, vol = integrals(back)
     if kind == "cylinder":
         assert vol == pytest.approx(2 * math.pi, rel=1e-14) and area == pytest.approx(6 * math.pi, rel=1e-14)
     else:
