@@ -565,6 +565,44 @@ def test_trap_step_reader_makes_closed_bspline_surfaces_periodic(tmp_path: Path)
     assert all(BRep_Tool.Surface_s(face).IsVPeriodic() for face in distinct(back, TopAbs_FACE))
 
 
+def test_trap_update_edge_gives_a_degenerated_edge_an_infinite_range(tmp_path: Path) -> None:
+    """Pin (docs/opencascade.md §28): on rbcad's NURBS cylinder read back from STEP, ``BRep_Builder.UpdateEdge`` of a
+    degenerated edge (a disc cap's centre) with its own pcurve sets its range to (-2e100, 2e100): it has no 3-D curve
+    to take the range from.  (On a ``ShapeCustom.ScaleShape`` copy the range stays.)"""
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+    from rbcad.occ.shapes import distinct
+
+    _, back = _read_back("cylinder", tmp_path)
+    changed = []
+    for face in distinct(back, TopAbs_FACE):
+        explorer = TopExp_Explorer(face, TopAbs_EDGE)
+        while explorer.More():
+            edge = topods_edge(explorer.Current())
+            explorer.Next()
+            if BRep_Tool.Degenerated_s(edge):
+                before = BRep_Tool.Range_s(edge, face)
+                BRep_Builder().UpdateEdge(edge, BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), face, BRep_Tool.Tolerance_s(edge))
+                changed.append((before, BRep_Tool.Range_s(edge, face)))
+    assert changed and all(before == (0.0, 1.0) and after[1] - after[0] > 1e100 for before, after in changed)
+
+
+def test_convert_in_place_keeps_degenerated_edges_ranges(tmp_path: Path) -> None:
+    """``rbcad convert --to nurbs`` converts the STEP document's own shape in place: a disc cap's degenerated edge keeps
+    its range (§28), so OpenCascade measures the result (it raised ``PeriodicNormalization: Vparameter is too great``)."""
+    from rbcad.occ.measure import occ_volume
+    from rbcad.occ.step import convert_step, export_step, import_step
+
+    source = export_step({"can": solids.cylinder(1.0, 2.0, degree=6, nurbs=True)}, tmp_path / "can.step")
+    report = convert_step(source, tmp_path / "can8.step", lambda shape: nurbs.to_nurbs(shape, 8, copy=False).report)
+    assert report.valid_after and report.volume_after == pytest.approx(2 * math.pi, rel=1e-14)
+    (item,) = import_step(tmp_path / "can8.step")
+    assert occ_volume(item.shape) == pytest.approx(2 * math.pi, rel=1e-12)
+
+
 @pytest.mark.parametrize("kind", ["cylinder", "torus"])
 def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: Path) -> None:
     """Periodic B-spline faces (§27) are read as OpenCascade's clamped copy, so the span-by-span integrals are the

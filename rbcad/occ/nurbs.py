@@ -1098,6 +1098,9 @@ def to_nurbs(
         for i, face_uses in uses.items():
             degenerate = BRep_Tool.Degenerated_s(edges[i])
             changed = i in new_curves and new_curves[i].status != "kept" and not new_curves[i].same_parameter
+            # UpdateEdge gives a degenerated edge's pcurve the range of its 3-D curve, and it has none: (-1e100, 1e100)
+            # on an edge of a periodic surface (docs/opencascade.md §28); its own range is put back below
+            ranges = [BRep_Tool.Range_s(use.edge, faces[use.face]) for use in face_uses] if degenerate else []
             for use in face_uses:
                 face, converted = faces[use.face], new_surfaces[use.face]
                 tolerance = BRep_Tool.Tolerance_s(use.edge)
@@ -1143,6 +1146,8 @@ def to_nurbs(
                         remover.RemovePCurve(use.edge, face)
                         fixer.FixAddPCurve(use.edge, face, use.seam)
                         fit_errors[(i, use.face)] = math.nan
+            for use, (first, last) in zip(face_uses, ranges):
+                builder.Range(use.edge, faces[use.face], first, last)
         BRepTools.RemoveUnusedPCurves_s(work)
         # ---- measure every pcurve; an edge whose fitted pcurve exceeds its tolerance gets the tolerance raised (its
         # vertices too), never its 3-D curve changed (ShapeFix_Edge.FixSameParameter may re-approximate it)
