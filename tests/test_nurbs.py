@@ -603,6 +603,34 @@ def test_convert_in_place_keeps_degenerated_edges_ranges(tmp_path: Path) -> None
     assert occ_volume(item.shape) == pytest.approx(2 * math.pi, rel=1e-12)
 
 
+@pytest.mark.parametrize("to", ["nurbs 8", "nurbs 3", "native"])
+@pytest.mark.parametrize("kind", ["cone", "sphere", "washer", "elbow"])
+def test_rbcad_solids_from_step_convert_in_place(kind: str, to: str, tmp_path: Path) -> None:
+    """rbcad's own solids written to STEP and converted in place (what ``rbcad convert`` does to the document's
+    shape): valid, the span-by-span volume kept to 1e-14, OpenCascade's volume of the file read back within 1e-12
+    of it where the faces are converted (p = 8, native) and the input's own OpenCascade error where they are kept
+    (degree 6 > 3: §21, at most 3.5e-12 measured)."""
+    from rbcad.occ.measure import occ_volume
+    from rbcad.occ.step import convert_step, export_step, import_step
+
+    made = {
+        "cone": lambda: solids.cone(2.0, 1.0, 2.0, degree=6, nurbs=True),
+        "sphere": lambda: solids.sphere(1.5, degree=6, profile_degree=6, nurbs=True),
+        "washer": lambda: solids.washer(3.0, 1.0, 0.5, degree=6),
+        "elbow": lambda: solids.elbow(5.0, 1.0, 90.0, degree=6),
+    }[kind]()
+    source = export_step({kind: made}, tmp_path / f"{kind}.step")
+    reference = integrals(import_step(source)[0].shape)[1]
+    if to == "native":
+        report = convert_step(source, tmp_path / "out.step", lambda shape: native.to_native(shape, copy=False).report)
+    else:
+        report = convert_step(source, tmp_path / "out.step", lambda shape: nurbs.to_nurbs(shape, int(to.split()[1]), copy=False).report)
+    assert report.valid_after
+    (back,) = import_step(tmp_path / "out.step")
+    assert integrals(back.shape)[1] == pytest.approx(reference, rel=1e-14)
+    assert occ_volume(back.shape) == pytest.approx(reference, rel=1e-12 if to != "nurbs 3" else 4e-12)
+
+
 @pytest.mark.parametrize("kind", ["cylinder", "torus"])
 def test_span_by_span_integrals_of_periodic_bspline_faces(kind: str, tmp_path: Path) -> None:
     """Periodic B-spline faces (§27) are read as OpenCascade's clamped copy, so the span-by-span integrals are the

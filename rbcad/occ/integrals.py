@@ -103,7 +103,10 @@ class _Patch:
         self.net = np.asarray(spline.homogeneous)
         self.pu, self.pv = spline.degrees
         self.uflat, self.vflat = (np.asarray(k) for k in spline.knots)
-        self.uknots, self.vknots = np.unique(self.uflat), np.unique(self.vflat)
+        # the distinct knots of the domain [U_p, U_N] only: a clamped copy of a periodic surface can keep knots outside
+        # it (measured: -1/3 and 4/3 .. 2 around [0, 1] at degree 8), whose Gauss nodes would be evaluated for nothing
+        self.uknots = np.unique(self.uflat[self.pu : len(self.uflat) - self.pu])
+        self.vknots = np.unique(self.vflat[self.pv : len(self.vflat) - self.pv])
         if trsf is None:
             self.rotation, self.translation = np.eye(3), np.zeros(3)
         else:
@@ -262,7 +265,7 @@ def _face_integrals(face: Any) -> tuple[float, float]:
     location = TopLoc_Location()
     surface = BRep_Tool.Surface_s(face, location)
     patch = _Patch(surface, None if location.IsIdentity() else location.Transformation())
-    u0 = float(patch.uflat[0])
+    u0 = float(patch.uknots[0])
     forward = topods_face(face.Oriented(TopAbs_FORWARD))
     outer_u, outer_v, outer_w = [], [], []
     explorer = TopExp_Explorer(forward, TopAbs_EDGE)
@@ -290,7 +293,7 @@ def _face_integrals(face: Any) -> tuple[float, float]:
     if not outer_w:
         return 0.0, 0.0
     us, vs, ws = np.array(outer_u), np.array(outer_v), np.array(outer_w)
-    us = np.clip(us, u0, float(patch.uflat[-1]))
+    us = np.clip(us, u0, float(patch.uknots[-1]))
     area, vol = 0.0, 0.0
     for block in range(0, len(us), _BLOCK):
         block_area, block_volume = _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
