@@ -3,8 +3,10 @@ patches written for splipy, G+Smo and Rhino, each read back by its own library.
 
 Tolerances: rbcad, OpenCascade, splipy, G+Smo and openNURBS evaluate the same rows and knots by different
 arithmetic (de Boor / basis recurrences), so points agree to a few ulps of the model size, not to the bit; G+Smo and
-Rhino hold Euclidean points (one division each), splipy's .g2 writer 16 digits (its trap, pinned elsewhere).  The
-bounds below are 64 ulps of the model size: an error in knots, weights, order or orientation is 1e-3 or more.
+Rhino hold Euclidean points (one division each), splipy's .g2 writer 16 digits (its trap, pinned elsewhere).
+Measured on these solids: splipy and .g2 5.5 ulps of the model size, G+Smo 3, Rhino 2, OpenCascade 15; the bounds
+are 16 ulps (32 for OpenCascade) of a model size of 4: an error in knots, weights, order or orientation is 1e-3 or
+more.
 """
 
 from __future__ import annotations
@@ -197,7 +199,7 @@ def test_patches_are_the_faces_surfaces_as_opencascade_evaluates_them(name: str,
         ours = surface(us, vs)
         flip = face.Orientation() == TopAbs_REVERSED
         theirs = np.array([[list(adaptor.Value(u0 + u1 - u if flip else u, v).Coord()) for v in vs] for u in us])
-        assert np.max(np.abs(ours - theirs)) <= 64 * EPS * 4.0, name
+        assert np.max(np.abs(ours - theirs)) <= 32 * EPS * 4.0, name
 
 
 def test_faces_that_are_no_patch_are_named() -> None:
@@ -239,7 +241,7 @@ def test_patches_read_back_by_pygismo_with_the_topology_gismo_computes(solids: d
             (u0, u1), (v0, v1) = surface.domain
             uu, vv = np.meshgrid(u0 + (u1 - u0) * GRID, v0 + (v1 - v0) * GRID, indexing="ij")
             theirs = back[k].eval(np.vstack([uu.ravel(), vv.ravel()])).T.reshape(len(GRID), len(GRID), 3)
-            assert np.max(np.abs(theirs - surface(u0 + (u1 - u0) * GRID, v0 + (v1 - v0) * GRID))) <= 64 * EPS * 4.0, name
+            assert np.max(np.abs(theirs - surface(u0 + (u1 - u0) * GRID, v0 + (v1 - v0) * GRID))) <= 16 * EPS * 4.0, name
         (tmp_path / f"{name}-bare.xml").write_text(gismo_xml(MultiPatch(mp.surfaces, (), (), ())))
         bare = read_gismo(tmp_path / f"{name}-bare.xml")
         assert bare.multipatch.computeTopology(1e-9, False, False)
@@ -272,9 +274,9 @@ def test_patches_read_back_by_splipy_and_rhino3dm(solids: dict[str, Any], tmp_pa
         (u0, u1), (v0, v1) = surface.domain
         us, vs = u0 + (u1 - u0) * GRID, v0 + (v1 - v0) * GRID
         ours = surface(us, vs)
-        assert theirs.rational and np.max(np.abs(theirs(us, vs) - ours)) <= 64 * EPS * 4.0
+        assert theirs.rational and np.max(np.abs(theirs(us, vs) - ours)) <= 16 * EPS * 4.0
         points = np.array([[[q.X, q.Y, q.Z] for q in (nurbs.PointAt(float(u), float(v)) for v in vs)] for u in us])
-        assert np.max(np.abs(points - ours)) <= 64 * EPS * 4.0
+        assert np.max(np.abs(points - ours)) <= 16 * EPS * 4.0
 
 
 # -- the command ----------------------------------------------------------------------------------------------------------

@@ -3,8 +3,9 @@ rounding, positive Jacobians, and handed to splipy (``Volume``, ``.g2``) and G+S
 measured by them.
 
 Tolerances: boundary points lie on the exact cylinder / sphere / torus to 16 ulps of the solid's size (rows are
-rounded once, evaluation adds a few ulps); other libraries' evaluations of the same rows and knots agree to 64 ulps
-(their own basis recurrences; G+Smo's Euclidean points, splipy's 16-digit .g2).  splipy's ``Volume.volume()``
+rounded once, evaluation adds a few ulps); other libraries' evaluations of the same rows and knots agree to 32 ulps
+of a size of 4 (measured: splipy and .g2 12.7, G+Smo 14.7 ulps of each solid's size; their own basis recurrences,
+G+Smo's Euclidean points, splipy's 16-digit .g2).  splipy's ``Volume.volume()``
 integrates with a Gauss rule per knot span that is exact for polynomials only: on the unrefined rational patch it is
 off by up to 2.7e-5 (measured), after its own exact knot refinement (``refine(15)``) within 1e-14 of the closed form,
 which only an exact geometry can reach (an approximate one stalls at its geometry error).
@@ -81,7 +82,7 @@ def test_splipy_measures_the_closed_form_volume(name: str) -> None:
     make, exact, _ = CASES[name]
     theirs = to_splipy(make())
     assert type(theirs).__name__ == "Volume" and theirs.rational
-    assert np.max(np.abs(theirs(G, G, G) - make()(G, G, G))) <= 64 * EPS * 4.0
+    assert np.max(np.abs(theirs(G, G, G) - make()(G, G, G))) <= 32 * EPS * 4.0
     theirs.refine(15)
     assert abs(theirs.volume() / exact - 1) <= 1e-14
 
@@ -102,9 +103,9 @@ def test_volumes_read_back_from_g2_and_gismo_xml(tmp_path: Path) -> None:
     grid = np.vstack([uu.ravel(), vv.ravel(), ww.ravel()])
     for k, solid in enumerate(solids):
         ours = solid(G, G, G)
-        assert np.max(np.abs(g2[k](G, G, G) - ours)) <= 64 * EPS * 4.0
+        assert np.max(np.abs(g2[k](G, G, G) - ours)) <= 32 * EPS * 4.0
         assert gismo[k].parDim() == 3
-        assert np.max(np.abs(gismo[k].eval(grid).T.reshape(ours.shape) - ours)) <= 64 * EPS * 4.0
+        assert np.max(np.abs(gismo[k].eval(grid).T.reshape(ours.shape) - ours)) <= 32 * EPS * 4.0
 
 
 @given(st.integers(1, 4), st.integers(1, 3), st.integers(1, 3), st.integers(0, 3), st.integers(0, 2**32 - 1))
