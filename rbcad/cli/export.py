@@ -146,31 +146,33 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
 
 
 def _export_patches(source: Path, output: Path, kind: str, converted: list[tuple[str, Any]]) -> dict[str, Any]:
-    """The all-NURBS model's faces as untrimmed patches: splipy surfaces, one G+Smo multi-patch, Rhino surfaces."""
+    """The all-NURBS model's faces as untrimmed patches: splipy surfaces, one G+Smo multi-patch (every product, with
+    the interfaces between them), Rhino surfaces on a layer per product."""
     from rbcad.occ.patches import multipatch
     from rbcad.occ.shapes import compound
 
     try:
-        per_shape = [(name, multipatch(shape)) for name, shape in converted]
-        whole = multipatch(compound([shape for _, shape in converted])) if kind == "gismo" else None
+        if kind == "gismo":
+            parts = [("", multipatch(compound([shape for _, shape in converted])))]
+        else:
+            parts = [(name, multipatch(shape)) for name, shape in converted]
     except ShapeError as exc:
         raise ShapeError(f"{source.name}: {exc}; .g2, .xml and .3dm hold untrimmed patches (.step and .igs hold any model)") from None
-    if whole is not None:
+    if kind == "gismo":
         from rbcad.interop.gismo import write_gismo
 
-        write_gismo(whole, output)
+        write_gismo(parts[0][1], output)
     elif kind == "g2":
         from rbcad.interop.splipy import write_g2
 
-        write_g2([surface for _, patches in per_shape for surface in patches.surfaces], output)
+        write_g2([surface for _, patches in parts for surface in patches.surfaces], output)
     else:
         from rbcad.interop.rhino import write_3dm
 
-        write_3dm([(name, surface) for name, patches in per_shape for surface in patches.surfaces], output)
-    everything = whole or per_shape[0][1]
+        write_3dm([(name, surface) for name, patches in parts for surface in patches.surfaces], output)
     return {
-        "patches": sum(len(patches.surfaces) for _, patches in per_shape),
-        "interfaces": len(everything.interfaces) if whole is not None else sum(len(m.interfaces) for _, m in per_shape),
-        "boundary_sides": len(everything.boundaries) if whole is not None else sum(len(m.boundaries) for _, m in per_shape),
-        "degenerate_sides": len(everything.degenerate) if whole is not None else sum(len(m.degenerate) for _, m in per_shape),
+        "patches": sum(len(patches.surfaces) for _, patches in parts),
+        "interfaces": sum(len(patches.interfaces) for _, patches in parts),
+        "boundary_sides": sum(len(patches.boundaries) for _, patches in parts),
+        "degenerate_sides": sum(len(patches.degenerate) for _, patches in parts),
     }
