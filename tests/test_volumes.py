@@ -171,3 +171,17 @@ def test_gismo_seams_are_the_ones_gismo_computes(name: str, tmp_path: Path) -> N
         assert (ours_found.group(1).split() if ours_found else []) == (theirs_found.group(1).split() if theirs_found else []), tag
     expected_seams = 2 if name.startswith("torus") else 1
     assert xml.count("\n") and len(re.search(r"<interfaces>(.*?)</interfaces>", xml, re.S).group(1).split()) == 10 * expected_seams
+
+
+def test_seams_bad_input_names_the_parameter() -> None:
+    from rbcad.kernel.multipatch import Interface, seams
+
+    tube = volumes.tube(1.0, 2.0, 3.0, 2)
+    with pytest.raises(ShapeError, match="tensor must be a RationalBSplineSurface or RationalBSplineVolume, got str"):
+        seams("tube")  # type: ignore[arg-type]
+    with pytest.raises(ParameterRangeError, match=re.escape("tolerance must be > 0 and < 0.001 (relative), got -1.0")):
+        seams(tube, tolerance=-1.0)
+    with pytest.raises(ParameterRangeError, match="patch must be >= 0, got -1"):
+        seams(tube, patch=-1)
+    with pytest.raises(ShapeError, match="between sides of one direction only"):
+        Interface(0, 1, 0, 3, True, 3).gismo()

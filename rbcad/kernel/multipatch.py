@@ -25,6 +25,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rbcad._validate import integer, relative_tolerance
+from rbcad.errors import ShapeError
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.kernel.volume import RationalBSplineVolume
 
@@ -59,7 +61,9 @@ class Interface(NamedTuple):
         elif normal == other_normal:  # a volume's seam: the identity map
             direction_map = [0, 1, 2]
         else:
-            raise ValueError("a volume interface is written here between sides of the same direction only (a seam)")
+            raise ShapeError(
+                f"a volume interface is written here between sides of one direction only (a seam), got sides {self.side} and {self.other_side}"
+            )
         orientation = [int(self.same_direction)] * self.dimension
         orientation[normal] = int((self.side % 2) == (self.other_side % 2))
         return " ".join(str(v) for v in (self.patch, self.side, self.other, self.other_side, *direction_map, *orientation))
@@ -96,7 +100,18 @@ def seams(
     Sides :math:`2d + 1` and :math:`2d + 2` are a seam when they are the same points at the same parameters, within
     ``tolerance`` of the patch's size (sampled on 17 points per tangent direction); every other side is a boundary
     side (degenerate ones included, as G+Smo's ``computeTopology`` lists them).
+
+    Raises
+    ------
+    ShapeError
+        ``tensor`` is no B-spline surface or volume.
+    ParameterRangeError
+        ``patch`` is negative, or ``tolerance`` is not in (0, 1e-3).
     """
+    if not isinstance(tensor, RationalBSplineSurface | RationalBSplineVolume):
+        raise ShapeError(f"tensor must be a RationalBSplineSurface or RationalBSplineVolume, got {type(tensor).__name__}")
+    integer("patch", patch, 0)
+    relative_tolerance("tolerance", tolerance, 1e-3)
     dimension = len(tensor.degrees)
     rows = np.asarray(tensor.homogeneous, dtype=float).reshape(-1, 4)
     size = float(np.max(np.ptp(rows[:, :3] / rows[:, 3:], axis=0))) or 1.0  # the control net's extent
