@@ -1,8 +1,9 @@
-"""Test helpers: tolerances in ulps, the shared STEP samples."""
+"""Test helpers: tolerances in ulps, the shared STEP samples, gmsh as a second reader."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -14,3 +15,15 @@ def ulps(a: np.ndarray, b: np.ndarray, scale: float) -> float:
     """``max|a - b|`` in units of the float64 spacing at ``scale``."""
     diff = np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)))
     return float(diff / np.spacing(float(scale)))
+
+
+def gmsh_volumes(gmsh: Any, path: Path) -> list[float]:
+    """The volume of every solid of a STEP or IGES file as gmsh (its own OpenCascade build) imports and measures it."""
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.occ.importShapes(str(path))
+        gmsh.model.occ.synchronize()
+        return [gmsh.model.occ.getMass(dim, tag) for dim, tag in gmsh.model.getEntities(3)]
+    finally:
+        gmsh.finalize()

@@ -17,6 +17,7 @@ from rbcad.occ._compat import topods_edge, topods_face
 from rbcad.occ.curves import spline_of_edge, to_topods_edge
 from rbcad.occ.iges import export_iges, import_iges
 from rbcad.occ.measure import occ_volume
+from tests.helpers import gmsh_volumes
 
 EPS = float(np.finfo(float).eps)
 RADIUS = 2.5
@@ -120,16 +121,7 @@ def test_gmsh_reads_the_iges_solid_with_its_volume(tmp_path: Path) -> None:
     """A second reader: gmsh (its own OpenCascade build) imports the B-rep IGES and measures pi r^2 h to 1e-12."""
     gmsh = pytest.importorskip("gmsh", reason="gmsh is the crosscheck extra of .venv")
     path = export_iges(solids.cylinder(RADIUS, 3.0, nurbs=True), tmp_path / "cylinder.igs", mode="brep")
-    gmsh.initialize(["-noenv"], readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.occ.importShapes(str(path))
-        gmsh.model.occ.synchronize()
-        volumes = gmsh.model.getEntities(3)
-        measured = sum(gmsh.model.occ.getMass(dim, tag) for dim, tag in volumes)
-    finally:
-        gmsh.finalize()
-    assert len(volumes) == 1
+    (measured,) = gmsh_volumes(gmsh, path)
     assert measured == pytest.approx(math.pi * RADIUS**2 * 3.0, rel=1e-12)
 
 

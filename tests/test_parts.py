@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import gmsh_volumes
+
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
 
 EXACT = {
@@ -101,14 +103,5 @@ def test_gmsh_reads_the_written_part_with_the_exact_volume(name, tmp_path):
     from rbcad.occ.step import export_step
 
     path = export_step({name: getattr(parts, name)()}, tmp_path / f"{name}.step")
-    gmsh.initialize(["-noenv"], readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.occ.importShapes(str(path))
-        gmsh.model.occ.synchronize()
-        volumes = gmsh.model.getEntities(3)
-        measured = sum(gmsh.model.occ.getMass(dim, tag) for dim, tag in volumes)
-    finally:
-        gmsh.finalize()
-    assert len(volumes) == 1
+    (measured,) = gmsh_volumes(gmsh, path)
     assert abs(measured - EXACT[name]) / EXACT[name] <= BOUND[name]
