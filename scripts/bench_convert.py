@@ -4,8 +4,8 @@
 For every model (the STEP files of ``../shared/step-samples/`` and native plates with 10, 100 and 1000 holes, a box
 minus OpenCascade cylinders) and each converter (``NurbsConvert``; ``to_nurbs`` at degrees 2, 3, 5 and 8):
 
-* the median wall time of the conversion (3 runs; ``to_nurbs(verify=False)``'s own ``seconds``, which holds its copy
-  of the shape but not its measurements before and after; its cache of angle arcs cleared before each run),
+* the median wall time of the conversion (5 runs; ``to_nurbs(verify=False)``'s own ``seconds``, which holds its copy
+  of the shape but not its measurements before and after; its caches of arcs and fit matrices cleared before each run),
 * the size of the full-precision STEP written (``export_step``, 17 digits),
 * validity (``BRepCheck_Analyzer``), and OpenCascade's own volume of the result against the span-by-span volume of
   the original (:mod:`rbcad.occ.integrals`) — what build123d's ``part.volume`` would say.
@@ -70,7 +70,7 @@ def _nurbs_convert(shape: Any) -> tuple[Any, float]:
 def _rbcad(shape: Any, degree: int) -> tuple[Any, float]:
     from rbcad.occ import nurbs
 
-    nurbs._arc.cache_clear()  # every run cold, as in a fresh `rbcad convert` process: no arcs of a previous run
+    nurbs.clear_caches()  # every run cold, as in a fresh `rbcad convert` process: no arcs of a previous run
     result = to_nurbs(shape, degree, verify=False)
     return result.shape, result.report.seconds
 
@@ -97,7 +97,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one run each, plates up to 100 holes")
     args = parser.parse_args()
-    runs = 1 if args.quick else 3
+    runs = 1 if args.quick else 5
     models: list[tuple[str, Any]] = []
     for path in sorted(SAMPLES.glob("*")):
         if path.suffix.lower() in (".stp", ".step"):

@@ -150,3 +150,13 @@ def test_stored_optima_are_compact_json():
 def test_optimal_speed_ratio_bad_input(degree, sweep, message):
     with pytest.raises(ParameterRangeError, match=message):
         circles.optimal_speed_ratio(degree, sweep)
+
+
+def test_speed_profile_of_several_curves_at_once_is_each_curve_s():
+    """``arc`` compares its three candidates in one evaluation: each column is that curve's own speed profile."""
+    ts = np.linspace(0.0, 1.0, 257)
+    polynomials = [composition.arc_polynomials(3, np.tan(sweep / 4), [0.2, 0.9]) for sweep in (0.5, 2.0, 4.0)]
+    stacked = composition.speed_profile(np.stack([n for n, _ in polynomials], axis=1), np.stack([d for _, d in polynomials], axis=1), ts)
+    assert stacked.shape == (257, 3)
+    for column, (n, d) in enumerate(polynomials):
+        np.testing.assert_allclose(stacked[:, column], composition.speed_profile(n, d, ts), rtol=4e-16 * 8)

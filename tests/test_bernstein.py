@@ -79,3 +79,16 @@ def test_bad_inputs_raise_rbcad_errors():
     with pytest.raises(Exception) as info:
         bernstein_basis(3, 1.5)
     assert "t must lie in [0.0, 1.0]" in str(info.value)
+
+
+@given(st.integers(0, 8), st.integers(0, 8), st.integers(0, 2**32 - 1))
+def test_float_product_is_the_double_loop_to_the_bit(n, m, seed):
+    """Float products take all j at once for each i: each c_k gets the same terms in the same order as the double
+    loop of the formula, so the same bits (also with trailing axes that broadcast)."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=(n + 1, 1)), rng.normal(size=(m + 1, 3))
+    loop = np.zeros((n + m + 1, 3))
+    for i in range(n + 1):
+        for j in range(m + 1):
+            loop[i + j] = loop[i + j] + (comb(n, i) * comb(m, j) / comb(n + m, i + j)) * (a[i] * b[j])
+    assert np.array_equal(bernstein_product(a, b), loop)

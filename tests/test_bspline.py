@@ -323,3 +323,34 @@ def test_periodic_join_whose_seam_is_no_knot():
     assert joined.periodic_data()[1].tolist() == [1, 2, 3, 4, 5, 6, 7]
     u = np.linspace(1, 7, 101)
     assert ulps(joined(u), spline(np.mod(u, 6)), 4.0) <= 64
+
+
+def _textbook_basis(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The NURBS Book's A2.2 as written, its inner loop over r in Python: the reference the vectorised one must match."""
+    basis = np.zeros((len(t), p + 1))
+    basis[:, 0] = 1.0
+    left, right = np.empty((len(t), p + 1)), np.empty((len(t), p + 1))
+    for j in range(1, p + 1):
+        left[:, j] = t - knots[spans + 1 - j]
+        right[:, j] = knots[spans + j] - t
+        saved = np.zeros(len(t))
+        for r in range(j):
+            temp = basis[:, r] / (right[:, r + 1] + left[:, j - r])
+            basis[:, r] = saved + right[:, r + 1] * temp
+            saved = left[:, j - r] * temp
+        basis[:, j] = saved
+    return basis
+
+
+@given(st.integers(1, 12), st.lists(st.floats(0.01, 0.99), max_size=8), st.data())
+def test_vectorised_basis_functions_are_a2_2_to_the_bit(p, inner, data):
+    """One numpy step per degree instead of A2.2's loop over r: the same products and sums, so the same bits (at the
+    knots too, multiple knots included)."""
+    from rbcad._hazmat.bspline import basis_functions, find_spans
+
+    inner = sorted(inner)
+    repeats = [data.draw(st.integers(1, p)) for _ in inner]
+    knots = np.r_[[0.0] * (p + 1), np.repeat(inner, repeats), [1.0] * (p + 1)] if inner else np.r_[[0.0] * (p + 1), [1.0] * (p + 1)]
+    t = np.r_[np.linspace(0.0, 1.0, 41), inner]
+    spans = find_spans(p, knots, len(knots) - p - 1, t)
+    assert np.array_equal(basis_functions(p, knots, spans, t), _textbook_basis(p, knots, spans, t))

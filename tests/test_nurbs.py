@@ -341,7 +341,11 @@ def test_step_samples_opencascade_volume_is_no_worse_and_mostly_right(name: str)
 
     Measured after / before: as1 1.2e-8 / 6.1e-6 (its 28 polynomial near-circle arcs lie 2.8e-5 mm off their
     cylinders in the file), featuretype 1.1e-6 / 4.4e-4 (one freeform B-spline face of the file, its own knots), the
-    screw 9e-7 / 9e-7 (its B-spline edges 3e-4 mm off their tori), the others ~1e-15.
+    screw 1.6503e-6 / 1.6500e-6 (its B-spline edges 3e-4 mm off their tori), the others ~1e-15.  The screw's is
+    BRepGProp's own quadrature error on two thread faces, and it moves with the pcurves' last bits: fits that differ
+    by 1e-13 gave 1.6469e-6 and 1.6503e-6 at degree 8, 1.589e-6 and 1.658e-6 at degree 5 (one face's integral
+    changes by 5e-8 of itself; the span-by-span volume of both is exact to 1.5e-14).  "No worse" is therefore
+    within 5 % of the input's error, not to the last digit.
     """
     report = _sample_converted(name, 8).report
     exact = report.volume_before
@@ -349,7 +353,7 @@ def test_step_samples_opencascade_volume_is_no_worse_and_mostly_right(name: str)
     after = abs(report.occ_volume_after / exact - 1)
     limit = {"as1-oc-214.stp": 3e-8, "featuretype.STEP": 3e-6, "screw.step": 2e-6}.get(name, 1e-9)
     assert after <= max(limit, 1e-9)
-    assert after <= before + 1e-12
+    assert after <= 1.05 * before + 1e-12
 
 
 # ------------------------------------------------------------------ round trip native -> nurbs -> native
@@ -689,3 +693,111 @@ def test_step_samples_back_to_native_after_nurbs(name: str) -> None:
     analytic = ("plane", "cylinder", "cone", "sphere", "torus")
     # every analytic face comes back analytic (the B-spline faces of the file, as1's cylinders, become analytic too)
     assert sum(report.after[k] for k in analytic) >= sum(before[k] for k in analytic)
+
+
+# ------------------------------------------------------------------ the pieces of the conversion's hot path
+
+
+@pytest.mark.parametrize("degree", range(2, 13))
+def test_arc_is_measurable_angle_arc_to_rounding(degree: int) -> None:
+    """``_arc`` turns one unit arc per sweep into place (the arcs of a model share a few sweeps): it is
+    ``measurable(angle_arc(first, last))`` to rounding — the sweep is rounded to 2**-47 rad first (sweeps that differ in
+    the file's last digits share an arc), so rows and knots move by at most that, plus a few ulps — and its ends are
+    ``first`` and ``last`` exactly."""
+    from rbcad.circles.angular import angle_arc
+    from rbcad.occ.representation import measurable
+
+    rng = np.random.default_rng(degree)
+    ranges = [(0.0, 2 * math.pi), (-math.pi, math.pi), (0.3, 1.2), (1.0, 1.0 + 1e-6), (5.0, 5.0 + 2 * math.pi)]
+    ranges += [(a, a + rng.uniform(0.01, 2 * math.pi)) for a in rng.uniform(-7.0, 7.0, 6)]
+    eps = float(np.finfo(float).eps)
+    for first, last in ranges:
+        ours, reference = nurbs._arc(first, last, degree), measurable(angle_arc(first, last, degree))
+        assert (ours.degree, len(ours.knots)) == (reference.degree, len(reference.knots))
+        assert (ours.knots[0], ours.knots[-1]) == (first, last)
+        scale = max(1.0, abs(first), abs(last))
+        knots = np.abs(np.asarray(ours.knots, dtype=float) - np.asarray(reference.knots, dtype=float))
+        rows = np.abs(np.asarray(ours.float_homogeneous) - np.asarray(reference.float_homogeneous))
+        assert knots.max() <= 2**-47 + 8 * eps * scale
+        assert rows.max() <= 2**-47 + 8 * eps
+
+
+@pytest.mark.parametrize("degree", range(2, 13))
+def test_arc_parameter_reaches_the_angle_to_the_last_bits(degree: int) -> None:
+    """Newton's inversion of an arc's angle stops after a step below 1e-9 of the range (its error is then ~c s**2):
+    the arc at the parameters found points at the wanted angles to ~1 ulp (measured <= 9.5e-16 rad, bound 4 ulps of
+    the angles' size), monotone in the angle, ends on the ends (to 1e-13: the arc's own rounding there)."""
+    eps = float(np.finfo(float).eps)
+    for first, last in ((0.0, 2 * math.pi), (0.3, 1.2), (-math.pi, math.pi), (4.0, 4.0 + 1e-3)):
+        arc = nurbs._arc(first, last, degree)
+        angles = np.r_[np.linspace(first, last, 2001), np.random.default_rng(degree).uniform(first, last, 2000)]
+        x = nurbs._arc_parameter(arc, angles)
+        point = nurbs._points_2d(arc, x)
+        c, s = np.cos(angles), np.sin(angles)
+        miss = np.arctan2(point[:, 1] * c - point[:, 0] * s, point[:, 0] * c + point[:, 1] * s)  # signed angle off
+        assert np.max(np.abs(miss)) <= 4 * eps * max(1.0, abs(first), abs(last))
+        assert np.all(np.diff(x[:2001]) >= 0) and max(abs(x[0] - first), abs(x[2000] - last)) <= 1e-13 * max(1.0, abs(last))
+
+
+def _plane() -> Any:
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
+
+    return Geom_Plane(gp_Ax3(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1), gp_Dir(1, 0, 0)))
+
+
+def _kinked(s: np.ndarray) -> np.ndarray:
+    """A parameter curve with a kink at s = 0.4: (s, sin 3s + |s - 0.4|)."""
+    return np.c_[s, np.sin(3 * s) + np.abs(s - 0.4)]
+
+
+def test_fit_pcurve_meets_its_tolerance_passes_through_its_breaks_and_reports_its_error() -> None:
+    """Pieces between breaks are fitted one by one through their end points: the fit is the target at the ends and
+    at the kink exactly (to rounding), within ``allowed`` between (checked here at 2000 other points, on a plane:
+    the parameter distance is the 3-D one), and a tolerance it cannot reach gives its best fit with the true error."""
+    breaks = np.array([0.0, 0.4, 1.0])
+    geom, error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-12)
+    kink = next(k for k in range(1, geom.NbKnots() + 1) if geom.Knot(k) == 0.4)
+    assert error <= 1e-12 and geom.Degree() == 7 and geom.Multiplicity(kink) == 7  # C0 at the kink only
+    assert all(geom.Multiplicity(k) == 1 for k in range(2, geom.NbKnots()) if k != kink)
+    s = np.r_[breaks, np.random.default_rng(0).uniform(0.0, 1.0, 2000)]
+    fitted = np.array([geom.Value(float(t)).Coord() for t in s])
+    assert np.max(np.abs(fitted[:3] - _kinked(breaks))) <= 4 * np.finfo(float).eps
+    assert np.max(np.linalg.norm(fitted - _kinked(s), axis=1)) <= 1.5 * error  # the error reported: measured 1.01x
+    loose, loose_error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-3)
+    assert loose.NbPoles() < geom.NbPoles() and 1e-12 < loose_error <= 1e-3  # one span per piece is enough for 1e-3
+    best, best_error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-300)
+    assert best.NbPoles() == 2 * (7 + 32) - 1 and 0 < best_error <= error  # 32 spans per piece, the best it has
+
+
+def test_pcurve_values_is_opencascade_s_value() -> None:
+    """Pcurves evaluated in numpy (clamped B-splines, lines) or point by point (other curves, periodic B-splines,
+    parameters off a B-spline's domain, where OpenCascade extends its end spans): OpenCascade's points to ~4 ulps."""
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Circle, Geom2d_Line, Geom2d_TrimmedCurve
+    from OCP.gp import gp_Ax2d, gp_Dir2d, gp_Pnt2d
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
+    from rbcad.occ.integrals import pcurve_values
+
+    rng = np.random.default_rng(3)
+    poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)
+    for i in range(1, 8):
+        poles.SetValue(i, gp_Pnt2d(*rng.uniform(-3.0, 3.0, 2)))
+        weights.SetValue(i, float(rng.uniform(0.3, 2.0)))
+    knots, mults = Array1OfReal(1, 3), Array1OfInteger(1, 3)
+    for i, (k, m) in enumerate(((0.0, 4), (0.7, 3), (2.0, 4)), start=1):
+        knots.SetValue(i, k)
+        mults.SetValue(i, m)
+    spline = Geom2d_BSplineCurve(poles, weights, knots, mults, 3, False)
+    line = Geom2d_Line(gp_Pnt2d(1.0, -2.0), gp_Dir2d(0.6, 0.8))
+    curves = {
+        "rational B-spline": (spline, np.linspace(0.0, 2.0, 101)),
+        "off its domain": (spline, np.linspace(-0.5, 2.5, 31)),
+        "trimmed B-spline": (Geom2d_TrimmedCurve(spline, 0.2, 1.5), np.linspace(0.2, 1.5, 31)),
+        "line": (line, np.linspace(-4.0, 4.0, 31)),
+        "circle": (Geom2d_Circle(gp_Ax2d(gp_Pnt2d(0, 0), gp_Dir2d(1, 0)), 2.0), np.linspace(0.0, 6.0, 31)),
+    }
+    eps = float(np.finfo(float).eps)
+    for name, (curve, ts) in curves.items():
+        expected = np.array([curve.Value(float(t)).Coord() for t in ts])
+        assert np.max(np.abs(pcurve_values(curve)(ts) - expected)) <= 8 * eps * max(1.0, float(np.abs(expected).max())), name

@@ -22,8 +22,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from rbcad.errors import KnotVectorError, ShapeError
-from rbcad.kernel.multipatch import Interface, MultiPatch
+from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError
+from rbcad.kernel.multipatch import Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
 
 EPS = float(np.finfo(float).eps)
@@ -58,6 +58,27 @@ def test_a_bezier_patch_as_a_bspline_surface_is_the_same_surface() -> None:
     spline = RationalBSplineSurface.from_bezier(bezier)
     assert spline.degrees == (1, 5) and spline.domain == ((0.0, 1.0), (0.0, 1.0))
     assert np.max(np.abs(spline(GRID, GRID) - bezier(GRID, GRID))) <= 8 * EPS * 2.0
+
+
+@given(st.data())
+def test_points_at_parameter_pairs_are_the_grid_s_diagonal(data: Any) -> None:
+    """``points_at`` (the pcurve fits' distance checks) gathers the (p+1)(q+1) rows that matter at each pair; the
+    grid evaluation uses dense bases: the same surface to a few ulps of its size (measured 4.7 on 400 random surfaces; bound 16)."""
+    surface = _random_surface(data)
+    t = np.r_[0.0, np.random.default_rng(data.draw(st.integers(0, 2**32 - 1))).uniform(0.0, 1.0, 60), 1.0]
+    u, v = t, t[::-1]
+    grid = surface(u, v)  # (len(u), len(v), 3)
+    diagonal = grid[np.arange(len(u)), np.arange(len(v))]
+    size = float(np.max(np.abs(diagonal)))
+    assert np.max(np.abs(surface.points_at(u, v) - diagonal)) <= 16 * EPS * size
+
+
+def test_points_at_rejects_pairs_of_unequal_length_and_parameters_off_the_domain() -> None:
+    surface = RationalBSplineSurface((1, 1), np.ones((2, 2, 4)), [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0])
+    with pytest.raises(ShapeError, match="u and v must have the same length, got 2 and 3"):
+        surface.points_at([0.1, 0.2], [0.1, 0.2, 0.3])
+    with pytest.raises(ParameterRangeError, match=r"v must lie in \[0.0, 1.0\]"):
+        surface.points_at([0.5], [1.5])
 
 
 @given(st.data())
@@ -103,6 +124,40 @@ def test_bspline_surface_bad_input_names_the_parameter(
         RationalBSplineSurface(degrees, rows, knots_u, knots_v)
 
 
+def test_side_points_sample_each_side_from_its_first_to_its_last_parameter() -> None:
+    """The bilinear patch S(u, v) = (u, v, u v) on [1, 3] x [-1, 2]: its sides at 3 samples, ends exact."""
+    rows = np.ones((2, 2, 4))
+    for i, u in enumerate((1.0, 3.0)):
+        for j, v in enumerate((-1.0, 2.0)):
+            rows[i, j, :3] = u, v, u * v
+    patch = RationalBSplineSurface((1, 1), rows, [1.0, 1.0, 3.0, 3.0], [-1.0, -1.0, 2.0, 2.0])
+    expected = {
+        1: [(1.0, v, v) for v in (-1.0, 0.5, 2.0)],
+        2: [(3.0, v, 3 * v) for v in (-1.0, 0.5, 2.0)],
+        3: [(u, -1.0, -u) for u in (1.0, 2.0, 3.0)],
+        4: [(u, 2.0, 2 * u) for u in (1.0, 2.0, 3.0)],
+    }
+    for side, points in expected.items():
+        np.testing.assert_allclose(side_points(patch, side, 3), points, rtol=0, atol=4 * EPS * 6)
+    with pytest.raises(ParameterRangeError, match="side must be"):
+        side_points(patch, 5, 3)
+    with pytest.raises(ParameterRangeError, match="samples must be"):
+        side_points(patch, 1, 1)
+    with pytest.raises(ShapeError, match="tensor must be a RationalBSplineSurface or RationalBSplineVolume, got str"):
+        side_points("patch", 1, 3)  # type: ignore[arg-type]
+
+
+def test_bspline_surface_of_what_is_no_b_spline_surface_is_an_rbcad_error() -> None:
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
+
+    from rbcad.occ.surfaces import bspline_surface
+
+    for geom in (Geom_Plane(gp_Ax3(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1), gp_Dir(1, 0, 0))), "surface", None):
+        with pytest.raises(ShapeError, match="geom must be an OpenCascade Geom_BSplineSurface, got"):
+            bspline_surface(geom)
+
+
 def test_interface_lines_follow_gismo_conventions() -> None:
     # east of 0 onto west of 1, same direction: normals continue (max -> min: 0), tangents keep their way (1)
     assert Interface(0, 2, 1, 1, True).gismo() == "0 2 1 1 0 1 0 1"
@@ -141,13 +196,6 @@ def solids() -> dict[str, Any]:
     return {name: unwrap(getattr(shape, "shape", shape)) for name, shape in _solids().items()}
 
 
-def _side_points(surface: RationalBSplineSurface, side: int, t: np.ndarray) -> np.ndarray:
-    (u0, u1), (v0, v1) = surface.domain
-    if side in (1, 2):
-        return surface(np.array([u0 if side == 1 else u1]), v0 + (v1 - v0) * t)[0]
-    return surface(u0 + (u1 - u0) * t, np.array([v0 if side == 3 else v1]))[:, 0]
-
-
 @pytest.mark.parametrize("name", sorted(COUNTS))
 def test_solid_faces_become_joined_patches(name: str, solids: dict[str, Any]) -> None:
     """Every side in exactly one of interfaces / boundaries / degenerate; joined sides coincide point by point in
@@ -163,14 +211,13 @@ def test_solid_faces_become_joined_patches(name: str, solids: dict[str, Any]) ->
     sides = [(j.patch, j.side) for j in mp.interfaces] + [(j.other, j.other_side) for j in mp.interfaces]
     sides += list(mp.boundaries) + list(mp.degenerate)
     assert sorted(sides) == [(k, s) for k in range(len(mp.surfaces)) for s in (1, 2, 3, 4)]
-    t = np.linspace(0.0, 1.0, 33)
     size = 4.0
     for join in mp.interfaces:
-        a = _side_points(mp.surfaces[join.patch], join.side, t)
-        b = _side_points(mp.surfaces[join.other], join.other_side, t if join.same_direction else t[::-1])
-        assert np.max(np.abs(a - b)) <= 1e-12 * size, join
+        a = side_points(mp.surfaces[join.patch], join.side, 33)
+        b = side_points(mp.surfaces[join.other], join.other_side, 33)
+        assert np.max(np.abs(a - (b if join.same_direction else b[::-1]))) <= 1e-12 * size, join
     for patch, side in mp.degenerate:
-        points = _side_points(mp.surfaces[patch], side, t)
+        points = side_points(mp.surfaces[patch], side, 33)
         assert np.max(np.abs(points - points[0])) <= 1e-12 * size
     for surface in mp.surfaces:
         (u0, u1), (v0, v1) = surface.domain

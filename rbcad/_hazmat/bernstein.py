@@ -155,10 +155,16 @@ def product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     out = np.zeros((n + m + 1, *tail), dtype=object if exact else float)
     if exact:
         out[...] = 0
+        for i in range(n + 1):
+            for j in range(m + 1):
+                coefficient = ratio(comb(n, i) * comb(m, j), comb(n + m, i + j), exact)
+                out[i + j] = out[i + j] + coefficient * (a[i] * b[j])
+        return out
+    # floats: all j at once for each i (the same products, added to each c_k in the same order of i: the same bits)
+    extra = (1,) * len(tail)
     for i in range(n + 1):
-        for j in range(m + 1):
-            coefficient = ratio(comb(n, i) * comb(m, j), comb(n + m, i + j), exact)
-            out[i + j] = out[i + j] + coefficient * (a[i] * b[j])
+        coefficients = np.array([comb(n, i) * comb(m, j) / comb(n + m, i + j) for j in range(m + 1)]).reshape(-1, *extra)
+        out[i : i + m + 1] = out[i : i + m + 1] + coefficients * (a[i] * b)
     return out
 
 

@@ -54,6 +54,21 @@ def optimal_speed_ratio(degree: int, sweep_degrees: int | None = None) -> float:
     raise ParameterRangeError(f"sweep_degrees must be a whole number of degrees in 1..359 (the stored grid), got {sweep_degrees!r}")
 
 
+#: The parameters at which :func:`arc` compares its candidates' speed ratios.
+_RATIO_GRID = np.linspace(0.0, 1.0, 2001)
+
+
+@functools.cache
+def _arc_table(even: int) -> tuple[np.ndarray, np.ndarray]:
+    """The stored arc optima of an even degree as arrays: sweeps (whole degrees) and their parameters, one row each."""
+    entries = _optimal_data()["arc"][str(even)]
+    grid = np.array([e["sweep_degrees"] for e in entries], dtype=float)
+    table = np.array([e["params"] for e in entries])
+    grid.setflags(write=False)
+    table.setflags(write=False)
+    return grid, table
+
+
 def _exact_params(params: list[float], exact: bool) -> list[Any]:
     return [Fraction(v) for v in params] if exact else list(params)
 
@@ -157,24 +172,21 @@ def arc(
     even = n - n % 2
     from rbcad.circles.composition import arc_polynomials, curve_from_polynomials, speed_profile
 
-    entries = _optimal_data()["arc"][str(even)]
-    grid = np.array([e["sweep_degrees"] for e in entries], dtype=float)
-    table = np.array([e["params"] for e in entries])
+    grid, table = _arc_table(even)
     sweep_deg = float(np.degrees(float(value)))
     candidates = [np.array([np.interp(sweep_deg, grid, table[:, j]) for j in range(table.shape[1])])]
     below = int(np.clip(np.searchsorted(grid, sweep_deg) - 1, 0, len(grid) - 1))
     candidates += [table[below], table[min(below + 1, len(grid) - 1)]]
     tan_quarter = m.sympy_tan(value / 4) if m.exact else float(np.tan(float(value) / 4))
-    ts = np.linspace(0.0, 1.0, 2001)
-
-    def ratio(params: np.ndarray) -> float:
-        nn, dd = arc_polynomials(even // 2, float(tan_quarter), list(params))
-        if np.min(dd) <= 0:
-            return float("inf")
-        speed = speed_profile(nn, dd, ts)
-        return float(speed.max() / speed.min()) if speed.min() > 0 else float("inf")
-
-    best = min(candidates, key=ratio)
+    # the candidates' speed ratios max |C'| / min |C'| on 2001 points, all three in one evaluation
+    polynomials = [arc_polynomials(even // 2, float(tan_quarter), list(params)) for params in candidates]
+    with np.errstate(divide="ignore", invalid="ignore"):  # a candidate with a weight <= 0 is out anyway
+        speed = speed_profile(np.stack([nn for nn, _ in polynomials], axis=1), np.stack([dd for _, dd in polynomials], axis=1), _RATIO_GRID)
+    ratios = [
+        float(speed[:, c].max() / speed[:, c].min()) if np.min(dd) > 0 and speed[:, c].min() > 0 else float("inf")
+        for c, (_, dd) in enumerate(polynomials)
+    ]
+    best = candidates[ratios.index(min(ratios))]  # the first of equal ratios, as min() takes
     nn, dd = arc_polynomials(even // 2, tan_quarter, _exact_params([float(v) for v in best], m.exact))
     curve = curve_from_polynomials(nn, dd, full=False)
     if m.exact:

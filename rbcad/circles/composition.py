@@ -118,17 +118,21 @@ def rows_from_polynomials(n: np.ndarray, d: np.ndarray, *, full: bool) -> np.nda
 
 
 def speed_profile(n: np.ndarray, d: np.ndarray, t: np.ndarray) -> np.ndarray:
-    r"""The speed :math:`|C'(t)| = 2|N'D - ND'| / (N^2 + D^2)` of the composed unit circle (float)."""
+    r"""The speed :math:`|C'(t)| = 2|N'D - ND'| / (N^2 + D^2)` of the composed unit circle (float).
+
+    ``n`` and ``d`` are Bernstein coefficients, shape ``(k+1,)`` (one curve: speeds ``(len(t),)``) or ``(k+1, c)``
+    (``c`` curves of the same degree at once, one basis evaluation: speeds ``(len(t), c)``).
+    """
     nf = np.asarray(n, dtype=float)
     df = np.asarray(d, dtype=float)
     basis = _bernstein.basis_matrix(nf.shape[0] - 1, t)
     nv, dv = basis @ nf, basis @ df
     k = nf.shape[0] - 1
     if k == 0:
-        return np.zeros_like(t)
+        return np.zeros_like(nv)
     dbasis = _bernstein.basis_matrix(k - 1, t)
-    dn = dbasis @ (k * np.diff(nf))
-    dd = dbasis @ (k * np.diff(df))
+    dn = dbasis @ (k * np.diff(nf, axis=0))
+    dd = dbasis @ (k * np.diff(df, axis=0))
     return 2 * np.abs(dn * dv - nv * dd) / (nv * nv + dv * dv)
 
 

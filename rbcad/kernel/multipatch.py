@@ -14,7 +14,8 @@ side  name    where
 A volume's sides 5 (front, :math:`w = w_{min}`) and 6 (back, :math:`w = w_{max}`) follow.  An :class:`Interface`
 joins a whole side of one patch to a whole side of another (or of the same patch: a seam); ``same_direction`` says
 whether the two sides' own parameters run the same way along it (for a volume's seam: every tangent direction).
-:func:`seams` finds the seams of one surface or volume patch (a cylinder's or torus's closing sides).  A side on no other
+:func:`seams` finds the seams of one surface or volume patch (a cylinder's or torus's closing sides);
+:func:`side_points` samples a side.  A side on no other
 patch is a *boundary*; a side that collapses to a point (a sphere's pole, a disc's centre) is *degenerate*.
 """
 
@@ -30,7 +31,7 @@ from rbcad.errors import ShapeError
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.kernel.volume import RationalBSplineVolume
 
-__all__ = ["Interface", "MultiPatch", "SIDE_NAMES", "seams"]
+__all__ = ["Interface", "MultiPatch", "SIDE_NAMES", "seams", "side_points"]
 
 #: G+Smo's side numbers and names.
 SIDE_NAMES = {1: "west", 2: "east", 3: "south", 4: "north", 5: "front", 6: "back"}
@@ -83,8 +84,26 @@ class MultiPatch:
     degenerate: tuple[tuple[int, int], ...]
 
 
-def _side_points(tensor: RationalBSplineSurface | RationalBSplineVolume, side: int, samples: int) -> np.ndarray:
-    """The side's points on a grid of ``samples`` per tangent direction (its own parameters increasing)."""
+def side_points(tensor: RationalBSplineSurface | RationalBSplineVolume, side: int, samples: int) -> np.ndarray:
+    """The points of a patch side on ``samples`` equally spaced parameters per tangent direction, each increasing.
+
+    Side ``s`` (1 .. 2 x dimension, :data:`SIDE_NAMES`) lies at the low (odd ``s``) or high (even) end of parameter
+    direction :math:`(s - 1) // 2`; the other directions are sampled from their domain's first to last value (the
+    ends exactly).  Shape ``(samples, 3)`` on a surface, ``(samples, samples, 3)`` on a volume.  ``samples = 2``: a
+    surface side's two end points.
+
+    Raises
+    ------
+    ShapeError
+        ``tensor`` is no B-spline surface or volume.
+    ParameterRangeError
+        ``side`` is not a side of it, or ``samples`` < 2.
+    """
+    if not isinstance(tensor, RationalBSplineSurface | RationalBSplineVolume):
+        raise ShapeError(f"tensor must be a RationalBSplineSurface or RationalBSplineVolume, got {type(tensor).__name__}")
+    dimension = len(tensor.degrees)
+    integer("side", side, 1, 2 * dimension)
+    integer("samples", samples, 2)
     axis, high = (side - 1) // 2, side % 2 == 0
     grids = [np.linspace(low, top, samples) for low, top in tensor.domain]
     grids[axis] = np.array([tensor.domain[axis][1 if high else 0]])
@@ -118,7 +137,7 @@ def seams(
     interfaces: list[Interface] = []
     boundaries: list[tuple[int, int]] = []
     for axis in range(dimension):
-        low, high = _side_points(tensor, 2 * axis + 1, 17), _side_points(tensor, 2 * axis + 2, 17)
+        low, high = side_points(tensor, 2 * axis + 1, 17), side_points(tensor, 2 * axis + 2, 17)
         if np.max(np.abs(low - high)) <= tolerance * size:
             interfaces.append(Interface(patch, 2 * axis + 1, patch, 2 * axis + 2, True, dimension))
         else:

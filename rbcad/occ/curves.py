@@ -130,7 +130,8 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None, representatio
 
 
 def bspline_rows(geom: Any) -> tuple[int, np.ndarray, np.ndarray, bool]:
-    """``(degree, homogeneous rows (w x, w y, w z, w), flat knots, periodic)`` of an OpenCascade ``Geom_BSplineCurve``.
+    """``(degree, homogeneous rows (w x, w y, w z, w), flat knots, periodic)`` of an OpenCascade ``Geom_BSplineCurve``
+    (of a ``Geom2d_BSplineCurve``, a pcurve: rows ``(w u, w v, w)``).
 
     The flat knots of a clamped curve repeat each knot by its multiplicity; of a periodic one, they are the first
     knot then every later one by its multiplicity (:meth:`RationalBSpline.periodic`'s convention).  Weights are read
@@ -140,16 +141,19 @@ def bspline_rows(geom: Any) -> tuple[int, np.ndarray, np.ndarray, bool]:
         degree = geom.Degree()
         count = geom.NbPoles()
         rational = geom.IsRational()
-        rows = np.empty((count, 4))
+        dimension = len(geom.Pole(1).Coord())
+        rows = np.empty((count, dimension + 1))
         for i in range(1, count + 1):
-            p = geom.Pole(i)
             w = geom.Weight(i) if rational else 1.0
-            rows[i - 1] = (p.X() * w, p.Y() * w, p.Z() * w, w)
+            rows[i - 1, :dimension] = geom.Pole(i).Coord()
+            rows[i - 1, dimension] = w
+        if rational:
+            rows[:, :dimension] *= rows[:, dimension : dimension + 1]
         knots = [geom.Knot(i) for i in range(1, geom.NbKnots() + 1)]
         mults = [geom.Multiplicity(i) for i in range(1, geom.NbKnots() + 1)]
         periodic = bool(geom.IsPeriodic())
     except AttributeError as exc:
-        raise ShapeError(f"geom must be an OpenCascade Geom_BSplineCurve, got {type(geom).__name__}") from exc
+        raise ShapeError(f"geom must be an OpenCascade Geom_BSplineCurve or Geom2d_BSplineCurve, got {type(geom).__name__}") from exc
     if periodic:
         return degree, rows, np.array([knots[0]] + [k for k, m in zip(knots[1:], mults[1:]) for _ in range(m)]), True
     return degree, rows, np.repeat(np.array(knots, dtype=float), mults), False

@@ -246,10 +246,39 @@ def smooth_pieces(
 
 
 def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
-    """``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points (for :func:`smooth_pieces`)."""
+    r"""``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points :math:`(u(t), v(t))` (for :func:`smooth_pieces`, and the
+    pcurve fits of :mod:`rbcad.occ.nurbs`).
+
+    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) is evaluated in numpy from its
+    homogeneous poles, :math:`\sum_i N_{i,p}(t) w_i P_i / \sum_i N_{i,p}(t) w_i` (NURBS Book A4.1, vectorised over
+    ``ts``), a line as :math:`P + t D`; other curves, a periodic B-spline, and parameters beyond a B-spline's
+    domain (where OpenCascade extends its end spans) point by point with ``Value``."""
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line, Geom2d_TrimmedCurve
+
+    from rbcad._hazmat.bspline import evaluate
+    from rbcad.occ.curves import bspline_rows
+
+    def one_by_one(ts: np.ndarray) -> np.ndarray:
+        return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if isinstance(basis, Geom2d_Line):
+        line = basis.Lin2d()
+        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+        return lambda ts: origin[None, :] + np.atleast_1d(np.asarray(ts, dtype=float))[:, None] * direction[None, :]
+    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
+        return one_by_one
+    degree, rows, flat, _ = bspline_rows(basis)
+    low, high = float(flat[degree]), float(flat[len(rows)])
 
     def values(ts: np.ndarray) -> np.ndarray:
-        return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
+        t = np.atleast_1d(np.asarray(ts, dtype=float))
+        if t.size and (t.min() < low or t.max() > high):
+            return one_by_one(t)
+        h = evaluate(degree, flat, rows, t)
+        return h[:, :2] / h[:, 2:3]
 
     return values
 

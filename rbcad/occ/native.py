@@ -82,6 +82,11 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
+from OCP.Adaptor3d import Adaptor3d_CurveOnSurface
+from OCP.BRep import BRep_Tool
+from OCP.BRepLib import BRepLib_ValidateEdge
+from OCP.Geom2dAdaptor import Geom2dAdaptor_Curve
+from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 
 from rbcad._validate import relative_tolerance
 from rbcad.analysis.recognize import classify_circle
@@ -637,12 +642,6 @@ def _pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
     """The largest distance between ``edge``'s 3-D curve and its pcurves on ``face`` (both of a seam), at the same
     parameters: ``samples`` evenly spaced, as ``BRepCheck`` samples (``BRepLib_ValidateEdge``, OpenCascade's own
     check, in C++: 7x faster than sampling from Python, the same distances to 1e-14 mm on featuretype.STEP)."""
-    from OCP.Adaptor3d import Adaptor3d_CurveOnSurface
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepLib import BRepLib_ValidateEdge
-    from OCP.Geom2dAdaptor import Geom2dAdaptor_Curve
-    from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
-
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if curve is None:
         return math.inf

@@ -40,16 +40,53 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
+from OCP.Bnd import Bnd_Box2d
+from OCP.BndLib import BndLib_Add2dCurve
+from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepTools import BRepTools
+from OCP.Geom import (
+    Geom_BezierCurve,
+    Geom_BezierSurface,
+    Geom_BSplineCurve,
+    Geom_BSplineSurface,
+    Geom_Circle,
+    Geom_ConicalSurface,
+    Geom_CylindricalSurface,
+    Geom_Ellipse,
+    Geom_Hyperbola,
+    Geom_Line,
+    Geom_OffsetSurface,
+    Geom_Parabola,
+    Geom_Plane,
+    Geom_RectangularTrimmedSurface,
+    Geom_SphericalSurface,
+    Geom_SurfaceOfLinearExtrusion,
+    Geom_SurfaceOfRevolution,
+    Geom_ToroidalSurface,
+    Geom_TrimmedCurve,
+)
+from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf
+from OCP.GeomConvert import GeomConvert
+from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.ShapeAnalysis import ShapeAnalysis_Surface
+from OCP.ShapeBuild import ShapeBuild_Edge
+from OCP.ShapeCustom import ShapeCustom
+from OCP.ShapeFix import ShapeFix_Edge, ShapeFix_ShapeTolerance
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopLoc import TopLoc_Location
 
 from rbcad._validate import integer
 from rbcad.circles.angular import angle_arc
 from rbcad.circles.any_degree import MAX_DEGREE
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
+from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ._compat import (
     Array1OfInteger,
     Array1OfPnt2d,
@@ -203,10 +240,10 @@ def _knot_arrays(flat: np.ndarray) -> tuple[Any, Any]:
 
 
 def _curve_geom(rows: np.ndarray, flat: np.ndarray, degree: int) -> Any:
-    """A clamped ``Geom_BSplineCurve`` (rows ``(w x, w y, w z, w)``) or ``Geom2d_BSplineCurve`` (rows ``(w u, w v, w)``)."""
-    from OCP.Geom import Geom_BSplineCurve
-    from OCP.Geom2d import Geom2d_BSplineCurve
-    from OCP.gp import gp_Pnt, gp_Pnt2d
+    """A clamped ``Geom_BSplineCurve`` (rows ``(w x, w y, w z, w)``) or ``Geom2d_BSplineCurve`` (rows ``(w u, w v, w)``).
+
+    Poles go to OpenCascade as Python floats (2x faster than numpy scalars); equal weights are not passed at all
+    (OpenCascade makes a curve with equal weights non-rational either way)."""
 
     from rbcad.occ._compat import Array1OfPnt
 
@@ -214,38 +251,44 @@ def _curve_geom(rows: np.ndarray, flat: np.ndarray, degree: int) -> Any:
     w = rows[:, -1]
     if np.any(w <= 0):
         raise OpenCascadeError(f"a converted curve has a weight <= 0 ({w.min():.3g}); this is a bug")
-    points = rows[:, :-1] / w[:, None]
-    weights = Array1OfReal(1, len(rows))
+    points = (rows[:, :-1] / w[:, None]).tolist()
+    knots = _knot_arrays(flat)
+    weights = None
+    if np.any(w != w[0]):
+        weights = Array1OfReal(1, len(rows))
+        for i, weight in enumerate(w.tolist(), start=1):
+            weights.SetValue(i, weight)
     if rows.shape[1] == 4:
         poles = Array1OfPnt(1, len(rows))
-        for i, (p, weight) in enumerate(zip(points, w), start=1):
-            poles.SetValue(i, gp_Pnt(*map(float, p)))
-            weights.SetValue(i, float(weight))
-        return Geom_BSplineCurve(poles, weights, *_knot_arrays(flat), degree, False)
+        for i, (x, y, z) in enumerate(points, start=1):
+            poles.SetValue(i, gp_Pnt(x, y, z))
+        return Geom_BSplineCurve(poles, *knots, degree) if weights is None else Geom_BSplineCurve(poles, weights, *knots, degree, False)
     poles2 = Array1OfPnt2d(1, len(rows))
-    for i, (p, weight) in enumerate(zip(points, w), start=1):
-        poles2.SetValue(i, gp_Pnt2d(*map(float, p)))
-        weights.SetValue(i, float(weight))
-    return Geom2d_BSplineCurve(poles2, weights, *_knot_arrays(flat), degree, False)
+    for i, (u, v) in enumerate(points, start=1):
+        poles2.SetValue(i, gp_Pnt2d(u, v))
+    return Geom2d_BSplineCurve(poles2, *knots, degree) if weights is None else Geom2d_BSplineCurve(poles2, weights, *knots, degree, False)
 
 
 def _surface_geom(net: np.ndarray, uflat: np.ndarray, vflat: np.ndarray, pu: int, pv: int) -> Any:
-    """A clamped ``Geom_BSplineSurface`` of the homogeneous net ``net[i_u, i_v] = (w x, w y, w z, w)``."""
-    from OCP.Geom import Geom_BSplineSurface
-    from OCP.gp import gp_Pnt
+    """A clamped ``Geom_BSplineSurface`` of the homogeneous net ``net[i_u, i_v] = (w x, w y, w z, w)`` (poles as
+    Python floats, equal weights not passed: as :func:`_curve_geom`)."""
 
     w = net[..., 3]
     if np.any(w <= 0):
         raise OpenCascadeError(f"a converted surface has a weight <= 0 ({w.min():.3g}); this is a bug")
-    points = net[..., :3] / w[..., None]
     nu, nv = w.shape
-    poles, weights = Array2OfPnt(1, nu, 1, nv), Array2OfReal(1, nu, 1, nv)
-    for i in range(nu):
-        for j in range(nv):
-            poles.SetValue(i + 1, j + 1, gp_Pnt(*map(float, points[i, j])))
-            weights.SetValue(i + 1, j + 1, float(w[i, j]))
+    poles = Array2OfPnt(1, nu, 1, nv)
+    for i, point_row in enumerate((net[..., :3] / w[..., None]).tolist(), start=1):
+        for j, (x, y, z) in enumerate(point_row, start=1):
+            poles.SetValue(i, j, gp_Pnt(x, y, z))
     uk, um = _knot_arrays(uflat)
     vk, vm = _knot_arrays(vflat)
+    if np.all(w == w.flat[0]):
+        return Geom_BSplineSurface(poles, uk, vk, um, vm, pu, pv, False, False)
+    weights = Array2OfReal(1, nu, 1, nv)
+    for i, weight_row in enumerate(w.tolist(), start=1):
+        for j, weight in enumerate(weight_row, start=1):
+            weights.SetValue(i, j, weight)
     return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, pu, pv, False, False)
 
 
@@ -266,13 +309,44 @@ def _clamped_line(first: float, last: float, degree: int) -> tuple[np.ndarray, n
     return np.linspace(first, last, degree + 1), np.repeat(np.array([first, last], dtype=float), degree + 1)
 
 
+#: Sweeps are rounded to multiples of 1/_SWEEP_GRID = 2**-46 rad (1.4e-14) before an arc is built, so that the
+#: sweeps of a model's arcs that differ only by the rounding of the file's angles share one (base_interface_AP214.STEP:
+#: 0.3597559910349559 and ...575, pi and pi - 1 ulp; 8 arcs for 5); the arc's end moves along its circle by at most
+#: 7e-15 rad (7e-13 mm on a radius of 100 mm), less than the file's own angles are known to.
+_SWEEP_GRID = float(2**46)
+
+
+@lru_cache(maxsize=1024)
+def _unit_arc(sweep: float, degree: int) -> RationalBSpline:
+    """:func:`_arc` from angle 0 to ``sweep``: built once per sweep and degree (most of the cost of an arc is the
+    choice of its optimal parametrization, :func:`rbcad.circles.arc`, which depends on the sweep alone)."""
+    return measurable(angle_arc(0.0, sweep, degree))
+
+
 @lru_cache(maxsize=4096)
 def _arc(first: float, last: float, degree: int) -> RationalBSpline:
-    """The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``).
+    r"""The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``).
 
-    Cached: a model's circles and surfaces of revolution mostly share a few angular ranges (whole turns, quarter
-    turns), and the arc is read, never changed."""
-    return measurable(angle_arc(first, last, degree))
+    :func:`_unit_arc` of the sweep ``last - first``, turned by ``first`` (rows :math:`(c\,wx - s\,wy,\ s\,wx + c\,wy,\ w)`)
+    with its knots moved by ``first`` and its ends set to ``first`` and ``last`` exactly: what
+    ``measurable(angle_arc(first, last, degree))`` gives, to rounding (``tests/test_nurbs.py``), in half its time on
+    base_interface_AP214.STEP (13 ranges, 5 sweeps: 7.8 ms instead of 14.5 at degree 8, measured).  Cached: a model's circles and surfaces of
+    revolution mostly share a few angular ranges (whole turns, quarter turns), and the arc is read, never changed."""
+    sweep = last - first
+    unit = _unit_arc(round(sweep * _SWEEP_GRID) / _SWEEP_GRID or sweep, degree)  # (a sweep below the grid as it is)
+    c, s = math.cos(first), math.sin(first)
+    rows = np.array(unit.float_homogeneous, dtype=float)
+    rows[:, 0], rows[:, 1] = c * rows[:, 0] - s * rows[:, 1], s * rows[:, 0] + c * rows[:, 1]
+    knots = np.asarray(unit.knots, dtype=float) + first
+    knots[: degree + 1], knots[-(degree + 1) :] = first, last
+    return RationalBSpline(unit.degree, rows, list(knots))
+
+
+def clear_caches() -> None:
+    """Forget every arc, angle table and fit matrix built so far (the benchmarks time cold runs, as in a fresh
+    ``rbcad convert`` process)."""
+    for cached in (_arc, _unit_arc, _angle_table, _piece_fit):
+        cached.cache_clear()
 
 
 # ---------------------------------------------------------------- curves
@@ -284,10 +358,10 @@ class _Curve:
     same_parameter: bool  # the new curve is the old one at the same parameter
     status: str  # "exact", "kept" (higher degree), "approximated"
     arc: RationalBSpline | None = None  # the angle_arc behind a circle or ellipse (its parameter map)
+    rows: tuple[np.ndarray, np.ndarray] | None = None  # (homogeneous rows, flat knots) of geom, when built from them
 
 
 def _unwrapped_curve(curve: Any) -> Any:
-    from OCP.Geom import Geom_TrimmedCurve
 
     while isinstance(curve, Geom_TrimmedCurve):
         curve = curve.BasisCurve()
@@ -323,7 +397,6 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
     :mod:`rbcad.occ.representation`.
     """
     copy = geom.Copy()
-    from OCP.Geom import Geom_BSplineSurface
 
     if isinstance(copy, Geom_BSplineSurface):
         if copy.UDegree() > degree or copy.VDegree() > degree:
@@ -347,19 +420,18 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
 
 def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve:
     """The B-spline of ``degree`` that replaces the 3-D ``curve`` on [first, last] (same frame)."""
-    from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Circle, Geom_Ellipse, Geom_Line, Geom_TrimmedCurve
-    from OCP.GeomConvert import GeomConvert
 
     basis = _unwrapped_curve(curve)
     if isinstance(basis, Geom_Line):
         ts, flat = _clamped_line(first, last, degree)
         points = np.array([basis.Value(float(t)).Coord() for t in ts])
-        return _Curve(_curve_geom(np.c_[points, np.ones(len(ts))], flat, degree), True, "exact")
+        rows = np.c_[points, np.ones(len(ts))]
+        return _Curve(_curve_geom(rows, flat, degree), True, "exact", rows=(rows, flat))
     if isinstance(basis, (Geom_Circle, Geom_Ellipse)):
         arc = _arc(first, last, degree)
         a, b = (basis.Radius(), basis.Radius()) if isinstance(basis, Geom_Circle) else (basis.MajorRadius(), basis.MinorRadius())
         rows, flat = _conic_rows(basis.Position(), a, b, arc)
-        return _Curve(_curve_geom(rows, flat, degree), False, "exact", arc)
+        return _Curve(_curve_geom(rows, flat, degree), False, "exact", arc, (rows, flat))
     if isinstance(basis, Geom_BSplineCurve):
         geom, status = _elevated(basis, degree)
         return _Curve(geom, True, status)
@@ -367,7 +439,6 @@ def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve
         geom, status = _elevated(GeomConvert.CurveToBSplineCurve_s(basis), degree)
         return _Curve(geom, True, status)
     # parabolas and hyperbolas (exact, another parameter), offset and other curves (approximated)
-    from OCP.Geom import Geom_Hyperbola, Geom_Parabola
 
     converted = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(basis, first, last))
     geom, status = _elevated(converted, degree)
@@ -398,6 +469,13 @@ class _Surface:
     u_arc: RationalBSpline | None = None  # the angle_arc of a direction whose parameter changed (its map)
     v_arc: RationalBSpline | None = None
 
+    @cached_property
+    def spline(self) -> RationalBSplineSurface:
+        """The new surface read back for numpy evaluation (the pcurve fits' distance checks), once per face."""
+        from rbcad.occ.surfaces import bspline_surface
+
+        return bspline_surface(self.geom)
+
     @property
     def invertible(self) -> bool:
         """Every direction is either the old parameter or an angle_arc's (so old (u, v) -> new (u, v) is known)."""
@@ -422,7 +500,6 @@ def _elementary_profile(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, RationalBSpline | None]:
     """The meridian of a cylinder, cone, sphere or torus: rows ``(radial a_j, axial b_j, w_j)``, flat knots, weights,
     and the arc of its parameter (None: a straight meridian keeps the old parameter)."""
-    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface
 
     if isinstance(surface, (Geom_CylindricalSurface, Geom_ConicalSurface)):
         vs, flat = _clamped_line(v0, v1, degree)
@@ -465,20 +542,6 @@ def _balanced(converted: _Surface) -> _Surface:
 
 def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], degree: int) -> _Surface:
     """The B-spline surface of ``degree`` x ``degree`` that replaces ``surface`` on its face's parameter rectangle."""
-    from OCP.Geom import (
-        Geom_BezierSurface,
-        Geom_BSplineSurface,
-        Geom_ConicalSurface,
-        Geom_CylindricalSurface,
-        Geom_OffsetSurface,
-        Geom_Plane,
-        Geom_RectangularTrimmedSurface,
-        Geom_SphericalSurface,
-        Geom_SurfaceOfLinearExtrusion,
-        Geom_SurfaceOfRevolution,
-        Geom_ToroidalSurface,
-    )
-    from OCP.GeomConvert import GeomConvert
 
     while isinstance(surface, Geom_RectangularTrimmedSurface):
         surface = surface.BasisSurface()
@@ -543,7 +606,6 @@ def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], de
 
 def _iso_line(pcurve: Any) -> tuple[float, float, int, float] | None:
     """``(u0, v0, direction 0 = along u / 1 = along v, sign)`` of a pcurve that is an isoline ``P0 + s (±1, 0)`` or ``(0, ±1)``."""
-    from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
 
     while isinstance(pcurve, Geom2d_TrimmedCurve):
         pcurve = pcurve.BasisCurve()
@@ -571,12 +633,6 @@ def _spans_the_face(line: tuple[float, float, int, float], first: float, last: f
 def _face_bounds(face: Any) -> tuple[float, float, float, float]:
     """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
     pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
-    from OCP.Bnd import Bnd_Box2d
-    from OCP.BndLib import BndLib_Add2dCurve
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepTools import BRepTools
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
-    from OCP.TopExp import TopExp_Explorer
 
     box = Bnd_Box2d()
     forward = topods_face(face.Oriented(TopAbs_FORWARD))
@@ -606,8 +662,11 @@ def _angular(bounds: tuple[float, float, float, float], u: bool, v: bool) -> tup
     return u0, u1, v0, v1
 
 
-def _isocurve(surface: Any, line: tuple[float, float, int, float], first: float, last: float) -> Any:
-    r"""The 3-D curve :math:`s \mapsto S(P_0 + s\,d)` of an isoline pcurve, as a B-spline in ``s`` (None if off the surface)."""
+def _isocurve(
+    surface: Any, line: tuple[float, float, int, float], first: float, last: float
+) -> tuple[Any, tuple[np.ndarray, np.ndarray]] | None:
+    r"""The 3-D curve :math:`s \mapsto S(P_0 + s\,d)` of an isoline pcurve, as a B-spline in ``s``, with its rows and flat
+    knots (None if off the surface)."""
     u_origin, v_origin, along, sign = line
     iso = surface.VIso(v_origin) if along == 0 else surface.UIso(u_origin)
     start = u_origin if along == 0 else v_origin
@@ -619,17 +678,17 @@ def _isocurve(surface: Any, line: tuple[float, float, int, float], first: float,
     slack = 1e-12 * max(1.0, abs(first), abs(last))
     if not (knots[0] <= first + slack and last - slack <= knots[-1]):
         return None
-    return _curve_geom(rows, knots, p)
+    return _curve_geom(rows, knots, p), (rows, knots)
 
 
-def _plane_pcurve(curve: Any, to_plane: Any, plane: Any) -> Any:
-    """The pcurve on ``plane`` of a 3-D B-spline curve lying on it: its poles projected (exact: the map is affine)."""
-    rows, flat, p = _curve_rows(curve)
+def _plane_pcurve(curve: Any, to_plane: Any, plane: Any, rows_and_knots: tuple[np.ndarray, np.ndarray] | None = None) -> Any:
+    """The pcurve on ``plane`` of a 3-D B-spline curve lying on it: its poles projected (exact: the map is affine).
+
+    ``rows_and_knots``: the curve's homogeneous rows and flat knots when they are at hand (read from it otherwise)."""
+    rows, flat, p = _curve_rows(curve) if rows_and_knots is None else (*rows_and_knots, curve.Degree())
     w = rows[:, 3]
     points = rows[:, :3] / w[:, None]
     if to_plane is not None:
-        from OCP.gp import gp_Pnt
-
         points = np.array([gp_Pnt(*map(float, q)).Transformed(to_plane).Coord() for q in points])
     pos = plane.Position()
     o, x, y = (np.array(v.Coord()) for v in (pos.Location(), pos.XDirection(), pos.YDirection()))
@@ -642,55 +701,60 @@ def _transformation(location: Any) -> Any:
     return None if location.IsIdentity() else location.Transformation()
 
 
+@lru_cache(maxsize=4096)
+def _angle_table(arc: RationalBSpline) -> tuple[np.ndarray, np.ndarray]:
+    """``(x, angle)`` of ``arc`` (an :func:`angle_arc`) at 64 points per span, the angle unwrapped from ``a`` itself
+    (cached with the arcs of :func:`_arc`, which are shared and never changed)."""
+    a, b = (float(v) for v in arc.domain)
+    grid = np.linspace(a, b, 64 * max(1, len(arc.bezier_intervals())) + 1)
+    table = _points_2d(arc, grid)
+    turned = a + np.unwrap(np.arctan2(table[:, 1], table[:, 0]) - a)
+    return grid, turned - (turned[0] - a)
+
+
 def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
     r"""The parameters :math:`x` of ``arc`` (an :func:`angle_arc` on :math:`[a, b]`) at which it reaches ``angle``.
 
     The arc's angle increases with :math:`x` from :math:`a` to :math:`b`.  A first guess interpolates a table of
-    the angle at 64 points per span; Newton's steps :math:`x \leftarrow x - \delta/\theta'(x)` follow, with
-    :math:`\delta = \operatorname{atan2}(T \times P, T \cdot P)` the signed angle from the target direction
-    :math:`T` to the point :math:`P = A(x)` (no wrap at :math:`\pm\pi`) and
-    :math:`\theta' = (P \times P')/|P|^2`, until a step is within 4 ulps of :math:`b - a` (quadratic convergence:
-    3 to 5 steps instead of the 60 of bisection).
+    the angle at 64 points per span (:func:`_angle_table`); Newton's steps :math:`x \leftarrow x - \delta/\theta'(x)`
+    follow, with :math:`\delta = \operatorname{atan2}(T \times P, T \cdot P)` the signed angle from the target
+    direction :math:`T` to the point :math:`P = A(x)` (no wrap at :math:`\pm\pi`) and
+    :math:`\theta' = (P \times P')/|P|^2`.  Newton's error after a step :math:`s` is about :math:`c\,s^2/(b - a)`
+    with :math:`c \approx 1.5` (measured on whole turns, degrees 2 to 12: steps 1.6e-5 then 6e-11 at degree 3), so
+    the iteration ends after a step below :math:`10^{-9}(b - a)`: the error left is below 2e-18 of the range
+    (1 or 2 steps from the table's guess at degrees 2 to 12, measured; 60 for bisection).
     """
     a, b = (float(v) for v in arc.domain)
     target = np.clip(np.asarray(angle, dtype=float), a, b)
-    spans = max(1, len(arc.bezier_intervals()))
-    grid = np.linspace(a, b, 64 * spans + 1)
-    table = _points_2d(arc, grid)
-    turned = a + np.unwrap(np.arctan2(table[:, 1], table[:, 0]) - a)
-    turned -= turned[0] - a  # the table's first angle is a itself
+    grid, turned = _angle_table(arc)
     x = np.interp(target, turned, grid)
     tx, ty = np.cos(target), np.sin(target)
     rows = np.asarray(arc.float_homogeneous, dtype=float)
     knots = np.asarray(arc.knots, dtype=float)
-    from rbcad.occ.integrals import _dense, _local_bases
+    from rbcad.occ.integrals import _local_bases
 
+    offsets = np.arange(arc.degree + 1)
     for _ in range(12):
-        basis, slope = _dense(_local_bases(arc.degree, knots, x), len(rows))
-        h, dh = basis @ rows, slope @ rows
+        basis, slope, start = _local_bases(arc.degree, knots, x)
+        local = rows[start[:, None] + offsets]  # the degree + 1 rows that matter at each x
+        h, dh = np.einsum("kj,kjc->kc", basis, local), np.einsum("kj,kjc->kc", slope, local)
         point = h[:, :2] / h[:, 2:3]
         velocity = (dh[:, :2] - point * dh[:, 2:3]) / h[:, 2:3]
         delta = np.arctan2(tx * point[:, 1] - ty * point[:, 0], tx * point[:, 0] + ty * point[:, 1])
         rate = (point[:, 0] * velocity[:, 1] - point[:, 1] * velocity[:, 0]) / np.sum(point * point, axis=1)
         step = delta / rate
         x = np.clip(x - step, a, b)
-        if float(np.max(np.abs(step), initial=0.0)) <= 4 * np.finfo(float).eps * (b - a):
+        if float(np.max(np.abs(step), initial=0.0)) <= 1e-9 * (b - a):
             break
     return x
 
 
-def _basis(degree: int, knots: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """The B-spline basis functions of ``degree`` on the clamped ``knots`` at ``s``: a (len(s), n) matrix."""
-    from rbcad.occ.integrals import _dense, _local_bases
-
-    return _dense(_local_bases(degree, np.asarray(knots, dtype=float), s), len(knots) - degree - 1)[0]
-
-
 def _points_2d(spline: RationalBSpline, x: np.ndarray) -> np.ndarray:
     """A 2-D rational spline at ``x`` (vectorised Cox–de Boor on its homogeneous rows): (len(x), 2)."""
+    from rbcad._hazmat.bspline import evaluate
+
     rows = np.asarray(spline.float_homogeneous, dtype=float)
-    basis = _basis(spline.degree, np.asarray(spline.knots, dtype=float), np.asarray(x, dtype=float))
-    h = basis @ rows
+    h = evaluate(spline.degree, np.asarray(spline.knots, dtype=float), rows, np.asarray(x, dtype=float))
     return h[:, :2] / h[:, 2:3]
 
 
@@ -738,10 +802,6 @@ def _fitted_pcurve(
     fitted pcurve runs within ``allowed`` (on the new surface, in 3-D) of the mapped one.  The fit error is that distance; the pcurve's distance to the 3-D curve also
     holds the file's own gap between its edges and faces.
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.gp import gp_Pnt2d
-    from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-    from OCP.TopLoc import TopLoc_Location
 
     location = TopLoc_Location()
     curve = BRep_Tool.Curve_s(use.edge, location, 0.0, 0.0)
@@ -749,7 +809,7 @@ def _fitted_pcurve(
         return None
     first, last = BRep_Tool.Range_s(use.edge)
     move = _transformation(old_location.Inverted().Multiplied(location))
-    from rbcad.occ.integrals import pcurve_knots, smooth_pieces
+    from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
 
     _, flat, _ = _curve_rows(curve)
     # the mapped boundary is smooth between the 3-D curve's knots, the old pcurve's (at their new parameters), and the
@@ -757,6 +817,7 @@ def _fitted_pcurve(
     u_lines = np.unique(np.asarray(converted.u_arc.knots, dtype=float)) if converted.u_arc is not None else np.array([])
     v_lines = np.unique(np.asarray(converted.v_arc.knots, dtype=float)) if converted.v_arc is not None else np.array([])
     inner = list(flat[(flat > first) & (flat < last)])
+    old_pcurve = pcurve_values(use.first_pcurve)
     if old_parameter is not None:
         mapped = old_parameter
         ts = np.linspace(first, last, 257)
@@ -771,7 +832,7 @@ def _fitted_pcurve(
             order = np.argsort(merged, kind="stable")
             old = np.empty_like(merged)
             old[order] = mapped(merged[order])
-            return np.array([use.first_pcurve.Value(float(x)).Coord() for x in old[len(steps) :]], dtype=float).reshape(-1, 2)
+            return old_pcurve(old[len(steps) :])
 
         old_knots = pcurve_knots(use.first_pcurve, float(olds.min()), float(olds.max()))
         knot_params = [
@@ -785,12 +846,10 @@ def _fitted_pcurve(
 
     def target(s_all: np.ndarray) -> np.ndarray:
         """The mapped old boundary at ``s_all`` (increasing, from ``first``), in the new surface's parameters."""
-        old_uv = np.empty((len(s_all), 2))
         if old_parameter is not None:  # the old pcurve is the face's boundary, whatever the file's 3-D curve's gap
-            for k, t in enumerate(old_parameter(s_all)):
-                value = use.first_pcurve.Value(float(t))
-                old_uv[k] = value.X(), value.Y()
+            old_uv = old_pcurve(old_parameter(s_all))
         else:
+            old_uv = np.empty((len(s_all), 2))
             previous = use.first_pcurve.Value(float(first))
             for k, t in enumerate(s_all):
                 point = curve.Value(float(t))
@@ -809,7 +868,7 @@ def _fitted_pcurve(
             new_uv[:, 1] = _arc_parameter(converted.v_arc, old_uv[:, 1])
         return new_uv
 
-    return fit_pcurve(target, first, last, breaks, converted.geom, allowed)
+    return fit_pcurve(target, first, last, breaks, converted.spline, allowed)
 
 
 def clean_breaks(first: float, last: float, values: Any) -> np.ndarray:
@@ -821,48 +880,95 @@ def clean_breaks(first: float, last: float, values: Any) -> np.ndarray:
     return np.array([t for k, t in enumerate(kept) if k == 0 or t - kept[k - 1] > gap] + [last])
 
 
+@lru_cache(maxsize=8)
+def _piece_fit(parts: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    r"""The fit of one piece, on :math:`[0, 1]` cut into ``parts`` equal spans (the same for every piece: cached).
+
+    The spline has degree :math:`q` = :data:`_FIT_DEGREE`, simple knots at the cuts, :math:`n = q + \text{parts}`
+    poles.  Its end poles are the target's end points (so consecutive pieces meet exactly, C0); the inner ones are
+    the least-squares fit at 16 Chebyshev points per span: :math:`P_{inner} = A^+ (y - a_0 y_0 - a_1 y_1)` with
+    :math:`A` the inner columns of the collocation matrix, :math:`a_0, a_1` its end columns (a collocation matrix at
+    Chebyshev points: well conditioned, cond(A) = 36 to 62 for 1 to 32 spans, measured).
+
+    Returns the check positions (the Chebyshev points and the spans' midpoints, increasing in (0, 1)), which of
+    them are fit points, :math:`A^+`, the end columns :math:`(a_0, a_1)` at the fit points, and the spline's basis
+    at the check positions.
+    """
+    from rbcad._hazmat.bspline import dense_basis
+
+    q = _FIT_DEGREE
+    count = q + parts
+    knots = np.r_[np.zeros(q + 1), np.arange(1, parts) / parts, np.ones(q + 1)]
+    chebyshev = 0.5 - 0.5 * np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))  # on (0, 1), increasing
+    low = np.arange(parts) / parts
+    fit = (low[:, None] + chebyshev[None, :] / parts).ravel()
+    check = np.sort(np.r_[fit, (np.arange(parts) + 0.5) / parts])
+    is_fit = np.isin(check, fit)
+    matrix = dense_basis(q, knots, count, check[is_fit])
+    return check, is_fit, np.linalg.pinv(matrix[:, 1:-1]), matrix[:, [0, -1]], dense_basis(q, knots, count, check)
+
+
+def _surface_points(surface: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``uv (N, 2) -> points (N, 3)`` of a ``Geom_Surface`` or a :class:`RationalBSplineSurface`: a B-spline in numpy
+    (:meth:`RationalBSplineSurface.points_at`; parameters clipped to its domain, where OpenCascade would extend the
+    end spans instead), any other surface point by point with ``Value``."""
+
+    from rbcad.kernel.surface import RationalBSplineSurface
+    from rbcad.occ.surfaces import bspline_surface
+
+    if isinstance(surface, Geom_BSplineSurface):
+        surface = bspline_surface(surface)
+    if isinstance(surface, RationalBSplineSurface):
+        spline = surface
+        (u0, u1), (v0, v1) = spline.domain
+        return lambda uv: spline.points_at(np.clip(uv[:, 0], u0, u1), np.clip(uv[:, 1], v0, v1))
+    return lambda uv: np.array([surface.Value(float(u), float(v)).Coord() for u, v in uv], dtype=float).reshape(-1, 3)
+
+
 def fit_pcurve(
     target: Callable[[np.ndarray], np.ndarray], first: float, last: float, breaks: np.ndarray, surface: Any, allowed: float
 ) -> tuple[Any, float]:
     r"""A ``Geom2d_BSplineCurve`` on ``[first, last]`` fitted to the parameter curve ``target(s) -> (N, 2)``.
 
-    Least squares with a spline of degree 7, only C0 at the interior ``breaks`` (where the target may have a kink),
-    each piece cut into 1, 2, 4, ..., 32 spans, sampled at Chebyshev points (16 per span), until it runs within
-    ``allowed`` of the target on ``surface`` (the 3-D distance between ``S(fit(s))`` and ``S(target(s))``, also at
-    the spans' midpoints).  Returns the best fit and that distance.
+    A spline of degree 7, only C0 at the interior ``breaks`` (where the target may have a kink): each piece between
+    them is cut into 1, 2, 4, ..., 32 equal spans and fitted on its own (:func:`_piece_fit`: through the target's
+    end points, least squares at 16 Chebyshev points per span), until it runs within ``allowed`` of the target on
+    ``surface`` (a ``Geom_Surface`` or :class:`~rbcad.kernel.surface.RationalBSplineSurface`: the 3-D distance
+    between :math:`S(\text{fit}(s))` and :math:`S(\text{target}(s))` at the fit points and the spans' midpoints).
+    ``target`` is called with increasing parameters from ``first``.  Returns the best fit and that distance.
     """
     q = _FIT_DEGREE
-    nodes = np.cos(np.pi * (np.arange(2 * (q + 1)) + 0.5) / (2 * (q + 1)))[::-1]  # Chebyshev on [-1, 1]
-    best: tuple[Any, float] | None = None
-    joints = breaks[1:-1]
+    points = _surface_points(surface)
+    starts, lengths = breaks[:-1], np.diff(breaks)
+    best: tuple[np.ndarray, int, float] | None = None
     for parts in (1, 2, 4, 8, 16, 32):
-        edges_ = np.unique(np.concatenate([np.linspace(a, b, parts + 1) for a, b in zip(breaks[:-1], breaks[1:])]))
-        fit_s = np.concatenate([0.5 * (a + b) + 0.5 * (b - a) * nodes for a, b in zip(edges_[:-1], edges_[1:])])
-        s_all = np.unique(np.r_[first, fit_s, 0.5 * (edges_[:-1] + edges_[1:]), last])
-        wanted = target(s_all)
-        interior = np.sort(np.r_[edges_[1:-1], np.repeat(joints, q - 1)])
-        knots = np.r_[[first] * (q + 1), interior, [last] * (q + 1)]
-        matrix = _basis(q, knots, s_all)  # a B-spline collocation matrix at Chebyshev points: well conditioned
-        coefficients = np.linalg.solve(matrix.T @ matrix, matrix.T @ wanted)
-        geom = _curve_geom(np.c_[coefficients, np.ones(len(coefficients))], knots, q)
-        worst = 0.0  # how far the fitted boundary runs from the target one, on the surface
-        for t, (u, v) in zip(s_all, wanted):
-            uv = geom.Value(float(t))
-            worst = max(worst, float(surface.Value(uv.X(), uv.Y()).Distance(surface.Value(float(u), float(v)))))
-        if best is None or worst < best[1]:
-            best = (geom, worst)
+        check, is_fit, inverse, ends, basis = _piece_fit(parts)
+        at = starts[:, None] + lengths[:, None] * check[None, :]  # (pieces, checks)
+        s_all = np.r_[np.c_[starts, at].ravel(), last]  # increasing: each piece's start, its checks; the last end
+        wanted = np.asarray(target(s_all), dtype=float).reshape(len(s_all), 2)
+        corners = wanted[:: len(check) + 1]  # the pieces' ends: (pieces + 1, 2)
+        inside = np.delete(wanted[:-1], np.s_[:: len(check) + 1], axis=0).reshape(len(starts), len(check), 2)
+        end_values = np.stack([corners[:-1], corners[1:]], axis=1)  # (pieces, 2, 2)
+        residual = inside[:, is_fit] - np.einsum("fe,pec->pfc", ends, end_values)
+        poles = np.concatenate([corners[:-1, None], np.einsum("if,pfc->pic", inverse, residual), corners[1:, None]], axis=1)
+        fitted = np.einsum("ki,pic->pkc", basis, poles)
+        distance = np.linalg.norm(points(fitted.reshape(-1, 2)) - points(inside.reshape(-1, 2)), axis=1)
+        worst = float(np.max(distance, initial=0.0))
+        if best is None or worst < best[2]:
+            best = (poles, parts, worst)
         if worst <= allowed:
             break
     assert best is not None
-    return best
+    poles, best_parts, worst = best
+    rows = np.concatenate([poles[0]] + [piece[1:] for piece in poles[1:]])  # a shared pole at each break
+    cuts = (starts[:, None] + lengths[:, None] * (np.arange(1, best_parts) / best_parts)[None, :]).ravel()
+    interior = np.sort(np.r_[cuts, np.repeat(breaks[1:-1], q)])
+    knots = np.r_[[first] * (q + 1), interior, [last] * (q + 1)]
+    return _curve_geom(np.c_[rows, np.ones(len(rows))], knots, q), worst
 
 
 def _raise_tolerance(edge: Any, tolerance: float) -> None:
     """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance``."""
-    from OCP.BRep import BRep_Tool
-    from OCP.ShapeFix import ShapeFix_ShapeTolerance
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
-    from OCP.TopExp import TopExp_Explorer
 
     from rbcad.occ._compat import topods_vertex
 
@@ -881,7 +987,6 @@ def _raise_tolerance(edge: Any, tolerance: float) -> None:
 
 def _curve_distance(old: Any, new: Any, first: float, last: float) -> float:
     """The largest sampled distance between two curves over [first, last], both ways (projections)."""
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
 
     worst = 0.0
     for t in np.linspace(first, last, _PCURVE_SAMPLES):
@@ -895,7 +1000,6 @@ def _curve_distance(old: Any, new: Any, first: float, last: float) -> float:
 
 def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, float], same_parameter: bool) -> float:
     """The largest sampled distance between two surfaces on the rectangle ``bounds``, both ways."""
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 
     u0, u1, v0, v1 = bounds
     worst = 0.0
@@ -924,6 +1028,7 @@ class _NewCurve:
     same_parameter: bool
     status: str
     arc: RationalBSpline | None = None  # a converted circle's or ellipse's unit arc: its parameter map
+    rows: tuple[np.ndarray, np.ndarray] | None = None  # (homogeneous rows, flat knots) of geom, when known
 
 
 @dataclass
@@ -983,15 +1088,6 @@ def to_nurbs(
         OpenCascade refused to copy or update the shape.
     """
     import time
-
-    from OCP.BRep import BRep_Builder, BRep_Tool
-    from OCP.BRepTools import BRepTools
-    from OCP.ShapeBuild import ShapeBuild_Edge
-    from OCP.ShapeCustom import ShapeCustom
-    from OCP.ShapeFix import ShapeFix_Edge
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopLoc import TopLoc_Location
 
     from rbcad.occ.measure import box_size
 
@@ -1067,20 +1163,27 @@ def to_nurbs(
                 if not _spans_the_face(line, first, last, old_surfaces[use.face][2]):
                     continue  # the new surface's parameter map fixes only the ends of the face's range: inside it, the
                     # isocurve would start and end elsewhere on the circle than the old edge (its pcurve is fitted)
-                iso = _isocurve(converted.geom, line, first, last)
-                if iso is None:
+                found = _isocurve(converted.geom, line, first, last)
+                if found is None:
                     continue
+                iso, iso_rows = found
                 use_location = TopLoc_Location()
                 BRep_Tool.Curve_s(use.edge, use_location, 0.0, 0.0)
                 move = _transformation(use_location.Inverted().Multiplied(old_surfaces[use.face][1]))
                 if move is not None:
                     iso.Transform(move)
-                made = _NewCurve(use.edge, use_location, iso, False, "exact")
+                made = _NewCurve(use.edge, use_location, iso, False, "exact", rows=iso_rows if move is None else None)
                 break
             if made is None:
                 converted_curve = _convert_curve(curve, first, last, p)
                 made = _NewCurve(
-                    edge, location, converted_curve.geom, converted_curve.same_parameter, converted_curve.status, converted_curve.arc
+                    edge,
+                    location,
+                    converted_curve.geom,
+                    converted_curve.same_parameter,
+                    converted_curve.status,
+                    converted_curve.arc,
+                    converted_curve.rows,
                 )
             new_curves[i] = made
             if progress is not None:
@@ -1116,11 +1219,11 @@ def to_nurbs(
                     curve_location = TopLoc_Location()
                     curve = BRep_Tool.Curve_s(use.edge, curve_location, 0.0, 0.0)
                     to_plane = _transformation(old_surfaces[use.face][1].Inverted().Multiplied(curve_location))
-                    from OCP.Geom import Geom_BSplineCurve
 
                     if not isinstance(curve, Geom_BSplineCurve):  # a kept curve of another kind: cannot happen (all are B-splines)
                         raise OpenCascadeError(f"edge {i} has no B-spline curve after conversion ({type(curve).__name__})")
-                    builder.UpdateEdge(use.edge, _plane_pcurve(curve, to_plane, converted.planar), face, tolerance)
+                    known = new_curves[i].rows if i in new_curves and new_curves[i].status != "kept" else None
+                    builder.UpdateEdge(use.edge, _plane_pcurve(curve, to_plane, converted.planar, known), face, tolerance)
                     continue
                 if use.first_pcurve is not None:  # the old pcurve, keyed to the new surface: kept if it still fits
                     if use.seam:

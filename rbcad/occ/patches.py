@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import ShapeError
-from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch
+from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.shapes import distinct, unwrap
 from rbcad.occ.surfaces import bspline_surface
@@ -51,14 +51,6 @@ def _side(uv: np.ndarray, box: tuple[float, float, float, float], face: int) -> 
         f"face {face} is trimmed: an edge's pcurve runs inside its surface's domain, not along a side "
         "(a multi-patch holds untrimmed faces only)"
     )
-
-
-def _ends(surface: RationalBSplineSurface, side: int) -> np.ndarray:
-    """The side's two end points, its own parameter increasing: shape (2, 3)."""
-    (u0, u1), (v0, v1) = surface.domain
-    if side in (1, 2):
-        return surface(np.array([u0 if side == 1 else u1]), np.array([v0, v1]))[0]
-    return surface(np.array([u0, u1]), np.array([v0 if side == 3 else v1]))[:, 0]
 
 
 def multipatch(shape: Any) -> MultiPatch:
@@ -159,7 +151,7 @@ def _joined(
             if key not in degenerate:
                 boundaries.append(key)
         elif key < other:
-            ends, other_ends = _ends(surfaces[key[0]], key[1]), _ends(surfaces[other[0]], other[1])
+            ends, other_ends = side_points(surfaces[key[0]], key[1], 2), side_points(surfaces[other[0]], other[1], 2)
             same = np.linalg.norm(ends[0] - other_ends[0]) <= np.linalg.norm(ends[0] - other_ends[1])
             interfaces.append(Interface(key[0], key[1], other[0], other[1], bool(same)))
     return MultiPatch(tuple(surfaces), tuple(interfaces), tuple(boundaries), tuple(sorted(degenerate)))
