@@ -228,7 +228,6 @@ def _surface_kind(face: Any) -> str:
 
 def kind_counts(shape: Any) -> dict[str, int]:
     """Count of each kind of :data:`CURVE_KINDS` and :data:`SURFACE_KINDS` over the distinct edges (not degenerate) and faces."""
-    from OCP.BRep import BRep_Tool
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     shape = unwrap(shape)
@@ -321,7 +320,6 @@ def _intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> _Replace
     arcs (5.2e-6 of their radius off, within their 2.6e-5 mm tolerance) become the circles their plane and native
     cylinder meet in, so the faces close up exactly.
     """
-    from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Plane, Geom_SphericalSurface, Geom_ToroidalSurface
     from OCP.TopExp import TopExp
 
@@ -447,7 +445,6 @@ def _native_line(spline: Any, tol: float) -> _Replacement | None:
 
 
 def _curve_replacement(edge: Any, tol: float) -> _Replacement | None:
-    from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BSplineCurve
 
     from rbcad.occ.curves import spline_of_edge
@@ -503,7 +500,6 @@ def analytic_surface(surface: Any, allowed: float) -> Any:
 
 def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
-    from OCP.BRep import BRep_Tool
     from OCP.BRepTools import BRepTools
     from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface, Geom_SweptSurface
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
@@ -545,7 +541,6 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
 
 
 def _has_degenerate_edge(face: Any) -> bool:
-    from OCP.BRep import BRep_Tool
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer
 
@@ -566,7 +561,6 @@ def _is_singular(surface: Any) -> bool:
 
 def _pcurve_ends(face: Any) -> list[tuple[Any, Any, Any]]:
     """``(oriented edge, first point, last point)`` of every pcurve of ``face`` (both of a seam), in parameter order."""
-    from OCP.BRep import BRep_Tool
     from OCP.BRepAdaptor import BRepAdaptor_Curve2d
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer
@@ -587,7 +581,6 @@ def _pcurve_ends(face: Any) -> list[tuple[Any, Any, Any]]:
 def _degenerate_links(face: Any) -> list[tuple[Any, tuple[int, int], tuple[int, int]]]:
     """For each degenerate edge of ``face``: which pcurve end (index in :func:`_pcurve_ends`, 1 first / 2 last) its
     pcurve starts at and which it ends at, in the face's parameter plane as it is now."""
-    from OCP.BRep import BRep_Tool
 
     ends = _pcurve_ends(face)
     links = []
@@ -613,7 +606,6 @@ def _degenerate_pcurves(builder: Any, face: Any, links: list[tuple[Any, tuple[in
     """Give each degenerate edge of ``face`` (it has no 3-D curve to project) the straight pcurve between the same
     ends of its neighbours' pcurves as before (``links`` from :func:`_degenerate_links` on the old surface).
     False when a degenerate edge could not be linked."""
-    from OCP.BRep import BRep_Tool
     from OCP.Geom2d import Geom2d_Line
     from OCP.gp import gp_Dir2d, gp_Pnt2d
 
@@ -689,7 +681,6 @@ def _replaced(edge: Any, edge_index: Any, curve_new: dict[int, Any]) -> bool:
 
 def _old_boundary(face: Any, edge: Any) -> tuple[Any, Any, float, float] | None:
     """``(old pcurve, old surface in the face's frame, first, last)`` of an edge on a face, read before any change."""
-    from OCP.BRep import BRep_Tool
 
     pcurve = stored_pcurves(edge, face)[0]
     if pcurve is None:
@@ -710,7 +701,6 @@ def _fit_to_old_boundary(
     conversion's tolerance) from that boundary.  The fitted pcurve is kept only when it is within ``allowed`` of it: then the face's domain — and its area and volume — are the old ones, even where
     the file's 3-D curve is off the face (as1's near-circle arcs, the screw's B-spline edges).
     """
-    from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt2d
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
@@ -787,7 +777,6 @@ def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float |
     pcurve, so the same turn of a periodic surface is kept) are fitted by :func:`rbcad.occ.nurbs.fit_pcurve` when the
     projection strays more than ``allowed`` at 257 points.  Returns the new pcurve's distance, or None if kept.
     """
-    from OCP.BRep import BRep_Tool
     from OCP.Geom2d import Geom2d_Line
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 
@@ -836,7 +825,6 @@ def _order_seam_pcurves(builder: Any, face: Any) -> None:
     (read on the FORWARD face, §22), or the second set one period either way, and the first order that makes the
     face valid is kept.
     """
-    from OCP.BRep import BRep_Tool
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.gp import gp_Vec2d
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
