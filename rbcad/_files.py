@@ -68,14 +68,14 @@ import secrets
 import stat
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from rbcad.errors import RbcadError, WriteError
 
-__all__ = ["TEMPORARY_SUFFIX", "writable_target", "atomic_path", "atomic_write"]
+__all__ = ["TEMPORARY_SUFFIX", "writable_target", "atomic_path", "atomic_write", "checked_write"]
 
 TEMPORARY_SUFFIX = ".rbcad-tmp"
 """How the name of every temporary file rbcad writes ends: ``.NAME.XXXXXXXX.rbcad-tmp``."""
@@ -396,4 +396,15 @@ def atomic_write(target: str | os.PathLike[str], data: bytes | str) -> Path:
     except BaseException:
         _remove(temporary)
         raise
+    return Path(target)
+
+
+def checked_write(target: str | os.PathLike[str], data: bytes | str, check: Callable[[Path], object] | None = None) -> Path:
+    """:func:`atomic_write`, with ``check(path)`` called on the file as written (the hidden temporary, flushed) before
+    it replaces ``target``; if ``check`` raises, ``target`` is left as it was and the temporary removed."""
+    if check is None:
+        return atomic_write(target, data)
+    with atomic_path(target) as temporary:
+        temporary.write_bytes(data.encode() if isinstance(data, str) else data)
+        check(temporary)
     return Path(target)

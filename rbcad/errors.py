@@ -20,6 +20,7 @@ __all__ = [
     "OpenCascadeError",
     "StepError",
     "WriteError",
+    "ConversionError",
 ]
 
 
@@ -79,3 +80,15 @@ class WriteError(RbcadError):
         super().__init__(message)
         self.path = path
         self.errno = errno
+
+
+class ConversionError(RbcadError):
+    """A converted shape failed its verification against the input (not valid, a face's area or volume changed, a
+    face lost): nothing is returned or written.  ``face`` is the index of the face named in the message (in
+    ``TopExp_Explorer`` order), or None when the shape as a whole is at fault; ``detail`` is what is wrong with it
+    (the message without the name, for callers that name the face their own way, e.g. by its STEP ``#id``)."""
+
+    def __init__(self, message: str, face: int | None = None, detail: str = "") -> None:
+        super().__init__(message)
+        self.face = face
+        self.detail = detail or message

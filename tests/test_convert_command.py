@@ -170,7 +170,8 @@ def test_text_report_names_every_count_and_the_volumes(tmp_path: Path) -> None:
     assert result.returncode == 0 and not result.stderr  # no progress lines when stderr is not a terminal
     text = result.stdout
     for fragment in (
-        "B-spline of degree 8",
+        "9 of 9 faces and 15 of 15 edges exact B-splines of degree 8",
+        "time ",
         "faces 9: exact 9",
         "edges 15: exact 15",
         "pcurves",
@@ -179,8 +180,10 @@ def test_text_report_names_every_count_and_the_volumes(tmp_path: Path) -> None:
         "volume (span by span)",
         "OpenCascade's own",
         "True -> True",
+        "the file as written and read back: valid True, 9 faces",
     ):
         assert fragment in text, text
+    assert "kept at degree" not in text
 
 
 @pytest.mark.parametrize(

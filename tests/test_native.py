@@ -14,6 +14,7 @@ pytest.importorskip("OCP")
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError
 from rbcad.occ import native, solids
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
+from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_volume, volume
 from tests.helpers import SAMPLES
 
@@ -145,7 +146,8 @@ def test_as1_input_is_not_modified() -> None:
     shape = _as1()
     _as1_native()
     assert _geometry_types(shape) == ({"Geom_Line": 42, "Geom_BSplineCurve": 84}, {"Geom_Plane": 25, "Geom_BSplineSurface": 28})
-    assert volume(shape) == pytest.approx(_as1_native().report.volume_before, rel=1e-15)
+    assert integrals(shape)[1] == pytest.approx(_as1_native().report.volume_before, rel=1e-15)
+    assert volume(shape) == pytest.approx(integrals(shape)[1], rel=1e-8)  # Gauss-Kronrod: measured 8.8e-9 off
 
 
 @needs_samples

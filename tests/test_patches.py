@@ -380,7 +380,7 @@ def test_a_trimmed_model_to_patches_exits_2_naming_the_face(tmp_path: Path) -> N
         result = _rbcad("export", samples / "as1-oc-214.stp", tmp_path / f"as1{suffix}", "--degree", 3)
         assert result.returncode == 2, result.stderr
         line = result.stderr.strip()
-        assert "\n" not in line and "face 0 is trimmed" in line and ".step and .igs hold any model" in line
+        assert "\n" not in line and "face 0 is trimmed" in line and ".step or .igs instead, which hold any model" in line
     result = _rbcad("export", samples / "screw.step", tmp_path / "screw.dxf")
     assert result.returncode == 2 and "a STEP model does not go to .dxf" in result.stderr
     assert not list(tmp_path.iterdir())

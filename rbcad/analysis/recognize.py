@@ -6,10 +6,11 @@ least squares, exact for points on a circle), and measures the largest
 relative deviation of the samples from that circle, in the plane and out of
 it:
 
-.. math:: \delta = \max_k \sqrt{(|p_k - c|_{\parallel} - r)^2 + h_k^2}\,/\,\min(r, e) ,
+.. math:: \delta = \max_k \sqrt{(|p_k - c|_{\parallel} - r)^2 + h_k^2}\,/\,\min(r, d) ,
 
-where :math:`e` is the curve's half-size (the largest distance of a sample from their centroid): a full
-circle or a long arc is judged against its radius, a short arc against its own size.
+where the circle is the geometric least-squares fit (Gauss–Newton from the algebraic one) and :math:`d` the
+curve's size (the largest distance between two samples): a circle or an arc of 60 degrees or more is judged
+against its radius, a near-straight arc against its own size.
 
 ``exact`` when :math:`\delta \le` ``tol``, ``near`` when :math:`\delta \le`
 ``near_tol``, otherwise ``not_circle``.  The defaults are
@@ -91,6 +92,37 @@ def _certified(curve: Any, center: np.ndarray, radius: float, normal: np.ndarray
     return True
 
 
+def _geometric_fit(local: np.ndarray, a: float, b: float, radius: float, steps: int = 4) -> tuple[float, float, float]:
+    r"""The circle :math:`(a, b, r)` that minimises :math:`\sum_k (|p_k - (a, b)| - r)^2` (geometric least squares,
+    Gauss–Newton from the algebraic fit, whose centre is biased on a short arc), kept only where its largest
+    deviation is smaller than the algebraic fit's."""
+
+    def worst(a: float, b: float, r: float) -> float:
+        return float(np.max(np.abs(np.hypot(local[:, 0] - a, local[:, 1] - b) - r)))
+
+    best, best_worst = (a, b, radius), worst(a, b, radius)
+    for _ in range(steps):
+        dx, dy = local[:, 0] - a, local[:, 1] - b
+        rho = np.hypot(dx, dy)
+        if not np.all(rho > 0):
+            break
+        jacobian = np.c_[-dx / rho, -dy / rho, -np.ones_like(rho)]
+        step, *_ = np.linalg.lstsq(jacobian, -(rho - radius), rcond=None)
+        a, b, radius = a + float(step[0]), b + float(step[1]), radius + float(step[2])
+        if not (np.isfinite(radius) and radius > 0):
+            break
+        now = worst(a, b, radius)
+        if now < best_worst:
+            best, best_worst = (a, b, radius), now
+    return best
+
+
+def _diameter(points: np.ndarray) -> float:
+    """The largest distance between two of ``points`` (two farthest-point passes: exact for arcs up to a half turn)."""
+    far = points[int(np.argmax(np.linalg.norm(points - points[0], axis=1)))]
+    return float(np.max(np.linalg.norm(points - far, axis=1)))
+
+
 def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = NEAR_TOLERANCE, per_span: int = 64) -> CircleFit:
     """Fit a circle to ``curve`` (2-D or 3-D RationalBezier / RationalBSpline) and classify it."""
     lo, hi = float_domain(curve)
@@ -117,13 +149,15 @@ def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = 
     radius = math.sqrt(r2)
     if radius > 1e6 * extent:  # a straight line fits a huge circle
         return CircleFit("not_circle", None, None, None, None, math.inf)
+    a, b, radius = _geometric_fit(local, a, b, radius)
     center = centroid + a * x_axis + b * y_axis
     rel = points - center
     height = rel @ normal
     planar = np.linalg.norm(rel - height[:, None] * normal, axis=1)
-    # judged against the radius, or the curve's own half-size when smaller: a short arc (or a near-line, whose
-    # fitted radius can be anything) is not exact because its deviation is small beside a huge radius
-    size = min(radius, extent)
+    # judged against the radius, or the curve's own size (the largest distance between two samples) when that is
+    # smaller: a near-straight arc (whose fitted radius can be anything) is not exact because its deviation is small
+    # beside a huge radius; a quarter circle (size 1.41 r) is judged against its radius
+    size = min(radius, _diameter(points))
     deviation = float(np.max(np.hypot(planar - radius, height)) / size)
     angles = np.unwrap(np.arctan2(rel @ y_axis, rel @ x_axis))
     closed = np.linalg.norm(points[0] - points[-1]) <= max(tol, 1e-12) * size * 10

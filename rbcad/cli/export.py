@@ -16,13 +16,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from rbcad.errors import ParameterRangeError, ShapeError
+from rbcad.errors import ConversionError, ParameterRangeError, ShapeError
 
 __all__ = ["export_file", "FORMATS"]
 
 #: OUTPUT's suffix -> format
 FORMATS = {".g2": "g2", ".xml": "gismo", ".3dm": "3dm", ".dxf": "dxf", ".igs": "iges", ".iges": "iges", ".step": "step", ".stp": "step"}
 _STEP_SUFFIXES = (".step", ".stp")
+
+
+#: what a command-line user can do about a trimmed face
+_PATCH_FORMATS = ".g2, .xml and .3dm hold untrimmed patches only: export to .step or .igs instead, which hold any model"
 
 
 def _format(output: str | Path) -> str:
@@ -130,19 +134,57 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
         raise ParameterRangeError(f"OUTPUT must not be INPUT ({str(source)!r}): the model would be overwritten while it is read")
     shapes = import_step(source)
     p = 8 if degree is None else degree
-    converted = [(item.name, to_nurbs(item.shape, p).shape) for item in shapes]
+    if kind in ("g2", "gismo", "3dm"):  # refused before any conversion: a trimmed face is found in the input
+        from rbcad.occ.patches import refuse_trimmed
+        from rbcad.occ.shapes import compound
+
+        try:
+            refuse_trimmed(compound([item.shape for item in shapes]))
+        except ShapeError as exc:
+            raise ShapeError(f"{source.name}: {exc}; {_PATCH_FORMATS}") from None
+    results = [(item.name, to_nurbs(item.shape, p)) for item in shapes]
+    converted = [(name, result.shape) for name, result in results]
     report: dict[str, Any] = {"input": str(source), "output": str(output), "format": kind, "degree": p, "shapes": len(converted)}
+    for key in ("faces", "edges", "exact_faces", "exact_edges"):
+        report[key] = sum(getattr(result.report, key) for _, result in results)
+    report["kept"] = {k: sum(result.report.kept[k] for _, result in results) for k in ("faces", "edges")}
+    report["kept_degree"] = max((result.report.kept_degree for _, result in results), default=0)
     if kind in ("g2", "gismo", "3dm"):
         return report | _export_patches(source, output, kind, converted)
+    from rbcad.occ.shapes import compound
+
+    check = _read_back_check(source, compound([shape for _, shape in converted]), kind)
     if kind == "iges":
         from rbcad.occ.iges import export_iges
 
-        export_iges([shape for _, shape in converted], output, mode="brep")
+        export_iges([shape for _, shape in converted], output, mode="brep", check=check)
     else:
         from rbcad.occ.step import export_step
 
-        export_step(dict(converted), output)
+        export_step(dict(converted), output, check=check)
     return report
+
+
+def _read_back_check(source: Path, converted: Any, kind: str) -> Any:
+    """``check(path)``: the file as written, read back by OpenCascade's own reader, must be valid (if the conversion
+    was), hold as many faces and the same area and volume span by span (:mod:`rbcad.occ.verify`, 1e-9)."""
+    from rbcad.occ.iges import import_iges
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import import_step
+    from rbcad.occ.verify import measures, verify
+
+    expected = measures(converted)
+
+    def check(path: Path) -> None:
+        back = import_iges(path) if kind == "iges" else compound([s.shape for s in import_step(path)])
+        try:
+            verify(expected, back, by_face=False)
+        except ConversionError as exc:
+            raise ConversionError(
+                f"{source.name}: the {kind.upper()} file as written and read back: {exc.detail}; nothing written"
+            ) from exc
+
+    return check
 
 
 def _export_patches(source: Path, output: Path, kind: str, converted: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -157,7 +199,7 @@ def _export_patches(source: Path, output: Path, kind: str, converted: list[tuple
         else:
             parts = [(name, multipatch(shape)) for name, shape in converted]
     except ShapeError as exc:
-        raise ShapeError(f"{source.name}: {exc}; .g2, .xml and .3dm hold untrimmed patches (.step and .igs hold any model)") from None
+        raise ShapeError(f"{source.name}: {exc}; {_PATCH_FORMATS}") from None
     if kind == "gismo":
         from rbcad.interop.gismo import write_gismo
 

@@ -236,11 +236,11 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
-    from rbcad.cli.convert import convert_file, report_lines
+    from rbcad.cli.convert import convert_file, incomplete, report_lines
 
     report = convert_file(args.input, args.output, args.to, args.degree, args.tol)
     print(json.dumps(report, indent=1) if args.json else "\n".join(report_lines(report)))
-    return 0
+    return 1 if args.strict and incomplete(report) else 0
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -262,7 +262,12 @@ def _export(args: argparse.Namespace) -> int:
                 f"{report['boundary_sides']} boundary and {report['degenerate_sides']} degenerate sides"
             )
         else:
-            what = f"{report['shapes']} shapes, every curve and surface of degree {report['degree']}"
+            what = (
+                f"{report['shapes']} shapes, {report['exact_faces']} of {report['faces']} faces and {report['exact_edges']} of "
+                f"{report['edges']} edges exact B-splines of degree {report['degree']}"
+            )
+            if report["kept"]["faces"] or report["kept"]["edges"]:
+                what += f"; {report['kept']['faces']} faces and {report['kept']['edges']} edges kept at degree {report['kept_degree']}"
         print(f"{report['input']} -> {report['output']} ({report['format']}): {what}")
     return 0
 
@@ -378,6 +383,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"with --to native: relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}, range (0, 1e-3))",
     )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--strict", action="store_true", help="exit 1 when any face or edge was kept or approximated (--to nurbs)")
     p.set_defaults(run=_convert)
 
     p = commands.add_parser(

@@ -198,7 +198,12 @@ def curve_of_edge(edge: Any) -> tuple[Any, float, float]:
 
 
 def spline_of_edge(edge: Any) -> RationalBSpline | None:
-    """The part of a B-spline edge's 3-D curve that the edge uses, as a :class:`RationalBSpline` (else ``None``)."""
+    """The part of a B-spline edge's 3-D curve that the edge uses, as a :class:`RationalBSpline` (else ``None``).
+
+    An edge's range that reaches past its curve's domain (files round it: 3.55e-15 .. 6.283185307179586 on a domain
+    ending at 6.28318530717959; OpenCascade's own test data has (0.975, 1.105) on [0, 1], where OpenCascade extends
+    the end span) is clamped to the domain, as ``Geom_BSplineCurve`` bounds its own parameters; None when nothing of
+    the domain is left."""
     from OCP.Geom import Geom_BSplineCurve
 
     geom, first, last = curve_of_edge(edge)
@@ -206,6 +211,11 @@ def spline_of_edge(edge: Any) -> RationalBSpline | None:
         return None
     spline = from_geom(geom)
     lo, hi = (float(v) for v in spline.domain)
+    if spline.is_periodic:
+        return trimmed(spline, first, last) if first > lo or last < hi else spline
+    first, last = max(first, lo), min(last, hi)
+    if not first < last:
+        return None
     return trimmed(spline, first, last) if first > lo or last < hi else spline
 
 

@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from rbcad._files import atomic_write, writable_target
+from rbcad._files import checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.occ.shapes import unwrap
 
@@ -29,7 +29,7 @@ FULL_PRECISION_FORMAT = "%.16E"
 IGES_MODES = {"faces": 0, "brep": 1}
 
 
-def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces", full_precision: bool = True) -> Path:
+def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces", full_precision: bool = True, check: Any = None) -> Path:
     """Write shapes (one, or a list) to an IGES file, B-splines as rational entities 126/128 with 17 digits.
 
     Parameters
@@ -38,6 +38,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
     path : path of the ``.igs`` / ``.iges`` file, written atomically.
     mode : ``"faces"`` (trimmed surfaces, what most CAM readers take) or ``"brep"`` (the solid, entity 186).
     full_precision : ``False`` gives OpenCascade's own ten significant digits.
+    check : ``check(path)`` on the file as written, before it replaces ``path`` (:func:`rbcad._files.checked_write`).
 
     Raises
     ------
@@ -75,7 +76,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
         buffer = io.BytesIO()
         if not printer.Print(buffer):
             raise OpenCascadeError("IGESData_IGESWriter.Print failed")
-    return atomic_write(target, buffer.getvalue())
+    return checked_write(target, buffer.getvalue(), check)
 
 
 def import_iges(path: str | os.PathLike[str]) -> Any:

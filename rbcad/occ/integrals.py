@@ -15,13 +15,17 @@ too, so that faces left to it add up; lengths in model units, the shape's own pl
 each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface;
 the inner one is cut at the surface's :math:`u` knots.  Every piece is then smooth and gets
 :data:`ORDER`-point Gauss–Legendre; the surface is evaluated in numpy from its homogeneous poles (vectorised,
-:func:`rbcad.kernel.bspline.RationalBSpline` bases).  Faces on other surfaces (planes, cylinders, ...) are left to
+:func:`rbcad.kernel.bspline.RationalBSpline` bases); surfaces of revolution and of linear extrusion likewise, from
+their curve's points.  Faces
+on other surfaces (planes, cylinders, ...) are left to
 OpenCascade's adaptive integrators face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`,
 ``SurfaceProperties`` with eps 1e-13), exact to ~1e-15 on them (measured).
 """
 
 from __future__ import annotations
 
+import copy
+import math
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -30,50 +34,54 @@ import numpy as np
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_edge, topods_face
 
-__all__ = ["integrals", "exact_volume", "exact_area", "smooth_pieces", "pcurve_knots", "ORDER"]
+__all__ = [
+    "integrals",
+    "face_integrals",
+    "FaceIntegrals",
+    "face_list",
+    "exact_volume",
+    "exact_area",
+    "smooth_pieces",
+    "pcurve_knots",
+    "ORDER",
+]
 
-#: Gauss–Legendre points per smooth piece, in each direction.
+#: Gauss–Legendre points per smooth piece, in each direction (24 and 32 agree to 1 ulp on the samples; 16 is 1e-11 off
+#: as1-oc-214.stp's own B-spline cylinders, whose spans are half turns).
 ORDER = 24
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
 _CROSSING_SAMPLES = 64
-_BLOCK = 2048  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 4 doubles)
+_BLOCK = 1024  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 13 doubles)
 
 
-def _local_bases(degree: int, flat: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
-    first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),)
-    (Cox–de Boor, the NURBS Book A2.2/A2.3, vectorised over ``x``)."""
-    n = len(flat) - degree - 1
-    x = np.clip(np.asarray(x, dtype=float), flat[degree], flat[n])
-    span = np.clip(np.searchsorted(flat, x, side="right") - 1, degree, n - 1)  # flat[span] <= x < flat[span + 1]
+def _local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
+    first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),).
+
+    Values by :func:`rbcad._hazmat.bspline.basis_functions` (the NURBS Book A2.2, vectorised); derivatives from the
+    degree :math:`p - 1` functions, :math:`N'_{i,p} = p\,(N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))`
+    (a zero-length interval's term is zero).  ``span`` (the knot span of each ``x``, found when not given) evaluates a
+    span's polynomial piece up to its ends."""
+    from rbcad._hazmat.bspline import basis_functions
+
     p = degree
-    values = np.zeros((len(x), p + 1))
-    values[:, 0] = 1.0
-    left = np.zeros((len(x), p + 1))
-    right = np.zeros((len(x), p + 1))
-    lower = None
-    for j in range(1, p + 1):
-        left[:, j] = x - flat[span + 1 - j]
-        right[:, j] = flat[span + j] - x
-        saved = np.zeros(len(x))
-        if j == p:
-            lower = values[:, :p].copy()  # the degree p - 1 functions, for the derivatives
-        for r in range(j):
-            denominator = right[:, r + 1] + left[:, j - r]
-            temp = np.divide(values[:, r], denominator, out=np.zeros(len(x)), where=denominator != 0)
-            values[:, r] = saved + right[:, r + 1] * temp
-            saved = left[:, j - r] * temp
-        values[:, j] = saved
-    derivative = np.zeros((len(x), p + 1))
-    if p > 0 and lower is not None:  # N'_{i,p} = p (N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))
-        for r in range(p + 1):
-            i = span - p + r
-            if r > 0:
-                d = flat[i + p] - flat[i]
-                derivative[:, r] += np.divide(p * lower[:, r - 1], d, out=np.zeros(len(x)), where=d != 0)
-            if r < p:
-                d = flat[i + p + 1] - flat[i + 1]
-                derivative[:, r] -= np.divide(p * lower[:, r], d, out=np.zeros(len(x)), where=d != 0)
+    n = len(flat) - p - 1
+    x = np.clip(np.asarray(x, dtype=float), flat[p], flat[n])
+    if span is None:
+        span = np.clip(np.searchsorted(flat, x, side="right") - 1, p, n - 1)  # flat[span] <= x < flat[span + 1]
+    values = basis_functions(p, flat, span, x)
+    if p == 0:
+        return values, np.zeros_like(values), span
+    lower = np.zeros((len(x), p + 2))
+    lower[:, 1 : p + 1] = basis_functions(p - 1, flat, span, x)  # N_{s-p+1 .. s, p-1}, padded by zeros
+    first = span[:, None] - p + np.arange(p + 1)[None, :]
+    left_width = flat[first + p] - flat[first]
+    right_width = flat[first + p + 1] - flat[first + 1]
+    zeros = np.zeros_like(values)
+    derivative = p * (
+        np.divide(lower[:, :-1], left_width, out=zeros.copy(), where=left_width != 0)
+        - np.divide(lower[:, 1:], right_width, out=zeros.copy(), where=right_width != 0)
+    )
     return values, derivative, span - p
 
 
@@ -88,6 +96,25 @@ def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np
     return basis, slope
 
 
+def _placement(trsf: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation matrix and translation of a ``gp_Trsf`` (None: the identity)."""
+    if trsf is None:
+        return np.eye(3), np.zeros(3)
+    return np.array([[trsf.Value(r, c) for c in (1, 2, 3)] for r in (1, 2, 3)]), np.array([trsf.Value(r, 4) for r in (1, 2, 3)])
+
+
+def _curve_points(curve: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points and first derivatives of a ``Geom_Curve`` at ``t`` (K,): (K, 3) arrays, one ``D1`` call each."""
+    from OCP.gp import gp_Pnt, gp_Vec
+
+    points, tangents = np.empty((len(t), 3)), np.empty((len(t), 3))
+    point, tangent = gp_Pnt(), gp_Vec()
+    for k, value in enumerate(t):
+        curve.D1(float(value), point, tangent)
+        points[k], tangents[k] = point.Coord(), tangent.Coord()
+    return points, tangents
+
+
 class _Patch:
     """A ``Geom_BSplineSurface`` as homogeneous poles and flat knots, evaluated in numpy (placed by ``trsf``).
 
@@ -95,6 +122,8 @@ class _Patch:
     own flat-knot convention) are not a clamped spline's, so it is read as OpenCascade's clamped copy of itself
     (an rbcad NURBS cylinder read back from STEP is periodic in v: read directly, every basis function was zero there
     and the span-by-span volume NaN; ``tests/test_patches.py``)."""
+
+    exchanged = False  # its parameters are the face's (u, v) exchanged (see :meth:`transposed`)
 
     def __init__(self, surface: Any, trsf: Any) -> None:
         from rbcad.occ.surfaces import bspline_surface
@@ -107,11 +136,17 @@ class _Patch:
         # it (measured: -1/3 and 4/3 .. 2 around [0, 1] at degree 8), whose Gauss nodes would be evaluated for nothing
         self.uknots = np.unique(self.uflat[self.pu : len(self.uflat) - self.pu])
         self.vknots = np.unique(self.vflat[self.pv : len(self.vflat) - self.pv])
-        if trsf is None:
-            self.rotation, self.translation = np.eye(3), np.zeros(3)
-        else:
-            self.rotation = np.array([[trsf.Value(r, c) for c in (1, 2, 3)] for r in (1, 2, 3)])
-            self.translation = np.array([trsf.Value(r, 4) for r in (1, 2, 3)])
+        self.rotation, self.translation = _placement(trsf)
+
+    def transposed(self) -> _Patch:
+        """The same surface with its parameters exchanged, :math:`T(a, b) = S(b, a)` (its normal is :math:`-S_u \\times S_v`)."""
+        other = copy.copy(self)
+        other.exchanged = True
+        other.net = self.net.transpose(1, 0, 2)
+        other.pu, other.pv = self.pv, self.pu
+        other.uflat, other.vflat = self.vflat, self.uflat
+        other.uknots, other.vknots = self.vknots, self.uknots
+        return other
 
     def _placed(self, a: np.ndarray, au: np.ndarray, av: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         w = a[..., 3:4]
@@ -132,20 +167,131 @@ class _Patch:
         av = np.tensordot(bu, along_dv, axes=([1], [0])).transpose(0, 2, 1)
         return self._placed(a, au, av)
 
-    def frame(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals :math:`S_u \\times S_v` (placed) at the parameter pairs ``(u, v)``: only the
-        :math:`(p_u + 1)(p_v + 1)` poles that matter at each pair are gathered."""
-        bu, du, iu = _local_bases(self.pu, self.uflat, u)
+    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals :math:`S_u \\times S_v` (placed) at ``(u[k, m], v[k])``: arrays (K, M, 3), where each row
+        ``u[k]`` lies in one knot span (the inner integral's last, partial span).  The
+        :math:`(p_u + 1)(p_v + 1)` poles that matter are gathered and summed along :math:`v` once per row."""
+        rows_count, nodes = u.shape
         bv, dv, iv = _local_bases(self.pv, self.vflat, v)
-        rows = iu[:, None, None] + np.arange(self.pu + 1)[None, :, None]
+        middle = np.clip(u[:, nodes // 2], self.uflat[self.pu], self.uflat[len(self.uflat) - self.pu - 1])
+        n = len(self.uflat) - self.pu - 1
+        span = np.clip(np.searchsorted(self.uflat, middle, side="right") - 1, self.pu, n - 1)
+        bu, du, iu = _local_bases(self.pu, self.uflat, u.ravel(), np.repeat(span, nodes))
+        first_u = iu.reshape(rows_count, nodes)[:, 0]
+        rows = first_u[:, None, None] + np.arange(self.pu + 1)[None, :, None]
         columns = iv[:, None, None] + np.arange(self.pv + 1)[None, None, :]
-        local = self.net[rows, columns]  # (P, pu + 1, pv + 1, 4)
-        along_v = np.einsum("pb,pabk->pak", bv, local)
-        along_dv = np.einsum("pb,pabk->pak", dv, local)
-        a = np.einsum("pa,pak->pk", bu, along_v)
-        au = np.einsum("pa,pak->pk", du, along_v)
-        av = np.einsum("pa,pak->pk", bu, along_dv)
+        local = self.net[rows, columns]  # (K, pu + 1, pv + 1, 4)
+        along_v = np.einsum("kb,kabc->kac", bv, local)
+        along_dv = np.einsum("kb,kabc->kac", dv, local)
+        bu, du = bu.reshape(rows_count, nodes, -1), du.reshape(rows_count, nodes, -1)
+        a = np.matmul(bu, along_v)  # (K, M, 4)
+        au = np.matmul(du, along_v)
+        av = np.matmul(bu, along_dv)
         return self._placed(a, au, av)
+
+
+class _Revolved:
+    r"""A ``Geom_SurfaceOfRevolution`` evaluated in numpy (placed by ``trsf``), for the same integrals:
+    :math:`S(u, v) = O + \zeta(v) Z + \cos u\,q(v) + \sin u\,(Z \times q(v))` for the revolution of the curve
+    :math:`C(v)` about the axis :math:`(O, Z)`, with :math:`\zeta = (C - O)\cdot Z` and :math:`q = C - O - \zeta Z`
+    (the curve's points and first derivatives from OpenCascade, one call per outer point).  ``uknots`` cut the
+    angle in quarter turns, ``vknots`` the face's range at the curve's knots, so that each piece is as smooth as a
+    B-spline span.  (OpenCascade's ``VolumePropertiesGK`` takes seconds on such a face: 4.6 s on a KiCad capacitor's
+    one revolution face, 0.09 s here, the same area and volume to 2e-15.)
+    """
+
+    def __init__(self, surface: Any, bounds: tuple[float, float, float, float], trsf: Any) -> None:
+        u0, u1, v0, v1 = bounds
+        axis = surface.Axis()
+        self.origin, self.z = np.array(axis.Location().Coord()), np.array(axis.Direction().Coord())
+        self.curve = surface.BasisCurve()
+        self.uknots = _cuts(u0, u1)
+        self.vknots = np.unique(np.r_[v0, [k for k in _curve_knots(self.curve) if v0 < k < v1], v1])
+        self.rotation, self.translation = _placement(trsf)
+
+    exchanged = False
+
+    def meridian(self, v: np.ndarray) -> tuple[np.ndarray, ...]:
+        r""":math:`(\zeta, q, Z \times q, \zeta', q', Z \times q')` at ``v`` (K,): (K,) and (K, 3) arrays."""
+        points, tangents = _curve_points(self.curve, v)
+        z = self.z
+        relative = points - self.origin
+        zeta, dzeta = relative @ z, tangents @ z
+        q, dq = relative - np.outer(zeta, z), tangents - np.outer(dzeta, z)
+        return zeta, q, np.cross(z, q), dzeta, dq, np.cross(z, dq)
+
+    def _at(self, u: np.ndarray, v: np.ndarray, rows: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals at ``u`` (M,) x ``v`` (K,) (``rows`` False: (M, K, 3)) or ``(u[k, m], v[k])`` (True: (K, M, 3))."""
+        zeta, q, qp, dzeta, dq, dqp = (m[:, None] if rows else m[None, :] for m in self.meridian(v))
+        cos, sin = (np.cos(u)[..., None], np.sin(u)[..., None]) if rows else (np.cos(u)[:, None, None], np.sin(u)[:, None, None])
+        point = self.origin + zeta[..., None] * self.z + cos * q + sin * qp
+        normal = np.cross(cos * qp - sin * q, dzeta[..., None] * self.z + cos * dq + sin * dqp)
+        normal = normal @ self.rotation.T * np.linalg.det(self.rotation)
+        return point @ self.rotation.T + self.translation, normal
+
+    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=False)
+
+    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals at ``(u[k, m], v[k])``: arrays (K, M, 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
+
+
+class _Extruded:
+    r"""A ``Geom_SurfaceOfLinearExtrusion`` :math:`S(u, v) = C(u) + v D`, evaluated in numpy with its parameters
+    exchanged, :math:`T(a, b) = C(b) + a D`, so that the inner integral runs along the straight direction (one piece:
+    the integrands are polynomials of degree 2 in it) and the curve is evaluated once per outer point
+    (``vknots``: the face's range cut at the curve's knots).  OpenCascade's adaptive integrators are 3.4e-8 off on
+    the extrusion of an rbcad circle of degree 6 (an rbcad washer read from STEP: area 9.42477764 for 3 pi).
+    """
+
+    exchanged = True
+
+    def __init__(self, surface: Any, bounds: tuple[float, float, float, float], trsf: Any) -> None:
+        u0, u1, v0, v1 = bounds
+        self.curve = surface.BasisCurve()
+        self.direction = np.array(surface.Direction().Coord())
+        self.uknots = np.array([v0, v1])
+        self.vknots = np.unique(np.r_[u0, [k for k in _curve_knots(self.curve) if u0 < k < u1], u1])
+        self.rotation, self.translation = _placement(trsf)
+
+    def _at(self, a: np.ndarray, b: np.ndarray, rows: bool) -> tuple[np.ndarray, np.ndarray]:
+        points, tangents = _curve_points(self.curve, b)
+        normals = np.cross(self.direction, tangents)
+        if rows:  # a (K, M), b (K,)
+            point = points[:, None, :] + a[..., None] * self.direction
+            normal = np.broadcast_to(normals[:, None, :], point.shape)
+        else:  # a (M,), b (K,)
+            point = points[None, :, :] + a[:, None, None] * self.direction
+            normal = np.broadcast_to(normals[None, :, :], point.shape)
+        normal = normal @ self.rotation.T * np.linalg.det(self.rotation)
+        return point @ self.rotation.T + self.translation, normal
+
+    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals on the tensor grid ``u x v`` (exchanged parameters): arrays (len(u), len(v), 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=False)
+
+    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals at ``(u[k, m], v[k])`` (exchanged parameters): arrays (K, M, 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
+
+
+def _curve_knots(curve: Any) -> list[float]:
+    """The knots of a B-spline curve (a trimmed one's basis); none for other curves."""
+    from OCP.Geom import Geom_BSplineCurve, Geom_TrimmedCurve
+
+    while isinstance(curve, Geom_TrimmedCurve):
+        curve = curve.BasisCurve()
+    if not isinstance(curve, Geom_BSplineCurve):
+        return []
+    return [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
+
+
+def _cuts(low: float, high: float) -> np.ndarray:
+    """The angle range ``[low, high]`` as the ends of its pieces, at most a quarter turn each."""
+    pieces = max(1, math.ceil((high - low) / (0.5 * math.pi) - 1e-9))
+    return np.linspace(low, high, pieces + 1)
 
 
 def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None = None) -> list[float]:
@@ -166,13 +312,19 @@ def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None 
     ]
 
 
-def _integrands(point: np.ndarray, normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:math:`|S_u \\times S_v|` and :math:`z (S_u \\times S_v)_z` (last axis: coordinates)."""
-    return np.linalg.norm(normal, axis=-1), point[..., 2] * normal[..., 2]
+#: what each face integral holds: its area, the moments :math:`\iint x_i n_j\,dA` (row-major) and :math:`\iint n\,dA`.
+_MOMENTS = 13
 
 
-def _inner(patch: _Patch, us: np.ndarray, vs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r""":math:`G(u_k, v_k) = \int_{u_0}^{u_k} g(s, v_k)\,ds` for the area and the volume integrands.
+def _integrands(point: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """:math:`|S_u \\times S_v|`, :math:`x_i (S_u \\times S_v)_j` and :math:`S_u \\times S_v` (last axis: the 13)."""
+    area = np.linalg.norm(normal, axis=-1)[..., None]
+    moments = (point[..., :, None] * normal[..., None, :]).reshape(*point.shape[:-1], 9)
+    return np.concatenate([area, moments, normal], axis=-1)
+
+
+def _inner(patch: _Patch | _Revolved | _Extruded, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
+    r""":math:`G(u_k, v_k) = \int_{u_0}^{u_k} g(s, v_k)\,ds` for each of the integrands of :func:`_integrands`: (K, 13).
 
     Whole knot spans below :math:`u_k` share their Gauss nodes in :math:`u` across every :math:`v_k`: one tensor
     evaluation (span nodes x outer points); the last, partial span is evaluated point by point.
@@ -183,23 +335,17 @@ def _inner(patch: _Patch, us: np.ndarray, vs: np.ndarray) -> tuple[np.ndarray, n
     nodes = (lo[:, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
     weights = (half[:, None] * _WEIGHTS[None, :]).ravel()
     point, normal = patch.grid(nodes, vs)  # (spans * ORDER, K, 3)
-    g_area, g_volume = _integrands(point, normal)
     spans = len(lo)
-    full_area = (weights[:, None] * g_area).reshape(spans, ORDER, -1).sum(axis=1)  # (spans, K)
-    full_volume = (weights[:, None] * g_volume).reshape(spans, ORDER, -1).sum(axis=1)
+    full = (weights[:, None, None] * _integrands(point, normal)).reshape(spans, ORDER, len(vs), _MOMENTS).sum(axis=1)
     below = hi[:, None] < us[None, :]  # spans wholly between u0 and u_k (one ending at u_k is the partial one)
-    area = np.sum(np.where(below, full_area, 0.0), axis=0)
-    vol = np.sum(np.where(below, full_volume, 0.0), axis=0)
+    total = np.einsum("sk,skm->km", below.astype(float), full)
     index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
     start = np.minimum(lo[index], us)
     part = 0.5 * (us - start)
-    su = start[:, None] + part[:, None] * (_NODES[None, :] + 1)  # (K, ORDER)
-    sv = np.repeat(vs[:, None], ORDER, axis=1)
-    point, normal = patch.frame(su.ravel(), sv.ravel())
-    p_area, p_volume = _integrands(point, normal)
-    area += np.sum((part[:, None] * _WEIGHTS[None, :]) * p_area.reshape(-1, ORDER), axis=1)
-    vol += np.sum((part[:, None] * _WEIGHTS[None, :]) * p_volume.reshape(-1, ORDER), axis=1)
-    return area, vol
+    su = start[:, None] + part[:, None] * (_NODES[None, :] + 1)  # (K, ORDER), each row in one span
+    point, normal = patch.row_frames(su, vs)
+    total += np.einsum("kn,knm->km", part[:, None] * _WEIGHTS[None, :], _integrands(point, normal))
+    return total
 
 
 def smooth_pieces(
@@ -283,78 +429,175 @@ def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
     return values
 
 
-def _face_integrals(face: Any) -> tuple[float, float]:
-    """``(area, volume contribution)`` of a face on a B-spline surface (see the module)."""
+def _patch(face: Any) -> _Patch | _Revolved | _Extruded | None:
+    """The face's surface for numpy evaluation: a B-spline surface, a surface of revolution or of linear extrusion (a
+    trimmed one's basis); None for any other surface."""
     from OCP.BRep import BRep_Tool
-    from OCP.gp import gp_Pnt2d, gp_Vec2d
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_REVERSED
-    from OCP.TopExp import TopExp_Explorer
+    from OCP.BRepTools import BRepTools
+    from OCP.Geom import (
+        Geom_BSplineSurface,
+        Geom_RectangularTrimmedSurface,
+        Geom_SurfaceOfLinearExtrusion,
+        Geom_SurfaceOfRevolution,
+    )
     from OCP.TopLoc import TopLoc_Location
 
     location = TopLoc_Location()
     surface = BRep_Tool.Surface_s(face, location)
-    patch = _Patch(surface, None if location.IsIdentity() else location.Transformation())
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    trsf = None if location.IsIdentity() else location.Transformation()
+    if isinstance(surface, Geom_BSplineSurface):
+        return _Patch(surface, trsf)
+    if isinstance(surface, (Geom_SurfaceOfRevolution, Geom_SurfaceOfLinearExtrusion)):
+        bounds = tuple(float(b) for b in BRepTools.UVBounds_s(face))
+        kind = _Revolved if isinstance(surface, Geom_SurfaceOfRevolution) else _Extruded
+        return kind(surface, bounds, trsf)  # type: ignore[arg-type]
+    return None
+
+
+def _occ_face_integrals(face: Any) -> tuple[float, float]:
+    """``(area, volume contribution)`` of a face on any other surface, by OpenCascade's adaptive integrators: the
+    volume between the face and the plane :math:`z = 0` (the same field :math:`(0, 0, z)`, so that faces add up)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.GProp import GProp_GProps
+
+    plane = gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
+    props, surface_props = GProp_GProps(), GProp_GProps()
+    BRepGProp.VolumePropertiesGK_s(face, props, plane, 1e-13)
+    BRepGProp.SurfaceProperties_s(face, surface_props, 1e-13)
+    return surface_props.Mass(), props.Mass()
+
+
+def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    """``values`` with its two columns exchanged: a pcurve's points in a transposed patch's parameters."""
+    return lambda ts: values(ts)[:, ::-1]
+
+
+def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarray:
+    """The 13 integrals of :func:`_integrands` over a FORWARD face (in the frame its surface is stored in)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.gp import gp_Pnt2d, gp_Vec2d
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+
+    # the inner integral runs along the direction with fewer spans (its cost is spans x outer points): exchanging u and
+    # v reflects the parameter plane, which reverses the boundary's sense, and turns the normal: the signs cancel
+    if isinstance(patch, _Patch) and len(patch.vknots) < len(patch.uknots):
+        patch = patch.transposed()
+    swap = patch.exchanged
+    first_axis, second_axis = (1, 0) if swap else (0, 1)
     u0 = float(patch.uknots[0])
-    forward = topods_face(face.Oriented(TopAbs_FORWARD))
     outer_u, outer_v, outer_w = [], [], []
-    explorer = TopExp_Explorer(forward, TopAbs_EDGE)
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
     while explorer.More():
         edge = topods_edge(explorer.Current())
         explorer.Next()
-        pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
         if pcurve is None:
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
-        first, last = BRep_Tool.Range_s(edge, forward)
+        first, last = BRep_Tool.Range_s(edge, face)
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
-
-        pieces = smooth_pieces(
-            pcurve_values(pcurve), first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last)
-        )
+        in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
+        pieces = smooth_pieces(in_patch, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last))
         for a, b in pieces:
             half = 0.5 * (b - a)
             for t, weight in zip(a + half * (_NODES + 1), half * _WEIGHTS):
                 point, tangent = gp_Pnt2d(), gp_Vec2d()
                 pcurve.D1(float(t), point, tangent)
-                if tangent.Y() != 0.0:
-                    outer_u.append(point.X())
-                    outer_v.append(point.Y())
-                    outer_w.append(sign * weight * tangent.Y())
+                uv, slope = point.Coord(), tangent.Coord()
+                if slope[second_axis] != 0.0:
+                    outer_u.append(uv[first_axis])
+                    outer_v.append(uv[second_axis])
+                    outer_w.append(sign * weight * slope[second_axis])
+    total = np.zeros(_MOMENTS)
     if not outer_w:
-        return 0.0, 0.0
+        return total
     us, vs, ws = np.array(outer_u), np.array(outer_v), np.array(outer_w)
     us = np.clip(us, u0, float(patch.uknots[-1]))
-    area, vol = 0.0, 0.0
     for block in range(0, len(us), _BLOCK):
-        block_area, block_volume = _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
-        area += float(ws[block : block + _BLOCK] @ block_area)
-        vol += float(ws[block : block + _BLOCK] @ block_volume)
-    orientation = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
-    return abs(area), orientation * vol
+        total += ws[block : block + _BLOCK] @ _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
+    if swap:
+        total[0] = -total[0]  # the area's integrand is |S_u x S_v|, which the exchange does not turn
+    return total
 
 
-def integrals(shape: Any) -> tuple[float, float]:
-    """``(area, volume)`` of every face of ``shape`` (each placed occurrence), B-spline faces span by span."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepGProp import BRepGProp
-    from OCP.Geom import Geom_BSplineSurface
-    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
-    from OCP.GProp import GProp_GProps
+class FaceIntegrals:
+    r"""Area and volume contributions of the faces of shapes, each distinct face integrated once (see the module).
+
+    A face placed several times (an assembly's instances) is integrated once, unplaced, as its area and the moments
+    :math:`M_{ij} = \iint x_i n_j\,dA`, :math:`N = \iint n\,dA`; a placement :math:`x \mapsto R x + t` turns its
+    volume contribution :math:`\iint z\,n_z\,dA` into :math:`r^T M r + t_z\,r \cdot N` with :math:`r` the third row of
+    :math:`R`.  Faces on other surfaces go to OpenCascade's adaptive integrators, occurrence by occurrence.
+    """
+
+    def __init__(self) -> None:
+        # by hash (OCP's TopoDS_Shape hashes but has no __eq__): the unplaced FORWARD faces and their integrals
+        self._known: dict[int, list[tuple[Any, np.ndarray | None]]] = {}
+
+    def _unplaced(self, face: Any) -> np.ndarray | None:
+        from OCP.TopAbs import TopAbs_FORWARD
+        from OCP.TopLoc import TopLoc_Location
+
+        key = topods_face(face.Located(TopLoc_Location()).Oriented(TopAbs_FORWARD))
+        known = self._known.setdefault(hash(key), [])
+        for other, moments in known:
+            if other.IsEqual(key):
+                return moments
+        patch = _patch(key)
+        found = None if patch is None else _face_moments(key, patch)
+        known.append((key, found))
+        return found
+
+    def __call__(self, face: Any) -> tuple[float, float]:
+        """``(area, volume contribution)`` of one placed face."""
+        from OCP.TopAbs import TopAbs_REVERSED
+
+        moments = self._unplaced(face)
+        if moments is None:
+            from OCP.BRep import BRep_Tool
+
+            if BRep_Tool.Surface_s(face) is None:  # a mesh (a STEP TRIANGULATED_FACE): no surface to integrate
+                return 0.0, 0.0
+            return _occ_face_integrals(face)
+        location = face.Location()
+        m, n = moments[1:10].reshape(3, 3), moments[10:]
+        if location.IsIdentity():
+            volume = float(m[2, 2])
+        else:
+            trsf = location.Transformation()
+            row = np.array([trsf.Value(3, c) for c in (1, 2, 3)])
+            volume = float(row @ m @ row + trsf.Value(3, 4) * (row @ n))
+        orientation = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
+        return abs(float(moments[0])), orientation * volume
+
+
+def face_integrals(face: Any) -> tuple[float, float]:
+    """``(area, volume contribution)`` of one face (see the module): B-spline faces and surfaces of revolution span by
+    span in numpy, others by OpenCascade's adaptive integrators."""
+    return FaceIntegrals()(face)
+
+
+def face_list(shape: Any) -> list[Any]:
+    """Every face of ``shape``, each placed occurrence, in ``TopExp_Explorer`` order (that of :func:`integrals`)."""
     from OCP.TopAbs import TopAbs_FACE
     from OCP.TopExp import TopExp_Explorer
 
-    plane = gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1))
-    area = vol = 0.0
+    faces = []
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
     while explorer.More():
-        face = topods_face(explorer.Current())
+        faces.append(topods_face(explorer.Current()))
         explorer.Next()
-        if isinstance(BRep_Tool.Surface_s(face), Geom_BSplineSurface):
-            a, v = _face_integrals(face)
-        else:  # the volume between the face and the plane z = 0: the same field (0, 0, z) as above, so faces add up
-            props, surface_props = GProp_GProps(), GProp_GProps()
-            BRepGProp.VolumePropertiesGK_s(face, props, plane, 1e-13)
-            BRepGProp.SurfaceProperties_s(face, surface_props, 1e-13)
-            a, v = surface_props.Mass(), props.Mass()
+    return faces
+
+
+def integrals(shape: Any) -> tuple[float, float]:
+    """``(area, volume)`` of every face of ``shape`` (each placed occurrence): :func:`face_integrals` summed."""
+    area = vol = 0.0
+    integrate = FaceIntegrals()
+    for face in face_list(shape):
+        a, v = integrate(face)
         area += a
         vol += v
     return area, vol

@@ -166,11 +166,13 @@ def occ_volume(shape: Any) -> float:
 
 
 def box_size(shape: Any) -> float:
-    """The largest side of the shape's axis-aligned bounding box."""
+    """The largest side of the shape's axis-aligned bounding box (0 for a shape with no geometry: its box is void)."""
     from OCP.Bnd import Bnd_Box
     from OCP.BRepBndLib import BRepBndLib
 
     box = Bnd_Box()
     BRepBndLib.Add_s(shape, box, False)
+    if box.IsVoid():  # CornerMin would raise Standard_ConstructionError "Bnd_Box is void"
+        return 0.0
     low, high = box.CornerMin(), box.CornerMax()
     return float(max(high.X() - low.X(), high.Y() - low.Y(), high.Z() - low.Z()))

@@ -71,14 +71,15 @@ sub-shape once), the count of each kind of curve and surface before and after, t
 (sampled distance from each replaced curve and surface to its replacement, mm, and relative to the model's
 size), the validity before and after (``BRepCheck_Analyzer``) and OpenCascade's own volume before and
 after (``BRepGProp.VolumeProperties``, what build123d's ``.volume`` and CadQuery's ``.Volume()`` report)
-beside the Gauss–Kronrod volume of :func:`rbcad.occ.measure.volume`.
+beside the volume and area integrated span by span (:mod:`rbcad.occ.integrals`), with which the result is checked
+(:mod:`rbcad.occ.verify`) before it is returned.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -93,9 +94,21 @@ from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
-from rbcad.occ.shapes import stored_pcurves, unwrap
+from rbcad.occ.integrals import face_list
+from rbcad.occ.shapes import is_valid, stored_pcurves, unwrap
+from rbcad.occ.verify import VERIFY_TOLERANCE, Measures, measures, verify
 
-__all__ = ["to_native", "NativeResult", "NativeReport", "kind_counts", "analytic_surface", "CURVE_KINDS", "SURFACE_KINDS", "MAX_TOLERANCE"]
+__all__ = [
+    "to_native",
+    "displacement_slack",
+    "NativeResult",
+    "NativeReport",
+    "kind_counts",
+    "analytic_surface",
+    "CURVE_KINDS",
+    "SURFACE_KINDS",
+    "MAX_TOLERANCE",
+]
 
 #: the largest relative tolerance :func:`to_native` accepts (above it, "exact" would mean a visible change).
 MAX_TOLERANCE = 1e-3
@@ -147,8 +160,8 @@ class NativeReport:
         ``BRepCheck_Analyzer(shape).IsValid()``.
     occ_volume_before, occ_volume_after : float
         OpenCascade's own volume (``BRepGProp.VolumeProperties`` without eps).
-    volume_before, volume_after : float
-        Gauss–Kronrod volume (:func:`rbcad.occ.measure.volume`).
+    volume_before, volume_after, area_before, area_after : float
+        Volume and area integrated span by span (:mod:`rbcad.occ.integrals`, ~1e-15).
     tolerance : float
         The relative tolerance ``tol`` the conversion used.
     """
@@ -169,6 +182,8 @@ class NativeReport:
     pcurve_deviation: float = 0.0
     tolerance: float = field(default=CHECK_TOLERANCE)
     curves_from_faces: int = 0
+    area_before: float = 0.0
+    area_after: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -177,10 +192,12 @@ class NativeReport:
 
 @dataclass(frozen=True)
 class NativeResult:
-    """The converted shape (a ``TopoDS_Shape``; the input itself when nothing was replaced) and its report."""
+    """The converted shape (a ``TopoDS_Shape``; the input itself when nothing was replaced), its report, and its faces'
+    area and volume span by span (the check's)."""
 
     shape: Any
     report: NativeReport
+    measures: Measures | None = None
 
 
 def _distinct(shape: Any, kind: Any) -> list[Any]:
@@ -238,12 +255,6 @@ def kind_counts(shape: Any) -> dict[str, int]:
     for face in map(topods_face, _distinct(shape, TopAbs_FACE)):
         counts[_surface_kind(face)] += 1
     return counts
-
-
-def _valid(shape: Any) -> bool:
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
-    return bool(BRepCheck_Analyzer(shape).IsValid())
 
 
 # ---------------------------------------------------------------- curves
@@ -306,6 +317,15 @@ def _native_circle(spline: Any, tol: float) -> _Replacement | None:
     return _circle_along(points, np.array(fit.center), np.array(fit.normal), radius, closed)
 
 
+def _basis_surface(surface: Any) -> Any:
+    """The surface a ``Geom_RectangularTrimmedSurface`` trims (any other surface itself)."""
+    from OCP.Geom import Geom_RectangularTrimmedSurface
+
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    return surface
+
+
 def _intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> _Replacement | None:
     r"""The ``Geom_Circle`` of a B-spline edge between a plane and a cylinder, cone, sphere
     or torus whose axis is normal to it, where the edge's curve lies within the edge's own tolerance of the circle
@@ -325,8 +345,11 @@ def _intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> _Replace
 
     from rbcad.occ.curves import spline_of_edge
 
+    surfaces = [_basis_surface(s) for s in surfaces]  # a trimmed surface's position is its basis's (11752.stp)
     planes = [s for s in surfaces if isinstance(s, Geom_Plane)]
     turned = [s for s in surfaces if not isinstance(s, Geom_Plane)]
+    if not all(isinstance(s, (Geom_CylindricalSurface, Geom_ConicalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)) for s in turned):
+        return None
     if not planes or not turned:
         return None
     normal = np.array(planes[0].Position().Direction().Coord())
@@ -876,10 +899,21 @@ def _occ_volume(shape: Any) -> float:
     return occ_volume(shape)
 
 
-def _gk_volume(shape: Any) -> float:
-    from rbcad.occ.measure import volume
+def displacement_slack(displacement: float, shape: Any, area: float) -> tuple[float, float]:
+    """What moving every curve and surface of ``shape`` (of area ``area``) by up to ``displacement`` may change
+    (``verify``'s ``area_slack, volume_slack``): the volume by that times the area, each face's area by that times its perimeter (all edges' length, each counted on
+    both of its faces).  An edge snapped onto the circle its faces meet in moves its faces' boundaries by its own
+    tolerance (as1-oc-214.stp: 2.8e-5 mm, a face's area 1.7e-9 of the shape's)."""
+    from rbcad.occ.measure import occ_length
 
-    return volume(shape)
+    if displacement == 0.0:
+        return 0.0, 0.0
+    return displacement * occ_length(shape), displacement * area
+
+
+def _face_label(faces: list[Any]) -> Any:
+    """How a verification failure names face ``k``: its index and its surface's kind after the conversion."""
+    return lambda k: "the shape" if k is None else f"face {k} (now a {_surface_kind(faces[k])})"
 
 
 def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) -> NativeResult:
@@ -910,6 +944,10 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         ``tol`` is not in (0, 1e-3).
     OpenCascadeError
         OpenCascade refused to copy or update the shape.
+    ConversionError
+        The result fails its check against the input (:func:`rbcad.occ.verify.verify`: valid if the input was, every
+        face's area and volume span by span within ``max(1e-9, tol)``, the volume also within the largest displacement
+        times the area; no face lost): the message names the face.
     """
     from OCP.BRep import BRep_Builder, BRep_Tool
     from OCP.BRepTools import BRepTools
@@ -926,8 +964,9 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     original = unwrap(shape)
     tol = relative_tolerance("tol", tol, MAX_TOLERANCE)
     before = kind_counts(original)
-    valid_before = _valid(original)
-    occ_before, gk_before = _occ_volume(original), _gk_volume(original)
+    valid_before = is_valid(original)
+    measured_before = measures(original)
+    occ_before, gk_before = _occ_volume(original), measured_before.volume
     size = box_size(original)
     excluded: set[int] = set()  # faces whose conversion came out invalid: kept as they are on the next attempt
     for _attempt in range(3 if copy else 1):
@@ -988,7 +1027,8 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             report = NativeReport(
                 before, before, 0, 0, 0.0, 0.0, size, valid_before, valid_before, occ_before, occ_before, gk_before, gk_before, 0.0, tol
             )
-            return NativeResult(original, report)
+            report = replace(report, area_before=measured_before.area, area_after=measured_before.area)
+            return NativeResult(original, report, measured_before)
         # every (face, edge as the face holds it, is it a seam) whose pcurve must be recomputed, read before anything changes
         todo: list[tuple[Any, Any, bool]] = []
         for j, face in enumerate(faces):
@@ -1049,10 +1089,19 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 BRepTools.UpdateFaceUVPoints_s(faces[j])
         except Exception as exc:
             raise OpenCascadeError(f"updating the geometry failed: {type(exc).__name__}: {exc}") from exc
-        bad = {j for j in surface_new if not _valid(faces[j])} if valid_before and not _valid(work) else set()
+        bad = {j for j in surface_new if not is_valid(faces[j])} if valid_before and not is_valid(work) else set()
         if not bad or bad <= excluded:
             break
         excluded |= bad
+    area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
+    measured_after = verify(
+        measured_before,
+        work,
+        tolerance=max(VERIFY_TOLERANCE, tol),
+        area_slack=area_slack,
+        volume_slack=volume_slack,
+        name=_face_label(face_list(work)),
+    )
     report = NativeReport(
         before=before,
         after=kind_counts(work),
@@ -1063,12 +1112,14 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         relative_displacement=displacement / size if size > 0 else 0.0,
         size=size,
         valid_before=valid_before,
-        valid_after=_valid(work),
+        valid_after=measured_after.valid,
         occ_volume_before=occ_before,
         occ_volume_after=_occ_volume(work),
         volume_before=gk_before,
-        volume_after=_gk_volume(work),
+        volume_after=measured_after.volume,
         pcurve_deviation=pcurve_deviation,
         tolerance=tol,
+        area_before=measured_before.area,
+        area_after=measured_after.area,
     )
-    return NativeResult(work, report)
+    return NativeResult(work, report, measured_after)

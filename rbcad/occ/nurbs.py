@@ -84,7 +84,7 @@ from OCP.TopLoc import TopLoc_Location
 from rbcad._validate import integer
 from rbcad.circles.angular import angle_arc
 from rbcad.circles.any_degree import MAX_DEGREE
-from rbcad.errors import OpenCascadeError, ShapeError
+from rbcad.errors import ConversionError, OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ._compat import (
@@ -98,11 +98,14 @@ from rbcad.occ._compat import (
     topods_edge,
     topods_face,
 )
-from rbcad.occ.native import _distinct, _pcurve_deviation, _valid, kind_counts
+from rbcad.occ.integrals import face_list
+from rbcad.occ.native import _distinct, _pcurve_deviation, _surface_kind, kind_counts
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
 from rbcad.occ.shapes import stored_pcurves, unwrap
+from rbcad.occ.verify import Measures, measures
+from rbcad.occ.verify import verify as verify_result
 
-__all__ = ["to_nurbs", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
+__all__ = ["to_nurbs", "face_bounds", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
 
 MIN_DEGREE = 2
 #: the highest degree :func:`to_nurbs` makes (that of the stored optimal circles, :data:`rbcad.circles.MAX_DEGREE`).
@@ -171,6 +174,8 @@ class NurbsReport:
     seconds : float
         Time of the conversion: the copy, the new curves, surfaces and pcurves, the tolerances (not the measurements
         of this report).
+    kept_degree : int
+        The highest degree of the curves and surfaces kept (0 if none): ``degree`` at least that converts them too.
     """
 
     degree: int
@@ -201,6 +206,7 @@ class NurbsReport:
     occ_area_before: float
     occ_area_after: float
     seconds: float = field(default=0.0)
+    kept_degree: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -209,10 +215,11 @@ class NurbsReport:
 
 @dataclass(frozen=True)
 class NurbsResult:
-    """The converted shape (a ``TopoDS_Shape``) and its report."""
+    """The converted shape (a ``TopoDS_Shape``), its report, and its faces' area and volume span by span (the check's)."""
 
     shape: Any
     report: NurbsReport
+    measures: Measures | None = None
 
 
 # ---------------------------------------------------------------- numpy <-> OpenCascade
@@ -545,6 +552,8 @@ def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], de
 
     while isinstance(surface, Geom_RectangularTrimmedSurface):
         surface = surface.BasisSurface()
+    if surface is None:  # a face with no surface (a STEP TRIANGULATED_FACE: a mesh): kept as it is
+        return _Surface(None, True, True, "kept")
     u0, u1, v0, v1 = bounds
     if isinstance(surface, Geom_Plane):
         pos = surface.Position()
@@ -630,7 +639,7 @@ def _spans_the_face(line: tuple[float, float, int, float], first: float, last: f
     return abs(ends[0] - lo) <= slack and abs(ends[1] - hi) <= slack
 
 
-def _face_bounds(face: Any) -> tuple[float, float, float, float]:
+def face_bounds(face: Any) -> tuple[float, float, float, float]:
     """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
     pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
 
@@ -967,6 +976,30 @@ def fit_pcurve(
     return _curve_geom(np.c_[rows, np.ones(len(rows))], knots, q), worst
 
 
+def _keep_seam_order(builder: Any, use: _Use, face: Any, tolerance: float) -> None:
+    """Give a seam projected anew (``ShapeFix_Edge.FixAddPCurve``) its two pcurves in the order the input had.
+
+    ``FixAddPCurve`` on a seam of a REVERSED face stores the pair in the wrong order (docs/opencascade.md §29): the
+    edge's FORWARD use then lies on the other side of the face's parameter range, the wire no longer closes there and
+    every integral over the face changes sign (a KiCad capacitor's revolution face: volume -0.43 -> +0.43).  rbcad's
+    new surfaces keep the ends of every parameter range, so each of the two pcurves must lie where the input had it:
+    of the two orders, the one whose pcurves lie nearer the old ones half way along is kept.
+    """
+    if use.first_pcurve is None or use.second_pcurve is None:
+        return
+    first, second = stored_pcurves(use.edge, face)
+    if first is None or second is None:
+        return
+    start, end = BRep_Tool.Range_s(use.edge, face)
+    middle = 0.5 * (start + end)
+    old = [np.array(c.Value(middle).Coord()) for c in (use.first_pcurve, use.second_pcurve)]
+    new = [np.array(c.Value(middle).Coord()) for c in (first, second)]
+    kept = np.linalg.norm(new[0] - old[0]) + np.linalg.norm(new[1] - old[1])
+    swapped = np.linalg.norm(new[1] - old[0]) + np.linalg.norm(new[0] - old[1])
+    if swapped < kept:
+        builder.UpdateEdge(use.edge, second, first, face, tolerance)
+
+
 def _raise_tolerance(edge: Any, tolerance: float) -> None:
     """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance``."""
 
@@ -1043,13 +1076,24 @@ class _Use:
     gap: float = 0.0  # the distance between this pcurve and the 3-D curve before the conversion
 
 
-def _measures(shape: Any) -> tuple[bool, float, float, float, float]:
-    """Validity, OpenCascade's own volume, the span-by-span volume and area (:mod:`rbcad.occ.integrals`), OpenCascade's area."""
-    from rbcad.occ.integrals import integrals
-    from rbcad.occ.measure import occ_area, occ_volume
+def _named(face: int | None, what: str, convert: Callable[..., Any], *arguments: Any) -> Any:
+    """``convert(*arguments)``, whose failure names the face it was converting (its index) and what of it."""
+    try:
+        return convert(*arguments)
+    except Exception as exc:
+        detail = f"{what} cannot be converted: {type(exc).__name__}: {exc}"
+        raise ConversionError(f"face {face}: {detail}" if face is not None else detail, face, detail) from exc
 
-    area, volume = integrals(shape)
-    return _valid(shape), occ_volume(shape), volume, area, occ_area(shape)
+
+def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
+    """How a verification failure names face ``k``: its index and its surface's kind before and after."""
+
+    def name(k: int | None) -> str:
+        if k is None:
+            return "the shape"
+        return f"face {k} ({_surface_kind(face_list(original)[k])} -> {_surface_kind(face_list(work)[k])})"
+
+    return name
 
 
 def to_nurbs(
@@ -1068,8 +1112,10 @@ def to_nurbs(
         ``False`` replaces the geometry of ``shape`` itself (the STEP converter does so, keeping an XCAF document's
         names and colours, which point at its sub-shapes).
     verify : bool
-        Measure the distance between every converted curve and surface and its original (both ways, sampled),
-        reported in :attr:`NurbsReport.max_distance`; ``False`` skips it (0 is reported).
+        Check the result against the input (:func:`rbcad.occ.verify.verify`: valid if the input was, every face's
+        area and volume span by span within 1e-9, no face lost) and raise if it fails; measure the distance between
+        every converted curve and surface and its original (both ways, sampled), reported in
+        :attr:`NurbsReport.max_distance`.  ``False`` skips both (0 is reported as the distance).
     progress : callable, optional
         Called as ``progress(done, total)`` over the faces and edges.
 
@@ -1086,15 +1132,18 @@ def to_nurbs(
         ``shape`` is not an OpenCascade shape, or is null.
     OpenCascadeError
         OpenCascade refused to copy or update the shape.
+    ConversionError
+        ``verify`` and the result fails its check: the message names the face and what changed.
     """
     import time
 
-    from rbcad.occ.measure import box_size
+    from rbcad.occ.measure import box_size, occ_area, occ_volume
 
     p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     original = unwrap(shape)
     before = kind_counts(original)
-    valid_before, occ_before, volume_before, area_before, occ_area_before = _measures(original)
+    measured_before = measures(original)
+    occ_before, occ_area_before = occ_volume(original), occ_area(original)
     size = box_size(original)
     started = time.perf_counter()
     if copy:
@@ -1118,9 +1167,9 @@ def to_nurbs(
         for j, face in enumerate(faces):
             location = TopLoc_Location()
             surface = BRep_Tool.Surface_s(face, location)
-            bounds = _face_bounds(face)
+            bounds = face_bounds(face)
             old_surfaces.append((surface, location, bounds))
-            new_surfaces.append(_convert_surface(surface, bounds, p))
+            new_surfaces.append(_named(j, _surface_kind(face), _convert_surface, surface, bounds, p))
             seen: set[int] = set()
             explorer = TopExp_Explorer(face, TopAbs_EDGE)
             while explorer.More():
@@ -1175,7 +1224,8 @@ def to_nurbs(
                 made = _NewCurve(use.edge, use_location, iso, False, "exact", rows=iso_rows if move is None else None)
                 break
             if made is None:
-                converted_curve = _convert_curve(curve, first, last, p)
+                face_of_edge = uses[i][0].face if uses.get(i) else None
+                converted_curve = _named(face_of_edge, "an edge's curve", _convert_curve, curve, first, last, p)
                 made = _NewCurve(
                     edge,
                     location,
@@ -1248,6 +1298,8 @@ def to_nurbs(
                     else:
                         remover.RemovePCurve(use.edge, face)
                         fixer.FixAddPCurve(use.edge, face, use.seam)
+                        if use.seam:
+                            _keep_seam_order(builder, use, face, tolerance)
                         fit_errors[(i, use.face)] = math.nan
             for use, (first, last) in zip(face_uses, ranges):
                 builder.Range(use.edge, faces[use.face], first, last)
@@ -1278,7 +1330,7 @@ def to_nurbs(
                     exact_pcurves += count
                 pcurve_deviation = max(pcurve_deviation, deviation)
                 gap_before = max(gap_before, use.gap)
-    except (OpenCascadeError, ShapeError):
+    except (OpenCascadeError, ShapeError, ConversionError):
         raise
     except Exception as exc:
         raise OpenCascadeError(f"converting the shape to NURBS failed: {type(exc).__name__}: {exc}") from exc
@@ -1292,11 +1344,9 @@ def to_nurbs(
             if new_curves[i].status != "kept":
                 new = BRep_Tool.Curve_s(edges[i], TopLoc_Location(), 0.0, 0.0)
                 distance = max(distance, _curve_distance(curve, new, first, last))
-    from rbcad.occ.native import _surface_kind
-
     statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
-    valid_after, occ_after, volume_after, area_after, occ_area_after = _measures(work)
+    measured_after = verify_result(measured_before, work, name=_face_label(original, work)) if verify else measures(work)
     report = NurbsReport(
         degree=p,
         before=before,
@@ -1317,16 +1367,26 @@ def to_nurbs(
             FacePcurves(j, _surface_kind(faces[j]), len(d), max(e for e, _ in d), max(g for _, g in d)) for j, d in sorted(by_face.items())
         ],
         size=size,
-        valid_before=valid_before,
-        valid_after=valid_after,
+        valid_before=measured_before.valid,
+        valid_after=measured_after.valid,
         occ_volume_before=occ_before,
-        occ_volume_after=occ_after,
-        volume_before=volume_before,
-        volume_after=volume_after,
-        area_before=area_before,
-        area_after=area_after,
+        occ_volume_after=occ_volume(work),
+        volume_before=measured_before.volume,
+        volume_after=measured_after.volume,
+        area_before=measured_before.area,
+        area_after=measured_after.area,
         occ_area_before=occ_area_before,
-        occ_area_after=occ_area_after,
+        occ_area_after=occ_area(work),
         seconds=seconds,
+        kept_degree=_kept_degree(
+            [c.geom for c in new_curves.values() if c.status == "kept"], [f.geom for f in new_surfaces if f.status == "kept"]
+        ),
     )
-    return NurbsResult(work, report)
+    return NurbsResult(work, report, measured_after)
+
+
+def _kept_degree(curves: list[Any], surfaces: list[Any]) -> int:
+    """The highest degree of the B-spline curves and surfaces that were kept (0 for none)."""
+    degrees = [c.Degree() for c in curves if hasattr(c, "Degree")]
+    degrees += [max(f.UDegree(), f.VDegree()) for f in surfaces if hasattr(f, "UDegree")]
+    return max(degrees, default=0)

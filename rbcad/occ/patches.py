@@ -29,7 +29,7 @@ from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.shapes import distinct, unwrap
 from rbcad.occ.surfaces import bspline_surface
 
-__all__ = ["multipatch"]
+__all__ = ["multipatch", "refuse_trimmed"]
 
 #: Largest distance of a side's pcurve from the parameter box, relative to the box's size.
 SIDE_TOLERANCE = 1e-7
@@ -51,6 +51,68 @@ def _side(uv: np.ndarray, box: tuple[float, float, float, float], face: int) -> 
         f"face {face} is trimmed: an edge's pcurve runs inside its surface's domain, not along a side "
         "(a multi-patch holds untrimmed faces only)"
     )
+
+
+def _wires(face: Any) -> int:
+    from OCP.TopAbs import TopAbs_WIRE
+    from OCP.TopExp import TopExp_Explorer
+
+    wires, count = TopExp_Explorer(face, TopAbs_WIRE), 0
+    while wires.More():
+        count += 1
+        wires.Next()
+    return count
+
+
+def refuse_trimmed(shape: Any) -> None:
+    """Raise for the first face of ``shape`` that cannot become an untrimmed patch, before any conversion.
+
+    :func:`rbcad.occ.nurbs.to_nurbs` builds each new surface on its face's parameter box
+    (:func:`rbcad.occ.nurbs.face_bounds`) and keeps a B-spline surface's own domain, so a face converts to a patch
+    exactly when it has one wire, a B-spline face's box is its surface's domain, and every edge's pcurve runs along a
+    side of the box, each side reached: what :func:`multipatch` asks of the result, read from the input (a few
+    milliseconds per face, no conversion).
+
+    Raises
+    ------
+    ShapeError
+        Naming the face (its index among the distinct placed faces) and why it is trimmed.
+    """
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface, Geom_RectangularTrimmedSurface
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge, topods_face
+    from rbcad.occ.nurbs import face_bounds
+
+    for k, face in enumerate(distinct(unwrap(shape), TopAbs_FACE, located=True)):
+        count = _wires(face)
+        if count != 1:
+            raise ShapeError(f"face {k} is trimmed: it has {count} wires (a patch has one, its four sides)")
+        forward = topods_face(face.Oriented(TopAbs_FORWARD))
+        box = face_bounds(forward)
+        surface = BRep_Tool.Surface_s(forward)
+        while isinstance(surface, Geom_RectangularTrimmedSurface):
+            surface = surface.BasisSurface()
+        if isinstance(surface, (Geom_BSplineSurface, Geom_BezierSurface)):
+            domain = surface.Bounds()
+            span = (domain[1] - domain[0], domain[3] - domain[2])
+            if any(abs(x - y) > SIDE_TOLERANCE * span[i // 2] for i, (x, y) in enumerate(zip(box, domain, strict=True))):
+                raise ShapeError(f"face {k} is trimmed: its parameter box {box} is not its surface's domain {tuple(domain)}")
+        reached: set[int] = set()
+        explorer = TopExp_Explorer(forward, TopAbs_EDGE)
+        while explorer.More():
+            edge = topods_edge(explorer.Current())
+            explorer.Next()
+            pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+            if pcurve is None:
+                raise ShapeError(f"face {k} has an edge without a pcurve: it cannot be read as a patch")
+            first, last = BRep_Tool.Range_s(edge, forward)
+            reached.add(_side(np.array([pcurve.Value(t).Coord() for t in np.linspace(first, last, 7)]), box, k))
+        if reached != {1, 2, 3, 4}:
+            missing = ", ".join(SIDE_NAMES[s] for s in sorted({1, 2, 3, 4} - reached))
+            raise ShapeError(f"face {k} is trimmed: no edge runs along its {missing} side")
 
 
 def multipatch(shape: Any) -> MultiPatch:

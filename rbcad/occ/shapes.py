@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -98,3 +98,10 @@ def stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
     first = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
     second = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward, 0.0, 0.0)
     return first, second
+
+
+def is_valid(shape: Any) -> bool:
+    """``BRepCheck_Analyzer(shape).IsValid()``."""
+    from OCP.BRepCheck import BRepCheck_Analyzer
+
+    return bool(BRepCheck_Analyzer(unwrap(shape)).IsValid())

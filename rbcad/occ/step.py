@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rbcad._files import atomic_write, writable_target
+from rbcad._files import atomic_write, checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
 from rbcad.occ.shapes import compound, unwrap
 from rbcad.occ.steptext import starts_as_step
@@ -160,7 +160,13 @@ def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | 
 
 
 def export_step(
-    shapes: Any, path: str | os.PathLike[str], schema: str = "AP214", *, full_precision: bool = True, timestamp: str | None = None
+    shapes: Any,
+    path: str | os.PathLike[str],
+    schema: str = "AP214",
+    *,
+    full_precision: bool = True,
+    timestamp: str | None = None,
+    check: Any = None,
 ) -> Path:
     """Write shapes to a STEP file, each as a named product.
 
@@ -176,6 +182,8 @@ def export_step(
     timestamp : str, optional
         The header's time stamp (ISO 8601); a fixed one makes the file
         reproducible byte for byte (the default is the current time).
+    check : callable, optional
+        ``check(path)`` on the file as written, before it replaces ``path`` (:func:`rbcad._files.checked_write`).
 
     Returns
     -------
@@ -204,7 +212,7 @@ def export_step(
         inner = writer.ChangeWriter()
         float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
         data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format, timestamp)
-    return atomic_write(target, data)
+    return checked_write(target, data, check)
 
 
 @dataclass(frozen=True)
@@ -317,24 +325,60 @@ def step_reals(path: str | os.PathLike[str]) -> Iterable[str]:
     return re.findall(r"(?<![\w.#'])[-+]?\d+\.\d*(?:E[-+]?\d+)?(?![\w'])", data)
 
 
+def _face_names(reader: Any, source: Path, faces: list[Any]) -> Any:
+    """``name(k)``: face ``k`` of ``faces`` as the STEP file calls it (``face #123``), for messages."""
+    from OCP.TopLoc import TopLoc_Location
+
+    from rbcad.occ.steptext import entities
+
+    def name(k: int | None) -> str:
+        if k is None:
+            return "the shape"
+        session = reader.Reader().WS()
+        model, transfer = session.Model(), session.TransferReader()
+        face = faces[k]
+        entity = transfer.EntityFromShapeResult(face, -1) or transfer.EntityFromShapeResult(face.Located(TopLoc_Location()), -1)
+        if entity is None:
+            return f"face {k} (no STEP entity)"
+        ids = list(entities(source.read_text(errors="replace")))
+        number = next((n for n in range(1, model.NbEntities() + 1) if model.Value(n) is entity), None)
+        if number is None or len(ids) != model.NbEntities():
+            return f"face {k} ({entity.DynamicType().Name()})"
+        return f"face #{ids[number - 1]}"
+
+    return name
+
+
 def convert_step(
-    source: str | os.PathLike[str], target: str | os.PathLike[str], transform: Any, schema: str = "AP214", *, timestamp: str | None = None
+    source: str | os.PathLike[str],
+    target: str | os.PathLike[str],
+    transform: Any,
+    schema: str = "AP214",
+    *,
+    timestamp: str | None = None,
+    check: Any = None,
 ) -> Any:
     """Read a STEP file as an XCAF document, change its geometry in place with ``transform``, write it to ``target``.
 
     ``transform(shape)`` receives one compound of every top-level shape of the document and must replace its
     geometry in place (:func:`rbcad.occ.nurbs.to_nurbs` and :func:`rbcad.occ.native.to_native` with
     ``copy=False``); the document's labels point at the same sub-shapes, so product names, assembly structure,
-    colours and layers are written back as they were read.  17 significant digits; ``target`` is written atomically
-    (its folder must exist) and only once everything has succeeded.  Returns what ``transform`` returned.
+    colours and layers are written back as they were read.  17 significant digits.  ``check(path, result)``, when
+    given, is called on the file as written (a hidden temporary beside ``target``) before it replaces ``target``; if
+    ``transform`` or ``check`` raises, ``target`` is left as it was.  A :class:`~rbcad.errors.ConversionError` is
+    raised again naming the file and the face by its ``#id``.  Returns what ``transform`` returned.
     """
+    from rbcad.errors import ConversionError
+    from rbcad.occ.integrals import face_list
+
     destination = writable_target(target, StepError)
     source_path = Path(source)
-    _reader, document = _read_document(source_path, styles=True)  # kept alive with the document until the end
+    reader, document = _read_document(source_path, styles=True)  # kept alive with the document until the end
     from OCP.STEPCAFControl import STEPCAFControl_Writer
     from OCP.STEPControl import STEPControl_StepModelType
     from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
+    from rbcad._files import atomic_path
     from rbcad.occ._compat import LabelSequence
 
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
@@ -342,16 +386,29 @@ def convert_step(
     tool.GetFreeShapes(labels)
     if labels.Length() == 0:
         raise StepError(f"{str(source_path)!r} holds no shape")
-    result = transform(compound([tool.GetShape_s(labels.Value(i)) for i in range(1, labels.Length() + 1)]))
-    with _Quiet():
-        _set_schema(schema)
-        writer = STEPCAFControl_Writer()
-        writer.SetNameMode(True)
-        writer.SetColorMode(True)
-        writer.SetLayerMode(True)
-        if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
-            raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
-        inner = writer.ChangeWriter()
-        data = _model_bytes(inner.Model(), inner.WS().Protocol(), FULL_PRECISION_FORMAT, timestamp)
-    atomic_write(destination, data)
+    shape = compound([tool.GetShape_s(labels.Value(i)) for i in range(1, labels.Length() + 1)])
+    name = _face_names(reader, source_path, face_list(shape))
+    try:
+        result = transform(shape)
+        with _Quiet():
+            _set_schema(schema)
+            writer = STEPCAFControl_Writer()
+            writer.SetNameMode(True)
+            writer.SetColorMode(True)
+            writer.SetLayerMode(True)
+            if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
+                raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
+            inner = writer.ChangeWriter()
+            data = _model_bytes(inner.Model(), inner.WS().Protocol(), FULL_PRECISION_FORMAT, timestamp)
+        if check is None:
+            atomic_write(destination, data)
+        else:
+            with atomic_path(destination) as temporary:
+                temporary.write_bytes(data)
+                check(temporary, result)
+    except ConversionError as exc:
+        written = "the file as written and read back: "
+        detail = exc.detail.removeprefix(written)
+        where = (written if detail != exc.detail else "") + ("" if exc.face is None and detail != exc.detail else f"{name(exc.face)}: ")
+        raise ConversionError(f"{source_path}: {where}{detail}; nothing written", exc.face, exc.detail) from exc
     return result

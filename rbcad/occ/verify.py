@@ -1,0 +1,192 @@
+r"""A conversion's result checked against its input, as the user gets it: valid, every face's area and volume kept, no face lost.
+
+:func:`measures` takes, for every face of a shape (each placed occurrence, in ``TopExp_Explorer`` order), its area
+and its contribution :math:`\iint_F z\,n_z\,dA` to the volume, integrated span by span
+(:class:`rbcad.occ.integrals.FaceIntegrals`, ~1e-15; each distinct face once), and whether ``BRepCheck_Analyzer`` finds the shape valid.
+:func:`verify` compares the measures of a result with those of its input and raises
+:class:`~rbcad.errors.ConversionError` naming the face when
+
+* the input was valid and the result is not (the first face ``BRepCheck_Analyzer`` rejects is named);
+* the result has another number of faces;
+* a face's area, or the total, moved by more than ``tolerance`` of the total area (plus ``area_slack``);
+* a face's volume contribution, or the total, moved by more than ``tolerance`` of the volume scale (plus
+  ``volume_slack``).  The scale is :math:`\max(|V|, 10^{-6} \sum_F |V_F|)`: an open shell has no volume of its own,
+  and the faces' contributions of a part far from :math:`z = 0` cancel to ~1e-16 of their sum.
+
+A face turned inside out keeps its area and changes the sign of its contribution; a seam whose two pcurves are
+swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face changes the count or the totals.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rbcad.errors import ConversionError
+from rbcad.occ.integrals import FaceIntegrals, face_list
+from rbcad.occ.shapes import is_valid
+
+__all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "VERIFY_TOLERANCE"]
+
+#: the relative change of area or volume above which a conversion fails (exact conversions: ~1e-15).
+VERIFY_TOLERANCE = 1e-9
+_OPEN_SHELL_SCALE = 1e-6
+
+
+@dataclass(frozen=True)
+class Measures:
+    """Every face's area and volume contribution (model units squared and cubed) and the shape's validity."""
+
+    areas: np.ndarray
+    volumes: np.ndarray
+    valid: bool
+
+    @property
+    def area(self) -> float:
+        """The total area."""
+        return float(np.sum(self.areas))
+
+    @property
+    def volume(self) -> float:
+        """The enclosed volume (the sum of the faces' contributions)."""
+        return float(np.sum(self.volumes))
+
+    @property
+    def volume_scale(self) -> float:
+        """:math:`\\max(|V|, 10^{-6} \\sum_F |V_F|)`: what a volume change is relative to."""
+        return max(abs(self.volume), _OPEN_SHELL_SCALE * float(np.sum(np.abs(self.volumes))), 1e-300)
+
+
+def measures(shape: Any) -> Measures:
+    """The :class:`Measures` of ``shape`` (a ``TopoDS_Shape``)."""
+    integrate = FaceIntegrals()
+    values = np.array([integrate(face) for face in face_list(shape)], dtype=float).reshape(-1, 2)
+    return Measures(values[:, 0], values[:, 1], is_valid(shape))
+
+
+def _fingerprint(face: Any) -> tuple[Any, np.ndarray]:
+    """The face's orientation and the 3-D points of its boundary: its surface at each edge's pcurve, 9 parameters per
+    edge, in the face's own order (placed)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    surface = BRepAdaptor_Surface(face)
+    points = []
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+        if pcurve is None:
+            return face.Orientation(), np.full((1, 3), np.nan)
+        first, last = BRep_Tool.Range_s(edge, face)
+        for t in np.linspace(first, last, 9):
+            uv = pcurve.Value(float(t))
+            points.append(surface.Value(uv.X(), uv.Y()).Coord())
+    return face.Orientation(), np.array(points, dtype=float).reshape(-1, 3)
+
+
+def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float = 1e-13) -> Measures:
+    """The :class:`Measures` of ``shape``, a copy of ``reference`` (whose measures are ``known``): a face whose
+    boundary is the reference face's (the same orientation, its surface at its pcurves within ``tolerance`` of the
+    shape's size at 9 points per edge) takes the reference's numbers; every other face is integrated.  A file
+    written and read back keeps most faces bit for bit: this checks it at the cost of the faces its reader changed."""
+    from rbcad.occ.measure import box_size
+
+    faces, reference_faces = face_list(shape), face_list(reference)
+    if len(faces) != len(reference_faces) or len(reference_faces) != len(known.areas):
+        return measures(shape)
+    allowed = tolerance * max(box_size(shape), 1e-300)
+    integrate = FaceIntegrals()
+    areas, volumes = known.areas.copy(), known.volumes.copy()
+    for k, (face, old) in enumerate(zip(faces, reference_faces)):
+        (orientation, points), (old_orientation, old_points) = _fingerprint(face), _fingerprint(old)
+        same = orientation == old_orientation and points.shape == old_points.shape and bool(np.all(np.abs(points - old_points) <= allowed))
+        if not same:
+            areas[k], volumes[k] = integrate(face)
+    return Measures(areas, volumes, is_valid(shape))
+
+
+def first_invalid_face(shape: Any) -> int | None:
+    """The index (``TopExp_Explorer`` order) of the first face ``BRepCheck_Analyzer`` finds invalid on its own, or None."""
+    return next((k for k, face in enumerate(face_list(shape)) if not is_valid(face)), None)
+
+
+def _relative(before: float, after: float, scale: float) -> str:
+    return f"{before:.12g} -> {after:.12g} ({(after - before) / scale:+.1e})"
+
+
+def _problem(
+    before: Measures, after: Measures, shape: Any, tolerance: float, area_slack: float, volume_slack: float, by_face: bool
+) -> tuple[int | None, str] | None:
+    """``(face index or None, what is wrong)``, or None when ``after`` passes."""
+    if before.valid and not after.valid:
+        return first_invalid_face(shape), "not valid (BRepCheck_Analyzer), the input was"
+    if len(after.areas) != len(before.areas):
+        return None, f"{len(after.areas)} faces, the input {len(before.areas)}"
+    checks = (
+        ("area", before.areas, after.areas, tolerance * max(before.area, 1e-300) + area_slack),
+        ("volume", before.volumes, after.volumes, tolerance * before.volume_scale + volume_slack),
+    )
+    for what, old, new, allowed in checks:
+        change = np.abs(new - old)
+        worst = int(np.argmax(change)) if len(change) else 0
+        total_old, total_new = float(np.sum(old)), float(np.sum(new))
+        scale = max(abs(total_old), 1e-300) if what == "area" else before.volume_scale
+        if by_face and len(change) and change[worst] > allowed:
+            return worst, f"its {what} {_relative(float(old[worst]), float(new[worst]), scale)} of the shape's {what}"
+        if abs(total_new - total_old) > allowed:
+            return None, f"the {what} {_relative(total_old, total_new, scale)}"
+    return None
+
+
+def verify(
+    before: Measures,
+    shape: Any,
+    *,
+    tolerance: float = VERIFY_TOLERANCE,
+    area_slack: float = 0.0,
+    volume_slack: float = 0.0,
+    name: Callable[[int | None], str] | None = None,
+    by_face: bool = True,
+    got: Measures | None = None,
+) -> Measures:
+    """The :class:`Measures` of ``shape``, checked against ``before`` (those of the input); see the module.
+
+    Parameters
+    ----------
+    before : Measures
+        The input's.
+    shape : TopoDS_Shape
+        The result, with the input's faces in the same order.
+    tolerance : float
+        Relative change allowed (default :data:`VERIFY_TOLERANCE`).
+    area_slack, volume_slack : float
+        Absolute changes allowed on top (a conversion within a tolerance: its largest displacement times the area).
+    name : callable, optional
+        ``name(face index or None)`` -> how the message names it (default ``"face 12"`` / ``"the shape"``).
+    by_face : bool
+        ``False`` compares the totals and the number of faces only (a file read back whose faces come in another
+        order).
+    got : Measures, optional
+        ``shape``'s, when they are at hand (else measured).
+
+    Raises
+    ------
+    ConversionError
+        The result fails; the message names the face and what changed.
+    """
+    after = measures(shape) if got is None else got
+    problem = _problem(before, after, shape, tolerance, area_slack, volume_slack, by_face)
+    if problem is not None:
+        face, reason = problem
+        label = name(face) if name is not None else ("the shape" if face is None else f"face {face}")
+        raise ConversionError(f"{label}: {reason}", face, reason)
+    return after

@@ -1,0 +1,1016 @@
+#!/usr/bin/env python
+"""The corpus run (issue 22): every STEP file of a corpus through the ``rbcad`` command, verified independently.
+
+For each file of ``../shared/corpus`` (``--corpus``) this runs, each in one fresh process exactly as a user
+types it (``.venv/bin/rbcad``, cwd a temporary folder, stdin closed, a wall-clock limit that kills the process
+group, an address-space limit)::
+
+    rbcad check FILE --json
+    rbcad convert FILE OUT.step --to nurbs --degree P --json        P = 3, 5, 8
+    rbcad convert FILE OUT.step --to native --json
+    rbcad convert FILE A.step --to native --json                      "roundtrip": three stages,
+    rbcad convert A.step B.step --to nurbs --degree 5 --json          stopping at the first that
+    rbcad convert B.step C.step --to native --json                    exits non-zero
+
+and, as the baseline, OpenCascade's own ``STEPControl_Reader`` read + ``BRepBuilderAPI_NurbsConvert(shape, True)``
++ ``STEPControl_Writer`` write of the same file in a fresh interpreter (``python scripts/corpus.py --baseline FILE
+OUT``; its time includes the interpreter start and the OCP import, as the ``rbcad`` command's does).
+
+Every output of a job that exited 0 is read back in another fresh process with plain OCP (``python
+scripts/corpus.py --measure FILE``: ``STEPControl_Reader``, ``TransferRoots``, ``OneShape``, ``BRepCheck_Analyzer``,
+``BRepGProp.VolumeProperties_s`` plain and adaptive, distinct faces and solids) and compared with the input read
+the same way.  A job is an *invalid result reported as success* when it exited 0 and its output is missing or
+unreadable, or is invalid while the input was valid, or has another number of faces or solids, or an adaptive
+volume (``Eps`` :data:`ADAPTIVE_EPS`) that moved by more than :data:`VOLUME_TOLERANCE` relative; or when rbcad's
+own JSON report contradicts its exit code (``valid_after`` false from a valid input, or ``volume_before`` ->
+``volume_after`` beyond that tolerance: OpenCascade's reader can make a file of an invalid shape read back valid).
+
+Outcomes: ``ok`` (exit 0), ``refused`` (exit 2 with its one-line reason), ``failed`` (any other exit code, a
+signal, the timeout, or a Python traceback on stderr, whatever the exit code).
+
+One JSON line per (file, command) is appended to ``--results`` as each job finishes (plus one ``input`` line per
+file: the measurement of the input), so an interrupted run resumes where it stopped (``--fresh`` starts over);
+the markdown table of every recorded job of the files selected goes to stdout (or ``--table FILE``).
+
+Run it through ``scripts/corpus`` (which prepares ``.venv``)::
+
+    scripts/corpus --limit 4 --jobs 1 --results /tmp/corpus-test.jsonl
+    scripts/corpus --files 'c_elec*' --jobs 1
+    scripts/corpus                       # the whole corpus, 2 jobs: hours
+    scripts/corpus --table-only          # the table of what benchmarks/corpus.jsonl holds, nothing run
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import fnmatch
+import json
+import os
+import re
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_CORPUS = Path(__file__).resolve().parents[2] / "shared" / "corpus"
+DEFAULT_RESULTS = ROOT / "benchmarks" / "corpus.jsonl"
+STEP_SUFFIXES = (".step", ".stp")
+#: The jobs of every file, in the order they are run and tabulated.
+COMMANDS = ("check", "nurbs-3", "nurbs-5", "nurbs-8", "native", "roundtrip", "baseline")
+#: The round trip's stages: (name, input, output, extra arguments).
+ROUNDTRIP = (
+    ("native", "FILE", "A.step", ["--to", "native"]),
+    ("nurbs-5", "A.step", "B.step", ["--to", "nurbs", "--degree", "5"]),
+    ("native", "B.step", "C.step", ["--to", "native"]),
+)
+#: Largest relative change of OpenCascade's volume still counted as "unchanged".
+VOLUME_TOLERANCE = 1e-6
+#: ``Eps`` of OpenCascade's adaptive volume (``BRepGProp.VolumeProperties_s(shape, props, Eps)``), the one compared
+#: with VOLUME_TOLERANCE: its plain volume (no Eps) is off by up to ~1e-4 on B-spline faces (kicad/c_elec_10x7.7.step
+#: as exact degree-3 NURBS: 8e-5 plain, 5e-10 adaptive), which would flag exact conversions.
+ADAPTIVE_EPS = 1e-9
+#: The prefix of the measurement's line on stdout (OpenCascade's reader prints there too).
+MEASURE_TAG = "RBCAD-CORPUS-MEASURE "
+TRACEBACK = "Traceback (most recent call last)"
+MB = 1e6
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# The two helper modes, each run as a fresh process of its own: plain OpenCascade, no rbcad.
+
+
+def baseline(source: str, target: str) -> int:
+    """OpenCascade's own read + ``BRepBuilderAPI_NurbsConvert(shape, True)`` + write of ``source`` to ``target``.
+
+    Parameters
+    ----------
+    source, target : str
+        The STEP file to read and the STEP file to write.
+
+    Returns
+    -------
+    int
+        0 when written, 2 (with one line on stderr) when OpenCascade could not read, convert or write.
+    """
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_Reader, STEPControl_StepModelType, STEPControl_Writer
+
+    reader = STEPControl_Reader()
+    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        print(f"baseline: error: {source}: STEPControl_Reader.ReadFile failed", file=sys.stderr)
+        return 2
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    if shape.IsNull():
+        print(f"baseline: error: {source}: no shape transferred", file=sys.stderr)
+        return 2
+    converter = BRepBuilderAPI_NurbsConvert(shape, True)
+    if not converter.IsDone():
+        print(f"baseline: error: {source}: BRepBuilderAPI_NurbsConvert failed", file=sys.stderr)
+        return 2
+    writer = STEPControl_Writer()
+    if writer.Transfer(converter.Shape(), STEPControl_StepModelType.STEPControl_AsIs) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        print(f"baseline: error: {source}: STEPControl_Writer.Transfer failed", file=sys.stderr)
+        return 2
+    if writer.Write(target) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        print(f"baseline: error: {target}: STEPControl_Writer.Write failed", file=sys.stderr)
+        return 2
+    return 0
+
+
+def measure(source: str) -> int:
+    """Print one tagged JSON line: ``source`` read by plain OpenCascade, its validity, volume, faces and solids.
+
+    Parameters
+    ----------
+    source : str
+        The STEP file.
+
+    Returns
+    -------
+    int
+        0 with the line printed; 2 (one line on stderr) when the file does not read or holds no shape.
+    """
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_Reader
+    from OCP.TopAbs import TopAbs_ShapeEnum
+    from OCP.TopExp import TopExp
+
+    try:  # OCP 8
+        from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape
+    except ImportError:  # OCP 7.9
+        from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape
+
+    start = time.perf_counter()
+    reader = STEPControl_Reader()
+    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        print(f"measure: error: {source}: STEPControl_Reader.ReadFile failed", file=sys.stderr)
+        return 2
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    if shape.IsNull():
+        print(f"measure: error: {source}: no shape transferred", file=sys.stderr)
+        return 2
+
+    def count(kind: Any) -> int:
+        found = IndexedMapOfShape()
+        TopExp.MapShapes_s(shape, kind, found)
+        return int(found.Extent())
+
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(shape, props)
+    result: dict[str, Any] = {
+        "valid": bool(BRepCheck_Analyzer(shape).IsValid()),
+        "volume": float(props.Mass()),
+        "faces": count(TopAbs_ShapeEnum.TopAbs_FACE),
+        "solids": count(TopAbs_ShapeEnum.TopAbs_SOLID),
+        "seconds": round(time.perf_counter() - start, 3),
+    }
+    print(MEASURE_TAG + json.dumps(result), flush=True)  # should the adaptive volume not finish, this much is known
+    adaptive = GProp_GProps()
+    error = BRepGProp.VolumeProperties_s(shape, adaptive, ADAPTIVE_EPS)
+    result.update(volume_adaptive=float(adaptive.Mass()), volume_adaptive_error=float(error), seconds=round(time.perf_counter() - start, 3))
+    print(MEASURE_TAG + json.dumps(result), flush=True)
+    return 0
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Processes: one at a time per worker thread, each in a session of its own under the limits.
+
+
+@dataclass
+class Finished:
+    """One process as it ended.
+
+    Attributes
+    ----------
+    args : list of str
+        The command line.
+    code : int or None
+        The exit code (negative: killed by that signal); None when it ran out of time.
+    seconds : float
+        Wall-clock time of the whole process.
+    stdout, stderr : str
+        What it printed.
+    """
+
+    args: list[str]
+    code: int | None
+    seconds: float
+    stdout: str
+    stderr: str
+
+    @property
+    def has_traceback(self) -> bool:
+        """Whether a Python traceback is on stderr (always a failure)."""
+        return TRACEBACK in self.stderr
+
+    @property
+    def last_line(self) -> str:
+        """The last non-blank line of stderr (the one-line error); for a timeout, that it was killed."""
+        lines = [line.strip() for line in self.stderr.splitlines() if line.strip()]
+        if self.code is None:
+            return f"killed after {self.seconds:.0f} s" + (f" (last said: {lines[-1]})" if lines else "")
+        if lines:
+            return lines[-1]
+        return f"killed by {self.outcome()[1]}, nothing on stderr" if self.code < 0 else ""
+
+    def outcome(self) -> tuple[str, str | None]:
+        """``(status, failure)``: ``ok``/``refused``/``failed`` and, when failed, what failed."""
+        if self.code is None:
+            return "failed", "timeout"
+        if self.code < 0:
+            try:
+                name = signal.Signals(-self.code).name
+            except ValueError:
+                name = f"signal {-self.code}"
+            return "failed", name
+        if self.has_traceback:
+            return "failed", "traceback"
+        if self.code == 0:
+            return "ok", None
+        if self.code == 2:
+            return "refused", None
+        return "failed", f"exit {self.code}"
+
+
+class Interrupted(Exception):
+    """The run was stopped (Ctrl-C): the job's record must not be written."""
+
+
+@dataclass
+class Runner:
+    """Starts the processes of every worker under the limits and kills them all on request.
+
+    Attributes
+    ----------
+    timeout : float
+        Wall-clock limit of one process, in seconds.
+    memory_mib : int
+        Address-space limit of one process, in MiB.
+    """
+
+    timeout: float
+    memory_mib: int
+    stopped: threading.Event = field(default_factory=threading.Event)
+    _live: set[subprocess.Popen[str]] = field(default_factory=set)
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def _limit(self) -> None:
+        """In the child between fork and exec: the address-space limit (nothing here may take a lock)."""
+        limit = self.memory_mib << 20
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    @staticmethod
+    def _kill(process: subprocess.Popen[str]) -> None:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(process.pid, signal.SIGKILL)
+
+    def run(self, args: Sequence[str], cwd: Path) -> Finished:
+        """Run ``args`` in ``cwd`` to its end, its time limit or the stop of the run.
+
+        Parameters
+        ----------
+        args : sequence of str
+            The command line (no shell).
+        cwd : Path
+            Its working directory.
+
+        Returns
+        -------
+        Finished
+            How it ended.
+
+        Raises
+        ------
+        Interrupted
+            When the run was stopped before or while it ran.
+        """
+        if self.stopped.is_set():
+            raise Interrupted
+        start = time.perf_counter()
+        process = subprocess.Popen(
+            list(args),
+            cwd=cwd,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            errors="replace",
+            start_new_session=True,  # its own process group: the timeout kills its children too; Ctrl-C does not reach it
+            preexec_fn=self._limit,
+        )
+        with self._lock:
+            self._live.add(process)
+        try:
+            try:
+                out, err = process.communicate(timeout=self.timeout)
+                code: int | None = process.returncode
+            except subprocess.TimeoutExpired:
+                self._kill(process)
+                out, err = process.communicate()
+                code = None
+            seconds = time.perf_counter() - start
+            self._kill(process)  # whatever it left behind in its group
+        finally:
+            with self._lock:
+                self._live.discard(process)
+        if self.stopped.is_set():
+            raise Interrupted
+        return Finished(list(args), code, seconds, out, err)
+
+    def stop(self) -> None:
+        """Stop the run: kill every running process group; no new process starts."""
+        self.stopped.set()
+        with self._lock:
+            live = list(self._live)
+        for process in live:
+            self._kill(process)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Jobs
+
+
+def _json_report(stdout: str) -> Any:
+    """The JSON document a command printed on stdout, or None."""
+    text = stdout.strip()
+    if not text:
+        return None
+    try:
+        return json.loads(text)
+    except ValueError:
+        start = text.find("\n{")  # something printed before the document
+        if start >= 0:
+            try:
+                return json.loads(text[start + 1 :])
+            except ValueError:
+                return None
+    return None
+
+
+def _slim(report: Any) -> Any:
+    """A command's report without its long lists (and the temporary paths), as kept in the results file."""
+    if not isinstance(report, dict):
+        return report
+    if report.get("schema") == "rbcad-check":
+        files = report.get("files") or [{}]
+        entry = files[0]
+        slim = {k: v for k, v in entry.items() if k not in ("curves", "surfaces", "unreadable", "file")}
+        slim["curves"] = len(entry.get("curves", []))
+        slim["surfaces"] = len(entry.get("surfaces", []))
+        slim["unreadable"] = entry.get("unreadable", [])[:3]
+        slim["unreadable_count"] = len(entry.get("unreadable", []))
+        return slim
+    slim = {k: v for k, v in report.items() if k not in ("input", "output", "fitted_faces")}
+    if "fitted_faces" in report:
+        slim["fitted_faces"] = len(report["fitted_faces"])
+    return slim
+
+
+def relative_change(before: float, after: float) -> float | None:
+    """``|after - before| / |before|`` (0 when both are 0; None when only ``before`` is)."""
+    if before == 0:
+        return 0.0 if after == 0 else None
+    return abs(after - before) / abs(before)
+
+
+def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
+    """Compare the measurement of an output with that of its input.
+
+    Parameters
+    ----------
+    source : dict or None
+        :func:`measure` of the input (``{"error": ...}`` when it failed; None if never measured).
+    output : dict
+        :func:`measure` of the output, or ``{"error": ...}``.
+
+    Returns
+    -------
+    (dict, list of str)
+        ``volume_change``: the relative change of OpenCascade's adaptive volume (of its plain volume where either
+        measurement has no adaptive one; None when not comparable), ``volume_change_plain``: that of the plain
+        volume, ``volume_measure``: ``"adaptive"`` or ``"plain"``; and why the output is not the input's solid
+        (empty when it is, or when the input could not be measured: then "unverified").
+    """
+    if "error" in output:
+        return {"volume_change": None}, [f"output unreadable: {output['error']}"]
+    if source is None or "error" in source:
+        return {"volume_change": None}, []
+    reasons = []
+    if source["valid"] and not output["valid"]:
+        reasons.append("invalid output (BRepCheck) from a valid input")
+    for key in ("faces", "solids"):
+        if source[key] != output[key]:
+            reasons.append(f"{key} {source[key]} -> {output[key]}")
+    plain = relative_change(source["volume"], output["volume"])
+    key = "volume_adaptive" if "volume_adaptive" in source and "volume_adaptive" in output else "volume"
+    change = relative_change(source[key], output[key])
+    if change is None:
+        reasons.append(f"volume {source[key]:.6g} -> {output[key]:.6g}")
+    elif change > VOLUME_TOLERANCE:
+        reasons.append(f"volume changed by {change:.1e}" + ("" if key == "volume_adaptive" else " (plain volume)"))
+    return {
+        "volume_change": change,
+        "volume_change_plain": plain,
+        "volume_measure": "adaptive" if key == "volume_adaptive" else "plain",
+    }, reasons
+
+
+def own_claims(report: Any) -> list[str]:
+    """What a convert report says against its own success: an invalid result of a valid input, or a changed volume.
+
+    Parameters
+    ----------
+    report : dict or None
+        The JSON report of ``rbcad convert --json`` (:func:`_slim`'s), None when it printed none.
+
+    Returns
+    -------
+    list of str
+        Empty when the report claims a valid, unchanged solid (or there is no report).
+    """
+    if not isinstance(report, dict):
+        return []
+    reasons = []
+    if report.get("valid_before") is True and report.get("valid_after") is False:
+        reasons.append("rbcad's own report: valid_after false from a valid input")
+    before, after = report.get("volume_before"), report.get("volume_after")
+    if isinstance(before, float | int) and isinstance(after, float | int):
+        change = relative_change(before, after)
+        if change is None or change > VOLUME_TOLERANCE:
+            reasons.append(f"rbcad's own report: volume {before:.12g} -> {after:.12g}")
+    return reasons
+
+
+@dataclass
+class Corpus:
+    """The run's shared state: the files, the limits, the commands, the results file.
+
+    Attributes
+    ----------
+    root : Path
+        The corpus folder.
+    runner : Runner
+        Starts the processes.
+    results : Path
+        The JSON-lines file.
+    commit : str
+        rbcad's commit (with ``+dirty`` when rbcad/ has uncommitted changes).
+    scratch : Path
+        The run's temporary folder (one subfolder per job).
+    """
+
+    root: Path
+    runner: Runner
+    results: Path
+    commit: str
+    scratch: Path
+    inputs: dict[str, dict[str, Any]] = field(default_factory=dict)
+    _input_locks: dict[str, threading.Lock] = field(default_factory=dict)
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+    _write_lock: threading.Lock = field(default_factory=threading.Lock)
+
+    @property
+    def rbcad(self) -> str:
+        """The console script beside this interpreter (``.venv/bin/rbcad``)."""
+        return str(Path(sys.executable).parent / "rbcad")
+
+    def helper(self, *args: str) -> list[str]:
+        """The command line of one of this script's helper modes in a fresh interpreter."""
+        return [sys.executable, str(Path(__file__).resolve()), *args]
+
+    def write(self, record: dict[str, Any]) -> None:
+        """Append one complete line to the results file (never a partial one)."""
+        line = json.dumps(record, default=str) + "\n"  # NaN, should a report hold one, reads back in Python
+        with self._write_lock:
+            if self.runner.stopped.is_set():
+                raise Interrupted
+            with self.results.open("a") as out:
+                out.write(line)
+                out.flush()
+
+    def measure(self, path: Path, cwd: Path) -> dict[str, Any]:
+        """:func:`measure` of ``path`` in a fresh process under the limits, or ``{"error": one line}``."""
+        run = self.runner.run(self.helper("--measure", str(path)), cwd)
+        status, failure = run.outcome()
+        lines = [line[len(MEASURE_TAG) :] for line in run.stdout.splitlines() if line.startswith(MEASURE_TAG)]
+        if not lines:
+            return {"error": failure or run.last_line or f"exit {run.code}", "seconds": round(run.seconds, 3)}
+        result: dict[str, Any] = json.loads(lines[-1])
+        if status != "ok":  # read, checked and measured, then lost in the adaptive volume
+            result["adaptive_failure"] = failure or run.last_line
+        return result
+
+    def input_of(self, name: str) -> dict[str, Any]:
+        """The input's measurement, made once per file by whichever job first needs it (and recorded)."""
+        with self._lock:
+            lock = self._input_locks.setdefault(name, threading.Lock())
+        with lock:
+            if name not in self.inputs:
+                work = Path(tempfile.mkdtemp(dir=self.scratch))
+                try:
+                    found = self.measure(self.root / name, work)
+                finally:
+                    shutil.rmtree(work, ignore_errors=True)
+                self.write({"file": name, "command": "input", "commit": self.commit, "measure": found})
+                self.inputs[name] = found
+            return self.inputs[name]
+
+    def job(self, name: str, command: str) -> dict[str, Any]:
+        """Run one command on one file, verify its output, record it; the record.
+
+        Parameters
+        ----------
+        name : str
+            The file, relative to the corpus.
+        command : str
+            One of :data:`COMMANDS`.
+
+        Returns
+        -------
+        dict
+            The record written to the results file.
+
+        Raises
+        ------
+        Interrupted
+            When the run was stopped (nothing recorded).
+        """
+        source = self.root / name
+        work = Path(tempfile.mkdtemp(dir=self.scratch))
+        try:
+            record: dict[str, Any] = {
+                "file": name,
+                "bytes": source.stat().st_size,
+                "command": command,
+                "commit": self.commit,
+                "when": datetime.datetime.now().isoformat(timespec="seconds"),
+            }
+            output: Path | None = None
+            if command == "roundtrip":
+                stages = []
+                last: Finished | None = None
+                for stage, given, made, options in ROUNDTRIP:
+                    entry = str(source) if given == "FILE" else given
+                    last = self.runner.run([self.rbcad, "convert", entry, made, *options, "--json"], work)
+                    status, failure = last.outcome()
+                    stages.append(
+                        {
+                            "stage": stage,
+                            "args": last.args[1:],
+                            "exit": last.code,
+                            "status": status,
+                            "failure": failure,
+                            "seconds": round(last.seconds, 3),
+                            "error": last.last_line if status != "ok" else None,
+                            "report": _slim(_json_report(last.stdout)),
+                        }
+                    )
+                    if status != "ok":
+                        break
+                    output = work / made
+                assert last is not None
+                status, failure = stages[-1]["status"], stages[-1]["failure"]
+                record["stages"] = stages
+                record["seconds"] = round(sum(s["seconds"] for s in stages), 3)
+                record["exit"] = last.code
+                record["traceback"] = last.has_traceback
+                if status != "ok":
+                    record["error"] = f"{stages[-1]['stage']} (stage {len(stages)}): {last.last_line}"
+                    output = None
+            else:
+                if command == "check":
+                    args = [self.rbcad, "check", str(source), "--json"]
+                elif command == "baseline":
+                    args = self.helper("--baseline", str(source), "OUT.step")
+                    output = work / "OUT.step"
+                elif command == "native":
+                    args = [self.rbcad, "convert", str(source), "OUT.step", "--to", "native", "--json"]
+                    output = work / "OUT.step"
+                else:
+                    degree = command.split("-")[1]
+                    args = [self.rbcad, "convert", str(source), "OUT.step", "--to", "nurbs", "--degree", degree, "--json"]
+                    output = work / "OUT.step"
+                run = self.runner.run(args, work)
+                status, failure = run.outcome()
+                record["args"] = run.args[1:] if command != "baseline" else ["--baseline", str(source), "OUT.step"]
+                record["exit"] = run.code
+                record["seconds"] = round(run.seconds, 3)
+                record["traceback"] = run.has_traceback
+                if status != "ok":
+                    record["error"] = run.last_line
+                    output = None
+                record["report"] = _slim(_json_report(run.stdout))
+            record["status"], record["failure"] = status, failure
+            if status == "ok" and output is not None:
+                if output.exists():
+                    found = self.measure(output, work)
+                    changes, reasons = judge(self.input_of(name), found)
+                else:
+                    found, changes, reasons = {"error": "no output file"}, {"volume_change": None}, ["exit 0 but no output file written"]
+                record["verify"] = found
+                record.update(changes)
+                if "stages" in record:
+                    claimed = [
+                        f"{s['stage']} (stage {i}): {why}" for i, s in enumerate(record["stages"], 1) for why in own_claims(s["report"])
+                    ]
+                else:
+                    claimed = own_claims(record.get("report"))
+                record["invalid"] = reasons + claimed
+                record["invalid_read_back"] = bool(reasons)
+                record["invalid_own_report"] = bool(claimed)
+                record["unverified"] = not reasons and "error" in self.input_of(name)
+            self.write(record)
+            return record
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+# ----------------------------------------------------------------------------------------------------------------
+# Files, results, the table
+
+
+def corpus_files(root: Path, patterns: Sequence[str] | None, limit: int | None) -> list[str]:
+    """The STEP files under ``root`` (relative, sorted), those matching a pattern, the first ``limit``.
+
+    Parameters
+    ----------
+    root : Path
+        The corpus folder.
+    patterns : sequence of str or None
+        fnmatch patterns matched on the file name or its relative path (any one suffices).
+    limit : int or None
+        Keep the first ``limit`` files.
+
+    Returns
+    -------
+    list of str
+    """
+    names = sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() and p.suffix.lower() in STEP_SUFFIXES)
+    if patterns:
+        names = [n for n in names if any(fnmatch.fnmatch(Path(n).name, p) or fnmatch.fnmatch(n, p) for p in patterns)]
+    return names[:limit] if limit is not None else names
+
+
+def load(results: Path) -> list[dict[str, Any]]:
+    """Every complete record of the results file (a torn last line is skipped)."""
+    if not results.exists():
+        return []
+    records = []
+    with results.open() as lines:
+        for line in lines:
+            try:
+                records.append(json.loads(line))
+            except ValueError:
+                continue
+    return records
+
+
+def git_commit() -> str:
+    """``git rev-parse --short HEAD`` of the repository, ``+dirty`` when rbcad/ has uncommitted changes."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "rbcad"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def _reason(text: str) -> str:
+    """A refusal's line without ``rbcad: error:``, paths, entity ids and numbers replaced, so that the same reason counts once."""
+    stage = re.match(r"\S+ \(stage \d\): ", text)  # the round trip's own prefix stays as it is
+    prefix, text = (stage.group(0), text[stage.end() :]) if stage else ("", text)
+    text = text.removeprefix("rbcad: error: ")
+    text = re.sub(r"(?<![\w.])/[^\s:'\",)]+", "FILE", text)
+    text = re.sub(r"#\d+", "#N", text)
+    text = re.sub(r"(?<![A-Za-z_])[-+]?\d+(\.\d+)?([eE][-+]?\d+)?", "N", text)
+    return (prefix + text)[:80]
+
+
+def _quantile(values: Sequence[float], q: float) -> float | None:
+    if not values:
+        return None
+    import numpy as np
+
+    return float(np.quantile(np.asarray(values, dtype=float), q))
+
+
+def _g(value: float | None, spec: str = ".3g") -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, commands: Sequence[str] = COMMANDS) -> str:
+    """The markdown tables of the records of ``files``.
+
+    Parameters
+    ----------
+    records : iterable of dict
+        Records of the results file (the last one of each (file, command) counts).
+    files : sequence of str
+        The files of the run.
+    header : str
+        The first line.
+    commands : sequence of str
+        The commands of the run (the count of jobs not yet run is over these).
+
+    Returns
+    -------
+    str
+    """
+    wanted = set(files)
+    latest: dict[tuple[str, str], dict[str, Any]] = {}
+    for r in records:
+        if r.get("file") in wanted:
+            latest[(r["file"], r["command"])] = r
+    inputs = {f: latest[(f, "input")]["measure"] for f in files if (f, "input") in latest}
+    unreadable_inputs = sorted(f for f, m in inputs.items() if "error" in m)
+    invalid_inputs = sorted(f for f, m in inputs.items() if "error" not in m and not m["valid"])
+    commits = sorted({r.get("commit", "?") for r in latest.values()})
+    base = {f: latest[(f, "baseline")] for f in files if (f, "baseline") in latest and latest[(f, "baseline")]["status"] == "ok"}
+
+    out = [header, ""]
+    out.append(
+        f"Records from commit(s) {', '.join(commits) or '-'}. Inputs read by plain OpenCascade: {len(inputs)} "
+        f"({len(invalid_inputs)} invalid by BRepCheck, {len(unreadable_inputs)} unreadable)."
+    )
+    out.append("")
+    out.append(
+        "| command | files run | ok (exit 0) | refused (exit 2) | failed | of which traceback / timeout / signal "
+        "| **invalid reported as success** | unverified | median \\|ΔV\\| | max \\|ΔV\\| | max \\|ΔV\\| plain |"
+    )
+    out.append("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|")
+    details: list[str] = []
+    timing = [
+        "| command | median s/file | p90 s/file | median s/MB | p90 s/MB | baseline median s/file (same files) | ratio of medians |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for command in COMMANDS:
+        rows = [latest[(f, command)] for f in files if (f, command) in latest]
+        if not rows:
+            continue
+        ok = [r for r in rows if r["status"] == "ok"]
+        refused = [r for r in rows if r["status"] == "refused"]
+        failed = [r for r in rows if r["status"] == "failed"]
+        tracebacks = sum(1 for r in rows if r.get("traceback"))
+        timeouts = sum(1 for r in failed if r.get("failure") == "timeout")
+        signals = sum(1 for r in failed if str(r.get("failure", "")).startswith("SIG") or str(r.get("failure", "")).startswith("signal"))
+        invalid = [r for r in ok if r.get("invalid")]
+        unverified = [r for r in ok if r.get("unverified")]
+        changes = [abs(r["volume_change"]) for r in ok if r.get("volume_change") is not None]
+        plain = [abs(r["volume_change_plain"]) for r in ok if r.get("volume_change_plain") is not None]
+        label = command if command != "baseline" else "baseline (OpenCascade NurbsConvert, not rbcad)"
+        verified = command != "check"
+        out.append(
+            f"| {label} | {len(rows)} | {len(ok)} | {len(refused)} | {len(failed)} | {tracebacks} / {timeouts} / {signals} "
+            f"| {_invalid_cell(invalid) if verified else 'n/a'} | {len(unverified) if verified else 'n/a'} "
+            f"| {_g(_quantile(changes, 0.5), '.1e')} | {_g(max(changes) if changes else None, '.1e')} "
+            f"| {_g(max(plain) if plain else None, '.1e')} |"
+        )
+        seconds = [r["seconds"] for r in ok]
+        per_mb = [r["seconds"] / (r["bytes"] / MB) for r in ok if r.get("bytes")]
+        paired = [r for r in ok if r["file"] in base]
+        if command != "baseline" and paired:
+            mine, theirs = _quantile([r["seconds"] for r in paired], 0.5), _quantile([base[r["file"]]["seconds"] for r in paired], 0.5)
+            ratio = f"{mine / theirs:.2f}" if mine is not None and theirs else "-"
+            baseline_cell = _g(theirs, ".2f")
+        else:
+            ratio, baseline_cell = "-", "-"
+        timing.append(
+            f"| {command} | {_g(_quantile(seconds, 0.5), '.2f')} | {_g(_quantile(seconds, 0.9), '.2f')} "
+            f"| {_g(_quantile(per_mb, 0.5), '.2f')} | {_g(_quantile(per_mb, 0.9), '.2f')} | {baseline_cell} | {ratio} |"
+        )
+        reasons = Counter(_reason(r.get("error") or "") for r in refused)
+        if reasons:
+            details.append(f"- **{command}** refused, most common reasons:")
+            details += [f"  - {n} × `{text}`" for text, n in reasons.most_common(5)]
+        failures = Counter(f"{r.get('failure')}: {(r.get('error') or '')[:80]}" for r in failed)
+        if failures:
+            details.append(f"- **{command}** failed:")
+            details += [f"  - {n} × `{text}`" for text, n in failures.most_common(5)]
+        if invalid:
+            details.append(f"- **{command}** invalid results reported as success ({len(invalid)}):")
+            details += [f"  - `{r['file']}`: {'; '.join(r['invalid'])}{_claim(r)}" for r in invalid]
+    out += ["", *timing, ""]
+    out.append(
+        "Outcomes: ok = exit 0 without a traceback; refused = exit 2 with a one-line reason; failed = any other exit, a signal, "
+        "the timeout, or a Python traceback on stderr (whatever the exit code). *Invalid reported as success*: exit 0 and the "
+        "output, read back in a fresh process by plain OpenCascade (STEPControl_Reader, BRepCheck_Analyzer, BRepGProp), is missing "
+        f"or unreadable, invalid from a valid input, has other face or solid counts, or a volume moved by more than {VOLUME_TOLERANCE:g} "
+        f"relative, or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "
+        f'change above {VOLUME_TOLERANCE:g} ("own report"; a file that reads back valid can still have been an invalid '
+        "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read. ΔV: relative change of OpenCascade's adaptive volume "
+        f"(BRepGProp.VolumeProperties_s with Eps {ADAPTIVE_EPS:g}) over the successes, the one compared with {VOLUME_TOLERANCE:g}; "
+        "*plain*: that of its volume without Eps (build123d's .volume), off by up to ~1e-4 on B-spline faces, shown, not judged. Times: whole processes (interpreter start and imports included) "
+        "over the successes; MB = 10^6 bytes of input; roundtrip = its three processes. The baseline is a fresh interpreter doing "
+        "STEPControl_Reader + BRepBuilderAPI_NurbsConvert(shape, True) + STEPControl_Writer; its median and the ratio are over "
+        "the files where both succeeded."
+    )
+    if details:
+        out += ["", *details]
+    if unreadable_inputs:
+        out += ["", f"Inputs plain OpenCascade could not read: {', '.join(f'`{f}`' for f in unreadable_inputs)}."]
+    missing = sum(1 for f in files for c in commands if (f, c) not in latest)
+    if missing:
+        out += ["", f"Not yet run: {missing} (file, command) jobs."]
+    return "\n".join(out) + "\n"
+
+
+# ----------------------------------------------------------------------------------------------------------------
+
+
+def _invalid_cell(invalid: Sequence[dict[str, Any]]) -> str:
+    """``**N**`` with, when N > 0, how many the read-back and rbcad's own report found."""
+    if not invalid:
+        return "**0**"
+    back = sum(1 for r in invalid if r.get("invalid_read_back"))
+    own = sum(1 for r in invalid if r.get("invalid_own_report"))
+    return f"**{len(invalid)}** (read back {back}, own report {own})"
+
+
+def _claim(record: dict[str, Any]) -> str:
+    """What rbcad's own report said of the result's validity and volume, for the list of invalid results."""
+    report = record["stages"][-1]["report"] if "stages" in record else record.get("report")
+    if not isinstance(report, dict) or "valid_after" not in report:
+        return ""
+    before, after = report.get("volume_before"), report.get("volume_after")
+    volume = f", volume {relative_change(before, after):.1e}" if before is not None and after is not None and before else ""
+    return f" (rbcad's report: valid_after {report['valid_after']}{volume})"
+
+
+def _progress(done: int, total: int, record: dict[str, Any]) -> None:
+    status = record["status"]
+    if status == "ok" and record.get("invalid"):
+        status = "INVALID REPORTED AS SUCCESS: " + "; ".join(record["invalid"])
+    elif status == "ok" and record.get("volume_change") is not None:
+        status = f"ok, |ΔV| {record['volume_change']:.1e}"
+    elif status != "ok":
+        status = f"{status} ({record.get('failure') or ''}{': ' if record.get('failure') else ''}{(record.get('error') or '')[:100]})"
+    print(f"[{done}/{total}] {record['file']} {record['command']}: {status} ({record['seconds']:.1f} s)", file=sys.stderr, flush=True)
+
+
+def run(corpus: Corpus, jobs: list[tuple[str, str]], workers: int, report: Callable[[int, int, dict[str, Any]], None]) -> bool:
+    """Run ``jobs`` (file, command) on ``workers`` threads; False when interrupted (Ctrl-C or SIGTERM).
+
+    Parameters
+    ----------
+    corpus : Corpus
+        The run's state.
+    jobs : list of (str, str)
+        (file, command) pairs.
+    workers : int
+        Jobs at a time.
+    report : callable
+        Called with (done, total, record) as each job finishes.
+
+    Returns
+    -------
+    bool
+        Whether every job ran.
+    """
+
+    def terminate(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)  # kill PID stops as cleanly as Ctrl-C
+    pool = ThreadPoolExecutor(max_workers=workers)
+    futures: list[Future[dict[str, Any]]] = [pool.submit(corpus.job, name, command) for name, command in jobs]
+    try:
+        for done, future in enumerate(as_completed(futures), 1):
+            try:
+                report(done, len(jobs), future.result())
+            except Interrupted:
+                continue
+            except Exception:  # a bug of this script in one job: said, and the run goes on
+                print(f"[{done}/{len(jobs)}] scripts/corpus: internal error:\n{traceback.format_exc()}", file=sys.stderr, flush=True)
+    except KeyboardInterrupt:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C (or kill) must not tear the clean-up
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        print("\ninterrupted: stopping the running processes (the results file keeps every finished job)", file=sys.stderr)
+        corpus.runner.stop()
+        pool.shutdown(wait=True, cancel_futures=True)
+        return False
+    pool.shutdown(wait=True)
+    return True
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of the script."""
+    parser = argparse.ArgumentParser(
+        prog="scripts/corpus",
+        description="Every STEP file of the corpus through rbcad check / convert, verified by plain OpenCascade; a markdown table.",
+    )
+    parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS, metavar="DIR", help=f"the corpus folder (default {DEFAULT_CORPUS})")
+    parser.add_argument("--jobs", type=int, default=2, metavar="N", help="jobs at a time, each a process (default 2)")
+    parser.add_argument("--timeout", type=float, default=300.0, metavar="S", help="wall-clock limit of each process (default 300)")
+    parser.add_argument("--memory", type=int, default=2048, metavar="MiB", help="address-space limit of each process (default 2048)")
+    parser.add_argument("--limit", type=int, default=None, metavar="N", help="only the first N files (sorted), after --files")
+    parser.add_argument("--files", nargs="+", default=None, metavar="PATTERN", help="only files whose name (or relative path) matches")
+    parser.add_argument(
+        "--commands", nargs="+", choices=COMMANDS, default=list(COMMANDS), metavar="CMD", help=f"only these jobs ({', '.join(COMMANDS)})"
+    )
+    parser.add_argument(
+        "--results",
+        type=Path,
+        default=DEFAULT_RESULTS,
+        metavar="FILE.jsonl",
+        help="one JSON line per job (default benchmarks/corpus.jsonl)",
+    )
+    parser.add_argument("--fresh", action="store_true", help="start the results file over instead of resuming it")
+    parser.add_argument("--table", type=Path, default=None, metavar="FILE", help="write the markdown table there (default: stdout)")
+    parser.add_argument("--table-only", action="store_true", help="run nothing: the table of what the results file holds")
+    parser.add_argument("--baseline", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
+    parser.add_argument("--measure", metavar="FILE", help=argparse.SUPPRESS)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the corpus (or one helper mode); the exit code.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 when every job ran; 1 when any invalid result was reported as success; 130 when interrupted.
+    """
+    args = build_parser().parse_args(argv)
+    if args.baseline:
+        return baseline(*args.baseline)
+    if args.measure:
+        return measure(args.measure)
+    if args.jobs < 1 or args.timeout <= 0 or args.memory < 1024:
+        print("scripts/corpus: error: --jobs >= 1, --timeout > 0 and --memory >= 1024 MiB", file=sys.stderr)
+        return 2
+    root = args.corpus.resolve()
+    if not root.is_dir():
+        print(f"scripts/corpus: error: {root}: no such folder", file=sys.stderr)
+        return 2
+    files = corpus_files(root, args.files, args.limit)
+    if not files:
+        print(f"scripts/corpus: error: no STEP file under {root} matches", file=sys.stderr)
+        return 2
+    results = args.results.resolve()
+    results.parent.mkdir(parents=True, exist_ok=True)
+    if args.fresh and results.exists() and not args.table_only:
+        results.unlink()
+    commit = git_commit()
+    records = load(results)
+    done = {(r["file"], r["command"]) for r in records}
+    todo = [(f, c) for f in files for c in args.commands if (f, c) not in done]
+    complete = True
+    if not args.table_only:
+        print(
+            f"{len(files)} files, {len(todo)} jobs to run ({len(files) * len(args.commands) - len(todo)} already in {results}), "
+            f"{args.jobs} at a time; timeout {args.timeout:g} s, memory {args.memory} MiB",
+            file=sys.stderr,
+        )
+        scratch = Path(tempfile.mkdtemp(prefix="rbcad-corpus-"))
+        corpus = Corpus(root, Runner(args.timeout, args.memory), results, commit, scratch)
+        corpus.inputs.update({r["file"]: r["measure"] for r in records if r["command"] == "input"})
+        try:
+            complete = run(corpus, todo, args.jobs, _progress)
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+        records = load(results)
+    kicad = sum(1 for f in files if f.startswith("kicad/"))
+    header = (
+        f"## rbcad corpus run, {datetime.date.today().isoformat()}: {len(files)} files ({kicad} kicad, {len(files) - kicad} other) "
+        f"of {root}, jobs {args.jobs}, timeout {args.timeout:g} s, memory {args.memory} MiB, rbcad commit {commit}"
+        + ("" if complete else " (INTERRUPTED: partial)")
+    )
+    text = table(records, files, header, args.commands)
+    if args.table:
+        args.table.write_text(text)
+        print(f"wrote {args.table}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    if not complete:
+        return 130
+    latest = {(r["file"], r["command"]): r for r in records if r.get("file") in set(files)}
+    return 1 if any(r.get("invalid") for r in latest.values() if r.get("command") != "baseline") else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,261 @@
+"""Conversions checked against their input (rbcad.occ.verify), the integrals behind the check, and a real KiCad model.
+
+Tolerances: span-by-span integrals are exact to ~1e-15 relative (Gauss–Legendre on smooth pieces); comparisons with
+OpenCascade's adaptive ``VolumePropertiesGK`` / ``SurfaceProperties`` (eps 1e-13) allow 1e-12, its own accuracy on
+these faces.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("OCP")
+
+from rbcad.errors import ConversionError
+from rbcad.occ import nurbs
+from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
+from rbcad.occ.shapes import compound, is_valid, stored_pcurves
+from rbcad.occ.step import read_step
+from rbcad.occ.verify import measures, verify
+
+DATA = Path(__file__).resolve().parent / "data"
+CAPACITOR = DATA / "c_elec_4x5.3.step"
+
+
+def _box_with_hole() -> Any:
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    box = BRepPrimAPI_MakeBox(gp_Pnt(-10, -10, 0), 20, 20, 5).Shape()
+    cylinder = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, -1), gp_Dir(0, 0, 1)), 4, 10).Shape()
+    return BRepAlgoAPI_Cut(box, cylinder).Shape()
+
+
+def _occ_face(face: Any) -> tuple[float, float]:
+    """OpenCascade's adaptive area and volume contribution (against z = 0) of a face."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
+    from OCP.GProp import GProp_GProps
+
+    volume, area = GProp_GProps(), GProp_GProps()
+    BRepGProp.VolumePropertiesGK_s(face, volume, gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 1e-13)
+    BRepGProp.SurfaceProperties_s(face, area, 1e-13)
+    return area.Mass(), volume.Mass()
+
+
+def _capacitor() -> Any:
+    return compound([s.shape for s in read_step(CAPACITOR).shapes])
+
+
+def test_trap_fix_add_pcurve_orders_a_seam_wrongly_on_a_reversed_face() -> None:
+    """Pin (docs/opencascade.md §29): a hole's seam projected anew on its REVERSED face gets its second pcurve one period
+    the wrong way, and the solid is invalid."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+    from OCP.ShapeBuild import ShapeBuild_Edge
+    from OCP.ShapeFix import ShapeFix_Edge
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_REVERSED
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    part = _box_with_hole()
+    hole = next(f for f in face_list(part) if BRepAdaptor_Surface(f).GetType() == GeomAbs_SurfaceType.GeomAbs_Cylinder)
+    assert hole.Orientation() == TopAbs_REVERSED
+    explorer = TopExp_Explorer(hole, TopAbs_EDGE)
+    seams = []
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        if BRep_Tool.IsClosed_s(edge, hole) and edge.Orientation() == TopAbs_FORWARD:
+            seams.append(edge)
+    seam = seams[0]
+    middle = 0.5 * sum(BRep_Tool.Range_s(seam, hole))
+    first, second = stored_pcurves(seam, hole)
+    step_before = second.Value(middle).X() - first.Value(middle).X()
+    assert is_valid(part) and step_before == pytest.approx(-2 * math.pi)
+    ShapeBuild_Edge().RemovePCurve(seam, hole)
+    ShapeFix_Edge().FixAddPCurve(seam, hole, True)
+    first, second = stored_pcurves(seam, hole)
+    assert second.Value(middle).X() - first.Value(middle).X() == pytest.approx(2 * math.pi)  # the other way round
+    assert not is_valid(part)
+
+
+def test_kicad_capacitor_converts_validly() -> None:
+    """Its revolution face's seam is mis-ordered by FixAddPCurve (§29): before the fix, invalid and volume +1.3e-2."""
+    shape = _capacitor()
+    result = nurbs.to_nurbs(shape, 5)
+    report = result.report
+    assert report.valid_before and report.valid_after and is_valid(result.shape)
+    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-12)  # measured 2.7e-13
+    assert report.area_after == pytest.approx(report.area_before, rel=1e-12)
+    assert integrals(result.shape)[1] == pytest.approx(integrals(shape)[1], rel=1e-12)
+    assert report.kept == {"edges": 4, "faces": 2} and report.kept_degree == 13
+
+
+def test_convert_command_on_kicad_model_as_typed(tmp_path: Path) -> None:
+    """One fresh process, default options: exit 0, the file as read back valid with the input's volume; --strict exits 1
+    because two faces of degree 13 were kept."""
+    out = tmp_path / "c.step"
+    command = [sys.executable, "-m", "rbcad.cli", "convert", str(CAPACITOR), str(out), "--to", "nurbs", "--degree", "5"]
+    done = subprocess.run([*command, "--json"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["file"]["valid"] and report["file"]["faces"] == 45
+    assert report["file"]["volume"] == pytest.approx(report["volume_before"], rel=1e-9)
+    assert set(report["times"]) == {"whole", "start", "convert", "verify", "read_write"}
+    back = compound([s.shape for s in read_step(out).shapes])
+    assert is_valid(back) and integrals(back)[1] == pytest.approx(report["volume_before"], rel=1e-9)
+    strict = subprocess.run([*command, "--strict"], capture_output=True, text=True, timeout=600)
+    assert strict.returncode == 1 and "2 faces and 4 edges kept at degree 13 > 5" in strict.stdout
+
+
+def test_convert_command_refuses_a_broken_conversion(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: Any) -> None:
+    """The seam fix switched off: the broken solid is found, the face named by its #id, exit 2, nothing written."""
+    from rbcad.cli.main import main
+
+    monkeypatch.setattr(nurbs, "_keep_seam_order", lambda *args: None)
+    out = tmp_path / "c.step"
+    assert main(["convert", str(CAPACITOR), str(out), "--to", "nurbs", "--degree", "5"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert len(error.splitlines()) == 1 and error.startswith(f"rbcad: error: {CAPACITOR}: face #")
+    assert "nothing written" in error and not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_to_nurbs_raises_on_a_broken_conversion(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(nurbs, "_keep_seam_order", lambda *args: None)
+    with pytest.raises(ConversionError, match=r"face \d+ \(revolution -> bspline_surface\): not valid") as caught:
+        nurbs.to_nurbs(_capacitor(), 5)
+    assert caught.value.face is not None
+
+
+def test_verify_names_a_face_turned_inside_out() -> None:
+    part = _box_with_hole()
+    faces = face_list(part)
+    before = measures(compound(faces))
+    assert verify(before, part).volume == pytest.approx(20 * 20 * 5 - math.pi * 16 * 5, rel=1e-14)
+    top = next(k for k, area in enumerate(before.areas) if area == pytest.approx(400 - 16 * math.pi))
+    flipped = compound([face.Reversed() if k == top else face for k, face in enumerate(faces)])
+    with pytest.raises(ConversionError, match=f"face {top}: its volume 1748.67258771 -> -1748.67258771") as caught:
+        verify(before, flipped)
+    assert caught.value.face == top
+
+
+def test_verify_counts_a_lost_face() -> None:
+    faces = face_list(_box_with_hole())
+    with pytest.raises(ConversionError, match="the shape: 6 faces, the input 7"):
+        verify(measures(compound(faces)), compound(faces[1:]))
+
+
+def test_verify_allows_the_slack_it_is_given() -> None:
+    part = _box_with_hole()
+    before = measures(part)
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Trsf
+
+    scale = gp_Trsf()
+    scale.SetScaleFactor(1 + 1e-8)
+    grown = BRepBuilderAPI_Transform(part, scale, True).Shape()
+    with pytest.raises(ConversionError, match="area"):
+        verify(before, grown)
+    verify(before, grown, tolerance=1e-7)
+
+
+def test_revolution_face_integrals_match_gauss_kronrod() -> None:
+    """§30: the capacitor's revolution face, span by span in numpy, against OpenCascade's adaptive integrators."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_SurfaceType
+
+    faces = [f for f in face_list(_capacitor()) if BRepAdaptor_Surface(f).GetType() == GeomAbs_SurfaceType.GeomAbs_SurfaceOfRevolution]
+    assert faces
+    for face in faces:
+        ours, theirs = FaceIntegrals()(face), _occ_face(face)
+        assert ours[0] == pytest.approx(theirs[0], rel=1e-12) and ours[1] == pytest.approx(theirs[1], rel=1e-12)
+
+
+def test_placed_face_integrals_equal_moved_copy() -> None:
+    """A face integrated once and placed (its moments turned by the placement) equals a moved copy integrated anew."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+    from OCP.TopLoc import TopLoc_Location
+
+    from rbcad.occ._compat import topods_face
+
+    converted = nurbs.to_nurbs(_box_with_hole(), 5).shape
+    trsf = gp_Trsf()
+    trsf.SetRotation(gp_Ax1(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0.5)), 0.7)
+    move = gp_Trsf()
+    move.SetTranslation(gp_Vec(5, -7, 11))
+    trsf.PreMultiply(move)
+    integrate = FaceIntegrals()
+    for face in face_list(converted):
+        placed = topods_face(face.Moved(TopLoc_Location(trsf)))
+        copy = topods_face(BRepBuilderAPI_Transform(face, trsf, True).Shape())
+        area, volume = integrate(placed)
+        scale = max(abs(FaceIntegrals()(copy)[1]), area * 20)
+        assert area == pytest.approx(FaceIntegrals()(copy)[0], rel=1e-13)
+        assert abs(volume - FaceIntegrals()(copy)[1]) <= 1e-13 * scale
+
+
+def test_export_refuses_a_trimmed_face_before_any_conversion(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: Any) -> None:
+    """Item 7 of issue 22: the first trimmed face is found in the input, to_nurbs is never called, and the message says
+    what a command-line user can do."""
+    from rbcad.cli.main import main
+
+    def never(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("to_nurbs was called")
+
+    monkeypatch.setattr(nurbs, "to_nurbs", never)
+    out = tmp_path / "c.g2"
+    assert main(["export", str(CAPACITOR), str(out), "--degree", "5"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert len(error.splitlines()) == 1 and "is trimmed" in error and "export to .step or .igs instead" in error
+    assert not out.exists()
+
+
+def test_export_iges_of_kicad_model_reads_back_as_the_model(tmp_path: Path, capsys: Any) -> None:
+    """The IGES file as written is read back by OpenCascade and checked before it is kept; the headline counts what was
+    kept (two faces of degree 13)."""
+    from rbcad.cli.main import main
+    from rbcad.occ.iges import import_iges
+
+    out = tmp_path / "c.igs"
+    assert main(["export", str(CAPACITOR), str(out), "--degree", "5"]) == 0
+    assert (
+        "43 of 45 faces and 116 of 120 edges exact B-splines of degree 5; 2 faces and 4 edges kept at degree 13" in capsys.readouterr().out
+    )
+    back = import_iges(out)
+    assert is_valid(back) and integrals(back)[1] == pytest.approx(integrals(_capacitor())[1], rel=1e-9)
+
+
+def test_measures_like_integrates_only_the_faces_that_changed(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A face whose boundary is the reference's takes the reference's numbers; a changed face is integrated anew."""
+    from rbcad.occ import verify as verify_module
+    from rbcad.occ.verify import measures_like
+
+    part = _box_with_hole()
+    known = measures(part)
+    faces = face_list(part)
+    top = next(k for k, area in enumerate(known.areas) if area == pytest.approx(400 - 16 * math.pi))
+    flipped = compound([face.Reversed() if k == top else face for k, face in enumerate(faces)])
+    calls: list[Any] = []
+    original = verify_module.FaceIntegrals.__call__
+
+    def counting(self: Any, face: Any) -> tuple[float, float]:
+        calls.append(face)
+        return original(self, face)
+
+    monkeypatch.setattr(verify_module.FaceIntegrals, "__call__", counting)
+    same = measures_like(compound(faces), known, compound(faces))
+    assert not calls and list(same.areas) == list(known.areas)
+    changed = measures_like(compound(faces), known, flipped)
+    assert len(calls) == 1 and changed.volumes[top] == pytest.approx(-known.volumes[top], rel=1e-14)
