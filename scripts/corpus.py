@@ -93,6 +93,23 @@ MB = 1e6
 # The two helper modes, each run as a fresh process of its own: plain OpenCascade, no rbcad.
 
 
+def _read_plain(source: str, mode: str) -> Any:
+    """``source`` read by ``STEPControl_Reader`` (all roots, one shape), or None after one line on stderr."""
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_Reader
+
+    reader = STEPControl_Reader()
+    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone:
+        print(f"{mode}: error: {source}: STEPControl_Reader.ReadFile failed", file=sys.stderr)
+        return None
+    reader.TransferRoots()
+    shape = reader.OneShape()
+    if shape.IsNull():
+        print(f"{mode}: error: {source}: no shape transferred", file=sys.stderr)
+        return None
+    return shape
+
+
 def baseline(source: str, target: str) -> int:
     """OpenCascade's own read + ``BRepBuilderAPI_NurbsConvert(shape, True)`` + write of ``source`` to ``target``.
 
@@ -108,16 +125,10 @@ def baseline(source: str, target: str) -> int:
     """
     from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
     from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.STEPControl import STEPControl_Reader, STEPControl_StepModelType, STEPControl_Writer
+    from OCP.STEPControl import STEPControl_StepModelType, STEPControl_Writer
 
-    reader = STEPControl_Reader()
-    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        print(f"baseline: error: {source}: STEPControl_Reader.ReadFile failed", file=sys.stderr)
-        return 2
-    reader.TransferRoots()
-    shape = reader.OneShape()
-    if shape.IsNull():
-        print(f"baseline: error: {source}: no shape transferred", file=sys.stderr)
+    shape = _read_plain(source, "baseline")
+    if shape is None:
         return 2
     converter = BRepBuilderAPI_NurbsConvert(shape, True)
     if not converter.IsDone():
@@ -149,8 +160,6 @@ def measure(source: str) -> int:
     from OCP.BRepCheck import BRepCheck_Analyzer
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.STEPControl import STEPControl_Reader
     from OCP.TopAbs import TopAbs_ShapeEnum
     from OCP.TopExp import TopExp
 
@@ -160,14 +169,8 @@ def measure(source: str) -> int:
         from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape
 
     start = time.perf_counter()
-    reader = STEPControl_Reader()
-    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        print(f"measure: error: {source}: STEPControl_Reader.ReadFile failed", file=sys.stderr)
-        return 2
-    reader.TransferRoots()
-    shape = reader.OneShape()
-    if shape.IsNull():
-        print(f"measure: error: {source}: no shape transferred", file=sys.stderr)
+    shape = _read_plain(source, "measure")
+    if shape is None:
         return 2
 
     def count(kind: Any) -> int:

@@ -32,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from rbcad.errors import OpenCascadeError
-from rbcad.occ._compat import topods_edge, topods_face
+from rbcad.occ._compat import topods_face
+from rbcad.occ.shapes import pcurves_of
 
 __all__ = [
     "integrals",
@@ -190,7 +191,22 @@ class _Patch:
         return self._placed(a, au, av)
 
 
-class _Revolved:
+class _Swept:
+    """A surface swept from a curve, evaluated by its ``_at(u, v, rows)`` (see :class:`_Revolved`, :class:`_Extruded`)."""
+
+    def _at(self, u: np.ndarray, v: np.ndarray, rows: bool) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals on the tensor grid ``u x v`` (the patch's parameters): arrays (len(u), len(v), 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=False)
+
+    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals at ``(u[k, m], v[k])`` (the patch's parameters): arrays (K, M, 3)."""
+        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
+
+
+class _Revolved(_Swept):
     r"""A ``Geom_SurfaceOfRevolution`` evaluated in numpy (placed by ``trsf``), for the same integrals:
     :math:`S(u, v) = O + \zeta(v) Z + \cos u\,q(v) + \sin u\,(Z \times q(v))` for the revolution of the curve
     :math:`C(v)` about the axis :math:`(O, Z)`, with :math:`\zeta = (C - O)\cdot Z` and :math:`q = C - O - \zeta Z`
@@ -229,16 +245,8 @@ class _Revolved:
         normal = normal @ self.rotation.T * np.linalg.det(self.rotation)
         return point @ self.rotation.T + self.translation, normal
 
-    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
-        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=False)
 
-    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals at ``(u[k, m], v[k])``: arrays (K, M, 3)."""
-        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
-
-
-class _Extruded:
+class _Extruded(_Swept):
     r"""A ``Geom_SurfaceOfLinearExtrusion`` :math:`S(u, v) = C(u) + v D`, evaluated in numpy with its parameters
     exchanged, :math:`T(a, b) = C(b) + a D`, so that the inner integral runs along the straight direction (one piece:
     the integrands are polynomials of degree 2 in it) and the curve is evaluated once per outer point
@@ -267,14 +275,6 @@ class _Extruded:
             normal = np.broadcast_to(normals[None, :, :], point.shape)
         normal = normal @ self.rotation.T * np.linalg.det(self.rotation)
         return point @ self.rotation.T + self.translation, normal
-
-    def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals on the tensor grid ``u x v`` (exchanged parameters): arrays (len(u), len(v), 3)."""
-        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=False)
-
-    def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals at ``(u[k, m], v[k])`` (exchanged parameters): arrays (K, M, 3)."""
-        return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
 
 
 def _curve_knots(curve: Any) -> list[float]:
@@ -477,10 +477,8 @@ def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarr
 
 def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarray:
     """The 13 integrals of :func:`_integrands` over a FORWARD face (in the frame its surface is stored in)."""
-    from OCP.BRep import BRep_Tool
     from OCP.gp import gp_Pnt2d, gp_Vec2d
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
-    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopAbs import TopAbs_REVERSED
 
     # the inner integral runs along the direction with fewer spans (its cost is spans x outer points): exchanging u and
     # v reflects the parameter plane, which reverses the boundary's sense, and turns the normal: the signs cancel
@@ -490,14 +488,9 @@ def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarra
     first_axis, second_axis = (1, 0) if swap else (0, 1)
     u0 = float(patch.uknots[0])
     outer_u, outer_v, outer_w = [], [], []
-    explorer = TopExp_Explorer(face, TopAbs_EDGE)
-    while explorer.More():
-        edge = topods_edge(explorer.Current())
-        explorer.Next()
-        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+    for edge, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
-        first, last = BRep_Tool.Range_s(edge, face)
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
         in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
         pieces = smooth_pieces(in_patch, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last))

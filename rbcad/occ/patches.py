@@ -26,7 +26,7 @@ import numpy as np
 from rbcad.errors import ShapeError
 from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
-from rbcad.occ.shapes import distinct, unwrap
+from rbcad.occ.shapes import distinct, pcurves_of, unwrap
 from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["multipatch", "refuse_trimmed"]
@@ -80,10 +80,9 @@ def refuse_trimmed(shape: Any) -> None:
     """
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface, Geom_RectangularTrimmedSurface
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
-    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD
 
-    from rbcad.occ._compat import topods_edge, topods_face
+    from rbcad.occ._compat import topods_face
     from rbcad.occ.nurbs import face_bounds
 
     for k, face in enumerate(distinct(unwrap(shape), TopAbs_FACE, located=True)):
@@ -101,14 +100,9 @@ def refuse_trimmed(shape: Any) -> None:
             if any(abs(x - y) > SIDE_TOLERANCE * span[i // 2] for i, (x, y) in enumerate(zip(box, domain, strict=True))):
                 raise ShapeError(f"face {k} is trimmed: its parameter box {box} is not its surface's domain {tuple(domain)}")
         reached: set[int] = set()
-        explorer = TopExp_Explorer(forward, TopAbs_EDGE)
-        while explorer.More():
-            edge = topods_edge(explorer.Current())
-            explorer.Next()
-            pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+        for _, pcurve, first, last in pcurves_of(forward):
             if pcurve is None:
                 raise ShapeError(f"face {k} has an edge without a pcurve: it cannot be read as a patch")
-            first, last = BRep_Tool.Range_s(edge, forward)
             reached.add(_side(np.array([pcurve.Value(t).Coord() for t in np.linspace(first, last, 7)]), box, k))
         if reached != {1, 2, 3, 4}:
             missing = ", ".join(SIDE_NAMES[s] for s in sorted({1, 2, 3, 4} - reached))

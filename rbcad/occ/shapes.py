@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -105,3 +105,20 @@ def is_valid(shape: Any) -> bool:
     from OCP.BRepCheck import BRepCheck_Analyzer
 
     return bool(BRepCheck_Analyzer(unwrap(shape)).IsValid())
+
+
+def pcurves_of(face: Any) -> Iterator[tuple[Any, Any, float, float]]:
+    """``(edge, pcurve, first, last)`` for every edge of ``face`` in its own order, as ``face`` holds it: the pcurve
+    (None where there is none) and the edge's range on the face."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        first, last = BRep_Tool.Range_s(edge, face)
+        yield edge, BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), first, last

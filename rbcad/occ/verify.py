@@ -27,7 +27,7 @@ import numpy as np
 
 from rbcad.errors import ConversionError
 from rbcad.occ.integrals import FaceIntegrals, face_list
-from rbcad.occ.shapes import is_valid
+from rbcad.occ.shapes import is_valid, pcurves_of
 
 __all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "VERIFY_TOLERANCE"]
 
@@ -70,23 +70,13 @@ def measures(shape: Any) -> Measures:
 def _fingerprint(face: Any) -> tuple[Any, np.ndarray]:
     """The face's orientation and the 3-D points of its boundary: its surface at each edge's pcurve, 9 parameters per
     edge, in the face's own order (placed)."""
-    from OCP.BRep import BRep_Tool
     from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
 
     surface = BRepAdaptor_Surface(face)
     points = []
-    explorer = TopExp_Explorer(face, TopAbs_EDGE)
-    while explorer.More():
-        edge = topods_edge(explorer.Current())
-        explorer.Next()
-        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+    for _, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
             return face.Orientation(), np.full((1, 3), np.nan)
-        first, last = BRep_Tool.Range_s(edge, face)
         for t in np.linspace(first, last, 9):
             uv = pcurve.Value(float(t))
             points.append(surface.Value(uv.X(), uv.Y()).Coord())
