@@ -34,10 +34,15 @@ def _same_kind(shape: S, converted: Any) -> S:
 
 
 def to_nurbs(shape: S, degree: int = 8) -> S:
-    """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`."""
+    """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
+
+    The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no
+    face lost); a failure raises :class:`rbcad.errors.ConversionError` naming the face."""
     return _same_kind(shape, _nurbs.to_nurbs(shape, degree).shape)
 
 
 def to_native(shape: S, tol: float = CHECK_TOLERANCE) -> S:
-    """``shape`` with every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`."""
+    """``shape`` with every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`.
+
+    Checked like :func:`to_nurbs` (within ``max(1e-9, tol)``); a failure raises :class:`rbcad.errors.ConversionError`."""
     return _same_kind(shape, _native.to_native(shape, tol).shape)

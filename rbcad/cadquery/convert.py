@@ -33,13 +33,18 @@ def _each(shape: Any, convert: Any) -> Any:
 
 
 def to_nurbs(shape: T, degree: int = 8) -> T:
-    """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`."""
+    """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
+
+    The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no
+    face lost); a failure raises :class:`rbcad.errors.ConversionError` naming the face."""
     result: T = _each(shape, lambda s: _nurbs.to_nurbs(s, degree).shape)
     return result
 
 
 def to_native(shape: T, tol: float = CHECK_TOLERANCE) -> T:
-    """Every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`."""
+    """Every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`.
+
+    Checked like :func:`to_nurbs` (within ``max(1e-9, tol)``); a failure raises :class:`rbcad.errors.ConversionError`."""
     result: T = _each(shape, lambda s: _native.to_native(s, tol).shape)
     return result
 

@@ -851,6 +851,7 @@ def _fitted_pcurve(
         inner += [t for a, b in pieces for t in (a, b)] + knot_params
     breaks = clean_breaks(first, last, inner)
     analysis = ShapeAnalysis_Surface(old_surface)
+    singular = max(BRep_Tool.Tolerance_s(use.edge), 1e-9)
     periods = (old_surface.UPeriod() if old_surface.IsUPeriodic() else 0.0, old_surface.VPeriod() if old_surface.IsVPeriodic() else 0.0)
 
     def target(s_all: np.ndarray) -> np.ndarray:
@@ -862,8 +863,11 @@ def _fitted_pcurve(
             previous = use.first_pcurve.Value(float(first))
             for k, t in enumerate(s_all):
                 point = curve.Value(float(t))
-                found = analysis.NextValueOfUV(previous, point.Transformed(move) if move is not None else point, 1e-15, -1.0)
+                placed = point.Transformed(move) if move is not None else point
+                found = analysis.NextValueOfUV(previous, placed, 1e-15, -1.0)
                 u, v = found.X(), found.Y()
+                if analysis.IsDegenerated(placed, singular):  # a pole or an apex: the boundary's is the previous value
+                    u, v = _off_the_pole(old_surface, u, v, previous)
                 if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
                     u += round((previous.X() - u) / periods[0]) * periods[0]
                 if periods[1]:
@@ -878,6 +882,17 @@ def _fitted_pcurve(
         return new_uv
 
     return fit_pcurve(target, first, last, breaks, converted.spline, allowed)
+
+
+def _off_the_pole(surface: Any, u: float, v: float, previous: Any) -> tuple[float, float]:
+    """``(u, v)`` at a singular point of ``surface`` (a sphere's pole, a cone's apex): the parameter along which the
+    surface does not move there is any value, and projection picks one (bug29241.stp: the far end of the face's u
+    range); it is given the boundary's previous value, so the pcurve runs straight into the pole."""
+    from OCP.gp import gp_Vec
+
+    point, along_u, along_v = gp_Pnt(), gp_Vec(), gp_Vec()
+    surface.D1(u, v, point, along_u, along_v)
+    return (previous.X(), v) if along_u.Magnitude() <= along_v.Magnitude() else (u, previous.Y())
 
 
 def clean_breaks(first: float, last: float, values: Any) -> np.ndarray:
