@@ -268,22 +268,3 @@ def test_pcurve_into_a_sphere_pole_keeps_its_longitude() -> None:
     result = nurbs.to_nurbs(shape, 5)
     assert result.report.valid_after and is_valid(result.shape)
     assert result.report.volume_after == pytest.approx(result.report.volume_before, rel=1e-9)
-
-
-def test_tolerance_slack_is_the_edges_tolerance_times_their_length() -> None:
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    from rbcad.occ.shapes import pcurves_of
-    from rbcad.occ.verify import tolerance_slack
-
-    part = _box_with_hole()
-    assert tolerance_slack(part, ()) == (0.0, 0.0)
-    expected = 0.0
-    for edge, _, _, _ in pcurves_of(face_list(part)[0]):
-        props = GProp_GProps()
-        BRepGProp.LinearProperties_s(edge, props)
-        expected += BRep_Tool.Tolerance_s(edge) * props.Mass()
-    area, volume = tolerance_slack(part, (0,))
-    assert area == pytest.approx(expected, rel=1e-15) and volume == pytest.approx(5 * expected, rel=1e-12)  # |z| <= 5

@@ -37,12 +37,13 @@ def _check_written(expected: dict[str, Any]) -> Any:
     (if the input was), hold as many faces as the converted shape and the same area and volume span by span
     (:mod:`rbcad.occ.verify`), face by face where the reader gives the faces back in their order.  OpenCascade's
     reader rebuilds a pcurve that lies off its 3-D curve (a file's edges up to their tolerance off their faces: the
-    screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm): the faces it changed may differ by their edges' tolerance times
-    their length (:func:`rbcad.occ.verify.tolerance_slack`), no more.  What the file holds is added to ``expected``."""
+    screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that moves a face by more than 1e-9 of the shape's area or
+    volume the file is refused, naming the face and its edges' tolerance.  What the file holds is added to
+    ``expected``."""
     from rbcad.occ.native import displacement_slack
     from rbcad.occ.shapes import compound
     from rbcad.occ.step import read_step
-    from rbcad.occ.verify import VERIFY_TOLERANCE, measures_like, tolerance_slack, verify
+    from rbcad.occ.verify import VERIFY_TOLERANCE, measures_like, verify
 
     def check(path: Path, report: Any) -> None:
         started = time.perf_counter()
@@ -54,16 +55,20 @@ def _check_written(expected: dict[str, Any]) -> Any:
         )
         tolerance = max(VERIFY_TOLERANCE, getattr(report, "tolerance", 0.0))
         area_slack, volume_slack = displacement_slack(getattr(report, "max_displacement", 0.0), back, report.area_before)
-        healed = tolerance_slack(back, got.changed)  # what the reader rebuilt within its edges' tolerances
-        area_slack, volume_slack = area_slack + healed[0], volume_slack + healed[1]
         try:
             verify(converted, back, tolerance=tolerance, area_slack=area_slack, volume_slack=volume_slack, by_face=in_order, got=got)
         except ConversionError as exc:
             detail = f"the file as written and read back: {exc.detail}"
             if exc.face is not None:
-                detail += f" (OpenCascade's reader rebuilt it beyond its edges' tolerance, up to {expected['tolerance'](exc.face):.2g} mm)"
+                detail += f" (OpenCascade's reader rebuilt it: its edges lie up to their tolerance {expected['tolerance'](exc.face):.2g} mm off it)"
             raise ConversionError(detail, exc.face, detail) from exc
-        expected["file"] = {"valid": got.valid, "faces": len(got.areas), "area": got.area, "volume": got.volume}
+        expected["file"] = {
+            "valid": got.valid,
+            "faces": len(got.areas),
+            "rebuilt": len(got.changed),
+            "area": got.area,
+            "volume": got.volume,
+        }
         expected["check_seconds"] = time.perf_counter() - started
 
     return check
@@ -227,7 +232,8 @@ def report_lines(report: dict[str, Any]) -> list[str]:
     lines.append(f"  valid (BRepCheck): {r['valid_before']} -> {r['valid_after']}")
     f = r["file"]
     lines.append(
-        f"  the file as written and read back: valid {f['valid']}, {f['faces']} faces, volume {change(r['volume_before'], f['volume'])}, "
+        f"  the file as written and read back: valid {f['valid']}, {f['faces']} faces ({f['rebuilt']} rebuilt by the reader), "
+        f"volume {change(r['volume_before'], f['volume'])}, "
         f"area {change(r['area_before'], f['area'])}"
     )
     return lines

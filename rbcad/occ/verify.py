@@ -29,7 +29,7 @@ from rbcad.errors import ConversionError
 from rbcad.occ.integrals import FaceIntegrals, face_list
 from rbcad.occ.shapes import is_valid, pcurves_of
 
-__all__ = ["Measures", "measures", "measures_like", "tolerance_slack", "verify", "first_invalid_face", "VERIFY_TOLERANCE"]
+__all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "VERIFY_TOLERANCE"]
 
 #: the relative change of area or volume above which a conversion fails (exact conversions: ~1e-15).
 VERIFY_TOLERANCE = 1e-9
@@ -105,32 +105,6 @@ def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float 
             areas[k], volumes[k] = integrate(face)
             changed.append(k)
     return Measures(areas, volumes, is_valid(shape), tuple(changed))
-
-
-def tolerance_slack(shape: Any, faces: tuple[int, ...]) -> tuple[float, float]:
-    """``(area, volume)`` that the faces ``faces`` of ``shape`` may change by within their edges' tolerances: a
-    reader may rebuild a pcurve anywhere within its edge's tolerance :math:`\tau_e` of the 3-D curve, moving the
-    face's boundary by up to that, so :math:`\\sum_e \tau_e L_e` over their edges for the area, times the largest
-    :math:`|z|` of the shape's box for the volume contribution :math:`\\iint z\\,n_z\\,dA`."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepBndLib import BRepBndLib
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    if not faces:
-        return 0.0, 0.0
-    all_faces = face_list(shape)
-    area = 0.0
-    for k in faces:
-        for edge, _, _, _ in pcurves_of(all_faces[k]):
-            props = GProp_GProps()
-            BRepGProp.LinearProperties_s(edge, props)
-            area += BRep_Tool.Tolerance_s(edge) * props.Mass()
-    box = Bnd_Box()
-    BRepBndLib.Add_s(shape, box, False)
-    height = 0.0 if box.IsVoid() else max(abs(box.CornerMin().Z()), abs(box.CornerMax().Z()))
-    return area, area * height
 
 
 def first_invalid_face(shape: Any) -> int | None:
