@@ -268,3 +268,20 @@ def test_pcurve_into_a_sphere_pole_keeps_its_longitude() -> None:
     result = nurbs.to_nurbs(shape, 5)
     assert result.report.valid_after and is_valid(result.shape)
     assert result.report.volume_after == pytest.approx(result.report.volume_before, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("keyword", "value", "fragment"),
+    [
+        ("tolerance", 0.0, "tolerance must be > 0 and < 0.001"),
+        ("tolerance", 0.5, "tolerance must be"),
+        ("area_slack", -1.0, "area_slack"),
+        ("volume_slack", math.nan, "volume_slack"),
+    ],
+)
+def test_verify_rejects_bad_tolerances(keyword: str, value: float, fragment: str) -> None:
+    from rbcad.errors import ParameterRangeError
+
+    part = _box_with_hole()
+    with pytest.raises(ParameterRangeError, match=fragment):
+        verify(measures(part), part, **{keyword: value})

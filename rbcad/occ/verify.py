@@ -19,13 +19,15 @@ swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from rbcad.errors import ConversionError
+from rbcad._validate import relative_tolerance
+from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ.integrals import FaceIntegrals, face_list
 from rbcad.occ.shapes import is_valid, pcurves_of
 
@@ -175,7 +177,13 @@ def verify(
     ------
     ConversionError
         The result fails; the message names the face and what changed.
+    ParameterRangeError
+        ``tolerance`` is not in (0, 1e-3), or a slack is negative or not finite.
     """
+    tolerance = relative_tolerance("tolerance", tolerance, 1e-3)
+    for label, slack in (("area_slack", area_slack), ("volume_slack", volume_slack)):
+        if not (isinstance(slack, int | float) and math.isfinite(slack) and slack >= 0):
+            raise ParameterRangeError(f"{label} must be a finite number >= 0, got {slack!r}")
     after = measures(shape) if got is None else got
     problem = _problem(before, after, shape, tolerance, area_slack, volume_slack, by_face)
     if problem is not None:
