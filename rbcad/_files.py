@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import glob
 import os
 import re
 import secrets
@@ -75,7 +76,7 @@ from pathlib import Path
 
 from rbcad.errors import RbcadError, WriteError
 
-__all__ = ["TEMPORARY_SUFFIX", "writable_target", "atomic_path", "atomic_write", "checked_write"]
+__all__ = ["TEMPORARY_SUFFIX", "writable_target", "atomic_path", "atomic_write", "checked_write", "remove_temporaries"]
 
 TEMPORARY_SUFFIX = ".rbcad-tmp"
 """How the name of every temporary file rbcad writes ends: ``.NAME.XXXXXXXX.rbcad-tmp``."""
@@ -408,3 +409,18 @@ def checked_write(target: str | os.PathLike[str], data: bytes | str, check: Call
         temporary.write_bytes(data.encode() if isinstance(data, str) else data)
         check(temporary)
     return Path(target)
+
+
+def remove_temporaries(target: str | os.PathLike[str]) -> int:
+    """Remove the hidden temporary files that a writer of ``target`` killed mid-write left beside it; how many.
+
+    Only names of the form ``.NAME.XXXXXXXX.rbcad-tmp`` (``NAME`` = ``target``'s name, ``X`` hexadecimal) in
+    ``target``'s folder are touched: a batch calls this after it killed the child that was writing ``target``.
+    """
+    path = Path(target)
+    removed = 0
+    for leftover in path.parent.glob(f".{glob.escape(path.name)}.{'[0-9a-f]' * 8}{TEMPORARY_SUFFIX}"):
+        with contextlib.suppress(FileNotFoundError):
+            leftover.unlink()
+            removed += 1
+    return removed

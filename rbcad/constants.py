@@ -12,6 +12,10 @@
   (MiB) of the child process that reads one file for ``rbcad check``: OpenCascade's reader can hang on a
   hostile number (``5.E999``) or grow without bound; reading and classifying the CAx-IF sample takes
   1.1 s and 280 MB resident (700 MB of address space, mostly OpenCascade's libraries).
+* :data:`CONVERT_TIMEOUT`, :data:`CONVERT_MEMORY_MB` — the same limits for the child that converts (or exports)
+  one file of a folder (``rbcad convert IN_DIR OUT_DIR``): a conversion reads, converts, verifies, writes and
+  reads back, so it is given twice the time and memory of a check (KiCad models as typed: 15–200 s on a busy
+  2-core machine).
 * :data:`MODEL_LENGTH_MIN`, :data:`MODEL_LENGTH_MAX` — the lengths (mm) a shape handed to OpenCascade may
   have, and how far from the origin it may reach. OpenCascade works to an absolute tolerance of
   ``Precision::Confusion()`` = 1e-7 mm (vertices, edges, distances): a radius of 1e-5 mm is already
@@ -35,6 +39,8 @@ __all__ = [
     "CHECK_SCHEMA_VERSION",
     "CHECK_TIMEOUT",
     "CHECK_MEMORY_MB",
+    "CONVERT_TIMEOUT",
+    "CONVERT_MEMORY_MB",
     "MODEL_LENGTH_MIN",
     "MODEL_LENGTH_MAX",
     "SOLID_KINDS",
@@ -46,6 +52,8 @@ NEAR_TOLERANCE = 1e-3
 CHECK_SCHEMA_VERSION = 1
 CHECK_TIMEOUT = 300.0
 CHECK_MEMORY_MB = 2048
+CONVERT_TIMEOUT = 2 * CHECK_TIMEOUT
+CONVERT_MEMORY_MB = 2 * CHECK_MEMORY_MB
 MODEL_LENGTH_MIN = 1e-4
 MODEL_LENGTH_MAX = 1e7
 SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")

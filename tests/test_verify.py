@@ -285,3 +285,38 @@ def test_verify_rejects_bad_tolerances(keyword: str, value: float, fragment: str
     part = _box_with_hole()
     with pytest.raises(ParameterRangeError, match=fragment):
         verify(measures(part), part, **{keyword: value})
+
+
+def _primitives() -> dict[str, tuple[Any, float, float]]:
+    """OpenCascade's own primitives (planes, cylinders, cones, spheres, tori) with their closed-form volume and area."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    axis = gp_Ax2(gp_Pnt(1, -2, 3), gp_Dir(0.3, -0.5, 1))
+    slant = math.hypot(3.0, 1.0)
+    pi = math.pi
+    return {
+        "cylinder": (BRepPrimAPI_MakeCylinder(axis, 2, 3).Shape(), 12 * pi, 12 * pi + 8 * pi),
+        "cone": (BRepPrimAPI_MakeCone(axis, 2, 1, 3).Shape(), pi * 3 * 7 / 3, pi * 3 * slant + 5 * pi),
+        "sphere": (BRepPrimAPI_MakeSphere(gp_Pnt(1, 2, -3), 1.5).Shape(), 4 / 3 * pi * 1.5**3, 4 * pi * 1.5**2),
+        "torus": (BRepPrimAPI_MakeTorus(axis, 3, 1).Shape(), 2 * pi**2 * 3, 4 * pi**2 * 3),
+        "box with hole": (_box_with_hole(), 2000 - 80 * pi, 2 * (400 - 16 * pi) + 4 * 100 + 40 * pi),
+    }
+
+
+@pytest.mark.parametrize("name", ["cylinder", "cone", "sphere", "torus", "box with hole"])
+def test_elementary_faces_are_integrated_in_closed_form(name: str) -> None:
+    """Planes, cylinders, cones, spheres and tori: the inner integral in closed form, the outer one Gauss-Legendre on
+    smooth pieces of the pcurves; placed, and mirrored (left-handed frames), the closed-form volume and area to 1e-14
+    (a few ulps of each face's terms summed over the faces)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+    from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf
+    from OCP.TopLoc import TopLoc_Location
+
+    shape, volume, area = _primitives()[name]
+    turn, mirror = gp_Trsf(), gp_Trsf()
+    turn.SetRotation(gp_Ax1(gp_Pnt(4, 5, 6), gp_Dir(1, -1, 2)), 1.1)
+    mirror.SetMirror(gp_Ax2(gp_Pnt(0.5, 0, 0), gp_Dir(1, 0.2, 0)))
+    for variant in (shape, shape.Moved(TopLoc_Location(turn)), BRepBuilderAPI_Transform(shape, mirror, True).Shape()):
+        got_area, got_volume = integrals(variant)
+        assert got_volume == pytest.approx(volume, rel=1e-14) and got_area == pytest.approx(area, rel=1e-14)

@@ -20,73 +20,20 @@ are in the children.  A batch under ``concurrent.futures`` directly::
 
 from __future__ import annotations
 
-import json
-import multiprocessing
 import os
-import threading
-import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from rbcad.cli.children import MAX_JOBS, Limits, run_batch, run_in_child
 from rbcad.constants import CHECK_MEMORY_MB, CHECK_TIMEOUT, CHECK_TOLERANCE
 from rbcad.errors import RbcadError, StepError
-from rbcad.occ.steptext import ends_as_step, starts_as_step
+from rbcad.occ.steptext import refuse_unreadable
 
 __all__ = ["check_file", "check_targets", "check_batch", "report_lines", "summary_table", "verdict", "STEP_SUFFIXES", "MAX_JOBS"]
 
 #: File name endings (any case) that a folder given to ``rbcad check`` is searched for.
 STEP_SUFFIXES = (".step", ".stp")
-#: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
-MAX_JOBS = 64
-
-#: What the fork server imports once, so that each file's child starts with OpenCascade loaded.
-_PRELOAD = ["rbcad.occ.stepcheck", "rbcad.occ.step", "rbcad.analysis.recognize", "OCP.STEPCAFControl", "OCP.XCAFDoc", "OCP.GeomConvert"]
-_context: Any = None
-_context_lock = threading.Lock()
-
-
-def _children() -> Any:
-    """The multiprocessing context that makes each file's child: a fork server with OpenCascade preloaded.
-
-    A child per file keeps a crash, a hang or a runaway in one file out of every other; forking it from a
-    server that imported OpenCascade once costs ~10 ms instead of ~1.5 s of interpreter start and imports.
-    """
-    global _context
-    with _context_lock:
-        if _context is None:
-            context = multiprocessing.get_context("forkserver")
-            context.set_forkserver_preload(_PRELOAD)
-            _context = context
-        return _context
-
-
-def _child(path: str, tol: float, memory_mb: int, stderr_path: str, sender: Any) -> None:
-    """In the child: limit the address space, inspect the file, send the report (or the failure) as JSON."""
-    import resource
-
-    start = time.perf_counter()
-    quiet = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(quiet, 1)  # OpenCascade's messages must not reach the command's output
-    os.dup2(os.open(stderr_path, os.O_WRONLY | os.O_TRUNC), 2)
-    resource.setrlimit(resource.RLIMIT_AS, (memory_mb << 20, memory_mb << 20))
-    message: dict[str, Any]
-    try:
-        from rbcad.occ.stepcheck import inspect_step
-
-        report = inspect_step(path, tol)
-        report["resources"] = {
-            "child_seconds": time.perf_counter() - start,
-            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        }
-        message = {"report": report}
-    except MemoryError:
-        message = {"failure": "memory"}
-    except BaseException as exc:  # anything else: its one line, for the parent's message
-        text = str(exc).strip().splitlines()[0] if str(exc).strip() else "no message"
-        message = {"failure": f"{type(exc).__name__}: {text}"}
-    sender.send_bytes(json.dumps(message, allow_nan=False).encode())
 
 
 def check_file(
@@ -113,69 +60,12 @@ def check_file(
         (the child's peak resident set).
 
     A file that makes OpenCascade's reader hang, grow or crash is a one-line error naming the file and
-    the limit, never a hung batch.  Safe to call from several threads at once.
+    the limit, never a hung batch (:func:`rbcad.cli.children.run_in_child`).  Safe to call from several
+    threads at once.
     """
-    import tempfile
-
     source = Path(path)
-    _readable_step(source)
-    context = _children()
-    start = time.perf_counter()
-    receiver, sender = context.Pipe(duplex=False)
-    with tempfile.NamedTemporaryFile(prefix="rbcad-check-", suffix=".stderr") as stderr:
-        child = context.Process(target=_child, args=(str(source), float(tol), int(memory_mb), stderr.name, sender), daemon=True)
-        child.start()
-        sender.close()
-        try:
-            if not receiver.poll(timeout):
-                raise StepError(f"{source}: reading it took longer than --timeout {timeout:g} s (OpenCascade's reader; raise --timeout)")
-            try:
-                message = json.loads(receiver.recv_bytes())
-            except EOFError:  # the child died without a word: a signal, or OpenCascade aborted it
-                child.join()
-                lines = Path(stderr.name).read_text(errors="replace").strip().splitlines() or ["no message"]
-                code = child.exitcode or 0
-                if any(sign in line for line in lines for sign in ("bad_alloc", "failed to map segment", "Cannot allocate memory")):
-                    raise StepError(f"{source}: reading it needs more than --memory {memory_mb} MiB (raise --memory)") from None
-                how = f"signal {-code}" if code < 0 else f"exit {code}"
-                raise StepError(f"{source}: it could not be read or checked ({how}: {lines[-1]})") from None
-        finally:
-            if child.is_alive():
-                child.kill()
-            child.join()
-            receiver.close()
-    if "failure" in message:
-        if message["failure"] == "memory":
-            raise StepError(f"{source}: reading it needs more than --memory {memory_mb} MiB (raise --memory)")
-        raise StepError(f"{source}: it could not be read or checked ({message['failure']})")
-    report: dict[str, Any] = message["report"]
-    report["resources"]["seconds"] = time.perf_counter() - start
-    return report
-
-
-def _readable_step(source: Path) -> None:
-    """Refuse, before OpenCascade sees it, what is not a complete STEP text file."""
-    if source.is_dir():
-        raise StepError(f"{source}: is a folder, not a STEP file")
-    if not source.exists():
-        raise StepError(f"{source}: no such file")
-    try:
-        with open(source, "rb") as handle:
-            head = handle.read(4096)
-            handle.seek(0, 2)
-            size = handle.tell()
-            handle.seek(max(0, size - 4096))
-            tail = handle.read()
-    except OSError as exc:
-        raise StepError(f"{source}: cannot be read ({exc.strerror})") from None
-    if size == 0:
-        raise StepError(f"{source}: the file is empty")
-    if b"\0" in head:
-        raise StepError(f"{source}: a binary file, not STEP (ISO 10303-21) text")
-    if not starts_as_step(head):
-        raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
-    if not ends_as_step(tail):
-        raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
+    refuse_unreadable(source)
+    return run_in_child("rbcad.occ.stepcheck:inspect_step", (str(source), float(tol)), source, Limits(float(timeout), int(memory_mb)))
 
 
 def check_targets(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
@@ -213,8 +103,6 @@ def check_batch(
     message :func:`check_file` raises) and the batch goes on.  ``on_result`` is called with each report
     as soon as it is done (in the order of completion): a progress bar, JSON lines.
     """
-    if not 1 <= jobs <= MAX_JOBS:
-        raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
 
     def one(path: Path) -> dict[str, Any]:
         try:
@@ -222,18 +110,7 @@ def check_batch(
         except RbcadError as exc:
             return {"file": str(path), "error": str(exc)}
 
-    reports: list[dict[str, Any] | None] = [None] * len(files)
-    pool = ThreadPoolExecutor(max_workers=jobs)
-    try:
-        futures = {pool.submit(one, path): index for index, path in enumerate(files)}
-        for future in as_completed(futures):
-            report = future.result()
-            reports[futures[future]] = report
-            if on_result is not None:
-                on_result(report)
-    finally:  # Ctrl-C: files not started are not started (the running children get the terminal's SIGINT too)
-        pool.shutdown(wait=True, cancel_futures=True)
-    return [r for r in reports if r is not None]
+    return run_batch(files, one, jobs, on_result)
 
 
 def _entity(entry: dict[str, Any]) -> str:

@@ -8,14 +8,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from rbcad._validate import relative_tolerance
-from rbcad.errors import ConversionError, RbcadError
+from rbcad.errors import RbcadError
 
-__all__ = ["convert_file", "report_lines", "incomplete", "DIRECTIONS"]
+__all__ = ["convert_file", "check_options", "report_lines", "incomplete", "DIRECTIONS", "JOB"]
 
 DIRECTIONS = ("nurbs", "native")
+#: :func:`convert_file` by import name, for a child of its own (:mod:`rbcad.cli.folders`).
+JOB = "rbcad.cli.convert:convert_file"
 
 
 def _counts(kinds: dict[str, int]) -> str:
@@ -32,64 +32,17 @@ def _process_seconds() -> float | None:
     return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
 
 
-def _check_written(expected: dict[str, Any]) -> Any:
-    """``check(path, report)`` for :func:`rbcad.occ.step.convert_step`: the file as written, read back, must be valid
-    (if the input was), hold as many faces as the converted shape and the same area and volume span by span
-    (:mod:`rbcad.occ.verify`), face by face where the reader gives the faces back in their order.  OpenCascade's
-    reader rebuilds a pcurve that lies off its 3-D curve (a file's edges up to their tolerance off their faces: the
-    screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that moves a face by more than 1e-9 of the shape's area or
-    volume the file is refused, naming the face and its edges' tolerance.  What the file holds is added to
-    ``expected``."""
-    from rbcad.occ.native import displacement_slack
-    from rbcad.occ.shapes import compound
-    from rbcad.occ.step import read_step
-    from rbcad.occ.verify import VERIFY_TOLERANCE, measures_like, verify
+def check_options(to: str, degree: int, tol: float) -> None:
+    """Refuse, before any file is read, a direction, degree or tolerance out of range (one line naming it)."""
+    from rbcad.occ.native import MAX_TOLERANCE
+    from rbcad.occ.nurbs import MAX_NURBS_DEGREE, MIN_DEGREE
 
-    def check(path: Path, report: Any) -> None:
-        started = time.perf_counter()
-        back = compound([s.shape for s in read_step(path).shapes])
-        converted = expected["measures"]
-        got = measures_like(expected["shape"], converted, back)  # integrates only the faces the reader changed
-        in_order = len(got.areas) == len(converted.areas) and bool(
-            np.median(np.abs(got.areas - converted.areas) / np.maximum(np.abs(converted.areas), 1e-300)) <= 1e-12
-        )
-        tolerance = max(VERIFY_TOLERANCE, getattr(report, "tolerance", 0.0))
-        area_slack, volume_slack = displacement_slack(getattr(report, "max_displacement", 0.0), back, report.area_before)
-        try:
-            verify(converted, back, tolerance=tolerance, area_slack=area_slack, volume_slack=volume_slack, by_face=in_order, got=got)
-        except ConversionError as exc:
-            detail = f"the file as written and read back: {exc.detail}"
-            if exc.face is not None:
-                detail += f" (OpenCascade's reader rebuilt it: its edges lie up to their tolerance {expected['tolerance'](exc.face):.2g} mm off it)"
-            raise ConversionError(detail, exc.face, detail) from exc
-        expected["file"] = {
-            "valid": got.valid,
-            "faces": len(got.areas),
-            "rebuilt": len(got.changed),
-            "area": got.area,
-            "volume": got.volume,
-        }
-        expected["check_seconds"] = time.perf_counter() - started
-
-    return check
-
-
-def _edge_tolerance(faces: list[Any]) -> Any:
-    """``tolerance(k)``: the largest tolerance of the edges of face ``k`` (mm)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
-
-    def tolerance(k: int) -> float:
-        explorer, largest = TopExp_Explorer(faces[k], TopAbs_EDGE), 0.0
-        while explorer.More():
-            largest = max(largest, BRep_Tool.Tolerance_s(topods_edge(explorer.Current())))
-            explorer.Next()
-        return largest
-
-    return tolerance
+    if to not in DIRECTIONS:
+        raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
+    if to == "nurbs" and not MIN_DEGREE <= degree <= MAX_NURBS_DEGREE:
+        raise RbcadError(f"--degree must lie in [{MIN_DEGREE}, {MAX_NURBS_DEGREE}], got {degree!r}")
+    if to == "native":
+        relative_tolerance("--tol", tol, MAX_TOLERANCE)
 
 
 def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> dict[str, Any]:
@@ -101,22 +54,18 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
     written.  A progress bar (tqdm) runs on stderr over the faces and edges when stderr is a terminal.
     """
     from rbcad.cli.progress import Progress
-    from rbcad.occ.integrals import face_list
-    from rbcad.occ.native import MAX_TOLERANCE, to_native
-    from rbcad.occ.nurbs import MAX_NURBS_DEGREE, MIN_DEGREE, to_nurbs
+    from rbcad.occ.native import to_native
+    from rbcad.occ.nurbs import to_nurbs
     from rbcad.occ.step import convert_step
+    from rbcad.occ.verify import FileCheck
 
-    if to not in DIRECTIONS:
-        raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
-    if to == "nurbs" and not MIN_DEGREE <= degree <= MAX_NURBS_DEGREE:
-        raise RbcadError(f"--degree must lie in [{MIN_DEGREE}, {MAX_NURBS_DEGREE}], got {degree!r}")
-    if to == "native":
-        relative_tolerance("--tol", tol, MAX_TOLERANCE)
+    check_options(to, degree, tol)
     if Path(source).resolve() == Path(target).resolve():
         raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {target!r} for both")
     started = time.perf_counter()
     bar: list[Progress] = []
-    extra: dict[str, Any] = {}
+    timing: dict[str, float] = {}
+    file_check = FileCheck()
 
     def progress(done: int, total: int) -> None:
         if not bar:
@@ -126,31 +75,30 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
     def transform(shape: Any) -> Any:
         begun = time.perf_counter()
         result: Any = to_nurbs(shape, degree, copy=False, progress=progress) if to == "nurbs" else to_native(shape, tol, copy=False)
-        extra["transform_seconds"] = time.perf_counter() - begun
-        extra["measures"], extra["shape"] = result.measures, result.shape
-        extra["tolerance"] = _edge_tolerance(face_list(shape))
+        timing["transform"] = time.perf_counter() - begun
+        file_check.expect(shape, result.shape, result.measures)
         return result.report
 
     try:
-        report = convert_step(source, target, transform, check=_check_written(extra))
+        report = convert_step(source, target, transform, check=file_check)
     finally:
         for b in bar:
             b.__exit__(None, None, None)
     total = time.perf_counter() - started
     whole = _process_seconds()
     convert = getattr(report, "seconds", 0.0) or 0.0
-    verify = extra["transform_seconds"] - convert + extra["check_seconds"]
+    verify = timing["transform"] - convert + file_check.seconds
     seconds = {
         "whole": round(whole if whole is not None else total, 3),
         "start": round(max(0.0, (whole or total) - total), 3),
         "convert": round(convert, 3),
         "verify": round(verify, 3),
-        "read_write": round(max(0.0, total - extra["transform_seconds"] - extra["check_seconds"]), 3),
+        "read_write": round(max(0.0, total - timing["transform"] - file_check.seconds), 3),
     }
     out: dict[str, Any] = {"input": source, "output": target, "to": to, "seconds": seconds["whole"], "times": seconds}
     out.update(report.as_dict())
     out["seconds"] = seconds["whole"]
-    out["file"] = extra["file"]
+    out["file"] = file_check.file
     return out
 
 
@@ -241,6 +189,6 @@ def report_lines(report: dict[str, Any]) -> list[str]:
 
 def incomplete(report: dict[str, Any]) -> bool:
     """Did the conversion keep or approximate any face or edge (``--strict`` exits 1 then)?"""
-    if report["to"] != "nurbs":
+    if report.get("to") != "nurbs":
         return False
     return any(report[k]["faces"] or report[k]["edges"] for k in ("kept", "approximated"))

@@ -18,11 +18,13 @@ from typing import Any
 
 from rbcad.errors import ConversionError, ParameterRangeError, ShapeError
 
-__all__ = ["export_file", "FORMATS"]
+__all__ = ["export_file", "check_folder_options", "FORMATS", "JOB"]
 
 #: OUTPUT's suffix -> format
 FORMATS = {".g2": "g2", ".xml": "gismo", ".3dm": "3dm", ".dxf": "dxf", ".igs": "iges", ".iges": "iges", ".step": "step", ".stp": "step"}
 _STEP_SUFFIXES = (".step", ".stp")
+#: :func:`export_file` by import name, for a child of its own (:mod:`rbcad.cli.folders`).
+JOB = "rbcad.cli.export:export_file"
 
 
 #: what a command-line user can do about a trimmed face
@@ -36,6 +38,23 @@ def _format(output: str | Path) -> str:
             f"OUTPUT must end in one of {', '.join(FORMATS)} (the format), got {suffix or 'no suffix'!r} in {str(output)!r}"
         )
     return FORMATS[suffix]
+
+
+def check_folder_options(fmt: str | None, degree: int | None) -> str:
+    """The suffix of a folder's outputs for ``--format`` (``igs`` or ``.igs``), refused before any file is read
+    when it names no format a STEP model goes to, or ``--degree`` is out of range."""
+    from rbcad._validate import integer
+    from rbcad.occ.nurbs import MAX_NURBS_DEGREE, MIN_DEGREE
+
+    models = [suffix for suffix in FORMATS if suffix != ".dxf"]
+    if fmt is None:
+        raise ParameterRangeError(f"with a folder as INPUT, --format names the format of the outputs: one of {', '.join(models)}")
+    suffix = "." + fmt.lower().lstrip(".")
+    if suffix not in models:
+        raise ParameterRangeError(f"--format must be one of {', '.join(models)} (a STEP model's formats), got {fmt!r}")
+    if degree is not None:
+        integer("--degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
+    return suffix
 
 
 def _elevated(curve: Any, degree: int | None) -> Any:

@@ -7,7 +7,10 @@ of a ``check`` batch that could not be checked (one line on stderr, never a trac
 ``rbcad convert INPUT OUTPUT --to nurbs --degree P`` / ``--to native [--tol T]`` converts a STEP model
 (:mod:`rbcad.cli.convert`: :func:`rbcad.occ.nurbs.to_nurbs`, :func:`rbcad.occ.native.to_native`), ``--json`` prints
 the report (the fields of :class:`rbcad.occ.nurbs.NurbsReport` or :class:`rbcad.occ.native.NativeReport` with
-``input``, ``output``, ``to`` and ``seconds``).
+``input``, ``output``, ``to`` and ``seconds``).  With a folder as INPUT, ``convert`` (and ``export --format F``) does
+every STEP file under it into OUTPUT, each in a child of its own (:mod:`rbcad.cli.folders`): ``--jsonl`` prints each
+file's report (``{"input", "output", "error"}`` for one that failed, ``{"input", "output", "skipped"}`` for one up
+to date) as it is done, ``--json`` one document ``{"files": [...]}``; exit 2 when any file failed.
 
 ``rbcad export INPUT OUTPUT`` writes a construction or a STEP model as exact NURBS in the format of OUTPUT's suffix
 (:mod:`rbcad.cli.export`: ``.g2``, ``.xml``, ``.3dm``, ``.dxf``, ``.igs``/``.iges``, ``.step``/``.stp``).
@@ -48,8 +51,17 @@ from typing import Any
 
 from rbcad import __version__
 from rbcad._validate import positive_float, relative_tolerance
-from rbcad.cli.check import MAX_JOBS
-from rbcad.constants import CHECK_MEMORY_MB, CHECK_SCHEMA_VERSION, CHECK_TIMEOUT, CHECK_TOLERANCE, NEAR_TOLERANCE, SOLID_KINDS
+from rbcad.cli.children import MAX_JOBS
+from rbcad.constants import (
+    CHECK_MEMORY_MB,
+    CHECK_SCHEMA_VERSION,
+    CHECK_TIMEOUT,
+    CHECK_TOLERANCE,
+    CONVERT_MEMORY_MB,
+    CONVERT_TIMEOUT,
+    NEAR_TOLERANCE,
+    SOLID_KINDS,
+)
 from rbcad.errors import RbcadError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, ONE_EDGE_REPRESENTATIONS
 
@@ -206,8 +218,7 @@ def _check(args: argparse.Namespace) -> int:
 
     relative_tolerance("--tol", args.tol, NEAR_TOLERANCE, "relative; 'near' begins there")
     timeout = positive_float("--timeout", args.timeout)
-    if not 1024 <= args.memory <= 1 << 20:
-        raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {args.memory}")
+    _memory(args.memory)
     files = check_targets(args.files)
     single = len(files) == 1 and not any(Path(p).is_dir() for p in args.files)
     start = time.perf_counter()
@@ -235,41 +246,147 @@ def _check(args: argparse.Namespace) -> int:
     return 1 if args.strict and any(verdict(r) == "review" for r in reports) else 0
 
 
-def _convert(args: argparse.Namespace) -> int:
-    from rbcad.cli.convert import convert_file, incomplete, report_lines
+def _memory(memory_mb: int) -> int:
+    if not 1024 <= memory_mb <= 1 << 20:
+        raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {memory_mb}")
+    return memory_mb
 
-    report = convert_file(args.input, args.output, args.to, args.degree, args.tol)
+
+def _limits(args: argparse.Namespace, doing: str, failed: str) -> Any:
+    """The child's limits: ``--timeout`` and ``--memory``, or the defaults of a conversion."""
+    from rbcad.cli.children import Limits
+
+    timeout = CONVERT_TIMEOUT if args.timeout is None else positive_float("--timeout", args.timeout)
+    memory = CONVERT_MEMORY_MB if args.memory is None else _memory(args.memory)
+    return Limits(timeout, memory, doing, failed)
+
+
+def _single_target(source: str, target: str) -> str:
+    """OUTPUT, or the file of INPUT's name in OUTPUT when that is a folder (as ``cp`` does)."""
+    return str(Path(target) / Path(source).name) if Path(target).is_dir() else target
+
+
+def _one_file(args: argparse.Namespace, job: str, options: dict[str, Any], target: str, limits: Any) -> dict[str, Any]:
+    """One file: in this process, or in a child of its own when ``--timeout`` or ``--memory`` is given."""
+    from rbcad.cli.folders import FileJob, run_file
+
+    if args.timeout is None and args.memory is None:
+        module, name = job.split(":")
+        function = getattr(__import__(module, fromlist=[name]), name)
+        report: dict[str, Any] = function(args.input, target, **options)
+        return report
+    return run_file(job, FileJob(Path(args.input), Path(target)), options, limits)
+
+
+def _folder(args: argparse.Namespace, job: str, options: dict[str, Any], suffix: str | None, limits: Any) -> list[dict[str, Any]]:
+    """Every STEP file under INPUT to OUTPUT, each in a child of its own; a progress bar, ``--jsonl``, the table."""
+    import time
+
+    from rbcad.cli.folders import folder_jobs, run_folder, summary_table
+    from rbcad.cli.progress import Progress
+
+    files = folder_jobs(args.input, args.output, suffix)
+    start = time.perf_counter()
+    with Progress(len(files), "file") as progress:
+
+        def done(report: dict[str, Any]) -> None:
+            progress.advance(report["input"])
+            if args.jsonl:
+                print(json.dumps(report), flush=True)
+
+        reports = run_folder(files, job, options, limits, args.jobs, args.force, done)
+    if args.json:
+        print(json.dumps({"files": reports}, indent=1))
+    elif not args.jsonl:
+        print("\n".join(summary_table(reports, time.perf_counter() - start)))
+    failed = [r for r in reports if "error" in r]
+    if failed:
+        print(f"rbcad: error: {len(failed)} of {len(reports)} files failed (first: {failed[0]['error']})", file=sys.stderr)
+    return reports
+
+
+def _convert(args: argparse.Namespace) -> int:
+    from rbcad.cli.convert import JOB, check_options, incomplete, report_lines
+
+    check_options(args.to, args.degree, args.tol)
+    options = {"to": args.to, "degree": args.degree, "tol": args.tol}
+    limits = _limits(args, "converting it", "it could not be converted")
+    if Path(args.input).is_dir():
+        reports = _folder(args, JOB, options, None, limits)
+        if any("error" in r for r in reports):
+            return 2
+        return 1 if args.strict and any(incomplete(r) for r in reports) else 0
+    report = _one_file(args, JOB, options, _single_target(args.input, args.output), limits)
     print(json.dumps(report, indent=1) if args.json else "\n".join(report_lines(report)))
     return 1 if args.strict and incomplete(report) else 0
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rbcad.cli.export import export_file
+    from rbcad.cli.export import JOB, check_folder_options
 
+    limits = _limits(args, "exporting it", "it could not be exported")
+    if Path(args.input).is_dir():
+        suffix = check_folder_options(args.format, args.degree)
+        reports = _folder(args, JOB, {"degree": args.degree}, suffix, limits)
+        return 2 if any("error" in r for r in reports) else 0
+    if args.format is not None:
+        raise RbcadError(f"--format is for a folder as INPUT (a file's format is OUTPUT's suffix), got --format {args.format!r}")
     is_name = not (Path(args.input).suffix.lower() in (".step", ".stp") or Path(args.input).exists())
-    params = _params(args.input, args.param) if is_name else {}
-    report = export_file(
-        args.input, args.output, degree=args.degree, params=params, radius=args.radius, center=args.center, normal=args.normal
-    )
+    options: dict[str, Any] = {"degree": args.degree}
+    if is_name:
+        options |= {"params": _params(args.input, args.param), "radius": args.radius, "center": args.center, "normal": args.normal}
+    report = _one_file(args, JOB, options, args.output, limits)
     if args.json:
         print(json.dumps(report, indent=1))
     else:
-        if "poles" in report:
-            what = f"degree {report['degree']}, {report['poles']} poles"
-        elif "patches" in report:
-            what = (
-                f"{report['shapes']} shapes as {report['patches']} patches of degree {report['degree']}, {report['interfaces']} interfaces, "
-                f"{report['boundary_sides']} boundary and {report['degenerate_sides']} degenerate sides"
-            )
-        else:
-            what = (
-                f"{report['shapes']} shapes, {report['exact_faces']} of {report['faces']} faces and {report['exact_edges']} of "
-                f"{report['edges']} edges exact B-splines of degree {report['degree']}"
-            )
-            if report["kept"]["faces"] or report["kept"]["edges"]:
-                what += f"; {report['kept']['faces']} faces and {report['kept']['edges']} edges kept at degree {report['kept_degree']}"
-        print(f"{report['input']} -> {report['output']} ({report['format']}): {what}")
+        print(f"{report['input']} -> {report['output']} ({report['format']}): {_exported(report)}")
     return 0
+
+
+def _exported(report: dict[str, Any]) -> str:
+    """What ``rbcad export`` wrote, in words."""
+    if "poles" in report:
+        return f"degree {report['degree']}, {report['poles']} poles"
+    if "patches" in report:
+        return (
+            f"{report['shapes']} shapes as {report['patches']} patches of degree {report['degree']}, {report['interfaces']} interfaces, "
+            f"{report['boundary_sides']} boundary and {report['degenerate_sides']} degenerate sides"
+        )
+    what = (
+        f"{report['shapes']} shapes, {report['exact_faces']} of {report['faces']} faces and {report['exact_edges']} of "
+        f"{report['edges']} edges exact B-splines of degree {report['degree']}"
+    )
+    if report["kept"]["faces"] or report["kept"]["edges"]:
+        what += f"; {report['kept']['faces']} faces and {report['kept']['edges']} edges kept at degree {report['kept_degree']}"
+    return what
+
+
+def _batch_options(p: argparse.ArgumentParser, what: str) -> None:
+    """``--jobs``, ``--timeout``, ``--memory``, ``--jsonl``, ``--force``: the options of a folder as INPUT."""
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help=f"with folders: files {what} at a time, each in its own child (default 1, range 1..{MAX_JOBS})",
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help=f"wall-clock limit of the child that does one file (default {CONVERT_TIMEOUT:g} with folders; given with one file, "
+        "that file runs in a child too)",
+    )
+    p.add_argument(
+        "--memory",
+        type=int,
+        default=None,
+        metavar="MIB",
+        help=f"address-space limit of that child in MiB (default {CONVERT_MEMORY_MB} with folders, range 1024..1048576)",
+    )
+    p.add_argument("--jsonl", action="store_true", help="with folders: print one JSON line per file as each is done")
+    p.add_argument("--force", action="store_true", help="with folders: redo outputs that are already there and newer than their input")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -369,8 +486,13 @@ def build_parser() -> argparse.ArgumentParser:
         "replaces each B-spline that is exactly a circle, line, plane, cylinder, cone, sphere or torus by OpenCascade's native "
         "geometry. Names, assembly structure and colours are kept; 17 digits; OUTPUT is written atomically.",
     )
-    p.add_argument("input", metavar="INPUT", help="the STEP file to read")
-    p.add_argument("output", metavar="OUTPUT", help="the STEP file to write (not INPUT)")
+    p.add_argument("input", metavar="INPUT", help="the STEP file to read, or a folder: every *.step / *.stp under it")
+    p.add_argument(
+        "output",
+        metavar="OUTPUT",
+        help="the STEP file to write (not INPUT; a folder: the file of INPUT's name there), or with a folder as INPUT the "
+        "folder to write (made if missing; the same relative paths)",
+    )
     p.add_argument("--to", choices=("nurbs", "native"), required=True, help="nurbs: all B-splines of --degree; native: analytic geometry")
     p.add_argument(
         "--degree", type=int, default=8, metavar="P", help="degree of every curve and surface with --to nurbs (2..12, default 8)"
@@ -384,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--strict", action="store_true", help="exit 1 when any face or edge was kept or approximated (--to nurbs)")
+    _batch_options(p, "converted")
     p.set_defaults(run=_convert)
 
     p = commands.add_parser(
@@ -395,14 +518,20 @@ def build_parser() -> argparse.ArgumentParser:
         "patches to .g2, .xml (with the multi-patch interfaces and boundary) and .3dm (a layer per product) - a trimmed face "
         "exits 2 naming it. Written atomically.",
     )
-    p.add_argument("input", metavar="INPUT", help="a construction name (see 'rbcad list') or a STEP file")
-    p.add_argument("output", metavar="OUTPUT", help="the file to write: its suffix is the format")
+    p.add_argument("input", metavar="INPUT", help="a construction name (see 'rbcad list'), a STEP file, or a folder of STEP files")
+    p.add_argument(
+        "output", metavar="OUTPUT", help="the file to write: its suffix is the format (with a folder as INPUT: the folder to write)"
+    )
+    p.add_argument(
+        "--format", default=None, metavar="SUFFIX", help="with a folder as INPUT: the outputs' format (g2, xml, 3dm, igs, iges, step, stp)"
+    )
     p.add_argument("--degree", type=int, default=None, metavar="P", help="elevate to degree P (2..12; a STEP model: default 8)")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (see 'rbcad list')")
     p.add_argument("--radius", type=float, default=1.0, help="radius (> 0), default 1")
     p.add_argument("--center", type=_vector, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="centre, default 0,0,0")
     p.add_argument("--normal", type=_vector, default=(0.0, 0.0, 1.0), metavar="X,Y,Z", help="plane normal, default 0,0,1")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    _batch_options(p, "exported")
     p.set_defaults(run=_export)
 
     p = commands.add_parser(

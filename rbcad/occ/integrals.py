@@ -16,10 +16,10 @@ each pcurve (in the wire's direction), cut at its own knots and wherever it cros
 the inner one is cut at the surface's :math:`u` knots.  Every piece is then smooth and gets
 :data:`ORDER`-point Gauss–Legendre; the surface is evaluated in numpy from its homogeneous poles (vectorised,
 :func:`rbcad.kernel.bspline.RationalBSpline` bases); surfaces of revolution and of linear extrusion likewise, from
-their curve's points.  Faces
-on other surfaces (planes, cylinders, ...) are left to
-OpenCascade's adaptive integrators face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`,
-``SurfaceProperties`` with eps 1e-13), exact to ~1e-15 on them (measured).
+their curve's points.  On planes, cylinders, cones, spheres and tori the inner integral is taken in closed form
+(:class:`_Elementary`: every integrand is a trigonometric polynomial of degree 2 in :math:`u`), so only the outer one
+is Gauss–Legendre.  Faces on any other surface (offset, Bézier, ...) are left to OpenCascade's adaptive integrators
+face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`, ``SurfaceProperties`` with eps 1e-13).
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ __all__ = [
     "exact_area",
     "smooth_pieces",
     "pcurve_knots",
+    "pcurve_frames",
     "ORDER",
 ]
 
@@ -192,7 +193,12 @@ class _Patch:
 
 
 class _Swept:
-    """A surface swept from a curve, evaluated by its ``_at(u, v, rows)`` (see :class:`_Revolved`, :class:`_Extruded`)."""
+    """A surface evaluated by its ``_at(u, v, rows)`` in numpy (see :class:`_Revolved`, :class:`_Extruded`,
+    :class:`_Elementary`): the inner integral's pieces ``uknots``, the outer one's cuts ``vknots``."""
+
+    uknots: np.ndarray
+    vknots: np.ndarray
+    exchanged: bool
 
     def _at(self, u: np.ndarray, v: np.ndarray, rows: bool) -> tuple[np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -277,6 +283,91 @@ class _Extruded(_Swept):
         return point @ self.rotation.T + self.translation, normal
 
 
+class _Elementary:
+    r"""OpenCascade's plane, cylinder, cone, sphere or torus (its ``gp_Ax3`` :math:`(O; X, Y, Z)`, placed by ``trsf``),
+    whose inner integral :math:`G(u, v) = \int_{u_0}^{u} g(s, v)\,ds` is taken in closed form.
+
+    The parametrisations are those of ``ElSLib``: a plane :math:`S = O + u X + v Y`; the others
+    :math:`S = O + \rho(v)(\cos u\,X + \sin u\,Y) + \zeta(v) Z` with :math:`(\rho, \zeta)` = :math:`(R, v)`
+    (cylinder), :math:`(R + v \sin\alpha, v \cos\alpha)` (cone of half-angle :math:`\alpha`),
+    :math:`(R \cos v, R \sin v)` (sphere), :math:`(R_1 + R_2 \cos v, R_2 \sin v)` (torus).  Then
+    :math:`S = D + E \cos u + F \sin u` with :math:`D = O + \zeta Z`, :math:`E = \rho X`, :math:`F = \rho Y`, and
+    :math:`S_u \times S_v = A + B \sin u + C \cos u` with :math:`A = -\rho\rho'\,X \times Y`,
+    :math:`B = -\rho\zeta'\,X \times Z`, :math:`C = \rho\zeta'\,Y \times Z` (any frame, left-handed too), of
+    constant length :math:`|\rho| \sqrt{\rho'^2 + \zeta'^2}`: every integrand is a trigonometric polynomial of
+    degree 2 in :math:`u`, integrated exactly.  Only the outer integral along the pcurves is Gauss–Legendre, cut at
+    quarter turns of an angle (``uknots``, ``vknots``).  (OpenCascade's ``VolumePropertiesGK``: 24 ms a face on
+    as1-oc-214.stp's planes and cylinders, occurrence by occurrence, and 9.5e-9 off a quarter cylinder of a KiCad
+    switch, Copal_CS-4-13Nx.stp face 150, whose area is :math:`0.06\pi` to 6e-15 here.)
+    """
+
+    exchanged = False
+
+    def __init__(self, surface: Any, bounds: tuple[float, float, float, float], trsf: Any) -> None:
+        from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Plane, Geom_SphericalSurface, Geom_ToroidalSurface
+
+        u0, u1, v0, v1 = bounds
+        frame = surface.Position()
+        self.origin = np.array(frame.Location().Coord())
+        self.x, self.y, self.z = (np.array(d.Coord()) for d in (frame.XDirection(), frame.YDirection(), frame.Direction()))
+        self.plane = isinstance(surface, Geom_Plane)
+        self.radius, self.angle, self.major = 0.0, 0.0, 0.0
+        self.angular_v = isinstance(surface, (Geom_SphericalSurface, Geom_ToroidalSurface))
+        if isinstance(surface, (Geom_CylindricalSurface, Geom_SphericalSurface)):
+            self.radius = surface.Radius()
+        elif isinstance(surface, Geom_ConicalSurface):
+            self.radius, self.angle = surface.RefRadius(), surface.SemiAngle()
+        elif isinstance(surface, Geom_ToroidalSurface):
+            self.major, self.radius = surface.MajorRadius(), surface.MinorRadius()
+        self.uknots = np.array([u0, u1]) if self.plane else _cuts(u0, u1)
+        self.vknots = _cuts(v0, v1) if self.angular_v else np.array([v0, v1])
+        self.rotation, self.translation = _placement(trsf)
+
+    def _placed(self, vectors: np.ndarray, points: bool = False) -> np.ndarray:
+        """Frame vectors (``points``: positions) in the placed shape; normals as :meth:`_Patch._placed` turns them."""
+        if points:
+            return vectors @ self.rotation.T + self.translation
+        return vectors @ self.rotation.T
+
+    def meridian(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        r""":math:`(\rho, \zeta, \rho', \zeta')` at ``v`` (K,)."""
+        if self.angular_v:
+            cos, sin = np.cos(v), np.sin(v)
+            return self.major + self.radius * cos, self.radius * sin, -self.radius * sin, self.radius * cos
+        sin, cos = math.sin(self.angle), math.cos(self.angle)  # a cylinder: angle 0
+        return self.radius + v * sin, v * cos, np.full_like(v, sin), np.full_like(v, cos)
+
+    def inner(self, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
+        """:math:`G(u_k, v_k)` for each of the integrands of :func:`_integrands`: (K, 13), in closed form."""
+        det = np.linalg.det(self.rotation)
+        u0 = float(self.uknots[0])
+        length = us - u0
+        if self.plane:  # S = O + u X + v Y: G = c L + a Q + b v L
+            normal = self._placed(np.cross(self.x, self.y)) * det
+            along = self._placed(self.origin, True) * length[:, None] + self._placed(self.x) * (0.5 * length * (us + u0))[:, None]
+            along += self._placed(self.y) * (vs * length)[:, None]
+            moments = (along[:, :, None] * normal[None, None, :]).reshape(len(us), 9)
+            area = np.linalg.norm(normal) * length
+            return np.concatenate([area[:, None], moments, length[:, None] * normal[None, :]], axis=1)
+        rho, zeta, drho, dzeta = self.meridian(vs)
+        z = self._placed(self.z)
+        d = self._placed(self.origin, True) + zeta[:, None] * z
+        e, f = rho[:, None] * self._placed(self.x), rho[:, None] * self._placed(self.y)
+        xy, xz, yz = (self._placed(np.cross(p, q)) * det for p, q in ((self.x, self.y), (self.x, self.z), (self.y, self.z)))
+        a, b, c = -(rho * drho)[:, None] * xy, -(rho * dzeta)[:, None] * xz, (rho * dzeta)[:, None] * yz
+        sin, cos, sin0, cos0 = np.sin(us), np.cos(us), math.sin(u0), math.cos(u0)
+        ones, ic, is_ = length, sin - sin0, cos0 - cos  # the integrals of 1, cos, sin from u0 to u
+        mixed = 0.5 * (sin * cos - sin0 * cos0)
+        icc, iss, isc = 0.5 * length + mixed, 0.5 * length - mixed, 0.5 * (sin * sin - sin0 * sin0)
+        pairs = (
+            (d, a, ones), (d, b, is_), (d, c, ic), (e, a, ic), (e, b, isc), (e, c, icc), (f, a, is_), (f, b, iss), (f, c, isc),
+        )  # fmt: skip
+        moments = sum(first[:, :, None] * second[:, None, :] * weight[:, None, None] for first, second, weight in pairs)
+        normal = a * ones[:, None] + b * is_[:, None] + c * ic[:, None]
+        area = np.abs(rho) * np.hypot(drho, dzeta) * length  # |X x Y| = |X x Z| = |Y x Z| = 1
+        return np.concatenate([area[:, None], np.asarray(moments).reshape(len(us), 9), normal], axis=1)
+
+
 def _curve_knots(curve: Any) -> list[float]:
     """The knots of a B-spline curve (a trimmed one's basis); none for other curves."""
     from OCP.Geom import Geom_BSplineCurve, Geom_TrimmedCurve
@@ -323,22 +414,27 @@ def _integrands(point: np.ndarray, normal: np.ndarray) -> np.ndarray:
     return np.concatenate([area, moments, normal], axis=-1)
 
 
-def _inner(patch: _Patch | _Revolved | _Extruded, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
+def _inner(patch: _Patch | _Swept | _Elementary, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
     r""":math:`G(u_k, v_k) = \int_{u_0}^{u_k} g(s, v_k)\,ds` for each of the integrands of :func:`_integrands`: (K, 13).
 
     Whole knot spans below :math:`u_k` share their Gauss nodes in :math:`u` across every :math:`v_k`: one tensor
     evaluation (span nodes x outer points); the last, partial span is evaluated point by point.
     """
+    if isinstance(patch, _Elementary):
+        return patch.inner(us, vs)
     knots = patch.uknots
     lo, hi = knots[:-1], knots[1:]
-    half = 0.5 * (hi - lo)
-    nodes = (lo[:, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
-    weights = (half[:, None] * _WEIGHTS[None, :]).ravel()
-    point, normal = patch.grid(nodes, vs)  # (spans * ORDER, K, 3)
     spans = len(lo)
-    full = (weights[:, None, None] * _integrands(point, normal)).reshape(spans, ORDER, len(vs), _MOMENTS).sum(axis=1)
     below = hi[:, None] < us[None, :]  # spans wholly between u0 and u_k (one ending at u_k is the partial one)
-    total = np.einsum("sk,skm->km", below.astype(float), full)
+    whole = int(np.max(np.nonzero(below.any(axis=1))[0], initial=-1)) + 1  # they are the first ones: evaluate those
+    total = np.zeros((len(us), _MOMENTS))
+    if whole:
+        half = 0.5 * (hi[:whole] - lo[:whole])
+        nodes = (lo[:whole, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
+        weights = (half[:, None] * _WEIGHTS[None, :]).ravel()
+        point, normal = patch.grid(nodes, vs)  # (whole * ORDER, K, 3)
+        full = (weights[:, None, None] * _integrands(point, normal)).reshape(whole, ORDER, len(vs), _MOMENTS).sum(axis=1)
+        total += np.einsum("sk,skm->km", below[:whole].astype(float), full)
     index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
     start = np.minimum(lo[index], us)
     part = 0.5 * (us - start)
@@ -429,13 +525,59 @@ def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
     return values
 
 
-def _patch(face: Any) -> _Patch | _Revolved | _Extruded | None:
+def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    r"""``ts -> (points, tangents)``, (N, 2) arrays of a ``Geom2d_Curve``'s :math:`(u, v)` and :math:`(u', v')`.
+
+    A clamped B-spline in numpy from its homogeneous poles, :math:`A = \sum_i N_{i,p} (w_i P_i, w_i)`,
+    :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w` (NURBS Book eq. 4.8), a line as
+    :math:`P + t D`; other curves, a periodic B-spline and parameters beyond a B-spline's domain point by point with
+    ``D1``."""
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line, Geom2d_TrimmedCurve
+    from OCP.gp import gp_Pnt2d, gp_Vec2d
+
+    from rbcad.occ.curves import bspline_rows
+
+    def one_by_one(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        points, tangents = np.empty((len(ts), 2)), np.empty((len(ts), 2))
+        point, tangent = gp_Pnt2d(), gp_Vec2d()
+        for k, t in enumerate(ts):
+            pcurve.D1(float(t), point, tangent)
+            points[k], tangents[k] = point.Coord(), tangent.Coord()
+        return points, tangents
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if isinstance(basis, Geom2d_Line):
+        line = basis.Lin2d()
+        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+        return lambda ts: (origin[None, :] + np.asarray(ts, dtype=float)[:, None] * direction[None, :], np.tile(direction, (len(ts), 1)))
+    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
+        return one_by_one
+    degree, rows, flat, _ = bspline_rows(basis)
+    low, high = float(flat[degree]), float(flat[len(rows)])
+
+    def frames(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.asarray(ts, dtype=float)
+        if t.size and (t.min() < low or t.max() > high):
+            return one_by_one(t)
+        values, slopes, start = _local_bases(degree, flat, t)
+        local = rows[start[:, None] + np.arange(degree + 1)[None, :]]  # (N, p + 1, 3)
+        a, da = np.einsum("nk,nkc->nc", values, local), np.einsum("nk,nkc->nc", slopes, local)
+        point = a[:, :2] / a[:, 2:3]
+        return point, (da[:, :2] - point * da[:, 2:3]) / a[:, 2:3]
+
+    return frames
+
+
+def _patch(face: Any) -> _Patch | _Swept | _Elementary | None:
     """The face's surface for numpy evaluation: a B-spline surface, a surface of revolution or of linear extrusion (a
     trimmed one's basis); None for any other surface."""
     from OCP.BRep import BRep_Tool
     from OCP.BRepTools import BRepTools
     from OCP.Geom import (
         Geom_BSplineSurface,
+        Geom_ElementarySurface,
         Geom_RectangularTrimmedSurface,
         Geom_SurfaceOfLinearExtrusion,
         Geom_SurfaceOfRevolution,
@@ -449,10 +591,12 @@ def _patch(face: Any) -> _Patch | _Revolved | _Extruded | None:
     trsf = None if location.IsIdentity() else location.Transformation()
     if isinstance(surface, Geom_BSplineSurface):
         return _Patch(surface, trsf)
+    bounds = tuple(float(b) for b in BRepTools.UVBounds_s(face))
     if isinstance(surface, (Geom_SurfaceOfRevolution, Geom_SurfaceOfLinearExtrusion)):
-        bounds = tuple(float(b) for b in BRepTools.UVBounds_s(face))
         kind = _Revolved if isinstance(surface, Geom_SurfaceOfRevolution) else _Extruded
         return kind(surface, bounds, trsf)  # type: ignore[arg-type]
+    if isinstance(surface, Geom_ElementarySurface):
+        return _Elementary(surface, bounds, trsf)  # type: ignore[arg-type]
     return None
 
 
@@ -475,9 +619,8 @@ def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarr
     return lambda ts: values(ts)[:, ::-1]
 
 
-def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarray:
+def _face_moments(face: Any, patch: _Patch | _Swept | _Elementary) -> np.ndarray:
     """The 13 integrals of :func:`_integrands` over a FORWARD face (in the frame its surface is stored in)."""
-    from OCP.gp import gp_Pnt2d, gp_Vec2d
     from OCP.TopAbs import TopAbs_REVERSED
 
     # the inner integral runs along the direction with fewer spans (its cost is spans x outer points): exchanging u and
@@ -485,7 +628,6 @@ def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarra
     if isinstance(patch, _Patch) and len(patch.vknots) < len(patch.uknots):
         patch = patch.transposed()
     swap = patch.exchanged
-    first_axis, second_axis = (1, 0) if swap else (0, 1)
     u0 = float(patch.uknots[0])
     outer_u, outer_v, outer_w = [], [], []
     for edge, pcurve, first, last in pcurves_of(face):
@@ -493,21 +635,22 @@ def _face_moments(face: Any, patch: _Patch | _Revolved | _Extruded) -> np.ndarra
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
         in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
-        pieces = smooth_pieces(in_patch, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last))
-        for a, b in pieces:
-            half = 0.5 * (b - a)
-            for t, weight in zip(a + half * (_NODES + 1), half * _WEIGHTS):
-                point, tangent = gp_Pnt2d(), gp_Vec2d()
-                pcurve.D1(float(t), point, tangent)
-                uv, slope = point.Coord(), tangent.Coord()
-                if slope[second_axis] != 0.0:
-                    outer_u.append(uv[first_axis])
-                    outer_v.append(uv[second_axis])
-                    outer_w.append(sign * weight * slope[second_axis])
+        pieces = np.array(smooth_pieces(in_patch, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last)))
+        if not len(pieces):
+            continue
+        half = 0.5 * (pieces[:, 1] - pieces[:, 0])
+        ts = (pieces[:, :1] + half[:, None] * (_NODES[None, :] + 1)).ravel()
+        points, tangents = pcurve_frames(pcurve)(ts)
+        if swap:
+            points, tangents = points[:, ::-1], tangents[:, ::-1]
+        moving = tangents[:, 1] != 0.0
+        outer_u.append(points[moving, 0])
+        outer_v.append(points[moving, 1])
+        outer_w.append(sign * (half[:, None] * _WEIGHTS[None, :]).ravel()[moving] * tangents[moving, 1])
     total = np.zeros(_MOMENTS)
-    if not outer_w:
+    us, vs, ws = (np.concatenate(parts) if parts else np.zeros(0) for parts in (outer_u, outer_v, outer_w))
+    if not len(ws):
         return total
-    us, vs, ws = np.array(outer_u), np.array(outer_v), np.array(outer_w)
     us = np.clip(us, u0, float(patch.uknots[-1]))
     for block in range(0, len(us), _BLOCK):
         total += ws[block : block + _BLOCK] @ _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
@@ -522,7 +665,8 @@ class FaceIntegrals:
     A face placed several times (an assembly's instances) is integrated once, unplaced, as its area and the moments
     :math:`M_{ij} = \iint x_i n_j\,dA`, :math:`N = \iint n\,dA`; a placement :math:`x \mapsto R x + t` turns its
     volume contribution :math:`\iint z\,n_z\,dA` into :math:`r^T M r + t_z\,r \cdot N` with :math:`r` the third row of
-    :math:`R`.  Faces on other surfaces go to OpenCascade's adaptive integrators, occurrence by occurrence.
+    :math:`R`.  Faces on surfaces other than B-splines, revolutions, extrusions and the elementary ones go to
+    OpenCascade's adaptive integrators, occurrence by occurrence.
     """
 
     def __init__(self) -> None:
@@ -567,8 +711,9 @@ class FaceIntegrals:
 
 
 def face_integrals(face: Any) -> tuple[float, float]:
-    """``(area, volume contribution)`` of one face (see the module): B-spline faces and surfaces of revolution span by
-    span in numpy, others by OpenCascade's adaptive integrators."""
+    """``(area, volume contribution)`` of one face (see the module): B-spline, revolution and extrusion faces span by
+    span in numpy, planes, cylinders, cones, spheres and tori with the inner integral in closed form, others by
+    OpenCascade's adaptive integrators."""
     return FaceIntegrals()(face)
 
 

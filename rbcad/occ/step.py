@@ -23,7 +23,7 @@ from typing import Any
 from rbcad._files import atomic_write, checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError, StepError
 from rbcad.occ.shapes import compound, unwrap
-from rbcad.occ.steptext import starts_as_step
+from rbcad.occ.steptext import refuse_unreadable
 
 __all__ = [
     "convert_step",
@@ -250,14 +250,7 @@ def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
 
     Raises StepError for a missing, empty or non-STEP file, or one OpenCascade cannot read or transfer.
     """
-    if not source.is_file():
-        raise StepError(f"cannot read {str(source)!r}: no such file")
-    if source.stat().st_size == 0:
-        raise StepError(f"cannot read {str(source)!r}: the file is empty")
-    with open(source, "rb") as handle:
-        head = handle.read(4096)
-    if not starts_as_step(head):
-        raise StepError(f"cannot read {str(source)!r}: not a STEP file (it does not start with ISO-10303-21)")
+    refuse_unreadable(source)
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPCAFControl import STEPCAFControl_Reader
     from OCP.TCollection import TCollection_ExtendedString

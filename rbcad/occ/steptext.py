@@ -9,8 +9,20 @@ rebuild or drop).
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
-__all__ = ["entities", "length_unit", "rational_curve_dimensions", "edge_rational_curves", "edge_curve", "starts_as_step", "ends_as_step"]
+from rbcad.errors import StepError
+
+__all__ = [
+    "entities",
+    "length_unit",
+    "rational_curve_dimensions",
+    "edge_rational_curves",
+    "edge_curve",
+    "starts_as_step",
+    "ends_as_step",
+    "refuse_unreadable",
+]
 
 _ENTITY = re.compile(r"#(\d+)\s*=\s*(.*?);\s*(?=#\d+\s*=|ENDSEC)", re.S)
 
@@ -31,6 +43,33 @@ def starts_as_step(head: bytes) -> bool:
 def ends_as_step(tail: bytes) -> bool:
     """True when ``tail`` (the file's last bytes) holds the closing ``END-ISO-10303-21`` keyword, in any case."""
     return b"END-ISO-10303-21" in tail.upper()
+
+
+def refuse_unreadable(source: Path) -> None:
+    """Refuse, before OpenCascade sees it, what is not a complete STEP text file: a :class:`~rbcad.errors.StepError`
+    naming ``source`` for a folder, a missing, unreadable or empty file, a binary one (a NUL byte in its first 4096
+    bytes), one that does not start with ``ISO-10303-21`` or does not end with ``END-ISO-10303-21`` (truncated)."""
+    if source.is_dir():
+        raise StepError(f"{source}: is a folder, not a STEP file")
+    if not source.exists():
+        raise StepError(f"{source}: no such file")
+    try:
+        with open(source, "rb") as handle:
+            head = handle.read(4096)
+            handle.seek(0, 2)
+            size = handle.tell()
+            handle.seek(max(0, size - 4096))
+            tail = handle.read()
+    except OSError as exc:
+        raise StepError(f"{source}: cannot be read ({exc.strerror})") from None
+    if size == 0:
+        raise StepError(f"{source}: the file is empty")
+    if b"\0" in head:
+        raise StepError(f"{source}: a binary file, not STEP (ISO 10303-21) text")
+    if not starts_as_step(head):
+        raise StepError(f"{source}: not a STEP file (it does not start with ISO-10303-21)")
+    if not ends_as_step(tail):
+        raise StepError(f"{source}: truncated (no END-ISO-10303-21 at the end)")
 
 
 def entities(text: str) -> dict[int, str]:

@@ -31,7 +31,7 @@ from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ.integrals import FaceIntegrals, face_list
 from rbcad.occ.shapes import is_valid, pcurves_of
 
-__all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "VERIFY_TOLERANCE"]
+__all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "edge_tolerance", "FileCheck", "VERIFY_TOLERANCE"]
 
 #: the relative change of area or volume above which a conversion fails (exact conversions: ~1e-15).
 VERIFY_TOLERANCE = 1e-9
@@ -191,3 +191,74 @@ def verify(
         label = name(face) if name is not None else ("the shape" if face is None else f"face {face}")
         raise ConversionError(f"{label}: {reason}", face, reason)
     return after
+
+
+def edge_tolerance(face: Any) -> float:
+    """The largest tolerance of the edges of ``face`` (mm): how far its edges may lie off it."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    explorer, largest = TopExp_Explorer(face, TopAbs_EDGE), 0.0
+    while explorer.More():
+        largest = max(largest, BRep_Tool.Tolerance_s(topods_edge(explorer.Current())))
+        explorer.Next()
+    return largest
+
+
+class FileCheck:
+    """The file as written and read back, checked against the converted shape: ``check(path, report)`` for
+    :func:`rbcad.occ.step.convert_step`.
+
+    :meth:`expect` is given the conversion's input and result; the call then reads the file with OpenCascade's
+    reader and requires it to be valid (if the input was), to hold as many faces, and the same area and volume span
+    by span (1e-9, or the conversion's own ``report.tolerance``, and the slack of its ``max_displacement``), face by
+    face where the reader gives the faces back in their order; only the faces whose boundary changed are integrated
+    again (:func:`measures_like`).  OpenCascade's reader rebuilds a pcurve that lies off its 3-D curve (a file's
+    edges up to their tolerance off their faces: the screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that
+    moves a face by more than 1e-9 of the shape's area or volume the file is refused, naming the face and its edges'
+    tolerance.  After the call, ``file`` holds what the file holds (valid, faces, rebuilt, area, volume) and
+    ``seconds`` the time it took.
+    """
+
+    def __init__(self) -> None:
+        self.file: dict[str, Any] = {}
+        self.seconds = 0.0
+        self._input: list[Any] = []
+        self._shape: Any = None
+        self._measures: Measures | None = None
+
+    def expect(self, source: Any, shape: Any, converted: Measures) -> None:
+        """The conversion's input ``source``, its result ``shape`` and that result's ``converted`` measures."""
+        self._input, self._shape, self._measures = face_list(source), shape, converted
+
+    def __call__(self, path: Any, report: Any) -> None:
+        import time
+
+        from rbcad.occ.native import displacement_slack
+        from rbcad.occ.shapes import compound
+        from rbcad.occ.step import read_step
+
+        started = time.perf_counter()
+        converted = self._measures
+        if converted is None:
+            raise ConversionError("the file check was not told what to expect (FileCheck.expect)")
+        back = compound([s.shape for s in read_step(path).shapes])
+        got = measures_like(self._shape, converted, back)
+        in_order = len(got.areas) == len(converted.areas) and bool(
+            np.median(np.abs(got.areas - converted.areas) / np.maximum(np.abs(converted.areas), 1e-300)) <= 1e-12
+        )
+        tolerance = max(VERIFY_TOLERANCE, getattr(report, "tolerance", 0.0))
+        area_slack, volume_slack = displacement_slack(getattr(report, "max_displacement", 0.0), back, report.area_before)
+        try:
+            verify(converted, back, tolerance=tolerance, area_slack=area_slack, volume_slack=volume_slack, by_face=in_order, got=got)
+        except ConversionError as exc:
+            detail = f"the file as written and read back: {exc.detail}"
+            if exc.face is not None and exc.face < len(self._input):
+                tolerance_mm = edge_tolerance(self._input[exc.face])
+                detail += f" (OpenCascade's reader rebuilt it: its edges lie up to their tolerance {tolerance_mm:.2g} mm off it)"
+            raise ConversionError(detail, exc.face, detail) from exc
+        self.file = {"valid": got.valid, "faces": len(got.areas), "rebuilt": len(got.changed), "area": got.area, "volume": got.volume}
+        self.seconds = time.perf_counter() - started

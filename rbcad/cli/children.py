@@ -1,0 +1,247 @@
+"""One file's job in a child process of its own, under a wall-clock and an address-space limit; many files at once.
+
+OpenCascade can abort the whole process on a damaged file, hang on a hostile number, or grow without bound.
+In a child, that costs the child only: the parent gets one line naming the file and what happened, and a batch
+goes on with the next file.
+
+* :func:`run_in_child` — ``module:function(*args)`` in a child forked from a server that imported OpenCascade
+  once (~10 ms per child instead of ~1.5 s of interpreter start and imports); the function's JSON-ready dict, or
+  an :class:`~rbcad.errors.RbcadError` of one line: the time or memory limit, the signal that killed the child, or
+  the rbcad error the job raised (its class and message kept).
+* :func:`run_batch` — a job for each of many files, ``jobs`` at a time, in the order given; a file that fails is
+  ``{"file": PATH, "error": MESSAGE}`` in its place.
+
+Threads (not processes) of the parent wait for the children: the work, and the GIL that OCP holds, are there.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import multiprocessing
+import os
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+from rbcad import errors
+from rbcad.errors import RbcadError
+
+__all__ = ["Limits", "run_in_child", "run_batch", "MAX_JOBS"]
+
+#: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
+MAX_JOBS = 64
+#: What the fork server imports once, so that each child starts with OpenCascade loaded.
+_PRELOAD = [
+    "rbcad.occ.stepcheck",
+    "rbcad.occ.step",
+    "rbcad.occ.nurbs",
+    "rbcad.occ.native",
+    "rbcad.occ.verify",
+    "rbcad.analysis.recognize",
+    "OCP.STEPCAFControl",
+    "OCP.XCAFDoc",
+    "OCP.GeomConvert",
+]
+_SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memory")
+_context: Any = None
+_context_lock = threading.Lock()
+Item = TypeVar("Item")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What one child may use: ``timeout`` seconds of wall clock and ``memory_mb`` MiB of address space.
+
+    ``doing`` and ``failed`` word the one-line errors: ``FILE: {doing} took longer than --timeout T s``,
+    ``FILE: {doing} needs more than --memory M MiB``, ``FILE: {failed} (signal 11: LAST STDERR LINE)``.
+    """
+
+    timeout: float
+    memory_mb: int
+    doing: str = "reading it"
+    failed: str = "it could not be read or checked"
+
+
+def _children() -> Any:
+    """The multiprocessing context that makes each child: a fork server with OpenCascade preloaded."""
+    global _context
+    with _context_lock:
+        if _context is None:
+            context = multiprocessing.get_context("forkserver")
+            context.set_forkserver_preload(_PRELOAD)
+            _context = context
+        return _context
+
+
+def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_path: str, sender: Any) -> None:
+    """In the child: limit the address space, run ``job(*args, **kwargs)``, send its dict (or the failure) as JSON."""
+    import resource
+
+    start = time.perf_counter()
+    quiet = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(quiet, 1)  # OpenCascade's messages must not reach the command's output
+    os.dup2(os.open(stderr_path, os.O_WRONLY | os.O_TRUNC), 2)
+    resource.setrlimit(resource.RLIMIT_AS, (memory_mb << 20, memory_mb << 20))
+    message: dict[str, Any]
+    try:
+        module, name = job.split(":")
+        report = getattr(importlib.import_module(module), name)(*args, **kwargs)
+        report["resources"] = {
+            "child_seconds": time.perf_counter() - start,
+            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        }
+        message = {"report": report}
+    except MemoryError:
+        message = {"failure": "memory"}
+    except RbcadError as exc:
+        message = {"failure": "rbcad", "kind": type(exc).__name__, "text": _one_line(exc)}
+    except BaseException as exc:  # anything else: its one line, for the parent's message
+        message = {"failure": "other", "text": f"{type(exc).__name__}: {_one_line(exc)}"}
+    sender.send_bytes(json.dumps(_finite(message), allow_nan=False).encode())
+
+
+def _finite(value: Any) -> Any:
+    """``value`` with every NaN or infinity replaced by None (strict JSON has neither)."""
+    if isinstance(value, float):
+        return value if value == value and abs(value) != float("inf") else None
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    return value
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else "no message"
+
+
+def run_in_child(
+    job: str,
+    args: Sequence[Any],
+    source: Path,
+    limits: Limits,
+    cleanup: Callable[[], object] | None = None,
+    kwargs: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """``job(*args, **kwargs)`` (``job`` = ``"module:function"``, arguments picklable) in a child of its own; its dict.
+
+    Parameters
+    ----------
+    job : str
+        The function to run, by import name; it returns a JSON-ready dict.
+    args : sequence
+        Its arguments.
+    source : Path
+        The file the job is about: every error message starts with it.
+    limits : Limits
+        The child's wall clock (s) and address space (MiB), and the words of the errors.
+    cleanup : callable, optional
+        Called when the child was killed or died (a half-written temporary file to remove).
+    kwargs : dict, optional
+        Its keyword arguments.
+
+    Returns
+    -------
+    dict
+        The job's dict with ``resources``: ``seconds`` (wall clock in the caller), ``child_seconds`` and
+        ``peak_memory_mb`` (the child's peak resident set).
+
+    Raises
+    ------
+    RbcadError
+        One line starting with ``source``: the limit exceeded, the signal or exit code and the child's last
+        stderr line, or the rbcad error the job raised (the same class, e.g. ``ConversionError``).
+    """
+    context = _children()
+    start = time.perf_counter()
+    receiver, sender = context.Pipe(duplex=False)
+    with tempfile.NamedTemporaryFile(prefix="rbcad-child-", suffix=".stderr") as stderr:
+        child = context.Process(
+            target=_child, args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), stderr.name, sender), daemon=True
+        )
+        child.start()
+        sender.close()
+        try:
+            message = _receive(receiver, child, source, limits, Path(stderr.name))
+        except RbcadError:
+            if cleanup is not None:
+                child.kill()
+                child.join()
+                cleanup()
+            raise
+        finally:
+            if child.is_alive():
+                child.kill()
+            child.join()
+            receiver.close()
+    report: dict[str, Any] = _reported(message, source, limits)
+    report["resources"]["seconds"] = time.perf_counter() - start
+    return report
+
+
+def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: Path) -> dict[str, Any]:
+    """The child's message, or the one-line error of a child that ran out of time or died without a word."""
+    if not receiver.poll(limits.timeout):
+        raise errors.StepError(f"{source}: {limits.doing} took longer than --timeout {limits.timeout:g} s (raise --timeout)")
+    try:
+        message: dict[str, Any] = json.loads(receiver.recv_bytes())
+        return message
+    except EOFError:  # the child died without a word: a signal, or OpenCascade aborted it
+        child.join()
+        lines = stderr.read_text(errors="replace").strip().splitlines() or ["no message"]
+        if any(sign in line for line in lines for sign in _SIGNS_OF_MEMORY):
+            raise errors.StepError(f"{source}: {limits.doing} needs more than --memory {limits.memory_mb} MiB (raise --memory)") from None
+        code = child.exitcode or 0
+        how = f"signal {-code}" if code < 0 else f"exit {code}"
+        raise errors.StepError(f"{source}: {limits.failed} ({how}: {lines[-1]})") from None
+
+
+def _reported(message: dict[str, Any], source: Path, limits: Limits) -> dict[str, Any]:
+    """The report in the child's message, or its failure raised as one line."""
+    failure = message.get("failure")
+    if failure is None:
+        report: dict[str, Any] = message["report"]
+        return report
+    if failure == "memory":
+        raise errors.StepError(f"{source}: {limits.doing} needs more than --memory {limits.memory_mb} MiB (raise --memory)")
+    if failure == "rbcad":
+        kind = getattr(errors, message["kind"], RbcadError)
+        text = message["text"]
+        raise (kind(text) if isinstance(kind, type) and issubclass(kind, RbcadError) else RbcadError(text))
+    raise errors.StepError(f"{source}: {limits.failed} ({message['text']})")
+
+
+def run_batch(
+    items: Sequence[Item],
+    one: Callable[[Item], dict[str, Any]],
+    jobs: int = 1,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> list[dict[str, Any]]:
+    """``one(item)`` for every item, ``jobs`` at a time (threads waiting for children); the dicts in ``items``' order.
+
+    ``one`` returns the item's report, or its error as ``{"file": ..., "error": ...}`` (it should not raise; an
+    :class:`~rbcad.errors.RbcadError` it raises ends the batch).  ``on_result`` is called with each report as
+    soon as it is done (in the order of completion): a progress bar, JSON lines.  On Ctrl-C the items not started
+    are not started.
+    """
+    if not 1 <= jobs <= MAX_JOBS:
+        raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
+    reports: list[dict[str, Any] | None] = [None] * len(items)
+    pool = ThreadPoolExecutor(max_workers=jobs)
+    try:
+        futures = {pool.submit(one, item): index for index, item in enumerate(items)}
+        for future in as_completed(futures):
+            report = future.result()
+            reports[futures[future]] = report
+            if on_result is not None:
+                on_result(report)
+    finally:  # Ctrl-C: files not started are not started (the running children get the terminal's SIGINT too)
+        pool.shutdown(wait=True, cancel_futures=True)
+    return [r for r in reports if r is not None]
