@@ -21,7 +21,9 @@ scripts/corpus.py --measure FILE``: ``STEPControl_Reader``, ``TransferRoots``, `
 ``BRepGProp.VolumeProperties_s`` plain and adaptive, distinct faces and solids) and compared with the input read
 the same way.  A job is an *invalid result reported as success* when it exited 0 and its output is missing or
 unreadable, or is invalid while the input was valid, or has another number of faces or solids, or an adaptive
-volume (``Eps`` :data:`ADAPTIVE_EPS`) that moved by more than :data:`VOLUME_TOLERANCE` relative; or when rbcad's
+volume (``Eps`` :data:`ADAPTIVE_EPS`) that moved by more than :data:`VOLUME_TOLERANCE` relative from both of the
+input's (its own, and its ``NurbsConvert`` copy's: OpenCascade's integrator is 1.6e-6 off a KiCad inductor's planes,
+docs/opencascade.md §32); or when rbcad's
 own JSON report contradicts its exit code (``valid_after`` false from a valid input, or ``volume_before`` ->
 ``volume_after`` beyond that tolerance: OpenCascade's reader can make a file of an invalid shape read back valid).
 
@@ -144,13 +146,17 @@ def baseline(source: str, target: str) -> int:
     return 0
 
 
-def measure(source: str) -> int:
+def measure(source: str, copy: bool = False) -> int:
     """Print one tagged JSON line: ``source`` read by plain OpenCascade, its validity, volume, faces and solids.
 
     Parameters
     ----------
     source : str
         The STEP file.
+    copy : bool
+        Also the adaptive volume of its ``BRepBuilderAPI_NurbsConvert`` copy (``volume_adaptive_nurbs``): a second
+        measurement of an input, where OpenCascade's integrator is 1e-8 off a plane face with many edges and 1.6e-6
+        off the KiCad inductor it bounds (docs/opencascade.md §32), its two measurements 1.6e-6 apart.
 
     Returns
     -------
@@ -192,6 +198,13 @@ def measure(source: str) -> int:
     error = BRepGProp.VolumeProperties_s(shape, adaptive, ADAPTIVE_EPS)
     result.update(volume_adaptive=float(adaptive.Mass()), volume_adaptive_error=float(error), seconds=round(time.perf_counter() - start, 3))
     print(MEASURE_TAG + json.dumps(result), flush=True)
+    if copy:
+        from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+
+        converted, other = BRepBuilderAPI_NurbsConvert(shape, True).Shape(), GProp_GProps()
+        BRepGProp.VolumeProperties_s(converted, other, ADAPTIVE_EPS)
+        result.update(volume_adaptive_nurbs=float(other.Mass()), seconds=round(time.perf_counter() - start, 3))
+        print(MEASURE_TAG + json.dumps(result), flush=True)
     return 0
 
 
@@ -427,6 +440,10 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
     plain = relative_change(source["volume"], output["volume"])
     key = "volume_adaptive" if "volume_adaptive" in source and "volume_adaptive" in output else "volume"
     change = relative_change(source[key], output[key])
+    if key == "volume_adaptive" and change is not None and source.get("volume_adaptive_nurbs") is not None:
+        # the input measured twice by OpenCascade (itself, its NurbsConvert copy): the output agreeing with either
+        other = relative_change(source["volume_adaptive_nurbs"], output[key])
+        change = change if other is None else min(change, other)
     if change is None:
         reasons.append(f"volume {source[key]:.6g} -> {output[key]:.6g}")
     elif change > VOLUME_TOLERANCE:
@@ -511,9 +528,9 @@ class Corpus:
                 out.write(line)
                 out.flush()
 
-    def measure(self, path: Path, cwd: Path) -> dict[str, Any]:
+    def measure(self, path: Path, cwd: Path, copy: bool = False) -> dict[str, Any]:
         """:func:`measure` of ``path`` in a fresh process under the limits, or ``{"error": one line}``."""
-        run = self.runner.run(self.helper("--measure", str(path)), cwd)
+        run = self.runner.run(self.helper("--measure", str(path), *(["--nurbs-copy"] if copy else [])), cwd)
         status, failure = run.outcome()
         lines = [line[len(MEASURE_TAG) :] for line in run.stdout.splitlines() if line.startswith(MEASURE_TAG)]
         if not lines:
@@ -531,7 +548,7 @@ class Corpus:
             if name not in self.inputs:
                 work = Path(tempfile.mkdtemp(dir=self.scratch))
                 try:
-                    found = self.measure(self.root / name, work)
+                    found = self.measure(self.root / name, work, copy=True)
                 finally:
                     shutil.rmtree(work, ignore_errors=True)
                 self.write({"file": name, "command": "input", "commit": self.commit, "measure": found})
@@ -818,7 +835,8 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         "the timeout, or a Python traceback on stderr (whatever the exit code). *Invalid reported as success*: exit 0 and the "
         "output, read back in a fresh process by plain OpenCascade (STEPControl_Reader, BRepCheck_Analyzer, BRepGProp), is missing "
         f"or unreadable, invalid from a valid input, has other face or solid counts, or a volume moved by more than {VOLUME_TOLERANCE:g} "
-        f"relative, or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "
+        "relative from both of the input's (its own and its NurbsConvert copy's: OpenCascade's integrator is 1.6e-6 off a KiCad "
+        f"inductor's planes, docs/opencascade.md §32), or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "
         f'change above {VOLUME_TOLERANCE:g} ("own report"; a file that reads back valid can still have been an invalid '
         "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read. ΔV: relative change of OpenCascade's adaptive volume "
         f"(BRepGProp.VolumeProperties_s with Eps {ADAPTIVE_EPS:g}) over the successes, the one compared with {VOLUME_TOLERANCE:g}; "
@@ -942,6 +960,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--table-only", action="store_true", help="run nothing: the table of what the results file holds")
     parser.add_argument("--baseline", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
     parser.add_argument("--measure", metavar="FILE", help=argparse.SUPPRESS)
+    parser.add_argument("--nurbs-copy", action="store_true", help=argparse.SUPPRESS)
     return parser
 
 
@@ -962,7 +981,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.baseline:
         return baseline(*args.baseline)
     if args.measure:
-        return measure(args.measure)
+        return measure(args.measure, args.nurbs_copy)
     if args.jobs < 1 or args.timeout <= 0 or args.memory < 1024:
         print("scripts/corpus: error: --jobs >= 1, --timeout > 0 and --memory >= 1024 MiB", file=sys.stderr)
         return 2

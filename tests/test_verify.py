@@ -320,3 +320,23 @@ def test_elementary_faces_are_integrated_in_closed_form(name: str) -> None:
     for variant in (shape, shape.Moved(TopLoc_Location(turn)), BRepBuilderAPI_Transform(shape, mirror, True).Shape()):
         got_area, got_volume = integrals(variant)
         assert got_volume == pytest.approx(volume, rel=1e-14) and got_area == pytest.approx(area, rel=1e-14)
+
+
+def test_trap_gauss_kronrod_is_1e_8_off_a_plane_face() -> None:
+    """§32: a horizontal plane at z = 1.2 (a KiCad inductor's face, 71 edges): its volume contribution against z = 0 is
+    exactly 1.2 x its area, which OpenCascade's own SurfaceProperties gives to 1 ulp; VolumePropertiesGK (eps 1e-13)
+    is 1e-8 off it, on the plane and on its NurbsConvert copy alike; rbcad's closed form is 1.2 x the area to 4 ulps."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    from rbcad.occ._compat import topods_face
+
+    (face,) = face_list(compound([s.shape for s in read_step(DATA / "mapi_3012_face0.step").shapes]))
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, props, 1e-13)
+    assert props.CentreOfMass().Z() == pytest.approx(1.2, abs=1e-15)
+    exact = 1.2 * props.Mass()  # the face is REVERSED with normal -z: its contribution is +z A
+    for variant in (face, topods_face(BRepBuilderAPI_NurbsConvert(face, True).Shape())):
+        assert abs(_occ_face(variant)[1] / exact - 1) > 5e-9  # the trap
+        assert FaceIntegrals()(variant)[1] == pytest.approx(exact, rel=4 * 2.2e-16)

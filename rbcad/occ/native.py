@@ -508,17 +508,117 @@ def _plane_of_poles(surface: Any, allowed: float) -> Any:
     return Geom_Plane(gp_Pnt(*centre), gp_Dir(*normal))
 
 
-def analytic_surface(surface: Any, allowed: float) -> Any:
+#: OpenCascade's own fit is asked within this share of the surface's size, as a first guess for rbcad's
+_GUESS_TOLERANCE = 1e-4
+_SAMPLES_PER_SPAN = 4
+_MAX_SAMPLES = 48
+
+
+def analytic_surface(surface: Any, allowed: float, bounds: tuple[float, float, float, float] | None = None) -> Any:
     """The plane, cylinder, cone, sphere or torus a B-spline ``surface`` is within ``allowed`` (model units) of, or None.
 
     Planes by their coplanar poles first (``GeomConvert_SurfToAnaSurf`` misses elevated planes, docs/opencascade.md
-    §24), then ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical``.  Shared with ``rbcad check``.
+    §24).  Then the best-fitting cylinder, cone, sphere or torus (:func:`rbcad.analysis.surface_fit.fit_surface`,
+    geometric least squares on points of the surface over ``bounds``, its whole domain when None): from first guesses
+    by ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical`` (within ``allowed``, and within 1e-4 of the surface's size
+    unbounded and bounded to ``bounds``) and the algebraic sphere of the points; the first fit within ``allowed`` of
+    every point, in its guess's frame (its handedness kept).  OpenCascade's own fit is not the best one (issue 22:
+    3.0e-8 mm off a torus within 3.6e-9 mm of the best); it is kept only where no fit of rbcad's is within
+    ``allowed``.  Shared with ``rbcad check``.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
 
+    from rbcad.analysis.surface_fit import fit_surface, sphere_guess
+
     found = _plane_of_poles(surface, allowed) if isinstance(surface, Geom_BSplineSurface) else None
-    return found if found is not None else GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
+    if found is not None:
+        return found
+    strict = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
+    box = bounds if bounds is not None else surface.Bounds()
+    if not all(math.isfinite(b) for b in box):
+        return strict
+    points = _surface_samples(surface, box)
+    loose = _GUESS_TOLERANCE * max(float(np.max(np.ptp(points, axis=0))), allowed)
+    guesses = [strict, GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(loose)]
+    guesses.append(GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(loose, *box))
+    frames = [(fit, guess) for guess in guesses if (fit := _as_fit(guess)) is not None]
+    frames.append((sphere_guess(points), next((g for _, g in frames), None)))
+    for guess, like in frames:
+        fit = fit_surface(points, guess)
+        if fit.deviation <= allowed:
+            try:
+                return _as_geom(fit, like)
+            except Exception:  # OpenCascade refuses the fit (a cone's radius below 0): the next guess
+                continue
+    return strict
+
+
+def _surface_samples(surface: Any, bounds: tuple[float, float, float, float]) -> np.ndarray:
+    """Points of ``surface`` on a grid over ``bounds``: 4 inside each knot span of a B-spline (at most 48 a direction),
+    else 24 a direction."""
+    from OCP.Geom import Geom_BSplineSurface
+
+    u0, u1, v0, v1 = bounds
+    if isinstance(surface, Geom_BSplineSurface):
+        uk = [surface.UKnot(i) for i in range(1, surface.NbUKnots() + 1)]
+        vk = [surface.VKnot(i) for i in range(1, surface.NbVKnots() + 1)]
+        us, vs = _span_samples(uk, u0, u1), _span_samples(vk, v0, v1)
+    else:
+        us, vs = np.linspace(u0, u1, 24), np.linspace(v0, v1, 24)
+    return np.array([surface.Value(float(u), float(v)).Coord() for u in us for v in vs])
+
+
+def _span_samples(knots: list[float], low: float, high: float) -> np.ndarray:
+    """Parameters inside each knot span within ``[low, high]`` and the ends (at most ``_MAX_SAMPLES``)."""
+    breaks = np.unique(np.clip(np.r_[low, knots, high], low, high))
+    inner = (np.arange(1, _SAMPLES_PER_SPAN + 1) / (_SAMPLES_PER_SPAN + 1))[None, :]
+    values = np.unique(np.r_[breaks, (breaks[:-1, None] + np.diff(breaks)[:, None] * inner).ravel()])
+    if len(values) > _MAX_SAMPLES:
+        values = np.unique(np.r_[low, np.quantile(values, np.linspace(0, 1, _MAX_SAMPLES)), high])
+    return values
+
+
+def _as_fit(analytic: Any) -> Any:
+    """An OpenCascade sphere, cylinder, cone or torus as a :class:`~rbcad.analysis.surface_fit.SurfaceFit` (else None)."""
+    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface, Geom_ToroidalSurface
+
+    from rbcad.analysis.surface_fit import SurfaceFit
+
+    if not isinstance(analytic, (Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)):
+        return None
+    frame = analytic.Position()
+    origin, axis = np.array(frame.Location().Coord()), np.array(frame.Direction().Coord())
+    if isinstance(analytic, Geom_SphericalSurface):
+        return SurfaceFit("sphere", origin, axis, analytic.Radius())
+    if isinstance(analytic, Geom_CylindricalSurface):
+        return SurfaceFit("cylinder", origin, axis, analytic.Radius())
+    if isinstance(analytic, Geom_ConicalSurface):
+        return SurfaceFit("cone", origin, axis, analytic.RefRadius(), angle=analytic.SemiAngle())
+    return SurfaceFit("torus", origin, axis, analytic.MinorRadius(), major=analytic.MajorRadius())
+
+
+def _as_geom(fit: Any, like: Any) -> Any:
+    """The OpenCascade surface of ``fit``, in the frame of the surface ``like`` (its x direction turned square to the
+    fitted axis, its handedness kept; any frame when None)."""
+    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface, Geom_ToroidalSurface
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
+
+    axis = np.asarray(fit.axis, dtype=float)
+    hint = np.array(like.Position().XDirection().Coord()) if like is not None else np.eye(3)[int(np.argmin(np.abs(axis)))]
+    xdir = hint - (hint @ axis) * axis
+    if np.linalg.norm(xdir) < 1e-6:
+        xdir = np.eye(3)[int(np.argmin(np.abs(axis)))] - axis * axis[int(np.argmin(np.abs(axis)))]
+    frame = gp_Ax3(gp_Pnt(*fit.origin), gp_Dir(*axis), gp_Dir(*xdir))
+    if like is not None and not like.Position().Direct():
+        frame.YReverse()
+    if fit.kind == "sphere":
+        return Geom_SphericalSurface(frame, fit.radius)
+    if fit.kind == "cylinder":
+        return Geom_CylindricalSurface(frame, fit.radius)
+    if fit.kind == "cone":
+        return Geom_ConicalSurface(frame, fit.angle, fit.radius)
+    return Geom_ToroidalSurface(frame, fit.major, fit.radius)
 
 
 def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
@@ -534,7 +634,7 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if not isinstance(surface, (Geom_BSplineSurface, Geom_SweptSurface)):
         return None
     allowed = tol * max(box_size(face), 1e-300)
-    analytic = analytic_surface(surface, allowed)
+    analytic = analytic_surface(surface, allowed, tuple(float(b) for b in BRepTools.UVBounds_s(face)))  # type: ignore[arg-type]
     if analytic is None or not isinstance(analytic, Geom_ElementarySurface):
         return None
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
