@@ -340,3 +340,37 @@ def test_trap_gauss_kronrod_is_1e_8_off_a_plane_face() -> None:
     for variant in (face, topods_face(BRepBuilderAPI_NurbsConvert(face, True).Shape())):
         assert abs(_occ_face(variant)[1] / exact - 1) > 5e-9  # the trap
         assert FaceIntegrals()(variant)[1] == pytest.approx(exact, rel=4 * 2.2e-16)
+
+
+COIL = DATA / "hci_1350_coil_face.step"
+
+
+def test_a_face_winding_more_than_once_round_its_cylinder_converts_in_memory() -> None:
+    """A KiCad coil's wire: a cylinder face over 21.49 rad (3.4 turns).  Its B-spline is 4 arcs of 5.37 rad joined
+    end to start: valid, its area to 1e-14 (a few ulps of a sum over the face)."""
+    (face,) = face_list(compound([s.shape for s in read_step(COIL).shapes]))
+    before = integrals(face)
+    result = nurbs.to_nurbs(face, 5)
+    assert is_valid(result.shape) and result.report.exact_faces == 1
+    assert integrals(result.shape)[0] == pytest.approx(before[0], rel=1e-14)
+
+
+def test_trap_step_reader_puts_a_winding_bspline_face_on_the_wrong_turn(tmp_path: Path) -> None:
+    """§33: the coil's B-spline face written to STEP and read back is invalid, its area 11.4 for 27.5 (the reader
+    projects its pcurves onto a surface that covers the same cylinder 3.4 times); the command refuses it, one line
+    naming the face, nothing written."""
+    from rbcad.occ.step import export_step, import_step
+
+    (face,) = face_list(compound([s.shape for s in read_step(COIL).shapes]))
+    area = integrals(face)[0]
+    written = export_step({"coil": nurbs.to_nurbs(face, 5).shape}, tmp_path / "coil.step")
+    (back,) = face_list(compound([item.shape for item in import_step(written)]))
+    assert not is_valid(back) and integrals(back)[0] < 0.5 * area  # the trap
+    out = tmp_path / "out.step"
+    result = subprocess.run(
+        [sys.executable, "-m", "rbcad.cli", "convert", str(COIL), str(out), "--to", "nurbs", "--degree", "5"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2 and not out.exists(), result.stderr
+    assert result.stderr.count("\n") == 1 and "the file as written and read back: face #" in result.stderr and "not valid" in result.stderr

@@ -340,6 +340,8 @@ def _arc(first: float, last: float, degree: int) -> RationalBSpline:
     base_interface_AP214.STEP (13 ranges, 5 sweeps: 7.8 ms instead of 14.5 at degree 8, measured).  Cached: a model's circles and surfaces of
     revolution mostly share a few angular ranges (whole turns, quarter turns), and the arc is read, never changed."""
     sweep = last - first
+    if sweep > 2 * math.pi * (1 + 1e-15):  # a face that winds round its axis more than once (a KiCad coil's wire)
+        return _turns(first, last, degree)
     unit = _unit_arc(round(sweep * _SWEEP_GRID) / _SWEEP_GRID or sweep, degree)  # (a sweep below the grid as it is)
     c, s = math.cos(first), math.sin(first)
     rows = np.array(unit.float_homogeneous, dtype=float)
@@ -347,6 +349,22 @@ def _arc(first: float, last: float, degree: int) -> RationalBSpline:
     knots = np.asarray(unit.knots, dtype=float) + first
     knots[: degree + 1], knots[-(degree + 1) :] = first, last
     return RationalBSpline(unit.degree, rows, list(knots))
+
+
+def _turns(first: float, last: float, degree: int) -> RationalBSpline:
+    """:func:`_arc` over more than a whole turn: ``n`` equal arcs of at most a turn each, joined end to start (their end
+    weights are 1: the joint is a knot of multiplicity ``degree``, the curve C0 there in homogeneous space and
+    tangent-continuous in space)."""
+    pieces = math.ceil((last - first) / (2 * math.pi) - 1e-12)
+    ends = [first + (last - first) * k / pieces for k in range(pieces)] + [last]
+    arcs = [_arc(a, b, degree) for a, b in zip(ends[:-1], ends[1:])]
+    rows = [np.asarray(arcs[0].float_homogeneous, dtype=float)]
+    knots = list(np.asarray(arcs[0].knots, dtype=float)[:-1])
+    for arc in arcs[1:]:
+        rows.append(np.asarray(arc.float_homogeneous, dtype=float)[1:])
+        knots += list(np.asarray(arc.knots, dtype=float)[degree + 1 : -1])
+    knots.append(last)
+    return RationalBSpline(degree, np.concatenate(rows), knots)
 
 
 def clear_caches() -> None:

@@ -10,8 +10,9 @@ and its contribution :math:`\iint_F z\,n_z\,dA` to the volume, integrated span b
 * the result has another number of faces;
 * a face's area, or the total, moved by more than ``tolerance`` of the total area (plus ``area_slack``);
 * a face's volume contribution, or the total, moved by more than ``tolerance`` of the volume scale (plus
-  ``volume_slack``).  The scale is :math:`\max(|V|, 10^{-6} \sum_F |V_F|)`: an open shell has no volume of its own,
-  and the faces' contributions of a part far from :math:`z = 0` cancel to ~1e-16 of their sum.
+  ``volume_slack``).  The scale is :math:`\max(|V|, 10^{-6} \sum_F |V_F|, 10^{-6} A^{3/2})`: an open shell has no
+  volume of its own, the faces' contributions of a part far from :math:`z = 0` cancel to ~1e-16 of their sum, and
+  those of a vertical wall are all 0.
 
 A face turned inside out keeps its area and changes the sign of its contribution; a seam whose two pcurves are
 swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face changes the count or the totals.
@@ -59,8 +60,10 @@ class Measures:
 
     @property
     def volume_scale(self) -> float:
-        """:math:`\\max(|V|, 10^{-6} \\sum_F |V_F|)`: what a volume change is relative to."""
-        return max(abs(self.volume), _OPEN_SHELL_SCALE * float(np.sum(np.abs(self.volumes))), 1e-300)
+        """:math:`\\max(|V|, 10^{-6} \\sum_F |V_F|, 10^{-6} A^{3/2})`: what a volume change is relative to (the last for
+        faces whose contributions are all 0, a vertical wall: the volume of a cube of that area, times the same share)."""
+        volumes = float(np.sum(np.abs(self.volumes)))
+        return max(abs(self.volume), _OPEN_SHELL_SCALE * max(volumes, self.area**1.5), 1e-300)
 
 
 def measures(shape: Any) -> Measures:
