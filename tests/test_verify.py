@@ -374,3 +374,99 @@ def test_trap_step_reader_puts_a_winding_bspline_face_on_the_wrong_turn(tmp_path
     )
     assert result.returncode == 2 and not out.exists(), result.stderr
     assert result.stderr.count("\n") == 1 and "the file as written and read back: face #" in result.stderr and "not valid" in result.stderr
+
+
+def _periodic_curve() -> Any:
+    """A closed periodic cubic whose knots 0, 1/4, 1/2, 3/4, 1 have multiplicities 3, 2, 2, 3, 3 (a KiCad inductor's
+    outline, Inductor_Wurth-MAPI_4020.STEP, has such curves)."""
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal
+
+    def array(kind: Any, values: list[Any]) -> Any:
+        out = kind(1, len(values))
+        for i, value in enumerate(values, 1):
+            out.SetValue(i, value)
+        return out
+
+    poles = [gp_Pnt(math.cos(math.pi * k / 5), math.sin(math.pi * k / 5) * (1 + 0.3 * (k % 2)), 0) for k in range(10)]
+    knots, mults = [0.0, 0.25, 0.5, 0.75, 1.0], [3, 2, 2, 3, 3]
+    return Geom_BSplineCurve(array(Array1OfPnt, poles), array(Array1OfReal, knots), array(Array1OfInteger, mults), 3, True)
+
+
+def test_trap_increase_degree_moves_a_periodic_curve() -> None:
+    """§34: IncreaseDegree(5) moves that periodic cubic by 0.79 (its size 2); SetNotPeriodic leaves it unclamped
+    (end multiplicities 1) and IncreaseDegree then raises.  to_nurbs elevates it on its clamped copy: the edge at the
+    same parameters to 4 ulps of its size."""
+    import numpy as np
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+
+    from rbcad.occ._compat import topods_edge
+
+    curve, ts = _periodic_curve(), np.linspace(0.0, 1.0, 201)
+    moved = curve.Copy()
+    moved.IncreaseDegree(5)
+    assert max(moved.Value(float(t)).Distance(curve.Value(float(t))) for t in ts) > 0.5  # the trap
+    opened = curve.Copy()
+    opened.SetNotPeriodic()
+    assert opened.Multiplicity(1) == 1
+    with pytest.raises(Exception, match="ChangeValue"):
+        opened.IncreaseDegree(5)
+    edge = topods_edge(nurbs.to_nurbs(BRepBuilderAPI_MakeEdge(curve).Edge(), 5).shape)
+    new = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    assert new.Degree() == 5
+    assert max(new.Value(float(t)).Distance(curve.Value(float(t))) for t in ts) <= 4 * 2 * 2.2e-16
+
+
+def test_trap_increase_degree_moves_a_periodic_surface() -> None:
+    """§34, surfaces: the same cubic, periodic in u and extruded by 1 in v: IncreaseDegree(5, 5) moves it by 0.79;
+    to_nurbs elevates its clamped copy (SetUNotPeriodic, then Segment over the period): the face's surface at the same
+    parameters to 4 ulps of its size."""
+    import numpy as np
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt
+
+    curve = _periodic_curve()
+    poles = Array2OfPnt(1, curve.NbPoles(), 1, 2)
+    for i in range(1, curve.NbPoles() + 1):
+        for j in (1, 2):
+            p = curve.Pole(i)
+            poles.SetValue(i, j, gp_Pnt(p.X(), p.Y(), j - 1.0))
+
+    def array(kind: Any, values: list[Any]) -> Any:
+        out = kind(1, len(values))
+        for i, value in enumerate(values, 1):
+            out.SetValue(i, value)
+        return out
+
+    uknots = [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
+    umults = [curve.Multiplicity(i) for i in range(1, curve.NbKnots() + 1)]
+    surface = Geom_BSplineSurface(
+        poles,
+        array(Array1OfReal, uknots),
+        array(Array1OfReal, [0.0, 1.0]),
+        array(Array1OfInteger, umults),
+        array(Array1OfInteger, [2, 2]),
+        3,
+        1,
+        True,
+        False,
+    )
+    grid = np.linspace(0.0, 1.0, 21)
+
+    def moved(other: Any) -> float:
+        return max(other.Value(float(u), float(v)).Distance(surface.Value(float(u), float(v))) for u in grid for v in grid)
+
+    elevated = surface.Copy()
+    elevated.IncreaseDegree(5, 5)
+    assert moved(elevated) > 0.5  # the trap
+    face = nurbs.to_nurbs(BRepBuilderAPI_MakeFace(surface, 1e-7).Face(), 5).shape
+    (converted,) = face_list(face)
+    new = BRep_Tool.Surface_s(converted)
+    assert (new.UDegree(), new.VDegree()) == (5, 5) and moved(new) <= 4 * 2 * 2.2e-16

@@ -426,6 +426,8 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
     if isinstance(copy, Geom_BSplineSurface):
         if copy.UDegree() > degree or copy.VDegree() > degree:
             return copy, "kept"
+        if copy.IsUPeriodic() or copy.IsVPeriodic():
+            copy = _clamped(copy)
         copy.IncreaseDegree(degree, degree)
         if copy.IsURational():
             knots = [copy.UKnot(i) for i in range(1, copy.NbUKnots() + 1)]
@@ -436,11 +438,32 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
         return copy, "exact"
     if copy.Degree() > degree:
         return copy, "kept"
+    if copy.IsPeriodic():
+        copy = _clamped(copy)
     copy.IncreaseDegree(degree)
     if copy.IsRational():
         knots = [copy.Knot(i) for i in range(1, copy.NbKnots() + 1)]
         _subdivide(knots, _spans_for_gauss(degree, len(knots) - 1), lambda t: copy.InsertKnot(t, 1, 0.0, True))
     return copy, "exact"
+
+
+def _clamped(geom: Any) -> Any:
+    """A copy of a periodic B-spline curve or surface made clamped on the same parameters, exactly: ``SetNotPeriodic``
+    leaves the ends unclamped (multiplicity 1, knots past the period), ``Segment`` over the period clamps them
+    (docs/opencascade.md §34: ``IncreaseDegree`` moves a periodic curve or surface by 0.79 of its size)."""
+    copy = geom.Copy()
+    if isinstance(copy, Geom_BSplineSurface):
+        u0, u1, v0, v1 = copy.Bounds()
+        if copy.IsUPeriodic():
+            copy.SetUNotPeriodic()
+        if copy.IsVPeriodic():
+            copy.SetVNotPeriodic()
+        copy.Segment(u0, u1, v0, v1)
+        return copy
+    first, last = copy.FirstParameter(), copy.LastParameter()
+    copy.SetNotPeriodic()
+    copy.Segment(first, last)
+    return copy
 
 
 def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve:
