@@ -470,3 +470,49 @@ def test_trap_increase_degree_moves_a_periodic_surface() -> None:
     (converted,) = face_list(face)
     new = BRep_Tool.Surface_s(converted)
     assert (new.UDegree(), new.VDegree()) == (5, 5) and moved(new) <= 4 * 2 * 2.2e-16
+
+
+def test_trap_step_reader_rebuilds_pcurves_farther_off_than_the_files_uncertainty(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """§35: the screw (its edges 2.4e-4 mm off their faces) as degree-5 NURBS, written with OpenCascade's default
+    uncertainty (the average tolerance) and read back: the reader rebuilds the pcurves that lie farther off, and the
+    face areas move by up to 9.7e-9 of the shape's area (OCP 8.0; OCP 7.9's reader keeps them: 4e-15); written as
+    rbcad writes (the largest tolerance), they come back within 1e-12 (measured 0) on both."""
+    import OCP
+
+    from tests.helpers import SAMPLES
+
+    screw = SAMPLES / "screw.step"
+    if not screw.is_file():
+        pytest.skip("shared/step-samples/screw.step not present")
+    from rbcad.occ import step
+
+    converted = nurbs.to_nurbs(compound([s.shape for s in read_step(screw).shapes]), 5)
+    expected = converted.measures
+    assert expected is not None
+
+    def moved(path: Path) -> float:
+        back = measures(compound([s.shape for s in read_step(path).shapes]))
+        return float(max(abs(back.areas - expected.areas)) / expected.area)
+
+    assert moved(step.export_step({"screw": converted.shape}, tmp_path / "rbcad.step")) <= 1e-12
+    monkeypatch.setattr(step, "WRITE_PRECISION_GREATEST", 0)  # OpenCascade's default, "Average"
+    average = moved(step.export_step({"screw": converted.shape}, tmp_path / "average.step"))
+    if int(OCP.__version__.split(".")[0]) >= 8:
+        assert average > 5e-9  # the trap
+    else:
+        assert average <= 1e-12
+
+
+def test_to_native_orders_a_seam_projected_anew_on_a_kept_surface() -> None:
+    """A whole cone whose seam is a B-spline line (OpenCascade's trj2_io1-ug-214.stp, face 0): to_native makes the seam a
+    line and projects both its pcurves anew on the cone it keeps; they came out swapped and the face invalid
+    ("face 0 (now a cone): not valid"). Now the seams of kept surfaces are ordered as those of new ones: valid, its
+    area and volume contribution as before (1e-13: the verification's own check is 1e-9)."""
+    from rbcad.occ import native
+
+    (face,) = face_list(compound([s.shape for s in read_step(DATA / "trj2_io1_ug_cone_face.step").shapes]))
+    before = integrals(face)
+    result = native.to_native(face)
+    assert result.report.curves_replaced == 1 and result.report.surfaces_replaced == 0 and is_valid(result.shape)
+    after = integrals(result.shape)
+    assert after[0] == pytest.approx(before[0], rel=1e-13) and after[1] == pytest.approx(before[1], rel=1e-13)

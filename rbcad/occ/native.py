@@ -518,13 +518,12 @@ def analytic_surface(surface: Any, allowed: float, bounds: tuple[float, float, f
     """The plane, cylinder, cone, sphere or torus a B-spline ``surface`` is within ``allowed`` (model units) of, or None.
 
     Planes by their coplanar poles first (``GeomConvert_SurfToAnaSurf`` misses elevated planes, docs/opencascade.md
-    §24).  Then the best-fitting cylinder, cone, sphere or torus (:func:`rbcad.analysis.surface_fit.fit_surface`,
-    geometric least squares on points of the surface over ``bounds``, its whole domain when None): from first guesses
-    by ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical`` (within ``allowed``, and within 1e-4 of the surface's size
-    unbounded and bounded to ``bounds``) and the algebraic sphere of the points; the first fit within ``allowed`` of
-    every point, in its guess's frame (its handedness kept).  OpenCascade's own fit is not the best one (issue 22:
-    3.0e-8 mm off a torus within 3.6e-9 mm of the best); it is kept only where no fit of rbcad's is within
-    ``allowed``.  Shared with ``rbcad check``.
+    §24).  Then ``GeomConvert_SurfToAnaSurf.ConvertToAnalytical(allowed)``; where it finds none (it misses surfaces
+    within ``allowed``, docs/opencascade.md §31), the best-fitting cylinder, cone, sphere or torus
+    (:func:`rbcad.analysis.surface_fit.fit_surface`, geometric least squares on points of the surface over
+    ``bounds``, its whole domain when None) from first guesses by the same call within 1e-4 of the surface's size,
+    unbounded and bounded to ``bounds``, and the algebraic sphere of the points: the first fit within ``allowed`` of
+    every point, in its guess's frame (its handedness kept).  Shared with ``rbcad check``.
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
@@ -536,11 +535,11 @@ def analytic_surface(surface: Any, allowed: float, bounds: tuple[float, float, f
         return found
     strict = GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(allowed)
     box = bounds if bounds is not None else surface.Bounds()
-    if not all(math.isfinite(b) for b in box):
+    if strict is not None or not all(math.isfinite(b) for b in box):
         return strict
     points = _surface_samples(surface, box)
     loose = _GUESS_TOLERANCE * max(float(np.max(np.ptp(points, axis=0))), allowed)
-    guesses = [strict, GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(loose)]
+    guesses = [GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(loose)]
     guesses.append(GeomConvert_SurfToAnaSurf(surface).ConvertToAnalytical(loose, *box))
     frames = [(fit, guess) for guess in guesses if (fit := _as_fit(guess)) is not None]
     frames.append((sphere_guess(points), next((g for _, g in frames), None)))
@@ -551,7 +550,7 @@ def analytic_surface(surface: Any, allowed: float, bounds: tuple[float, float, f
                 return _as_geom(fit, like)
             except Exception:  # OpenCascade refuses the fit (a cone's radius below 0): the next guess
                 continue
-    return strict
+    return None
 
 
 def _surface_samples(surface: Any, bounds: tuple[float, float, float, float]) -> np.ndarray:
@@ -1131,6 +1130,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             return NativeResult(original, report, measured_before)
         # every (face, edge as the face holds it, is it a seam) whose pcurve must be recomputed, read before anything changes
         todo: list[tuple[Any, Any, bool]] = []
+        seam_faces: set[int] = set()  # faces a seam of which is projected anew (its pair may come out swapped, §29)
         for j, face in enumerate(faces):
             done: set[int] = set()
             explorer = TopExp_Explorer(face, TopAbs_EDGE)
@@ -1140,6 +1140,8 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 if i not in done and (j in surface_new or i in curve_new) and not BRep_Tool.Degenerated_s(edge):
                     done.add(i)
                     todo.append((face, edge, bool(BRep_Tool.IsClosed_s(edge, face))))
+                    if todo[-1][2]:
+                        seam_faces.add(j)
                 explorer.Next()
         links = {j: _degenerate_links(faces[j]) for j in surface_new if _has_degenerate_edge(faces[j])}
         # an edge that keeps its curve on a face that gets a new surface: its new pcurve will be fitted to the old
@@ -1165,8 +1167,8 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 builder.Range(edge, replacement.first, replacement.last)
             for face, edge, seam in todo:
                 fixer.FixAddPCurve(edge, face, seam)  # a seam: the second pcurve is the first moved by one period
-            for j in surface_new:  # pcurves projected on a periodic surface can land a period away from the seam's
-                _fix_periodic_pcurves(faces[j])
+            for j in sorted(set(surface_new) | seam_faces):  # pcurves projected on a periodic surface can land a period
+                _fix_periodic_pcurves(faces[j])  # away from the seam's; a kept surface's seam projected anew too
                 if j in links:
                     _degenerate_pcurves(builder, faces[j], links[j])
                 _order_seam_pcurves(builder, faces[j])

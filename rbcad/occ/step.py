@@ -130,6 +130,11 @@ class _Quiet:
             printer.SetTraceLevel(level)
 
 
+#: ``write.precision.mode`` 1, "Greatest": the STEP file's ``UNCERTAINTY_MEASURE_WITH_UNIT`` is the largest tolerance of
+#: the shape's vertices, edges and faces (OpenCascade's default 0 writes their average).
+WRITE_PRECISION_GREATEST = 1
+
+
 def _set_schema(schema: str) -> None:
     from OCP.Interface import Interface_Static
     from OCP.STEPControl import STEPControl_Controller
@@ -139,6 +144,10 @@ def _set_schema(schema: str) -> None:
     STEPControl_Controller.Init_s()  # before it, SetCVal silently does nothing
     if not Interface_Static.SetCVal_s("write.step.schema", SCHEMAS[schema]):
         raise OpenCascadeError(f"OpenCascade refused write.step.schema = {SCHEMAS[schema]}")
+    # the file's uncertainty is its largest tolerance, not their average: the reader rebuilds every pcurve that lies
+    # farther than the file's uncertainty off its edge (docs/opencascade.md §35)
+    if not Interface_Static.SetIVal_s("write.precision.mode", WRITE_PRECISION_GREATEST):
+        raise OpenCascadeError(f"OpenCascade refused write.precision.mode = {WRITE_PRECISION_GREATEST}")
 
 
 def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | None = None) -> bytes:
