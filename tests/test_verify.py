@@ -516,3 +516,40 @@ def test_to_native_orders_a_seam_projected_anew_on_a_kept_surface() -> None:
     assert result.report.curves_replaced == 1 and result.report.surfaces_replaced == 0 and is_valid(result.shape)
     after = integrals(result.shape)
     assert after[0] == pytest.approx(before[0], rel=1e-13) and after[1] == pytest.approx(before[1], rel=1e-13)
+
+
+TURNED_PLANE = DATA / "trj7_c2-al-214.stp"
+
+
+def test_to_native_turns_a_plane_in_a_right_handed_frame(tmp_path: Path) -> None:
+    """§36: a B-spline face that is a plane with the normal opposite to the plane OpenCascade recognises: to_native
+    gives it a right-handed plane of the opposite normal (a u-reversed one is left-handed, and the STEP file then held
+    it turned, its volume contribution -7101.2 -> +7101.2 with exit 0); the file read back keeps the face's sign (1e-12)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_Plane
+
+    from rbcad.occ import native
+    from rbcad.occ.step import export_step, import_step
+
+    shape = compound([s.shape for s in read_step(TURNED_PLANE).shapes])
+    before = measures(shape).volume
+    result = native.to_native(shape)
+    (face,) = face_list(result.shape)
+    plane = BRep_Tool.Surface_s(face)
+    assert isinstance(plane, Geom_Plane) and plane.Position().Direct()
+    back = compound([item.shape for item in import_step(export_step({"face": result.shape}, tmp_path / "plane.step"))])
+    assert measures(back).volume == pytest.approx(before, rel=1e-12) and before < 0
+
+
+def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A turned plane keeps its boundary point for point; the file check compares the surface's normals too, so a file
+    whose plane came back turned (to_native's old u-reversed plane, written right-handed) is refused: exit 2, the face
+    named, nothing written."""
+    from rbcad.cli.convert import convert_file
+    from rbcad.occ import native
+
+    monkeypatch.setattr(native, "_turned", lambda surface: surface.UReversed())
+    out = tmp_path / "out.step"
+    with pytest.raises(ConversionError, match=r"the file as written and read back: face #\d+: its volume -7101\.2\d* -> 7101\.2"):
+        convert_file(str(TURNED_PLANE), str(out), "native", 8, 1e-9)
+    assert not out.exists()

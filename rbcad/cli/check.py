@@ -65,7 +65,12 @@ def check_file(
     """
     source = Path(path)
     refuse_unreadable(source)
-    return run_in_child("rbcad.occ.stepcheck:inspect_step", (str(source), float(tol)), source, Limits(float(timeout), int(memory_mb)))
+    try:
+        return run_in_child("rbcad.occ.stepcheck:inspect_step", (str(source), float(tol)), source, Limits(float(timeout), int(memory_mb)))
+    except RbcadError as exc:  # every message starts with the file: the reader's own ("cannot read '...'") is wrapped
+        if str(exc).startswith(f"{source}: "):
+            raise
+        raise StepError(f"{source}: it could not be read or checked ({type(exc).__name__}: {exc})") from None
 
 
 def check_targets(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:

@@ -658,8 +658,22 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if displacement > allowed or agree == 0:
         return None
     if agree < 0:  # the analytic surface's normal points the other way: the face would turn inside out
-        analytic = analytic.UReversed()
+        analytic = _turned(analytic)
     return analytic, displacement
+
+
+def _turned(surface: Any) -> Any:
+    """``surface`` with its normal turned: a plane in the right-handed frame of its x direction and the opposite
+    normal (STEP's axis placement holds right-handed frames only: a left-handed plane is written turned, docs
+    §36); any other surface by reversing u (a left-handed frame, which the file check of ``rbcad convert`` refuses)."""
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Ax3, gp_Dir
+
+    if isinstance(surface, Geom_Plane):
+        frame = surface.Position()
+        x, y = np.array(frame.XDirection().Coord()), np.array(frame.YDirection().Coord())
+        return Geom_Plane(gp_Ax3(frame.Location(), gp_Dir(*(-np.cross(x, y))), frame.XDirection()))
+    return surface.UReversed()
 
 
 def _has_degenerate_edge(face: Any) -> bool:

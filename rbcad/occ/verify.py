@@ -73,26 +73,37 @@ def measures(shape: Any) -> Measures:
     return Measures(values[:, 0], values[:, 1], is_valid(shape))
 
 
-def _fingerprint(face: Any) -> tuple[Any, np.ndarray]:
-    """The face's orientation and the 3-D points of its boundary: its surface at each edge's pcurve, 9 parameters per
-    edge, in the face's own order (placed)."""
+def _fingerprint(face: Any) -> tuple[Any, np.ndarray, np.ndarray]:
+    """The face's orientation, the 3-D points of its boundary (its surface at each edge's pcurve, 9 parameters per
+    edge, in the face's own order, placed) and the surface's unit normals there (0 where it has none): a plane whose
+    normal was turned keeps its boundary, not its integrals."""
     from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.gp import gp_Pnt, gp_Vec
 
     surface = BRepAdaptor_Surface(face)
-    points = []
+    points, normals = [], []
+    point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
     for _, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
-            return face.Orientation(), np.full((1, 3), np.nan)
+            return face.Orientation(), np.full((1, 3), np.nan), np.full((1, 3), np.nan)
         for t in np.linspace(first, last, 9):
             uv = pcurve.Value(float(t))
-            points.append(surface.Value(uv.X(), uv.Y()).Coord())
-    return face.Orientation(), np.array(points, dtype=float).reshape(-1, 3)
+            surface.D1(uv.X(), uv.Y(), point, du, dv)
+            points.append(point.Coord())
+            normal = np.cross(du.Coord(), dv.Coord())
+            length = float(np.linalg.norm(normal))
+            normals.append(normal / length if length > 0 else np.zeros(3))
+    return face.Orientation(), np.array(points, dtype=float).reshape(-1, 3), np.array(normals, dtype=float).reshape(-1, 3)
+
+
+#: How far two unit normals of a face may differ and it still be the same face (a turned one differs by 2).
+_NORMAL_TOLERANCE = 1e-6
 
 
 def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float = 1e-13) -> Measures:
     """The :class:`Measures` of ``shape``, a copy of ``reference`` (whose measures are ``known``): a face whose
     boundary is the reference face's (the same orientation, its surface at its pcurves within ``tolerance`` of the
-    shape's size at 9 points per edge) takes the reference's numbers; every other face is integrated.  A file
+    shape's size at 9 points per edge, and the surface's normals there within 1e-6) takes the reference's numbers; every other face is integrated.  A file
     written and read back keeps most faces bit for bit: this checks it at the cost of the faces its reader changed."""
     from rbcad.occ.measure import box_size
 
@@ -104,8 +115,13 @@ def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float 
     areas, volumes = known.areas.copy(), known.volumes.copy()
     changed = []
     for k, (face, old) in enumerate(zip(faces, reference_faces)):
-        (orientation, points), (old_orientation, old_points) = _fingerprint(face), _fingerprint(old)
-        same = orientation == old_orientation and points.shape == old_points.shape and bool(np.all(np.abs(points - old_points) <= allowed))
+        (orientation, points, normals), (old_orientation, old_points, old_normals) = _fingerprint(face), _fingerprint(old)
+        same = (
+            orientation == old_orientation
+            and points.shape == old_points.shape
+            and bool(np.all(np.abs(points - old_points) <= allowed))
+            and bool(np.all(np.abs(normals - old_normals) <= _NORMAL_TOLERANCE))
+        )
         if not same:
             areas[k], volumes[k] = integrate(face)
             changed.append(k)
