@@ -112,6 +112,37 @@ def _read_plain(source: str, mode: str) -> Any:
     return shape
 
 
+def _read_xcaf(source: str, mode: str) -> Any:
+    """``source`` read by OpenCascade's XCAF reader, ``STEPCAFControl_Reader``: the compound of the document's free
+    shapes (what rbcad and build123d's ``import_step`` read), or None after one line on stderr."""
+    from OCP.BRep import BRep_Builder
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPCAFControl import STEPCAFControl_Reader
+    from OCP.TCollection import TCollection_ExtendedString
+    from OCP.TDocStd import TDocStd_Document
+    from OCP.TopoDS import TopoDS_Compound
+    from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+    try:  # OCP 8
+        from OCP.collections import Sequence_TDF_Label as LabelSequence
+    except ImportError:  # OCP 7.9
+        from OCP.TDF import TDF_LabelSequence as LabelSequence
+
+    reader = STEPCAFControl_Reader()
+    document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
+    if reader.ReadFile(source) != IFSelect_ReturnStatus.IFSelect_RetDone or not reader.Transfer(document):
+        print(f"{mode}: error: {source}: STEPCAFControl_Reader could not read or transfer it", file=sys.stderr)
+        return None
+    tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
+    labels = LabelSequence()
+    tool.GetFreeShapes(labels)
+    compound, builder = TopoDS_Compound(), BRep_Builder()
+    builder.MakeCompound(compound)
+    for i in range(1, labels.Length() + 1):
+        builder.Add(compound, tool.GetShape_s(labels.Value(i)))
+    return compound
+
+
 def baseline(source: str, target: str) -> int:
     """OpenCascade's own read + ``BRepBuilderAPI_NurbsConvert(shape, True)`` + write of ``source`` to ``target``.
 
@@ -146,7 +177,7 @@ def baseline(source: str, target: str) -> int:
     return 0
 
 
-def measure(source: str, copy: bool = False) -> int:
+def measure(source: str, copy: bool = False, xcaf: bool = False) -> int:
     """Print one tagged JSON line: ``source`` read by plain OpenCascade, its validity, volume, faces and solids.
 
     Parameters
@@ -157,6 +188,10 @@ def measure(source: str, copy: bool = False) -> int:
         Also the adaptive volume of its ``BRepBuilderAPI_NurbsConvert`` copy (``volume_adaptive_nurbs``): a second
         measurement of an input, where OpenCascade's integrator is 1e-8 off a plane face with many edges and 1.6e-6
         off the KiCad inductor it bounds (docs/opencascade.md §32), its two measurements 1.6e-6 apart.
+    xcaf : bool
+        Read by ``STEPCAFControl_Reader`` (its free shapes) instead of ``STEPControl_Reader.OneShape()``: the second
+        opinion on an output the first reading calls changed (the two read some files differently: every solid twice
+        from 4 roots, or no face at all).
 
     Returns
     -------
@@ -175,7 +210,7 @@ def measure(source: str, copy: bool = False) -> int:
         from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape
 
     start = time.perf_counter()
-    shape = _read_plain(source, "measure")
+    shape = (_read_xcaf if xcaf else _read_plain)(source, "measure")
     if shape is None:
         return 2
 
@@ -505,6 +540,7 @@ class Corpus:
     commit: str
     scratch: Path
     inputs: dict[str, dict[str, Any]] = field(default_factory=dict)
+    inputs_xcaf: dict[str, dict[str, Any]] = field(default_factory=dict)
     _input_locks: dict[str, threading.Lock] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _write_lock: threading.Lock = field(default_factory=threading.Lock)
@@ -528,9 +564,10 @@ class Corpus:
                 out.write(line)
                 out.flush()
 
-    def measure(self, path: Path, cwd: Path, copy: bool = False) -> dict[str, Any]:
+    def measure(self, path: Path, cwd: Path, copy: bool = False, xcaf: bool = False) -> dict[str, Any]:
         """:func:`measure` of ``path`` in a fresh process under the limits, or ``{"error": one line}``."""
-        run = self.runner.run(self.helper("--measure", str(path), *(["--nurbs-copy"] if copy else [])), cwd)
+        options = [*(["--nurbs-copy"] if copy else []), *(["--xcaf"] if xcaf else [])]
+        run = self.runner.run(self.helper("--measure", str(path), *options), cwd)
         status, failure = run.outcome()
         lines = [line[len(MEASURE_TAG) :] for line in run.stdout.splitlines() if line.startswith(MEASURE_TAG)]
         if not lines:
@@ -540,20 +577,28 @@ class Corpus:
             result["adaptive_failure"] = failure or run.last_line
         return result
 
-    def input_of(self, name: str) -> dict[str, Any]:
-        """The input's measurement, made once per file by whichever job first needs it (and recorded)."""
+    def input_of(self, name: str, xcaf: bool = False) -> dict[str, Any]:
+        """The input's measurement (``xcaf``: by the XCAF reader), made once per file by whichever job first needs it,
+        and recorded (commands ``input`` and ``input-xcaf``)."""
+        command = "input-xcaf" if xcaf else "input"
         with self._lock:
-            lock = self._input_locks.setdefault(name, threading.Lock())
+            lock = self._input_locks.setdefault(f"{command}:{name}", threading.Lock())
         with lock:
-            if name not in self.inputs:
+            known = self.inputs_xcaf if xcaf else self.inputs
+            if name not in known:
                 work = Path(tempfile.mkdtemp(dir=self.scratch))
                 try:
-                    found = self.measure(self.root / name, work, copy=True)
+                    found = self.measure(self.root / name, work, copy=not xcaf, xcaf=xcaf)
                 finally:
                     shutil.rmtree(work, ignore_errors=True)
-                self.write({"file": name, "command": "input", "commit": self.commit, "measure": found})
-                self.inputs[name] = found
-            return self.inputs[name]
+                self.write({"file": name, "command": command, "commit": self.commit, "measure": found})
+                known[name] = found
+            return known[name]
+
+    def second_opinion(self, name: str, output: Path, cwd: Path) -> tuple[dict[str, Any], list[str]]:
+        """The output and its input both read by the XCAF reader and judged again: (the output's measure, reasons)."""
+        found = self.measure(output, cwd, xcaf=True)
+        return found, judge(self.input_of(name, xcaf=True), found)[1]
 
     def job(self, name: str, command: str) -> dict[str, Any]:
         """Run one command on one file, verify its output, record it; the record.
@@ -649,6 +694,10 @@ class Corpus:
                     found, changes, reasons = {"error": "no output file"}, {"volume_change": None}, ["exit 0 but no output file written"]
                 record["verify"] = found
                 record.update(changes)
+                if reasons and "error" not in found:  # a second reader: is it the output, or how the first one reads it?
+                    record["verify_xcaf"], second = self.second_opinion(name, output, work)
+                    if not second:
+                        record["plain_reader_only"], reasons = reasons, []
                 if "stages" in record:
                     claimed = [
                         f"{s['stage']} (stage {i}): {why}" for i, s in enumerate(record["stages"], 1) for why in own_claims(s["report"])
@@ -775,9 +824,9 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
     out.append("")
     out.append(
         "| command | files run | ok (exit 0) | refused (exit 2) | failed | of which traceback / timeout / signal "
-        "| **invalid reported as success** | unverified | median \\|ΔV\\| | max \\|ΔV\\| | max \\|ΔV\\| plain |"
+        "| **invalid reported as success** | unverified | plain reader only | median \\|ΔV\\| | max \\|ΔV\\| | max \\|ΔV\\| plain |"
     )
-    out.append("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|")
+    out.append("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
     details: list[str] = []
     timing = [
         "| command | median s/file | p90 s/file | median s/MB | p90 s/MB | baseline median s/file (same files) | ratio of medians |",
@@ -795,6 +844,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         signals = sum(1 for r in failed if str(r.get("failure", "")).startswith("SIG") or str(r.get("failure", "")).startswith("signal"))
         invalid = [r for r in ok if r.get("invalid")]
         unverified = [r for r in ok if r.get("unverified")]
+        plain_only = [r for r in ok if r.get("plain_reader_only")]
         changes = [abs(r["volume_change"]) for r in ok if r.get("volume_change") is not None]
         plain = [abs(r["volume_change_plain"]) for r in ok if r.get("volume_change_plain") is not None]
         label = command if command != "baseline" else "baseline (OpenCascade NurbsConvert, not rbcad)"
@@ -802,6 +852,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         out.append(
             f"| {label} | {len(rows)} | {len(ok)} | {len(refused)} | {len(failed)} | {tracebacks} / {timeouts} / {signals} "
             f"| {_invalid_cell(invalid) if verified else 'n/a'} | {len(unverified) if verified else 'n/a'} "
+            f"| {len(plain_only) if verified else 'n/a'} "
             f"| {_g(_quantile(changes, 0.5), '.1e')} | {_g(max(changes) if changes else None, '.1e')} "
             f"| {_g(max(plain) if plain else None, '.1e')} |"
         )
@@ -829,6 +880,11 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         if invalid:
             details.append(f"- **{command}** invalid results reported as success ({len(invalid)}):")
             details += [f"  - `{r['file']}`: {'; '.join(r['invalid'])}{_claim(r)}" for r in invalid]
+        if plain_only:
+            details.append(
+                f"- **{command}** read otherwise by STEPControl_Reader only, the XCAF reader agreeing with the input ({len(plain_only)}):"
+            )
+            details += [f"  - `{r['file']}`: {'; '.join(r['plain_reader_only'])}" for r in plain_only]
     out += ["", *timing, ""]
     out.append(
         "Outcomes: ok = exit 0 without a traceback; refused = exit 2 with a one-line reason; failed = any other exit, a signal, "
@@ -838,7 +894,10 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         "relative from both of the input's (its own and its NurbsConvert copy's: OpenCascade's integrator is 1.6e-6 off a KiCad "
         f"inductor's planes, docs/opencascade.md §32), or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "
         f'change above {VOLUME_TOLERANCE:g} ("own report"; a file that reads back valid can still have been an invalid '
-        "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read. ΔV: relative change of OpenCascade's adaptive volume "
+        "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read; *plain reader only*: what the "
+        "plain reading called changed, while the output and the input both read by OpenCascade's XCAF reader "
+        "(STEPCAFControl_Reader, its free shapes: what rbcad and build123d read) agree (the two readers read some inputs "
+        "otherwise: every solid twice from 4 roots, no face at all), listed, not counted as invalid. ΔV: relative change of OpenCascade's adaptive volume "
         f"(BRepGProp.VolumeProperties_s with Eps {ADAPTIVE_EPS:g}) over the successes, the one compared with {VOLUME_TOLERANCE:g}; "
         "*plain*: that of its volume without Eps (build123d's .volume), off by up to ~1e-4 on B-spline faces, shown, not judged. Times: whole processes (interpreter start and imports included) "
         "over the successes; MB = 10^6 bytes of input; roundtrip = its three processes. The baseline is a fresh interpreter doing "
@@ -961,6 +1020,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--baseline", nargs=2, metavar=("FILE", "OUT"), help=argparse.SUPPRESS)
     parser.add_argument("--measure", metavar="FILE", help=argparse.SUPPRESS)
     parser.add_argument("--nurbs-copy", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--xcaf", action="store_true", help=argparse.SUPPRESS)
     return parser
 
 
@@ -981,7 +1041,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.baseline:
         return baseline(*args.baseline)
     if args.measure:
-        return measure(args.measure, args.nurbs_copy)
+        return measure(args.measure, args.nurbs_copy, args.xcaf)
     if args.jobs < 1 or args.timeout <= 0 or args.memory < 1024:
         print("scripts/corpus: error: --jobs >= 1, --timeout > 0 and --memory >= 1024 MiB", file=sys.stderr)
         return 2
@@ -1011,6 +1071,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         scratch = Path(tempfile.mkdtemp(prefix="rbcad-corpus-"))
         corpus = Corpus(root, Runner(args.timeout, args.memory), results, commit, scratch)
         corpus.inputs.update({r["file"]: r["measure"] for r in records if r["command"] == "input"})
+        corpus.inputs_xcaf.update({r["file"]: r["measure"] for r in records if r["command"] == "input-xcaf"})
         try:
             complete = run(corpus, todo, args.jobs, _progress)
         finally:

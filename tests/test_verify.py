@@ -14,7 +14,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip("OCP")
 
@@ -26,6 +29,7 @@ from rbcad.occ.step import read_step
 from rbcad.occ.verify import measures, verify
 
 DATA = Path(__file__).resolve().parent / "data"
+EPS = float(np.finfo(float).eps)
 CAPACITOR = DATA / "c_elec_4x5.3.step"
 
 
@@ -553,3 +557,109 @@ def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path,
     with pytest.raises(ConversionError, match=r"the file as written and read back: face #\d+: its volume -7101\.2\d* -> 7101\.2"):
         convert_file(str(TURNED_PLANE), str(out), "native", 8, 1e-9)
     assert not out.exists()
+
+
+def _random_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner_v: int) -> Any:
+    """A clamped rational ``Geom_BSplineSurface`` with random poles (in [-5, 5]^3), weights (0.3 .. 3) and knots."""
+    from OCP.Geom import Geom_BSplineSurface
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
+
+    rng = np.random.default_rng(seed)
+
+    def knots(degree: int, inner: int) -> tuple[Any, Any, int]:
+        values = np.r_[0.0, np.sort(rng.uniform(0.05, 0.95, inner)), 1.0]
+        mults = [degree + 1, *rng.integers(1, degree + 1, inner).tolist(), degree + 1]
+        array, counts = Array1OfReal(1, len(values)), Array1OfInteger(1, len(values))
+        for k, (value, mult) in enumerate(zip(values, mults), start=1):
+            array.SetValue(k, float(value))
+            counts.SetValue(k, int(mult))
+        return array, counts, sum(mults) - degree - 1
+
+    (uk, um, nu), (vk, vm, nv) = knots(pu, inner_u), knots(pv, inner_v)
+    poles, weights = Array2OfPnt(1, nu, 1, nv), Array2OfReal(1, nu, 1, nv)
+    for i in range(1, nu + 1):
+        for j in range(1, nv + 1):
+            poles.SetValue(i, j, gp_Pnt(*rng.uniform(-5, 5, 3)))
+            weights.SetValue(i, j, float(rng.uniform(0.3, 3.0)))
+    return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, pu, pv, False, False)
+
+
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    pu=st.integers(1, 12),
+    pv=st.integers(1, 12),
+    inner_u=st.integers(0, 3),
+    inner_v=st.integers(0, 3),
+)
+@settings(max_examples=40, deadline=None)
+def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, pu: int, pv: int, inner_u: int, inner_v: int) -> None:
+    """The inner integral's last, partial knot span: each row's Bézier piece cut by de Casteljau and evaluated at the
+    fixed Gauss nodes is the surface evaluated point by point by its B-spline basis functions (the NURBS Book's
+    recurrences), by other arithmetic: the same points to 256 ulps of the net's size (5) and the same scaled normals
+    to 1e-12 of their largest (measured on 200 random rational patches up to degree 12, weights 0.3..3: 49 ulps and
+    1.3e-14; a wrong span, fraction or node is 1e-3 off or more)."""
+    from rbcad.occ import integrals
+
+    patch = integrals._Patch(_random_geom_surface(seed, pu, pv, inner_u, inner_v), None)
+    assert patch.bezier_spans() is not None
+    rng = np.random.default_rng(seed)
+    u, v = rng.uniform(0, 1, 64), rng.uniform(0, 1, 64)
+    u[:3] = [0.0, 1.0, patch.uknots[len(patch.uknots) // 2]]  # the ends and a knot: empty and whole rows
+    index = np.clip(np.searchsorted(patch.uknots[1:], u, side="left"), 0, len(patch.uknots) - 2)
+    start = patch.uknots[index]
+    point, normal = patch.partial_rows(index, start, u, v)
+    expected_point, expected_normal = integrals._partial_rows(patch, start, u, v)
+    assert np.all(np.isfinite(normal))
+    assert np.max(np.abs(point - expected_point)) <= 256 * EPS * 5
+    assert np.max(np.abs(normal - expected_normal)) <= 1e-12 * max(np.max(np.abs(expected_normal)), 1e-300)
+
+
+def test_measurements_hold_blas_to_one_thread_and_give_the_caller_back_its_own() -> None:
+    """rbcad's integrals multiply thousands of small matrices, which OpenBLAS's threads make slower (rbcad/_threads.py):
+    the conversions and measurements run on one BLAS thread, and the caller's setting is back afterwards."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from rbcad._threads import one_blas_thread
+    from rbcad.occ.native import to_native
+
+    def blas_threads() -> list[int]:
+        return [info["num_threads"] for info in threadpool_info() if info["user_api"] == "blas"]
+
+    seen: list[list[int]] = []
+    probe = one_blas_thread(lambda: seen.append(blas_threads()))
+    with threadpool_limits(limits=2, user_api="blas"):
+        before = blas_threads()
+        probe()
+        after = blas_threads()
+    assert before and seen == [[1] * len(before)] and after == before == [2] * len(before)
+    for entry in (measures, integrals, nurbs.to_nurbs, to_native):
+        assert hasattr(entry, "__wrapped__"), entry
+
+
+@given(
+    origin=st.tuples(st.floats(-3, 3), st.floats(-3, 3)),
+    angle=st.floats(0, 2 * math.pi),
+    first=st.floats(-2, 0),
+    length=st.floats(0.1, 4),
+    u_lines=st.lists(st.floats(-4, 4), max_size=5, unique=True),
+    v_lines=st.lists(st.floats(-4, 4), max_size=5, unique=True),
+)
+@settings(max_examples=60, deadline=None)
+def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
+    origin: tuple[float, float], angle: float, first: float, length: float, u_lines: list[float], v_lines: list[float]
+) -> None:
+    """A straight pcurve's pieces in closed form, :math:`t = (c - P_k)/D_k`, are those :func:`smooth_pieces` finds by
+    sampling and refining to the last bit: the same number, ends within 4 ulps of the range (pieces shorter than that
+    are the search's and may be missing from one of them: none here is shorter than 1e-12)."""
+    from rbcad.occ import integrals
+
+    point, direction = np.array(origin), np.array([math.cos(angle), math.sin(angle)])
+    last = first + length
+    closed_form = integrals._line_pieces(point, direction, first, last, np.array(u_lines), np.array(v_lines))
+    sampled = integrals.smooth_pieces(lambda ts: point[None, :] + np.asarray(ts)[:, None] * direction[None, :], first, last, u_lines, v_lines)
+    if any(b - a < 1e-12 for a, b in closed_form + sampled):
+        return
+    assert len(closed_form) == len(sampled)
+    assert np.max(np.abs(np.array(closed_form) - np.array(sampled))) <= 4 * EPS * max(abs(first), abs(last), 1.0)

@@ -50,6 +50,7 @@ from pathlib import Path
 from typing import Any
 
 from rbcad import __version__
+from rbcad._threads import one_blas_thread
 from rbcad._validate import positive_float, relative_tolerance
 from rbcad.cli.children import MAX_JOBS
 from rbcad.constants import (
@@ -542,6 +543,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@one_blas_thread
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -25,12 +25,14 @@ face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`, ``SurfaceP
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Callable, Iterable
 from typing import Any
 
 import numpy as np
 
+from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
 from rbcad.occ.shapes import pcurves_of
@@ -52,6 +54,7 @@ __all__ = [
 #: as1-oc-214.stp's own B-spline cylinders, whose spans are half turns).
 ORDER = 24
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
+_UNIT_NODES = 0.5 * (_NODES + 1.0)  # the Gauss nodes on [0, 1]
 _CROSSING_SAMPLES = 64
 _BLOCK = 1024  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 13 doubles)
 
@@ -98,6 +101,15 @@ def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np
     return basis, slope
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:math:`a \\times b` along the last axis (of length 3), component by component (``np.cross`` moves axes)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    np.subtract(a[..., 1] * b[..., 2], a[..., 2] * b[..., 1], out=out[..., 0])
+    np.subtract(a[..., 2] * b[..., 0], a[..., 0] * b[..., 2], out=out[..., 1])
+    np.subtract(a[..., 0] * b[..., 1], a[..., 1] * b[..., 0], out=out[..., 2])
+    return out
+
+
 def _placement(trsf: Any) -> tuple[np.ndarray, np.ndarray]:
     """The rotation matrix and translation of a ``gp_Trsf`` (None: the identity)."""
     if trsf is None:
@@ -139,6 +151,8 @@ class _Patch:
         self.uknots = np.unique(self.uflat[self.pu : len(self.uflat) - self.pu])
         self.vknots = np.unique(self.vflat[self.pv : len(self.vflat) - self.pv])
         self.rotation, self.translation = _placement(trsf)
+        self.placed = trsf is not None
+        self._spans: np.ndarray | None = None
 
     def transposed(self) -> _Patch:
         """The same surface with its parameters exchanged, :math:`T(a, b) = S(b, a)` (its normal is :math:`-S_u \\times S_v`)."""
@@ -148,15 +162,34 @@ class _Patch:
         other.pu, other.pv = self.pv, self.pu
         other.uflat, other.vflat = self.vflat, self.uflat
         other.uknots, other.vknots = self.vknots, self.uknots
+        other._spans = None
         return other
 
+    def bezier_spans(self) -> np.ndarray | None:
+        """The homogeneous poles of each knot span in :math:`u` as a Bézier piece (NURBS Book A5.6, along ``u``):
+        (spans, p_u + 1, n_v, 4), one per interval of ``uknots``; None when the knots are not clamped."""
+        from rbcad._hazmat.bspline import decompose
+
+        if self._spans is None:
+            p, flat = self.pu, self.uflat
+            clamped = bool(np.all(flat[: p + 1] == flat[0]) and np.all(flat[-p - 1 :] == flat[-1]))
+            pieces = decompose(p, flat, self.net) if clamped else []
+            if len(pieces) != len(self.uknots) - 1:
+                return None
+            self._spans = np.stack(pieces)
+        return self._spans
+
     def _placed(self, a: np.ndarray, au: np.ndarray, av: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r"""Points and normals from homogeneous values and derivatives :math:`A = (wS, w)`: :math:`S = A_{xyz}/w`,
+        :math:`S_u = (A_{u,xyz} - S\,A_{u,w})/w`, and :math:`S_u \times S_v = (A_{u,xyz} - S A_{u,w}) \times (A_{v,xyz}
+        - S A_{v,w}) / w^2`, placed."""
         w = a[..., 3:4]
         point = a[..., :3] / w
-        su = (au[..., :3] - point * au[..., 3:4]) / w
-        sv = (av[..., :3] - point * av[..., 3:4]) / w
-        normal = np.cross(su, sv) @ self.rotation.T * np.linalg.det(self.rotation)
-        return point @ self.rotation.T + self.translation, normal
+        normal = _cross(au[..., :3] - point * au[..., 3:4], av[..., :3] - point * av[..., 3:4])
+        normal /= w * w
+        if self.placed:
+            return point @ self.rotation.T + self.translation, normal @ self.rotation.T * np.linalg.det(self.rotation)
+        return point, normal
 
     def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
@@ -168,6 +201,28 @@ class _Patch:
         au = np.tensordot(du, along_v, axes=([1], [0])).transpose(0, 2, 1)
         av = np.tensordot(bu, along_dv, axes=([1], [0])).transpose(0, 2, 1)
         return self._placed(a, au, av)
+
+    def partial_rows(self, index: np.ndarray, start: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r"""Points and normals of :math:`T_k(t) = S(s_k + t\,(u_k - s_k), v_k)` at the Gauss nodes :math:`t_m` of
+        [0, 1] (see :func:`_partial_rows`), for ``start`` :math:`s_k` the low knot of span ``index[k]``.
+
+        Each row's span, a Bézier piece (:meth:`bezier_spans`), summed along :math:`v` at :math:`v_k`, is cut at
+        :math:`r_k = (u_k - s_k) / (h_k - s_k)` by de Casteljau's algorithm: its left part is :math:`T_k` itself,
+        evaluated at the fixed nodes :math:`t_m` by one Bernstein matrix, :math:`T_k' = \sum_j p\,(L_{j+1} -
+        L_j) B_{j,p-1}(t)`.  The basis functions of ``u`` are never evaluated point by point."""
+        spans = self.bezier_spans()
+        if spans is None:
+            return _partial_rows(self, start, u, v)
+        p = self.pu
+        bv, dv, iv = _local_bases(self.pv, self.vflat, v)
+        columns = iv[:, None] + np.arange(self.pv + 1)[None, :]
+        local = spans[index[:, None, None], np.arange(p + 1)[None, :, None], columns[:, None, :]]  # (K, p + 1, pv + 1, 4)
+        rows = np.concatenate([np.einsum("kb,kabc->kac", bv, local), np.einsum("kb,kabc->kac", dv, local)], axis=2)
+        low, high = self.uknots[index], self.uknots[index + 1]
+        left = _left_piece(rows, (u - low) / (high - low))  # (K, p + 1, 8): the piece over [s_k, u_k]
+        values = np.matmul(_bernstein(p), left)  # (K, M, 8)
+        slopes = np.matmul(_bernstein_slopes(p), left[:, :, :4])
+        return self._placed(values[..., :4], slopes, values[..., 4:])
 
     def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and normals :math:`S_u \\times S_v` (placed) at ``(u[k, m], v[k])``: arrays (K, M, 3), where each row
@@ -210,6 +265,49 @@ class _Swept:
     def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and normals at ``(u[k, m], v[k])`` (the patch's parameters): arrays (K, M, 3)."""
         return self._at(np.asarray(u, dtype=float), np.asarray(v, dtype=float), rows=True)
+
+    def partial_rows(self, index: np.ndarray, start: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """See :func:`_partial_rows`."""
+        return _partial_rows(self, start, u, v)
+
+
+def _partial_rows(patch: _Patch | _Swept, start: np.ndarray, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Points and normals of :math:`T_k(t) = S(s_k + t\,(u_k - s_k), v_k)` at the Gauss nodes :math:`t_m` of [0, 1]:
+    arrays (K, M, 3), the normals :math:`T_k' \times S_v = (u_k - s_k)\,S_u \times S_v` (zero for an empty row, never
+    NaN), so that :math:`\int_{s_k}^{u_k} g\,du = \sum_m \tfrac{1}{2} w_m\,g(T_k(t_m))` for every integrand, each
+    linear in the normal."""
+    length = u - start
+    point, normal = patch.row_frames(start[:, None] + length[:, None] * _UNIT_NODES[None, :], v)
+    return point, normal * length[:, None, None]
+
+
+def _left_piece(rows: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+    """The Bézier rows of each piece ``rows[k]`` (K, p + 1, C) over [0, fraction[k]] (de Casteljau's algorithm):
+    (K, p + 1, C)."""
+    left = np.empty_like(rows)
+    level = rows
+    r = fraction[:, None, None]
+    left[:, 0] = level[:, 0]
+    for j in range(1, rows.shape[1]):
+        level = (1.0 - r) * level[:, :-1] + r * level[:, 1:]
+        left[:, j] = level[:, 0]
+    return left
+
+
+@functools.cache
+def _bernstein(p: int) -> np.ndarray:
+    """The (ORDER, p + 1) matrix :math:`B_{j,p}(t_m)` at the Gauss nodes of [0, 1]."""
+    from rbcad._hazmat.bernstein import basis_matrix
+
+    return basis_matrix(p, _UNIT_NODES)
+
+
+@functools.cache
+def _bernstein_slopes(p: int) -> np.ndarray:
+    r"""The (ORDER, p + 1) matrix :math:`B'_{j,p}(t_m) = p\,(B_{j-1,p-1}(t_m) - B_{j,p-1}(t_m))`."""
+    lower = np.zeros((ORDER, p + 2))
+    lower[:, 1:-1] = _bernstein(p - 1)
+    return p * (lower[:, :-1] - lower[:, 1:])
 
 
 class _Revolved(_Swept):
@@ -409,9 +507,12 @@ _MOMENTS = 13
 
 def _integrands(point: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """:math:`|S_u \\times S_v|`, :math:`x_i (S_u \\times S_v)_j` and :math:`S_u \\times S_v` (last axis: the 13)."""
-    area = np.linalg.norm(normal, axis=-1)[..., None]
-    moments = (point[..., :, None] * normal[..., None, :]).reshape(*point.shape[:-1], 9)
-    return np.concatenate([area, moments, normal], axis=-1)
+    point, normal = np.broadcast_arrays(point, normal)
+    out = np.empty((*point.shape[:-1], _MOMENTS))
+    np.sqrt(np.einsum("...i,...i->...", normal, normal), out=out[..., 0])
+    out[..., 1:10] = (point[..., :, None] * normal[..., None, :]).reshape(*point.shape[:-1], 9)
+    out[..., 10:] = normal
+    return out
 
 
 def _inner(patch: _Patch | _Swept | _Elementary, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
@@ -437,10 +538,8 @@ def _inner(patch: _Patch | _Swept | _Elementary, us: np.ndarray, vs: np.ndarray)
         total += np.einsum("sk,skm->km", below[:whole].astype(float), full)
     index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
     start = np.minimum(lo[index], us)
-    part = 0.5 * (us - start)
-    su = start[:, None] + part[:, None] * (_NODES[None, :] + 1)  # (K, ORDER), each row in one span
-    point, normal = patch.row_frames(su, vs)
-    total += np.einsum("kn,knm->km", part[:, None] * _WEIGHTS[None, :], _integrands(point, normal))
+    point, normal = patch.partial_rows(index, start, us, vs)  # normals scaled by u_k - start
+    total += np.einsum("n,knm->km", 0.5 * _WEIGHTS, _integrands(point, normal))
     return total
 
 
@@ -614,6 +713,33 @@ def _occ_face_integrals(face: Any) -> tuple[float, float]:
     return surface_props.Mass(), props.Mass()
 
 
+def _straight(pcurve: Any, swap: bool) -> tuple[np.ndarray, np.ndarray] | None:
+    """A straight pcurve's point and direction :math:`(P, D)`, :math:`(u, v) = P + t D` (their columns exchanged when
+    ``swap``); None for any other pcurve."""
+    from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+
+    while isinstance(pcurve, Geom2d_TrimmedCurve):
+        pcurve = pcurve.BasisCurve()
+    if not isinstance(pcurve, Geom2d_Line):
+        return None
+    line = pcurve.Lin2d()
+    origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+    return (origin[::-1], direction[::-1]) if swap else (origin, direction)
+
+
+def _line_pieces(
+    origin: np.ndarray, direction: np.ndarray, first: float, last: float, u_lines: np.ndarray, v_lines: np.ndarray
+) -> list[tuple[float, float]]:
+    """``[first, last]`` cut where the line :math:`P + t D` crosses ``u = u_lines[i]`` or ``v = v_lines[j]``:
+    :math:`t = (c - P_k) / D_k` (:func:`smooth_pieces`' pieces without sampling)."""
+    cuts = {first, last}
+    for column, levels in ((0, u_lines), (1, v_lines)):
+        if direction[column] != 0.0:
+            cuts |= {float(t) for t in (np.asarray(levels, dtype=float) - origin[column]) / direction[column] if first < t < last}
+    ordered = sorted(cuts)
+    return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
+
+
 def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
     """``values`` with its two columns exchanged: a pcurve's points in a transposed patch's parameters."""
     return lambda ts: values(ts)[:, ::-1]
@@ -634,8 +760,13 @@ def _face_moments(face: Any, patch: _Patch | _Swept | _Elementary) -> np.ndarray
         if pcurve is None:
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
-        in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
-        pieces = np.array(smooth_pieces(in_patch, first, last, patch.uknots[1:-1], patch.vknots[1:-1], pcurve_knots(pcurve, first, last)))
+        lines = (patch.uknots[1:-1], patch.vknots[1:-1])
+        straight = _straight(pcurve, swap)
+        if straight is not None:  # a line crosses the knot lines where it crosses them, in closed form
+            pieces = np.array(_line_pieces(*straight, first, last, *lines))
+        else:
+            in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
+            pieces = np.array(smooth_pieces(in_patch, first, last, *lines, pcurve_knots(pcurve, first, last)))
         if not len(pieces):
             continue
         half = 0.5 * (pieces[:, 1] - pieces[:, 0])
@@ -730,6 +861,7 @@ def face_list(shape: Any) -> list[Any]:
     return faces
 
 
+@one_blas_thread
 def integrals(shape: Any) -> tuple[float, float]:
     """``(area, volume)`` of every face of ``shape`` (each placed occurrence): :func:`face_integrals` summed."""
     area = vol = 0.0

@@ -89,6 +89,7 @@ from OCP.BRepLib import BRepLib_ValidateEdge
 from OCP.Geom2dAdaptor import Geom2dAdaptor_Curve
 from OCP.GeomAdaptor import GeomAdaptor_Curve, GeomAdaptor_Surface
 
+from rbcad._threads import one_blas_thread
 from rbcad._validate import relative_tolerance
 from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
@@ -1029,6 +1030,7 @@ def _face_label(faces: list[Any]) -> Any:
     return lambda k: "the shape" if k is None else f"face {k} (now a {_surface_kind(faces[k])})"
 
 
+@one_blas_thread
 def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) -> NativeResult:
     """Replace every exactly analytic B-spline curve and surface of ``shape`` by OpenCascade's native geometry.
 

@@ -81,6 +81,7 @@ from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
+from rbcad._threads import one_blas_thread
 from rbcad._validate import integer
 from rbcad.circles.angular import angle_arc
 from rbcad.circles.any_degree import MAX_DEGREE
@@ -153,8 +154,10 @@ class NurbsReport:
         ``{"edges": n, "faces": n}`` converted by OpenCascade's ``GeomConvert`` without exactness (offset curves and
         surfaces, and whatever else is not a conic, an elementary surface, a revolution, an extrusion or a B-spline).
     max_distance, relative_distance : float
-        The largest sampled distance between a converted curve or surface and the original (both ways), and that
-        over ``size``.
+        The largest sampled distance from a converted curve or surface to the original (and back, for an
+        approximated one), and that over ``size``.  One way is enough for an exact conversion: each point of the new
+        surface lies on the old one, and the verification keeps each face's area span by span, so the new face
+        covers the old one.
     pcurves, exact_pcurves : int
         Pcurves (a seam's two counted twice) and those as exact as before: within :data:`EXACT_TOLERANCE` of the size,
         or of the gap the input had there (a file's edges can lie off their faces by its tolerance).
@@ -168,9 +171,8 @@ class NurbsReport:
         ``BRepCheck_Analyzer(shape).IsValid()``.
     volume_before, volume_after, area_before, area_after : float
         Volume and area integrated span by span (:mod:`rbcad.occ.integrals`: the reference, ~1e-15).
-    occ_volume_before, occ_volume_after, occ_area_before, occ_area_after : float
-        OpenCascade's own volume and area (``BRepGProp`` without eps: build123d's ``.volume``/``.area``, CadQuery's
-        ``.Volume()``/``.Area()``).
+    occ_volume_before, occ_volume_after : float
+        OpenCascade's own volume (``BRepGProp`` without eps: build123d's ``.volume``, CadQuery's ``.Volume()``).
     seconds : float
         Time of the conversion: the copy, the new curves, surfaces and pcurves, the tolerances (not the measurements
         of this report).
@@ -203,8 +205,6 @@ class NurbsReport:
     volume_after: float
     area_before: float
     area_after: float
-    occ_area_before: float
-    occ_area_after: float
     seconds: float = field(default=0.0)
     kept_degree: int = 0
 
@@ -1074,12 +1074,14 @@ def _raise_tolerance(edge: Any, tolerance: float) -> None:
 # ---------------------------------------------------------------- distances
 
 
-def _curve_distance(old: Any, new: Any, first: float, last: float) -> float:
-    """The largest sampled distance between two curves over [first, last], both ways (projections)."""
+def _curve_distance(old: Any, new: Any, first: float, last: float, both_ways: bool) -> float:
+    """The largest sampled distance from the ``new`` curve to the ``old`` one over [first, last] (projections), and
+    from the old to the new one too when ``both_ways``."""
 
     worst = 0.0
+    directions = ((new, old), (old, new)) if both_ways else ((new, old),)
     for t in np.linspace(first, last, _PCURVE_SAMPLES):
-        for a, b in ((new, old), (old, new)):
+        for a, b in directions:
             point = a.Value(float(t))
             projector = GeomAPI_ProjectPointOnCurve(point, b)
             distance = projector.LowerDistance() if projector.NbPoints() else point.Distance(b.Value(float(t)))
@@ -1087,8 +1089,9 @@ def _curve_distance(old: Any, new: Any, first: float, last: float) -> float:
     return worst
 
 
-def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, float], same_parameter: bool) -> float:
-    """The largest sampled distance between two surfaces on the rectangle ``bounds``, both ways.
+def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, float], same_parameter: bool, both_ways: bool) -> float:
+    """The largest sampled distance from the ``new`` surface to the ``old`` one on the rectangle ``bounds`` (and from
+    the old to the new one too when ``both_ways``; the same parameters compared when ``same_parameter``).
 
     Each point is projected by ``ShapeAnalysis_Surface.ValueOfUV`` (precision 1e-13, from the last point's
     parameters): the same distances as ``GeomAPI_ProjectPointOnSurf`` to 3e-12 mm on featuretype.STEP, 6.6x faster.
@@ -1097,12 +1100,13 @@ def _surface_distance(old: Any, new: Any, bounds: tuple[float, float, float, flo
     u0, u1, v0, v1 = bounds
     worst = 0.0
     onto = {id(new): ShapeAnalysis_Surface(old), id(old): ShapeAnalysis_Surface(new)}  # a point of one onto the other
+    sources = (new, old) if both_ways else (new,)
     for u in np.linspace(u0, u1, _GRID):
         for v in np.linspace(v0, v1, _GRID):
             if same_parameter:
                 worst = max(worst, float(old.Value(float(u), float(v)).Distance(new.Value(float(u), float(v)))))
                 continue
-            for a in (new, old):
+            for a in sources:
                 projector = onto[id(a)]
                 projector.ValueOfUV(a.Value(float(u), float(v)), 1e-13)
                 worst = max(worst, float(projector.Gap()))
@@ -1157,6 +1161,7 @@ def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
     return name
 
 
+@one_blas_thread
 def to_nurbs(
     shape: Any, degree: int = 8, *, copy: bool = True, verify: bool = True, progress: Callable[[int, int], None] | None = None
 ) -> NurbsResult:
@@ -1198,13 +1203,13 @@ def to_nurbs(
     """
     import time
 
-    from rbcad.occ.measure import box_size, occ_area, occ_volume
+    from rbcad.occ.measure import box_size, occ_volume
 
     p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     original = unwrap(shape)
     before = kind_counts(original)
     measured_before = measures(original)
-    occ_before, occ_area_before = occ_volume(original), occ_area(original)
+    occ_before = occ_volume(original)
     size = box_size(original)
     started = time.perf_counter()
     if copy:
@@ -1400,11 +1405,12 @@ def to_nurbs(
         for j, converted in enumerate(new_surfaces):
             if converted.status != "kept":
                 old, _, bounds = old_surfaces[j]
-                distance = max(distance, _surface_distance(old, converted.geom, bounds, converted.same_u and converted.same_v))
+                same_parameter, both_ways = converted.same_u and converted.same_v, converted.status == "approximated"
+                distance = max(distance, _surface_distance(old, converted.geom, bounds, same_parameter, both_ways))
         for i, (curve, first, last) in old_curves.items():
             if new_curves[i].status != "kept":
                 new = BRep_Tool.Curve_s(edges[i], TopLoc_Location(), 0.0, 0.0)
-                distance = max(distance, _curve_distance(curve, new, first, last))
+                distance = max(distance, _curve_distance(curve, new, first, last, new_curves[i].status == "approximated"))
     statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
     measured_after = verify_result(measured_before, work, name=_face_label(original, work)) if verify else measures(work)
@@ -1436,8 +1442,6 @@ def to_nurbs(
         volume_after=measured_after.volume,
         area_before=measured_before.area,
         area_after=measured_after.area,
-        occ_area_before=occ_area_before,
-        occ_area_after=occ_area(work),
         seconds=seconds,
         kept_degree=_kept_degree(
             [c.geom for c in new_curves.values() if c.status == "kept"], [f.geom for f in new_surfaces if f.status == "kept"]

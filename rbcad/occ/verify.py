@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._threads import one_blas_thread
 from rbcad._validate import relative_tolerance
 from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ.integrals import FaceIntegrals, face_list
@@ -66,6 +67,7 @@ class Measures:
         return max(abs(self.volume), _OPEN_SHELL_SCALE * max(volumes, self.area**1.5), 1e-300)
 
 
+@one_blas_thread
 def measures(shape: Any) -> Measures:
     """The :class:`Measures` of ``shape`` (a ``TopoDS_Shape``)."""
     integrate = FaceIntegrals()
@@ -81,7 +83,7 @@ def _fingerprint(face: Any) -> tuple[Any, np.ndarray, np.ndarray]:
     from OCP.gp import gp_Pnt, gp_Vec
 
     surface = BRepAdaptor_Surface(face)
-    points, normals = [], []
+    frames = []  # (point, S_u, S_v) at each boundary parameter
     point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
     for _, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
@@ -89,17 +91,19 @@ def _fingerprint(face: Any) -> tuple[Any, np.ndarray, np.ndarray]:
         for t in np.linspace(first, last, 9):
             uv = pcurve.Value(float(t))
             surface.D1(uv.X(), uv.Y(), point, du, dv)
-            points.append(point.Coord())
-            normal = np.cross(du.Coord(), dv.Coord())
-            length = float(np.linalg.norm(normal))
-            normals.append(normal / length if length > 0 else np.zeros(3))
-    return face.Orientation(), np.array(points, dtype=float).reshape(-1, 3), np.array(normals, dtype=float).reshape(-1, 3)
+            frames.append((point.Coord(), du.Coord(), dv.Coord()))
+    values = np.array(frames, dtype=float).reshape(-1, 3, 3)
+    normals = np.cross(values[:, 1], values[:, 2])
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    unit = np.divide(normals, lengths, out=np.zeros_like(normals), where=lengths > 0)
+    return face.Orientation(), values[:, 0], unit
 
 
 #: How far two unit normals of a face may differ and it still be the same face (a turned one differs by 2).
 _NORMAL_TOLERANCE = 1e-6
 
 
+@one_blas_thread
 def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float = 1e-13) -> Measures:
     """The :class:`Measures` of ``shape``, a copy of ``reference`` (whose measures are ``known``): a face whose
     boundary is the reference face's (the same orientation, its surface at its pcurves within ``tolerance`` of the
