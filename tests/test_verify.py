@@ -658,8 +658,111 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     point, direction = np.array(origin), np.array([math.cos(angle), math.sin(angle)])
     last = first + length
     closed_form = integrals._line_pieces(point, direction, first, last, np.array(u_lines), np.array(v_lines))
-    sampled = integrals.smooth_pieces(lambda ts: point[None, :] + np.asarray(ts)[:, None] * direction[None, :], first, last, u_lines, v_lines)
+    sampled = integrals.smooth_pieces(
+        lambda ts: point[None, :] + np.asarray(ts)[:, None] * direction[None, :], first, last, u_lines, v_lines
+    )
     if any(b - a < 1e-12 for a, b in closed_form + sampled):
         return
     assert len(closed_form) == len(sampled)
     assert np.max(np.abs(np.array(closed_form) - np.array(sampled))) <= 4 * EPS * max(abs(first), abs(last), 1.0)
+
+
+def _elliptic_solids(a: float, b: float, height: float) -> dict[str, tuple[Any, float, float]]:
+    """An elliptic cylinder (an extruded ellipse: ``Geom_SurfaceOfLinearExtrusion``) and a prolate spheroid (a half
+    ellipse revolved about its major axis: ``Geom_SurfaceOfRevolution``), each with its closed-form volume and area
+    (the ellipse's perimeter :math:`4 a E(e)` by mpmath, 30 digits)."""
+    import mpmath
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
+    from OCP.GC import GC_MakeArcOfEllipse
+    from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Elips, gp_Pnt, gp_Vec
+
+    mpmath.mp.dps = 30
+    e2 = 1 - (b / a) ** 2
+    perimeter = float(4 * a * mpmath.ellipe(e2))
+    ellipse = gp_Elips(gp_Ax2(gp_Pnt(0.5, -1, 2), gp_Dir(0, 0, 1), gp_Dir(1, 0, 0)), a, b)
+    face = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(ellipse).Edge()).Wire()).Face()
+    cylinder = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, height)).Shape()
+    half = GC_MakeArcOfEllipse(ellipse, 0.0, math.pi, True).Value()
+    axis = gp_Ax1(gp_Pnt(0.5, -1, 2), gp_Dir(1, 0, 0))
+    rim = BRepBuilderAPI_MakeEdge(half).Edge()
+    chord = BRepBuilderAPI_MakeEdge(gp_Pnt(0.5 - a, -1, 2), gp_Pnt(0.5 + a, -1, 2)).Edge()
+    section = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(rim, chord).Wire()).Face()
+    spheroid = BRepPrimAPI_MakeRevol(section, axis, 2 * math.pi).Shape()
+    e = math.sqrt(e2)
+    return {
+        "elliptic cylinder": (cylinder, math.pi * a * b * height, 2 * math.pi * a * b + perimeter * height),
+        "spheroid": (spheroid, 4 / 3 * math.pi * a * b * b, 2 * math.pi * b * b + 2 * math.pi * a * b * math.asin(e) / e),
+    }
+
+
+@pytest.mark.parametrize("ratio", [0.45, 0.1, 0.02])
+@pytest.mark.parametrize("name", ["elliptic cylinder", "spheroid"])
+def test_swept_ellipses_are_integrated_to_the_closed_form(name: str, ratio: float) -> None:
+    """Extrusions and revolutions of an ellipse: the swept curve's range cut in quarter turns and, the more eccentric
+    the ellipse, in shorter pieces (the arc-length integrand's complex zeros lie asinh(b / sqrt(a^2 - b^2)) from the
+    real axis), so that 24 Gauss nodes a piece reach the closed form to 1e-14 (a whole turn in one piece was 6.8e-6
+    off the area at b/a = 0.45: trj5_k1-ug-214.stp's extruded ellipse, refused at every degree)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_SurfaceOfLinearExtrusion, Geom_SurfaceOfRevolution
+
+    shape, volume, area = _elliptic_solids(12.7, 12.7 * ratio, 2.54)[name]
+    kinds = {type(BRep_Tool.Surface_s(face)) for face in face_list(shape)}
+    assert kinds & {Geom_SurfaceOfLinearExtrusion, Geom_SurfaceOfRevolution}, kinds
+    got_area, got_volume = integrals(shape)
+    assert got_volume == pytest.approx(volume, rel=1e-14) and got_area == pytest.approx(area, rel=1e-14)
+
+
+def test_an_extruded_ellipse_of_opencascade_test_data_converts_with_its_closed_form_area() -> None:
+    """trj5_k1-ug-214.stp (tests/data/README.md): refused at every degree while its elliptic cylinder (semi-axes 12.7
+    and 5.715 mm, a whole turn) was integrated in one piece.  That face converted at degrees 2, 5 and 12: its area
+    before and after is the closed form 4 a E(e) h to 1e-14 (measured: 2.2e-16 before, at most 1.9e-15 after).  (The
+    whole file converts on OCP 8.0 at every degree; on 7.9 it is refused at most degrees, a cone face not valid in its
+    shell by BRepCheck, though valid alone.)"""
+    import mpmath
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepTools import BRepTools
+    from OCP.Geom import Geom_RectangularTrimmedSurface, Geom_SurfaceOfLinearExtrusion
+
+    shape = compound([s.shape for s in read_step(DATA / "trj5_k1-ug-214.stp").shapes])
+    mpmath.mp.dps = 30
+    whole_turns = []
+    for k, face in enumerate(face_list(shape)):
+        surface = _basis(BRep_Tool.Surface_s(face))
+        u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+        if isinstance(surface, Geom_SurfaceOfLinearExtrusion) and u1 - u0 == pytest.approx(2 * math.pi, rel=1e-15):
+            a, b = surface.BasisCurve().MajorRadius(), surface.BasisCurve().MinorRadius()
+            whole_turns.append((k, float(4 * a * mpmath.ellipe(1 - (b / a) ** 2)) * (v1 - v0)))
+    assert whole_turns
+    for k, exact in whole_turns:
+        face = face_list(shape)[k]
+        assert FaceIntegrals()(face)[0] == pytest.approx(exact, rel=1e-14)
+        for degree in (2, 5, 12):
+            result = nurbs.to_nurbs(face, degree=degree)
+            assert result.report.valid_after and result.report.area_after == pytest.approx(exact, rel=1e-14)
+            converted = BRep_Tool.Surface_s(face_list(result.shape)[0])
+            assert not isinstance(converted, Geom_RectangularTrimmedSurface | Geom_SurfaceOfLinearExtrusion)
+
+
+def _basis(surface: Any) -> Any:
+    from OCP.Geom import Geom_RectangularTrimmedSurface
+
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    return surface
+
+
+@pytest.mark.parametrize("degree", [2, 3, 5, 8])
+@pytest.mark.parametrize("ratio", [0.1, 0.02])
+@pytest.mark.parametrize("name", ["elliptic cylinder", "spheroid"])
+def test_eccentric_ellipses_converted_to_nurbs_are_integrated_to_the_closed_form(name: str, ratio: float, degree: int) -> None:
+    """A rational B-spline ellipse of axis ratio b/a in a few spans has an arc-length integrand with complex zeros about
+    b/a from the real axis: 24 Gauss nodes a knot span were 3.5e-6 (b/a = 0.1, degree 5) and 1.7e-4 (0.02) off the
+    elliptic cylinder's area, and the exact conversion was refused.  The integrator cuts such spans in halves until
+    the halves agree (integrals.refined_cuts); the converted solid's area and volume are the closed forms to 1e-14
+    (measured: at most 3.8e-15, about 17 ulps, over these 16 cases)."""
+    shape, volume, area = _elliptic_solids(12.7, 12.7 * ratio, 2.54)[name]
+    result = nurbs.to_nurbs(shape, degree=degree)
+    assert result.report.valid_after
+    got_area, got_volume = integrals(result.shape)
+    assert got_area == pytest.approx(area, rel=1e-14) and got_volume == pytest.approx(volume, rel=1e-14)

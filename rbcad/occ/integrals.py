@@ -148,11 +148,14 @@ class _Patch:
         self.uflat, self.vflat = (np.asarray(k) for k in spline.knots)
         # the distinct knots of the domain [U_p, U_N] only: a clamped copy of a periodic surface can keep knots outside
         # it (measured: -1/3 and 4/3 .. 2 around [0, 1] at degree 8), whose Gauss nodes would be evaluated for nothing
-        self.uknots = np.unique(self.uflat[self.pu : len(self.uflat) - self.pu])
-        self.vknots = np.unique(self.vflat[self.pv : len(self.vflat) - self.pv])
+        self.uspans = np.unique(self.uflat[self.pu : len(self.uflat) - self.pu])
+        self.vspans = np.unique(self.vflat[self.pv : len(self.vflat) - self.pv])
         self.rotation, self.translation = _placement(trsf)
         self.placed = trsf is not None
         self._spans: np.ndarray | None = None
+        # the integrals' pieces: the knot spans, cut further where 24 Gauss nodes do not reach the last bit
+        self.uknots, self.vknots = self.uspans, self.vspans
+        self.uknots, self.vknots = refined_cuts(self, self.uspans, 0), refined_cuts(self, self.vspans, 1)
 
     def transposed(self) -> _Patch:
         """The same surface with its parameters exchanged, :math:`T(a, b) = S(b, a)` (its normal is :math:`-S_u \\times S_v`)."""
@@ -162,21 +165,31 @@ class _Patch:
         other.pu, other.pv = self.pv, self.pu
         other.uflat, other.vflat = self.vflat, self.uflat
         other.uknots, other.vknots = self.vknots, self.uknots
+        other.uspans, other.vspans = self.vspans, self.uspans
         other._spans = None
         return other
 
     def bezier_spans(self) -> np.ndarray | None:
-        """The homogeneous poles of each knot span in :math:`u` as a Bézier piece (NURBS Book A5.6, along ``u``):
-        (spans, p_u + 1, n_v, 4), one per interval of ``uknots``; None when the knots are not clamped."""
+        """The homogeneous poles of each integration piece in :math:`u` (an interval of ``uknots``, within one knot
+        span) as a Bézier piece: (pieces, p_u + 1, n_v, 4), the knot spans' (NURBS Book A5.6, along ``u``) cut by de
+        Casteljau's algorithm; None when the knots are not clamped."""
         from rbcad._hazmat.bspline import decompose
 
         if self._spans is None:
             p, flat = self.pu, self.uflat
             clamped = bool(np.all(flat[: p + 1] == flat[0]) and np.all(flat[-p - 1 :] == flat[-1]))
-            pieces = decompose(p, flat, self.net) if clamped else []
-            if len(pieces) != len(self.uknots) - 1:
+            spans = decompose(p, flat, self.net) if clamped else []
+            if len(spans) != len(self.uspans) - 1:
                 return None
-            self._spans = np.stack(pieces)
+            low, high = self.uknots[:-1], self.uknots[1:]
+            owner = np.clip(np.searchsorted(self.uspans, 0.5 * (low + high), side="right") - 1, 0, len(spans) - 1)
+            start, end = self.uspans[owner], self.uspans[owner + 1]
+            rows = np.stack([spans[k] for k in owner])  # (pieces, p + 1, n_v, 4)
+            shape = rows.shape
+            flat_rows = rows.reshape(shape[0], shape[1], -1)
+            left = _left_piece(flat_rows, (high - start) / (end - start))  # over [start, high]
+            kept = (low - start) / np.maximum(high - start, 1e-300)
+            self._spans = _right_piece(left, kept).reshape(shape)  # over [low, high]
         return self._spans
 
     def _placed(self, a: np.ndarray, au: np.ndarray, av: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -281,6 +294,70 @@ def _partial_rows(patch: _Patch | _Swept, start: np.ndarray, u: np.ndarray, v: n
     return point, normal * length[:, None, None]
 
 
+def _right_piece(rows: np.ndarray, fraction: np.ndarray) -> np.ndarray:
+    """The Bézier rows of each piece ``rows[k]`` (K, p + 1, C) over [fraction[k], 1] (de Casteljau's algorithm)."""
+    right = np.empty_like(rows)
+    level = rows
+    r = fraction[:, None, None]
+    n = rows.shape[1] - 1
+    right[:, n] = level[:, n]
+    for j in range(1, n + 1):
+        level = (1.0 - r) * level[:, :-1] + r * level[:, 1:]
+        right[:, n - j] = level[:, -1]
+    return right
+
+
+#: The refinement of :func:`refined_cuts`: a piece is accepted when its integral along a test line and that of its
+#: two halves agree to this many ulps of the largest integral along a whole line; at most this many levels.
+_REFINE_ULPS = 8.0
+_REFINE_DEPTH = 6
+
+
+def refined_cuts(patch: _Patch | _Swept, cuts: np.ndarray, axis: int) -> np.ndarray:
+    r"""``cuts`` (the ends of a direction's smooth pieces: its knot spans) cut further, in halves, until ``ORDER``
+    Gauss–Legendre nodes integrate the area integrand :math:`|S_u \times S_v|` on every piece to the last bit.
+
+    The test: along lines of the other direction (its pieces' ends and middles), a piece's 24-node integral and the sum
+    of its two halves' agree to :data:`_REFINE_ULPS` ulps of the largest integral along a whole line (not of the
+    piece's own: on a line through a pole the integrand is rounding noise, which no cut makes agree); otherwise both
+    halves are tested in turn, at most :data:`_REFINE_DEPTH` levels (64 pieces a span).  Gauss–Legendre converges like
+    :math:`\rho^{-48}` on a piece whose integrand is analytic in the Bernstein ellipse of parameter :math:`\rho`; the
+    arc-length integrand of an ellipse of axis ratio :math:`b/a` has complex zeros about :math:`b/a` from the real
+    axis, so a rational B-spline elliptic cylinder of degree 5 in three spans a turn, :math:`b/a = 0.1`, was 6e-6 off
+    its area in whole spans (and OpenCascade's ``SurfaceProperties`` 6e-5): two to four levels here.
+    """
+    other = patch.vknots if axis == 0 else patch.uknots
+    lines = np.unique(np.r_[other, 0.5 * (other[:-1] + other[1:])])
+    pieces = [(float(a), float(b)) for a, b in zip(cuts[:-1], cuts[1:]) if b > a]
+    accepted: list[float] = [float(c) for c in cuts]
+    scale: float | None = None  # the largest integral along a whole line: the ulps' unit
+    for _ in range(_REFINE_DEPTH):
+        if not pieces:
+            break
+        lows, highs = np.array([a for a, _ in pieces]), np.array([b for _, b in pieces])
+        mids = 0.5 * (lows + highs)
+        count = len(lows)
+        sums = _line_integrals(patch, np.r_[lows, lows, mids], np.r_[highs, mids, highs], lines, axis)
+        whole, halves = sums[:count], sums[count : 2 * count] + sums[2 * count :]
+        scale = scale if scale is not None else float(np.max(np.sum(whole, axis=0)))
+        failed = np.any(np.abs(whole - halves) > _REFINE_ULPS * np.finfo(float).eps * scale, axis=1)
+        accepted += [float(m) for m in mids[failed]]
+        pieces = [half for k in np.nonzero(failed)[0] for half in ((lows[k], mids[k]), (mids[k], highs[k]))]
+    return np.unique(accepted)
+
+
+def _line_integrals(patch: _Patch | _Swept, lows: np.ndarray, highs: np.ndarray, lines: np.ndarray, axis: int) -> np.ndarray:
+    r""":math:`\int |S_u \times S_v|` by ``ORDER`` Gauss nodes over each ``[lows[k], highs[k]]`` of direction ``axis``,
+    along each of ``lines`` (the other direction's parameter): a (pieces, lines) array."""
+    half = 0.5 * (highs - lows)
+    nodes = (lows[:, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
+    _, normal = patch.grid(nodes, lines) if axis == 0 else patch.grid(lines, nodes)
+    g = np.sqrt(np.einsum("...i,...i->...", normal, normal))  # (nodes, lines) or (lines, nodes)
+    g = g if axis == 0 else g.T
+    weighted = (half[:, None] * _WEIGHTS[None, :]).ravel()[:, None] * g
+    return weighted.reshape(len(lows), ORDER, len(lines)).sum(axis=1)
+
+
 def _left_piece(rows: np.ndarray, fraction: np.ndarray) -> np.ndarray:
     """The Bézier rows of each piece ``rows[k]`` (K, p + 1, C) over [0, fraction[k]] (de Casteljau's algorithm):
     (K, p + 1, C)."""
@@ -326,7 +403,7 @@ class _Revolved(_Swept):
         self.origin, self.z = np.array(axis.Location().Coord()), np.array(axis.Direction().Coord())
         self.curve = surface.BasisCurve()
         self.uknots = _cuts(u0, u1)
-        self.vknots = np.unique(np.r_[v0, [k for k in _curve_knots(self.curve) if v0 < k < v1], v1])
+        self.vknots = _sweep_cuts(self.curve, v0, v1)
         self.rotation, self.translation = _placement(trsf)
 
     exchanged = False
@@ -365,7 +442,7 @@ class _Extruded(_Swept):
         self.curve = surface.BasisCurve()
         self.direction = np.array(surface.Direction().Coord())
         self.uknots = np.array([v0, v1])
-        self.vknots = np.unique(np.r_[u0, [k for k in _curve_knots(self.curve) if u0 < k < u1], u1])
+        self.vknots = _sweep_cuts(self.curve, u0, u1)
         self.rotation, self.translation = _placement(trsf)
 
     def _at(self, a: np.ndarray, b: np.ndarray, rows: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -475,6 +552,33 @@ def _curve_knots(curve: Any) -> list[float]:
     if not isinstance(curve, Geom_BSplineCurve):
         return []
     return [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
+
+
+def _sweep_cuts(curve: Any, low: float, high: float) -> np.ndarray:
+    r"""The range ``[low, high]`` of a swept curve cut where Gauss–Legendre's pieces need it: at the knots of a
+    B-spline, in quarter turns on a circle, and on an ellipse of semi-axes :math:`a > b` also in pieces at most
+    :math:`2d` long, :math:`d = \operatorname{asinh}(b / \sqrt{a^2 - b^2})`.
+
+    The arc-length integrand of an ellipse, :math:`\sqrt{a^2 \sin^2 t + b^2 \cos^2 t}`, has its complex zeros
+    :math:`d` from the real axis; ``ORDER`` nodes on a piece of half-length :math:`h \le d` then converge as
+    :math:`\rho^{-2 \cdot 24}` with :math:`\rho \ge 1 + \sqrt 2`, below an ulp.  (An extruded ellipse of
+    semi-axes 12.7 and 5.715 mm over one piece of a whole turn was 6.8e-6 off its area, :math:`4 a E(e) h`, in a
+    KiCad-like model of OpenCascade's test data, trj5_k1-ug-214.stp.)
+    """
+    from OCP.Geom import Geom_Circle, Geom_Ellipse, Geom_TrimmedCurve
+
+    basis = curve
+    while isinstance(basis, Geom_TrimmedCurve):
+        basis = basis.BasisCurve()
+    inner = [k for k in _curve_knots(basis) if low < k < high]
+    if isinstance(basis, Geom_Circle | Geom_Ellipse):
+        longest = 0.5 * math.pi
+        if isinstance(basis, Geom_Ellipse) and basis.MajorRadius() > basis.MinorRadius():
+            a, b = basis.MajorRadius(), basis.MinorRadius()
+            longest = min(longest, 2.0 * math.asinh(b / math.sqrt(a * a - b * b)))
+        pieces = max(1, math.ceil((high - low) / longest - 1e-9))
+        inner += list(np.linspace(low, high, pieces + 1)[1:-1])
+    return np.unique(np.r_[low, inner, high])
 
 
 def _cuts(low: float, high: float) -> np.ndarray:
@@ -735,7 +839,9 @@ def _line_pieces(
     cuts = {first, last}
     for column, levels in ((0, u_lines), (1, v_lines)):
         if direction[column] != 0.0:
-            cuts |= {float(t) for t in (np.asarray(levels, dtype=float) - origin[column]) / direction[column] if first < t < last}
+            with np.errstate(over="ignore"):  # a nearly parallel line crosses far away (inf), outside [first, last]
+                crossings = (np.asarray(levels, dtype=float) - origin[column]) / direction[column]
+            cuts |= {float(t) for t in crossings if first < t < last}
     ordered = sorted(cuts)
     return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
 
