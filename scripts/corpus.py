@@ -85,6 +85,10 @@ VOLUME_TOLERANCE = 1e-6
 #: with VOLUME_TOLERANCE: its plain volume (no Eps) is off by up to ~1e-4 on B-spline faces (kicad/c_elec_10x7.7.step
 #: as exact degree-3 NURBS: 8e-5 plain, 5e-10 adaptive), which would flag exact conversions.
 ADAPTIVE_EPS = 1e-9
+#: ``Eps`` of OpenCascade's Gauss–Kronrod volume (``BRepGProp.VolumePropertiesGK_s``): the third opinion on an output
+#: whose adaptive volume alone moved (trj6_k1-pe-203.stp: the input's adaptive volume 9082.77 at Eps 1e-9, 9008.56 at
+#: 1e-12, its Gauss–Kronrod one 8956.6995481, the converted file's 8956.6995481 to 5e-13; seconds to minutes a file).
+GK_EPS = 1e-10
 #: The prefix of the measurement's line on stdout (OpenCascade's reader prints there too).
 MEASURE_TAG = "RBCAD-CORPUS-MEASURE "
 TRACEBACK = "Traceback (most recent call last)"
@@ -177,7 +181,7 @@ def baseline(source: str, target: str) -> int:
     return 0
 
 
-def measure(source: str, copy: bool = False, xcaf: bool = False) -> int:
+def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = False) -> int:
     """Print one tagged JSON line: ``source`` read by plain OpenCascade, its validity, volume, faces and solids.
 
     Parameters
@@ -192,6 +196,9 @@ def measure(source: str, copy: bool = False, xcaf: bool = False) -> int:
         Read by ``STEPCAFControl_Reader`` (its free shapes) instead of ``STEPControl_Reader.OneShape()``: the second
         opinion on an output the first reading calls changed (the two read some files differently: every solid twice
         from 4 roots, or no face at all).
+    gk : bool
+        Also OpenCascade's Gauss–Kronrod volume (``volume_gk``, ``VolumePropertiesGK_s`` with Eps :data:`GK_EPS`):
+        the third opinion on an output whose adaptive volume alone moved.
 
     Returns
     -------
@@ -239,6 +246,11 @@ def measure(source: str, copy: bool = False, xcaf: bool = False) -> int:
         converted, other = BRepBuilderAPI_NurbsConvert(shape, True).Shape(), GProp_GProps()
         BRepGProp.VolumeProperties_s(converted, other, ADAPTIVE_EPS)
         result.update(volume_adaptive_nurbs=float(other.Mass()), seconds=round(time.perf_counter() - start, 3))
+        print(MEASURE_TAG + json.dumps(result), flush=True)
+    if gk:
+        kronrod = GProp_GProps()
+        BRepGProp.VolumePropertiesGK_s(shape, kronrod, GK_EPS)
+        result.update(volume_gk=float(kronrod.Mass()), seconds=round(time.perf_counter() - start, 3))
         print(MEASURE_TAG + json.dumps(result), flush=True)
     return 0
 
@@ -541,6 +553,7 @@ class Corpus:
     scratch: Path
     inputs: dict[str, dict[str, Any]] = field(default_factory=dict)
     inputs_xcaf: dict[str, dict[str, Any]] = field(default_factory=dict)
+    inputs_gk: dict[str, dict[str, Any]] = field(default_factory=dict)
     _input_locks: dict[str, threading.Lock] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _write_lock: threading.Lock = field(default_factory=threading.Lock)
@@ -564,9 +577,9 @@ class Corpus:
                 out.write(line)
                 out.flush()
 
-    def measure(self, path: Path, cwd: Path, copy: bool = False, xcaf: bool = False) -> dict[str, Any]:
+    def measure(self, path: Path, cwd: Path, copy: bool = False, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
         """:func:`measure` of ``path`` in a fresh process under the limits, or ``{"error": one line}``."""
-        options = [*(["--nurbs-copy"] if copy else []), *(["--xcaf"] if xcaf else [])]
+        options = [*(["--nurbs-copy"] if copy else []), *(["--xcaf"] if xcaf else []), *(["--gk"] if gk else [])]
         run = self.runner.run(self.helper("--measure", str(path), *options), cwd)
         status, failure = run.outcome()
         lines = [line[len(MEASURE_TAG) :] for line in run.stdout.splitlines() if line.startswith(MEASURE_TAG)]
@@ -577,18 +590,18 @@ class Corpus:
             result["adaptive_failure"] = failure or run.last_line
         return result
 
-    def input_of(self, name: str, xcaf: bool = False) -> dict[str, Any]:
-        """The input's measurement (``xcaf``: by the XCAF reader), made once per file by whichever job first needs it,
-        and recorded (commands ``input`` and ``input-xcaf``)."""
-        command = "input-xcaf" if xcaf else "input"
+    def input_of(self, name: str, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
+        """The input's measurement (``xcaf``: by the XCAF reader; ``gk``: with the Gauss–Kronrod volume), made once per
+        file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf`` and ``input-gk``)."""
+        command = "input-xcaf" if xcaf else ("input-gk" if gk else "input")
         with self._lock:
             lock = self._input_locks.setdefault(f"{command}:{name}", threading.Lock())
         with lock:
-            known = self.inputs_xcaf if xcaf else self.inputs
+            known = self.inputs_xcaf if xcaf else (self.inputs_gk if gk else self.inputs)
             if name not in known:
                 work = Path(tempfile.mkdtemp(dir=self.scratch))
                 try:
-                    found = self.measure(self.root / name, work, copy=not xcaf, xcaf=xcaf)
+                    found = self.measure(self.root / name, work, copy=not (xcaf or gk), xcaf=xcaf, gk=gk)
                 finally:
                     shutil.rmtree(work, ignore_errors=True)
                 self.write({"file": name, "command": command, "commit": self.commit, "measure": found})
@@ -599,6 +612,14 @@ class Corpus:
         """The output and its input both read by the XCAF reader and judged again: (the output's measure, reasons)."""
         found = self.measure(output, cwd, xcaf=True)
         return found, judge(self.input_of(name, xcaf=True), found)[1]
+
+    def third_opinion(self, name: str, output: Path, cwd: Path) -> float | None:
+        """The relative change of OpenCascade's Gauss–Kronrod volume from the input to the output (both read plainly),
+        for an output whose adaptive volume alone moved; None when either could not be measured."""
+        found, source = self.measure(output, cwd, gk=True), self.input_of(name, gk=True)
+        if "volume_gk" not in found or "volume_gk" not in source:
+            return None
+        return relative_change(source["volume_gk"], found["volume_gk"])
 
     def job(self, name: str, command: str) -> dict[str, Any]:
         """Run one command on one file, verify its output, record it; the record.
@@ -698,6 +719,10 @@ class Corpus:
                     record["verify_xcaf"], second = self.second_opinion(name, output, work)
                     if not second:
                         record["plain_reader_only"], reasons = reasons, []
+                if reasons and all(why.startswith("volume changed by") for why in reasons) and record.get("volume_measure") == "adaptive":
+                    record["volume_change_gk"] = gk_change = self.third_opinion(name, output, work)
+                    if gk_change is not None and gk_change <= VOLUME_TOLERANCE:
+                        record["adaptive_volume_only"], reasons = reasons, []
                 if "stages" in record:
                     claimed = [
                         f"{s['stage']} (stage {i}): {why}" for i, s in enumerate(record["stages"], 1) for why in own_claims(s["report"])
@@ -824,9 +849,9 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
     out.append("")
     out.append(
         "| command | files run | ok (exit 0) | refused (exit 2) | failed | of which traceback / timeout / signal "
-        "| **invalid reported as success** | unverified | plain reader only | median \\|ΔV\\| | max \\|ΔV\\| | max \\|ΔV\\| plain |"
+        "| **invalid reported as success** | unverified | plain reader only | adaptive volume only | median \\|ΔV\\| | max \\|ΔV\\| | max \\|ΔV\\| plain |"
     )
-    out.append("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|")
+    out.append("|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     details: list[str] = []
     timing = [
         "| command | median s/file | p90 s/file | median s/MB | p90 s/MB | baseline median s/file (same files) | ratio of medians |",
@@ -845,6 +870,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         invalid = [r for r in ok if r.get("invalid")]
         unverified = [r for r in ok if r.get("unverified")]
         plain_only = [r for r in ok if r.get("plain_reader_only")]
+        adaptive_only = [r for r in ok if r.get("adaptive_volume_only")]
         changes = [abs(r["volume_change"]) for r in ok if r.get("volume_change") is not None]
         plain = [abs(r["volume_change_plain"]) for r in ok if r.get("volume_change_plain") is not None]
         label = command if command != "baseline" else "baseline (OpenCascade NurbsConvert, not rbcad)"
@@ -852,7 +878,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         out.append(
             f"| {label} | {len(rows)} | {len(ok)} | {len(refused)} | {len(failed)} | {tracebacks} / {timeouts} / {signals} "
             f"| {_invalid_cell(invalid) if verified else 'n/a'} | {len(unverified) if verified else 'n/a'} "
-            f"| {len(plain_only) if verified else 'n/a'} "
+            f"| {len(plain_only) if verified else 'n/a'} | {len(adaptive_only) if verified else 'n/a'} "
             f"| {_g(_quantile(changes, 0.5), '.1e')} | {_g(max(changes) if changes else None, '.1e')} "
             f"| {_g(max(plain) if plain else None, '.1e')} |"
         )
@@ -885,6 +911,14 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
                 f"- **{command}** read otherwise by STEPControl_Reader only, the XCAF reader agreeing with the input ({len(plain_only)}):"
             )
             details += [f"  - `{r['file']}`: {'; '.join(r['plain_reader_only'])}" for r in plain_only]
+        if adaptive_only:
+            details.append(
+                f"- **{command}** moved by OpenCascade's adaptive volume only, its Gauss–Kronrod volume agreeing with the input's ({len(adaptive_only)}):"
+            )
+            details += [
+                f"  - `{r['file']}`: {'; '.join(r['adaptive_volume_only'])}; Gauss–Kronrod {r['volume_change_gk']:.1e}"
+                for r in adaptive_only
+            ]
     out += ["", *timing, ""]
     out.append(
         "Outcomes: ok = exit 0 without a traceback; refused = exit 2 with a one-line reason; failed = any other exit, a signal, "
@@ -897,7 +931,11 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read; *plain reader only*: what the "
         "plain reading called changed, while the output and the input both read by OpenCascade's XCAF reader "
         "(STEPCAFControl_Reader, its free shapes: what rbcad and build123d read) agree (the two readers read some inputs "
-        "otherwise: every solid twice from 4 roots, no face at all), listed, not counted as invalid. ΔV: relative change of OpenCascade's adaptive volume "
+        "otherwise: every solid twice from 4 roots, no face at all), listed, not counted as invalid; *adaptive volume only*: "
+        "the only reason was the adaptive volume's change, while OpenCascade's Gauss–Kronrod volume (VolumePropertiesGK_s, "
+        f"Eps {GK_EPS:g}) of the output is the input's within {VOLUME_TOLERANCE:g} (the adaptive integrator stops short on some "
+        "inputs: trj6_k1-pe-203.stp 1.4e-2 off at Eps 1e-9, 5.7e-3 at 1e-12), listed, not counted as invalid. "
+        "ΔV: relative change of OpenCascade's adaptive volume "
         f"(BRepGProp.VolumeProperties_s with Eps {ADAPTIVE_EPS:g}) over the successes, the one compared with {VOLUME_TOLERANCE:g}; "
         "*plain*: that of its volume without Eps (build123d's .volume), off by up to ~1e-4 on B-spline faces, shown, not judged. Times: whole processes (interpreter start and imports included) "
         "over the successes; MB = 10^6 bytes of input; roundtrip = its three processes. The baseline is a fresh interpreter doing "
@@ -1021,6 +1059,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--measure", metavar="FILE", help=argparse.SUPPRESS)
     parser.add_argument("--nurbs-copy", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--xcaf", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--gk", action="store_true", help=argparse.SUPPRESS)
     return parser
 
 
@@ -1041,7 +1080,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.baseline:
         return baseline(*args.baseline)
     if args.measure:
-        return measure(args.measure, args.nurbs_copy, args.xcaf)
+        return measure(args.measure, args.nurbs_copy, args.xcaf, args.gk)
     if args.jobs < 1 or args.timeout <= 0 or args.memory < 1024:
         print("scripts/corpus: error: --jobs >= 1, --timeout > 0 and --memory >= 1024 MiB", file=sys.stderr)
         return 2
@@ -1072,6 +1111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         corpus = Corpus(root, Runner(args.timeout, args.memory), results, commit, scratch)
         corpus.inputs.update({r["file"]: r["measure"] for r in records if r["command"] == "input"})
         corpus.inputs_xcaf.update({r["file"]: r["measure"] for r in records if r["command"] == "input-xcaf"})
+        corpus.inputs_gk.update({r["file"]: r["measure"] for r in records if r["command"] == "input-gk"})
         try:
             complete = run(corpus, todo, args.jobs, _progress)
         finally:

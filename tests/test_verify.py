@@ -766,3 +766,64 @@ def test_eccentric_ellipses_converted_to_nurbs_are_integrated_to_the_closed_form
     assert result.report.valid_after
     got_area, got_volume = integrals(result.shape)
     assert got_area == pytest.approx(area, rel=1e-14) and got_volume == pytest.approx(volume, rel=1e-14)
+
+
+def test_a_slack_per_face_admits_that_face_only() -> None:
+    """verify's slacks, one per face: a face's change within its own slack passes, the same change on a face without
+    slack is named; the total is allowed the sum; a slack array of the wrong length is a one-line error."""
+    from rbcad.errors import ParameterRangeError
+    from rbcad.occ.verify import Measures
+
+    part = _box_with_hole()
+    before = measures(part)
+    faces = len(before.areas)
+    moved = before.areas.copy()
+    moved[2] += 1e-6 * before.area
+    after = Measures(moved, before.volumes, before.valid)
+    slack = np.zeros(faces)
+    slack[2] = 2e-6 * before.area
+    assert verify(before, part, area_slack=slack, got=after) is after
+    slack[2], slack[3] = 0.0, 2e-6 * before.area
+    with pytest.raises(ConversionError, match="face 2: its area") as raised:
+        verify(before, part, area_slack=slack, got=after)
+    assert raised.value.face == 2
+    with pytest.raises(ParameterRangeError, match=f"area_slack must be a finite number >= 0 or {faces} of them"):
+        verify(before, part, area_slack=np.zeros(faces + 1), got=after)
+
+
+def test_a_quarter_disc_whose_pcurve_lies_off_its_circle_converts_within_its_own_gap() -> None:
+    """bm2_pe_t4-B.stp (tests/data/README.md): face #68, a quarter disc of r = 500 mm bounded by a cubic pcurve off its
+    circle, measures 3.1e-8 above pi r^2 / 4 from that pcurve; converted, its pcurve rebuilt on the circle, it is
+    pi r^2 / 4 to 1e-14.  The file was refused for that change (2.4e-9 of the shape's area); each face is now allowed
+    the gap of its own pcurves times their length, before and after, and nothing else: checked against the input
+    without that slack, the same result is refused naming the face."""
+    from rbcad.occ.verify import measures as measured
+
+    shape = compound([s.shape for s in read_step(DATA / "bm2_pe_t4-B.stp").shapes])
+    before = measured(shape)
+    result = nurbs.to_nurbs(shape, degree=5)
+    assert result.report.valid_after
+    quarter = math.pi * 500.0**2 / 4
+    k = int(np.argmax(np.abs(result.measures.areas - before.areas)))  # the face that moved most
+    assert before.areas[k] == pytest.approx(quarter * (1 + 3.1e-8), rel=1e-9)
+    assert result.measures.areas[k] == pytest.approx(quarter, rel=1e-14)
+    with pytest.raises(ConversionError, match=f"face {k}: its area"):
+        verify(before, result.shape)
+
+
+@pytest.mark.parametrize("target", [["--to", "nurbs", "--degree", "5"], ["--to", "native"]])
+def test_the_quarter_disc_file_converts_as_typed(tmp_path: Path, target: list[str]) -> None:
+    """bm2_pe_t4-B.stp as a user types the command (a fresh process, default options), both ways: exit 0 (both were
+    refused, the disc's area 2.4e-9 of the shape's off its pcurve's, in memory for nurbs and in the file read back for
+    native, where OpenCascade's reader rebuilds that pcurve); the file read back valid, its volume the input's to 1e-12
+    and its area within the pcurve's own 6.1e-3 mm² (2.4e-9 of the total)."""
+    out = tmp_path / "out.step"
+    command = [sys.executable, "-m", "rbcad.cli", "convert", str(DATA / "bm2_pe_t4-B.stp"), str(out), *target, "--json"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["file"]["valid"] and report["file"]["faces"] == 9
+    assert report["file"]["volume"] == pytest.approx(report["volume_before"], rel=1e-12)
+    assert report["file"]["area"] == pytest.approx(report["area_before"], rel=3e-9)
+    back = compound([s.shape for s in read_step(out).shapes])
+    assert is_valid(back) and integrals(back)[1] == pytest.approx(report["volume_before"], rel=1e-12)

@@ -79,6 +79,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Collection
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
 
@@ -102,6 +103,8 @@ from rbcad.occ.verify import VERIFY_TOLERANCE, Measures, measures, verify
 __all__ = [
     "to_native",
     "displacement_slack",
+    "gap_slacks",
+    "pcurve_gap_lengths",
     "NativeResult",
     "NativeReport",
     "kind_counts",
@@ -791,6 +794,56 @@ def _pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
     return worst
 
 
+def pcurve_gap_lengths(shape: Any, only: Collection[int] | None = None) -> np.ndarray:
+    r""":math:`\sum_e g_e L_e` for every placed face of ``shape`` (``face_list`` order): each edge's pcurve distance
+    from its 3-D curve (both of a seam) times its length (each distinct face measured once; with ``only``, those
+    faces' indices, the others 0)."""
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopLoc import TopLoc_Location
+
+    from rbcad.occ._compat import IndexedMapOfShape, topods_edge
+    from rbcad.occ.integrals import face_list
+    from rbcad.occ.measure import occ_length
+
+    known: dict[int, float] = {}
+    index = IndexedMapOfShape()
+    sums = []
+    for number, face in enumerate(face_list(shape)):
+        if only is not None and number not in only:
+            sums.append(0.0)
+            continue
+        k = index.Add(face.Located(TopLoc_Location()))
+        if k not in known:
+            total = 0.0
+            explorer = TopExp_Explorer(face, TopAbs_EDGE)
+            while explorer.More():
+                edge = topods_edge(explorer.Current())
+                if not BRep_Tool.Degenerated_s(edge):
+                    total += _pcurve_deviation(edge, face) * occ_length(edge)
+                explorer.Next()
+            known[k] = total
+        sums.append(known[k])
+    return np.array(sums)
+
+
+def gap_slacks(gap_lengths: np.ndarray, shape: Any) -> tuple[np.ndarray, np.ndarray]:
+    r"""``verify``'s (area, volume) slacks, one per placed face, for faces whose pcurves lie off their edges by
+    :math:`g_e` (``gap_lengths``: :math:`\sum_e g_e L_e` per face, before and after added).
+
+    A face is integrated over the domain its pcurves bound; a pcurve :math:`g` off its 3-D curve of length :math:`L`
+    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`, so the face's
+    area may move by its :math:`\sum_e g_e L_e` and its contribution :math:`\iint z\,n_z\,dA` by :math:`\max |z|`
+    (over ``shape``) times that."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    height = 0.0 if box.IsVoid() else max(abs(box.CornerMin().Z()), abs(box.CornerMax().Z()))
+    return gap_lengths, gap_lengths * height
+
+
 def _fix_periodic_pcurves(face: Any) -> None:
     """Shift each pcurve of ``face`` by whole periods so that its wires close in the parameter plane, and give each
     seam its two pcurves in the order of the wire (``ShapeFix_Wire.FixShifted`` and ``FixSeam``; both change pcurves
@@ -1081,6 +1134,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     before = kind_counts(original)
     valid_before = is_valid(original)
     measured_before = measures(original)
+    gaps_before = pcurve_gap_lengths(original)  # before ``copy=False`` changes it
     occ_before, gk_before = _occ_volume(original), measured_before.volume
     size = box_size(original)
     excluded: set[int] = set()  # faces whose conversion came out invalid: kept as they are on the next attempt
@@ -1212,12 +1266,13 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             break
         excluded |= bad
     area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
+    gap_area, gap_volume = gap_slacks(gaps_before + pcurve_gap_lengths(work), work)
     measured_after = verify(
         measured_before,
         work,
         tolerance=max(VERIFY_TOLERANCE, tol),
-        area_slack=area_slack,
-        volume_slack=volume_slack,
+        area_slack=area_slack + gap_area,
+        volume_slack=volume_slack + gap_volume,
         name=_face_label(face_list(work)),
     )
     report = NativeReport(

@@ -100,7 +100,7 @@ from rbcad.occ._compat import (
     topods_face,
 )
 from rbcad.occ.integrals import face_list
-from rbcad.occ.native import _distinct, _pcurve_deviation, _surface_kind, kind_counts
+from rbcad.occ.native import _distinct, _pcurve_deviation, _surface_kind, gap_slacks, kind_counts, pcurve_gap_lengths
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
 from rbcad.occ.shapes import stored_pcurves, unwrap
 from rbcad.occ.verify import Measures, measures
@@ -1139,6 +1139,7 @@ class _Use:
     first_pcurve: Any
     second_pcurve: Any
     gap: float = 0.0  # the distance between this pcurve and the 3-D curve before the conversion
+    gap_after: float = 0.0  # and after it
 
 
 def _named(face: int | None, what: str, convert: Callable[..., Any], *arguments: Any) -> Any:
@@ -1148,6 +1149,34 @@ def _named(face: int | None, what: str, convert: Callable[..., Any], *arguments:
     except Exception as exc:
         detail = f"{what} cannot be converted: {type(exc).__name__}: {exc}"
         raise ConversionError(f"face {face}: {detail}" if face is not None else detail, face, detail) from exc
+
+
+def _pcurve_slacks(
+    uses: dict[int, list[_Use]], edges: list[Any], faces: list[Any], gaps_before: np.ndarray | None, work: Any
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""What the faces' measures may move because their pcurves lie off their edges: (area, volume) slacks, one per
+    placed face (``face_list`` order), for :func:`rbcad.occ.verify.verify`.
+
+    A face is integrated over the domain its pcurves bound; a pcurve :math:`g` off its 3-D curve of length :math:`L`
+    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`.  Before
+    (``gaps_before``: :func:`rbcad.occ.native.pcurve_gap_lengths` of the input) and after the conversion (on ``work``): :math:`\delta A_F \le \sum_{e \in F}
+    (g_e + g'_e) L_e` (:func:`rbcad.occ.native.gap_slacks`).  An exact conversion of a consistent face has gaps of ~1e-14 mm (no slack); a file whose pcurves are
+    approximations within its tolerance gets its own uncertainty (bm2_pe_t4-B.stp: a quarter disc, r = 500 mm,
+    bounded by a cubic pcurve of 18 spans 8.2e-4 mm off its circle; its area from that pcurve 6.1e-3 mm² (3.1e-8)
+    above :math:`\pi r^2 / 4`, which the converted face, its pcurve rebuilt on the circle, has to 1e-15)."""
+    from rbcad.occ.measure import occ_length
+
+    after = np.zeros(len(faces))
+    for i, face_uses in uses.items():
+        if not BRep_Tool.Degenerated_s(edges[i]):
+            length = occ_length(edges[i])
+            for use in face_uses:
+                after[use.face] += (2 if use.seam else 1) * use.gap_after * length
+    index = IndexedMapOfShape()
+    for face in faces:
+        index.Add(face)
+    placed = [index.FindIndex(face.Located(TopLoc_Location())) - 1 for face in face_list(work)]
+    return gap_slacks((0.0 if gaps_before is None else gaps_before) + after[placed], work)
 
 
 def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
@@ -1209,6 +1238,7 @@ def to_nurbs(
     original = unwrap(shape)
     before = kind_counts(original)
     measured_before = measures(original)
+    gaps_before = pcurve_gap_lengths(original) if verify else None  # before ``copy=False`` changes it
     occ_before = occ_volume(original)
     size = box_size(original)
     started = time.perf_counter()
@@ -1390,6 +1420,7 @@ def to_nurbs(
             for use in face_uses:
                 face = faces[use.face]
                 deviation = _pcurve_deviation(use.edge, face)
+                use.gap_after = deviation
                 count = 2 if use.seam else 1
                 pcurves += count
                 if deviation <= max(EXACT_TOLERANCE * size, use.gap * (1 + 1e-6) + 1e-300):
@@ -1413,7 +1444,12 @@ def to_nurbs(
                 distance = max(distance, _curve_distance(curve, new, first, last, new_curves[i].status == "approximated"))
     statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
-    measured_after = verify_result(measured_before, work, name=_face_label(original, work)) if verify else measures(work)
+    if verify:
+        area_slack, volume_slack = _pcurve_slacks(uses, edges, faces, gaps_before, work)
+        label = _face_label(original, work)
+        measured_after = verify_result(measured_before, work, name=label, area_slack=area_slack, volume_slack=volume_slack)
+    else:
+        measured_after = measures(work)
     report = NurbsReport(
         degree=p,
         before=before,

@@ -8,7 +8,8 @@ and its contribution :math:`\iint_F z\,n_z\,dA` to the volume, integrated span b
 
 * the input was valid and the result is not (the first face ``BRepCheck_Analyzer`` rejects is named);
 * the result has another number of faces;
-* a face's area, or the total, moved by more than ``tolerance`` of the total area (plus ``area_slack``);
+* a face's area, or the total, moved by more than ``tolerance`` of the total area (plus ``area_slack``: the face's,
+  or the sum for the total);
 * a face's volume contribution, or the total, moved by more than ``tolerance`` of the volume scale (plus
   ``volume_slack``).  The scale is :math:`\max(|V|, 10^{-6} \sum_F |V_F|, 10^{-6} A^{3/2})`: an open shell has no
   volume of its own, the faces' contributions of a part far from :math:`z = 0` cancel to ~1e-16 of their sum, and
@@ -20,7 +21,6 @@ swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -142,27 +142,38 @@ def _relative(before: float, after: float, scale: float) -> str:
 
 
 def _problem(
-    before: Measures, after: Measures, shape: Any, tolerance: float, area_slack: float, volume_slack: float, by_face: bool
+    before: Measures, after: Measures, shape: Any, tolerance: float, area_slack: np.ndarray, volume_slack: np.ndarray, by_face: bool
 ) -> tuple[int | None, str] | None:
-    """``(face index or None, what is wrong)``, or None when ``after`` passes."""
+    """``(face index or None, what is wrong)``, or None when ``after`` passes (slacks: one per face, or one for all)."""
     if before.valid and not after.valid:
         return first_invalid_face(shape), "not valid (BRepCheck_Analyzer), the input was"
     if len(after.areas) != len(before.areas):
         return None, f"{len(after.areas)} faces, the input {len(before.areas)}"
     checks = (
-        ("area", before.areas, after.areas, tolerance * max(before.area, 1e-300) + area_slack),
-        ("volume", before.volumes, after.volumes, tolerance * before.volume_scale + volume_slack),
+        ("area", before.areas, after.areas, tolerance * max(before.area, 1e-300), area_slack),
+        ("volume", before.volumes, after.volumes, tolerance * before.volume_scale, volume_slack),
     )
-    for what, old, new, allowed in checks:
+    for what, old, new, allowed, slack in checks:
         change = np.abs(new - old)
-        worst = int(np.argmax(change)) if len(change) else 0
+        excess = change - (allowed + slack)
+        worst = int(np.argmax(excess)) if len(change) else 0
         total_old, total_new = float(np.sum(old)), float(np.sum(new))
         scale = max(abs(total_old), 1e-300) if what == "area" else before.volume_scale
-        if by_face and len(change) and change[worst] > allowed:
+        if by_face and len(change) and excess[worst] > 0:
             return worst, f"its {what} {_relative(float(old[worst]), float(new[worst]), scale)} of the shape's {what}"
-        if abs(total_new - total_old) > allowed:
+        total_slack = float(np.sum(slack)) if slack.ndim else float(slack)
+        if abs(total_new - total_old) > allowed + total_slack:
             return None, f"the {what} {_relative(total_old, total_new, scale)}"
     return None
+
+
+def _slack(label: str, slack: float | np.ndarray, faces: int) -> np.ndarray:
+    """``slack`` as an array: one number for every face, or one per face; finite and >= 0."""
+    value = np.asarray(slack, dtype=float) if isinstance(slack, int | float | np.ndarray) else None
+    if value is None or value.shape not in ((), (faces,)) or not bool(np.all(np.isfinite(value) & (value >= 0))):
+        shown = slack if isinstance(slack, int | float) else f"an array of shape {np.shape(slack)}"
+        raise ParameterRangeError(f"{label} must be a finite number >= 0 or {faces} of them (one per face), got {shown!r}")
+    return value
 
 
 def verify(
@@ -170,8 +181,8 @@ def verify(
     shape: Any,
     *,
     tolerance: float = VERIFY_TOLERANCE,
-    area_slack: float = 0.0,
-    volume_slack: float = 0.0,
+    area_slack: float | np.ndarray = 0.0,
+    volume_slack: float | np.ndarray = 0.0,
     name: Callable[[int | None], str] | None = None,
     by_face: bool = True,
     got: Measures | None = None,
@@ -186,8 +197,10 @@ def verify(
         The result, with the input's faces in the same order.
     tolerance : float
         Relative change allowed (default :data:`VERIFY_TOLERANCE`).
-    area_slack, volume_slack : float
-        Absolute changes allowed on top (a conversion within a tolerance: its largest displacement times the area).
+    area_slack, volume_slack : float or ndarray
+        Absolute changes allowed on top, for every face or one per face (a conversion within a tolerance: its largest
+        displacement times the area; a face whose pcurves lay off their edges: that gap times the edges' length);
+        the totals are allowed the sum of the faces'.
     name : callable, optional
         ``name(face index or None)`` -> how the message names it (default ``"face 12"`` / ``"the shape"``).
     by_face : bool
@@ -204,11 +217,10 @@ def verify(
         ``tolerance`` is not in (0, 1e-3), or a slack is negative or not finite.
     """
     tolerance = relative_tolerance("tolerance", tolerance, 1e-3)
-    for label, slack in (("area_slack", area_slack), ("volume_slack", volume_slack)):
-        if not (isinstance(slack, int | float) and math.isfinite(slack) and slack >= 0):
-            raise ParameterRangeError(f"{label} must be a finite number >= 0, got {slack!r}")
+    faces = len(before.areas)
+    slacks = _slack("area_slack", area_slack, faces), _slack("volume_slack", volume_slack, faces)
     after = measures(shape) if got is None else got
-    problem = _problem(before, after, shape, tolerance, area_slack, volume_slack, by_face)
+    problem = _problem(before, after, shape, tolerance, *slacks, by_face)
     if problem is not None:
         face, reason = problem
         label = name(face) if name is not None else ("the shape" if face is None else f"face {face}")
@@ -241,7 +253,8 @@ class FileCheck:
     face where the reader gives the faces back in their order; only the faces whose boundary changed are integrated
     again (:func:`measures_like`).  OpenCascade's reader rebuilds a pcurve that lies off its 3-D curve (a file's
     edges up to their tolerance off their faces: the screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that
-    moves a face by more than 1e-9 of the shape's area or volume the file is refused, naming the face and its edges'
+    moves a face by more than 1e-9 of the shape's area or volume, and by more than its pcurves' gaps allow
+    (:func:`rbcad.occ.native.gap_slacks`, written and read), the file is refused, naming the face and its edges'
     tolerance.  After the call, ``file`` holds what the file holds (valid, faces, rebuilt, area, volume) and
     ``seconds`` the time it took.
     """
@@ -260,7 +273,7 @@ class FileCheck:
     def __call__(self, path: Any, report: Any) -> None:
         import time
 
-        from rbcad.occ.native import displacement_slack
+        from rbcad.occ.native import displacement_slack, gap_slacks, pcurve_gap_lengths
         from rbcad.occ.shapes import compound
         from rbcad.occ.step import read_step
 
@@ -275,6 +288,10 @@ class FileCheck:
         )
         tolerance = max(VERIFY_TOLERANCE, getattr(report, "tolerance", 0.0))
         area_slack, volume_slack = displacement_slack(getattr(report, "max_displacement", 0.0), back, report.area_before)
+        if in_order and got.changed:  # a pcurve the reader rebuilt moves its face by at most the gaps (gap_slacks)
+            changed = set(got.changed)
+            gap_area, gap_volume = gap_slacks(pcurve_gap_lengths(self._shape, changed) + pcurve_gap_lengths(back, changed), back)
+            area_slack, volume_slack = area_slack + gap_area, volume_slack + gap_volume
         try:
             verify(converted, back, tolerance=tolerance, area_slack=area_slack, volume_slack=volume_slack, by_face=in_order, got=got)
         except ConversionError as exc:
