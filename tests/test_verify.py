@@ -827,3 +827,22 @@ def test_the_quarter_disc_file_converts_as_typed(tmp_path: Path, target: list[st
     assert report["file"]["area"] == pytest.approx(report["area_before"], rel=3e-9)
     back = compound([s.shape for s in read_step(out).shapes])
     assert is_valid(back) and integrals(back)[1] == pytest.approx(report["volume_before"], rel=1e-12)
+
+
+def test_pcurve_gaps_excuse_at_most_a_millionth_of_the_shape_per_face() -> None:
+    """gap_slacks: a face's slack is its pcurves' gaps times their lengths (its volume's that times max |z|), but never
+    above GAP_SLACK_LIMIT of the input's area and volume scale (a file whose edges lie 3.7 mm off its faces,
+    bm2_ec_exhaust-A.stp, would otherwise pass a volume 3.4e-3 off)."""
+    from rbcad.occ.native import gap_slacks, pcurve_gap_lengths
+    from rbcad.occ.verify import GAP_SLACK_LIMIT
+
+    part = _box_with_hole()
+    before = measures(part)
+    gaps = pcurve_gap_lengths(part)
+    assert gaps.shape == before.areas.shape and float(np.max(gaps)) < 1e-9 * before.area  # a consistent solid: ~0
+    huge = np.full(len(gaps), before.area)
+    area, volume = gap_slacks(huge, part, before)
+    assert np.all(area == GAP_SLACK_LIMIT * before.area) and np.all(volume == GAP_SLACK_LIMIT * before.volume_scale)
+    small = np.linspace(0.0, 1e-9, len(gaps)) * before.area
+    area, volume = gap_slacks(small, part, before)
+    assert np.array_equal(area, small) and np.all(volume >= 0)

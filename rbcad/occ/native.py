@@ -98,7 +98,7 @@ from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.integrals import face_list
 from rbcad.occ.shapes import is_valid, stored_pcurves, unwrap
-from rbcad.occ.verify import VERIFY_TOLERANCE, Measures, measures, verify
+from rbcad.occ.verify import GAP_SLACK_LIMIT, VERIFY_TOLERANCE, Measures, measures, verify
 
 __all__ = [
     "to_native",
@@ -820,28 +820,49 @@ def pcurve_gap_lengths(shape: Any, only: Collection[int] | None = None) -> np.nd
             while explorer.More():
                 edge = topods_edge(explorer.Current())
                 if not BRep_Tool.Degenerated_s(edge):
-                    total += _pcurve_deviation(edge, face) * occ_length(edge)
+                    total += _pcurve_deviation(edge, face, _gap_samples(edge, face)) * occ_length(edge)
                 explorer.Next()
             known[k] = total
         sums.append(known[k])
     return np.array(sums)
 
 
-def gap_slacks(gap_lengths: np.ndarray, shape: Any) -> tuple[np.ndarray, np.ndarray]:
-    r"""``verify``'s (area, volume) slacks, one per placed face, for faces whose pcurves lie off their edges by
-    :math:`g_e` (``gap_lengths``: :math:`\sum_e g_e L_e` per face, before and after added).
+def _gap_samples(edge: Any, face: Any) -> int:
+    """How many points measure an input's pcurve gap: 8 a knot span of its 3-D curve and of its pcurve, at least 23
+    (BRepCheck's count), at most 4097.  A pcurve that interpolates its circle at evenly spaced parameters meets it at
+    BRepCheck's 23 points (trj3_s1-md-214.stp: 2.2e-13 mm there, 3.2e-3 mm between them)."""
+    spans = 0
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+    for geom in (curve, pcurve):
+        while hasattr(geom, "BasisCurve"):  # trimmed, offset
+            geom = geom.BasisCurve()
+        if hasattr(geom, "NbKnots"):
+            spans += geom.NbKnots() - 1
+    return int(min(max(23, 8 * spans), 4097))
+
+
+def gap_slacks(gap_lengths: np.ndarray, shape: Any, before: Measures) -> tuple[np.ndarray, np.ndarray]:
+    r"""``verify``'s (area, volume) slacks, one per placed face of ``shape``, for an input whose pcurves lie off its
+    edges by :math:`g_e` (``gap_lengths``: :func:`pcurve_gap_lengths` of the input, :math:`\sum_e g_e L_e` per face).
 
     A face is integrated over the domain its pcurves bound; a pcurve :math:`g` off its 3-D curve of length :math:`L`
-    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`, so the face's
-    area may move by its :math:`\sum_e g_e L_e` and its contribution :math:`\iint z\,n_z\,dA` by :math:`\max |z|`
-    (over ``shape``) times that."""
+    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`: the input's
+    measures are known only to that.  A conversion that rebuilds such a pcurve on its 3-D curve (or a reader that
+    does: docs/opencascade.md §35) may move the face's area by its :math:`\sum_e g_e L_e` and its contribution
+    :math:`\iint z\,n_z\,dA` by :math:`\max |z|` (over ``shape``) times that.  The conversion's own error (a
+    pcurve it fits) is not allowed for: that is held to the tolerance.  Nor is a file's sloppiness beyond
+    :data:`~rbcad.occ.verify.GAP_SLACK_LIMIT`: no face is allowed more than that share of ``before``'s (the input's
+    :class:`~rbcad.occ.verify.Measures`) area and volume scale (bm2_ec_exhaust-A.stp, its edges up to 3.7 mm off its
+    faces, would otherwise pass a volume 3.4e-3 off)."""
     from OCP.Bnd import Bnd_Box
     from OCP.BRepBndLib import BRepBndLib
 
     box = Bnd_Box()
     BRepBndLib.Add_s(shape, box)
     height = 0.0 if box.IsVoid() else max(abs(box.CornerMin().Z()), abs(box.CornerMax().Z()))
-    return gap_lengths, gap_lengths * height
+    area, volume = gap_lengths, gap_lengths * height
+    return np.minimum(area, GAP_SLACK_LIMIT * before.area), np.minimum(volume, GAP_SLACK_LIMIT * before.volume_scale)
 
 
 def _fix_periodic_pcurves(face: Any) -> None:
@@ -1266,7 +1287,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             break
         excluded |= bad
     area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
-    gap_area, gap_volume = gap_slacks(gaps_before + pcurve_gap_lengths(work), work)
+    gap_area, gap_volume = gap_slacks(gaps_before, work, measured_before)
     measured_after = verify(
         measured_before,
         work,

@@ -890,31 +890,49 @@ def _fitted_pcurve(
         ]
         pieces = smooth_pieces(old_uv_at, first, last, u_lines, v_lines)
         inner += [t for a, b in pieces for t in (a, b)] + knot_params
-    breaks = clean_breaks(first, last, inner)
     analysis = ShapeAnalysis_Surface(old_surface)
     singular = max(BRep_Tool.Tolerance_s(use.edge), 1e-9)
     periods = (old_surface.UPeriod() if old_surface.IsUPeriodic() else 0.0, old_surface.VPeriod() if old_surface.IsVPeriodic() else 0.0)
 
+    def projected(s_all: np.ndarray) -> np.ndarray:
+        """The old surface's parameters of the new 3-D curve at ``s_all`` (increasing, from ``first``): each point
+        projected from the previous one (``NextValueOfUV``), so that no seam is jumped."""
+        old_uv = np.empty((len(s_all), 2))
+        previous = use.first_pcurve.Value(float(first))
+        for k, t in enumerate(s_all):
+            point = curve.Value(float(t))
+            placed = point.Transformed(move) if move is not None else point
+            found = analysis.NextValueOfUV(previous, placed, 1e-15, -1.0)
+            u, v = found.X(), found.Y()
+            if analysis.IsDegenerated(placed, singular):  # a pole or an apex: the boundary's is the previous value
+                u, v = _off_the_pole(old_surface, u, v, previous)
+            if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
+                u += round((previous.X() - u) / periods[0]) * periods[0]
+            if periods[1]:
+                v += round((previous.Y() - v) / periods[1]) * periods[1]
+            previous = gp_Pnt2d(u, v)
+            old_uv[k] = u, v
+        return old_uv
+
+    if old_parameter is None and (len(u_lines) or len(v_lines)):
+        # where the projected boundary crosses a joint of the face's angle arcs, the inverse map has a kink: a break
+        # (a circle on a sphere's face, trj3_s1-md-214.stp: fitted 7.8e-6 mm off without them, within 1e-9 with them)
+        steps = np.linspace(first, last, 17)
+
+        def projected_at(t: np.ndarray) -> np.ndarray:
+            merged = np.concatenate([steps, np.atleast_1d(np.asarray(t, dtype=float))])
+            order = np.argsort(merged, kind="stable")
+            old_uv = np.empty((len(merged), 2))
+            old_uv[order] = projected(merged[order])
+            return old_uv[len(steps) :]
+
+        inner += [t for a, b in smooth_pieces(projected_at, first, last, u_lines, v_lines) for t in (a, b)]
+    breaks = clean_breaks(first, last, inner)
+
     def target(s_all: np.ndarray) -> np.ndarray:
         """The mapped old boundary at ``s_all`` (increasing, from ``first``), in the new surface's parameters."""
-        if old_parameter is not None:  # the old pcurve is the face's boundary, whatever the file's 3-D curve's gap
-            old_uv = old_pcurve(old_parameter(s_all))
-        else:
-            old_uv = np.empty((len(s_all), 2))
-            previous = use.first_pcurve.Value(float(first))
-            for k, t in enumerate(s_all):
-                point = curve.Value(float(t))
-                placed = point.Transformed(move) if move is not None else point
-                found = analysis.NextValueOfUV(previous, placed, 1e-15, -1.0)
-                u, v = found.X(), found.Y()
-                if analysis.IsDegenerated(placed, singular):  # a pole or an apex: the boundary's is the previous value
-                    u, v = _off_the_pole(old_surface, u, v, previous)
-                if periods[0]:  # the nearest copy to the previous point: a point on the seam has two
-                    u += round((previous.X() - u) / periods[0]) * periods[0]
-                if periods[1]:
-                    v += round((previous.Y() - v) / periods[1]) * periods[1]
-                previous = gp_Pnt2d(u, v)
-                old_uv[k] = u, v
+        # the old pcurve is the face's boundary, whatever the file's 3-D curve's gap, where its parameter is known
+        old_uv = old_pcurve(old_parameter(s_all)) if old_parameter is not None else projected(s_all)
         new_uv = old_uv.copy()
         if converted.u_arc is not None:
             new_uv[:, 0] = _arc_parameter(converted.u_arc, old_uv[:, 0])
@@ -1139,7 +1157,6 @@ class _Use:
     first_pcurve: Any
     second_pcurve: Any
     gap: float = 0.0  # the distance between this pcurve and the 3-D curve before the conversion
-    gap_after: float = 0.0  # and after it
 
 
 def _named(face: int | None, what: str, convert: Callable[..., Any], *arguments: Any) -> Any:
@@ -1149,34 +1166,6 @@ def _named(face: int | None, what: str, convert: Callable[..., Any], *arguments:
     except Exception as exc:
         detail = f"{what} cannot be converted: {type(exc).__name__}: {exc}"
         raise ConversionError(f"face {face}: {detail}" if face is not None else detail, face, detail) from exc
-
-
-def _pcurve_slacks(
-    uses: dict[int, list[_Use]], edges: list[Any], faces: list[Any], gaps_before: np.ndarray | None, work: Any
-) -> tuple[np.ndarray, np.ndarray]:
-    r"""What the faces' measures may move because their pcurves lie off their edges: (area, volume) slacks, one per
-    placed face (``face_list`` order), for :func:`rbcad.occ.verify.verify`.
-
-    A face is integrated over the domain its pcurves bound; a pcurve :math:`g` off its 3-D curve of length :math:`L`
-    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`.  Before
-    (``gaps_before``: :func:`rbcad.occ.native.pcurve_gap_lengths` of the input) and after the conversion (on ``work``): :math:`\delta A_F \le \sum_{e \in F}
-    (g_e + g'_e) L_e` (:func:`rbcad.occ.native.gap_slacks`).  An exact conversion of a consistent face has gaps of ~1e-14 mm (no slack); a file whose pcurves are
-    approximations within its tolerance gets its own uncertainty (bm2_pe_t4-B.stp: a quarter disc, r = 500 mm,
-    bounded by a cubic pcurve of 18 spans 8.2e-4 mm off its circle; its area from that pcurve 6.1e-3 mm² (3.1e-8)
-    above :math:`\pi r^2 / 4`, which the converted face, its pcurve rebuilt on the circle, has to 1e-15)."""
-    from rbcad.occ.measure import occ_length
-
-    after = np.zeros(len(faces))
-    for i, face_uses in uses.items():
-        if not BRep_Tool.Degenerated_s(edges[i]):
-            length = occ_length(edges[i])
-            for use in face_uses:
-                after[use.face] += (2 if use.seam else 1) * use.gap_after * length
-    index = IndexedMapOfShape()
-    for face in faces:
-        index.Add(face)
-    placed = [index.FindIndex(face.Located(TopLoc_Location())) - 1 for face in face_list(work)]
-    return gap_slacks((0.0 if gaps_before is None else gaps_before) + after[placed], work)
 
 
 def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
@@ -1420,7 +1409,6 @@ def to_nurbs(
             for use in face_uses:
                 face = faces[use.face]
                 deviation = _pcurve_deviation(use.edge, face)
-                use.gap_after = deviation
                 count = 2 if use.seam else 1
                 pcurves += count
                 if deviation <= max(EXACT_TOLERANCE * size, use.gap * (1 + 1e-6) + 1e-300):
@@ -1445,7 +1433,8 @@ def to_nurbs(
     statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
     if verify:
-        area_slack, volume_slack = _pcurve_slacks(uses, edges, faces, gaps_before, work)
+        # the input's own pcurves off its edges: the faces' measures before are known only to that (gap_slacks)
+        area_slack, volume_slack = gap_slacks(gaps_before, work, measured_before) if gaps_before is not None else (0.0, 0.0)
         label = _face_label(original, work)
         measured_after = verify_result(measured_before, work, name=label, area_slack=area_slack, volume_slack=volume_slack)
     else:

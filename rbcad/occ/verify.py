@@ -33,10 +33,23 @@ from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ.integrals import FaceIntegrals, face_list
 from rbcad.occ.shapes import is_valid, pcurves_of
 
-__all__ = ["Measures", "measures", "measures_like", "verify", "first_invalid_face", "edge_tolerance", "FileCheck", "VERIFY_TOLERANCE"]
+__all__ = [
+    "Measures",
+    "measures",
+    "measures_like",
+    "verify",
+    "first_invalid_face",
+    "edge_tolerance",
+    "FileCheck",
+    "VERIFY_TOLERANCE",
+    "GAP_SLACK_LIMIT",
+]
 
 #: the relative change of area or volume above which a conversion fails (exact conversions: ~1e-15).
 VERIFY_TOLERANCE = 1e-9
+#: the most an input's own pcurve gaps may excuse in one face (:func:`rbcad.occ.native.gap_slacks`): this share of its
+#: area and of its volume scale, the corpus judge's threshold for a changed solid; a face sloppier than that is refused.
+GAP_SLACK_LIMIT = 1e-6
 _OPEN_SHELL_SCALE = 1e-6
 
 
@@ -254,7 +267,7 @@ class FileCheck:
     again (:func:`measures_like`).  OpenCascade's reader rebuilds a pcurve that lies off its 3-D curve (a file's
     edges up to their tolerance off their faces: the screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that
     moves a face by more than 1e-9 of the shape's area or volume, and by more than its pcurves' gaps allow
-    (:func:`rbcad.occ.native.gap_slacks`, written and read), the file is refused, naming the face and its edges'
+    (:func:`rbcad.occ.native.gap_slacks`: those of the shape written), the file is refused, naming the face and its edges'
     tolerance.  After the call, ``file`` holds what the file holds (valid, faces, rebuilt, area, volume) and
     ``seconds`` the time it took.
     """
@@ -290,7 +303,7 @@ class FileCheck:
         area_slack, volume_slack = displacement_slack(getattr(report, "max_displacement", 0.0), back, report.area_before)
         if in_order and got.changed:  # a pcurve the reader rebuilt moves its face by at most the gaps (gap_slacks)
             changed = set(got.changed)
-            gap_area, gap_volume = gap_slacks(pcurve_gap_lengths(self._shape, changed) + pcurve_gap_lengths(back, changed), back)
+            gap_area, gap_volume = gap_slacks(pcurve_gap_lengths(self._shape, changed), back, converted)
             area_slack, volume_slack = area_slack + gap_area, volume_slack + gap_volume
         try:
             verify(converted, back, tolerance=tolerance, area_slack=area_slack, volume_slack=volume_slack, by_face=in_order, got=got)
