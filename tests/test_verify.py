@@ -846,3 +846,62 @@ def test_pcurve_gaps_excuse_at_most_a_millionth_of_the_shape_per_face() -> None:
     small = np.linspace(0.0, 1e-9, len(gaps)) * before.area
     area, volume = gap_slacks(small, part, before)
     assert np.array_equal(area, small) and np.all(volume >= 0)
+
+
+def _dense_pcurve_distance(edge: Any, face: Any, samples: int = 2001) -> float:
+    """The largest distance between ``edge``'s 3-D curve and its pcurve on ``face`` at ``samples`` parameters (Python,
+    point by point: independent of BRepLib_ValidateEdge)."""
+    from OCP.BRep import BRep_Tool
+
+    curve, pcurve, surface = BRep_Tool.Curve_s(edge, 0.0, 0.0), BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), BRep_Tool.Surface_s(face)
+    first, last = BRep_Tool.Range_s(edge)
+    worst = 0.0
+    for t in np.linspace(first, last, samples):
+        uv = pcurve.Value(float(t))
+        worst = max(worst, surface.Value(uv.X(), uv.Y()).Distance(curve.Value(float(t))))
+    return worst
+
+
+def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
+    """docs/opencascade.md §37: trj3_s1-md-214.stp (tests/data/README.md) face #108, a sphere (r = 60 mm) with a hole,
+    whose circle of r = 19 mm has a cubic pcurve of 22 spans that meets it at BRepCheck's 23 evenly spaced points
+    (2.2e-13 mm) and lies 3.2e-3 mm off between them, 3e4 times the edge's tolerance (1e-7 mm): BRepCheck_Analyzer
+    calls the shape valid.  rbcad measures an input's gaps 8 times a knot span (native.pcurve_gap_lengths), and
+    the conversion, whose pcurve follows the circle (dense: within 1e-9 mm), moves that face's area by 2e-7 of it
+    (4.3e-3 mm²), within that gap times the circle's length: converted, not refused (OCP 8.0; on 7.9 the file is
+    refused, another face not valid)."""
+    import OCP
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepCheck import BRepCheck_Analyzer
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+    from rbcad.occ.measure import occ_length
+    from rbcad.occ.native import _pcurve_deviation, pcurve_gap_lengths
+
+    shape = compound([s.shape for s in read_step(DATA / "trj3_s1-md-214.stp").shapes])
+    face = face_list(shape)[3]
+    edges, explorer = [], TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edges.append(topods_edge(explorer.Current()))
+        explorer.Next()
+    circle = edges[-1]  # the hole's whole circle
+    assert BRepCheck_Analyzer(shape).IsValid() and BRep_Tool.Tolerance_s(circle) == 1e-7
+    assert _pcurve_deviation(circle, face) < 1e-12  # the trap: BRepCheck's 23 points
+    dense = _dense_pcurve_distance(circle, face)
+    assert dense > 3e-3 > 1e4 * BRep_Tool.Tolerance_s(circle)
+    assert pcurve_gap_lengths(shape)[3] >= 0.9 * dense * occ_length(circle)  # rbcad's own measure sees it
+    if int(OCP.__version__.split(".")[0]) < 8:  # OCP 7.9: another face comes out invalid; refused, naming it
+        with pytest.raises(ConversionError, match="not valid"):
+            nurbs.to_nurbs(shape, degree=5)
+        return
+    result = nurbs.to_nurbs(shape, degree=5)
+    converted = face_list(result.shape)[3]
+    converted_edges, explorer = [], TopExp_Explorer(converted, TopAbs_EDGE)
+    while explorer.More():
+        converted_edges.append(topods_edge(explorer.Current()))
+        explorer.Next()
+    assert _dense_pcurve_distance(converted_edges[-1], converted) < 1e-9
+    change = abs(result.measures.areas[3] - measures(shape).areas[3])
+    assert 1e-7 * result.measures.areas[3] < change < dense * occ_length(circle)
