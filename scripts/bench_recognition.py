@@ -27,14 +27,14 @@ edge's range (clamped to a non-periodic curve's domain, as rbcad does):
 **Surfaces.**  Every distinct face whose surface is a ``Geom_BSplineSurface``, ``Geom_SurfaceOfRevolution`` or
 ``Geom_SurfaceOfLinearExtrusion`` (what ``to_native`` converts), over its UV bounds (``BRepTools.UVBounds_s``):
 
-* *rbcad*: the private ``rbcad.occ.native._surface_replacement(face, 1e-9)`` (the recognition ``to_native`` runs;
+* *rbcad*: ``rbcad.occ.native.surface_replacement(face, 1e-9)`` (the recognition ``to_native`` runs;
   ``to_native`` may still keep a recognised face for topological reasons: a degenerate edge, recorded apart):
   the kind found (plane/cylinder/cone/sphere/torus or none) and its displacement divided by the face's size.
 * *independent*: points evaluated by OpenCascade (``Geom_Surface.Value``) on a grid over the UV bounds (at least 3
   inside every knot span, 16 to 32 a direction), fitted by geometric least squares (``scipy.optimize.least_squares``)
   to each of the five kinds: the plane by SVD; sphere, cylinder, cone and torus from first guesses of
   ``GeomConvert_SurfToAnaSurf`` at loose tolerances and from the principal curvatures (``GeomLProp_SLProps``) and
-  normals of the surface, the optimisation and the final distance measurement being this script's; a minimax
+  normals of the surface (a torus also from each sphere guess, as a torus of major radius 0), the optimisation and the final distance measurement being this script's; a minimax
   refinement by successive linear programmes where it matters.  The relative deviation of each kind is its largest
   distance divided by ``min(size, D)``: ``size`` the radius (sphere, cylinder), the minor radius (torus), the
   smallest radius of the cone over the face's points (so a face near the apex is judged against its own radius
@@ -478,9 +478,12 @@ def _surface_truth(surface: Any, bounds: tuple[float, float, float, float]) -> d
     guesses += _geometric_guesses(p, (sub - centroid) / box, normals, curv * box)
     # derived guesses: a cylinder is a cone of angle 0; a cone/cylinder guess gives the other
     extra = []
+    axes = [d["axis"] for kind, d in guesses if "axis" in d] or [np.array([0.0, 0.0, 1.0])]
     for kind, d in guesses:
         if kind == "cylinder":
             extra.append(("cone", dict(d, angle=0.0)))
+        if kind == "sphere":  # a sphere is a torus of major radius 0 (what a revolved arc centred on its axis gives)
+            extra += [("torus", dict(d, axis=axis, major=0.0)) for axis in axes[:2]]
     guesses += extra
     tried: set[tuple[str, tuple[float, ...]]] = set()
     for kind, d in guesses:
@@ -541,7 +544,7 @@ def _one_file(path: Path, name: str) -> None:
     from rbcad.occ._compat import topods_edge, topods_face
     from rbcad.occ.curves import spline_of_edge
     from rbcad.occ.measure import box_size
-    from rbcad.occ.native import _has_degenerate_edge, _surface_replacement
+    from rbcad.occ.native import has_degenerate_edge, surface_replacement
     from rbcad.occ.shapes import distinct
 
     def emit(record: dict[str, Any]) -> None:
@@ -605,14 +608,14 @@ def _one_file(path: Path, name: str) -> None:
         record["face_size"] = face_size
         try:
             t = time.perf_counter()
-            found = _surface_replacement(face, TRUE_TOL)
+            found = surface_replacement(face, TRUE_TOL)
             record["rbcad_seconds"] = time.perf_counter() - t
             if found is None:
                 record["rbcad"] = "none"
             else:
                 record["rbcad"] = _kind_name(found[0])
                 record["rbcad_deviation"] = found[1] / face_size if face_size > 0 else None
-                record["degenerate_edge"] = bool(_has_degenerate_edge(face))
+                record["degenerate_edge"] = bool(has_degenerate_edge(face))
         except Exception as exc:
             record["rbcad"] = f"error: {type(exc).__name__}: {exc}"[:200]
         try:

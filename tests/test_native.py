@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -399,7 +400,7 @@ def test_trap_replaced_surface_leaves_the_old_pcurves_in_the_edges() -> None:
     assert isinstance(old, Geom_BSplineSurface)
     edge = topods_edge(TopExp_Explorer(face, TopAbs_EDGE).Current())
     assert BRep_Tool.CurveOnSurface_s(edge, old, TopLoc_Location(), 0.0, 0.0) is not None
-    found = native._surface_replacement(face, 1e-9)
+    found = native.surface_replacement(face, 1e-9)
     assert found is not None
     replacement, _ = found
     BRep_Builder().UpdateFace(face, replacement, TopLoc_Location(), 1e-7)
@@ -623,3 +624,23 @@ def test_polynomial_arcs_take_the_circle_their_faces_meet_in_at_a_loose_tol_too(
     result = native.to_native(_as1(), 1e-5)
     assert result.report.curves_from_faces == 28 and result.report.after["bspline_curve"] == 0
     assert result.report.occ_volume_after == pytest.approx(integrals(result.shape)[1], rel=1e-12)
+
+
+def test_a_spindle_torus_is_recognised_where_opencascade_cannot_project() -> None:
+    """tests/data/trj5_s1_in_spindle_face.step: a B-spline face 1.4e-13 mm from a spindle torus (major radius 0.0632 mm,
+    minor 60 mm), where GeomAPI_ProjectPointOnSurf returns no point for 9 of the 81 samples that measure the fit; such
+    a sample is measured by rbcad's own distance to the torus (rbcad.analysis.surface_fit.distances) instead of
+    rejecting the fit (one of 4 misses of 89 true tori in the corpus, scripts/bench_recognition.py)."""
+    from OCP.Geom import Geom_ToroidalSurface
+
+    from rbcad.occ.integrals import face_list
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+
+    path = Path(__file__).resolve().parent / "data" / "trj5_s1_in_spindle_face.step"
+    (face,) = face_list(compound([s.shape for s in read_step(path).shapes]))
+    found = native.surface_replacement(face, 1e-9)
+    assert found is not None
+    torus, displacement = found
+    assert isinstance(torus, Geom_ToroidalSurface) and displacement < 1e-12
+    assert torus.MajorRadius() == pytest.approx(0.0632006, rel=1e-6) and torus.MinorRadius() == pytest.approx(60.0, rel=1e-9)

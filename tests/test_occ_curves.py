@@ -177,3 +177,43 @@ def test_ocp_static_names_rbcad_calls_directly_exist():
         (TopAbs_SOLID, _compat.topods_solid, "TopoDS_Solid"),
     ]:
         assert type(downcast(TopExp_Explorer(box, kind).Current())).__name__ == name
+
+
+def test_an_edge_across_the_seam_of_a_periodic_spline_is_read_as_it_runs() -> None:
+    """A periodic B-spline edge whose range crosses the curve's seam ((0.9, 1.15) of a period [0, 1]: OpenCascade's
+    test data has (0.975, 1.105), trj4_k1_top-md-203.stp) was refused by ``spline_of_edge`` (``ParameterRangeError``:
+    ``rbcad check`` listed the edge as unreadable); it is read over two turns of the curve and trimmed, its points
+    OpenCascade's to 1e-14 of the radius, and a circle's arc is still an exact circle."""
+    import math
+
+    import numpy as np
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.analysis.recognize import classify_circle
+    from rbcad.occ.curves import spline_of_edge
+
+    circle = Geom_Circle(gp_Ax2(gp_Pnt(1, 2, 3), gp_Dir(0, 0, 1)), 5.0)
+    curve = GeomConvert.CurveToBSplineCurve_s(circle)
+    curve.SetPeriodic()
+    knots = [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
+    scale = 1.0 / (knots[-1] - knots[0])
+    for i in range(1, curve.NbKnots() + 1):  # the period [0, 1]
+        curve.SetKnot(i, (knots[i - 1] - knots[0]) * scale)
+    first, last = 0.9, 1.15
+    edge = BRepBuilderAPI_MakeEdge(curve, first, last).Edge()
+    spline = spline_of_edge(edge)
+    assert spline is not None
+    lo, hi = (float(v) for v in spline.domain)
+    assert (lo, hi) == pytest.approx((first, last), abs=1e-15)
+    ts = np.linspace(first, last, 11)
+    mine = np.asarray(spline(ts), dtype=float)
+    theirs = np.array([curve.Value(float(t)).Coord() for t in ts])
+    assert np.max(np.abs(mine - theirs)) <= 1e-14 * 5.0 * 10
+    fit = classify_circle(spline)
+    assert fit.status == "exact" and fit.radius == pytest.approx(5.0, rel=1e-12)
+    start, end = (np.array(curve.Value(t).Coord()[:2]) - [1.0, 2.0] for t in (first, last))
+    turned = math.atan2(start[0] * end[1] - start[1] * end[0], start @ end) % (2 * math.pi)
+    assert fit.sweep == pytest.approx(turned, rel=1e-9)

@@ -83,3 +83,26 @@ def test_the_normal_follows_the_direction_of_travel(yaw, pitch, sweep, backwards
     fit = classify_circle(curve)
     assert fit.status == "exact"
     assert np.dot(fit.normal, axis) == pytest.approx(-1.0 if backwards else 1.0, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    degree=st.integers(1, 7),
+    axis=st.integers(0, 2),
+    offset=st.floats(-50, 50, allow_nan=False),
+    length=st.floats(1e-3, 1e3, allow_nan=False),
+)
+def test_straight_splines_are_never_circles(degree: int, axis: int, offset: float, length: float) -> None:
+    """A straight B-spline is no circle: one along a coordinate axis has samples exactly on a line, where the geometric
+    fit ran off to a radius of 2e12 at deviation 0 and certified "exact" (30 edges of the corpus: OpenCascade's test
+    data trj2_io1-ct-203.stp, a KiCad inductor; scripts/bench_recognition.py)."""
+    from rbcad import RationalBSpline
+
+    count = degree + 2
+    rows = np.zeros((count, 4))
+    rows[:, :3] = [offset, -44.0, 5.68434188608e-14]
+    rows[:, axis] = np.linspace(0.0, length, count)
+    rows[:, 3] = 1.0
+    knots = np.r_[np.zeros(degree + 1), [0.5] * (count - degree - 1), np.ones(degree + 1)]
+    fit = classify_circle(RationalBSpline(degree, rows, knots))
+    assert fit.status == "not_circle"

@@ -13,9 +13,10 @@ curve's size (the largest distance between two samples): a circle or an arc of 6
 against its radius, a near-straight arc against its own size.
 
 ``exact`` when :math:`\delta \le` ``tol``, ``near`` when :math:`\delta \le`
-``near_tol``, otherwise ``not_circle``.  The defaults are
-:data:`rbcad.constants.CHECK_TOLERANCE` (1e-9, justified there: exporters
-print 11–12 significant digits) and :data:`rbcad.constants.NEAR_TOLERANCE`.
+``near_tol``, otherwise ``not_circle``; a curve whose samples lie within ``tol`` of its size of a straight line is a
+line, ``not_circle`` (every huge circle fits it: on samples exactly on a line the fit ran off to a radius of 2e12).
+The defaults are :data:`rbcad.constants.CHECK_TOLERANCE` (1e-9, justified there: exporters print 11–12 significant
+digits) and :data:`rbcad.constants.NEAR_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -137,6 +138,10 @@ def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = 
     if not np.isfinite(extent) or extent == 0:
         return CircleFit("not_circle", None, None, None, None, math.inf)
     _, _, vt = np.linalg.svd(points - centroid, full_matrices=False)  # thin: O(N) memory in the samples
+    along = (points - centroid) @ vt[0]
+    off_line = float(np.max(np.linalg.norm(points - centroid - along[:, None] * vt[0], axis=1)))
+    if off_line <= tol * extent:  # within the tolerance of a straight line: a line (any huge circle fits it too)
+        return CircleFit("not_circle", None, None, None, None, math.inf)
     normal = np.cross(vt[0], vt[1])  # right-handed with the in-plane axes, so the angles below turn about it
     x_axis, y_axis = vt[0], vt[1]
     local = (points - centroid) @ np.c_[x_axis, y_axis]
@@ -150,6 +155,8 @@ def classify_circle(curve: Any, tol: float = CHECK_TOLERANCE, near_tol: float = 
     if radius > 1e6 * extent:  # a straight line fits a huge circle
         return CircleFit("not_circle", None, None, None, None, math.inf)
     a, b, radius = _geometric_fit(local, a, b, radius)
+    if radius > 1e6 * extent:  # the geometric fit ran off along a nearly straight curve
+        return CircleFit("not_circle", None, None, None, None, math.inf)
     center = centroid + a * x_axis + b * y_axis
     rel = points - center
     height = rel @ normal

@@ -12,6 +12,7 @@ represented: that is an rbcad error.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -212,11 +213,25 @@ def spline_of_edge(edge: Any) -> RationalBSpline | None:
     spline = from_geom(geom)
     lo, hi = (float(v) for v in spline.domain)
     if spline.is_periodic:
+        period = hi - lo
+        shift = math.floor((first - lo) / period) * period  # the range's first turn: lo <= first < hi
+        first, last = first - shift, min(last - shift, first - shift + period)
+        if last > hi:  # across the seam (trj4_k1_top-md-203.stp: (0.975, 1.105) on [0, 1])
+            return trimmed(_two_turns(spline), first, last)
         return trimmed(spline, first, last) if first > lo or last < hi else spline
     first, last = max(first, lo), min(last, hi)
     if not first < last:
         return None
     return trimmed(spline, first, last) if first > lo or last < hi else spline
+
+
+def _two_turns(spline: RationalBSpline) -> RationalBSpline:
+    """A periodic ``spline`` on ``[lo, hi]`` as a clamped spline on ``[lo, 2 hi - lo]``: two turns, its Bézier pieces
+    twice (the range of an edge that crosses the seam lies in it)."""
+    pieces, intervals = spline.beziers(), spline.bezier_intervals()
+    lo, hi = (float(v) for v in spline.domain)
+    stops = [float(stop) for _, stop in intervals]
+    return RationalBSpline.from_beziers(pieces + pieces, [lo, *stops, *(stop + hi - lo for stop in stops)])
 
 
 def circle_radius(edge: Any, default: Any = None, tol: float = CHECK_TOLERANCE) -> Any:

@@ -104,6 +104,8 @@ __all__ = [
     "to_native",
     "displacement_slack",
     "gap_slacks",
+    "has_degenerate_edge",
+    "surface_replacement",
     "pcurve_gap_lengths",
     "NativeResult",
     "NativeReport",
@@ -624,13 +626,14 @@ def _as_geom(fit: Any, like: Any) -> Any:
     return Geom_ToroidalSurface(frame, fit.major, fit.radius)
 
 
-def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
+def surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
     from OCP.BRepTools import BRepTools
     from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface, Geom_SweptSurface
     from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
     from OCP.gp import gp_Pnt, gp_Vec
 
+    from rbcad.analysis.surface_fit import distances
     from rbcad.occ.measure import box_size
 
     surface = BRep_Tool.Surface_s(face)
@@ -648,8 +651,12 @@ def _surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
         for v in np.linspace(v0, v1, _SURFACE_GRID):
             surface.D1(float(u), float(v), point, du, dv)
             projector = GeomAPI_ProjectPointOnSurf(point, analytic)
-            if projector.NbPoints() == 0:
-                return None
+            if projector.NbPoints() == 0:  # a spindle torus near its axis (trj5_s1-in-214.stp): rbcad's own distance
+                fit = _as_fit(analytic)
+                if fit is None:
+                    return None
+                displacement = max(displacement, float(abs(distances(fit, np.array([point.Coord()]))[0])))
+                continue
             displacement = max(displacement, float(projector.LowerDistance()))
             normal = du.Crossed(dv)
             if normal.Magnitude() > 0:
@@ -680,7 +687,7 @@ def _turned(surface: Any) -> Any:
     return surface.UReversed()
 
 
-def _has_degenerate_edge(face: Any) -> bool:
+def has_degenerate_edge(face: Any) -> bool:
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer
 
@@ -1176,12 +1183,12 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 curve_new[i] = found
         surface_new: dict[int, tuple[Any, float]] = {}
         for j, face in enumerate(faces):
-            found_surface = _surface_replacement(face, tol)
+            found_surface = surface_replacement(face, tol)
             if found_surface is not None and j not in excluded:
                 surface_new[j] = found_surface
         # a face with a degenerate edge (a disc's centre, a sphere's pole, a cone's apex) keeps its surface: the new
         # surface would need that edge's pcurve rebuilt without a 3-D curve to project (a plane cannot have one at all)
-        for j in [j for j in surface_new if _has_degenerate_edge(faces[j]) and not _is_singular(surface_new[j][0])]:
+        for j in [j for j in surface_new if has_degenerate_edge(faces[j]) and not _is_singular(surface_new[j][0])]:
             del surface_new[j]
         # an edge changes its curve only when every face it bounds is elementary afterwards: on a kept B-spline face (or
         # an extrusion or revolution of the B-spline) its exact pcurve, an isoline, would become a projected
@@ -1234,7 +1241,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                     if todo[-1][2]:
                         seam_faces.add(j)
                 explorer.Next()
-        links = {j: _degenerate_links(faces[j]) for j in surface_new if _has_degenerate_edge(faces[j])}
+        links = {j: _degenerate_links(faces[j]) for j in surface_new if has_degenerate_edge(faces[j])}
         # an edge that keeps its curve on a face that gets a new surface: its new pcurve will be fitted to the old
         # boundary (the old pcurve on the old surface), not projected from its 3-D curve, which a file may have off the face
         boundaries = [_old_boundary(face, edge) for face, edge, seam in todo]
