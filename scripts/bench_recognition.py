@@ -799,7 +799,7 @@ def _describe(r: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--corpus", type=Path, default=Path("/work/shared/corpus"))
+    parser.add_argument("--corpus", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "corpus")
     parser.add_argument("--results", type=Path, default=Path("recognition_results.jsonl"))
     parser.add_argument("--table", type=Path, default=None)
     parser.add_argument("--limit", type=int, default=None)

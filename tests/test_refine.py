@@ -104,3 +104,22 @@ def test_trimmed_at_a_knot_given_with_rounding_noise_is_trimmed_at_the_knot():
         assert noisy.knots.tolist() == clean.knots.tolist() and np.array_equal(noisy.homogeneous, clean.homogeneous)
     with pytest.raises(ParameterRangeError, match="more than the knot tolerance apart"):
         trimmed(circle, 0.25, 0.25 + 4 * np.spacing(0.25))
+
+
+@pytest.mark.parametrize("gap", [6.5e-9, 1e-6, 1e-3])
+def test_trimmed_just_short_of_a_knot_keeps_the_curve(gap: float) -> None:
+    """A degree-11 spline C^2 at the knot 1 (multiplicity 9), trimmed from just short of that knot: the part is the
+    same curve (to 1e-13 of its poles' size) and keeps the knot's multiplicity.  Joining its Bézier spans anew found
+    C^11 beside the 6.5e-9 span (OpenCascade's test data, trj3_s1-ct-203.stp: an edge's range 0.999999993525653 .. 2 on
+    such a curve) and put a point 1.4e18 off."""
+    rng = np.random.default_rng(7)
+    degree = 11
+    knots = np.r_[np.zeros(degree + 1), np.ones(9), np.full(degree + 1, 2.0)]
+    rows = np.c_[rng.uniform(-10, 10, (len(knots) - degree - 1, 3)), rng.uniform(0.5, 2.0, len(knots) - degree - 1)]
+    rows[:, :3] *= rows[:, 3:]
+    curve = RationalBSpline(degree, rows, knots)
+    first = 1.0 - gap
+    part = trimmed(curve, first, 2.0)
+    ts = np.linspace(first, 2.0, 41)
+    assert np.max(np.abs(np.asarray(part(ts), dtype=float) - np.asarray(curve(ts), dtype=float))) <= 1e-13 * 10 * 20
+    assert int(np.sum(np.asarray(part.knots, dtype=float) == 1.0)) == 9

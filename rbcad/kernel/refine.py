@@ -120,15 +120,26 @@ def trimmed(curve: RationalCurve, first: Any, last: Any) -> RationalBSpline:
         raise ParameterRangeError(
             f"first and last must be more than the knot tolerance apart, got {first!r}, {last!r} (both are the knot {ends[0]!r})"
         )
-    keep = [
-        (piece, start, stop)
-        for piece, (start, stop) in zip(current.beziers(), current.bezier_intervals())
-        if ends[0] <= start and stop <= ends[1]
-    ]
-    breaks = [keep[0][1]] + [stop for _, _, stop in keep]
-    if not current.is_exact:
-        breaks = [float(v) for v in breaks]
-    return RationalBSpline.from_beziers([piece for piece, _, _ in keep], breaks)
+    return _between(current, ends[0], ends[1])
+
+
+def _between(spline: RationalBSpline, a: Any, b: Any) -> RationalBSpline:
+    """The part of a clamped ``spline`` on ``[a, b]``, each a knot of multiplicity at least ``p``: its rows and knots cut
+    there (NURBS Book §5.3: at a knot of multiplicity ``p`` first at index ``i`` the curve passes through row
+    ``i - 1``; at one of multiplicity ``p + 1``, a domain end, the rows on each side end and start there), every knot
+    between kept with its multiplicity.
+
+    Not ``from_beziers`` of the spans between: that finds the continuity at each joint anew, and beside a span
+    6.5e-9 long (an edge's range just short of a knot of a degree-11 curve, trj3_s1-ct-203.stp) it found C^11 where
+    the curve is C^2, and the knot removal that followed put a point 1.4e18 off."""
+    p, knots, rows = spline.degree, spline.knots, spline.homogeneous
+    i, j = int(np.searchsorted(knots, a, side="left")), int(np.searchsorted(knots, b, side="left"))
+    if multiplicity(knots, a) > p:
+        head_knots, row_start = knots[i : j + p], i
+    else:
+        head_knots, row_start = np.concatenate([knots[i : i + 1], knots[i : j + p]]), i - 1
+    tail = knots[j + p : j + p + 1] if multiplicity(knots, b) > p else knots[j : j + 1]
+    return RationalBSpline(p, rows[row_start:j], np.concatenate([head_knots, tail]))
 
 
 def subdivided(curve: RationalCurve, parts: int) -> RationalBSpline:
