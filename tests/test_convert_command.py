@@ -34,16 +34,16 @@ def _geometry(path: Path) -> tuple[set[tuple[str, int]], set[tuple[str, int, int
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     from rbcad.occ._compat import topods_edge, topods_face
-    from rbcad.occ.native import _distinct
+    from rbcad.occ.shapes import distinct
     from rbcad.occ.step import import_step
 
     curves, surfaces = set(), set()
     for item in import_step(path):
-        for edge in map(topods_edge, _distinct(item.shape, TopAbs_EDGE)):
+        for edge in map(topods_edge, distinct(item.shape, TopAbs_EDGE)):
             if not BRep_Tool.Degenerated_s(edge):
                 c = BRep_Tool.Curve_s(edge, 0.0, 0.0)
                 curves.add((type(c).__name__, c.Degree() if hasattr(c, "Degree") else -1))
-        for face in map(topods_face, _distinct(item.shape, TopAbs_FACE)):
+        for face in map(topods_face, distinct(item.shape, TopAbs_FACE)):
             s = BRep_Tool.Surface_s(face)
             surfaces.add((type(s).__name__, *((s.UDegree(), s.VDegree()) if hasattr(s, "UDegree") else (-1, -1))))
     return curves, surfaces

@@ -17,6 +17,7 @@ from rbcad.occ import native, solids
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_volume, volume
+from rbcad.occ.shapes import distinct
 from tests.helpers import SAMPLES
 
 AS1 = SAMPLES / "as1-oc-214.stp"
@@ -46,7 +47,7 @@ def _topology(shape: Any) -> dict[str, int]:
         placed = IndexedMapOfShape()
         TopExp.MapShapes_s(shape, kind, placed)
         out[name] = placed.Extent()
-        out["distinct " + name] = len(native._distinct(shape, kind))
+        out["distinct " + name] = len(distinct(shape, kind))
     return out
 
 
@@ -56,12 +57,12 @@ def _geometry_types(shape: Any) -> tuple[dict[str, int], dict[str, int]]:
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     curves: dict[str, int] = {}
-    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+    for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if not BRep_Tool.Degenerated_s(edge):
             name = type(BRep_Tool.Curve_s(edge, 0.0, 0.0)).__name__
             curves[name] = curves.get(name, 0) + 1
     surfaces: dict[str, int] = {}
-    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+    for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         name = type(BRep_Tool.Surface_s(face)).__name__
         surfaces[name] = surfaces.get(name, 0) + 1
     return curves, surfaces
@@ -70,7 +71,7 @@ def _geometry_types(shape: Any) -> tuple[dict[str, int], dict[str, int]]:
 def _faces(shape: Any) -> list[Any]:
     from OCP.TopAbs import TopAbs_FACE
 
-    return [topods_face(f) for f in native._distinct(shape, TopAbs_FACE)]
+    return [topods_face(f) for f in distinct(shape, TopAbs_FACE)]
 
 
 def _surface(face: Any) -> Any:
@@ -305,8 +306,8 @@ def test_native_circles_run_between_the_same_vertices_in_the_same_direction() ->
 
     shape = solids.torus(5.0, 1.5, nurbs=True)
     result = native.to_native(shape)
-    old = [topods_edge(e) for e in native._distinct(shape, TopAbs_EDGE)]
-    new = [topods_edge(e) for e in native._distinct(result.shape, TopAbs_EDGE)]
+    old = [topods_edge(e) for e in distinct(shape, TopAbs_EDGE)]
+    new = [topods_edge(e) for e in distinct(result.shape, TopAbs_EDGE)]
     for a, b in zip(old, new):
         ca, cb = BRepAdaptor_Curve(a), BRepAdaptor_Curve(b)
         for fa, fb in ((0.0, 0.0), (0.25, 0.25), (0.5, 0.5), (1.0, 1.0)):  # equal fractions of an arc-length circle
@@ -377,9 +378,9 @@ def test_trap_brepbuilderapi_copy_gives_every_instance_its_own_copy() -> None:
     from OCP.TopAbs import TopAbs_EDGE
 
     shape = _as1()
-    assert len(native._distinct(shape, TopAbs_EDGE)) == 126
-    assert len(native._distinct(BRepBuilderAPI_Copy(shape, True, False).Shape(), TopAbs_EDGE)) == 354  # pin
-    assert len(native._distinct(ShapeCustom.ScaleShape_s(shape, 1.0), TopAbs_EDGE)) == 126
+    assert len(distinct(shape, TopAbs_EDGE)) == 126
+    assert len(distinct(BRepBuilderAPI_Copy(shape, True, False).Shape(), TopAbs_EDGE)) == 354  # pin
+    assert len(distinct(ShapeCustom.ScaleShape_s(shape, 1.0), TopAbs_EDGE)) == 126
 
 
 def test_trap_replaced_surface_leaves_the_old_pcurves_in_the_edges() -> None:
@@ -444,7 +445,7 @@ def test_trap_fix_remove_pcurve_keeps_a_good_pcurve() -> None:
         result = remove(edge, face)
         BRep_Builder().UpdateEdge(edge, found.curve, BRep_Tool.Tolerance_s(edge))
         BRep_Builder().Range(edge, found.first, found.last)
-        deviations.append((result, native._pcurve_deviation(edge, face)))
+        deviations.append((result, native.pcurve_deviation(edge, face)))
     (fix_result, kept), (_, removed) = deviations
     assert fix_result is False and kept > 1.0  # pin: the old pcurve is still used
     assert removed < 1e-12  # computed on the plane from the new circle
@@ -520,8 +521,8 @@ def test_ellipses_come_back_native_with_their_semi_axes(degree: int) -> None:
     report = result.report
     assert report.valid_after and _topology(result.shape) == _topology(shape)
     assert {k: v for k, v in report.after.items() if v} == {"line": 1, "circle": 1, "ellipse": 1, "plane": 2, "cylinder": 1}
-    old = [topods_edge(e) for e in native._distinct(shape, TopAbs_EDGE)]
-    new = [topods_edge(e) for e in native._distinct(result.shape, TopAbs_EDGE)]
+    old = [topods_edge(e) for e in distinct(shape, TopAbs_EDGE)]
+    new = [topods_edge(e) for e in distinct(result.shape, TopAbs_EDGE)]
     for a, b in zip(old, new):
         ca, cb = BRep_Tool.Curve_s(a, 0.0, 0.0), BRep_Tool.Curve_s(b, 0.0, 0.0)
         if isinstance(ca, Geom_Ellipse):
@@ -550,9 +551,7 @@ def test_trap_fix_add_pcurve_interpolates_an_ellipse_on_a_cylinder_at_brepchecks
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     shape = _obliquely_cut_cylinder()
-    face = next(
-        f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if isinstance(BRep_Tool.Surface_s(f), Geom_CylindricalSurface)
-    )
+    face = next(f for f in map(topods_face, distinct(shape, TopAbs_FACE)) if isinstance(BRep_Tool.Surface_s(f), Geom_CylindricalSurface))
     edge = next(e for e in map(topods_edge, _explore(face, TopAbs_EDGE)) if isinstance(BRep_Tool.Curve_s(e, 0.0, 0.0), Geom_Ellipse))
 
     def stray(samples: int) -> float:

@@ -24,6 +24,7 @@ from rbcad.occ import native, nurbs, solids
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_area, occ_volume, volume
+from rbcad.occ.shapes import distinct
 from tests.helpers import SAMPLES
 
 DEGREES = (2, 3, 5, 8)
@@ -53,7 +54,7 @@ def _topology(shape: Any) -> dict[str, int]:
         placed = IndexedMapOfShape()
         TopExp.MapShapes_s(shape, kind, placed)
         out[name] = placed.Extent()
-        out["distinct " + name] = len(native._distinct(shape, kind))
+        out["distinct " + name] = len(distinct(shape, kind))
     return out
 
 
@@ -63,12 +64,12 @@ def _degrees(shape: Any) -> tuple[set[tuple[str, int]], set[tuple[str, int, int]
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     curves = set()
-    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+    for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if not BRep_Tool.Degenerated_s(edge):
             curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
             curves.add((type(curve).__name__, curve.Degree() if hasattr(curve, "Degree") else -1))
     surfaces = set()
-    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+    for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         surface = BRep_Tool.Surface_s(face)
         degrees = (surface.UDegree(), surface.VDegree()) if hasattr(surface, "UDegree") else (-1, -1)
         surfaces.add((type(surface).__name__, *degrees))
@@ -80,10 +81,10 @@ def _min_weight(shape: Any) -> float:
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     smallest = math.inf
-    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+    for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         s = BRep_Tool.Surface_s(face)
         smallest = min([smallest] + [s.Weight(i, j) for i in range(1, s.NbUPoles() + 1) for j in range(1, s.NbVPoles() + 1)])
-    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+    for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if not BRep_Tool.Degenerated_s(edge):
             c = BRep_Tool.Curve_s(edge, 0.0, 0.0)
             smallest = min([smallest] + [c.Weight(i) for i in range(1, c.NbPoles() + 1)])
@@ -206,8 +207,8 @@ def test_the_parameters_of_edges_and_vertices_are_kept() -> None:
 
     original = _models()["filleted boss"]
     result = _converted("filleted boss", 8).shape
-    old = [topods_edge(e) for e in native._distinct(original, TopAbs_EDGE)]
-    new = [topods_edge(e) for e in native._distinct(result, TopAbs_EDGE)]
+    old = [topods_edge(e) for e in distinct(original, TopAbs_EDGE)]
+    new = [topods_edge(e) for e in distinct(result, TopAbs_EDGE)]
     for a, b in zip(old, new):
         if BRep_Tool.Degenerated_s(a):
             continue
@@ -367,7 +368,7 @@ def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
     out = []
-    for face in map(topods_face, native._distinct(shape, TopAbs_FACE)):
+    for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         surface = BRepAdaptor_Surface(face, False)
         kind = surface.GetType()
         if kind == GeomAbs_Cylinder:
@@ -379,8 +380,8 @@ def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
         elif kind == GeomAbs_Torus:
             out.append(("torus", (surface.Torus().MajorRadius(), surface.Torus().MinorRadius())))
         else:
-            out.append((native._surface_kind(face), ()))
-    for edge in map(topods_edge, native._distinct(shape, TopAbs_EDGE)):
+            out.append((native.surface_kind(face), ()))
+    for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if BRep_Tool.Degenerated_s(edge):
             continue
         curve = BRepAdaptor_Curve(edge)
@@ -422,7 +423,7 @@ def test_check_after_to_nurbs_finds_every_former_circle_exact_with_its_parameter
     from OCP.TopAbs import TopAbs_EDGE
 
     expected = []
-    for edge in map(topods_edge, native._distinct(original, TopAbs_EDGE)):
+    for edge in map(topods_edge, distinct(original, TopAbs_EDGE)):
         curve = BRepAdaptor_Curve(edge)
         if curve.GetType() == GeomAbs_Circle:
             expected.append((round(curve.Circle().Radius(), 9), tuple(round(v, 9) + 0.0 for v in curve.Circle().Location().Coord())))
@@ -513,9 +514,7 @@ def test_trap_seam_pcurves_read_on_a_reversed_face_come_back_swapped() -> None:
             explorer.Next()
         return None
 
-    hole = next(
-        f for f in map(topods_face, native._distinct(shape, TopAbs_FACE)) if f.Orientation() == TopAbs_REVERSED and seam_of(f) is not None
-    )
+    hole = next(f for f in map(topods_face, distinct(shape, TopAbs_FACE)) if f.Orientation() == TopAbs_REVERSED and seam_of(f) is not None)
     seam = seam_of(hole)
     as_read = (BRep_Tool.CurveOnSurface_s(seam, hole, 0.0, 0.0), BRep_Tool.CurveOnSurface_s(topods_edge(seam.Reversed()), hole, 0.0, 0.0))
     on_forward = topods_face(hole.Oriented(TopAbs_FORWARD))

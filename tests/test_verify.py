@@ -878,7 +878,7 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
 
     from rbcad.occ._compat import topods_edge
     from rbcad.occ.measure import occ_length
-    from rbcad.occ.native import _pcurve_deviation, pcurve_gap_lengths
+    from rbcad.occ.native import pcurve_deviation, pcurve_gap_lengths
 
     shape = compound([s.shape for s in read_step(DATA / "trj3_s1-md-214.stp").shapes])
     face = face_list(shape)[3]
@@ -888,7 +888,7 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
         explorer.Next()
     circle = edges[-1]  # the hole's whole circle
     assert BRepCheck_Analyzer(shape).IsValid() and BRep_Tool.Tolerance_s(circle) == 1e-7
-    assert _pcurve_deviation(circle, face) < 1e-12  # the trap: BRepCheck's 23 points
+    assert pcurve_deviation(circle, face) < 1e-12  # the trap: BRepCheck's 23 points
     dense = _dense_pcurve_distance(circle, face)
     assert dense > 3e-3 > 1e4 * BRep_Tool.Tolerance_s(circle)
     assert pcurve_gap_lengths(shape)[3] >= 0.9 * dense * occ_length(circle)  # rbcad's own measure sees it

@@ -39,6 +39,7 @@ from rbcad.occ.shapes import pcurves_of
 
 __all__ = [
     "integrals",
+    "local_bases",
     "face_integrals",
     "FaceIntegrals",
     "face_list",
@@ -59,7 +60,7 @@ _CROSSING_SAMPLES = 64
 _BLOCK = 1024  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 13 doubles)
 
 
-def _local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
     first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),).
 
@@ -91,7 +92,7 @@ def _local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray 
 
 
 def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The local bases of :func:`_local_bases` as dense (len(x), n) matrices."""
+    """The local bases of :func:`local_bases` as dense (len(x), n) matrices."""
     values, derivative, first = local
     rows = np.arange(len(first))[:, None]
     columns = first[:, None] + np.arange(values.shape[1])[None, :]
@@ -206,8 +207,8 @@ class _Patch:
 
     def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
-        bu, du = _dense(_local_bases(self.pu, self.uflat, u), self.net.shape[0])
-        bv, dv = _dense(_local_bases(self.pv, self.vflat, v), self.net.shape[1])
+        bu, du = _dense(local_bases(self.pu, self.uflat, u), self.net.shape[0])
+        bv, dv = _dense(local_bases(self.pv, self.vflat, v), self.net.shape[1])
         along_v = np.tensordot(self.net, bv, axes=([1], [1]))  # (a, 4, K)
         along_dv = np.tensordot(self.net, dv, axes=([1], [1]))
         a = np.tensordot(bu, along_v, axes=([1], [0])).transpose(0, 2, 1)  # (M, K, 4)
@@ -227,7 +228,7 @@ class _Patch:
         if spans is None:
             return _partial_rows(self, start, u, v)
         p = self.pu
-        bv, dv, iv = _local_bases(self.pv, self.vflat, v)
+        bv, dv, iv = local_bases(self.pv, self.vflat, v)
         columns = iv[:, None] + np.arange(self.pv + 1)[None, :]
         local = spans[index[:, None, None], np.arange(p + 1)[None, :, None], columns[:, None, :]]  # (K, p + 1, pv + 1, 4)
         rows = np.concatenate([np.einsum("kb,kabc->kac", bv, local), np.einsum("kb,kabc->kac", dv, local)], axis=2)
@@ -242,11 +243,11 @@ class _Patch:
         ``u[k]`` lies in one knot span (the inner integral's last, partial span).  The
         :math:`(p_u + 1)(p_v + 1)` poles that matter are gathered and summed along :math:`v` once per row."""
         rows_count, nodes = u.shape
-        bv, dv, iv = _local_bases(self.pv, self.vflat, v)
+        bv, dv, iv = local_bases(self.pv, self.vflat, v)
         middle = np.clip(u[:, nodes // 2], self.uflat[self.pu], self.uflat[len(self.uflat) - self.pu - 1])
         n = len(self.uflat) - self.pu - 1
         span = np.clip(np.searchsorted(self.uflat, middle, side="right") - 1, self.pu, n - 1)
-        bu, du, iu = _local_bases(self.pu, self.uflat, u.ravel(), np.repeat(span, nodes))
+        bu, du, iu = local_bases(self.pu, self.uflat, u.ravel(), np.repeat(span, nodes))
         first_u = iu.reshape(rows_count, nodes)[:, 0]
         rows = first_u[:, None, None] + np.arange(self.pu + 1)[None, :, None]
         columns = iv[:, None, None] + np.arange(self.pv + 1)[None, None, :]
@@ -764,7 +765,7 @@ def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.nd
         t = np.asarray(ts, dtype=float)
         if t.size and (t.min() < low or t.max() > high):
             return one_by_one(t)
-        values, slopes, start = _local_bases(degree, flat, t)
+        values, slopes, start = local_bases(degree, flat, t)
         local = rows[start[:, None] + np.arange(degree + 1)[None, :]]  # (N, p + 1, 3)
         a, da = np.einsum("nk,nkc->nc", values, local), np.einsum("nk,nkc->nc", slopes, local)
         point = a[:, :2] / a[:, 2:3]

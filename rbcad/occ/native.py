@@ -97,7 +97,7 @@ from rbcad.constants import CHECK_TOLERANCE
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.integrals import face_list
-from rbcad.occ.shapes import is_valid, stored_pcurves, unwrap
+from rbcad.occ.shapes import distinct, is_valid, raise_tolerance, stored_pcurves, unwrap
 from rbcad.occ.verify import GAP_SLACK_LIMIT, VERIFY_TOLERANCE, Measures, measures, verify
 
 __all__ = [
@@ -105,6 +105,8 @@ __all__ = [
     "displacement_slack",
     "gap_slacks",
     "has_degenerate_edge",
+    "pcurve_deviation",
+    "surface_kind",
     "surface_replacement",
     "pcurve_gap_lengths",
     "NativeResult",
@@ -206,13 +208,6 @@ class NativeResult:
     measures: Measures | None = None
 
 
-def _distinct(shape: Any, kind: Any) -> list[Any]:
-    """Every distinct sub-shape of ``kind``, without its location (the frame its geometry is stored in)."""
-    from rbcad.occ.shapes import distinct
-
-    return distinct(shape, kind)
-
-
 def _curve_kind(edge: Any) -> str:
     from OCP.BRepAdaptor import BRepAdaptor_Curve
     from OCP.GeomAbs import GeomAbs_CurveType as T
@@ -230,7 +225,7 @@ def _curve_kind(edge: Any) -> str:
     return names.get(BRepAdaptor_Curve(edge).GetType(), "other_curve")
 
 
-def _surface_kind(face: Any) -> str:
+def surface_kind(face: Any) -> str:
     from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.GeomAbs import GeomAbs_SurfaceType as T
 
@@ -255,11 +250,11 @@ def kind_counts(shape: Any) -> dict[str, int]:
 
     shape = unwrap(shape)
     counts = dict.fromkeys(CURVE_KINDS + SURFACE_KINDS, 0)
-    for edge in map(topods_edge, _distinct(shape, TopAbs_EDGE)):
+    for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if not BRep_Tool.Degenerated_s(edge):
             counts[_curve_kind(edge)] += 1
-    for face in map(topods_face, _distinct(shape, TopAbs_FACE)):
-        counts[_surface_kind(face)] += 1
+    for face in map(topods_face, distinct(shape, TopAbs_FACE)):
+        counts[surface_kind(face)] += 1
     return counts
 
 
@@ -774,10 +769,10 @@ def _degenerate_pcurves(builder: Any, face: Any, links: list[tuple[Any, tuple[in
 
 
 def _is_elementary_face(face: Any) -> bool:
-    return _surface_kind(face) in ("plane", "cylinder", "cone", "sphere", "torus")
+    return surface_kind(face) in ("plane", "cylinder", "cone", "sphere", "torus")
 
 
-def _pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
+def pcurve_deviation(edge: Any, face: Any, samples: int = 23) -> float:
     """The largest distance between ``edge``'s 3-D curve and its pcurves on ``face`` (both of a seam), at the same
     parameters: ``samples`` evenly spaced, as ``BRepCheck`` samples (``BRepLib_ValidateEdge``, OpenCascade's own
     check, in C++: 7x faster than sampling from Python, the same distances to 1e-14 mm on featuretype.STEP)."""
@@ -827,7 +822,7 @@ def pcurve_gap_lengths(shape: Any, only: Collection[int] | None = None) -> np.nd
             while explorer.More():
                 edge = topods_edge(explorer.Current())
                 if not BRep_Tool.Degenerated_s(edge):
-                    total += _pcurve_deviation(edge, face, _gap_samples(edge, face)) * occ_length(edge)
+                    total += pcurve_deviation(edge, face, _gap_samples(edge, face)) * occ_length(edge)
                 explorer.Next()
             known[k] = total
         sums.append(known[k])
@@ -975,13 +970,11 @@ def _fit_to_old_boundary(
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     gap = max(float(curve.Value(float(t)).Distance(old_surface.Value(*pcurve.Value(float(t)).Coord()))) for t in ts)
     builder.UpdateEdge(edge, fitted, face, tolerance)
-    deviation = _pcurve_deviation(edge, face)
+    deviation = pcurve_deviation(edge, face)
     if deviation > max(tolerance, gap * (1 + 1e-6)):  # farther from the 3-D curve than the file had it: keep the projection
         builder.UpdateEdge(edge, current, face, tolerance)
     elif deviation > tolerance:  # as far as the file had it (its own gap): the tolerance must say so
-        from rbcad.occ.nurbs import _raise_tolerance
-
-        _raise_tolerance(edge, 1.01 * deviation)
+        raise_tolerance(edge, 1.01 * deviation)
 
 
 def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float | None:
@@ -1108,7 +1101,7 @@ def displacement_slack(displacement: float, shape: Any, area: float) -> tuple[fl
 
 def _face_label(faces: list[Any]) -> Any:
     """How a verification failure names face ``k``: its index and its surface's kind after the conversion."""
-    return lambda k: "the shape" if k is None else f"face {k} (now a {_surface_kind(faces[k])})"
+    return lambda k: "the shape" if k is None else f"face {k} (now a {surface_kind(faces[k])})"
 
 
 @one_blas_thread
@@ -1171,8 +1164,8 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             work = ShapeCustom.ScaleShape_s(original, 1.0) if copy else original
         except Exception as exc:
             raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
-        edges = [topods_edge(e) for e in _distinct(work, TopAbs_EDGE)]
-        faces = [topods_face(f) for f in _distinct(work, TopAbs_FACE)]
+        edges = [topods_edge(e) for e in distinct(work, TopAbs_EDGE)]
+        faces = [topods_face(f) for f in distinct(work, TopAbs_FACE)]
         curve_new: dict[int, _Replacement] = {}
         edge_index = IndexedMapOfShape()
         for edge in edges:
@@ -1273,18 +1266,18 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             for (face, edge, seam), boundary in zip(todo, boundaries):
                 if boundary is not None:
                     _fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
-                elif not seam and _replaced(edge, edge_index, curve_new) and _surface_kind(face) != "plane":
+                elif not seam and _replaced(edge, edge_index, curve_new) and surface_kind(face) != "plane":
                     _fit_to_curve(builder, face, edge, 1e-12 * max(size, 1e-300))
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)
-            pcurve_deviation = 0.0
+            largest_deviation = 0.0
             for face, edge, _ in todo:
-                deviation = _pcurve_deviation(edge, face)
+                deviation = pcurve_deviation(edge, face)
                 if deviation > BRep_Tool.Tolerance_s(edge):
                     fixer.FixSameParameter(edge)
-                    deviation = _pcurve_deviation(edge, face)
-                pcurve_deviation = max(pcurve_deviation, deviation)
+                    deviation = pcurve_deviation(edge, face)
+                largest_deviation = max(largest_deviation, deviation)
             for j in surface_new:
                 BRepTools.UpdateFaceUVPoints_s(faces[j])
         except Exception as exc:
@@ -1318,7 +1311,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         occ_volume_after=_occ_volume(work),
         volume_before=gk_before,
         volume_after=measured_after.volume,
-        pcurve_deviation=pcurve_deviation,
+        pcurve_deviation=largest_deviation,
         tolerance=tol,
         area_before=measured_before.area,
         area_after=measured_after.area,

@@ -76,8 +76,8 @@ from OCP.gp import gp_Pnt, gp_Pnt2d
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.ShapeBuild import ShapeBuild_Edge
 from OCP.ShapeCustom import ShapeCustom
-from OCP.ShapeFix import ShapeFix_Edge, ShapeFix_ShapeTolerance
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
+from OCP.ShapeFix import ShapeFix_Edge
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
@@ -100,9 +100,9 @@ from rbcad.occ._compat import (
     topods_face,
 )
 from rbcad.occ.integrals import face_list
-from rbcad.occ.native import _distinct, _pcurve_deviation, _surface_kind, gap_slacks, kind_counts, pcurve_gap_lengths
+from rbcad.occ.native import gap_slacks, kind_counts, pcurve_deviation, pcurve_gap_lengths, surface_kind
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
-from rbcad.occ.shapes import stored_pcurves, unwrap
+from rbcad.occ.shapes import distinct, raise_tolerance, stored_pcurves, unwrap
 from rbcad.occ.verify import Measures, measures
 from rbcad.occ.verify import verify as verify_result
 
@@ -781,11 +781,11 @@ def _arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
     tx, ty = np.cos(target), np.sin(target)
     rows = np.asarray(arc.float_homogeneous, dtype=float)
     knots = np.asarray(arc.knots, dtype=float)
-    from rbcad.occ.integrals import _local_bases
+    from rbcad.occ.integrals import local_bases
 
     offsets = np.arange(arc.degree + 1)
     for _ in range(12):
-        basis, slope, start = _local_bases(arc.degree, knots, x)
+        basis, slope, start = local_bases(arc.degree, knots, x)
         local = rows[start[:, None] + offsets]  # the degree + 1 rows that matter at each x
         h, dh = np.einsum("kj,kjc->kc", basis, local), np.einsum("kj,kjc->kc", slope, local)
         point = h[:, :2] / h[:, 2:3]
@@ -1074,21 +1074,6 @@ def _keep_seam_order(builder: Any, use: _Use, face: Any, tolerance: float) -> No
         builder.UpdateEdge(use.edge, second, first, face, tolerance)
 
 
-def _raise_tolerance(edge: Any, tolerance: float) -> None:
-    """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance``."""
-
-    from rbcad.occ._compat import topods_vertex
-
-    setter = ShapeFix_ShapeTolerance()
-    setter.SetTolerance(edge, tolerance, TopAbs_EDGE)
-    explorer = TopExp_Explorer(edge, TopAbs_VERTEX)
-    while explorer.More():
-        vertex = topods_vertex(explorer.Current())
-        if BRep_Tool.Tolerance_s(vertex) < tolerance:
-            setter.SetTolerance(vertex, tolerance, TopAbs_VERTEX)
-        explorer.Next()
-
-
 # ---------------------------------------------------------------- distances
 
 
@@ -1174,7 +1159,7 @@ def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
     def name(k: int | None) -> str:
         if k is None:
             return "the shape"
-        return f"face {k} ({_surface_kind(face_list(original)[k])} -> {_surface_kind(face_list(work)[k])})"
+        return f"face {k} ({surface_kind(face_list(original)[k])} -> {surface_kind(face_list(work)[k])})"
 
     return name
 
@@ -1238,8 +1223,8 @@ def to_nurbs(
             raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
     else:
         work = original
-    edges = [topods_edge(e) for e in _distinct(work, TopAbs_EDGE)]
-    faces = [topods_face(f) for f in _distinct(work, TopAbs_FACE)]
+    edges = [topods_edge(e) for e in distinct(work, TopAbs_EDGE)]
+    faces = [topods_face(f) for f in distinct(work, TopAbs_FACE)]
     total = len(edges) + len(faces)
     edge_index = IndexedMapOfShape()
     for edge in edges:
@@ -1254,7 +1239,7 @@ def to_nurbs(
             surface = BRep_Tool.Surface_s(face, location)
             bounds = face_bounds(face)
             old_surfaces.append((surface, location, bounds))
-            new_surfaces.append(_named(j, _surface_kind(face), _convert_surface, surface, bounds, p))
+            new_surfaces.append(_named(j, surface_kind(face), _convert_surface, surface, bounds, p))
             seen: set[int] = set()
             explorer = TopExp_Explorer(face, TopAbs_EDGE)
             while explorer.More():
@@ -1274,7 +1259,7 @@ def to_nurbs(
         for i, face_uses in uses.items():  # the input's own gaps between pcurves and 3-D curves (a measurement)
             if not BRep_Tool.Degenerated_s(edges[i]):
                 for use in face_uses:
-                    use.gap = _pcurve_deviation(use.edge, faces[use.face])
+                    use.gap = pcurve_deviation(use.edge, faces[use.face])
         measured = time.perf_counter() - measuring
         # ---- curves: an isoline of a converted angular direction takes the new surface's isocurve
         new_curves: dict[int, _NewCurve] = {}
@@ -1368,7 +1353,7 @@ def to_nurbs(
                 if degenerate:
                     continue
                 allowed = EXACT_TOLERANCE * max(size, 1e-300)
-                if use.first_pcurve is None or _pcurve_deviation(use.edge, face) > allowed:
+                if use.first_pcurve is None or pcurve_deviation(use.edge, face) > allowed:
                     fitted = None
                     if not use.seam and converted.invertible:
                         made = new_curves.get(i)
@@ -1392,13 +1377,13 @@ def to_nurbs(
         # ---- measure every pcurve; an edge whose fitted pcurve exceeds its tolerance gets the tolerance raised (its
         # vertices too), never its 3-D curve changed (ShapeFix_Edge.FixSameParameter may re-approximate it)
         pcurves = exact_pcurves = 0
-        pcurve_deviation = gap_before = 0.0
+        largest_deviation = gap_before = 0.0
         by_face: dict[int, list[tuple[float, float]]] = {}
         for (i, j), error in fit_errors.items():  # part of the conversion: the tolerances must cover the new pcurves
             edge = next(use.edge for use in uses[i] if use.face == j)
-            deviation = _pcurve_deviation(edge, faces[j])
+            deviation = pcurve_deviation(edge, faces[j])
             if deviation > BRep_Tool.Tolerance_s(edge):
-                _raise_tolerance(edge, 1.5 * deviation)
+                raise_tolerance(edge, 1.5 * deviation)
             by_face.setdefault(j, []).append((deviation if math.isnan(error) else error, deviation))
         for face in faces:
             BRepTools.UpdateFaceUVPoints_s(face)
@@ -1408,12 +1393,12 @@ def to_nurbs(
                 continue
             for use in face_uses:
                 face = faces[use.face]
-                deviation = _pcurve_deviation(use.edge, face)
+                deviation = pcurve_deviation(use.edge, face)
                 count = 2 if use.seam else 1
                 pcurves += count
                 if deviation <= max(EXACT_TOLERANCE * size, use.gap * (1 + 1e-6) + 1e-300):
                     exact_pcurves += count
-                pcurve_deviation = max(pcurve_deviation, deviation)
+                largest_deviation = max(largest_deviation, deviation)
                 gap_before = max(gap_before, use.gap)
     except (OpenCascadeError, ShapeError, ConversionError):
         raise
@@ -1453,10 +1438,10 @@ def to_nurbs(
         relative_distance=distance / size if size > 0 else 0.0,
         pcurves=pcurves,
         exact_pcurves=exact_pcurves,
-        pcurve_deviation=pcurve_deviation,
+        pcurve_deviation=largest_deviation,
         pcurve_deviation_before=gap_before,
         fitted_faces=[
-            FacePcurves(j, _surface_kind(faces[j]), len(d), max(e for e, _ in d), max(g for _, g in d)) for j, d in sorted(by_face.items())
+            FacePcurves(j, surface_kind(faces[j]), len(d), max(e for e, _ in d), max(g for _, g in d)) for j, d in sorted(by_face.items())
         ],
         size=size,
         valid_before=measured_before.valid,

@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of", "raise_tolerance"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -122,3 +122,23 @@ def pcurves_of(face: Any) -> Iterator[tuple[Any, Any, float, float]]:
         explorer.Next()
         first, last = BRep_Tool.Range_s(edge, face)
         yield edge, BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), first, last
+
+
+def raise_tolerance(edge: Any, tolerance: float) -> None:
+    """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance`` (mm), never lower it: what a
+    pcurve fitted or projected within that distance of the edge's 3-D curve needs (``ShapeFix_ShapeTolerance``)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.ShapeFix import ShapeFix_ShapeTolerance
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_vertex
+
+    setter = ShapeFix_ShapeTolerance()
+    setter.SetTolerance(edge, tolerance, TopAbs_EDGE)
+    explorer = TopExp_Explorer(edge, TopAbs_VERTEX)
+    while explorer.More():
+        vertex = topods_vertex(explorer.Current())
+        if BRep_Tool.Tolerance_s(vertex) < tolerance:
+            setter.SetTolerance(vertex, tolerance, TopAbs_VERTEX)
+        explorer.Next()
