@@ -49,6 +49,7 @@ import contextlib
 import datetime
 import fnmatch
 import json
+import math
 import os
 import re
 import resource
@@ -226,19 +227,27 @@ def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = Fals
         TopExp.MapShapes_s(shape, kind, found)
         return int(found.Extent())
 
-    props = GProp_GProps()
+    props, surface = GProp_GProps(), GProp_GProps()
     BRepGProp.VolumeProperties_s(shape, props)
+    BRepGProp.SurfaceProperties_s(shape, surface)
     result: dict[str, Any] = {
         "valid": bool(BRepCheck_Analyzer(shape).IsValid()),
         "volume": float(props.Mass()),
+        "area": float(surface.Mass()),
         "faces": count(TopAbs_ShapeEnum.TopAbs_FACE),
         "solids": count(TopAbs_ShapeEnum.TopAbs_SOLID),
         "seconds": round(time.perf_counter() - start, 3),
     }
     print(MEASURE_TAG + json.dumps(result), flush=True)  # should the adaptive volume not finish, this much is known
-    adaptive = GProp_GProps()
+    adaptive, adaptive_surface = GProp_GProps(), GProp_GProps()
     error = BRepGProp.VolumeProperties_s(shape, adaptive, ADAPTIVE_EPS)
-    result.update(volume_adaptive=float(adaptive.Mass()), volume_adaptive_error=float(error), seconds=round(time.perf_counter() - start, 3))
+    BRepGProp.SurfaceProperties_s(shape, adaptive_surface, ADAPTIVE_EPS)
+    result.update(
+        volume_adaptive=float(adaptive.Mass()),
+        volume_adaptive_error=float(error),
+        area_adaptive=float(adaptive_surface.Mass()),
+        seconds=round(time.perf_counter() - start, 3),
+    )
     print(MEASURE_TAG + json.dumps(result), flush=True)
     if copy:
         from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
@@ -484,6 +493,8 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
     for key in ("faces", "solids"):
         if source[key] != output[key]:
             reasons.append(f"{key} {source[key]} -> {output[key]}")
+    if source["solids"] == 0 and "area" in source and "area" in output:
+        return _judge_area(source, output, reasons)
     plain = relative_change(source["volume"], output["volume"])
     key = "volume_adaptive" if "volume_adaptive" in source and "volume_adaptive" in output else "volume"
     change = relative_change(source[key], output[key])
@@ -500,6 +511,21 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
         "volume_change_plain": plain,
         "volume_measure": "adaptive" if key == "volume_adaptive" else "plain",
     }, reasons
+
+
+def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[str]) -> tuple[dict[str, Any], list[str]]:
+    """:func:`judge` of a model without a solid (open shells, loose faces): by the area, OpenCascade's adaptive one
+    where both have it, since the "volume" OpenCascade gives an open shell depends on where the origin is (its
+    field through faces that enclose nothing: trj5_k1-ec-214.stp, an open model, moved 3.8e-6 so)."""
+    plain = relative_change(source["area"], output["area"])
+    key = "area_adaptive" if "area_adaptive" in source and "area_adaptive" in output else "area"
+    change = relative_change(source[key], output[key])
+    if change is None:
+        reasons.append(f"area {source[key]:.6g} -> {output[key]:.6g}")
+    elif change > VOLUME_TOLERANCE:
+        reasons.append(f"area changed by {change:.1e}" + ("" if key == "area_adaptive" else " (plain area)"))
+    measured = "adaptive area" if key == "area_adaptive" else "plain area"
+    return {"volume_change": change, "volume_change_plain": plain, "volume_measure": measured}, reasons
 
 
 def own_claims(report: Any) -> list[str]:
@@ -520,11 +546,15 @@ def own_claims(report: Any) -> list[str]:
     reasons = []
     if report.get("valid_before") is True and report.get("valid_after") is False:
         reasons.append("rbcad's own report: valid_after false from a valid input")
-    before, after = report.get("volume_before"), report.get("volume_after")
-    if isinstance(before, float | int) and isinstance(after, float | int):
-        change = relative_change(before, after)
-        if change is None or change > VOLUME_TOLERANCE:
-            reasons.append(f"rbcad's own report: volume {before:.12g} -> {after:.12g}")
+    area = report.get("area_before")
+    area = abs(area) if isinstance(area, float | int) else 0.0
+    for what, scale in (("volume", 1e-6 * area**1.5), ("area", 0.0)):
+        before, after = report.get(f"{what}_before"), report.get(f"{what}_after")
+        if isinstance(before, float | int) and isinstance(after, float | int):
+            # a volume relative to the cube of the area where it is smaller (walls only: rbcad's verify.volume_scale)
+            unit = max(abs(before), scale)
+            if (abs(after - before) / unit if unit else (0.0 if after == before else math.inf)) > VOLUME_TOLERANCE:
+                reasons.append(f"rbcad's own report: {what} {before:.12g} -> {after:.12g}")
     return reasons
 
 
@@ -592,13 +622,15 @@ class Corpus:
 
     def input_of(self, name: str, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
         """The input's measurement (``xcaf``: by the XCAF reader; ``gk``: with the Gauss–Kronrod volume), made once per
-        file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf`` and ``input-gk``)."""
+        file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf`` and ``input-gk``); a
+        solid-less input recorded without its area (the judge's measure there) is measured again."""
         command = "input-xcaf" if xcaf else ("input-gk" if gk else "input")
         with self._lock:
             lock = self._input_locks.setdefault(f"{command}:{name}", threading.Lock())
         with lock:
             known = self.inputs_xcaf if xcaf else (self.inputs_gk if gk else self.inputs)
-            if name not in known:
+            stale = name in known and known[name].get("solids") == 0 and "area" not in known[name]  # measured before areas were
+            if name not in known or stale:
                 work = Path(tempfile.mkdtemp(dir=self.scratch))
                 try:
                     found = self.measure(self.root / name, work, copy=not (xcaf or gk), xcaf=xcaf, gk=gk)

@@ -159,12 +159,22 @@ def basis_functions(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray)
     products and sums as A2.2, so the same bits, in :math:`O(p)` numpy operations on contiguous rows instead of
     :math:`O(p^2)` (2x faster at degree 8 on 800 points, measured).
     """
+    return basis_functions_and_lower(p, knots, spans, t)[0]
+
+
+def basis_functions_and_lower(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""The ``(m, p+1)`` values of :func:`basis_functions` and the ``(m, p)`` values :math:`N_{s-p+1+j,p-1}(t)` of the
+    degree below (the triangle's last row but one, for derivatives; ``(m, 0)`` at degree 0), from one recursion: the
+    same bits as two calls."""
     m = t.shape[0]
     basis = np.zeros((p + 1, m))  # one row per function: contiguous in the points
     basis[0] = 1.0
     left = np.empty((p + 1, m))
     right = np.empty((p + 1, m))
+    below = np.zeros((0, m))
     for j in range(1, p + 1):
+        if j == p:
+            below = basis[:p].copy()
         left[j] = t - knots[spans + 1 - j]
         right[j] = knots[spans + j] - t
         upper, lower = right[1 : j + 1], left[j:0:-1]  # R_{r+1} and L_{j-r} for r = 0 .. j-1
@@ -173,7 +183,7 @@ def basis_functions(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray)
         basis[j] = saved[j - 1]
         basis[:j] = upper * temp
         basis[1:j] += saved[: j - 1]
-    return basis.T.copy()
+    return basis.T.copy(), below.T.copy()
 
 
 def dense_basis(p: int, knots: np.ndarray, count: int, t: np.ndarray) -> np.ndarray:

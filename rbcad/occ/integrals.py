@@ -57,29 +57,29 @@ ORDER = 24
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
 _UNIT_NODES = 0.5 * (_NODES + 1.0)  # the Gauss nodes on [0, 1]
 _CROSSING_SAMPLES = 64
-_BLOCK = 1024  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 13 doubles)
+_BLOCK = 256  # outer points per tensor evaluation (memory: spans * ORDER * _BLOCK * 13 doubles)
 
 
 def local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
     first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),).
 
-    Values by :func:`rbcad._hazmat.bspline.basis_functions` (the NURBS Book A2.2, vectorised); derivatives from the
-    degree :math:`p - 1` functions, :math:`N'_{i,p} = p\,(N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))`
+    Values by :func:`rbcad._hazmat.bspline.basis_functions_and_lower` (the NURBS Book A2.2, vectorised); derivatives
+    from the degree :math:`p - 1` functions of the same recursion, :math:`N'_{i,p} = p\,(N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))`
     (a zero-length interval's term is zero).  ``span`` (the knot span of each ``x``, found when not given) evaluates a
     span's polynomial piece up to its ends."""
-    from rbcad._hazmat.bspline import basis_functions
+    from rbcad._hazmat.bspline import basis_functions_and_lower
 
     p = degree
     n = len(flat) - p - 1
     x = np.clip(np.asarray(x, dtype=float), flat[p], flat[n])
     if span is None:
         span = np.clip(np.searchsorted(flat, x, side="right") - 1, p, n - 1)  # flat[span] <= x < flat[span + 1]
-    values = basis_functions(p, flat, span, x)
+    values, below = basis_functions_and_lower(p, flat, span, x)
     if p == 0:
         return values, np.zeros_like(values), span
     lower = np.zeros((len(x), p + 2))
-    lower[:, 1 : p + 1] = basis_functions(p - 1, flat, span, x)  # N_{s-p+1 .. s, p-1}, padded by zeros
+    lower[:, 1 : p + 1] = below  # N_{s-p+1 .. s, p-1}, padded by zeros
     first = span[:, None] - p + np.arange(p + 1)[None, :]
     left_width = flat[first + p] - flat[first]
     right_width = flat[first + p + 1] - flat[first + 1]
@@ -197,10 +197,10 @@ class _Patch:
         r"""Points and normals from homogeneous values and derivatives :math:`A = (wS, w)`: :math:`S = A_{xyz}/w`,
         :math:`S_u = (A_{u,xyz} - S\,A_{u,w})/w`, and :math:`S_u \times S_v = (A_{u,xyz} - S A_{u,w}) \times (A_{v,xyz}
         - S A_{v,w}) / w^2`, placed."""
-        w = a[..., 3:4]
-        point = a[..., :3] / w
+        inverse = 1.0 / a[..., 3:4]
+        point = a[..., :3] * inverse
         normal = _cross(au[..., :3] - point * au[..., 3:4], av[..., :3] - point * av[..., 3:4])
-        normal /= w * w
+        normal *= inverse * inverse
         if self.placed:
             return point @ self.rotation.T + self.translation, normal @ self.rotation.T * np.linalg.det(self.rotation)
         return point, normal
@@ -514,7 +514,7 @@ class _Elementary:
         return self.radius + v * sin, v * cos, np.full_like(v, sin), np.full_like(v, cos)
 
     def inner(self, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
-        """:math:`G(u_k, v_k)` for each of the integrands of :func:`_integrands`: (K, 13), in closed form."""
+        """:math:`G(u_k, v_k)` for each of the integrands of :func:`_weighted_moments`: (K, 13), in closed form."""
         det = np.linalg.det(self.rotation)
         u0 = float(self.uknots[0])
         length = us - u0
@@ -610,41 +610,47 @@ def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None 
 _MOMENTS = 13
 
 
-def _integrands(point: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """:math:`|S_u \\times S_v|`, :math:`x_i (S_u \\times S_v)_j` and :math:`S_u \\times S_v` (last axis: the 13)."""
-    point, normal = np.broadcast_arrays(point, normal)
-    out = np.empty((*point.shape[:-1], _MOMENTS))
-    np.sqrt(np.einsum("...i,...i->...", normal, normal), out=out[..., 0])
-    out[..., 1:10] = (point[..., :, None] * normal[..., None, :]).reshape(*point.shape[:-1], 9)
-    out[..., 10:] = normal
+def _weighted_moments(point: np.ndarray, normal: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    r""":math:`\sum_n w_n\,(|N_n|, x_{n,i} N_{n,j}, N_n)` over every point ``n`` (``point``, ``normal``: (..., 3),
+    ``weight``: their leading shape): the 13 integrands — the area's :math:`|S_u \times S_v|`, the moments
+    :math:`x_i (S_u \times S_v)_j` (row-major) and :math:`S_u \times S_v` — weighted and summed, as (13,).
+
+    The moments are one matrix product, :math:`M = (w \odot X)^T N`; no array of the 13 integrands per point is made."""
+    x, n, w = point.reshape(-1, 3), np.broadcast_to(normal, point.shape).reshape(-1, 3), weight.reshape(-1)
+    out = np.empty(_MOMENTS)
+    out[0] = w @ np.sqrt(np.einsum("ni,ni->n", n, n))
+    out[1:10] = ((x * w[:, None]).T @ n).ravel()
+    out[10:] = w @ n
     return out
 
 
-def _inner(patch: _Patch | _Swept | _Elementary, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
-    r""":math:`G(u_k, v_k) = \int_{u_0}^{u_k} g(s, v_k)\,ds` for each of the integrands of :func:`_integrands`: (K, 13).
+def _inner(patch: _Patch | _Swept | _Elementary, us: np.ndarray, vs: np.ndarray, ws: np.ndarray) -> np.ndarray:
+    r""":math:`\sum_k w_k\,G(u_k, v_k)`, :math:`G(u, v) = \int_{u_0}^{u} g(s, v)\,ds`, for each of the 13 integrands of
+    :func:`_weighted_moments` (the outer integral's nodes :math:`(u_k, v_k)` and weights :math:`w_k`): (13,).
 
     Whole knot spans below :math:`u_k` share their Gauss nodes in :math:`u` across every :math:`v_k`: one tensor
-    evaluation (span nodes x outer points); the last, partial span is evaluated point by point.
+    evaluation (span nodes x outer points), each node weighted by its Gauss weight times :math:`w_k` where the span
+    lies below :math:`u_k`; the last, partial span is evaluated point by point.
     """
     if isinstance(patch, _Elementary):
-        return patch.inner(us, vs)
+        return ws @ patch.inner(us, vs)
     knots = patch.uknots
     lo, hi = knots[:-1], knots[1:]
     spans = len(lo)
     below = hi[:, None] < us[None, :]  # spans wholly between u0 and u_k (one ending at u_k is the partial one)
     whole = int(np.max(np.nonzero(below.any(axis=1))[0], initial=-1)) + 1  # they are the first ones: evaluate those
-    total = np.zeros((len(us), _MOMENTS))
+    total = np.zeros(_MOMENTS)
     if whole:
         half = 0.5 * (hi[:whole] - lo[:whole])
         nodes = (lo[:whole, None] + half[:, None] * (_NODES[None, :] + 1)).ravel()
-        weights = (half[:, None] * _WEIGHTS[None, :]).ravel()
+        gauss = half[:, None] * _WEIGHTS[None, :]  # (whole, ORDER)
         point, normal = patch.grid(nodes, vs)  # (whole * ORDER, K, 3)
-        full = (weights[:, None, None] * _integrands(point, normal)).reshape(whole, ORDER, len(vs), _MOMENTS).sum(axis=1)
-        total += np.einsum("sk,skm->km", below[:whole].astype(float), full)
+        weight = gauss[:, :, None] * (below[:whole] * ws[None, :])[:, None, :]  # (whole, ORDER, K)
+        total += _weighted_moments(point, normal, weight)
     index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
     start = np.minimum(lo[index], us)
-    point, normal = patch.partial_rows(index, start, us, vs)  # normals scaled by u_k - start
-    total += np.einsum("n,knm->km", 0.5 * _WEIGHTS, _integrands(point, normal))
+    point, normal = patch.partial_rows(index, start, us, vs)  # (K, ORDER, 3), normals scaled by u_k - start
+    total += _weighted_moments(point, normal, ws[:, None] * (0.5 * _WEIGHTS)[None, :])
     return total
 
 
@@ -853,7 +859,7 @@ def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarr
 
 
 def _face_moments(face: Any, patch: _Patch | _Swept | _Elementary) -> np.ndarray:
-    """The 13 integrals of :func:`_integrands` over a FORWARD face (in the frame its surface is stored in)."""
+    """The 13 integrals of :func:`_weighted_moments` over a FORWARD face (in the frame its surface is stored in)."""
     from OCP.TopAbs import TopAbs_REVERSED
 
     # the inner integral runs along the direction with fewer spans (its cost is spans x outer points): exchanging u and
@@ -891,7 +897,7 @@ def _face_moments(face: Any, patch: _Patch | _Swept | _Elementary) -> np.ndarray
         return total
     us = np.clip(us, u0, float(patch.uknots[-1]))
     for block in range(0, len(us), _BLOCK):
-        total += ws[block : block + _BLOCK] @ _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK])
+        total += _inner(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK], ws[block : block + _BLOCK])
     if swap:
         total[0] = -total[0]  # the area's integrand is |S_u x S_v|, which the exchange does not turn
     return total

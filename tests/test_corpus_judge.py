@@ -1,0 +1,79 @@
+"""The corpus run's judge (scripts/corpus.py): what it calls an invalid result reported as success.
+
+The judge compares plain OpenCascade's measurement of an output with that of its input; these are its rules on
+measurements written out by hand (no OpenCascade needed), each a case the corpus run met.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def corpus() -> ModuleType:
+    path = Path(__file__).resolve().parents[1] / "scripts" / "corpus.py"
+    spec = importlib.util.spec_from_file_location("corpus_script", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["corpus_script"] = module  # dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+def _measure(**values: Any) -> dict[str, Any]:
+    measured = {"valid": True, "faces": 12, "solids": 0, "volume": 100.0, "area": 50.0}
+    measured.update(values)
+    return measured
+
+
+def test_an_open_model_is_judged_by_its_area_not_by_its_origin_dependent_volume(corpus: ModuleType) -> None:
+    """OpenCascade's "volume" of open shells moves with the origin; the area of the same faces does not."""
+    source = _measure(volume_adaptive=100.0, area_adaptive=50.0)
+    moved_volume = _measure(volume_adaptive=100.0 * (1 + 3.8e-6), area_adaptive=50.0 * (1 + 1e-12))
+    changes, reasons = corpus.judge(source, moved_volume)
+    assert reasons == []
+    assert changes["volume_measure"] == "adaptive area"
+    assert changes["volume_change"] == pytest.approx(1e-12, rel=1e-3)
+    moved_area = _measure(volume_adaptive=100.0, area_adaptive=50.0 * (1 + 2e-6))
+    assert corpus.judge(source, moved_area)[1] == ["area changed by 2.0e-06"]
+
+
+def test_a_solid_is_still_judged_by_its_volume(corpus: ModuleType) -> None:
+    source = _measure(solids=1, volume_adaptive=100.0, area_adaptive=50.0)
+    output = _measure(solids=1, volume_adaptive=100.0 * (1 + 2e-6), area_adaptive=50.0)
+    changes, reasons = corpus.judge(source, output)
+    assert changes["volume_measure"] == "adaptive"
+    assert reasons == ["volume changed by 2.0e-06"]
+
+
+def test_an_input_measured_before_areas_were_falls_back_to_the_volume(corpus: ModuleType) -> None:
+    source = {k: v for k, v in _measure(volume_adaptive=100.0).items() if k != "area"}
+    changes, reasons = corpus.judge(source, _measure(volume_adaptive=100.0 * (1 + 2e-6)))
+    assert changes["volume_measure"] == "adaptive" and reasons == ["volume changed by 2.0e-06"]
+
+
+def test_a_lost_face_or_an_invalid_output_is_named(corpus: ModuleType) -> None:
+    reasons = corpus.judge(_measure(), _measure(faces=11, valid=False))[1]
+    assert reasons == ["invalid output (BRepCheck) from a valid input", "faces 12 -> 11"]
+
+
+@pytest.mark.parametrize(
+    ("report", "claims"),
+    [
+        # a single cylinder wall (trj7_c2-tu-203.stp): rbcad's volume 0 -> -3.4e-12 mm^3 beside an area of 5067 mm^2
+        ({"volume_before": 0.0, "volume_after": -3.44e-12, "area_before": 5067.07, "area_after": 5067.07}, 0),
+        ({"volume_before": 0.0, "volume_after": -3.44e-2, "area_before": 5067.07, "area_after": 5067.07}, 1),
+        ({"volume_before": 0.0, "volume_after": 1e-30}, 1),  # no area to scale by: any change is one
+        ({"volume_before": 10.0, "volume_after": 10.0, "area_before": 5.0, "area_after": 5.0 * (1 + 2e-6)}, 1),
+        ({"volume_before": 10.0, "volume_after": 10.0 * (1 + 1e-12), "area_before": 5.0, "area_after": 5.0}, 0),
+        ({"valid_before": True, "valid_after": False}, 1),
+    ],
+)
+def test_rbcads_own_report_against_its_exit_code(corpus: ModuleType, report: dict[str, Any], claims: int) -> None:
+    assert len(corpus.own_claims(report)) == claims
