@@ -516,15 +516,21 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
 def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[str]) -> tuple[dict[str, Any], list[str]]:
     """:func:`judge` of a model without a solid (open shells, loose faces): by the area, OpenCascade's adaptive one
     where both have it, since the "volume" OpenCascade gives an open shell depends on where the origin is (its
-    field through faces that enclose nothing: trj5_k1-ec-214.stp, an open model, moved 3.8e-6 so)."""
+    field through faces that enclose nothing: trj5_k1-ec-214.stp, an open model, moved 3.8e-6 so).  Where OpenCascade's
+    plain and adaptive areas of the input disagree by more than the tolerance (the same file: 9.05534 and 9.05877 mm²,
+    with Eps 1e-12 9.05643; rbcad's span by span 9.0551771), there is no reference: ``unverified_why`` says so."""
     plain = relative_change(source["area"], output["area"])
     key = "area_adaptive" if "area_adaptive" in source and "area_adaptive" in output else "area"
     change = relative_change(source[key], output[key])
+    measured = "adaptive area" if key == "area_adaptive" else "plain area"
+    spread = relative_change(source["area"], source.get("area_adaptive", source["area"]))
+    if spread is None or spread > VOLUME_TOLERANCE:  # OpenCascade's two areas of the input disagree: no reference
+        why = f"OpenCascade's plain and adaptive areas of the input differ by {spread if spread is not None else math.inf:.1e}"
+        return {"volume_change": change, "volume_change_plain": plain, "volume_measure": measured, "unverified_why": why}, reasons
     if change is None:
         reasons.append(f"area {source[key]:.6g} -> {output[key]:.6g}")
     elif change > VOLUME_TOLERANCE:
         reasons.append(f"area changed by {change:.1e}" + ("" if key == "area_adaptive" else " (plain area)"))
-    measured = "adaptive area" if key == "area_adaptive" else "plain area"
     return {"volume_change": change, "volume_change_plain": plain, "volume_measure": measured}, reasons
 
 
@@ -764,7 +770,7 @@ class Corpus:
                 record["invalid"] = reasons + claimed
                 record["invalid_read_back"] = bool(reasons)
                 record["invalid_own_report"] = bool(claimed)
-                record["unverified"] = not reasons and "error" in self.input_of(name)
+                record["unverified"] = not reasons and ("error" in self.input_of(name) or "unverified_why" in record)
             self.write(record)
             return record
         finally:

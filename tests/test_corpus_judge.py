@@ -77,3 +77,11 @@ def test_a_lost_face_or_an_invalid_output_is_named(corpus: ModuleType) -> None:
 )
 def test_rbcads_own_report_against_its_exit_code(corpus: ModuleType, report: dict[str, Any], claims: int) -> None:
     assert len(corpus.own_claims(report)) == claims
+
+
+def test_an_open_model_whose_input_opencascade_cannot_measure_is_unverified(corpus: ModuleType) -> None:
+    """trj5_k1-ec-214.stp: OpenCascade's plain and adaptive areas of the input, 9.05534 and 9.05877 mm^2."""
+    source = _measure(area=9.055343826935502, area_adaptive=9.058774327310626)
+    changes, reasons = corpus.judge(source, _measure(area=9.05528814270953, area_adaptive=9.055171846431126))
+    assert reasons == [] and "differ by 3.8e-04" in changes["unverified_why"]
+    assert corpus.judge(source, _measure(faces=11))[1] == ["faces 12 -> 11"]  # what it can still tell
