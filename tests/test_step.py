@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -221,3 +223,17 @@ def test_read_step_names_every_edge_by_its_file_id():
         explorer.Next()
     assert None not in ids and all(table[i].startswith("EDGE_CURVE") for i in ids)
     assert not read_step(sample, list(table)[:-1]).has_ids  # records and model disagree: ids unknown, never wrong
+
+
+def test_trap_step_writer_writes_a_solid_shared_by_two_products_twice(tmp_path: Path) -> None:
+    """docs/opencascade.md §38: one solid under two product names (as trj10_ap209-eb.stp's part and its analysis
+    share one MANIFOLD_SOLID_BREP) is written as two copies and reads back as two solids that share nothing."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+
+    from rbcad.occ.step import read_step
+
+    box = BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()
+    path = export_step({"part": box, "analysis": box}, tmp_path / "shared.step")
+    assert path.read_text().count("MANIFOLD_SOLID_BREP") == 2  # the trap: one per product
+    first, second = (s.shape for s in read_step(path).shapes)
+    assert not first.IsSame(second)
