@@ -545,6 +545,68 @@ def test_to_native_turns_a_plane_in_a_right_handed_frame(tmp_path: Path) -> None
     assert measures(back).volume == pytest.approx(before, rel=1e-12) and before < 0
 
 
+def test_to_native_keeps_the_curves_that_left_a_kept_face_invalid(tmp_path: Path) -> None:
+    """trj9_io1-tu-214.stp (OpenCascade's test data): a cylinder face keeps its surface, and the circles found for its
+    edges left it not valid by BRepCheck; to_native refused the file ("face 0 (now a cylinder): not valid"). Now those
+    edges keep their curves on the next attempt: valid, the other curves replaced, area and volume kept (1e-9), and so
+    the file as typed (a fresh process, read back by OpenCascade)."""
+    from rbcad.occ import native
+
+    source = DATA / "trj9_io1-tu-214.stp"
+    shape = compound([s.shape for s in read_step(source).shapes])
+    result = native.to_native(shape)
+    report = result.report
+    assert is_valid(result.shape) and report.valid_after and report.curves_replaced > 0
+    assert report.volume_after == pytest.approx(report.volume_before, rel=1e-9)
+    assert report.area_after == pytest.approx(report.area_before, rel=1e-9)
+    target = tmp_path / "native.step"
+    run = subprocess.run(
+        [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "native"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    back = compound([s.shape for s in read_step(target).shapes])
+    assert is_valid(back) and measures(back).volume == pytest.approx(report.volume_before, rel=1e-9)
+
+
+def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp_path: Path) -> None:
+    """pr1db.stp (OpenCascade's test data): four B-spline faces of period 2 in u, each over [1, 2], with an edge along
+    u = 2, where the surface closes; projected anew, that edge's pcurve came back at u = 0 and the four faces were not
+    valid (the file refused at degree 5). The pcurve now goes to the copy where the input's was: valid, the volume kept
+    (1e-9), and so the file as typed (a fresh process, read back by OpenCascade). The file's own pcurves lie up to
+    9.6e-3 mm off their edges: each face's area moves within what those gaps allow (§37; the shape's by 1.3e-8 of it),
+    and OpenCascade's adaptive area moves by the same amount (to 1e-10 of it)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    from rbcad.occ.native import gap_slacks, pcurve_gap_lengths
+
+    def occ_area(of: Any) -> float:
+        props = GProp_GProps()
+        BRepGProp.SurfaceProperties_s(of, props, 1e-9)
+        return float(props.Mass())
+
+    source = DATA / "pr1db.stp"
+    shape = compound([s.shape for s in read_step(source).shapes])
+    before = measures(shape)
+    area_slack, _ = gap_slacks(pcurve_gap_lengths(shape), shape, before)
+    occ_before = occ_area(shape)
+    result = nurbs.to_nurbs(shape, 5)
+    assert all(is_valid(face) for face in face_list(result.shape)) and is_valid(result.shape)
+    after = measures(result.shape)
+    assert np.all(np.abs(after.areas - before.areas) <= 1e-9 * before.area + area_slack)
+    assert after.volume == pytest.approx(before.volume, rel=1e-9)
+    assert abs((occ_area(result.shape) - occ_before) - (after.area - before.area)) <= 1e-10 * before.area
+    target = tmp_path / "nurbs.step"
+    command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
+    run = subprocess.run(command, capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stderr
+    back = compound([s.shape for s in read_step(target).shapes])
+    assert is_valid(back) and measures(back).volume == pytest.approx(before.volume, rel=1e-9)
+
+
 def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A turned plane keeps its boundary point for point; the file check compares the surface's normals too, so a file
     whose plane came back turned (to_native's old u-reversed plane, written right-handed) is refused: exit 2, the face

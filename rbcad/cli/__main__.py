@@ -1,7 +1,5 @@
 """``python -m rbcad.cli``: the same as the ``rbcad`` command."""
 
-import sys
+from rbcad.cli.main import command
 
-from rbcad.cli.main import main
-
-sys.exit(main())
+command()

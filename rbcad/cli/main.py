@@ -44,10 +44,11 @@ from __future__ import annotations
 import argparse
 import errno
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from rbcad import __version__
 from rbcad._threads import one_blas_thread
@@ -564,5 +565,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
 
+def command() -> NoReturn:
+    """The ``rbcad`` console script (and ``python -m rbcad.cli``): :func:`main`, its output flushed, then the process
+    ends at once with its exit code (``os._exit``).
+
+    By then every file is written and closed and every child process has ended; what is skipped is the interpreter's
+    teardown, which frees the OpenCascade objects of a converted model one by one (0.25-0.4 s of ``rbcad convert
+    featuretype.STEP``, measured: a tenth of the command).  A reader that went away (``| head``) is no error.
+    """
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:
+        pass
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    command()

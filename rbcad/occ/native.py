@@ -1105,6 +1105,19 @@ def _face_label(faces: list[Any]) -> Any:
 
 
 @one_blas_thread
+def _invalid_changes(
+    work: Any, faces: list[Any], surface_new: dict[int, Any], curve_new: dict[int, Any], faces_of: dict[int, set[int]]
+) -> tuple[set[int], set[int]]:
+    """What to undo when ``work`` came out invalid: the faces given a new surface that are not valid on their own, and
+    the replaced edges of the faces that kept their surface and are not valid (their new curves made them so)."""
+    if is_valid(work):
+        return set(), set()
+    touched = set(surface_new) | {j for i in curve_new for j in faces_of.get(i, ())}
+    bad = {j for j in touched if not is_valid(faces[j])}
+    kept = bad - set(surface_new)
+    return bad & set(surface_new), {i for i in curve_new if faces_of.get(i, set()) & kept}
+
+
 def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) -> NativeResult:
     """Replace every exactly analytic B-spline curve and surface of ``shape`` by OpenCascade's native geometry.
 
@@ -1159,9 +1172,17 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     occ_before, gk_before = _occ_volume(original), measured_before.volume
     size = box_size(original)
     excluded: set[int] = set()  # faces whose conversion came out invalid: kept as they are on the next attempt
-    for _attempt in range(3 if copy else 1):
+    kept_edges: set[int] = set()  # edges of kept faces that came out invalid: their curves kept on the next attempt
+    # every attempt works on a copy (an in-place one could not be undone); with copy=False the last is made again in
+    # place, with what the attempts learned.  What is recognised is the same in every attempt (a copy's edges and faces
+    # come in the same order): found once
+    curves_found: dict[int, _Replacement | None] = {}
+    surfaces_found: dict[int, tuple[Any, float] | None] = {}
+    circles_found: dict[tuple[int, tuple[int, ...]], _Replacement | None] = {}
+    attempts, in_place = 0, False
+    while True:
         try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
-            work = ShapeCustom.ScaleShape_s(original, 1.0) if copy else original
+            work = original if in_place else ShapeCustom.ScaleShape_s(original, 1.0)
         except Exception as exc:
             raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
         edges = [topods_edge(e) for e in distinct(work, TopAbs_EDGE)]
@@ -1171,12 +1192,16 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         for edge in edges:
             edge_index.Add(edge)
         for i, edge in enumerate(edges):
-            found = _curve_replacement(edge, tol)
+            if i not in curves_found:
+                curves_found[i] = _curve_replacement(edge, tol)
+            found = curves_found[i] if i not in kept_edges else None
             if found is not None:
                 curve_new[i] = found
         surface_new: dict[int, tuple[Any, float]] = {}
         for j, face in enumerate(faces):
-            found_surface = surface_replacement(face, tol)
+            if j not in surfaces_found:
+                surfaces_found[j] = surface_replacement(face, tol)
+            found_surface = surfaces_found[j]
             if found_surface is not None and j not in excluded:
                 surface_new[j] = found_surface
         # a face with a degenerate edge (a disc's centre, a sphere's pole, a cone's apex) keeps its surface: the new
@@ -1198,7 +1223,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         from_faces = 0
         for i, edge in enumerate(edges):
             around = faces_of.get(i, set())
-            if not around or not all(j in surface_new or _is_elementary_face(faces[j]) for j in around):
+            if i in kept_edges or not around or not all(j in surface_new or _is_elementary_face(faces[j]) for j in around):
                 continue
             geom = None if BRep_Tool.Degenerated_s(edge) else BRep_Tool.Curve_s(edge, 0.0, 0.0)
             if not isinstance(geom, Geom_BSplineCurve):
@@ -1208,7 +1233,10 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             if i in curve_new and (geom.IsRational() or isinstance(curve_new[i].curve, Geom_Line)):
                 continue
             met = [surface_new[j][0] if j in surface_new else BRep_Tool.Surface_s(faces[j]) for j in sorted(around)]
-            circle = _intersection_circle(edge, met, tol)
+            key = (i, tuple(j for j in sorted(around) if j in surface_new))
+            if key not in circles_found:
+                circles_found[key] = _intersection_circle(edge, met, tol)
+            circle = circles_found[key]
             if circle is not None:
                 curve_new[i] = circle
                 from_faces += 1
@@ -1282,10 +1310,16 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                 BRepTools.UpdateFaceUVPoints_s(faces[j])
         except Exception as exc:
             raise OpenCascadeError(f"updating the geometry failed: {type(exc).__name__}: {exc}") from exc
-        bad = {j for j in surface_new if not is_valid(faces[j])} if valid_before and not is_valid(work) else set()
-        if not bad or bad <= excluded:
+        if in_place:
             break
-        excluded |= bad
+        bad_surfaces, bad_edges = _invalid_changes(work, faces, surface_new, curve_new, faces_of) if valid_before else (set(), set())
+        attempts += 1
+        if (bad_surfaces <= excluded and bad_edges <= kept_edges) or attempts == 4:
+            if copy:
+                break
+            in_place = True
+        excluded |= bad_surfaces
+        kept_edges |= bad_edges
     area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
     gap_area, gap_volume = gap_slacks(gaps_before, work, measured_before)
     measured_after = verify(

@@ -72,7 +72,7 @@ from OCP.Geom import (
 from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line, Geom2d_TrimmedCurve
 from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve
 from OCP.GeomConvert import GeomConvert
-from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec2d
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.ShapeBuild import ShapeBuild_Edge
 from OCP.ShapeCustom import ShapeCustom
@@ -1074,6 +1074,33 @@ def _keep_seam_order(builder: Any, use: _Use, face: Any, tolerance: float) -> No
         builder.UpdateEdge(use.edge, second, first, face, tolerance)
 
 
+def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, tolerance: float) -> None:
+    """Move a pcurve projected anew (``ShapeFix_Edge.FixAddPCurve``) on a periodic surface by whole periods, to the
+    copy nearest where the input's pcurve was.
+
+    An edge along the line where a periodic surface closes (not a seam of its face: the face lies on one side) projects
+    onto either copy of that line; ``FixAddPCurve`` takes the one in the surface's first period, a period away from the
+    rest of the wire, and the face is not valid (pr1db.stp, OpenCascade's test data: four B-spline faces of period 2
+    whose edge at u = 2 came back at u = 0).  rbcad's new surfaces keep every parameter (an angle mapped by the face's
+    arc), so the input's pcurve half way along, mapped, says which copy is the face's.
+    """
+    surface = converted.geom
+    periods = (surface.UPeriod() if surface.IsUPeriodic() else 0.0, surface.VPeriod() if surface.IsVPeriodic() else 0.0)
+    pcurve = stored_pcurves(use.edge, face)[0]
+    if use.first_pcurve is None or pcurve is None or not any(periods):
+        return
+    start, end = BRep_Tool.Range_s(use.edge, face)
+    old = np.array(use.first_pcurve.Value(0.5 * (start + end)).Coord())
+    for axis, arc in ((0, converted.u_arc), (1, converted.v_arc)):
+        if arc is not None:
+            old[axis] = float(_arc_parameter(arc, np.array([old[axis]]))[0])
+    new = np.array(pcurve.Value(0.5 * (start + end)).Coord())
+    shift = [round((old[k] - new[k]) / periods[k]) * periods[k] if periods[k] else 0.0 for k in (0, 1)]
+    if any(shift):
+        moved = pcurve.Translated(gp_Vec2d(shift[0], shift[1]))
+        builder.UpdateEdge(use.edge, moved, face, tolerance)
+
+
 # ---------------------------------------------------------------- distances
 
 
@@ -1370,6 +1397,8 @@ def to_nurbs(
                         fixer.FixAddPCurve(use.edge, face, use.seam)
                         if use.seam:
                             _keep_seam_order(builder, use, face, tolerance)
+                        else:
+                            _nearest_copy(builder, use, face, converted, tolerance)
                         fit_errors[(i, use.face)] = math.nan
             for use, (first, last) in zip(face_uses, ranges):
                 builder.Range(use.edge, faces[use.face], first, last)
