@@ -523,15 +523,31 @@ def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[st
     key = "area_adaptive" if "area_adaptive" in source and "area_adaptive" in output else "area"
     change = relative_change(source[key], output[key])
     measured = "adaptive area" if key == "area_adaptive" else "plain area"
-    spread = relative_change(source["area"], source.get("area_adaptive", source["area"]))
-    if spread is None or spread > VOLUME_TOLERANCE:  # OpenCascade's two areas of the input disagree: no reference
-        why = f"OpenCascade's plain and adaptive areas of the input differ by {spread if spread is not None else math.inf:.1e}"
+    why = unmeasurable("area", source, "area", "area_adaptive", change)
+    if why is not None:
         return {"volume_change": change, "volume_change_plain": plain, "volume_measure": measured, "unverified_why": why}, reasons
     if change is None:
         reasons.append(f"area {source[key]:.6g} -> {output[key]:.6g}")
     elif change > VOLUME_TOLERANCE:
         reasons.append(f"area changed by {change:.1e}" + ("" if key == "area_adaptive" else " (plain area)"))
     return {"volume_change": change, "volume_change_plain": plain, "volume_measure": measured}, reasons
+
+
+def unmeasurable(what: str, source: dict[str, Any], first: str, second: str, change: float | None) -> str | None:
+    """Why a change of ``change`` cannot be judged, or None: OpenCascade's two measures ``first`` and ``second`` of the
+    input (plain and adaptive, adaptive and Gauss–Kronrod) disagree by more than :data:`VOLUME_TOLERANCE`, and the
+    output moved by no more than twice that disagreement (plus the tolerance) — a reference that uncertain can neither
+    pass nor fail it; a change beyond it still counts.  (trj3_s1-id-203.stp: the input's adaptive and Gauss–Kronrod
+    volumes 2.7e-6 apart, its B-spline faces' integrals 4e-6 off rbcad's span by span, the native output's 4.1e-6.)"""
+    if first not in source or second not in source:
+        return None
+    spread = relative_change(source[first], source[second])
+    if spread is not None and spread <= VOLUME_TOLERANCE:
+        return None
+    if spread is not None and change is not None and change > VOLUME_TOLERANCE + 2.0 * spread:
+        return None
+    shown = f"{spread:.1e}" if spread is not None else "all of it"
+    return f"OpenCascade's {first.replace('_', ' ')} and {second.replace('_', ' ')} {what}s of the input differ by {shown}"
 
 
 def own_claims(report: Any) -> list[str]:
@@ -761,6 +777,10 @@ class Corpus:
                     record["volume_change_gk"] = gk_change = self.third_opinion(name, output, work)
                     if gk_change is not None and gk_change <= VOLUME_TOLERANCE:
                         record["adaptive_volume_only"], reasons = reasons, []
+                    elif gk_change is not None:
+                        why = unmeasurable("volume", self.input_of(name, gk=True), "volume_adaptive", "volume_gk", gk_change)
+                        if why is not None:
+                            record["unverified_why"], record["adaptive_volume_only"], reasons = why, reasons, []
                 if "stages" in record:
                     claimed = [
                         f"{s['stage']} (stage {i}): {why}" for i, s in enumerate(record["stages"], 1) for why in own_claims(s["report"])

@@ -84,4 +84,17 @@ def test_an_open_model_whose_input_opencascade_cannot_measure_is_unverified(corp
     source = _measure(area=9.055343826935502, area_adaptive=9.058774327310626)
     changes, reasons = corpus.judge(source, _measure(area=9.05528814270953, area_adaptive=9.055171846431126))
     assert reasons == [] and "differ by 3.8e-04" in changes["unverified_why"]
-    assert corpus.judge(source, _measure(faces=11))[1] == ["faces 12 -> 11"]  # what it can still tell
+    far = corpus.judge(source, _measure(area=9.055343826935502 * 1.01, area_adaptive=9.058774327310626 * 1.01))
+    assert far[1] == ["area changed by 1.0e-02"]  # beyond twice the input's uncertainty: judged
+    fewer = _measure(faces=11, area=9.05528814270953, area_adaptive=9.055171846431126)
+    assert corpus.judge(source, fewer)[1] == ["faces 12 -> 11"]  # what it can still tell
+
+
+def test_a_change_within_the_inputs_own_volume_uncertainty_is_unverified(corpus: ModuleType) -> None:
+    """trj3_s1-id-203.stp: the input's adaptive and Gauss-Kronrod volumes 935017.19 and 935019.69 (2.7e-6 apart)."""
+    source = _measure(solids=11, volume_adaptive=935017.1912160848, volume_gk=935019.6886304981)
+    why = corpus.unmeasurable("volume", source, "volume_adaptive", "volume_gk", 4.1e-6)
+    assert why is not None and "differ by 2.7e-06" in why
+    assert corpus.unmeasurable("volume", source, "volume_adaptive", "volume_gk", 1e-3) is None
+    agreed = _measure(solids=11, volume_adaptive=935017.0, volume_gk=935017.0 * (1 + 1e-9))
+    assert corpus.unmeasurable("volume", agreed, "volume_adaptive", "volume_gk", 4.1e-6) is None
