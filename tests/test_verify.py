@@ -607,6 +607,24 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp
     assert is_valid(back) and measures(back).volume == pytest.approx(before.volume, rel=1e-9)
 
 
+def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(tmp_path: Path) -> None:
+    """A KiCad model's revolution face (TDSON-8-1.step face 47) over u in [pi, 2 pi], kept at degree 5 (its meridian is
+    of degree 6): its edge along u = 2 pi, converted, was projected onto u = 0 and the face was not valid (the model
+    refused). Now valid, its area and volume kept (1e-9), and so as typed."""
+    source = DATA / "tdson_8_1_revolution_face.step"
+    shape = compound([s.shape for s in read_step(source).shapes])
+    before = measures(shape)
+    result = nurbs.to_nurbs(shape, 5)
+    assert result.report.kept["faces"] == 1 and is_valid(result.shape)
+    after = measures(result.shape)
+    assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
+    target = tmp_path / "nurbs.step"
+    command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
+    run = subprocess.run(command, capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stderr
+    assert is_valid(compound([s.shape for s in read_step(target).shapes]))
+
+
 def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A turned plane keeps its boundary point for point; the file check compares the surface's normals too, so a file
     whose plane came back turned (to_native's old u-reversed plane, written right-handed) is refused: exit 2, the face

@@ -1081,10 +1081,11 @@ def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, toler
     An edge along the line where a periodic surface closes (not a seam of its face: the face lies on one side) projects
     onto either copy of that line; ``FixAddPCurve`` takes the one in the surface's first period, a period away from the
     rest of the wire, and the face is not valid (pr1db.stp, OpenCascade's test data: four B-spline faces of period 2
-    whose edge at u = 2 came back at u = 0).  rbcad's new surfaces keep every parameter (an angle mapped by the face's
+    whose edge at u = 2 came back at u = 0; TDSON-8-1.step, a KiCad model: a kept revolution face, its edge at
+    u = 2 pi).  rbcad's new surfaces keep every parameter (an angle mapped by the face's
     arc), so the input's pcurve half way along, mapped, says which copy is the face's.
     """
-    surface = converted.geom
+    surface = BRep_Tool.Surface_s(face)  # the new one, or the input's where the face kept it
     periods = (surface.UPeriod() if surface.IsUPeriodic() else 0.0, surface.VPeriod() if surface.IsVPeriodic() else 0.0)
     pcurve = stored_pcurves(use.edge, face)[0]
     if use.first_pcurve is None or pcurve is None or not any(periods):
@@ -1092,7 +1093,7 @@ def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, toler
     start, end = BRep_Tool.Range_s(use.edge, face)
     old = np.array(use.first_pcurve.Value(0.5 * (start + end)).Coord())
     for axis, arc in ((0, converted.u_arc), (1, converted.v_arc)):
-        if arc is not None:
+        if arc is not None and converted.status != "kept":
             old[axis] = float(_arc_parameter(arc, np.array([old[axis]]))[0])
     new = np.array(pcurve.Value(0.5 * (start + end)).Coord())
     shift = [round((old[k] - new[k]) / periods[k]) * periods[k] if periods[k] else 0.0 for k in (0, 1)]
