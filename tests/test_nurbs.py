@@ -800,3 +800,25 @@ def test_pcurve_values_is_opencascade_s_value() -> None:
     for name, (curve, ts) in curves.items():
         expected = np.array([curve.Value(float(t)).Coord() for t in ts])
         assert np.max(np.abs(pcurve_values(curve)(ts) - expected)) <= 8 * eps * max(1.0, float(np.abs(expected).max())), name
+
+
+def test_an_edge_past_its_periodic_curves_period_converts_over_its_own_range() -> None:
+    """A periodic B-spline circle used over [5.9, 6.9] (its period [0, 2 pi]; OpenCascade's test data has such edges,
+    trj4_k1_top-md-203.stp's over [0.975, 1.105] of a period [0, 1]): its clamped copy of the period alone left the
+    edge's range outside the new curve, and to_nurbs refused the edge as not valid. Now it is cut over the edge's own
+    range: valid, of degree 5, on the circle to 4e-15 of its radius at the same parameters."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ.shapes import edges_of, is_valid
+
+    circle = GeomConvert.CurveToBSplineCurve_s(Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2.0))
+    assert circle.IsPeriodic()
+    result = nurbs.to_nurbs(BRepBuilderAPI_MakeEdge(circle, 5.9, 6.9).Edge(), 5)
+    (edge,) = list(edges_of(result.shape))
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    assert is_valid(result.shape) and curve.Degree() == 5 and BRep_Tool.Range_s(edge) == (5.9, 6.9)
+    assert max(curve.Value(t).Distance(circle.Value(t)) for t in np.linspace(5.9, 6.9, 21)) <= 1e-15 * 2.0 * 4

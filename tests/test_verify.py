@@ -625,6 +625,25 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(t
     assert is_valid(compound([s.shape for s in read_step(target).shapes]))
 
 
+def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_over_its_own_parameters() -> None:
+    """bug24595_281390.stp (OpenCascade's test data) face 11: a B-spline surface of period 1 in v, the face over v in
+    [0.697, 1.080]. Its span-by-span area took the face's v > 1 at v = 1 (162.318 mm², 2.6 % below OpenCascade's
+    166.643); to_nurbs clamped the surface to [0, 1] and the face came out not valid (the model refused). Now the area is
+    OpenCascade's to 1e-6 (the face's pcurves, up to 1.6e-2 mm off its edges, do not quite close: the two integrators
+    differ by 5.6e-7 on such a loop, each the same before and after to 1e-12), and the converted face is valid with the
+    same area (1e-12)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    shape = compound([s.shape for s in read_step(DATA / "bug24595_periodic_face.step").shapes])
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(shape, props, 1e-12)
+    before = measures(shape)
+    assert before.area == pytest.approx(props.Mass(), rel=1e-6)
+    result = nurbs.to_nurbs(shape, 5)
+    assert is_valid(result.shape) and measures(result.shape).area == pytest.approx(before.area, rel=1e-12)
+
+
 def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A turned plane keeps its boundary point for point; the file check compares the surface's normals too, so a file
     whose plane came back turned (to_native's old u-reversed plane, written right-handed) is refused: exit 2, the face

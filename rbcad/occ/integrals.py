@@ -800,7 +800,7 @@ def _patch(face: Any) -> _Patch | _Swept | _Elementary | None:
         surface = surface.BasisSurface()
     trsf = None if location.IsIdentity() else location.Transformation()
     if isinstance(surface, Geom_BSplineSurface):
-        return _Patch(surface, trsf)
+        return _Patch(_covering_the_face(surface, face), trsf)
     bounds = tuple(float(b) for b in BRepTools.UVBounds_s(face))
     if isinstance(surface, (Geom_SurfaceOfRevolution, Geom_SurfaceOfLinearExtrusion)):
         kind = _Revolved if isinstance(surface, Geom_SurfaceOfRevolution) else _Extruded
@@ -808,6 +808,24 @@ def _patch(face: Any) -> _Patch | _Swept | _Elementary | None:
     if isinstance(surface, Geom_ElementarySurface):
         return _Elementary(surface, bounds, trsf)  # type: ignore[arg-type]
     return None
+
+
+def _covering_the_face(surface: Any, face: Any) -> Any:
+    """A periodic B-spline ``surface``, or where the face runs past its period (a face of period 1 over v in [0.697,
+    1.080], bug24595_281390.stp), its clamped copy over the face's parameters
+    (:func:`rbcad.occ.periodic.clamped_copy`): a clamped copy of the period alone put the face's v > 1 at v = 1, and its
+    area 2.6 % off (162.318 for OpenCascade's 166.643 mm²)."""
+    from rbcad.occ.periodic import clamped_copy
+    from rbcad.occ.shapes import face_bounds
+
+    if not (surface.IsUPeriodic() or surface.IsVPeriodic()):
+        return surface
+    u0, u1, v0, v1 = surface.Bounds()
+    a0, a1, b0, b1 = face_bounds(face)
+    slack = 1e-12 * max(abs(u0), abs(u1), abs(v0), abs(v1), 1.0)
+    if a0 >= u0 - slack and a1 <= u1 + slack and b0 >= v0 - slack and b1 <= v1 + slack:
+        return surface
+    return clamped_copy(surface, (a0, a1, b0, b1))
 
 
 def _occ_face_integrals(face: Any) -> tuple[float, float]:

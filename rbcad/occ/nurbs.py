@@ -44,8 +44,6 @@ from functools import cached_property, lru_cache
 from typing import Any
 
 import numpy as np
-from OCP.Bnd import Bnd_Box2d
-from OCP.BndLib import BndLib_Add2dCurve
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepTools import BRepTools
 from OCP.Geom import (
@@ -95,14 +93,14 @@ from rbcad.occ._compat import (
     Array2OfPnt,
     Array2OfReal,
     IndexedMapOfShape,
-    box2d_bounds,
     topods_edge,
     topods_face,
 )
 from rbcad.occ.integrals import face_list
 from rbcad.occ.native import gap_slacks, kind_counts, pcurve_deviation, pcurve_gap_lengths, surface_kind
+from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
-from rbcad.occ.shapes import distinct, raise_tolerance, stored_pcurves, unwrap
+from rbcad.occ.shapes import distinct, face_bounds, raise_tolerance, stored_pcurves, unwrap
 from rbcad.occ.verify import Measures, measures
 from rbcad.occ.verify import verify as verify_result
 
@@ -415,11 +413,12 @@ def _subdivide(knots: list[float], parts: int, insert: Callable[[float], None]) 
             insert(a + (b - a) * k / parts)
 
 
-def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
+def _elevated(geom: Any, degree: int, window: tuple[float, ...] | None = None) -> tuple[Any, str]:
     """A copy of a B-spline curve or surface raised to ``degree`` (each direction), or the copy and ``"kept"``.
 
     A rational one also gets the ``"measurable"`` knots (single knots inserted, exact) of
-    :mod:`rbcad.occ.representation`.
+    :mod:`rbcad.occ.representation`.  ``window``: the parameters the edge or face uses (``(first, last)``, ``(u0, u1,
+    v0, v1)``), which a periodic one's clamped copy must cover (see :func:`rbcad.occ.periodic.clamped_copy`).
     """
     copy = geom.Copy()
 
@@ -427,7 +426,7 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
         if copy.UDegree() > degree or copy.VDegree() > degree:
             return copy, "kept"
         if copy.IsUPeriodic() or copy.IsVPeriodic():
-            copy = _clamped(copy)
+            copy = clamped_copy(copy, window)
         copy.IncreaseDegree(degree, degree)
         if copy.IsURational():
             knots = [copy.UKnot(i) for i in range(1, copy.NbUKnots() + 1)]
@@ -439,31 +438,12 @@ def _elevated(geom: Any, degree: int) -> tuple[Any, str]:
     if copy.Degree() > degree:
         return copy, "kept"
     if copy.IsPeriodic():
-        copy = _clamped(copy)
+        copy = clamped_copy(copy, window)
     copy.IncreaseDegree(degree)
     if copy.IsRational():
         knots = [copy.Knot(i) for i in range(1, copy.NbKnots() + 1)]
         _subdivide(knots, _spans_for_gauss(degree, len(knots) - 1), lambda t: copy.InsertKnot(t, 1, 0.0, True))
     return copy, "exact"
-
-
-def _clamped(geom: Any) -> Any:
-    """A copy of a periodic B-spline curve or surface made clamped on the same parameters, exactly: ``SetNotPeriodic``
-    leaves the ends unclamped (multiplicity 1, knots past the period), ``Segment`` over the period clamps them
-    (docs/opencascade.md §34: ``IncreaseDegree`` moves a periodic curve or surface by 0.79 of its size)."""
-    copy = geom.Copy()
-    if isinstance(copy, Geom_BSplineSurface):
-        u0, u1, v0, v1 = copy.Bounds()
-        if copy.IsUPeriodic():
-            copy.SetUNotPeriodic()
-        if copy.IsVPeriodic():
-            copy.SetVNotPeriodic()
-        copy.Segment(u0, u1, v0, v1)
-        return copy
-    first, last = copy.FirstParameter(), copy.LastParameter()
-    copy.SetNotPeriodic()
-    copy.Segment(first, last)
-    return copy
 
 
 def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve:
@@ -481,7 +461,7 @@ def _convert_curve(curve: Any, first: float, last: float, degree: int) -> _Curve
         rows, flat = _conic_rows(basis.Position(), a, b, arc)
         return _Curve(_curve_geom(rows, flat, degree), False, "exact", arc, (rows, flat))
     if isinstance(basis, Geom_BSplineCurve):
-        geom, status = _elevated(basis, degree)
+        geom, status = _elevated(basis, degree, (first, last))
         return _Curve(geom, True, status)
     if isinstance(basis, Geom_BezierCurve):
         geom, status = _elevated(GeomConvert.CurveToBSplineCurve_s(basis), degree)
@@ -640,7 +620,7 @@ def _convert_surface(surface: Any, bounds: tuple[float, float, float, float], de
         net[..., 3] = w[:, None]
         return _balanced(_Surface(_surface_geom(net, uflat, vflat, pu, degree), basis.same_parameter, True, basis.status, u_arc=basis.arc))
     if isinstance(surface, Geom_BSplineSurface):
-        geom, status = _elevated(surface, degree)
+        geom, status = _elevated(surface, degree, bounds)
         return _balanced(_Surface(geom, True, True, status))
     if isinstance(surface, Geom_BezierSurface):
         geom, status = _elevated(GeomConvert.SurfaceToBSplineSurface_s(surface), degree)
@@ -678,27 +658,6 @@ def _spans_the_face(line: tuple[float, float, int, float], first: float, last: f
     lo, hi = (bounds[0], bounds[1]) if along == 0 else (bounds[2], bounds[3])
     slack = 1e-12 * max(1.0, abs(lo), abs(hi))
     return abs(ends[0] - lo) <= slack and abs(ends[1] - hi) <= slack
-
-
-def face_bounds(face: Any) -> tuple[float, float, float, float]:
-    """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
-    pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
-
-    box = Bnd_Box2d()
-    forward = topods_face(face.Oriented(TopAbs_FORWARD))
-    explorer = TopExp_Explorer(forward, TopAbs_EDGE)
-    while explorer.More():
-        edge = topods_edge(explorer.Current())
-        explorer.Next()
-        pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
-        if pcurve is None:
-            return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
-        first, last = BRep_Tool.Range_s(edge)
-        BndLib_Add2dCurve.AddOptimal_s(pcurve, first, last, 0.0, box)
-    if box.IsVoid():
-        return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
-    box.SetGap(0.0)
-    return box2d_bounds(box)
 
 
 def _angular(bounds: tuple[float, float, float, float], u: bool, v: bool) -> tuple[float, float, float, float]:

@@ -68,7 +68,7 @@ def refuse_trimmed(shape: Any) -> None:
     """Raise for the first face of ``shape`` that cannot become an untrimmed patch, before any conversion.
 
     :func:`rbcad.occ.nurbs.to_nurbs` builds each new surface on its face's parameter box
-    (:func:`rbcad.occ.nurbs.face_bounds`) and keeps a B-spline surface's own domain, so a face converts to a patch
+    (:func:`rbcad.occ.shapes.face_bounds`) and keeps a B-spline surface's own domain, so a face converts to a patch
     exactly when it has one wire, a B-spline face's box is its surface's domain, and every edge's pcurve runs along a
     side of the box, each side reached: what :func:`multipatch` asks of the result, read from the input (a few
     milliseconds per face, no conversion).
@@ -83,7 +83,7 @@ def refuse_trimmed(shape: Any) -> None:
     from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD
 
     from rbcad.occ._compat import topods_face
-    from rbcad.occ.nurbs import face_bounds
+    from rbcad.occ.shapes import face_bounds
 
     for k, face in enumerate(distinct(unwrap(shape), TopAbs_FACE, located=True)):
         count = _wires(face)

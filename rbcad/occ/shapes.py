@@ -7,7 +7,7 @@ from typing import Any
 
 from rbcad.errors import ShapeError
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of", "raise_tolerance"]
+__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of", "raise_tolerance", "face_bounds"]
 
 
 def unwrap(shape: Any) -> Any:
@@ -142,3 +142,32 @@ def raise_tolerance(edge: Any, tolerance: float) -> None:
         if BRep_Tool.Tolerance_s(vertex) < tolerance:
             setter.SetTolerance(vertex, tolerance, TopAbs_VERTEX)
         explorer.Next()
+
+
+def face_bounds(face: Any) -> tuple[float, float, float, float]:
+    """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
+    pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
+    from OCP.Bnd import Bnd_Box2d
+    from OCP.BndLib import BndLib_Add2dCurve
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import box2d_bounds, topods_edge, topods_face
+
+    box = Bnd_Box2d()
+    forward = topods_face(face.Oriented(TopAbs_FORWARD))
+    explorer = TopExp_Explorer(forward, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, forward, 0.0, 0.0)
+        if pcurve is None:
+            return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
+        first, last = BRep_Tool.Range_s(edge)
+        BndLib_Add2dCurve.AddOptimal_s(pcurve, first, last, 0.0, box)
+    if box.IsVoid():
+        return tuple(float(v) for v in BRepTools.UVBounds_s(face))  # type: ignore[return-value]
+    box.SetGap(0.0)
+    return box2d_bounds(box)
