@@ -822,3 +822,23 @@ def test_an_edge_past_its_periodic_curves_period_converts_over_its_own_range() -
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     assert is_valid(result.shape) and curve.Degree() == 5 and BRep_Tool.Range_s(edge) == (5.9, 6.9)
     assert max(curve.Value(t).Distance(circle.Value(t)) for t in np.linspace(5.9, 6.9, 21)) <= 1e-15 * 2.0 * 4
+
+
+def test_trap_segment_after_set_not_periodic_refuses_a_range_past_the_period() -> None:
+    """docs/opencascade.md §39: a periodic B-spline circle made non-periodic (``SetNotPeriodic``) refuses ``Segment``
+    over [5.9, 6.9] (past its period [0, 2 pi]: ``Geom_BSplineCurve::InsertKnots``); ``Segment`` on the periodic curve
+    itself gives a clamped copy over that range, on the circle at the same parameters."""
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    circle = GeomConvert.CurveToBSplineCurve_s(Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2.0))
+    unclamped = circle.Copy()
+    unclamped.SetNotPeriodic()
+    with pytest.raises(Exception, match="InsertKnots"):
+        unclamped.Segment(5.9, 6.9)  # the trap
+    cut = circle.Copy()
+    cut.Segment(5.9, 6.9)
+    assert not cut.IsPeriodic() and (cut.FirstParameter(), cut.LastParameter()) == (5.9, 6.9)
+    assert cut.Multiplicity(1) == cut.Degree() + 1 == cut.Multiplicity(cut.NbKnots())
+    assert max(cut.Value(t).Distance(circle.Value(t)) for t in np.linspace(5.9, 6.9, 21)) <= 4e-15 * 2.0
