@@ -1104,7 +1104,6 @@ def _face_label(faces: list[Any]) -> Any:
     return lambda k: "the shape" if k is None else f"face {k} (now a {surface_kind(faces[k])})"
 
 
-@one_blas_thread
 def _invalid_changes(
     work: Any, faces: list[Any], surface_new: dict[int, Any], curve_new: dict[int, Any], faces_of: dict[int, set[int]]
 ) -> tuple[set[int], set[int]]:
@@ -1118,6 +1117,7 @@ def _invalid_changes(
     return bad & set(surface_new), {i for i in curve_new if faces_of.get(i, set()) & kept}
 
 
+@one_blas_thread
 def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) -> NativeResult:
     """Replace every exactly analytic B-spline curve and surface of ``shape`` by OpenCascade's native geometry.
 
