@@ -252,9 +252,14 @@ def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = Fals
     if copy:
         from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
 
-        converted, other = BRepBuilderAPI_NurbsConvert(shape, True).Shape(), GProp_GProps()
+        converted, other, other_surface = BRepBuilderAPI_NurbsConvert(shape, True).Shape(), GProp_GProps(), GProp_GProps()
         BRepGProp.VolumeProperties_s(converted, other, ADAPTIVE_EPS)
-        result.update(volume_adaptive_nurbs=float(other.Mass()), seconds=round(time.perf_counter() - start, 3))
+        BRepGProp.SurfaceProperties_s(converted, other_surface, ADAPTIVE_EPS)
+        result.update(
+            volume_adaptive_nurbs=float(other.Mass()),
+            area_adaptive_nurbs=float(other_surface.Mass()),
+            seconds=round(time.perf_counter() - start, 3),
+        )
         print(MEASURE_TAG + json.dumps(result), flush=True)
     if gk:
         kronrod = GProp_GProps()
@@ -516,12 +521,18 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
 def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[str]) -> tuple[dict[str, Any], list[str]]:
     """:func:`judge` of a model without a solid (open shells, loose faces): by the area, OpenCascade's adaptive one
     where both have it, since the "volume" OpenCascade gives an open shell depends on where the origin is (its
-    field through faces that enclose nothing: trj5_k1-ec-214.stp, an open model, moved 3.8e-6 so).  Where OpenCascade's
+    field through faces that enclose nothing: trj5_k1-ec-214.stp, an open model, moved 3.8e-6 so).  As for a volume,
+    the output may agree with the input's NurbsConvert copy instead (trj4_k1_top-tc-214.stp: the input's adaptive area
+    1.3e-6 above rbcad's span by span, its copy's and the output's on it to 1e-11).  Where OpenCascade's
     plain and adaptive areas of the input disagree by more than the tolerance (the same file: 9.05534 and 9.05877 mm²,
     with Eps 1e-12 9.05643; rbcad's span by span 9.0551771), there is no reference: ``unverified_why`` says so."""
     plain = relative_change(source["area"], output["area"])
     key = "area_adaptive" if "area_adaptive" in source and "area_adaptive" in output else "area"
     change = relative_change(source[key], output[key])
+    if key == "area_adaptive" and change is not None and source.get("area_adaptive_nurbs") is not None:
+        # the input measured twice (itself, its NurbsConvert copy), as for a volume: the output agreeing with either
+        other = relative_change(source["area_adaptive_nurbs"], output[key])
+        change = change if other is None else min(change, other)
     measured = "adaptive area" if key == "area_adaptive" else "plain area"
     why = unmeasurable("area", source, "area", "area_adaptive", change)
     if why is not None:
@@ -645,13 +656,14 @@ class Corpus:
     def input_of(self, name: str, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
         """The input's measurement (``xcaf``: by the XCAF reader; ``gk``: with the Gauss–Kronrod volume), made once per
         file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf`` and ``input-gk``); a
-        solid-less input recorded without its area (the judge's measure there) is measured again."""
+        solid-less input recorded without its areas and its copy's (the judge's measures there) is measured again."""
         command = "input-xcaf" if xcaf else ("input-gk" if gk else "input")
         with self._lock:
             lock = self._input_locks.setdefault(f"{command}:{name}", threading.Lock())
         with lock:
             known = self.inputs_xcaf if xcaf else (self.inputs_gk if gk else self.inputs)
-            stale = name in known and known[name].get("solids") == 0 and "area" not in known[name]  # measured before areas were
+            # a solid-less input measured before its areas were (the judge's measure there), its copy's too
+            stale = command == "input" and name in known and known[name].get("solids") == 0 and "area_adaptive_nurbs" not in known[name]
             if name not in known or stale:
                 work = Path(tempfile.mkdtemp(dir=self.scratch))
                 try:

@@ -98,3 +98,11 @@ def test_a_change_within_the_inputs_own_volume_uncertainty_is_unverified(corpus:
     assert corpus.unmeasurable("volume", source, "volume_adaptive", "volume_gk", 1e-3) is None
     agreed = _measure(solids=11, volume_adaptive=935017.0, volume_gk=935017.0 * (1 + 1e-9))
     assert corpus.unmeasurable("volume", agreed, "volume_adaptive", "volume_gk", 4.1e-6) is None
+
+
+def test_an_open_model_may_agree_with_its_inputs_nurbs_convert_copy(corpus: ModuleType) -> None:
+    """trj4_k1_top-tc-214.stp: OpenCascade's adaptive area of the input 5841.67163, of its NurbsConvert copy (and of
+    rbcad's output, and rbcad's span by span) 5841.66403."""
+    source = _measure(area=5841.674799779197, area_adaptive=5841.671633992704, area_adaptive_nurbs=5841.664032538)
+    changes, reasons = corpus.judge(source, _measure(area=5841.6742384571235, area_adaptive=5841.664032538582))
+    assert reasons == [] and changes["volume_change"] < 1e-12
