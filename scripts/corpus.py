@@ -558,7 +558,8 @@ def unmeasurable(what: str, source: dict[str, Any], first: str, second: str, cha
     if spread is not None and change is not None and change > VOLUME_TOLERANCE + 2.0 * spread:
         return None
     shown = f"{spread:.1e}" if spread is not None else "all of it"
-    return f"OpenCascade's {first.replace('_', ' ')} and {second.replace('_', ' ')} {what}s of the input differ by {shown}"
+    names = {"area": "plain", "area_adaptive": "adaptive", "volume_adaptive": "adaptive", "volume_gk": "Gauss–Kronrod"}
+    return f"OpenCascade's {names.get(first, first)} and {names.get(second, second)} {what}s of the input differ by {shown}"
 
 
 def own_claims(report: Any) -> list[str]:
