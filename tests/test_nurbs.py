@@ -842,3 +842,24 @@ def test_trap_segment_after_set_not_periodic_refuses_a_range_past_the_period() -
     assert not cut.IsPeriodic() and (cut.FirstParameter(), cut.LastParameter()) == (5.9, 6.9)
     assert cut.Multiplicity(1) == cut.Degree() + 1 == cut.Multiplicity(cut.NbKnots())
     assert max(cut.Value(t).Distance(circle.Value(t)) for t in np.linspace(5.9, 6.9, 21)) <= 4e-15 * 2.0
+
+
+def test_a_circle_over_a_files_rounded_whole_turn_converts() -> None:
+    """KiCad's Resistor_Array_SIP*.step have circles over [0, 6.28318530718], 6.6e-14 past 2 pi: the arc builder took
+    that for more than a turn and the turn splitter for one, each calling the other until Python's recursion limit
+    (the four models refused: "RecursionError"). Now one turn: valid, of degree 5, on the circle."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.Geom import Geom_Circle
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ.shapes import edges_of, is_valid
+
+    circle = Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 0.4)
+    result = nurbs.to_nurbs(BRepBuilderAPI_MakeEdge(circle, 0.0, 6.28318530718).Edge(), 5)
+    (edge,) = list(edges_of(result.shape))
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    assert is_valid(result.shape) and curve.Degree() == 5 and result.report.exact_edges == 1
+    first, last = BRep_Tool.Range_s(edge)
+    points = [curve.Value(t) for t in np.linspace(first, last, 33)]
+    assert max(abs(math.hypot(p.X(), p.Y()) - 0.4) for p in points) <= 8 * 2.2e-16 * 0.4

@@ -328,6 +328,12 @@ def _unit_arc(sweep: float, degree: int) -> RationalBSpline:
     return measurable(angle_arc(0.0, sweep, degree))
 
 
+#: How far past a whole turn a sweep is still one turn (relative): a file's 6.28318530718 for 2 pi is 6.6e-14 past it
+#: (KiCad's Resistor_Array_SIP*.step). :func:`_arc` and :func:`_turns` must agree on it: with 1e-15 in one and 1e-12
+#: in the other, such a sweep went from each to the other until Python's recursion limit.
+_WHOLE_TURN = 1e-12
+
+
 @lru_cache(maxsize=4096)
 def _arc(first: float, last: float, degree: int) -> RationalBSpline:
     r"""The unit arc from angle ``first`` to ``last`` on [first, last], with measurable knots (2-D, rows ``(wx, wy, w)``).
@@ -338,7 +344,7 @@ def _arc(first: float, last: float, degree: int) -> RationalBSpline:
     base_interface_AP214.STEP (13 ranges, 5 sweeps: 7.8 ms instead of 14.5 at degree 8, measured).  Cached: a model's circles and surfaces of
     revolution mostly share a few angular ranges (whole turns, quarter turns), and the arc is read, never changed."""
     sweep = last - first
-    if sweep > 2 * math.pi * (1 + 1e-15):  # a face that winds round its axis more than once (a KiCad coil's wire)
+    if sweep > 2 * math.pi * (1 + _WHOLE_TURN):  # a face that winds round its axis more than once (a KiCad coil's wire)
         return _turns(first, last, degree)
     unit = _unit_arc(round(sweep * _SWEEP_GRID) / _SWEEP_GRID or sweep, degree)  # (a sweep below the grid as it is)
     c, s = math.cos(first), math.sin(first)
@@ -353,7 +359,7 @@ def _turns(first: float, last: float, degree: int) -> RationalBSpline:
     """:func:`_arc` over more than a whole turn: ``n`` equal arcs of at most a turn each, joined end to start (their end
     weights are 1: the joint is a knot of multiplicity ``degree``, the curve C0 there in homogeneous space and
     tangent-continuous in space)."""
-    pieces = math.ceil((last - first) / (2 * math.pi) - 1e-12)
+    pieces = math.ceil((last - first) / (2 * math.pi) - _WHOLE_TURN)
     ends = [first + (last - first) * k / pieces for k in range(pieces)] + [last]
     arcs = [_arc(a, b, degree) for a, b in zip(ends[:-1], ends[1:])]
     rows = [np.asarray(arcs[0].float_homogeneous, dtype=float)]
