@@ -545,12 +545,13 @@ def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[st
 
 
 def unmeasurable(what: str, source: dict[str, Any], first: str, second: str, change: float | None) -> str | None:
-    """Why a change of ``change`` cannot be judged, or None: OpenCascade's two measures ``first`` and ``second`` of the
-    input (plain and adaptive, adaptive and Gauss–Kronrod) disagree by more than :data:`VOLUME_TOLERANCE`, and the
-    output moved by no more than twice that disagreement (plus the tolerance) — a reference that uncertain can neither
+    """Why a change of ``change`` cannot be judged, or None: the output moved by more than :data:`VOLUME_TOLERANCE`
+    (else it is judged unchanged), OpenCascade's two measures ``first`` and ``second`` of the input (plain and
+    adaptive, adaptive and Gauss–Kronrod) disagree by more than that, and the output moved by no more than twice that
+    disagreement (plus the tolerance) — a reference that uncertain can neither
     pass nor fail it; a change beyond it still counts.  (trj3_s1-id-203.stp: the input's adaptive and Gauss–Kronrod
     volumes 2.7e-6 apart, its B-spline faces' integrals 4e-6 off rbcad's span by span, the native output's 4.1e-6.)"""
-    if first not in source or second not in source:
+    if first not in source or second not in source or (change is not None and change <= VOLUME_TOLERANCE):
         return None
     spread = relative_change(source[first], source[second])
     if spread is not None and spread <= VOLUME_TOLERANCE:
@@ -995,11 +996,16 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         "Outcomes: ok = exit 0 without a traceback; refused = exit 2 with a one-line reason; failed = any other exit, a signal, "
         "the timeout, or a Python traceback on stderr (whatever the exit code). *Invalid reported as success*: exit 0 and the "
         "output, read back in a fresh process by plain OpenCascade (STEPControl_Reader, BRepCheck_Analyzer, BRepGProp), is missing "
-        f"or unreadable, invalid from a valid input, has other face or solid counts, or a volume moved by more than {VOLUME_TOLERANCE:g} "
-        "relative from both of the input's (its own and its NurbsConvert copy's: OpenCascade's integrator is 1.6e-6 off a KiCad "
+        f"or unreadable, invalid from a valid input, has other face or solid counts, or a volume (an area for a model without a solid, "
+        "whose OpenCascade volume depends on the origin) moved by more than "
+        f"{VOLUME_TOLERANCE:g} relative from both of the input's (its own and its NurbsConvert copy's: OpenCascade's integrator is 1.6e-6 off a KiCad "
         f"inductor's planes, docs/opencascade.md §32), or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "
-        f'change above {VOLUME_TOLERANCE:g} ("own report"; a file that reads back valid can still have been an invalid '
-        "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read; *plain reader only*: what the "
+        f"or area change above {VOLUME_TOLERANCE:g} (a volume relative to max(|V|, 1e-6 A^1.5)) "
+        '("own report"; a file that reads back valid can still have been an invalid '
+        "shape in rbcad's hands); *unverified*: exit 0 but the input itself does not read, or the output moved by no more "
+        "than twice the amount by which OpenCascade's own two measures of the input disagree (plain and adaptive area, "
+        "adaptive and Gauss–Kronrod volume), when they disagree by more than the tolerance: no reference to judge it by; "
+        "*plain reader only*: what the "
         "plain reading called changed, while the output and the input both read by OpenCascade's XCAF reader "
         "(STEPCAFControl_Reader, its free shapes: what rbcad and build123d read) agree (the two readers read some inputs "
         "otherwise: every solid twice from 4 roots, no face at all), listed, not counted as invalid; *adaptive volume only*: "

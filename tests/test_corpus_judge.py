@@ -98,6 +98,7 @@ def test_a_change_within_the_inputs_own_volume_uncertainty_is_unverified(corpus:
     assert corpus.unmeasurable("volume", source, "volume_adaptive", "volume_gk", 1e-3) is None
     agreed = _measure(solids=11, volume_adaptive=935017.0, volume_gk=935017.0 * (1 + 1e-9))
     assert corpus.unmeasurable("volume", agreed, "volume_adaptive", "volume_gk", 4.1e-6) is None
+    assert corpus.unmeasurable("volume", source, "volume_adaptive", "volume_gk", 1e-7) is None  # unchanged: judged
 
 
 def test_an_open_model_may_agree_with_its_inputs_nurbs_convert_copy(corpus: ModuleType) -> None:

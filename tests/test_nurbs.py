@@ -863,3 +863,18 @@ def test_a_circle_over_a_files_rounded_whole_turn_converts() -> None:
     first, last = BRep_Tool.Range_s(edge)
     points = [curve.Value(t) for t in np.linspace(first, last, 33)]
     assert max(abs(math.hypot(p.X(), p.Y()) - 0.4) for p in points) <= 8 * 2.2e-16 * 0.4
+
+
+def test_a_pcurve_a_hair_past_a_periodic_surfaces_domain_keeps_the_surfaces_period() -> None:
+    """bug27453_165-174_piattello.stp: a face's pcurve dips 2.3e-8 below v = 0 on a surface of period 1 in v. Taken
+    for a face past the period, its clamped copy started there, ``Segment`` moved that window by a period (to [1, 2])
+    and the face came out not valid. A range within 1e-6 of the period of the domain keeps the domain; one that starts
+    before it keeps it too (``Segment`` would move it); one that runs past its end by more gets one period from its
+    start."""
+    from rbcad.occ import periodic
+
+    assert periodic._covering((0.0, 1.0), 1.0, (-2.3e-8, 0.2549)) == (0.0, 1.0)
+    assert periodic._covering((0.0, 1.0), 1.0, (-0.1, 0.2549)) == (0.0, 1.0)
+    assert periodic._covering((0.0, 1.0), 1.0, (0.697, 1.0801)) == (0.697, 1.697)
+    assert periodic._covering((0.0, 1.0), 0.0, (0.697, 1.0801)) == (0.0, 1.0)
+    assert periodic._covering((0.0, 1.0), 1.0, (0.2, 1.5)) == (0.0, 1.0)  # longer than a period

@@ -13,10 +13,10 @@ def clamped_copy(geom: Any, window: tuple[float, ...] | None = None) -> Any:
     leaves the ends unclamped (multiplicity 1, knots past the period), ``Segment`` over the period clamps them
     (docs/opencascade.md §34: ``IncreaseDegree`` moves a periodic curve or surface by 0.79 of its size).
 
-    Where the edge or face uses parameters past the period (``window``: a face of period 1 over v in [0.697, 1.080],
-    bug24595_281390.stp; an edge over [0.975, 1.105] of a curve of period 1), the period is taken from the window's
-    start, ``Segment`` cutting the periodic copy itself (after ``SetNotPeriodic`` it refuses); a window longer than a
-    period (a face winding round its cylinder, docs/opencascade.md §33) keeps the surface's own period."""
+    Where the edge or face uses parameters past the end of the period (``window``: a face of period 1 over v in [0.697,
+    1.080], bug24595_281390.stp; an edge over [0.975, 1.105] of a curve of period 1), the period is taken from the
+    window's start, ``Segment`` cutting the periodic copy itself (after ``SetNotPeriodic`` it refuses); see
+    :func:`_covering` for the windows that keep the surface's own period."""
     from OCP.Geom import Geom_BSplineSurface
 
     copy = geom.Copy()
@@ -49,10 +49,13 @@ def clamped_copy(geom: Any, window: tuple[float, ...] | None = None) -> Any:
 
 
 def _covering(domain: tuple[float, float], period: float, used: tuple[float, ...]) -> tuple[float, float]:
-    """The parameter range of a clamped copy: the ``domain`` where the ``used`` range lies in it (or the direction is
-    not periodic, ``period`` 0), else one period from the used range's start (if the range is no longer than that)."""
+    """The parameter range of a clamped copy: one period from the used range's start where that range runs past the
+    end of the ``domain`` (by more than 1e-6 of the period: a pcurve's wiggle of 2.3e-8 past a period of 1 is the
+    domain's, bug27453_165-174_piattello.stp), else the ``domain`` — also where the direction is not periodic
+    (``period`` 0), where the range is longer than a period, and where it starts before the domain: ``Segment``
+    moves a window that starts there by a period, away from the edge's or face's own parameters."""
     low, high = float(used[0]), float(used[1])
-    slack = 1e-12 * max(period, abs(domain[0]), abs(domain[1]), 1.0)
-    if not period or (low >= domain[0] - slack and high <= domain[1] + slack) or high - low > period + slack:
+    slack = 1e-6 * period
+    if not period or high <= domain[1] + slack or low < domain[0] - slack or high - low > period + slack:
         return domain
     return low, low + period
