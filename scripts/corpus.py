@@ -500,13 +500,7 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
             reasons.append(f"{key} {source[key]} -> {output[key]}")
     if source["solids"] == 0 and "area" in source and "area" in output:
         return _judge_area(source, output, reasons)
-    plain = relative_change(source["volume"], output["volume"])
-    key = "volume_adaptive" if "volume_adaptive" in source and "volume_adaptive" in output else "volume"
-    change = relative_change(source[key], output[key])
-    if key == "volume_adaptive" and change is not None and source.get("volume_adaptive_nurbs") is not None:
-        # the input measured twice by OpenCascade (itself, its NurbsConvert copy): the output agreeing with either
-        other = relative_change(source["volume_adaptive_nurbs"], output[key])
-        change = change if other is None else min(change, other)
+    key, change, plain = _measured_change("volume", source, output)
     if change is None:
         reasons.append(f"volume {source[key]:.6g} -> {output[key]:.6g}")
     elif change > VOLUME_TOLERANCE:
@@ -518,6 +512,20 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
     }, reasons
 
 
+def _measured_change(what: str, source: dict[str, Any], output: dict[str, Any]) -> tuple[str, float | None, float | None]:
+    """``(key, change, plain change)`` of ``what`` (``"volume"`` or ``"area"``) from the input to the output: the
+    adaptive measure where both have it (else the plain one), and where the input was also measured as its
+    NurbsConvert copy (``{what}_adaptive_nurbs``), the smaller of the two changes — the output agreeing with either."""
+    plain = relative_change(source[what], output[what])
+    adaptive = f"{what}_adaptive"
+    key = adaptive if adaptive in source and adaptive in output else what
+    change = relative_change(source[key], output[key])
+    if key == adaptive and change is not None and source.get(f"{adaptive}_nurbs") is not None:
+        other = relative_change(source[f"{adaptive}_nurbs"], output[key])
+        change = change if other is None else min(change, other)
+    return key, change, plain
+
+
 def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[str]) -> tuple[dict[str, Any], list[str]]:
     """:func:`judge` of a model without a solid (open shells, loose faces): by the area, OpenCascade's adaptive one
     where both have it, since the "volume" OpenCascade gives an open shell depends on where the origin is (its
@@ -526,13 +534,7 @@ def _judge_area(source: dict[str, Any], output: dict[str, Any], reasons: list[st
     1.3e-6 above rbcad's span by span, its copy's and the output's on it to 1e-11).  Where OpenCascade's
     plain and adaptive areas of the input disagree by more than the tolerance (the same file: 9.05534 and 9.05877 mm²,
     with Eps 1e-12 9.05643; rbcad's span by span 9.0551771), there is no reference: ``unverified_why`` says so."""
-    plain = relative_change(source["area"], output["area"])
-    key = "area_adaptive" if "area_adaptive" in source and "area_adaptive" in output else "area"
-    change = relative_change(source[key], output[key])
-    if key == "area_adaptive" and change is not None and source.get("area_adaptive_nurbs") is not None:
-        # the input measured twice (itself, its NurbsConvert copy), as for a volume: the output agreeing with either
-        other = relative_change(source["area_adaptive_nurbs"], output[key])
-        change = change if other is None else min(change, other)
+    key, change, plain = _measured_change("area", source, output)
     measured = "adaptive area" if key == "area_adaptive" else "plain area"
     why = unmeasurable("area", source, "area", "area_adaptive", change)
     if why is not None:
