@@ -210,7 +210,7 @@ def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = Fals
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
     from OCP.TopAbs import TopAbs_ShapeEnum
-    from OCP.TopExp import TopExp
+    from OCP.TopExp import TopExp, TopExp_Explorer
 
     try:  # OCP 8
         from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape
@@ -227,6 +227,13 @@ def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = Fals
         TopExp.MapShapes_s(shape, kind, found)
         return int(found.Extent())
 
+    def uses(kind: Any) -> int:
+        explorer, found = TopExp_Explorer(shape, kind), 0
+        while explorer.More():
+            found += 1
+            explorer.Next()
+        return found
+
     props, surface = GProp_GProps(), GProp_GProps()
     BRepGProp.VolumeProperties_s(shape, props)
     BRepGProp.SurfaceProperties_s(shape, surface)
@@ -236,6 +243,8 @@ def measure(source: str, copy: bool = False, xcaf: bool = False, gk: bool = Fals
         "area": float(surface.Mass()),
         "faces": count(TopAbs_ShapeEnum.TopAbs_FACE),
         "solids": count(TopAbs_ShapeEnum.TopAbs_SOLID),
+        "face_uses": uses(TopAbs_ShapeEnum.TopAbs_FACE),
+        "solid_uses": uses(TopAbs_ShapeEnum.TopAbs_SOLID),
         "seconds": round(time.perf_counter() - start, 3),
     }
     print(MEASURE_TAG + json.dumps(result), flush=True)  # should the adaptive volume not finish, this much is known
@@ -492,14 +501,17 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
         return {"volume_change": None}, [f"output unreadable: {output['error']}"]
     if source is None or "error" in source:
         return {"volume_change": None}, []
-    reasons = []
+    reasons: list[str] = []
+    unshared: list[str] = []
     if source["valid"] and not output["valid"]:
         reasons.append("invalid output (BRepCheck) from a valid input")
     for key in ("faces", "solids"):
         if source[key] != output[key]:
-            reasons.append(f"{key} {source[key]} -> {output[key]}")
+            (unshared if _unshared(key, source, output) else reasons).append(f"{key} {source[key]} -> {output[key]}")
+    shared = {"unshared": unshared} if unshared else {}
     if source["solids"] == 0 and "area" in source and "area" in output:
-        return _judge_area(source, output, reasons)
+        changes, reasons = _judge_area(source, output, reasons)
+        return {**changes, **shared}, reasons
     key, change, plain = _measured_change("volume", source, output)
     if change is None:
         reasons.append(f"volume {source[key]:.6g} -> {output[key]:.6g}")
@@ -509,7 +521,20 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
         "volume_change": change,
         "volume_change_plain": plain,
         "volume_measure": "adaptive" if key == "volume_adaptive" else "plain",
+        **shared,
     }, reasons
+
+
+def _unshared(key: str, source: dict[str, Any], output: dict[str, Any]) -> bool:
+    """Whether the output has more distinct ``key`` (``"faces"`` or ``"solids"``) than the input only because a shape
+    the input uses twice at one place is written once per use (docs/opencascade.md §38: a solid shared by two
+    products): both measured with their uses (``face_uses``, ``solid_uses``: every occurrence, as
+    ``TopExp_Explorer`` walks them), the uses the same, the distinct ones more.  Nothing is lost then; the sharing is
+    (reported as ``unshared``, not judged)."""
+    used = f"{key[:-1]}_uses"
+    if used not in source or used not in output:
+        return False
+    return bool(source[used] == output[used] and output[key] > source[key])
 
 
 def _measured_change(what: str, source: dict[str, Any], output: dict[str, Any]) -> tuple[str, float | None, float | None]:
@@ -945,6 +970,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
         unverified = [r for r in ok if r.get("unverified")]
         plain_only = [r for r in ok if r.get("plain_reader_only")]
         adaptive_only = [r for r in ok if r.get("adaptive_volume_only")]
+        unshared = [r for r in ok if r.get("unshared")]
         changes = [abs(r["volume_change"]) for r in ok if r.get("volume_change") is not None]
         plain = [abs(r["volume_change_plain"]) for r in ok if r.get("volume_change_plain") is not None]
         label = command if command != "baseline" else "baseline (OpenCascade NurbsConvert, not rbcad)"
@@ -993,12 +1019,16 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
                 f"  - `{r['file']}`: {'; '.join(r['adaptive_volume_only'])}; Gauss–Kronrod {r['volume_change_gk']:.1e}"
                 for r in adaptive_only
             ]
+        if unshared:
+            details.append(f"- **{command}** a shape shared by two uses written once per use, every use whole ({len(unshared)}):")
+            details += [f"  - `{r['file']}`: {'; '.join(r['unshared'])}, the same uses" for r in unshared]
     out += ["", *timing, ""]
     out.append(
         "Outcomes: ok = exit 0 without a traceback; refused = exit 2 with a one-line reason; failed = any other exit, a signal, "
         "the timeout, or a Python traceback on stderr (whatever the exit code). *Invalid reported as success*: exit 0 and the "
         "output, read back in a fresh process by plain OpenCascade (STEPControl_Reader, BRepCheck_Analyzer, BRepGProp), is missing "
-        f"or unreadable, invalid from a valid input, has other face or solid counts, or a volume (an area for a model without a solid, "
+        f"or unreadable, invalid from a valid input, has other face or solid counts (but where a shape used twice at one place "
+        "is written once per use, every use whole, the same number of uses: listed, docs/opencascade.md §38), or a volume (an area for a model without a solid, "
         "whose OpenCascade volume depends on the origin) moved by more than "
         f"{VOLUME_TOLERANCE:g} relative from both of the input's (its own and its NurbsConvert copy's: OpenCascade's integrator is 1.6e-6 off a KiCad "
         f"inductor's planes, docs/opencascade.md §32), or rbcad's own JSON report says valid_after false (valid_before true) or a volume_before -> volume_after "

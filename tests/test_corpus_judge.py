@@ -63,6 +63,28 @@ def test_a_lost_face_or_an_invalid_output_is_named(corpus: ModuleType) -> None:
     assert reasons == ["invalid output (BRepCheck) from a valid input", "faces 12 -> 11"]
 
 
+def test_a_solid_shared_by_two_products_written_once_per_product_is_listed_not_invalid(corpus: ModuleType) -> None:
+    # trj10_ap209-eb.stp: one solid of 115 faces used by two products at one place (docs/opencascade.md §38); the
+    # writer writes it once per product, which reads back as two solids, every use whole
+    source = _measure(faces=115, solids=1, face_uses=230, solid_uses=2)
+    output = _measure(faces=230, solids=2, face_uses=230, solid_uses=2)
+    changes, reasons = corpus.judge(source, output)
+    assert reasons == [] and changes["unshared"] == ["faces 115 -> 230", "solids 1 -> 2"]
+
+
+@pytest.mark.parametrize(
+    ("source", "output"),
+    [
+        ({"faces": 115, "face_uses": 230}, {"faces": 229, "face_uses": 229}),  # a use lost
+        ({"faces": 115, "face_uses": 230}, {"faces": 114, "face_uses": 230}),  # fewer distinct faces: merged or lost
+        ({"faces": 115}, {"faces": 230, "face_uses": 230}),  # an input measured before uses were: the old rule
+    ],
+)
+def test_other_face_counts_stay_invalid(corpus: ModuleType, source: dict[str, Any], output: dict[str, Any]) -> None:
+    reasons = corpus.judge(_measure(**source), _measure(**output))[1]
+    assert reasons == [f"faces {source['faces']} -> {output['faces']}"]
+
+
 @pytest.mark.parametrize(
     ("report", "claims"),
     [
