@@ -625,6 +625,28 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(t
     assert is_valid(compound([s.shape for s in read_step(target).shapes]))
 
 
+@pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
+def test_to_nurbs_maps_a_poles_pcurve_with_the_meridians_beside_it(tmp_path: Path, degree: int) -> None:
+    """trj5_s1-in-214.stp face #1095 (OpenCascade's test data): a sphere face over the angles [-0.305, 4.712] from pole
+    to pole, its degenerated pole edges running from u = 0. The face's new u parameters put its meridian at angle 0 at
+    u = -1.03e-4 (degree 5), and the poles' pcurves kept at u = 0 left each wire open by that much in UV: not valid
+    at every degree (2 to 12), the model refused. The poles' pcurves are now mapped like the meridians': valid at every
+    degree, the area and volume kept (1e-9), and so as typed."""
+    source = DATA / "trj5_s1_in_sphere_face.step"
+    shape = compound([s.shape for s in read_step(source).shapes])
+    before = measures(shape)
+    result = nurbs.to_nurbs(shape, degree)
+    assert result.report.exact_faces == 1 and is_valid(result.shape)
+    after = measures(result.shape)
+    assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
+    if degree == 5:
+        target = tmp_path / "nurbs.step"
+        command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
+        run = subprocess.run(command, capture_output=True, text=True, check=False)
+        assert run.returncode == 0, run.stderr
+        assert is_valid(compound([s.shape for s in read_step(target).shapes]))
+
+
 def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_over_its_own_parameters() -> None:
     """bug24595_281390.stp (OpenCascade's test data) face 11: a B-spline surface of period 1 in v, the face over v in
     [0.697, 1.080]. Its span-by-span area took the face's v > 1 at v = 1 (162.318 mm², 2.6 % below OpenCascade's

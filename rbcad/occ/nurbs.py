@@ -1067,6 +1067,36 @@ def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, toler
         builder.UpdateEdge(use.edge, moved, face, tolerance)
 
 
+def _map_pole_pcurve(builder: Any, use: _Use, face: Any, converted: _Surface, first: float, last: float) -> None:
+    """Give a degenerated edge (a pole, an apex) the pcurve the face's new parameters ask for: its pcurve's two ends
+    mapped by the face's angle arcs, joined by a straight pcurve over the edge's own range ``[first, last]``.
+
+    The edge is one point in 3-D, so only its pcurve's ends matter: they must meet the pcurves of the edges beside it,
+    which :func:`_fitted_pcurve` maps the same way.  A sphere face over the angles [-0.305, 4.712] whose pole edge
+    runs from u = 0 (trj5_s1-in-214.stp, OpenCascade's test data, face #1095): at degree 5 the meridian at angle 0 lies
+    at u = -1.03e-4, and the pole's pcurve kept at u = 0 left the wire open by that much in UV (not valid).
+    """
+    arcs = converted.u_arc, converted.v_arc
+    if converted.status == "kept" or not any(a is not None for a in arcs) or use.first_pcurve is None:
+        return
+    ends = np.array([use.first_pcurve.Value(first).Coord(), use.first_pcurve.Value(last).Coord()])
+    mapped = ends.copy()
+    for axis, arc in enumerate(arcs):
+        if arc is not None:
+            mapped[:, axis] = _arc_parameter(arc, ends[:, axis])
+    if np.array_equal(mapped, ends):
+        return
+    poles = Array1OfPnt2d(1, 2)
+    for k in (0, 1):
+        poles.SetValue(k + 1, gp_Pnt2d(float(mapped[k, 0]), float(mapped[k, 1])))
+    knots, multiplicities = Array1OfReal(1, 2), Array1OfInteger(1, 2)
+    for k, knot in enumerate((first, last)):
+        knots.SetValue(k + 1, knot)
+        multiplicities.SetValue(k + 1, 2)
+    line = Geom2d_BSplineCurve(poles, knots, multiplicities, 1)
+    builder.UpdateEdge(use.edge, line, face, BRep_Tool.Tolerance_s(use.edge))
+
+
 # ---------------------------------------------------------------- distances
 
 
@@ -1367,6 +1397,7 @@ def to_nurbs(
                             _nearest_copy(builder, use, face, converted, tolerance)
                         fit_errors[(i, use.face)] = math.nan
             for use, (first, last) in zip(face_uses, ranges):
+                _map_pole_pcurve(builder, use, faces[use.face], new_surfaces[use.face], first, last)
                 builder.Range(use.edge, faces[use.face], first, last)
         BRepTools.RemoveUnusedPCurves_s(work)
         # ---- measure every pcurve; an edge whose fitted pcurve exceeds its tolerance gets the tolerance raised (its
