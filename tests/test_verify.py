@@ -647,6 +647,20 @@ def test_to_nurbs_maps_a_poles_pcurve_with_the_meridians_beside_it(tmp_path: Pat
         assert is_valid(compound([s.shape for s in read_step(target).shapes]))
 
 
+@pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
+def test_to_nurbs_puts_a_seam_projected_anew_on_the_inputs_copy_of_a_closed_surface(degree: int) -> None:
+    """trj4_k1_geo-tu-214.stp face #611 (OpenCascade's test data): a whole turn of a torus over v in [7.33, 11.0] (past
+    2 pi). Its seam, projected anew on the new surface (clamped, closed, not periodic, over u in [0, 2 pi]), came back
+    at u = 2 pi and 4 pi, off the surface: not valid at degrees 2, 5 and 8, the model refused. The pair is now moved by
+    the surface's range to the input's u = 0 and 2 pi: valid at every degree, area and volume kept (1e-9)."""
+    shape = compound([s.shape for s in read_step(DATA / "trj4_k1_geo_torus_face.step").shapes])
+    before = measures(shape)
+    result = nurbs.to_nurbs(shape, degree)
+    assert result.report.exact_faces == 1 and is_valid(result.shape)
+    after = measures(result.shape)
+    assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
+
+
 def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_over_its_own_parameters() -> None:
     """bug24595_281390.stp (OpenCascade's test data) face 11: a B-spline surface of period 1 in v, the face over v in
     [0.697, 1.080]. Its span-by-span area took the face's v > 1 at v = 1 (162.318 mm², 2.6 % below OpenCascade's

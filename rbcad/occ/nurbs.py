@@ -1015,14 +1015,17 @@ def fit_pcurve(
     return _curve_geom(np.c_[rows, np.ones(len(rows))], knots, q), worst
 
 
-def _keep_seam_order(builder: Any, use: _Use, face: Any, tolerance: float) -> None:
-    """Give a seam projected anew (``ShapeFix_Edge.FixAddPCurve``) its two pcurves in the order the input had.
+def _keep_seam_order(builder: Any, use: _Use, face: Any, converted: _Surface, tolerance: float) -> None:
+    """Give a seam projected anew (``ShapeFix_Edge.FixAddPCurve``) its two pcurves where, and in the order, the
+    input had them.
 
     ``FixAddPCurve`` on a seam of a REVERSED face stores the pair in the wrong order (docs/opencascade.md §29): the
     edge's FORWARD use then lies on the other side of the face's parameter range, the wire no longer closes there and
-    every integral over the face changes sign (a KiCad capacitor's revolution face: volume -0.43 -> +0.43).  rbcad's
-    new surfaces keep the ends of every parameter range, so each of the two pcurves must lie where the input had it:
-    of the two orders, the one whose pcurves lie nearer the old ones half way along is kept.
+    every integral over the face changes sign (a KiCad capacitor's revolution face: volume -0.43 -> +0.43).  It may
+    also put the pair a period away: a torus face over v in [7.33, 11.0] (trj4_k1_geo-tu-214.stp face #611, OpenCascade's
+    test data) got its seam at u = 2 pi and 4 pi instead of 0 and 2 pi.  rbcad's new surfaces keep every parameter (an
+    angle mapped by the face's arc), so the pair is moved by whole periods to the input's (:func:`_period_shift`, the
+    pair's middle), then of the two orders the one whose pcurves lie nearer the old ones half way along is kept.
     """
     if use.first_pcurve is None or use.second_pcurve is None:
         return
@@ -1031,12 +1034,44 @@ def _keep_seam_order(builder: Any, use: _Use, face: Any, tolerance: float) -> No
         return
     start, end = BRep_Tool.Range_s(use.edge, face)
     middle = 0.5 * (start + end)
-    old = [np.array(c.Value(middle).Coord()) for c in (use.first_pcurve, use.second_pcurve)]
+    old = [_old_uv(c, middle, converted) for c in (use.first_pcurve, use.second_pcurve)]
     new = [np.array(c.Value(middle).Coord()) for c in (first, second)]
+    shift = _period_shift(face, 0.5 * (old[0] + old[1]) - 0.5 * (new[0] + new[1]))
+    if any(shift):
+        first, second = (c.Translated(gp_Vec2d(shift[0], shift[1])) for c in (first, second))
+        new = [n + shift for n in new]
     kept = np.linalg.norm(new[0] - old[0]) + np.linalg.norm(new[1] - old[1])
     swapped = np.linalg.norm(new[1] - old[0]) + np.linalg.norm(new[0] - old[1])
     if swapped < kept:
         builder.UpdateEdge(use.edge, second, first, face, tolerance)
+    elif any(shift):
+        builder.UpdateEdge(use.edge, first, second, face, tolerance)
+
+
+def _old_uv(pcurve: Any, parameter: float, converted: _Surface) -> np.ndarray:
+    """The input's ``pcurve`` at ``parameter``, in the face's new parameters (its angles mapped by the face's arcs)."""
+    old = np.array(pcurve.Value(parameter).Coord())
+    for axis, arc in ((0, converted.u_arc), (1, converted.v_arc)):
+        if arc is not None and converted.status != "kept":
+            old[axis] = float(_arc_parameter(arc, np.array([old[axis]]))[0])
+    return old
+
+
+def _period_shift(face: Any, offset: np.ndarray) -> np.ndarray:
+    """The whole periods of the face's surface (now the new one, or the input's where the face kept it) nearest
+    ``offset`` (a (du, dv)); 0 in a direction that is neither periodic nor closed.
+
+    A closed surface that is not periodic (a clamped B-spline over a whole turn) has the length of its parameter range
+    as its period here: ``FixAddPCurve`` treats it so, and puts a seam's second pcurve a range beyond the first, where
+    the surface has no points (u = 4 pi on a surface over [0, 2 pi]: trj4_k1_geo-tu-214.stp face #611).
+    """
+    surface = BRep_Tool.Surface_s(face)
+    u0, u1, v0, v1 = surface.Bounds()
+    periods = (
+        surface.UPeriod() if surface.IsUPeriodic() else (u1 - u0 if surface.IsUClosed() else 0.0),
+        surface.VPeriod() if surface.IsVPeriodic() else (v1 - v0 if surface.IsVClosed() else 0.0),
+    )
+    return np.array([round(offset[k] / periods[k]) * periods[k] if periods[k] and math.isfinite(periods[k]) else 0.0 for k in (0, 1)])
 
 
 def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, tolerance: float) -> None:
@@ -1050,21 +1085,14 @@ def _nearest_copy(builder: Any, use: _Use, face: Any, converted: _Surface, toler
     u = 2 pi).  rbcad's new surfaces keep every parameter (an angle mapped by the face's
     arc), so the input's pcurve half way along, mapped, says which copy is the face's.
     """
-    surface = BRep_Tool.Surface_s(face)  # the new one, or the input's where the face kept it
-    periods = (surface.UPeriod() if surface.IsUPeriodic() else 0.0, surface.VPeriod() if surface.IsVPeriodic() else 0.0)
     pcurve = stored_pcurves(use.edge, face)[0]
-    if use.first_pcurve is None or pcurve is None or not any(periods):
+    if use.first_pcurve is None or pcurve is None:
         return
     start, end = BRep_Tool.Range_s(use.edge, face)
-    old = np.array(use.first_pcurve.Value(0.5 * (start + end)).Coord())
-    for axis, arc in ((0, converted.u_arc), (1, converted.v_arc)):
-        if arc is not None and converted.status != "kept":
-            old[axis] = float(_arc_parameter(arc, np.array([old[axis]]))[0])
-    new = np.array(pcurve.Value(0.5 * (start + end)).Coord())
-    shift = [round((old[k] - new[k]) / periods[k]) * periods[k] if periods[k] else 0.0 for k in (0, 1)]
+    middle = 0.5 * (start + end)
+    shift = _period_shift(face, _old_uv(use.first_pcurve, middle, converted) - np.array(pcurve.Value(middle).Coord()))
     if any(shift):
-        moved = pcurve.Translated(gp_Vec2d(shift[0], shift[1]))
-        builder.UpdateEdge(use.edge, moved, face, tolerance)
+        builder.UpdateEdge(use.edge, pcurve.Translated(gp_Vec2d(shift[0], shift[1])), face, tolerance)
 
 
 def _map_pole_pcurve(builder: Any, use: _Use, face: Any, converted: _Surface, first: float, last: float) -> None:
@@ -1392,7 +1420,7 @@ def to_nurbs(
                         remover.RemovePCurve(use.edge, face)
                         fixer.FixAddPCurve(use.edge, face, use.seam)
                         if use.seam:
-                            _keep_seam_order(builder, use, face, tolerance)
+                            _keep_seam_order(builder, use, face, converted, tolerance)
                         else:
                             _nearest_copy(builder, use, face, converted, tolerance)
                         fit_errors[(i, use.face)] = math.nan
