@@ -643,3 +643,35 @@ def test_a_spindle_torus_is_recognised_where_opencascade_cannot_project() -> Non
     torus, displacement = found
     assert isinstance(torus, Geom_ToroidalSurface) and displacement < 1e-12
     assert torus.MajorRadius() == pytest.approx(0.0632006, rel=1e-6) and torus.MinorRadius() == pytest.approx(60.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("degree", [3, 5, 8])
+def test_a_round_trip_keeps_the_files_boundary_and_planes(degree: int) -> None:
+    """tests/data/copal_cs_4_13_faces.step: 5 faces of Copal_CS-4-13Nx.stp (a KiCad switch, SolidWorks): cylinder faces
+    whose two ellipse edges lie 5.9e-4 mm off the face (the file's own gap, within their tolerance), and planes whose
+    21-edge wire does not close in (u, v) by 4.2e-7 mm.  Converted to NURBS and back (the corpus's round trip), the
+    ellipses' pcurves were refitted to the 3-D curves, moving a 0.088 mm² face's boundary (area -2.2e-3), and the
+    planes came back in another frame, where the open wire's area is another (+1.5e-7 of the face): both refused.  Now
+    the boundary stays the file's and a plane gets its own parameters' frame back: every face's area is kept to 1e-9
+    (the verification's tolerance), and each plane is the input's, origin and axes."""
+    from OCP.BRep import BRep_Tool
+    from OCP.Geom import Geom_Plane
+
+    from rbcad.occ import nurbs
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    path = Path(__file__).resolve().parent / "data" / "copal_cs_4_13_faces.step"
+    shape = compound([s.shape for s in read_step(path).shapes])
+    back = native.to_native(nurbs.to_nurbs(shape, degree).shape).shape
+    assert _valid(back)
+    np.testing.assert_allclose(measures(back).areas, measures(shape).areas, rtol=1e-9)
+    kinds = [type(_surface(f)).__name__ for f in _faces(back)]
+    assert kinds == [type(_surface(f)).__name__ for f in _faces(shape)] and "Geom_Plane" in kinds
+    for old, new in zip(_faces(shape), _faces(back)):
+        if isinstance(_surface(old), Geom_Plane):
+            a, b = _surface(old).Position(), _surface(new).Position()
+            assert a.Location().Distance(b.Location()) < 1e-12 and a.XDirection().IsEqual(b.XDirection(), 1e-14)
+            assert a.Direction().IsEqual(b.Direction(), 1e-14)
+            assert BRep_Tool.Tolerance_s(new) == BRep_Tool.Tolerance_s(old)

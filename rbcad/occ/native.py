@@ -79,6 +79,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections.abc import Collection
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any, NamedTuple
@@ -172,6 +173,9 @@ class NativeReport:
         Volume and area integrated span by span (:mod:`rbcad.occ.integrals`, ~1e-15).
     tolerance : float
         The relative tolerance ``tol`` the conversion used.
+    seconds : float
+        Wall-clock seconds of the conversion itself (recognition, updates, and the retries of faces left invalid),
+        without the measures before and after.
     """
 
     before: dict[str, int]
@@ -192,6 +196,7 @@ class NativeReport:
     curves_from_faces: int = 0
     area_before: float = 0.0
     area_after: float = 0.0
+    seconds: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -639,6 +644,7 @@ def surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if analytic is None or not isinstance(analytic, Geom_ElementarySurface):
         return None
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    analytic = _in_own_parameters(analytic, surface, (u0, u1, v0, v1), allowed)
     displacement = 0.0
     point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
     agree = 0.0
@@ -666,6 +672,36 @@ def surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     if agree < 0:  # the analytic surface's normal points the other way: the face would turn inside out
         analytic = _turned(analytic)
     return analytic, displacement
+
+
+def _in_own_parameters(analytic: Any, surface: Any, bounds: tuple[float, float, float, float], allowed: float) -> Any:
+    r"""A plane found for ``surface`` in the frame of ``surface``'s own parameters where these are a plane's,
+    :math:`S(u, v) = O + u\,X + v\,Y` with :math:`X, Y` orthonormal (within ``allowed`` over ``bounds``); else
+    ``analytic`` as it is.
+
+    A face's pcurves then stay what they were: rbcad's NURBS copy of a plane keeps the plane's parameters, so the
+    round trip gives the file's plane back.  In another frame, a wire that does not close in (u, v) — a KiCad switch
+    (Copal_CS-4-13Nx.stp) has a 4.2e-7 mm gap — has an area that depends on where (u, v) start (there: 1.5e-7 of the
+    face's area).
+    """
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Vec
+
+    if not isinstance(analytic, Geom_Plane):
+        return analytic
+    u0, u1, v0, v1 = bounds
+    middle, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    uc, vc = 0.5 * (u0 + u1), 0.5 * (v0 + v1)
+    surface.D1(uc, vc, middle, du, dv)
+    x, y, centre = np.array(du.Coord()), np.array(dv.Coord()), np.array(middle.Coord())
+    if abs(np.linalg.norm(x) - 1) > 1e-12 or abs(np.linalg.norm(y) - 1) > 1e-12 or abs(x @ y) > 1e-12:
+        return analytic
+    for u in np.linspace(u0, u1, _SURFACE_GRID):
+        for v in np.linspace(v0, v1, _SURFACE_GRID):
+            if np.linalg.norm(np.array(surface.Value(float(u), float(v)).Coord()) - centre - (u - uc) * x - (v - vc) * y) > allowed:
+                return analytic
+    origin = centre - uc * x - vc * y
+    return Geom_Plane(gp_Ax3(gp_Pnt(*origin), gp_Dir(*np.cross(x, y)), gp_Dir(*x)))
 
 
 def _turned(surface: Any) -> Any:
@@ -892,27 +928,86 @@ def _replaced(edge: Any, edge_index: Any, curve_new: dict[int, Any]) -> bool:
     return edge_index.FindIndex(edge.Located(TopLoc_Location())) - 1 in curve_new
 
 
-def _old_boundary(face: Any, edge: Any) -> tuple[Any, Any, float, float] | None:
-    """``(old pcurve, old surface in the face's frame, first, last)`` of an edge on a face, read before any change."""
+def _keeps_boundary(edge: Any, edge_index: Any, curve_new: dict[int, _Replacement], gap: float, trigger: float) -> bool:
+    """True when ``edge``'s new pcurve on a face with a new surface should follow the face's old boundary: the edge
+    keeps its curve, or its new curve is the old one (moved no more than ``trigger``) while the old pcurve lay farther
+    from it (``gap``) than both ``trigger`` and OpenCascade's confusion distance (``Precision::Confusion``, 1e-7 mm) —
+    the file's own boundary, which its tolerance was raised to cover and which the curve's projection would move.
 
+    Copal_CS-4-13Nx.stp (a KiCad switch) converted to degree 5 and back: two ellipse edges 5.9e-4 mm from their
+    pcurves on a cylinder's face of 0.088 mm² (their tolerance 5.9e-4); refitted to the ellipses, the face's area moved
+    by 2.2e-3.  A pcurve within 1e-7 mm (a boolean's approximation of an ellipse on a cylinder, 6.8e-8 mm) and a curve
+    that did move (a boolean's intersection, now the circle its faces meet in) take the exact curve's pcurve.
+    """
+    from OCP.Precision import Precision
+    from OCP.TopLoc import TopLoc_Location
+
+    replacement = curve_new.get(edge_index.FindIndex(edge.Located(TopLoc_Location())) - 1)
+    return replacement is None or (gap > max(trigger, Precision.Confusion_s()) and replacement.displacement <= trigger)
+
+
+class _Boundary(NamedTuple):
+    """An edge's boundary on a face as it was before any change: its pcurve, the face's surface (in the face's frame),
+    the edge's range, and its 3-D curve when that is replaced (its parameters then change; None when it is kept)."""
+
+    pcurve: Any
+    surface: Any
+    first: float
+    last: float
+    curve: Any
+
+
+def _old_boundary(face: Any, edge: Any, replaced: bool) -> _Boundary | None:
+    """The :class:`_Boundary` of ``edge`` on ``face``, read before any change (``replaced``: its curve will be)."""
     pcurve = stored_pcurves(edge, face)[0]
     if pcurve is None:
         return None
     first, last = BRep_Tool.Range_s(edge)
-    return pcurve, BRep_Tool.Surface_s(face), float(first), float(last)
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0) if replaced else None
+    return _Boundary(pcurve, BRep_Tool.Surface_s(face), float(first), float(last), curve)
 
 
-def _fit_to_old_boundary(
-    builder: Any, face: Any, edge: Any, boundary: tuple[Any, Any, float, float], trigger: float, allowed: float
-) -> None:
-    """Replace the projected pcurve of a kept edge on a face with a new surface by one fitted to the old boundary.
+def _parameter_map(source: Any, span: tuple[float, float], target: Any, onto: tuple[float, float]) -> Any:
+    """``f(ts)``: the parameters on ``target`` (over ``onto``) of the points ``source(ts)`` (``source`` over ``span``),
+    each the local extremum (``Extrema_LocateExtPC``) nearest the parameter that maps ``span`` linearly onto ``onto``:
+    two parametrizations of one curve (a B-spline edge and the ellipse that replaces it) run the same way."""
+    from OCP.Extrema import Extrema_LocateExtPC
+    from OCP.GeomAdaptor import GeomAdaptor_Curve
 
-    The old boundary :math:`S_{old}(c_{old}(t))` lies on the new surface within the conversion's tolerance; its
+    adaptor = GeomAdaptor_Curve(target, onto[0], onto[1])
+    scale = (onto[1] - onto[0]) / (span[1] - span[0])
+
+    def parameters(ts: np.ndarray) -> np.ndarray:
+        out = np.empty(len(ts))
+        for k, t in enumerate(ts):
+            guess = onto[0] + (float(t) - span[0]) * scale
+            if math.isclose(t, span[0]) or math.isclose(t, span[1]):
+                out[k] = guess  # the ends map to the ends
+                continue
+            found = Extrema_LocateExtPC(source.Value(float(t)), adaptor, guess, 1e-15)
+            out[k] = found.Point().Parameter() if found.IsDone() else guess
+        return out
+
+    return parameters
+
+
+def _same_parameters(ts: np.ndarray) -> np.ndarray:
+    """``ts`` as they are: an edge that keeps its curve keeps its parameters."""
+    return np.asarray(ts, dtype=float)
+
+
+def _fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: _Boundary, trigger: float, allowed: float) -> None:
+    """Replace the projected pcurve of an edge on a face with a new surface by one fitted to the old boundary.
+
+    The old boundary :math:`S_{old}(c_{old}(s))` lies on the new surface within the conversion's tolerance; its
     parameters there (``ShapeAnalysis_Surface.NextValueOfUV``, continued from the projected pcurve's start so the
     same turn of a periodic surface is kept) are fitted by :func:`rbcad.occ.nurbs.fit_pcurve`, C0 at the old pcurve's
     knots and where it crosses the old surface's knot lines — when the projection strays more than ``trigger`` (the
-    conversion's tolerance) from that boundary.  The fitted pcurve is kept only when it is within ``allowed`` of it: then the face's domain — and its area and volume — are the old ones, even where
-    the file's 3-D curve is off the face (as1's near-circle arcs, the screw's B-spline edges).
+    conversion's tolerance) from that boundary.  Where the edge's curve was replaced, the old parameter :math:`s` of
+    the edge's new parameter :math:`t` is that of the point of the old curve at the new one's :math:`C(t)`
+    (:func:`_parameter_map`).  The fitted pcurve is kept only when it is within ``allowed`` of the boundary: then the
+    face's domain — and its area and volume — are the old ones, even where the file's 3-D curve is off the face (as1's
+    near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).
     """
     from OCP.Geom import Geom_BSplineSurface
     from OCP.gp import gp_Pnt2d
@@ -921,19 +1016,27 @@ def _fit_to_old_boundary(
     from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
     from rbcad.occ.nurbs import clean_breaks, fit_pcurve
 
-    pcurve, old_surface, first, last = boundary
+    pcurve, old_surface = boundary.pcurve, boundary.surface
     new_surface = BRep_Tool.Surface_s(face)
     current = stored_pcurves(edge, face)[0]
-    if current is None:
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    if current is None or curve is None:
         return
+    first, last = (float(t) for t in BRep_Tool.Range_s(edge))
+    old_span = (boundary.first, boundary.last)
+    if boundary.curve is None:
+        to_old = to_new = _same_parameters
+    else:
+        to_old = _parameter_map(curve, (first, last), boundary.curve, old_span)
+        to_new = _parameter_map(boundary.curve, old_span, curve, (first, last))
     analysis = ShapeAnalysis_Surface(new_surface)
     periods = (new_surface.UPeriod() if new_surface.IsUPeriodic() else 0.0, new_surface.VPeriod() if new_surface.IsVPeriodic() else 0.0)
 
     def target(ts: np.ndarray) -> np.ndarray:
         previous = current.Value(float(ts[0]))
         out = np.empty((len(ts), 2))
-        for k, t in enumerate(ts):
-            uv = pcurve.Value(float(t))
+        for k, s in enumerate(to_old(ts)):
+            uv = pcurve.Value(float(s))
             found = analysis.NextValueOfUV(previous, old_surface.Value(uv.X(), uv.Y()), 1e-15, -1.0)
             u, v = found.X(), found.Y()
             if periods[0]:
@@ -953,8 +1056,9 @@ def _fit_to_old_boundary(
 
     # C0 where the old pcurve crosses a knot line of the old surface (its parametrisation may kink there) and at the
     # old pcurve's own knots where it is at most C1; elsewhere the fit's simple knots do (fewer joints write smaller)
-    pieces = smooth_pieces(pcurve_values(pcurve), first, last, lines[0], lines[1], pcurve_knots(pcurve, first, last, continuity=1))
-    breaks = clean_breaks(first, last, [t for a, b in pieces for t in (a, b)])
+    pieces = smooth_pieces(pcurve_values(pcurve), *old_span, lines[0], lines[1], pcurve_knots(pcurve, *old_span, continuity=1))
+    old_breaks = np.array(sorted({t for a, b in pieces for t in (a, b)}))
+    breaks = clean_breaks(first, last, list(to_new(old_breaks)))
     tolerance = BRep_Tool.Tolerance_s(edge)
     ts = np.linspace(first, last, 257)  # dense: a projection can stray between BRepCheck's 23 samples
     wanted = target(ts)
@@ -967,8 +1071,7 @@ def _fit_to_old_boundary(
     fitted, error = fit_pcurve(target, first, last, breaks, new_surface, allowed)
     if error > allowed:
         return
-    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
-    gap = max(float(curve.Value(float(t)).Distance(old_surface.Value(*pcurve.Value(float(t)).Coord()))) for t in ts)
+    gap = max(float(curve.Value(float(t)).Distance(new_surface.Value(float(u), float(v)))) for t, (u, v) in zip(ts, wanted))
     builder.UpdateEdge(edge, fitted, face, tolerance)
     deviation = pcurve_deviation(edge, face)
     if deviation > max(tolerance, gap * (1 + 1e-6)):  # farther from the 3-D curve than the file had it: keep the projection
@@ -1180,6 +1283,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     surfaces_found: dict[int, tuple[Any, float] | None] = {}
     circles_found: dict[tuple[int, tuple[int, ...]], _Replacement | None] = {}
     attempts, in_place = 0, False
+    started = time.perf_counter()
     while True:
         try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
             work = original if in_place else ShapeCustom.ScaleShape_s(original, 1.0)
@@ -1245,7 +1349,9 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             report = NativeReport(
                 before, before, 0, 0, 0.0, 0.0, size, valid_before, valid_before, occ_before, occ_before, gk_before, gk_before, 0.0, tol
             )
-            report = replace(report, area_before=measured_before.area, area_after=measured_before.area)
+            report = replace(
+                report, area_before=measured_before.area, area_after=measured_before.area, seconds=time.perf_counter() - started
+            )
             return NativeResult(original, report, measured_before)
         # every (face, edge as the face holds it, is it a seam) whose pcurve must be recomputed, read before anything changes
         todo: list[tuple[Any, Any, bool]] = []
@@ -1263,13 +1369,16 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                         seam_faces.add(j)
                 explorer.Next()
         links = {j: _degenerate_links(faces[j]) for j in surface_new if has_degenerate_edge(faces[j])}
-        # an edge that keeps its curve on a face that gets a new surface: its new pcurve will be fitted to the old
-        # boundary (the old pcurve on the old surface), not projected from its 3-D curve, which a file may have off the face
-        boundaries = [_old_boundary(face, edge) for face, edge, seam in todo]
+        # an edge on a face that gets a new surface: its new pcurve will be fitted to the old boundary (the old pcurve
+        # on the old surface), not projected from its 3-D curve, which a file may have off the face — when the edge
+        # keeps its curve, or when its new curve (the old one within the tolerance) lies off the face as the old did
         replaced_faces = {id(faces[j]) for j in surface_new}
+        old_gaps = [pcurve_deviation(edge, face) for face, edge, _ in todo]
         boundaries = [
-            b if b is not None and not seam and id(face) in replaced_faces and not _replaced(edge, edge_index, curve_new) else None
-            for b, (face, edge, seam) in zip(boundaries, todo)
+            _old_boundary(face, edge, _replaced(edge, edge_index, curve_new))
+            if not seam and id(face) in replaced_faces and _keeps_boundary(edge, edge_index, curve_new, gap, tol * size)
+            else None
+            for (face, edge, seam), gap in zip(todo, old_gaps)
         ]
         builder = BRep_Builder()
         fixer = ShapeFix_Edge()
@@ -1292,7 +1401,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                     _degenerate_pcurves(builder, faces[j], links[j])
                 _order_seam_pcurves(builder, faces[j])
             for (face, edge, seam), boundary in zip(todo, boundaries):
-                if boundary is not None:
+                if boundary is not None:  # its domain is the old one: not refitted to the curve, off the face
                     _fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
                 elif not seam and _replaced(edge, edge_index, curve_new) and surface_kind(face) != "plane":
                     _fit_to_curve(builder, face, edge, 1e-12 * max(size, 1e-300))
@@ -1300,9 +1409,11 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)
             largest_deviation = 0.0
-            for face, edge, _ in todo:
+            for (face, edge, _), gap, boundary in zip(todo, old_gaps, boundaries):
                 deviation = pcurve_deviation(edge, face)
-                if deviation > BRep_Tool.Tolerance_s(edge):
+                if boundary is not None and BRep_Tool.Tolerance_s(edge) < deviation <= gap * (1 + 1e-6) + tol * size:
+                    raise_tolerance(edge, 1.01 * deviation)  # the file's own gap: SameParameter would move the boundary
+                elif deviation > BRep_Tool.Tolerance_s(edge):
                     fixer.FixSameParameter(edge)
                     deviation = pcurve_deviation(edge, face)
                 largest_deviation = max(largest_deviation, deviation)
@@ -1320,6 +1431,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
             in_place = True
         excluded |= bad_surfaces
         kept_edges |= bad_edges
+    seconds = time.perf_counter() - started
     area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
     gap_area, gap_volume = gap_slacks(gaps_before, work, measured_before)
     measured_after = verify(
@@ -1349,5 +1461,6 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         tolerance=tol,
         area_before=measured_before.area,
         area_after=measured_after.area,
+        seconds=seconds,
     )
     return NativeResult(work, report, measured_after)
