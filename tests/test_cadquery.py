@@ -108,3 +108,28 @@ def test_circle_radius_selects_rational_and_native_circles():
     radii = sorted(round(circle_radius(e, 0.0), 12) for e in part.faces(">Z").edges().vals())
     assert radii == [15.0, 50.0]
     assert circle_radius(cq.Edge.makeLine(cq.Vector(0, 0, 0), cq.Vector(1, 0, 0))) is None
+
+
+def test_the_plugins_docstring_example_runs_and_gives_the_exact_volume() -> None:
+    """The example in ``rbcad.cadquery.workplane``'s docstring, run as written in a fresh interpreter (it once called
+    ``cutThruAll``, which ends the process: docs/opencascade.md §14): exit 0, and CadQuery's own volume of the flange
+    pi (50² - 6·5²) 10 within 1e-14 (measured 1.6e-16; degree 8 "measurable", docs/opencascade.md §12)."""
+    import math
+    import subprocess
+    import sys
+    import textwrap
+
+    from rbcad.cadquery import workplane
+
+    doc = workplane.__doc__ or ""
+    block = []
+    for line in doc.split("::\n", 1)[1].splitlines()[1:]:  # the indented block after "::"
+        if line.strip() and not line.startswith("    "):
+            break
+        block.append(line)
+    example = textwrap.dedent("\n".join(block))
+    code = example.replace("flange.val().Volume()", "print(repr(flange.val().Volume()))  #")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    exact = math.pi * (50**2 - 6 * 5**2) * 10
+    assert abs(float(run.stdout.strip().splitlines()[-1]) / exact - 1) < 1e-14

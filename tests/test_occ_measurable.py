@@ -190,6 +190,81 @@ def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge():
     assert bspline.returncode < 0, "OpenCascade no longer crashes here: drop the warning in docs/opencascade.md"
 
 
+_DPRISM_FACE = (
+    "import sys\n"
+    "from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeWire, BRepBuilderAPI_MakeFace\n"
+    "from OCP.Geom import Geom_Circle\n"
+    "from OCP.GeomConvert import GeomConvert\n"
+    "from OCP.gp import gp_Ax2, gp_Pnt, gp_Dir\n"
+    "circle = Geom_Circle(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 5.0)\n"
+    "curve = circle if sys.argv[1] == 'native' else GeomConvert.CurveToBSplineCurve_s(circle)\n"
+    "pieces = 2 if sys.argv[1] == 'two' else 1\n"
+    "first, last = curve.FirstParameter(), curve.LastParameter()\n"
+    "wire = BRepBuilderAPI_MakeWire()\n"
+    "for k in range(pieces):\n"
+    "    step = (last - first) / pieces\n"
+    "    wire.Add(BRepBuilderAPI_MakeEdge(curve, first + k * step, first + (k + 1) * step).Edge())\n"
+    "face = BRepBuilderAPI_MakeFace(wire.Wire(), True).Face()\n"
+)
+
+
+def test_trap_tapered_prism_crashes_on_a_closed_bspline_edge():
+    """``LocOpe_DPrism`` — build123d's and CadQuery's ``extrude(..., taper=...)``, and through ``BRepFeat_MakeDPrism``
+    CadQuery's ``cutThruAll``, ``cutBlind("last")`` — ends the process (SIGSEGV) on a face bounded by one closed
+    B-spline edge, OpenCascade's own NURBS circle as much as rbcad's (OCCT 7.9.3 and 8.0).  ``BRepFill_Evolved`` cuts
+    the profile's edges before its medial axis (``MAT2d_Mat2d``): ``CutEdge`` cuts a closed ``Geom2d_Circle`` in three,
+    any other curve only at its curvature extrema and inflexions (``MAT2d_CutCurve``), of which a circle has none; a
+    contour of one piece leaves the bisector list empty, and ``CreateMat`` reads its first item (a null pointer).  The
+    same circle in two edges works, and a native circle."""
+    code = _DPRISM_FACE + (
+        "from OCP.LocOpe import LocOpe_DPrism\nimport math\nprint(LocOpe_DPrism(face, 10.0, math.radians(5)).Shape().IsNull())\n"
+    )
+    runs = {
+        kind: subprocess.run([sys.executable, "-c", code, kind], capture_output=True, text=True, timeout=120)
+        for kind in ("native", "two", "one")
+    }
+    assert runs["native"].returncode == 0 and runs["native"].stdout.strip() == "False"
+    assert runs["two"].returncode == 0 and runs["two"].stdout.strip() == "False"
+    assert runs["one"].returncode < 0, "OpenCascade no longer crashes here: review docs/opencascade.md §14"
+
+
+def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_bspline():
+    """CadQuery's ``clean()`` after ``union``/``intersect`` (``ShapeUpgrade_UnifySameDomain(s, True, True, True)``)
+    raises ``Geom_RectangularTrimmedSurface::U parameters out of range`` where the boolean cut the side of a prism over
+    a closed, non-periodic B-spline (rbcad's circles, OpenCascade's own made non-periodic): ``IntUnifyFaces``
+    approximates the surface of extrusion (``GeomConvert_ApproxSurface``, 1e-4), makes the copy periodic, then trims
+    the original, non-periodic surface over a whole period.  The boolean itself succeeds; build123d's ``clean`` catches
+    the exception and warns ("unable to clean").  A native circle, or the circle in two edges, is unified."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+    from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+    from OCP.Standard import Standard_ConstructionError
+
+    def prism(x: float, kind: str):
+        circle = Geom_Circle(gp_Ax2(gp_Pnt(x, 0, 0), gp_Dir(0, 0, 1)), 10.0)
+        curve = circle if kind == "native" else GeomConvert.CurveToBSplineCurve_s(circle)
+        if kind != "native" and curve.IsPeriodic():
+            curve.SetNotPeriodic()
+        pieces = 2 if kind == "two" else 1
+        first, last = curve.FirstParameter(), curve.LastParameter()
+        wire = BRepBuilderAPI_MakeWire()
+        for k in range(pieces):
+            step = (last - first) / pieces
+            wire.Add(BRepBuilderAPI_MakeEdge(curve, first + k * step, first + (k + 1) * step).Edge())
+        return BRepPrimAPI_MakePrism(BRepBuilderAPI_MakeFace(wire.Wire(), True).Face(), gp_Vec(0, 0, 10)).Shape()
+
+    def unify(kind: str):
+        fused = BRepAlgoAPI_Fuse(prism(0.0, kind), prism(8.0, kind)).Shape()
+        unifier = ShapeUpgrade_UnifySameDomain(fused, True, True, True)
+        unifier.Build()
+        return unifier.Shape()
+
+    assert not unify("native").IsNull() and not unify("two").IsNull()
+    with pytest.raises(Standard_ConstructionError, match="U parameters out of range"):
+        unify("one")
+
+
 def test_edge_curve_read_back_is_what_was_written():
     edge = to_topods_edge(circles.quartic_circle().place())
     written = from_geom(curve_of_edge(edge)[0])

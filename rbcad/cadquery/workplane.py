@@ -3,16 +3,19 @@
 Importing :mod:`rbcad.cadquery` adds the method to ``cq.Workplane``; like
 ``Workplane.circle`` it makes one closed wire at every point on the stack
 (``pushPoints``, ``polarArray``, ``rarray``, vertices …), pending for
-``extrude``, ``cutThruAll``, ``revolve`` and the rest::
+``extrude``, ``cutBlind``, ``revolve`` and the rest::
 
     import cadquery as cq
     import rbcad.cadquery  # noqa: F401  (registers the method)
 
     flange = (
         cq.Workplane().rationalCircle(50).extrude(10)
-        .faces(">Z").workplane().polarArray(35, 0, 360, 6).rationalCircle(5).cutThruAll()
+        .faces(">Z").workplane().polarArray(35, 0, 360, 6).rationalCircle(5).cutBlind(-10)
     )
     flange.val().Volume()   # pi * (50**2 - 6 * 5**2) * 10 to ~1e-15
+
+Not yet ``cutThruAll``, ``cutBlind("last")`` or ``extrude(taper=...)``: OpenCascade's ``BRepFill_Evolved`` behind
+them ends the process on a face bounded by one closed B-spline edge (docs/opencascade.md §14).
 """
 
 from __future__ import annotations
