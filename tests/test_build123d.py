@@ -234,3 +234,25 @@ def test_circle_radius_selects_rational_and_native_circles():
     assert circle_radius(Circle(7).edges()[0]) == pytest.approx(7, rel=1e-15)
     assert circle_radius(RationalArc((0, 0), 3, 0, 120).edges()[0]) == pytest.approx(3, rel=1e-12)
     assert circle_radius(Edge.make_line((0, 0), (1, 0)), "no circle") == "no circle"
+
+
+@pytest.mark.parametrize("degree", [2, 5, 8])
+def test_per_span_discs_go_through_a_tapered_extrusion(degree: int) -> None:
+    """build123d's ``extrude(..., taper=...)`` (``LocOpe_DPrism``) ends the process on one closed B-spline edge
+    (docs/opencascade.md §14); a ``RationalDisc(representation="per-span")`` is three edges or more at every degree:
+    in a child process, valid, the volume within 1e-5 of the native twin's (the draft is OpenCascade's approximation:
+    measured 3e-7 .. 2e-6)."""
+    import subprocess
+    import sys
+
+    code = (
+        "from build123d import Circle, extrude\n"
+        "from rbcad.build123d import RationalDisc\n"
+        f"part = extrude(RationalDisc(5, degree={degree}, representation='per-span'), 10, taper=5)\n"
+        "native = extrude(Circle(5), 10, taper=5)\n"
+        "print(part.is_valid, part.volume, native.volume)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    valid, volume, native = run.stdout.split()
+    assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5

@@ -133,3 +133,26 @@ def test_the_plugins_docstring_example_runs_and_gives_the_exact_volume() -> None
     assert run.returncode == 0, run.stderr[-2000:]
     exact = math.pi * (50**2 - 6 * 5**2) * 10
     assert abs(float(run.stdout.strip().splitlines()[-1]) / exact - 1) < 1e-14
+
+
+@pytest.mark.parametrize("degree", [2, 5, 8])
+@pytest.mark.parametrize("operation", ["cutThruAll()", "extrude(10, taper=5)"])
+def test_per_span_circles_go_through_cadquerys_dprism_operations(degree: int, operation: str) -> None:
+    """``cutThruAll`` and ``extrude(taper=...)`` end the process on one closed B-spline edge (docs/opencascade.md §14);
+    ``representation="per-span"`` hands a circle over in three edges or more at every degree, so they run, in a
+    child process: valid, and CadQuery's volume within 1e-5 of the native twin's (OpenCascade approximates the cut's
+    cap edges and the draft's faces: measured 4.5e-10 .. 1.1e-8 off for the holes, 3e-7 .. 2e-6 for the draft)."""
+    import subprocess
+    import sys
+
+    base = "cq.Workplane().rect(100, 100).extrude(10).faces('>Z').workplane()" if operation == "cutThruAll()" else "cq.Workplane()"
+    code = (
+        "import cadquery as cq, rbcad.cadquery\n"
+        f"part = {base}.rationalCircle(5, degree={degree}, representation='per-span').{operation}\n"
+        "native = " + base + ".circle(5)." + operation + "\n"
+        "print(part.val().isValid(), part.val().Volume(), native.val().Volume())\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    valid, volume, native = run.stdout.split()
+    assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5

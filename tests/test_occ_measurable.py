@@ -117,6 +117,18 @@ def test_per_span_is_not_one_curve():
 
 
 # ---------------------------------------------------------------- the measurements behind the policy
+@pytest.mark.parametrize("degree", range(2, 13))
+def test_per_span_is_right_at_every_degree(degree):
+    """``representation="per-span"``: OpenCascade's own length, disc area, prism volume and area and torus volume of a
+    circle within 1e-14 at every degree (measured <= 7.2e-16; a one-edge degree 4 or 5 circle leaves the prism and
+    torus ~1e-10 off, the quadratic ~3e-3); a whole circle of one span (degree >= 4) is three edges."""
+    curve = circles.circle(degree)
+    errors = _numbers(curve, 1.0, (0.0, 0.0), "per-span")
+    assert max(abs(e) for e in errors.values()) < 1e-14, errors
+    spans = len(curve.beziers())
+    assert len(edge_curves(curve.place(), "per-span")) == (3 if spans == 1 else spans)
+
+
 def test_trap_single_knots_add_gauss_points_on_a_planar_face():
     """BRepGProp integrates a planar face with one Gauss interval per edge and 2(p+1)k points: the degree-6
     circle as built (1 span, 14 points) is 6e-10 off, with one knot more (28 points) 3e-16."""

@@ -73,7 +73,7 @@ def to_edge(
 
 
 def to_edges(curve: RationalCurve, plane: Plane = Plane.XY, *, representation: str = "per-span") -> list[Edge]:
-    """The edges of ``curve``: one per Bézier span (the default ``"per-span"``), or one (``"measurable"``, ``"as-built"``)."""
+    """The edges of ``curve``: one per Bézier span, a closed curve of one span three (the default ``"per-span"``), or one (``"measurable"``, ``"as-built"``)."""
     placed = _placed(curve, plane)
     return [Edge(to_topods_edge(piece, representation="as-built")) for piece in edge_curves(placed, representation)]
 

@@ -65,7 +65,7 @@ def to_edges(
     *,
     representation: str = "per-span",
 ) -> list[cq.Edge]:
-    """The edges of ``curve``: one per Bézier span (the default ``"per-span"``), or one (``"measurable"``, ``"as-built"``)."""
+    """The edges of ``curve``: one per Bézier span, a closed curve of one span three (the default ``"per-span"``), or one (``"measurable"``, ``"as-built"``)."""
     placed = _placed(curve, center, normal, xdir)
     return [cq.Edge(to_topods_edge(piece, representation="as-built")) for piece in edge_curves(placed, representation)]
 

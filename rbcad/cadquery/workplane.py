@@ -14,8 +14,9 @@ Importing :mod:`rbcad.cadquery` adds the method to ``cq.Workplane``; like
     )
     flange.val().Volume()   # pi * (50**2 - 6 * 5**2) * 10 to ~1e-15
 
-Not yet ``cutThruAll``, ``cutBlind("last")`` or ``extrude(taper=...)``: OpenCascade's ``BRepFill_Evolved`` behind
-them ends the process on a face bounded by one closed B-spline edge (docs/opencascade.md §14).
+``cutThruAll``, ``cutBlind("last")`` and ``extrude(taper=...)`` need ``representation="per-span"`` (three edges or
+more): OpenCascade's ``BRepFill_Evolved`` behind them ends the process on a face bounded by one closed B-spline edge
+(docs/opencascade.md §14).
 """
 
 from __future__ import annotations

@@ -30,9 +30,14 @@ build123d/CadQuery object):
 ``"as-built"``
     One edge with exactly the construction's knots.
 ``"per-span"``
-    One edge per Bézier span (each refined as ``"measurable"``): OpenCascade's
-    numbers are right for every degree (4 quadratic arcs: ~1e-11, 8: ~1e-16),
-    but a prism over a circle of 4 edges has 4 lateral faces, not 1.
+    One edge per Bézier span, each refined as ``"measurable"``; a closed curve
+    of one span (the optimal circles of degree >= 4) is cut into three equal
+    spans first (or as many as ``"measurable"`` makes) — as OpenCascade's ``BRepFill_Evolved`` cuts its own closed circles,
+    which it cannot do for a B-spline (docs/opencascade.md §14: one closed
+    B-spline edge ends the process in ``cutThruAll`` and tapered extrusions).
+    OpenCascade's numbers are right for every degree (~1e-16;
+    tests/test_occ_measurable.py), but a prism over a circle of 3 edges has 3
+    lateral faces, not 1.
 
 What no representation fixes: ``BRepGProp`` *with* ``eps`` (CadQuery's
 ``Volume(tol)``) integrates the lateral face of a prism or revolution with
@@ -104,4 +109,7 @@ def edge_curves(curve: RationalCurve, representation: str = DEFAULT_REPRESENTATI
         return [curve.to_bspline()]
     if representation == "measurable":
         return [measurable(curve)]
-    return [measurable(piece) for piece in curve.beziers()]
+    pieces = curve.beziers()
+    if len(pieces) == 1 and curve.is_closed():  # a whole circle of one span (degree >= 4): three spans at least
+        pieces = subdivided(curve, max(3, len(measurable(curve).beziers()))).beziers()
+    return [measurable(piece) for piece in pieces]
