@@ -256,3 +256,25 @@ def test_per_span_discs_go_through_a_tapered_extrusion(degree: int) -> None:
     assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
     valid, volume, native = run.stdout.split()
     assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5
+
+
+@pytest.mark.parametrize("degree", [2, 5, 8])
+def test_rational_discs_go_through_a_tapered_extrusion_by_default(degree: int) -> None:
+    """``extrude(..., taper=...)`` of a one-edge ``RationalDisc`` (the default) ended the process (docs/opencascade.md
+    §14); ``import rbcad.build123d`` guards build123d's draft prisms (:mod:`rbcad.build123d.drafts`): in a child
+    process, valid, the volume within 1e-5 of the native twin's (the draft is OpenCascade's approximation: measured
+    3.5e-7 .. 2.1e-6)."""
+    import subprocess
+    import sys
+
+    code = (
+        "from build123d import Circle, extrude\n"
+        "from rbcad.build123d import RationalDisc\n"
+        f"part = extrude(RationalDisc(5, degree={degree}), 10, taper=5)\n"
+        "native = extrude(Circle(5), 10, taper=5)\n"
+        "print(part.is_valid, part.volume, native.volume)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    valid, volume, native = run.stdout.split()
+    assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5

@@ -156,3 +156,26 @@ def test_per_span_circles_go_through_cadquerys_dprism_operations(degree: int, op
     assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
     valid, volume, native = run.stdout.split()
     assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5
+
+
+@pytest.mark.parametrize("degree", [2, 5, 8])
+@pytest.mark.parametrize("operation", ["cutThruAll()", "cutBlind('last')", "extrude(10, taper=5)"])
+def test_rational_circles_go_through_cadquerys_draft_prisms_by_default(degree: int, operation: str) -> None:
+    """``cutThruAll``, ``cutBlind("last")`` and ``extrude(taper=...)`` of one-edge rbcad circles (the defaults) ended
+    the process (docs/opencascade.md §14); ``import rbcad.cadquery`` guards CadQuery's draft prisms
+    (:mod:`rbcad.cadquery.drafts`): in a child process, valid, CadQuery's volume within 1e-5 of the native twin's
+    (OpenCascade approximates the draft: measured 8.8e-13 .. 5.9e-9 for the holes, 3.5e-7 .. 2.1e-6 for the taper)."""
+    import subprocess
+    import sys
+
+    base = "cq.Workplane()" if "taper" in operation else "cq.Workplane().rect(100, 100).extrude(10).faces('>Z').workplane()"
+    code = (
+        "import cadquery as cq, rbcad.cadquery\n"
+        f"part = {base}.polarArray(20, 0, 360, 3).rationalCircle(5, degree={degree}).{operation}\n"
+        f"native = {base}.polarArray(20, 0, 360, 3).circle(5).{operation}\n"
+        "print(part.val().isValid(), part.val().Volume(), native.val().Volume())\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, (run.returncode, run.stderr[-2000:])
+    valid, volume, native = run.stdout.split()
+    assert valid == "True" and abs(float(volume) / float(native) - 1) < 1e-5

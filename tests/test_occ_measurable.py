@@ -178,8 +178,8 @@ def test_trap_brepgprop_with_eps_never_refines_the_lateral_face():
 
 def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge():
     """BRepFeat_MakeDPrism.PerformThruAll (CadQuery's cutThruAll) ends the process (SIGSEGV) on a face bounded by
-    one closed B-spline edge — OpenCascade's own NURBS circle as much as rbcad's; a native circle works.  rbcad
-    cannot change it: cut with cutBlind / an extruded cut, or representation='per-span' (several edges)."""
+    one closed B-spline edge — OpenCascade's own NURBS circle as much as rbcad's; a native circle works.  rbcad's
+    adapters guard the constructor (rbcad.occ.evolved: the edge cut in three first); called directly, it still dies."""
     code = (
         "import sys\n"
         "from OCP.BRepFeat import BRepFeat_MakeDPrism\n"

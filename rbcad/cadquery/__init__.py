@@ -3,10 +3,10 @@
 A thin adapter over :mod:`rbcad.occ`: :mod:`rbcad.cadquery.curves`,
 :mod:`rbcad.cadquery.solids`, :mod:`rbcad.cadquery.convert` (whole shapes to exact NURBS and back) and
 :mod:`rbcad.cadquery.workplane` (importing this package registers ``cq.Workplane.rationalCircle``, ``toNurbs`` and
-``toNative``).
+``toNative``, and guards CadQuery's draft prisms against one closed B-spline edge: :mod:`rbcad.cadquery.drafts`).
 """
 
-from rbcad.cadquery import convert, workplane
+from rbcad.cadquery import convert, drafts, workplane
 from rbcad.cadquery.convert import to_native, to_nurbs
 from rbcad.cadquery.curves import arc_curve, arc_edge, circle_curve, circle_edge, to_edge, to_edges, to_face, to_wire
 from rbcad.cadquery.solids import solid
@@ -14,6 +14,7 @@ from rbcad.occ.curves import circle_radius
 
 workplane.register()
 convert.register()
+drafts.register()
 
 
 __all__ = [

@@ -14,9 +14,9 @@ Importing :mod:`rbcad.cadquery` adds the method to ``cq.Workplane``; like
     )
     flange.val().Volume()   # pi * (50**2 - 6 * 5**2) * 10 to ~1e-15
 
-``cutThruAll``, ``cutBlind("last")`` and ``extrude(taper=...)`` need ``representation="per-span"`` (three edges or
-more): OpenCascade's ``BRepFill_Evolved`` behind them ends the process on a face bounded by one closed B-spline edge
-(docs/opencascade.md §14).
+``cutThruAll``, ``cutBlind("last")`` and ``extrude(taper=...)`` run too (``import rbcad.cadquery`` guards the
+OpenCascade algorithm behind them, which ends the process on one closed B-spline edge: :mod:`rbcad.cadquery.drafts`,
+docs/opencascade.md §14), but OpenCascade approximates their new edges: ``cutThruAll`` here is ~3e-9 off.
 """
 
 from __future__ import annotations

@@ -1,0 +1,128 @@
+"""Profiles for OpenCascade's draft prisms: closed B-spline edges cut in three, as OpenCascade cuts its own circles.
+
+``BRepFill_Evolved`` — behind ``BRepFeat_MakeDPrism`` (CadQuery's ``cutThruAll``, ``cutBlind("last")``, build123d's
+``extrude(until=...)`` with a taper) and ``LocOpe_DPrism`` (both libraries' ``extrude(taper=...)``) — cuts every edge of
+the profile before it builds its medial axis: a closed ``Geom2d_Circle`` into three pieces, any other curve only at its
+curvature extrema and inflexions, of which a circle has none.  A profile bounded by one closed B-spline edge (rbcad's
+circles, OpenCascade's own NURBS circle) is a contour of one piece, and ``MAT2d_Mat2d::CreateMat`` then reads the first
+item of an empty bisector list: the process ends (docs/opencascade.md §14).
+
+:func:`with_closed_edges_cut` gives such a profile the cut OpenCascade gives a native circle: each closed B-spline or
+Bézier edge becomes three edges of the same curve over the thirds of its range, or one per arc of a construction of
+several (the same points, exact), so the draft's result has the native twin's topology before ``clean()``.  :func:`guarded` wraps the two OpenCascade
+constructors so; the build123d and CadQuery adapters put the wrapped ones where those libraries call them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+__all__ = ["PIECES", "with_closed_edges_cut", "guarded"]
+
+#: The pieces of a closed edge: as many as ``BRepFill_Evolved``'s ``CutEdge`` makes of a closed circle.
+PIECES = 3
+
+
+def _cut_edge(edge: Any) -> list[Any] | None:
+    """The edges of a closed B-spline or Bézier edge between its cuts (:func:`_cuts`), in the wire's order (``edge``'s
+    orientation kept); None for any other edge."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve
+    from OCP.TopAbs import TopAbs_REVERSED
+    from OCP.TopExp import TopExp
+
+    if BRep_Tool.Degenerated_s(edge) or not TopExp.FirstVertex_s(edge).IsSame(TopExp.LastVertex_s(edge)):
+        return None
+    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    if not isinstance(curve, (Geom_BSplineCurve, Geom_BezierCurve)):
+        return None
+    first, last = BRep_Tool.Range_s(edge)
+    cuts = _cuts(curve, first, last)
+    vertices = [TopExp.FirstVertex_s(edge)]
+    vertices += [BRepBuilderAPI_MakeEdge(curve, cuts[k], cuts[k + 1]).Vertex1() for k in range(1, len(cuts) - 1)]
+    vertices.append(vertices[0])
+    pieces = [BRepBuilderAPI_MakeEdge(curve, vertices[k], vertices[k + 1], cuts[k], cuts[k + 1]).Edge() for k in range(len(cuts) - 1)]
+    return [piece.Reversed() for piece in reversed(pieces)] if edge.Orientation() == TopAbs_REVERSED else pieces
+
+
+def _cuts(curve: Any, first: float, last: float) -> list[float]:
+    """Where to cut a closed curve over ``[first, last]``: at its Bézier joints (knots of full multiplicity, the
+    construction's arcs: the quadratic circle's four) when there are at least two inside, else at the thirds."""
+    from OCP.Geom import Geom_BSplineCurve
+
+    joints: list[float] = []
+    if isinstance(curve, Geom_BSplineCurve):
+        joints = [
+            curve.Knot(i) for i in range(1, curve.NbKnots() + 1) if first < curve.Knot(i) < last and curve.Multiplicity(i) >= curve.Degree()
+        ]
+    if len(joints) >= PIECES - 1:
+        return [first, *joints, last]
+    return [first + (last - first) * k / PIECES for k in range(PIECES + 1)]
+
+
+def _cut_wire(wire: Any, face: Any) -> Any | None:
+    """``wire`` of ``face`` with its closed B-spline edges cut (:func:`_cut_edge`), or None if it has none."""
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepTools import BRepTools_WireExplorer
+    from OCP.TopoDS import TopoDS_Wire
+
+    builder, out, cut = BRep_Builder(), TopoDS_Wire(), False
+    builder.MakeWire(out)
+    explorer = BRepTools_WireExplorer(wire, face)
+    while explorer.More():
+        edge = explorer.Current()
+        pieces = _cut_edge(edge)
+        cut = cut or pieces is not None
+        for piece in pieces or [edge]:
+            builder.Add(out, piece)
+        explorer.Next()
+    out.Orientation(wire.Orientation())
+    return out if cut else None
+
+
+def with_closed_edges_cut(face: Any) -> Any:
+    """``face`` (a planar ``TopoDS_Face``) with every closed B-spline or Bézier edge of its wires cut in
+    :data:`PIECES` edges of the same curve or more (:func:`_cuts`); ``face`` itself when it has none."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.BRepLib import BRepLib
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_WIRE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_wire
+
+    outer = BRepTools.OuterWire_s(face)
+    wires, cut = [], False
+    explorer = TopExp_Explorer(face, TopAbs_WIRE)
+    while explorer.More():
+        wire = topods_wire(explorer.Current())
+        new = _cut_wire(wire, face)
+        cut = cut or new is not None
+        wires.append((wire.IsSame(outer), new if new is not None else wire))
+        explorer.Next()
+    if not cut:
+        return face
+    maker = BRepBuilderAPI_MakeFace(BRep_Tool.Surface_s(face), next(w for is_outer, w in wires if is_outer), True)
+    for is_outer, wire in wires:
+        if not is_outer:
+            maker.Add(wire)
+    result = maker.Face()
+    BRepLib.BuildCurves3d_s(result)
+    result.Orientation(face.Orientation())
+    return result
+
+
+def guarded(constructor: Callable[..., Any], face_argument: int) -> Callable[..., Any]:
+    """``constructor`` (``BRepFeat_MakeDPrism``: the face is argument 1; ``LocOpe_DPrism``: 0) called with its profile
+    face cut by :func:`with_closed_edges_cut`; every other argument as given."""
+
+    def call(*args: Any) -> Any:
+        args = (*args[:face_argument], with_closed_edges_cut(args[face_argument]), *args[face_argument + 1 :])
+        return constructor(*args)
+
+    call.__name__ = call.__qualname__ = getattr(constructor, "__name__", "constructor")
+    call.__doc__ = f"{call.__name__}, its profile's closed B-spline edges cut in {PIECES} (rbcad.occ.evolved)."
+    return call

@@ -1,0 +1,75 @@
+"""rbcad.occ.evolved: a profile's closed B-spline edges cut as OpenCascade cuts its own circles (docs/opencascade.md §14)."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import pytest
+
+pytest.importorskip("OCP")
+
+from rbcad import circles
+from rbcad.occ.evolved import PIECES, guarded, with_closed_edges_cut
+from rbcad.occ.faces import planar_face
+from rbcad.occ.measure import occ_area
+from rbcad.occ.shapes import is_valid
+
+
+def _edges(face: object) -> int:
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    explorer, count = TopExp_Explorer(face, TopAbs_EDGE), 0
+    while explorer.More():
+        count, _ = count + 1, explorer.Next()
+    return count
+
+
+@pytest.mark.parametrize(("curve", "pieces"), [(circles.circle(8), PIECES), (circles.circle(5), PIECES), (circles.quadratic_circle(), 4)])
+def test_a_closed_bspline_edge_is_cut_into_pieces_of_the_same_curve(curve: object, pieces: int) -> None:
+    """One closed edge becomes three (or one per arc of the quadratic circle's four), the face with a hole valid, and
+    OpenCascade's own area exact to 1e-14 (the same curve; measured <= 2e-16; the quadratic circle in one edge was
+    5.6e-5 off, docs/opencascade.md §4)."""
+    hole = curve.scale(0.25).place()  # type: ignore[attr-defined]
+    face = planar_face(curve.place(), [hole])  # type: ignore[attr-defined]
+    cut = with_closed_edges_cut(face)
+    assert _edges(face) == 2 and _edges(cut) == 2 * pieces and is_valid(cut)
+    assert abs(occ_area(cut) / (math.pi * (1 - 0.0625)) - 1) < 1e-14
+
+
+def test_a_face_without_closed_bspline_edges_is_returned_as_it_is() -> None:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt
+
+    native = BRepBuilderAPI_MakeFace(
+        BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(gp_Circ(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2.0)).Edge()).Wire()
+    ).Face()
+    assert with_closed_edges_cut(native) is native
+
+
+def test_a_guarded_tapered_prism_of_a_rational_disc_runs_where_the_plain_one_ends_the_process() -> None:
+    """``LocOpe_DPrism`` on a face of one closed rbcad edge ends the process (the pin: tests/test_occ_measurable.py);
+    :func:`guarded` cuts it first: in a child process, the draft is valid."""
+    code = (
+        "import sys, math\n"
+        "from OCP.LocOpe import LocOpe_DPrism\n"
+        "from rbcad import circles\n"
+        "from rbcad.occ.evolved import guarded\n"
+        "from rbcad.occ.faces import planar_face\n"
+        "from rbcad.occ.shapes import is_valid\n"
+        "face = planar_face(circles.circle(8).scale(5).place())\n"
+        "make = guarded(LocOpe_DPrism, 0) if sys.argv[1] == 'guarded' else LocOpe_DPrism\n"
+        "print(is_valid(make(face, 10.0, math.radians(5)).Shape()))\n"
+    )
+    guarded_run = subprocess.run([sys.executable, "-c", code, "guarded"], capture_output=True, text=True, timeout=120)
+    assert guarded_run.returncode == 0 and guarded_run.stdout.strip() == "True", guarded_run.stderr[-2000:]
+    plain = subprocess.run([sys.executable, "-c", code, "plain"], capture_output=True, text=True, timeout=120)
+    assert plain.returncode < 0
+
+
+def test_guarded_keeps_the_constructors_name() -> None:
+    from OCP.LocOpe import LocOpe_DPrism
+
+    assert guarded(LocOpe_DPrism, 0).__name__ == "LocOpe_DPrism"
