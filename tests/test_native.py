@@ -675,3 +675,28 @@ def test_a_round_trip_keeps_the_files_boundary_and_planes(degree: int) -> None:
             assert a.Location().Distance(b.Location()) < 1e-12 and a.XDirection().IsEqual(b.XDirection(), 1e-14)
             assert a.Direction().IsEqual(b.Direction(), 1e-14)
             assert BRep_Tool.Tolerance_s(new) == BRep_Tool.Tolerance_s(old)
+
+
+def test_a_generatrix_into_a_cones_apex_keeps_its_angle_there() -> None:
+    """tests/data/pro7071_cone_face_degree5.step: a half cone of PRO7071.stp (OpenCascade's test data) as rbcad's
+    degree-5 conversion wrote it, back to native (the corpus's round trip).  The cone found lies 4.7e-8 mm off the
+    B-spline and its apex 7.6e-8 mm from the file's vertex, where a projection's angle is anything: the generatrix's
+    pcurve ran from u = 0 at the apex to u = pi/2 beyond it (the face over u in [pi/2, 3 pi/2]), the pole's degenerate
+    edge from u = 0, and the face's area moved by 1.5e-4 (refused).  Now the apex takes the generatrix's angle and the
+    degenerate edge is linked again: a valid cone face, its area kept within 1e-8 (measured 1.7e-9: the fit's own
+    displacement)."""
+    from OCP.BRepTools import BRepTools
+    from OCP.Geom import Geom_ConicalSurface
+
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    path = Path(__file__).resolve().parent / "data" / "pro7071_cone_face_degree5.step"
+    shape = compound([s.shape for s in read_step(path).shapes])
+    result = native.to_native(shape)
+    (face,) = _faces(result.shape)
+    assert isinstance(_surface(face), Geom_ConicalSurface) and _valid(result.shape)
+    assert measures(result.shape).area == pytest.approx(measures(shape).area, rel=1e-8)
+    u0, u1, _, _ = BRepTools.UVBounds_s(face)
+    assert u1 - u0 == pytest.approx(math.pi, rel=1e-9)

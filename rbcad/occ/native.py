@@ -991,6 +991,39 @@ def _parameter_map(source: Any, span: tuple[float, float], target: Any, onto: tu
     return parameters
 
 
+def _at_poles(surface: Any, uv: np.ndarray) -> np.ndarray:
+    """``(len(uv), 2)`` booleans: where ``surface``'s u (column 0) or v (1) derivative is below 1e-7 of its largest
+    over ``uv`` — at a cone's apex or a sphere's pole, one point for every u, or as near as a fitted surface puts it
+    (PRO7071.stp: 7.6e-8 mm from the file's vertex along a cone of radius 50, the derivative 1.2e-9 of the largest):
+    there a projection's u is anything."""
+    from OCP.gp import gp_Pnt, gp_Vec
+
+    point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    speeds = np.empty((len(uv), 2))
+    for k, (u, v) in enumerate(uv):
+        surface.D1(float(u), float(v), point, du, dv)
+        speeds[k] = du.Magnitude(), dv.Magnitude()
+    return speeds <= 1e-7 * speeds.max(axis=0)
+
+
+def _settled_at_poles(surface: Any, uv: np.ndarray) -> np.ndarray:
+    """``uv`` (points of a pcurve on ``surface``), each point at a pole (:func:`_at_poles`) given the u (v) of the
+    nearest point that is not: the pcurve runs straight into the pole.
+
+    The projection of a cone's apex has any u (``FixAddPCurve`` gave 0): a generatrix of a half cone over u in
+    [pi/2, 3 pi/2] ran from (0, 0) to (pi/2, 3) and the face's area moved by 1.5e-4 (PRO7071.stp, OpenCascade's test
+    data, converted to degree 5 and back).
+    """
+    still = _at_poles(surface, uv)
+    out = uv.copy()
+    for axis in (0, 1):
+        if still[:, axis].any() and not still[:, axis].all():
+            moving = np.flatnonzero(~still[:, axis])
+            for k in np.flatnonzero(still[:, axis]):
+                out[k, axis] = uv[moving[np.argmin(np.abs(moving - k))], axis]
+    return out
+
+
 def _same_parameters(ts: np.ndarray) -> np.ndarray:
     """``ts`` as they are: an edge that keeps its curve keeps its parameters."""
     return np.asarray(ts, dtype=float)
@@ -1092,6 +1125,7 @@ def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float |
     projection strays more than ``allowed`` at 257 points.  Returns the new pcurve's distance, or None if kept.
     """
     from OCP.Geom2d import Geom2d_Line
+    from OCP.gp import gp_Pnt2d
     from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 
     from rbcad.occ.nurbs import fit_pcurve
@@ -1107,16 +1141,23 @@ def _fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float |
 
     def target(ts: np.ndarray) -> np.ndarray:
         out = np.empty((len(ts), 2))
-        for k, t in enumerate(ts):
-            guess = current.Value(float(t))
-            found = analysis.NextValueOfUV(guess, curve.Value(float(t)), 1e-15, -1.0)
+        guesses = np.array([current.Value(float(t)).Coord() for t in ts])
+        at_pole = _at_poles(surface, guesses)
+        order = range(len(ts))
+        if at_pole[0].any():  # from the other end: beside a pole the projection's u is anything
+            order = range(len(ts) - 1, -1, -1)
+        previous = None
+        for k in order:
+            guess = gp_Pnt2d(*guesses[k]) if previous is None or not at_pole.any() else previous
+            found = analysis.NextValueOfUV(guess, curve.Value(float(ts[k])), 1e-15, -1.0)
             u, v = found.X(), found.Y()
             if periods[0]:  # the turn of the projected pcurve, not the one the surface's own range starts at
                 u += round((guess.X() - u) / periods[0]) * periods[0]
             if periods[1]:
                 v += round((guess.Y() - v) / periods[1]) * periods[1]
             out[k] = u, v
-        return out
+            previous = gp_Pnt2d(u, v)
+        return _settled_at_poles(surface, out) if at_pole.any() else out
 
     ts = np.linspace(first, last, 257)
     stray = max(float(curve.Value(float(t)).Distance(surface.Value(*current.Value(float(t)).Coord()))) for t in ts)
@@ -1405,6 +1446,8 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
                     _fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
                 elif not seam and _replaced(edge, edge_index, curve_new) and surface_kind(face) != "plane":
                     _fit_to_curve(builder, face, edge, 1e-12 * max(size, 1e-300))
+            for j in links:  # linked again: a neighbour refitted at a cone's apex or a pole may end elsewhere now
+                _degenerate_pcurves(builder, faces[j], links[j])
             # the old pcurves stay in each edge, keyed to the replaced surfaces, until they are removed; BRepLib's
             # SameParameter would measure them against the new curves (docs/opencascade.md §18)
             BRepTools.RemoveUnusedPCurves_s(work)
