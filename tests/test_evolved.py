@@ -73,3 +73,24 @@ def test_guarded_keeps_the_constructors_name() -> None:
     from OCP.LocOpe import LocOpe_DPrism
 
     assert guarded(LocOpe_DPrism, 0).__name__ == "LocOpe_DPrism"
+
+
+def test_guard_replaces_both_constructors_once() -> None:
+    """:func:`guard` puts the guarded constructors in a module's namespace; a second call keeps them as they are, and
+    a module without them is left alone."""
+    import types
+
+    from OCP.BRepFeat import BRepFeat_MakeDPrism
+    from OCP.LocOpe import LocOpe_DPrism
+
+    from rbcad.occ.evolved import guard
+
+    module = types.SimpleNamespace(BRepFeat_MakeDPrism=BRepFeat_MakeDPrism, LocOpe_DPrism=LocOpe_DPrism)
+    guard(module)
+    first = (module.BRepFeat_MakeDPrism, module.LocOpe_DPrism)
+    assert all(getattr(c, "rbcad_guarded", False) for c in first) and first[0] is not BRepFeat_MakeDPrism
+    guard(module)
+    assert (module.BRepFeat_MakeDPrism, module.LocOpe_DPrism) == first
+    empty = types.SimpleNamespace()
+    guard(empty)
+    assert vars(empty) == {}

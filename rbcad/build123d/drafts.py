@@ -10,19 +10,11 @@ from __future__ import annotations
 
 import build123d.topology.three_d as three_d
 
-from rbcad.occ.evolved import guarded
+from rbcad.occ.evolved import guard
 
 __all__ = ["register"]
 
 
 def register() -> None:
     """Guard build123d's two draft-prism constructors (once; a second call changes nothing)."""
-    if not getattr(three_d.BRepFeat_MakeDPrism, "rbcad_guarded", False):
-        three_d.BRepFeat_MakeDPrism = _marked(guarded(three_d.BRepFeat_MakeDPrism, 1))
-    if not getattr(three_d.LocOpe_DPrism, "rbcad_guarded", False):
-        three_d.LocOpe_DPrism = _marked(guarded(three_d.LocOpe_DPrism, 0))
-
-
-def _marked(call: object) -> object:
-    call.rbcad_guarded = True  # type: ignore[attr-defined]
-    return call
+    guard(three_d)

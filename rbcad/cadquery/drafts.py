@@ -10,19 +10,11 @@ from __future__ import annotations
 
 import cadquery.occ_impl.shapes as shapes
 
-from rbcad.occ.evolved import guarded
+from rbcad.occ.evolved import guard
 
 __all__ = ["register"]
 
 
 def register() -> None:
     """Guard CadQuery's two draft-prism constructors (once; a second call changes nothing)."""
-    if not getattr(shapes.BRepFeat_MakeDPrism, "rbcad_guarded", False):
-        shapes.BRepFeat_MakeDPrism = _marked(guarded(shapes.BRepFeat_MakeDPrism, 1))
-    if not getattr(shapes.LocOpe_DPrism, "rbcad_guarded", False):
-        shapes.LocOpe_DPrism = _marked(guarded(shapes.LocOpe_DPrism, 0))
-
-
-def _marked(call: object) -> object:
-    call.rbcad_guarded = True  # type: ignore[attr-defined]
-    return call
+    guard(shapes)

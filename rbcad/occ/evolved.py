@@ -10,7 +10,8 @@ item of an empty bisector list: the process ends (docs/opencascade.md §14).
 :func:`with_closed_edges_cut` gives such a profile the cut OpenCascade gives a native circle: each closed B-spline or
 Bézier edge becomes three edges of the same curve over the thirds of its range, or one per arc of a construction of
 several (the same points, exact), so the draft's result has the native twin's topology before ``clean()``.  :func:`guarded` wraps the two OpenCascade
-constructors so; the build123d and CadQuery adapters put the wrapped ones where those libraries call them.
+constructors so, and :func:`guard` puts the wrapped ones in a library's module where it calls them (the build123d and
+CadQuery adapters do, on import).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["PIECES", "with_closed_edges_cut", "guarded"]
+__all__ = ["PIECES", "with_closed_edges_cut", "guarded", "guard"]
 
 #: The pieces of a closed edge: as many as ``BRepFill_Evolved``'s ``CutEdge`` makes of a closed circle.
 PIECES = 3
@@ -125,4 +126,15 @@ def guarded(constructor: Callable[..., Any], face_argument: int) -> Callable[...
 
     call.__name__ = call.__qualname__ = getattr(constructor, "__name__", "constructor")
     call.__doc__ = f"{call.__name__}, its profile's closed B-spline edges cut in {PIECES} (rbcad.occ.evolved)."
+    call.rbcad_guarded = True  # type: ignore[attr-defined]
     return call
+
+
+def guard(module: Any) -> None:
+    """Replace ``BRepFeat_MakeDPrism`` (the face is argument 1) and ``LocOpe_DPrism`` (argument 0) in ``module``'s
+    namespace — a library module that imported them from OCP — by their :func:`guarded` forms; once: a second call,
+    or a module without them, changes nothing."""
+    for name, face_argument in (("BRepFeat_MakeDPrism", 1), ("LocOpe_DPrism", 0)):
+        constructor = getattr(module, name, None)
+        if constructor is not None and not getattr(constructor, "rbcad_guarded", False):
+            setattr(module, name, guarded(constructor, face_argument))
