@@ -55,6 +55,15 @@ def _occ_face(face: Any) -> tuple[float, float]:
     return area.Mass(), volume.Mass()
 
 
+def _converted_as_typed(source: Path, target: Path, *options: str) -> Any:
+    """``rbcad convert SOURCE TARGET OPTIONS`` in one fresh process: exit 0, and the file it wrote as read back."""
+    run = subprocess.run(
+        [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), *options], capture_output=True, text=True, check=False
+    )
+    assert run.returncode == 0, run.stderr
+    return compound([s.shape for s in read_step(target).shapes])
+
+
 def _capacitor() -> Any:
     return compound([s.shape for s in read_step(CAPACITOR).shapes])
 
@@ -559,15 +568,7 @@ def test_to_native_keeps_the_curves_that_left_a_kept_face_invalid(tmp_path: Path
     assert is_valid(result.shape) and report.valid_after and report.curves_replaced > 0
     assert report.volume_after == pytest.approx(report.volume_before, rel=1e-9)
     assert report.area_after == pytest.approx(report.area_before, rel=1e-9)
-    target = tmp_path / "native.step"
-    run = subprocess.run(
-        [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "native"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert run.returncode == 0, run.stderr
-    back = compound([s.shape for s in read_step(target).shapes])
+    back = _converted_as_typed(source, tmp_path / "native.step", "--to", "native")
     assert is_valid(back) and measures(back).volume == pytest.approx(report.volume_before, rel=1e-9)
 
 
@@ -599,11 +600,7 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp
     assert np.all(np.abs(after.areas - before.areas) <= 1e-9 * before.area + area_slack)
     assert after.volume == pytest.approx(before.volume, rel=1e-9)
     assert abs((occ_area(result.shape) - occ_before) - (after.area - before.area)) <= 1e-10 * before.area
-    target = tmp_path / "nurbs.step"
-    command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
-    run = subprocess.run(command, capture_output=True, text=True, check=False)
-    assert run.returncode == 0, run.stderr
-    back = compound([s.shape for s in read_step(target).shapes])
+    back = _converted_as_typed(source, tmp_path / "nurbs.step", "--to", "nurbs", "--degree", "5")
     assert is_valid(back) and measures(back).volume == pytest.approx(before.volume, rel=1e-9)
 
 
@@ -618,11 +615,7 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(t
     assert result.report.kept["faces"] == 1 and is_valid(result.shape)
     after = measures(result.shape)
     assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
-    target = tmp_path / "nurbs.step"
-    command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
-    run = subprocess.run(command, capture_output=True, text=True, check=False)
-    assert run.returncode == 0, run.stderr
-    assert is_valid(compound([s.shape for s in read_step(target).shapes]))
+    assert is_valid(_converted_as_typed(source, tmp_path / "nurbs.step", "--to", "nurbs", "--degree", "5"))
 
 
 @pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
@@ -640,11 +633,7 @@ def test_to_nurbs_maps_a_poles_pcurve_with_the_meridians_beside_it(tmp_path: Pat
     after = measures(result.shape)
     assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
     if degree == 5:
-        target = tmp_path / "nurbs.step"
-        command = [sys.executable, "-m", "rbcad.cli", "convert", str(source), str(target), "--to", "nurbs", "--degree", "5"]
-        run = subprocess.run(command, capture_output=True, text=True, check=False)
-        assert run.returncode == 0, run.stderr
-        assert is_valid(compound([s.shape for s in read_step(target).shapes]))
+        assert is_valid(_converted_as_typed(source, tmp_path / "nurbs.step", "--to", "nurbs", "--degree", "5"))
 
 
 @pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
