@@ -878,3 +878,23 @@ def test_a_pcurve_a_hair_past_a_periodic_surfaces_domain_keeps_the_surfaces_peri
     assert periodic._covering((0.0, 1.0), 1.0, (0.697, 1.0801)) == (0.697, 1.697)
     assert periodic._covering((0.0, 1.0), 0.0, (0.697, 1.0801)) == (0.0, 1.0)
     assert periodic._covering((0.0, 1.0), 1.0, (0.2, 1.5)) == (0.0, 1.0)  # longer than a period
+
+
+@pytest.mark.parametrize("degree", [4, 5, 6, 8, 12])
+def test_opencascade_measures_a_union_of_cylinders_converted_right(degree: int) -> None:
+    """The union of two cylinders (radius 10, axes 8 apart) has faces bounded by 226-degree arcs.  Converted, each arc
+    is one span from degree 4 on (:data:`rbcad.circles.angular.MAX_PIECE_SWEEP`): OpenCascade's own volume and area
+    (``BRepGProp`` without eps, build123d's ``.volume``) are the native union's to 1e-13 (measured 1e-15; a few hundred
+    Gauss terms of rounding allowed).  Arcs of two pieces, tangent-continuous only, left them 1.5e-5 (degree 4),
+    1.1e-5 (5), 3.5e-8 (6), 2e-8 (8) and 1.2e-8 (12) off."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    def cylinder(x: float) -> Any:
+        return BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, 0, 0), gp_Dir(0, 0, 1)), 10.0, 10.0).Shape()
+
+    union = BRepAlgoAPI_Fuse(cylinder(0.0), cylinder(8.0)).Shape()
+    converted = nurbs.to_nurbs(union, degree).shape
+    assert occ_volume(converted) == pytest.approx(occ_volume(union), rel=1e-13)
+    assert occ_area(converted) == pytest.approx(occ_area(union), rel=1e-13)

@@ -9,8 +9,16 @@ edge keeps its parameter range and its vertices' parameters.  Inside, the parame
 curve is parametrised by arc length).
 
 The arc is cut into equal pieces of at most :data:`MAX_PIECE_SWEEP` for its degree (quadratics 90 degrees, so the
-smallest weight is :math:`\cos 45^\circ`; cubics 120 degrees; degree >= 4: 180 degrees), each an optimal arc of
-:func:`rbcad.circles.arc` turned into place; a whole turn of degree >= 5 is one span of :func:`rbcad.circles.circle`.
+smallest weight is :math:`\cos 45^\circ`; cubics 120 degrees; degree >= 4: 359 degrees, the last sweep of the
+stored optima), each an optimal arc of :func:`rbcad.circles.arc` turned into place; a whole turn of degree >= 5 is
+one span of :func:`rbcad.circles.circle`.
+
+From degree 4 on, an arc is therefore one span (smallest weight 0.006 at degree 4 and 359 degrees, 0.2 at degree
+5, 0.68 at degree 8).  That is what OpenCascade measures right: ``BRepGProp`` integrates each edge with one Gauss rule
+over its whole range, and across the joint of two pieces — tangent-continuous, its second derivative not — the
+rule converges slowly: the area of a plane face bounded by a 270-degree arc of two pieces was 1.2e-7 off at degree
+4, 6e-8 at 5, 2.5e-10 at 6 and 2.6e-12 at 8; one span, 1e-15 at every degree (measured on ``to_nurbs`` results,
+``tests/test_nurbs.py``).
 """
 
 from __future__ import annotations
@@ -28,7 +36,7 @@ from rbcad.kernel.bspline import RationalBSpline
 __all__ = ["angle_arc", "MAX_PIECE_SWEEP", "FULL_TURN_TOLERANCE"]
 
 #: the largest sweep (radians) of one piece, by degree (degree >= 4: the last entry).
-MAX_PIECE_SWEEP = {2: math.pi / 2, 3: 2 * math.pi / 3, 4: math.pi}
+MAX_PIECE_SWEEP = {2: math.pi / 2, 3: 2 * math.pi / 3, 4: math.radians(359)}
 #: a sweep within this (relative) of 2 pi is a whole turn (the angles of a closed face or edge, as read from a file).
 FULL_TURN_TOLERANCE = 1e-12
 
