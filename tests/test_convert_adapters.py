@@ -37,6 +37,29 @@ def test_build123d_solid_keeps_its_type() -> None:
     assert type(nurbs) is build123d.Solid and nurbs.volume == pytest.approx(4 / 3 * math.pi * 27, rel=1e-12)
 
 
+def test_build123d_objects_come_back_as_their_topology_class() -> None:
+    """A ``Box`` or ``Cylinder`` (a ``Part``), a ``Circle`` or ``RationalDisc`` (a ``Sketch``) and a ``Line`` (an
+    ``Edge``) converted come back as that class — their own constructors take dimensions, and ``Box(shape)`` raised
+    ``TypeError`` — with build123d's own volume, area and length kept (1e-12 relative: degree 8, §21)."""
+    build123d = pytest.importorskip("build123d", reason="build123d lives in .venv (OCP 8.0)")
+    from rbcad.build123d import RationalDisc, to_native, to_nurbs
+
+    def size(shape: object) -> float:
+        return float(shape.volume if shape.solids() else shape.area if shape.faces() else shape.length)  # type: ignore[attr-defined]
+
+    objects = {
+        build123d.Part: [build123d.Box(10, 20, 30), build123d.Cylinder(3, 5)],
+        build123d.Sketch: [build123d.Circle(4), RationalDisc(4)],
+        build123d.Edge: [build123d.Line((0, 0), (1, 2))],
+    }
+    for kind, shapes in objects.items():
+        for shape in shapes:
+            nurbs = to_nurbs(shape, 8)
+            back = to_native(nurbs)
+            assert type(nurbs) is kind and type(back) is kind
+            assert size(nurbs) == pytest.approx(size(shape), rel=1e-12) and size(back) == pytest.approx(size(shape), rel=1e-12)
+
+
 @pytest.mark.parametrize("degree", (5, 8))
 def test_cadquery_workplane_to_nurbs_and_back(degree: int) -> None:
     cq = pytest.importorskip("cadquery", reason="CadQuery lives in .venv-cadquery (OCP 7.9)")

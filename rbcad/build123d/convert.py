@@ -1,7 +1,8 @@
 """Whole build123d shapes to exact NURBS of one degree and back to native geometry (the ``build123d`` extra).
 
 :func:`to_nurbs` and :func:`to_native` return the same kind of object they were given (``Part``, ``Solid``,
-``Compound``, ``Face``, ...), so ``part.volume`` and the rest work on the result::
+``Compound``, ``Face``, ...; a ``Box`` or ``Cylinder`` comes back as a ``Part``, a ``Circle`` or ``RationalDisc`` as a
+``Sketch``), so ``part.volume`` and the rest work on the result::
 
     from build123d import Box, Cylinder
     from rbcad.build123d import to_nurbs
@@ -29,8 +30,15 @@ __all__ = ["to_nurbs", "to_native"]
 S = TypeVar("S", bound=Shape)
 
 
+def _topology_class(shape: Shape) -> type[Shape]:
+    """The build123d topology class of ``shape``: ``Part`` for a ``Box``, ``Sketch`` for a ``Circle`` or
+    ``RationalDisc``, ``Edge`` for a ``Line`` (the objects' own constructors take dimensions, not shapes)."""
+    return next(kind for kind in type(shape).__mro__ if kind.__module__.startswith("build123d.topology"))
+
+
 def _same_kind(shape: S, converted: Any) -> S:
-    return type(shape)(downcast(converted))
+    result: S = _topology_class(shape)(downcast(converted))
+    return result
 
 
 def to_nurbs(shape: S, degree: int = 8) -> S:
