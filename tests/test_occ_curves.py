@@ -217,3 +217,34 @@ def test_an_edge_across_the_seam_of_a_periodic_spline_is_read_as_it_runs() -> No
     start, end = (np.array(curve.Value(t).Coord()[:2]) - [1.0, 2.0] for t in (first, last))
     turned = math.atan2(start[0] * end[1] - start[1] * end[0], start @ end) % (2 * math.pi)
     assert fit.sweep == pytest.approx(turned, rel=1e-9)
+
+
+def test_circle_radius_reads_moved_copies_from_its_memo_and_tells_other_curves_apart() -> None:
+    """``circle_radius`` certifies a B-spline circle once per curve up to moves (its memo's key is the poles' Gram
+    matrix, the weights and the knots): a translated, rotated and mirrored copy give the radius (1e-12 relative), a
+    scaled copy its own radius, and the same curve with one pole moved by 1e-6 of the radius is no circle."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_Transform
+    from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+
+    from rbcad.circles import circle
+
+    edge = curves.to_topods_edge(circle(8).scale(7.0).translate((1.0, 2.0)))
+    moves = []
+    for make in (
+        lambda t: t.SetTranslation(gp_Vec(30.0, -4.0, 5.0)),
+        lambda t: t.SetRotation(gp_Ax1(gp_Pnt(3, 1, 0), gp_Dir(1, 1, 1)), 0.7),
+        lambda t: t.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0))),
+    ):
+        trsf = gp_Trsf()
+        make(trsf)
+        moves.append(BRepBuilderAPI_Transform(edge, trsf, True).Shape())
+    assert curves.circle_radius(edge) == pytest.approx(7.0, rel=1e-12)
+    for moved in moves:
+        assert curves.circle_radius(moved) == pytest.approx(7.0, rel=1e-12)
+    scaled = curves.to_topods_edge(circle(8).scale(9.0))
+    assert curves.circle_radius(scaled) == pytest.approx(9.0, rel=1e-12)
+    geom, _, _ = curves.curve_of_edge(edge)
+    bent = geom.Copy()
+    pole = bent.Pole(4)
+    bent.SetPole(4, gp_Pnt(pole.X() + 7e-6, pole.Y(), pole.Z()))
+    assert curves.circle_radius(BRepBuilderAPI_MakeEdge(bent).Edge(), "none") == "none"

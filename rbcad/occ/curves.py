@@ -242,14 +242,42 @@ def circle_radius(edge: Any, default: Any = None, tol: float = CHECK_TOLERANCE) 
     ``edges.sort_by(lambda e: circle_radius(e, 0.0))``.  Edges that are no circle (within the relative
     ``tol``, :mod:`rbcad.analysis.recognize`) give ``default``.
     """
-    from OCP.Geom import Geom_Circle
+    from OCP.Geom import Geom_BSplineCurve, Geom_Circle
 
     shape = getattr(edge, "wrapped", edge)
-    geom, _, _ = curve_of_edge(shape)
+    geom, first, last = curve_of_edge(shape)
     if isinstance(geom, Geom_Circle):
         return float(geom.Radius())
-    spline = spline_of_edge(shape)
-    if spline is None:
+    if not isinstance(geom, Geom_BSplineCurve):
         return default
-    fit = classify_circle(spline, tol)
-    return fit.radius if fit.status == "exact" else default
+    key = (*_congruence_key(geom, first, last), tol)
+    if key not in _RADII:
+        if len(_RADII) >= _RADII_SIZE:
+            _RADII.clear()
+        spline = spline_of_edge(shape)
+        fit = classify_circle(spline, tol) if spline is not None else None
+        _RADII[key] = fit.radius if fit is not None and fit.status == "exact" else None
+    radius = _RADII[key]
+    return default if radius is None else radius
+
+
+#: :func:`circle_radius`'s memo: a B-spline edge's :func:`_congruence_key` and ``tol`` -> its radius, or None for no
+#: circle.  A part's edges are mostly moved copies of a few curves (a prism's top and bottom edges, a pattern of
+#: holes), and a selection reads each edge again: the certificate (about 10 ms) is paid once per curve.
+_RADII: dict[tuple[Any, ...], float | None] = {}
+_RADII_SIZE = 4096
+
+
+def _congruence_key(geom: Any, first: float, last: float) -> tuple[Any, ...]:
+    """What decides whether a B-spline edge is a circle and of which radius, the same for its moved (and mirrored)
+    copies: degree, flat knots, the edge's range, the weights and the Gram matrix of the poles relative to the first
+    (distances and angles), rounded to 12 significant digits — copies equal to ~1e-12 of their size, far inside the
+    recognition's tolerance."""
+    degree, rows, flat, periodic = bspline_rows(geom)
+    weights = rows[:, 3]
+    points = rows[:, :3] / weights[:, None]
+    relative = points - points[0]
+    gram = relative @ relative.T
+    scale = float(np.max(np.abs(gram))) or 1.0
+    rounded = np.round(gram / scale, 12)
+    return (degree, periodic, first, last, f"{scale:.12g}", weights.tobytes(), flat.tobytes(), rounded.tobytes())
