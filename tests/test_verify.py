@@ -369,24 +369,27 @@ def test_a_face_winding_more_than_once_round_its_cylinder_converts_in_memory() -
 
 
 def test_trap_step_reader_puts_a_winding_bspline_face_on_the_wrong_turn(tmp_path: Path) -> None:
-    """§33: the coil's B-spline face written to STEP and read back is invalid, its area 11.4 for 27.5 (the reader
-    projects its pcurves onto a surface that covers the same cylinder 3.4 times); the command refuses it, one line
-    naming the face, nothing written."""
+    """§33: the coil's B-spline face of degree 8 written to STEP and read back is invalid, its area 4.7 for 27.5 (the
+    reader projects its pcurves onto a surface that covers the same cylinder 3.4 times); the command refuses it, one
+    line naming the face, nothing written.  At degree 5 (one span per turn piece since arcs are one span, 4a9a3e6) the
+    reader keeps it: the command writes it, valid, its area kept."""
     from rbcad.occ.step import export_step, import_step
 
     (face,) = face_list(compound([s.shape for s in read_step(COIL).shapes]))
     area = integrals(face)[0]
-    written = export_step({"coil": nurbs.to_nurbs(face, 5).shape}, tmp_path / "coil.step")
+    written = export_step({"coil": nurbs.to_nurbs(face, 8).shape}, tmp_path / "coil.step")
     (back,) = face_list(compound([item.shape for item in import_step(written)]))
     assert not is_valid(back) and integrals(back)[0] < 0.5 * area  # the trap
     out = tmp_path / "out.step"
     result = subprocess.run(
-        [sys.executable, "-m", "rbcad.cli", "convert", str(COIL), str(out), "--to", "nurbs", "--degree", "5"],
+        [sys.executable, "-m", "rbcad.cli", "convert", str(COIL), str(out), "--to", "nurbs", "--degree", "8"],
         capture_output=True,
         text=True,
     )
     assert result.returncode == 2 and not out.exists(), result.stderr
     assert result.stderr.count("\n") == 1 and "the file as written and read back: face #" in result.stderr and "not valid" in result.stderr
+    (kept,) = face_list(_converted_as_typed(COIL, tmp_path / "five.step", "--to", "nurbs", "--degree", "5"))
+    assert is_valid(kept) and integrals(kept)[0] == pytest.approx(area, rel=1e-12)
 
 
 def _periodic_curve() -> Any:
