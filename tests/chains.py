@@ -53,9 +53,11 @@ def cadquery_chains() -> dict[str, Callable[[Any], Any]]:
 
         return cq.Wire.assembleEdges([arc_edge(30, angle1=0, angle2=90, degree=circle.degree)])
 
-    def exactly(circle: Any, part: Any, operation: Callable[[Any], Any]) -> Any:
-        """``operation`` on the native twin of ``part`` (``toNative``), the result exact NURBS of the circle's degree."""
-        return operation(part) if circle.native else operation(part.toNative()).toNurbs(circle.degree)
+    def exactly(circle: Any, operation: Callable[..., Any], *parts: Any) -> Any:
+        """``operation`` on the native twins of ``parts`` (``toNative``), the result exact NURBS of the circle's degree."""
+        if circle.native:
+            return operation(*parts)
+        return operation(*[part.toNative() for part in parts]).toNurbs(circle.degree)
 
     def cross(circle: Any) -> Any:
         return circle(cq.Workplane("YZ").workplane(offset=-20).center(0, 5), 3).extrude(40)
@@ -94,14 +96,14 @@ def cadquery_chains() -> dict[str, Callable[[Any], Any]]:
         "offset2D": lambda c: c(cq.Workplane(), 10).offset2D(2).extrude(5),
         "mirror": lambda c: c(cq.Workplane().center(20, 0), 5).extrude(5).mirror("YZ", union=True),
         "section": lambda c: plate(c).section(5),
-        "union-exactly": lambda c: exactly(c, plate(c), lambda p: p.union(other(c) if c.native else other(c).toNative())),
-        "cut-exactly": lambda c: exactly(c, plate(c), lambda p: p.cut(other(c) if c.native else other(c).toNative())),
-        "box-cut-exactly": lambda c: exactly(c, plate(c), lambda p: cq.Workplane().box(30, 30, 10).cut(p)),
-        "split-exactly": lambda c: exactly(c, plate(c), lambda p: p.faces(">Z").workplane(-5).split(keepTop=True)),
-        "section-exactly": lambda c: exactly(c, plate(c), lambda p: p.section(5)),
-        "shell-exactly": lambda c: exactly(c, plate(c), lambda p: p.faces(">Z").shell(-1)),
-        "fillet-exactly": lambda c: exactly(c, plate(c), lambda p: p.edges(">Z").fillet(2)),
-        "chamfer-exactly": lambda c: exactly(c, plate(c), lambda p: p.edges(">Z").chamfer(1)),
+        "union-exactly": lambda c: exactly(c, lambda p, q: p.union(q), plate(c), other(c)),
+        "cut-exactly": lambda c: exactly(c, lambda p, q: p.cut(q), plate(c), other(c)),
+        "box-cut-exactly": lambda c: exactly(c, lambda p: cq.Workplane().box(30, 30, 10).cut(p), plate(c)),
+        "split-exactly": lambda c: exactly(c, lambda p: p.faces(">Z").workplane(-5).split(keepTop=True), plate(c)),
+        "section-exactly": lambda c: exactly(c, lambda p: p.section(5), plate(c)),
+        "shell-exactly": lambda c: exactly(c, lambda p: p.faces(">Z").shell(-1), plate(c)),
+        "fillet-exactly": lambda c: exactly(c, lambda p: p.edges(">Z").fillet(2), plate(c)),
+        "chamfer-exactly": lambda c: exactly(c, lambda p: p.edges(">Z").chamfer(1), plate(c)),
     }
 
 

@@ -9,7 +9,8 @@ union of two rbcad cylinders failed although the boolean had given a valid solid
 volume; docs/opencascade.md §40).  build123d catches the error in its own ``clean()`` and keeps the shape.
 
 :func:`guarded_clean` does the same for CadQuery: where UnifySameDomain raises that construction error, the shape
-comes back as the boolean made it — valid, exact, its faces on the closed surface left in pieces.
+comes back as the boolean made it — valid, exact, its faces on the closed surface left in pieces.  Any
+``Standard_ConstructionError`` of the unifier is taken so (the one measured is that one); other errors propagate.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ S = TypeVar("S")
 
 
 def guarded_clean(clean: Callable[[S], S]) -> Callable[[S], S]:
-    """``clean`` (a shape's method) returning the shape itself where UnifySameDomain raises a construction error."""
+    """``clean`` (a shape's method) returning the shape itself where it raises ``Standard_ConstructionError``."""
     from OCP.Standard import Standard_ConstructionError
 
     @functools.wraps(clean)
