@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 pytest.importorskip("OCP")
@@ -720,16 +720,24 @@ def _random_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner_v: int
     inner_u=st.integers(0, 3),
     inner_v=st.integers(0, 3),
 )
+@example(seed=99, pu=8, pv=6, inner_u=3, inner_v=3)  # the reference's parameter rounding at |S_u| ~ 8000
 @settings(max_examples=40, deadline=None)
 def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, pu: int, pv: int, inner_u: int, inner_v: int) -> None:
     """The inner integral's last, partial knot span: each row's Bézier piece cut by de Casteljau and evaluated at the
     fixed Gauss nodes is the surface evaluated point by point by its B-spline basis functions (the NURBS Book's
-    recurrences), by other arithmetic: the same points to 256 ulps of the net's size (5) and the same scaled normals
-    to 1e-12 of their largest (measured on 200 random rational patches up to degree 12, weights 0.3..3: 49 ulps and
-    1.3e-14; a wrong span, fraction or node is 1e-3 off or more)."""
+    recurrences), by other arithmetic: the same points to 256 ulps of the net's size (5), plus what the reference's
+    own parameters cost it — it evaluates at :math:`s_k + t_m (u_k - s_k)` rounded to a double (a product and a sum: up to
+    two half ulps of :math:`u` off), so its point is off by :math:`|S_u|` times that (measured: seed 99, degrees 8 x 6, a span of
+    width 0.005 between knots of multiplicity 8, :math:`|S_u| \approx 8000`: the reference 1855 ulps off the exact
+    point at the exact parameter, de Casteljau 2) — and the same scaled normals to 1e-12 of their largest (measured on
+    400 random rational patches up to degree 12, weights 0.3..3: 57 ulps and 1.3e-14 elsewhere; a wrong span,
+    fraction or node is 1e-3 off or more)."""
+    from OCP.gp import gp_Pnt, gp_Vec
+
     from rbcad.occ import integrals
 
-    patch = integrals._Patch(_random_geom_surface(seed, pu, pv, inner_u, inner_v), None)
+    surface = _random_geom_surface(seed, pu, pv, inner_u, inner_v)
+    patch = integrals._Patch(surface, None)
     assert patch.bezier_spans() is not None
     rng = np.random.default_rng(seed)
     u, v = rng.uniform(0, 1, 64), rng.uniform(0, 1, 64)
@@ -739,7 +747,14 @@ def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, 
     point, normal = patch.partial_rows(index, start, u, v)
     expected_point, expected_normal = integrals._partial_rows(patch, start, u, v)
     assert np.all(np.isfinite(normal))
-    assert np.max(np.abs(point - expected_point)) <= 256 * EPS * 5
+    parameters = start[:, None] + (u - start)[:, None] * integrals._UNIT_NODES[None, :]  # the reference's, rounded
+    slope = np.empty(parameters.shape)
+    at, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
+    for (k, m), parameter in np.ndenumerate(parameters):
+        surface.D1(float(parameter), float(v[k]), at, du, dv)
+        slope[k, m] = du.Magnitude()
+    rounding = slope * 0.5 * np.spacing(np.abs(parameters))  # half an ulp of the reference's parameter, twice
+    assert np.all(np.abs(point - expected_point).max(axis=2) <= 256 * EPS * 5 + 2 * rounding)
     assert np.max(np.abs(normal - expected_normal)) <= 1e-12 * max(np.max(np.abs(expected_normal)), 1e-300)
 
 
