@@ -252,6 +252,7 @@ def test_export_iges_of_kicad_model_reads_back_as_the_model(tmp_path: Path, caps
 
 def test_measures_like_integrates_only_the_faces_that_changed(monkeypatch: pytest.MonkeyPatch) -> None:
     """A face whose boundary is the reference's takes the reference's numbers; a changed face is integrated anew."""
+    from rbcad import _forked
     from rbcad.occ import verify as verify_module
     from rbcad.occ.verify import measures_like
 
@@ -268,10 +269,12 @@ def test_measures_like_integrates_only_the_faces_that_changed(monkeypatch: pytes
         return original(self, face)
 
     monkeypatch.setattr(verify_module.FaceIntegrals, "__call__", counting)
+    monkeypatch.setattr(_forked, "_workers", 1)  # every call in this process, where it is counted
     same = measures_like(compound(faces), known, compound(faces))
-    assert not calls and list(same.areas) == list(known.areas)
+    assert not calls and list(same.areas) == list(known.areas) and same.changed == ()
     changed = measures_like(compound(faces), known, flipped)
     assert len(calls) == 1 and changed.volumes[top] == pytest.approx(-known.volumes[top], rel=1e-14)
+    assert changed.changed == (top,)
 
 
 def test_pcurve_into_a_sphere_pole_keeps_its_longitude() -> None:

@@ -51,6 +51,9 @@ _PRELOAD = [
 _SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memory")
 _context: Any = None
 _context_lock = threading.Lock()
+#: How many children run at once (:func:`run_batch`'s ``jobs``): each gets its share of the cores for its own
+#: forked workers (:mod:`rbcad._forked`), so that ``--jobs 2`` on 2 cores makes 2 processes, not 4.
+_running_jobs = 1
 Item = TypeVar("Item")
 
 
@@ -79,10 +82,14 @@ def _children() -> Any:
         return _context
 
 
-def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_path: str, sender: Any) -> None:
-    """In the child: limit the address space, run ``job(*args, **kwargs)``, send its dict (or the failure) as JSON."""
+def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_path: str, sender: Any, workers: int) -> None:
+    """In the child: limit the address space and the workers, run ``job(*args, **kwargs)``, send its dict (or the
+    failure) as JSON."""
     import resource
 
+    from rbcad._forked import set_workers
+
+    set_workers(workers)
     start = time.perf_counter()
     quiet = os.open(os.devnull, os.O_WRONLY)
     os.dup2(quiet, 1)  # OpenCascade's messages must not reach the command's output
@@ -159,12 +166,15 @@ def run_in_child(
         One line starting with ``source``: the limit exceeded, the signal or exit code and the child's last
         stderr line, or the rbcad error the job raised (the same class, e.g. ``ConversionError``).
     """
+    from rbcad._forked import MAX_WORKERS, usable_cores
+
     context = _children()
     start = time.perf_counter()
     receiver, sender = context.Pipe(duplex=False)
+    workers = max(1, min(MAX_WORKERS, usable_cores() // _running_jobs))
     with tempfile.NamedTemporaryFile(prefix="rbcad-child-", suffix=".stderr") as stderr:
         child = context.Process(
-            target=_child, args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), stderr.name, sender), daemon=True
+            target=_child, args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), stderr.name, sender, workers), daemon=True
         )
         child.start()
         sender.close()
@@ -233,8 +243,10 @@ def run_batch(
     """
     if not 1 <= jobs <= MAX_JOBS:
         raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
+    global _running_jobs
     reports: list[dict[str, Any] | None] = [None] * len(items)
     pool = ThreadPoolExecutor(max_workers=jobs)
+    _running_jobs = jobs
     try:
         futures = {pool.submit(one, item): index for index, item in enumerate(items)}
         for future in as_completed(futures):
@@ -244,4 +256,5 @@ def run_batch(
                 on_result(report)
     finally:  # Ctrl-C: files not started are not started (the running children get the terminal's SIGINT too)
         pool.shutdown(wait=True, cancel_futures=True)
+        _running_jobs = 1
     return [r for r in reports if r is not None]

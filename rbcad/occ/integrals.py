@@ -27,11 +27,12 @@ from __future__ import annotations
 import copy
 import functools
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
 
+from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
@@ -936,18 +937,30 @@ class FaceIntegrals:
         self._known: dict[int, list[tuple[Any, np.ndarray | None]]] = {}
 
     def _unplaced(self, face: Any) -> np.ndarray | None:
-        from OCP.TopAbs import TopAbs_FORWARD
-        from OCP.TopLoc import TopLoc_Location
-
-        key = topods_face(face.Located(TopLoc_Location()).Oriented(TopAbs_FORWARD))
+        key = _unplaced_key(face)
         known = self._known.setdefault(hash(key), [])
         for other, moments in known:
             if other.IsEqual(key):
                 return moments
-        patch = _patch(key)
-        found = None if patch is None else _face_moments(key, patch)
+        found = _moments(key)
         known.append((key, found))
         return found
+
+    def many(self, faces: Sequence[Any], also: Sequence[Callable[[], Any]] = ()) -> tuple[list[tuple[float, float]], list[Any]]:
+        """``[self(face) for face in faces]`` and ``[task() for task in also]`` (whole-shape checks, taken first), the
+        distinct faces not yet known integrated once each, all on several cores (:func:`rbcad._forked.run_tasks`)."""
+        new: dict[int, list[Any]] = {}
+        for face in faces:
+            key = _unplaced_key(face)
+            known, pending = self._known.get(hash(key), []), new.setdefault(hash(key), [])
+            if not any(other.IsEqual(key) for other, _ in known) and not any(other.IsEqual(key) for other in pending):
+                pending.append(key)
+        keys = [key for pending in new.values() for key in pending]
+        tasks: list[Callable[[], Any]] = [*also, *(functools.partial(_moments, key) for key in keys)]
+        done = run_tasks(tasks)
+        for key, found in zip(keys, done[len(also) :]):
+            self._known.setdefault(hash(key), []).append((key, found))
+        return [self(face) for face in faces], done[: len(also)]
 
     def __call__(self, face: Any) -> tuple[float, float]:
         """``(area, volume contribution)`` of one placed face."""
@@ -970,6 +983,21 @@ class FaceIntegrals:
             volume = float(row @ m @ row + trsf.Value(3, 4) * (row @ n))
         orientation = -1.0 if face.Orientation() == TopAbs_REVERSED else 1.0
         return abs(float(moments[0])), orientation * volume
+
+
+def _unplaced_key(face: Any) -> Any:
+    """``face`` unplaced and FORWARD: what its integrals are known by."""
+    from OCP.TopAbs import TopAbs_FORWARD
+    from OCP.TopLoc import TopLoc_Location
+
+    return topods_face(face.Located(TopLoc_Location()).Oriented(TopAbs_FORWARD))
+
+
+def _moments(key: Any) -> np.ndarray | None:
+    """The area and moments of the unplaced FORWARD face ``key`` (see :class:`FaceIntegrals`); None for a surface
+    integrated by OpenCascade."""
+    patch = _patch(key)
+    return None if patch is None else _face_moments(key, patch)
 
 
 def face_integrals(face: Any) -> tuple[float, float]:

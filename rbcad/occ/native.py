@@ -99,7 +99,7 @@ from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.integrals import face_list
 from rbcad.occ.shapes import distinct, is_valid, raise_tolerance, stored_pcurves, unwrap
-from rbcad.occ.verify import GAP_SLACK_LIMIT, VERIFY_TOLERANCE, Measures, measures, verify
+from rbcad.occ.verify import GAP_SLACK_LIMIT, VERIFY_TOLERANCE, Measures, measures_with, verify
 
 __all__ = [
     "to_native",
@@ -1310,10 +1310,9 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     original = unwrap(shape)
     tol = relative_tolerance("tol", tol, MAX_TOLERANCE)
     before = kind_counts(original)
-    valid_before = is_valid(original)
-    measured_before = measures(original)
+    measured_before, occ_before = measures_with(original, lambda: _occ_volume(original))
+    valid_before, gk_before = measured_before.valid, measured_before.volume
     gaps_before = pcurve_gap_lengths(original)  # before ``copy=False`` changes it
-    occ_before, gk_before = _occ_volume(original), measured_before.volume
     size = box_size(original)
     excluded: set[int] = set()  # faces whose conversion came out invalid: kept as they are on the next attempt
     kept_edges: set[int] = set()  # edges of kept faces that came out invalid: their curves kept on the next attempt
@@ -1477,13 +1476,15 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     seconds = time.perf_counter() - started
     area_slack, volume_slack = displacement_slack(displacement, work, measured_before.area)
     gap_area, gap_volume = gap_slacks(gaps_before, work, measured_before)
-    measured_after = verify(
+    measured_after, occ_after = measures_with(work, lambda: _occ_volume(work))
+    verify(
         measured_before,
         work,
         tolerance=max(VERIFY_TOLERANCE, tol),
         area_slack=area_slack + gap_area,
         volume_slack=volume_slack + gap_volume,
         name=_face_label(face_list(work)),
+        got=measured_after,
     )
     report = NativeReport(
         before=before,
@@ -1497,7 +1498,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
         valid_before=valid_before,
         valid_after=measured_after.valid,
         occ_volume_before=occ_before,
-        occ_volume_after=_occ_volume(work),
+        occ_volume_after=occ_after,
         volume_before=gk_before,
         volume_after=measured_after.volume,
         pcurve_deviation=largest_deviation,

@@ -101,7 +101,7 @@ from rbcad.occ.native import gap_slacks, kind_counts, pcurve_deviation, pcurve_g
 from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.representation import TARGET_GAUSS_POINTS, measurable
 from rbcad.occ.shapes import distinct, face_bounds, raise_tolerance, stored_pcurves, unwrap
-from rbcad.occ.verify import Measures, measures
+from rbcad.occ.verify import Measures, measures_with
 from rbcad.occ.verify import verify as verify_result
 
 __all__ = ["to_nurbs", "face_bounds", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
@@ -1262,9 +1262,8 @@ def to_nurbs(
     p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     original = unwrap(shape)
     before = kind_counts(original)
-    measured_before = measures(original)
+    measured_before, occ_before = measures_with(original, lambda: occ_volume(original))
     gaps_before = pcurve_gap_lengths(original) if verify else None  # before ``copy=False`` changes it
-    occ_before = occ_volume(original)
     size = box_size(original)
     started = time.perf_counter()
     if copy:
@@ -1471,13 +1470,12 @@ def to_nurbs(
                 distance = max(distance, _curve_distance(curve, new, first, last, new_curves[i].status == "approximated"))
     statuses_e = [made.status for made in new_curves.values()]
     statuses_f = [s.status for s in new_surfaces]
+    measured_after, occ_after = measures_with(work, lambda: occ_volume(work))
     if verify:
         # the input's own pcurves off its edges: the faces' measures before are known only to that (gap_slacks)
         area_slack, volume_slack = gap_slacks(gaps_before, work, measured_before) if gaps_before is not None else (0.0, 0.0)
         label = _face_label(original, work)
-        measured_after = verify_result(measured_before, work, name=label, area_slack=area_slack, volume_slack=volume_slack)
-    else:
-        measured_after = measures(work)
+        verify_result(measured_before, work, name=label, area_slack=area_slack, volume_slack=volume_slack, got=measured_after)
     report = NurbsReport(
         degree=p,
         before=before,
@@ -1501,7 +1499,7 @@ def to_nurbs(
         valid_before=measured_before.valid,
         valid_after=measured_after.valid,
         occ_volume_before=occ_before,
-        occ_volume_after=occ_volume(work),
+        occ_volume_after=occ_after,
         volume_before=measured_before.volume,
         volume_after=measured_after.volume,
         area_before=measured_before.area,

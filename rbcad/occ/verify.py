@@ -21,12 +21,14 @@ swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
+from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
 from rbcad._validate import relative_tolerance
 from rbcad.errors import ConversionError, ParameterRangeError
@@ -36,6 +38,7 @@ from rbcad.occ.shapes import is_valid, pcurves_of
 __all__ = [
     "Measures",
     "measures",
+    "measures_with",
     "measures_like",
     "verify",
     "first_invalid_face",
@@ -51,6 +54,7 @@ VERIFY_TOLERANCE = 1e-9
 #: area and of its volume scale, the corpus judge's threshold for a changed solid; a face sloppier than that is refused.
 GAP_SLACK_LIMIT = 1e-6
 _OPEN_SHELL_SCALE = 1e-6
+_Also = TypeVar("_Also")
 
 
 @dataclass(frozen=True)
@@ -82,10 +86,18 @@ class Measures:
 
 @one_blas_thread
 def measures(shape: Any) -> Measures:
-    """The :class:`Measures` of ``shape`` (a ``TopoDS_Shape``)."""
-    integrate = FaceIntegrals()
-    values = np.array([integrate(face) for face in face_list(shape)], dtype=float).reshape(-1, 2)
-    return Measures(values[:, 0], values[:, 1], is_valid(shape))
+    """The :class:`Measures` of ``shape`` (a ``TopoDS_Shape``), its faces integrated on several cores
+    (:mod:`rbcad._forked`)."""
+    return measures_with(shape, lambda: None)[0]
+
+
+@one_blas_thread
+def measures_with(shape: Any, also: Callable[[], _Also]) -> tuple[Measures, _Also]:
+    """:func:`measures` of ``shape`` and ``also()`` (OpenCascade's own volume for a report; its result must pickle),
+    computed beside the faces on several cores."""
+    faces, (valid, extra) = FaceIntegrals().many(face_list(shape), (lambda: is_valid(shape), also))
+    values = np.array(faces, dtype=float).reshape(-1, 2)
+    return Measures(values[:, 0], values[:, 1], valid), extra
 
 
 def _fingerprint(face: Any) -> tuple[Any, np.ndarray, np.ndarray]:
@@ -129,20 +141,29 @@ def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float 
         return measures(shape)
     allowed = tolerance * max(box_size(shape), 1e-300)
     integrate = FaceIntegrals()
-    areas, volumes = known.areas.copy(), known.volumes.copy()
-    changed = []
-    for k, (face, old) in enumerate(zip(faces, reference_faces)):
-        (orientation, points, normals), (old_orientation, old_points, old_normals) = _fingerprint(face), _fingerprint(old)
+
+    def anew(k: int) -> tuple[float, float] | None:
+        """Face ``k``'s integrals, or None when its boundary is the reference face's."""
+        (orientation, points, normals), (old_orientation, old_points, old_normals) = (
+            _fingerprint(faces[k]),
+            _fingerprint(reference_faces[k]),
+        )
         same = (
             orientation == old_orientation
             and points.shape == old_points.shape
             and bool(np.all(np.abs(points - old_points) <= allowed))
             and bool(np.all(np.abs(normals - old_normals) <= _NORMAL_TOLERANCE))
         )
-        if not same:
-            areas[k], volumes[k] = integrate(face)
-            changed.append(k)
-    return Measures(areas, volumes, is_valid(shape), tuple(changed))
+        return None if same else integrate(faces[k])
+
+    tasks: list[Callable[[], Any]] = [lambda: is_valid(shape), *(functools.partial(anew, k) for k in range(len(faces)))]
+    valid, *found = run_tasks(tasks)
+    areas, volumes = known.areas.copy(), known.volumes.copy()
+    changed = tuple(k for k, values in enumerate(found) if values is not None)
+    for k, values in enumerate(found):
+        if values is not None:
+            areas[k], volumes[k] = values
+    return Measures(areas, volumes, valid, changed)
 
 
 def first_invalid_face(shape: Any) -> int | None:

@@ -1,0 +1,188 @@
+"""A list mapped on several cores: forked children and the caller take its items one by one from a shared counter.
+
+rbcad verifies every conversion by integrating each face of the input and of the result (:mod:`rbcad.occ.verify`);
+that is most of what ``rbcad convert`` costs, and the faces are independent.  OpenCascade's shapes do not pickle,
+but a forked child has them already: :func:`forked_map` forks one child per extra core; then every process, the
+caller too, takes the next index from a counter in shared memory and computes ``function(items[index])``, so that a
+few dear items (a whole-shape check, a B-spline face beside planes: best put first) do not leave the others idle.  Each child sends its ``(index, result)`` pairs, pickled, through a pipe; the results come back in
+``items``' order.
+
+A child that fails for any reason (an exception, a signal, a short pipe) costs nothing but time: the caller computes
+the items it did not deliver, so an error is raised in the caller, with its own type and message, exactly as
+without children.  A child dies with its parent (Linux ``PR_SET_PDEATHSIG``) and never runs the parent's exit
+handlers or flushes its buffers (``os._exit``).  Without ``os.fork`` (Windows), with one usable core, or with fewer
+than ``2 * min_share`` items, everything runs in the caller.  :func:`run_tasks` is the same for a list of calls.
+
+How many processes: :func:`set_workers` (``rbcad check``/``convert`` on a folder give each file's child its share
+of the cores), else the environment variable ``RBCAD_WORKERS``, else the usable cores (``os.sched_getaffinity``), at
+most :data:`MAX_WORKERS`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import pickle
+import signal
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+from rbcad.errors import ParameterRangeError
+
+__all__ = ["forked_map", "run_tasks", "set_workers", "workers", "usable_cores", "MAX_WORKERS"]
+
+#: The most processes one map uses: the faces of a model are a few hundred to a few thousand, ~1-10 ms each.
+MAX_WORKERS = 4
+_Item = TypeVar("_Item")
+_Result = TypeVar("_Result")
+_workers: int | None = None
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system tells it, else ``os.cpu_count()``)."""
+    affinity = getattr(os, "sched_getaffinity", None)
+    return max(1, len(affinity(0)) if affinity is not None else (os.cpu_count() or 1))
+
+
+def set_workers(count: int | None) -> None:
+    """Use ``count`` processes per map from now on (1: none but the caller; None: the default, see the module)."""
+    global _workers
+    if count is not None and not 1 <= count <= MAX_WORKERS:
+        raise ParameterRangeError(f"workers must lie in [1, {MAX_WORKERS}] or be None, got {count!r}")
+    _workers = count
+
+
+def workers() -> int:
+    """How many processes a map uses now (see the module)."""
+    if _workers is not None:
+        return _workers
+    text = os.environ.get("RBCAD_WORKERS", "").strip()
+    if text:
+        if not text.isdigit() or not 1 <= int(text) <= MAX_WORKERS:
+            raise ParameterRangeError(f"RBCAD_WORKERS must be an integer in [1, {MAX_WORKERS}], got {text!r}")
+        return int(text)
+    return min(usable_cores(), MAX_WORKERS)
+
+
+def forked_map(function: Callable[[_Item], _Result], items: Sequence[_Item], *, min_share: int = 2) -> list[_Result]:
+    """``[function(item) for item in items]``, computed on up to :func:`workers` cores.
+
+    Parameters
+    ----------
+    function : callable
+        Applied to each item; its results must pickle (numbers, tuples, arrays).
+    items : sequence
+        The work, in any form (a child inherits it by ``fork``; only the results are pickled); the dearest first.
+    min_share : int
+        The fewest items worth a process of their own (a fork of a large process costs ~5 ms).
+
+    Returns
+    -------
+    list
+        The results in ``items``' order.
+    """
+    count = min(workers(), len(items) // max(min_share, 1)) if hasattr(os, "fork") else 1
+    if count < 2:
+        return [function(item) for item in items]
+    counter = multiprocessing.get_context("fork").Value("q", 0)
+    children = [_start(function, items, counter) for _ in range(1, count)]
+    try:
+        found = dict(_take(function, items, counter))
+        for child in children:
+            found.update(_finish(child))
+        return [found[k] if k in found else function(item) for k, item in enumerate(items)]
+    finally:
+        for child in children:
+            _end(child)
+
+
+def run_tasks(tasks: Sequence[Callable[[], _Result]], *, min_share: int = 2) -> list[_Result]:
+    """``[task() for task in tasks]``, computed on up to :func:`workers` cores (:func:`forked_map`)."""
+    return forked_map(_call, tasks, min_share=min_share)
+
+
+def _call(task: Callable[[], _Result]) -> _Result:
+    return task()
+
+
+def _take(function: Callable[[Any], Any], items: Sequence[Any], counter: Any) -> list[tuple[int, Any]]:
+    """``(index, function(items[index]))`` for each index this process takes from ``counter`` until none is left."""
+    done: list[tuple[int, Any]] = []
+    while True:
+        with counter.get_lock():
+            index = counter.value
+            counter.value = index + 1
+        if index >= len(items):
+            return done
+        done.append((index, function(items[index])))
+
+
+class _Child:
+    """A forked child: its pid, the read end of its pipe, and whether it was reaped."""
+
+    def __init__(self, pid: int, reader: int) -> None:
+        self.pid, self.reader, self.reaped = pid, reader, False
+
+
+def _start(function: Callable[[Any], Any], items: Sequence[Any], counter: Any) -> _Child:
+    """Fork a child taking items from ``counter``, its pickled ``(index, result)`` pairs written to a pipe."""
+    reader, writer = os.pipe()
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:  # the child: compute, send, leave without running anything of the parent's
+        code = 1
+        try:
+            os.close(reader)
+            _die_with(parent)
+            data = pickle.dumps(_take(function, items, counter), protocol=pickle.HIGHEST_PROTOCOL)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(writer, view) :]
+            code = 0
+        except BaseException:  # any: the caller computes what this child took and raises there
+            code = 1
+        finally:
+            os._exit(code)
+    os.close(writer)
+    return _Child(pid, reader)
+
+
+def _die_with(parent: int) -> None:
+    """Have the kernel kill this child when its parent dies (Linux); leave at once if it is already gone."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _finish(child: _Child) -> list[tuple[int, Any]]:
+    """The child's ``(index, result)`` pairs; none when it did not deliver them whole (the caller computes those)."""
+    chunks = []
+    while chunk := os.read(child.reader, 1 << 20):
+        chunks.append(chunk)
+    _, status = os.waitpid(child.pid, 0)
+    child.reaped = True
+    if os.waitstatus_to_exitcode(status) != 0:
+        return []
+    try:
+        pairs = pickle.loads(b"".join(chunks))
+    except Exception:  # a short or damaged message
+        return []
+    return pairs if isinstance(pairs, list) else []
+
+
+def _end(child: _Child) -> None:
+    """Close the pipe and reap the child (killed first: if it is not reaped yet, the caller was interrupted)."""
+    with contextlib.suppress(OSError):
+        os.close(child.reader)
+    if not child.reaped:
+        with contextlib.suppress(ProcessLookupError, ChildProcessError):
+            os.kill(child.pid, signal.SIGKILL)
+            os.waitpid(child.pid, 0)
+        child.reaped = True

@@ -1,0 +1,113 @@
+"""rbcad._forked: a list mapped on several cores by forked children gives what the plain map gives, in order, and a
+child that fails or dies costs time only (its share is computed again in the caller, whose error is the user's)."""
+
+from __future__ import annotations
+
+import functools
+import os
+import signal
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from rbcad import _forked
+from rbcad._forked import MAX_WORKERS, forked_map, run_tasks, set_workers, workers
+from rbcad.errors import ParameterRangeError
+from tests.helpers import SAMPLES
+
+pytestmark = pytest.mark.skipif(not hasattr(os, "fork"), reason="no os.fork on this system")
+CALLER = os.getpid()
+
+
+@pytest.fixture
+def three_workers() -> Iterator[None]:
+    set_workers(3)
+    yield
+    set_workers(None)
+
+
+def _square_and_pid(x: int) -> tuple[int, int]:
+    time.sleep(0.005)  # long enough for every process to take items
+    return x * x, os.getpid()
+
+
+def test_the_map_is_the_plain_map_in_order_and_runs_in_as_many_processes(three_workers: None) -> None:
+    items = list(range(60))
+    results = forked_map(_square_and_pid, items, min_share=4)
+    assert [r for r, _ in results] == [x * x for x in items]
+    pids = {pid for _, pid in results}
+    assert len(pids) == 3 and CALLER in pids  # the caller's items, and two children's
+    for pid in pids - {CALLER}:  # every child reaped: no zombie left behind
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
+def test_a_short_list_stays_in_the_caller(three_workers: None) -> None:
+    results = forked_map(_square_and_pid, list(range(7)), min_share=4)  # fewer than 2 x min_share
+    assert {pid for _, pid in results} == {CALLER}
+
+
+def _raise_on_four(x: int) -> int:
+    time.sleep(0.002)
+    if x == 4:
+        raise ValueError(f"item {x} raised in the {'caller' if os.getpid() == CALLER else 'child'}")
+    return x
+
+
+def test_an_error_is_raised_in_the_caller_with_its_own_type(three_workers: None) -> None:
+    # whoever takes item 4 fails; a child's failure makes the caller compute that item again and raise there
+    with pytest.raises(ValueError, match="item 4 raised in the caller"):
+        forked_map(_raise_on_four, list(range(30)), min_share=4)
+
+
+def _die_in_a_child(x: int) -> int:
+    if os.getpid() != CALLER:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return -x
+
+
+def test_children_killed_by_a_signal_cost_time_only(three_workers: None) -> None:
+    results = run_tasks([lambda: time.sleep(0.05)] + [functools.partial(_die_in_a_child, x) for x in range(30)])
+    assert results[0] is None
+    results = results[1:]
+    assert results == [-x for x in range(30)]  # every item the children took computed again in the caller
+
+
+def _big(x: int) -> np.ndarray:
+    return np.full(40_000, float(x))  # 320 kB each: many times a pipe's buffer
+
+
+def test_results_larger_than_a_pipe_come_back_whole(three_workers: None) -> None:
+    results = forked_map(_big, list(range(24)))
+    assert all(np.array_equal(r, np.full(40_000, float(x))) for x, r in enumerate(results))
+
+
+def test_the_number_of_workers_is_checked_where_it_is_set(monkeypatch: pytest.MonkeyPatch) -> None:
+    with pytest.raises(ParameterRangeError, match=rf"workers must lie in \[1, {MAX_WORKERS}\] or be None, got 0"):
+        set_workers(0)
+    monkeypatch.setenv("RBCAD_WORKERS", "two")
+    with pytest.raises(ParameterRangeError, match=r"RBCAD_WORKERS must be an integer in \[1, 4\], got 'two'"):
+        workers()
+    monkeypatch.setenv("RBCAD_WORKERS", "1")
+    assert workers() == 1
+    monkeypatch.delenv("RBCAD_WORKERS")
+    assert workers() == min(_forked.usable_cores(), MAX_WORKERS)
+
+
+def test_measures_on_several_cores_are_those_on_one_bit_for_bit(three_workers: None) -> None:
+    """The verification's integrals (rbcad.occ.verify.measures) split across processes: the same numbers."""
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    sample = SAMPLES / "as1-oc-214.stp"
+    if not sample.exists():
+        pytest.skip(f"{sample} is not here")
+    shape = compound([s.shape for s in read_step(sample).shapes])
+    several = measures(shape)
+    set_workers(1)
+    one = measures(shape)
+    assert np.array_equal(several.areas, one.areas) and np.array_equal(several.volumes, one.volumes)
+    assert several.valid == one.valid
