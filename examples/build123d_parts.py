@@ -1,4 +1,4 @@
-"""Four everyday parts in build123d, each built from rbcad circles and, with ``native=True``, from build123d's own.
+"""Five everyday parts in build123d, each built from rbcad circles and, with ``native=True``, from build123d's own.
 
 The twins differ only in the circle objects: ``RationalDisc``/``RationalArc``/``RationalCircle`` against
 ``Circle``/``CenterArc``.  Used by ``tests/test_parts.py`` (validity, face counts, OpenCascade's own volumes,
@@ -6,6 +6,8 @@ STEP round trips) and ``scripts/bench_parts.py`` (build, boolean and fillet time
 
 * :func:`flange` — builder mode: a disc with a bolt circle of six holes and a bore, extruded; optionally a
   fillet on the rim and a chamfer on the bore.
+* :func:`hub_flange` — builder mode: the same with a hub, a fillet where the hub meets the plate and a chamfer on
+  the bore (the edges chosen by radius: ``Edge.radius``, ``rbcad.build123d.circle_radius``).
 * :func:`slot_plate` — builder mode: a plate with a through slot of two half-circle arcs and two lines.
 * :func:`pulley` — algebra mode: a grooved profile (a half-circle groove) revolved about the axis.
 * :func:`bent_pipe` — algebra mode: a disc revolved through 90 degrees into an elbow, shelled to a wall.
@@ -23,6 +25,8 @@ from build123d import (
     BuildSketch,
     CenterArc,
     Circle,
+    Edge,
+    GeomType,
     Line,
     Mode,
     Plane,
@@ -37,9 +41,19 @@ from build123d import (
     revolve,
 )
 
-from rbcad.build123d import RationalArc, RationalDisc
+from rbcad.build123d import RationalArc, RationalDisc, circle_radius
 
-__all__ = ["flange", "slot_plate", "pulley", "bent_pipe", "FLANGE_VOLUME", "SLOT_PLATE_VOLUME", "PULLEY_VOLUME", "BENT_PIPE_VOLUME"]
+__all__ = [
+    "flange",
+    "hub_flange",
+    "slot_plate",
+    "pulley",
+    "bent_pipe",
+    "FLANGE_VOLUME",
+    "SLOT_PLATE_VOLUME",
+    "PULLEY_VOLUME",
+    "BENT_PIPE_VOLUME",
+]
 
 #: Exact volumes (no fillet, no chamfer), mm^3.
 FLANGE_VOLUME = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
@@ -63,6 +77,30 @@ def flange(native: bool = False, fillet_radius: float = 0.0, chamfer_length: flo
         if chamfer_length:
             top = part.edges().group_by(Axis.Z)[-1]
             chamfer([e for e in top if abs(e.length - 2 * math.pi * 15) < 1e-6], chamfer_length)
+    return part.part
+
+
+def hub_flange(native: bool = False):
+    """A flange as a user writes it: plate r 60 x 10, hub r 30 rising 15 more, bore r 20 through, six holes r 5.5 on
+    a circle r 45, a fillet r 4 where the hub meets the plate, a chamfer 1.5 on the bore's top edge (mm)."""
+    disc = Circle if native else RationalDisc
+
+    def radius(edge: Edge) -> float:  # 0 for an edge that is not a circle
+        return (edge.radius if edge.geom_type == GeomType.CIRCLE else 0.0) if native else (circle_radius(edge, 0.0) or 0.0)
+
+    with BuildPart() as part:
+        with BuildSketch():
+            disc(60)
+            with PolarLocations(45, 6):
+                disc(5.5, mode=Mode.SUBTRACT)
+            disc(20, mode=Mode.SUBTRACT)
+        extrude(amount=10)
+        with BuildSketch(Plane.XY.offset(10)):
+            disc(30)
+            disc(20, mode=Mode.SUBTRACT)
+        extrude(amount=15)
+        fillet([e for e in part.edges() if abs(e.center().Z - 10) < 1e-6 and abs(radius(e) - 30) < 1e-6], 4)
+        chamfer([e for e in part.edges().group_by(Axis.Z)[-1] if abs(radius(e) - 20) < 1e-6], 1.5)
     return part.part
 
 

@@ -1,7 +1,8 @@
-"""The same four parts as ``build123d_parts.py``, in CadQuery, from rbcad circles or (``native=True``) CadQuery's own.
+"""The same five parts as ``build123d_parts.py``, in CadQuery, from rbcad circles or (``native=True``) CadQuery's own.
 
-rbcad's side uses the ``Workplane.rationalCircle`` plugin and ``rbcad.cadquery.arc_edge``; holes are cut with
-``cutBlind`` (CadQuery's ``cutThruAll`` crashes OpenCascade on any closed B-spline edge: docs/opencascade.md §14).
+rbcad's side uses the ``Workplane.rationalCircle`` plugin, ``rbcad.cadquery.arc_edge`` and, to pick edges by radius,
+``rbcad.cadquery.circle_radius``; :func:`flange` cuts its holes with ``cutBlind``, :func:`hub_flange` with
+``cutThruAll`` (which rbcad's circles survive: docs/opencascade.md §14).
 """
 
 from __future__ import annotations
@@ -11,9 +12,9 @@ import math
 import cadquery as cq
 
 import rbcad.cadquery  # noqa: F401 - registers Workplane.rationalCircle
-from rbcad.cadquery import arc_edge
+from rbcad.cadquery import arc_edge, circle_radius
 
-__all__ = ["flange", "slot_plate", "pulley", "bent_pipe"]
+__all__ = ["flange", "hub_flange", "slot_plate", "pulley", "bent_pipe"]
 
 
 def _circle(workplane: cq.Workplane, radius: float, native: bool) -> cq.Workplane:
@@ -35,6 +36,22 @@ def flange(native: bool = False, fillet_radius: float = 0.0, chamfer_length: flo
         bore = [e for e in part.faces(">Z").edges().vals() if abs(e.Length() - 2 * math.pi * 15) < 1e-6]
         part = part.newObject(bore).chamfer(chamfer_length)
     return part.val()
+
+
+def hub_flange(native: bool = False) -> cq.Solid:
+    """A flange as a user writes it: plate r 60 x 10, hub r 30 rising 15 more, bore r 20 through, six holes r 5.5 on
+    a circle r 45, a fillet r 4 where the hub meets the plate, a chamfer 1.5 on the bore's top edge (mm)."""
+
+    def radius(edge: cq.Edge) -> float:  # 0 for an edge that is not a circle
+        return (edge.radius() if edge.geomType() == "CIRCLE" else 0.0) if native else (circle_radius(edge) or 0.0)
+
+    part = _circle(_circle(cq.Workplane(), 60, native), 20, native).extrude(10)  # two circles: a ring
+    part = _circle(_circle(part.faces(">Z").workplane(), 30, native), 20, native).extrude(15)
+    part = _circle(part.faces("<Z").workplane().polarArray(45, 0, 360, 6), 5.5, native).cutThruAll()
+    hub = [e for e in part.edges().vals() if abs(e.Center().z - 10) < 1e-6 and abs(radius(e) - 30) < 1e-6]
+    part = part.newObject(hub).fillet(4)
+    bore = [e for e in part.faces(">Z").edges().vals() if abs(radius(e) - 20) < 1e-6]
+    return part.newObject(bore).chamfer(1.5).val()
 
 
 def slot_plate(native: bool = False) -> cq.Solid:

@@ -10,8 +10,10 @@ few dear items (a whole-shape check, a B-spline face beside planes: best put fir
 A child that fails for any reason (an exception, a signal, a short pipe) costs nothing but time: the caller computes
 the items it did not deliver, so an error is raised in the caller, with its own type and message, exactly as
 without children.  A child dies with its parent (Linux ``PR_SET_PDEATHSIG``) and never runs the parent's exit
-handlers or flushes its buffers (``os._exit``).  Without ``os.fork`` (Windows), with one usable core, or with fewer
-than ``2 * min_share`` items, everything runs in the caller.  :func:`run_tasks` is the same for a list of calls.
+handlers or flushes its buffers (``os._exit``).  Everything runs in the caller without ``os.fork`` (Windows), with
+one usable core, with fewer than ``2 * min_share`` items, and in a process that runs other Python threads (a
+Jupyter kernel, a thread pool): a thread could hold a lock (an import, a logger) at the fork, which the child would
+then wait for forever.  :func:`run_tasks` is the same for a list of calls.
 
 How many processes: :func:`set_workers` (``rbcad check``/``convert`` on a folder give each file's child its share
 of the cores), else the environment variable ``RBCAD_WORKERS``, else the usable cores (``os.sched_getaffinity``), at
@@ -25,6 +27,7 @@ import multiprocessing
 import os
 import pickle
 import signal
+import threading
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
@@ -82,7 +85,8 @@ def forked_map(function: Callable[[_Item], _Result], items: Sequence[_Item], *, 
     list
         The results in ``items``' order.
     """
-    count = min(workers(), len(items) // max(min_share, 1)) if hasattr(os, "fork") else 1
+    alone = hasattr(os, "fork") and threading.active_count() == 1
+    count = min(workers(), len(items) // max(min_share, 1)) if alone else 1
     if count < 2:
         return [function(item) for item in items]
     counter = multiprocessing.get_context("fork").Value("q", 0)

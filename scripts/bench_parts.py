@@ -1,9 +1,11 @@
 #!/usr/bin/env python
-"""Section 7 of benchmarks/RESULTS.md: real build123d parts from rbcad circles beside their native twins.
+"""Section 7 of benchmarks/RESULTS.md: real parts from rbcad circles beside their native twins, in build123d or CadQuery.
 
-For the four parts of ``examples/build123d_parts.py`` (median of ``--repeat`` runs, milliseconds):
+For the five parts of ``examples/build123d_parts.py`` (``--library cadquery``: ``examples/cadquery_parts.py``, run in
+``.venv-cadquery``), median of ``--repeat`` runs, milliseconds:
 
-* **build** — the part as a user builds it (sketch, extrude/revolve, the boolean cuts of the holes);
+* **build** — the part as a user builds it (sketch, extrude/revolve, the boolean cuts of the holes; the hub flange's
+  fillet and chamfer, its edges picked by radius);
 * **boolean** — one more cut on the finished part, a box through the rim (faces on rbcad curves meet a box);
 * **fillet** — ``fillet`` of radius 2 on the longest top edge (the flange's rim; where the part has one);
 * **STEP** — the size of the full-precision STEP file (``rbcad.occ.step.export_step``, 17 digits, both).
@@ -22,13 +24,11 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
 
-import build123d_parts as parts
 from bench_solids import STAMP, median_time
-from build123d import Axis, Box, Pos, SortBy, fillet
 
 from rbcad.occ.step import export_step
 
-PARTS = ["flange", "slot_plate", "pulley", "bent_pipe"]
+PARTS = ["flange", "hub_flange", "slot_plate", "pulley", "bent_pipe"]
 
 
 def median_ms(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
@@ -36,33 +36,70 @@ def median_ms(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     return 1000 * seconds, result
 
 
-def _cut(part: Any) -> Any:
-    box = part.bounding_box()
-    return part - Pos(box.max.X, 0, (box.min.Z + box.max.Z) / 2) * Box(10, 10, 4 * (box.max.Z - box.min.Z + 1))
+class _Build123d:
+    """The boolean and the fillet in build123d's words."""
+
+    name = "build123d"
+
+    def __init__(self) -> None:
+        import build123d_parts
+
+        self.parts = build123d_parts
+
+    def cut(self, part: Any) -> Any:
+        from build123d import Box, Pos
+
+        box = part.bounding_box()
+        return part - Pos(box.max.X, 0, (box.min.Z + box.max.Z) / 2) * Box(10, 10, 4 * (box.max.Z - box.min.Z + 1))
+
+    def fillet(self, part: Any) -> Any:
+        from build123d import Axis, SortBy, fillet
+
+        return fillet(part.edges().group_by(Axis.Z)[-1].sort_by(SortBy.LENGTH)[-1], 2.0)
 
 
-def _fillet(part: Any) -> Any:
-    return fillet(part.edges().group_by(Axis.Z)[-1].sort_by(SortBy.LENGTH)[-1], 2.0)
+class _CadQuery:
+    """The boolean and the fillet in CadQuery's words."""
+
+    name = "CadQuery"
+
+    def __init__(self) -> None:
+        import cadquery_parts
+
+        self.parts = cadquery_parts
+
+    def cut(self, part: Any) -> Any:
+        import cadquery as cq
+
+        box = part.BoundingBox()
+        return part.cut(cq.Solid.makeBox(10, 10, 4 * (box.zlen + 1), cq.Vector(box.xmax - 5, -5, box.zmin - 2 * (box.zlen + 1))))
+
+    def fillet(self, part: Any) -> Any:
+        import cadquery as cq
+
+        top = cq.Workplane().add(part).faces(">Z").edges()
+        return top.newObject([max(top.vals(), key=lambda e: e.Length())]).fillet(2.0).val()
 
 
-def measure(name: str, native: bool, repeat: int, folder: Path) -> dict[str, float]:
-    make = getattr(parts, name)
+def measure(library: Any, name: str, native: bool, repeat: int, folder: Path) -> dict[str, float]:
+    make = getattr(library.parts, name)
     build, part = median_ms(lambda: make(native=native), repeat)
-    boolean, _ = median_ms(lambda: _cut(part), repeat)
+    boolean, _ = median_ms(lambda: library.cut(part), repeat)
     try:
-        fillet_ms, _ = median_ms(lambda: _fillet(part), repeat)
+        fillet_ms, _ = median_ms(lambda: library.fillet(part), repeat)
     except Exception:  # the pipe's top edges are not filletable with radius 2
         fillet_ms = float("nan")
     path = export_step({name: part}, folder / f"{name}-{'native' if native else 'rbcad'}.step", timestamp=STAMP)
     return {"build": build, "boolean": boolean, "fillet": fillet_ms, "step": path.stat().st_size / 1024}
 
 
-def table(repeat: int) -> list[str]:
+def table(library: Any, repeat: int) -> list[str]:
+    section, module = ("7", "build123d_parts") if library.name == "build123d" else ("7b", "cadquery_parts")
     lines = [
-        "## 7. Real parts beside their native twins (build123d)",
+        f"## {section}. Real parts beside their native twins ({library.name})",
         "",
-        "`examples/build123d_parts.py`, built with rbcad circles (default degree 8, representation `measurable`) and",
-        f"with build123d's own circles; medians of {repeat} runs in ms, STEP in KiB (both written by rbcad's 17-digit",
+        f"`examples/{module}.py`, built with rbcad circles (default degree 8, representation `measurable`) and",
+        f"with {library.name}'s own circles; medians of {repeat} runs in ms, STEP in KiB (both written by rbcad's 17-digit",
         "writer). Ratio = rbcad / native; targets: build <= 1.5x, STEP <= 2x. The volumes agree to 1e-12 (fillets",
         "and the shell: 1e-8, OpenCascade's approximation), asserted by tests/test_parts.py.",
         "",
@@ -72,7 +109,7 @@ def table(repeat: int) -> list[str]:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for name in PARTS:
-            ours, twin = measure(name, False, repeat, folder), measure(name, True, repeat, folder)
+            ours, twin = measure(library, name, False, repeat, folder), measure(library, name, True, repeat, folder)
 
             def cell(key: str, unit: str = "", digits: int = 1) -> str:
                 a, b = ours[key], twin[key]
@@ -94,8 +131,10 @@ def table(repeat: int) -> list[str]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--library", choices=["build123d", "cadquery"], default="build123d")
     args = parser.parse_args()
-    print("\n".join(table(args.repeat)))
+    library = _Build123d() if args.library == "build123d" else _CadQuery()
+    print("\n".join(table(library, args.repeat)))
     return 0
 
 

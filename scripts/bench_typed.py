@@ -63,7 +63,9 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=3, help="runs of each command per file (default 3)")
     options = parser.parse_args()
     files = options.files or sorted(p for p in SAMPLES.iterdir() if p.suffix.lower() in (".stp", ".step"))
-    print(f"{len(os.sched_getaffinity(0))} usable cores, load {os.getloadavg()[0]:.2f}; median of {options.runs} runs\n")
+    print("## 21. `rbcad convert` as typed beside OpenCascade's read + NurbsConvert + write (`scripts/bench_typed.py`)\n")
+    print(f"{len(os.sched_getaffinity(0))} usable cores, load {os.getloadavg()[0]:.2f} at the start; median of {options.runs} runs;")
+    print("seconds of the whole process (its CPU seconds, children included); target: within 2x of the baseline.\n")
     with tempfile.TemporaryDirectory() as folder:
         names = list(_commands(Path("F"), Path("O")))
         print("| file | " + " | ".join(names) + " | nurbs-5 / baseline | nurbs-8 / baseline |")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import os
 import signal
+import threading
 import time
 from collections.abc import Iterator
 
@@ -46,6 +47,19 @@ def test_the_map_is_the_plain_map_in_order_and_runs_in_as_many_processes(three_w
 
 def test_a_short_list_stays_in_the_caller(three_workers: None) -> None:
     results = forked_map(_square_and_pid, list(range(7)), min_share=4)  # fewer than 2 x min_share
+    assert {pid for _, pid in results} == {CALLER}
+
+
+def test_a_process_with_other_threads_is_not_forked(three_workers: None) -> None:
+    """A thread could hold a lock at the fork that the child would wait for forever: no child then."""
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        results = forked_map(_square_and_pid, list(range(30)), min_share=4)
+    finally:
+        stop.set()
+        other.join()
     assert {pid for _, pid in results} == {CALLER}
 
 
@@ -106,6 +120,7 @@ def test_measures_on_several_cores_are_those_on_one_bit_for_bit(three_workers: N
     if not sample.exists():
         pytest.skip(f"{sample} is not here")
     shape = compound([s.shape for s in read_step(sample).shapes])
+    assert threading.active_count() == 1  # else nothing would be forked and the test would prove nothing
     several = measures(shape)
     set_workers(1)
     one = measures(shape)

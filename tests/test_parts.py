@@ -91,6 +91,40 @@ def test_cadquery_flange_with_fillet_and_chamfer(fillet_radius, chamfer_length):
     assert abs(ours.Volume() - twin.Volume()) / twin.Volume() <= 1e-8
 
 
+#: The hub flange (issue 23's): OpenCascade's volume of the rbcad part against the twin's, measured 8.4e-10 (build123d)
+#: and 1.8e-8 (CadQuery): the fillet's and the chamfer's faces are OpenCascade's approximations on B-spline faces.
+HUB_FLANGE_BOUND = 5e-8
+#: Its faces, rbcad's against the twin's 14: the bore stays two faces where the plate and the hub meet (build123d's and
+#: CadQuery's UnifySameDomain merge two coaxial cylinders, not two extrusions of B-spline circles), and CadQuery's
+#: ``cutThruAll`` cuts each hole's closed B-spline edge in three first (docs/opencascade.md §14): pinned, not wanted.
+HUB_FLANGE_FACES = {"build123d": (15, 14), "cadquery": (27, 14)}
+
+
+def test_build123d_hub_flange_is_valid_and_its_native_twin_within_the_fillets_bound(tmp_path):
+    pytest.importorskip("build123d")
+    import build123d_parts as parts
+    from build123d import Solid
+
+    ours, twin = parts.hub_flange(), parts.hub_flange(native=True)
+    assert ours.is_valid and twin.is_valid
+    assert abs(ours.volume - twin.volume) / twin.volume <= HUB_FLANGE_BOUND
+    assert (len(ours.faces()), len(twin.faces())) == HUB_FLANGE_FACES["build123d"]
+    valid, volume = _round_trip(ours, tmp_path, lambda s: Solid(s).is_valid, lambda s: Solid(s).volume)
+    assert valid and abs(volume - ours.volume) / ours.volume <= 1e-12
+
+
+def test_cadquery_hub_flange_is_valid_and_its_native_twin_within_the_fillets_bound(tmp_path):
+    cq = pytest.importorskip("cadquery")
+    import cadquery_parts as parts
+
+    ours, twin = parts.hub_flange(), parts.hub_flange(native=True)
+    assert ours.isValid() and twin.isValid()
+    assert abs(ours.Volume() - twin.Volume()) / twin.Volume() <= HUB_FLANGE_BOUND
+    assert (len(ours.Faces()), len(twin.Faces())) == HUB_FLANGE_FACES["cadquery"]
+    valid, volume = _round_trip(ours, tmp_path, lambda s: cq.Shape.cast(s).isValid(), lambda s: cq.Shape.cast(s).Volume())
+    assert valid and abs(volume - ours.Volume()) / ours.Volume() <= 1e-12
+
+
 @pytest.mark.parametrize("name", EXACT)
 def test_gmsh_reads_the_written_part_with_the_exact_volume(name, tmp_path):
     """A second reader: gmsh (its own OpenCascade build) imports the STEP file rbcad wrote and measures the same

@@ -21,6 +21,7 @@ class Progress:
         if enabled and sys.stderr.isatty():
             from tqdm import tqdm
 
+            tqdm.monitor_interval = 0  # no monitor thread: rbcad._forked forks only a process without other threads
             self._bar = tqdm(total=total, unit=unit, file=sys.stderr, leave=False, dynamic_ncols=True)
 
     def advance(self, label: str) -> None:
