@@ -277,6 +277,38 @@ def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_
         unify("one")
 
 
+def test_trap_unify_same_domain_keeps_two_coaxial_extrusions_of_a_bspline_circle_apart():
+    """Two stacked prisms over the same circle, fused and unified (build123d's and CadQuery's ``clean``): native
+    circles give one lateral face, B-spline circles (OpenCascade's own, like rbcad's) two.  ``IsSameDomain``
+    (ShapeUpgrade_UnifySameDomain.cxx) merges faces on the same surface handle and location, on planes, on elementary
+    surfaces, and on surfaces swept from a ``Geom_Circle`` or ``Geom_Line``; a surface of extrusion over a B-spline is
+    none of these, so a part built of two such prisms (the hub flange's bore) keeps one face more than its twin."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Fuse
+    from OCP.Geom import Geom_Circle
+    from OCP.GeomConvert import GeomConvert
+    from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopExp import TopExp_Explorer
+
+    def prism(z: float, native: bool):
+        circle = Geom_Circle(gp_Ax2(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), 10.0)
+        curve = circle if native else GeomConvert.CurveToBSplineCurve_s(circle)
+        wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(curve).Edge()).Wire()
+        return BRepPrimAPI_MakePrism(BRepBuilderAPI_MakeFace(wire, True).Face(), gp_Vec(0, 0, 10)).Shape()
+
+    def faces(native: bool) -> int:
+        unifier = ShapeUpgrade_UnifySameDomain(BRepAlgoAPI_Fuse(prism(0.0, native), prism(10.0, native)).Shape(), True, True, True)
+        unifier.Build()
+        explorer, count = TopExp_Explorer(unifier.Shape(), TopAbs_FACE), 0
+        while explorer.More():
+            count += 1
+            explorer.Next()
+        return count
+
+    assert faces(native=True) == 3  # top, bottom, one side
+    assert faces(native=False) == 4  # the side stays in two
+
+
 def test_edge_curve_read_back_is_what_was_written():
     edge = to_topods_edge(circles.quartic_circle().place())
     written = from_geom(curve_of_edge(edge)[0])
