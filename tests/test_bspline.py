@@ -277,22 +277,26 @@ def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline):
 
 
 def test_beziers_and_from_beziers_scale_linearly():
-    """3000 pieces: beziers() is one pass (NURBS Book A5.6), from_beziers removes knots on O(p) windows.
-
-    Measured 0.06 s and 0.4 s (the quadratic versions took 1 s and ~8 s); the bound leaves room for slow machines.
-    """
+    """beziers() is one pass (NURBS Book A5.6) and from_beziers removes knots on O(p) windows: 3000 pieces take
+    about 10 times as long as 300 (measured 0.06 s and 0.4 s at 3000; the quadratic versions took 1 s and ~8 s,
+    100 times 300's).  The ratio of the two, each the fastest of a few runs in this test, is asserted below 40:
+    a busy machine slows both alike, and no absolute time is asserted."""
     import time
 
-    rng = np.random.default_rng(5)
-    k = 3000
-    rows = np.c_[rng.normal(size=(k, 2)), rng.uniform(0.5, 2, k)]
-    spline = RationalBSpline.periodic(3, rows, np.arange(k + 1.0))
-    start = time.perf_counter()
-    pieces = spline.beziers()
-    joined = RationalBSpline.from_beziers(pieces, np.arange(k + 1.0), periodic=True)
-    elapsed = time.perf_counter() - start
-    assert len(pieces) == k and np.allclose(joined.periodic_data()[0], rows, rtol=0, atol=1e-12)
-    assert elapsed < 3.0
+    def fastest(k: int, runs: int) -> float:
+        rng = np.random.default_rng(5)
+        rows = np.c_[rng.normal(size=(k, 2)), rng.uniform(0.5, 2, k)]
+        spline = RationalBSpline.periodic(3, rows, np.arange(k + 1.0))
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            pieces = spline.beziers()
+            joined = RationalBSpline.from_beziers(pieces, np.arange(k + 1.0), periodic=True)
+            times.append(time.perf_counter() - start)
+        assert len(pieces) == k and np.allclose(joined.periodic_data()[0], rows, rtol=0, atol=1e-12)
+        return min(times)
+
+    assert fastest(3000, 3) / fastest(300, 5) < 40
 
 
 def test_exact_bezier_extraction_in_one_pass():

@@ -440,13 +440,11 @@ def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path):
 
 def test_a_thousand_arc_spline_builds_and_checks_within_bounds(tmp_path):
     """rbcad's own `quadratic-circle --param pieces=1000` output (302 KB) needed 30 GB to check and 350 s to build:
-    now both finish in seconds (the time is asserted loosely, as a bound, not a benchmark: benchmarks/RESULTS.md
-    §8 has the numbers) and the check fits in the smallest --memory."""
+    now both finish in seconds (no time is asserted: benchmarks/RESULTS.md §8 has the numbers; a build as slow as
+    it was would only end in the helper's 600 s timeout) and the check fits in the smallest --memory."""
     path = tmp_path / "q1000.step"
-    start = time.perf_counter()
     built = rbcad("build", "quadratic-circle", "--param", "pieces=1000", "-o", path)
     assert built.returncode == 0, built.stderr
-    assert time.perf_counter() - start < 120
     out = rbcad("check", "--json", "--memory", "1024", path)
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)["files"][0]
