@@ -85,8 +85,7 @@ def forked_map(function: Callable[[_Item], _Result], items: Sequence[_Item], *, 
     list
         The results in ``items``' order.
     """
-    alone = hasattr(os, "fork") and threading.active_count() == 1
-    count = min(workers(), len(items) // max(min_share, 1)) if alone else 1
+    count = min(workers(), len(items) // max(min_share, 1)) if _may_fork() else 1
     if count < 2:
         return [function(item) for item in items]
     counter = multiprocessing.get_context("fork").Value("q", 0)
@@ -108,6 +107,11 @@ def run_tasks(tasks: Sequence[Callable[[], _Result]], *, min_share: int = 2) -> 
 
 def _call(task: Callable[[], _Result]) -> _Result:
     return task()
+
+
+def _may_fork() -> bool:
+    """Whether this process may fork its workers: it can, and runs no other Python thread (see the module)."""
+    return hasattr(os, "fork") and threading.active_count() == 1
 
 
 def _take(function: Callable[[Any], Any], items: Sequence[Any], counter: Any) -> list[tuple[int, Any]]:

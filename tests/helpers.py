@@ -1,4 +1,4 @@
-"""Test helpers: tolerances in ulps, the shared STEP samples, gmsh as a second reader."""
+"""Test helpers: tolerances in ulps, the STEP samples of tests/data/samples, gmsh as a second reader."""
 
 from __future__ import annotations
 
@@ -7,8 +7,15 @@ from typing import Any
 
 import numpy as np
 
-#: ``../shared/step-samples`` beside the repository (CAx-IF and OpenCascade sample files).
-SAMPLES = Path(__file__).resolve().parent.parent.parent / "shared" / "step-samples"
+#: Five STEP files of other CAD systems (CAx-IF, OpenCascade, SolidWorks; origins and licences in its README).
+SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
+
+
+def examples(count: int) -> int:
+    """A test's own ``max_examples``, scaled like the profile's: ``count`` in ``ci`` and ``dev``, a sixth in ``fast``."""
+    from hypothesis import settings
+
+    return max(5, count // 6) if settings().max_examples < 60 else count
 
 
 def ulps(a: np.ndarray, b: np.ndarray, scale: float) -> float:

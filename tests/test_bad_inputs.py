@@ -13,6 +13,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+pytestmark = pytest.mark.cli
+
 pytest.importorskip("OCP")
 
 OUT = "{tmp}/x.step"

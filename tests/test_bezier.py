@@ -121,6 +121,7 @@ def exact_rows(draw):
     return [[draw(small) * w, draw(small) * w, w] for w in [draw(positive) for _ in range(n + 1)]]
 
 
+@pytest.mark.slow
 @given(exact_rows(), st.integers(1, 4), st.fractions(min_value=0, max_value=1, max_denominator=9))
 def test_derivatives_match_sympy_at_rational_t(rows, order, x):
     curve = RationalBezier.from_homogeneous(rows)

@@ -276,6 +276,7 @@ def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline):
     assert clamped.is_clamped and ulps(clamped(u), spline(u), max(size, 1.0)) <= 64 * (spline.degree + 2)
 
 
+@pytest.mark.slow
 def test_beziers_and_from_beziers_scale_linearly():
     """beziers() is one pass (NURBS Book A5.6) and from_beziers removes knots on O(p) windows: 3000 pieces take
     about 10 times as long as 300 (measured 0.06 s and 0.4 s at 3000; the quadratic versions took 1 s and ~8 s,

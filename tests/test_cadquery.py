@@ -110,6 +110,7 @@ def test_circle_radius_selects_rational_and_native_circles():
     assert circle_radius(cq.Edge.makeLine(cq.Vector(0, 0, 0), cq.Vector(1, 0, 0))) is None
 
 
+@pytest.mark.cli
 def test_the_plugins_docstring_example_runs_and_gives_the_exact_volume() -> None:
     """The example in ``rbcad.cadquery.workplane``'s docstring, run as written in a fresh interpreter (it once called
     ``cutThruAll``, which ends the process: docs/opencascade.md §14): exit 0, and CadQuery's own volume of the flange

@@ -28,6 +28,8 @@ import pytest
 
 from tests import chains
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parent.parent
 
 #: The deviation of OpenCascade's volume from the native twin's allowed for each chain, relative (see the module).

@@ -3,7 +3,11 @@
 import subprocess
 import sys
 
+import pytest
+
 import rbcad
+
+pytestmark = pytest.mark.cli
 
 
 def run(*args):

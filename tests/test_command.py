@@ -17,6 +17,8 @@ pytest.importorskip("OCP")
 
 from tests.helpers import SAMPLES
 
+pytestmark = pytest.mark.cli
+
 CONSTRUCTIONS = [
     "quadratic-arc",
     "quadratic-circle",
@@ -118,7 +120,6 @@ def test_gallery_is_deterministic(tmp_path):
     assert len(lines) == total and lines[0].startswith(f"[1/{total}] ") and lines[-1] == f"[{total}/{total}] circle-nurbs-cone"
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_check_on_real_files():
     out = rbcad(
         "check",
@@ -213,7 +214,6 @@ def _hostile(tmp_path, kind):
     return path
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path):
     """A weight of 1e300 used to give 'exact' (every sample on one pole); 1e8 made the child grow to 24 GB (a full
     N x N SVD).  Now: not exact, and the whole check fits in 1 GiB of address space."""
@@ -225,7 +225,6 @@ def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path):
         assert rbcad("check", "--strict", _hostile(tmp_path, kind)).returncode == 1
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_nothing_is_dropped_silently(tmp_path):
     """A weight of 0 makes OpenCascade's reader drop two edges (the curve's and its face's other one); a coordinate
     of 1e400 makes 56 curves unreadable: each is counted, named by #id and explained (text and JSON), and --strict fails."""
@@ -263,7 +262,6 @@ def test_nothing_is_dropped_silently(tmp_path):
     assert all(ok_table[s["id"]].startswith("ADVANCED_FACE") for s in ok["surfaces"])
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path):
     """The ids come from the record's position in the file (OCP's ``Interface_InterfaceModel.Number`` answers 0):
     renumbered and shuffled records still give each curve its own #id."""
@@ -287,7 +285,6 @@ def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path):
     assert all(edges[c["curve"]] == c["id"] for c in report["curves"])
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_check_limits_are_one_line_errors():
     sample = SAMPLES / "as1-oc-214.stp"
     assert_bad_input(rbcad("check", "--timeout", "0.05", sample), "took longer than --timeout 0.05 s")
@@ -295,7 +292,6 @@ def test_check_limits_are_one_line_errors():
     assert_bad_input(rbcad("check", "--memory", "10", sample), "--memory must lie in [1024, 1048576]")
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path):
     """Part 21 treats comments as white space and keywords case-insensitively; OpenCascade reads such files."""
     text = (SAMPLES / "as1-oc-214.stp").read_text()
@@ -356,7 +352,6 @@ def test_batch_json_lines_and_document_name_every_file(tmp_path):
     assert [f["file"] for f in document["files"]] == sorted(e["file"] for e in entries)  # sorted, whatever the order of completion
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path):
     """One control point of a rational curve written 5.E999 makes OpenCascade's reader hang (more than 11 minutes
     measured): in a batch, that file is an error after --timeout and the others are checked.  Should a future OCP
@@ -397,7 +392,6 @@ def test_check_batch_under_concurrent_futures(tmp_path):
     assert len(entries) == 3 and sum(1 for e in entries if e["exact"] == 1) == 2 and sum(1 for e in entries if e["error"]) == 1
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path):
     """A child that dies (here: kill -9 while OpenCascade's reader hangs) is that file's one-line error, not a hang."""
     import re

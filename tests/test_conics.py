@@ -22,6 +22,7 @@ from rbcad.analysis.conics import ConicFit, classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.circles import registry
 from rbcad.errors import ParameterRangeError, ShapeError
+from tests.helpers import examples
 
 HALF = sp.sqrt(2) / 2
 #: x^2/4 + y^2 = 1, the quarter from (2, 0) to (0, 1)
@@ -132,7 +133,7 @@ def _same(a: ConicFit, b: ConicFit, tol: float) -> bool:
     return close(a.center, b.center, tol) and close(a.semi_axes, b.semi_axes, tol) and parallel(a.axes[0], b.axes[0], tol)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     which=st.sampled_from([ELLIPSE, PARABOLA, HYPERBOLA]),
     quaternion=st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: np.linalg.norm(q) > 0.1),
@@ -244,7 +245,7 @@ def test_extreme_weights_never_give_a_false_conic(exponent):
     assert classify_conic(cubic).kind == "none"
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(
     degree=st.integers(2, 5),
     row=st.integers(0, 5),

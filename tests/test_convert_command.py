@@ -14,8 +14,9 @@ pytest.importorskip("OCP")
 
 from tests.helpers import SAMPLES
 
+pytestmark = pytest.mark.cli
+
 AS1 = SAMPLES / "as1-oc-214.stp"
-needs_samples = pytest.mark.skipif(not AS1.is_file(), reason="shared/step-samples/as1-oc-214.stp not present")
 
 
 def rbcad(*args: Any) -> subprocess.CompletedProcess[str]:
@@ -55,7 +56,6 @@ def _circles(path: Path) -> list[tuple[float, ...]]:
     return sorted((round(c["radius"], 9), *(round(v, 6) + 0.0 for v in c["center"])) for c in entry["curves"] if c["status"] == "exact")
 
 
-@needs_samples
 @pytest.mark.parametrize("degree", (3, 5))
 def test_convert_to_nurbs_writes_a_step_of_one_degree_that_check_finds_exact(tmp_path: Path, degree: int) -> None:
     out = tmp_path / "as1-nurbs.step"
@@ -75,7 +75,6 @@ def test_convert_to_nurbs_writes_a_step_of_one_degree_that_check_finds_exact(tmp
     assert _circles(out) == _circles(AS1) and len(_circles(AS1)) == 28
 
 
-@needs_samples
 def test_convert_back_to_native_after_nurbs(tmp_path: Path) -> None:
     nurbs, native = tmp_path / "nurbs.step", tmp_path / "native.step"
     assert rbcad("convert", AS1, nurbs, "--to", "nurbs", "--degree", 8).returncode == 0

@@ -49,6 +49,7 @@ def test_a_face_without_closed_bspline_edges_is_returned_as_it_is() -> None:
     assert with_closed_edges_cut(native) is native
 
 
+@pytest.mark.cli
 def test_a_guarded_tapered_prism_of_a_rational_disc_runs_where_the_plain_one_ends_the_process() -> None:
     """``LocOpe_DPrism`` on a face of one closed rbcad edge ends the process (the pin: tests/test_occ_measurable.py);
     :func:`guarded` cuts it first: in a child process, the draft is valid."""

@@ -16,6 +16,8 @@ pytest.importorskip("OCP")
 
 from tests.helpers import SAMPLES
 
+pytestmark = pytest.mark.cli
+
 EPS = float(np.finfo(float).eps)
 RADIUS = 2.5
 
@@ -89,7 +91,6 @@ def test_degree_elevates_exactly(tmp_path: Path) -> None:
     assert float(np.max(np.abs(np.hypot(points[:, 0], points[:, 1]) - 1.0))) <= 8 * EPS
 
 
-@pytest.mark.skipif(not (SAMPLES / "base_interface_AP214.STEP").is_file(), reason="shared/step-samples not beside the clone")
 def test_a_step_model_goes_to_iges_as_exact_nurbs(tmp_path: Path) -> None:
     """A STEP model, every curve and surface a B-spline of degree 5, to IGES (B-rep): OpenCascade reads back one solid
     whose own volume is the original's span-by-span volume to 1e-12 (measured 3.1e-15)."""

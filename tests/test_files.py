@@ -255,6 +255,7 @@ def test_a_descriptor_is_written_to_itself():
         atomic_write("/dev/fd/987", "x")
 
 
+@pytest.mark.cli
 def test_dev_stdout_appends_when_the_shell_appends_and_keeps_the_order(tmp_path):
     log = tmp_path / "all.step"
     log.write_bytes(b"earlier\n")
@@ -443,6 +444,7 @@ def in_small_tmpfs(folder: Path, script: str, *, read_only: bool = False) -> sub
     )
 
 
+@pytest.mark.cli
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])
 def test_a_full_or_read_only_file_system_is_a_write_error_and_the_file_is_kept(tmp_path, read_only):
@@ -608,6 +610,7 @@ def test_kill_9_in_the_middle_of_a_write_leaves_the_old_file_and_at_most_one_nam
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["keep.step", *left])
 
 
+@pytest.mark.slow
 def test_kill_9_at_any_moment_gives_the_old_file_or_the_whole_new_one(tmp_path):
     """Writes at full speed, killed at moments spread over the whole write (data, fsync, rename, exit)."""
     target = tmp_path / "keep.step"
@@ -648,6 +651,7 @@ def assert_one_line_error(result: subprocess.CompletedProcess[str], expected: st
     assert result.stderr.splitlines() == [f"rbcad: error: {expected}"], result.stderr
 
 
+@pytest.mark.slow
 @needs_ocp
 @needs_dev_full
 def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path):
@@ -666,6 +670,7 @@ def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path):
     assert len(out.stderr.splitlines()) == 1 and stat.S_ISBLK((tmp_path / "disk").lstat().st_mode)
 
 
+@pytest.mark.slow
 @needs_ocp
 def test_command_writes_through_a_link_and_a_fifo(tmp_path, umask):
     (tmp_path / "v1.step").write_bytes(OLD)
@@ -686,6 +691,7 @@ def test_command_writes_through_a_link_and_a_fifo(tmp_path, umask):
     assert temporaries(tmp_path) == []
 
 
+@pytest.mark.slow
 @needs_ocp
 def test_command_read_only_folder_keeps_the_file(read_only_folder):
     out = command("build", "circle", "-o", "keep.step", cwd=read_only_folder, **as_owner())
@@ -693,6 +699,7 @@ def test_command_read_only_folder_keeps_the_file(read_only_folder):
     assert (read_only_folder / "keep.step").read_bytes() == OLD and sorted(p.name for p in read_only_folder.iterdir()) == ["keep.step"]
 
 
+@pytest.mark.slow
 @needs_ocp
 def test_command_file_size_limit_keeps_the_file(tmp_path):
     (tmp_path / "keep.step").write_bytes(b"old\n")
@@ -701,6 +708,7 @@ def test_command_file_size_limit_keeps_the_file(tmp_path):
     assert (tmp_path / "keep.step").read_bytes() == b"old\n" and temporaries(tmp_path) == []
 
 
+@pytest.mark.cli
 @needs_ocp
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])

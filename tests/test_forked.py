@@ -23,7 +23,9 @@ CALLER = os.getpid()
 
 
 @pytest.fixture
-def three_workers() -> Iterator[None]:
+def three_workers(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """Three processes per map, also where the test runner keeps a thread of its own (pytest-xdist's workers)."""
+    monkeypatch.setattr(_forked, "_may_fork", lambda: True)
     set_workers(3)
     yield
     set_workers(None)
@@ -50,8 +52,9 @@ def test_a_short_list_stays_in_the_caller(three_workers: None) -> None:
     assert {pid for _, pid in results} == {CALLER}
 
 
-def test_a_process_with_other_threads_is_not_forked(three_workers: None) -> None:
+def test_a_process_with_other_threads_is_not_forked() -> None:
     """A thread could hold a lock at the fork that the child would wait for forever: no child then."""
+    set_workers(3)
     stop = threading.Event()
     other = threading.Thread(target=stop.wait)
     other.start()
@@ -60,6 +63,7 @@ def test_a_process_with_other_threads_is_not_forked(three_workers: None) -> None
     finally:
         stop.set()
         other.join()
+        set_workers(None)
     assert {pid for _, pid in results} == {CALLER}
 
 
@@ -116,11 +120,7 @@ def test_measures_on_several_cores_are_those_on_one_bit_for_bit(three_workers: N
     from rbcad.occ.step import read_step
     from rbcad.occ.verify import measures
 
-    sample = SAMPLES / "as1-oc-214.stp"
-    if not sample.exists():
-        pytest.skip(f"{sample} is not here")
-    shape = compound([s.shape for s in read_step(sample).shapes])
-    assert threading.active_count() == 1  # else nothing would be forked and the test would prove nothing
+    shape = compound([s.shape for s in read_step(SAMPLES / "as1-oc-214.stp").shapes])
     several = measures(shape)
     set_workers(1)
     one = measures(shape)

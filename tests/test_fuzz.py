@@ -30,7 +30,9 @@ from hypothesis import strategies as st
 from rbcad import RationalBezier, RationalBSpline
 from rbcad.analysis.recognize import classify_circle
 from rbcad.errors import RbcadError
-from tests.helpers import SAMPLES
+from tests.helpers import SAMPLES, examples
+
+pytestmark = [pytest.mark.slow, pytest.mark.cli]
 
 EXTREMES = ["0.", "-1.", "1.E-300", "1.E300", "1.E400", "5.E999", "1.E8", "-0."]
 #: Wall-clock bound of one file in the fuzz batch (a reader that hangs is cut there: a clear error).
@@ -127,8 +129,7 @@ def fuzz_batch(tmp_path_factory):
     assert built.returncode == 0, built.stderr
     sources = {"rbcad": model.with_suffix(".step").read_text()}
     model.with_suffix(".step").rename(model)  # the source is not part of the batch
-    if (SAMPLES / "as1-oc-214.stp").is_file():
-        sources["cax-if"] = (SAMPLES / "as1-oc-214.stp").read_text()
+    sources["cax-if"] = (SAMPLES / "as1-oc-214.stp").read_text()
     rng = random.Random(20261216)
     changed: dict[str, int] = {}  # file stem -> #id of the rational curve its mutation changed for sure
     for name, text in sources.items():
@@ -174,7 +175,7 @@ def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch):
     DATA has nothing to classify."""
     _, _, entries, _, changed = fuzz_batch
     by_name = {Path(e["file"]).stem: e for e in entries}
-    assert len(changed) == 10 if (SAMPLES / "as1-oc-214.stp").is_file() else 6
+    assert len(changed) == 10
     for name, curve in changed.items():
         entry = by_name[name]
         if "error" in entry:
@@ -191,7 +192,7 @@ def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch):
 _extreme = st.sampled_from([0.0, -1.0, 1e-300, 1e300, -1e300, 1e-8, 1e8, float("nan"), float("inf"), 1.0, 0.5, 2.0])
 
 
-@settings(max_examples=200)
+@settings(max_examples=examples(200))
 @given(
     degree=st.integers(1, 6),
     data=st.data(),
@@ -216,7 +217,7 @@ def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data):
         assert np.max(distance) <= 1e-6 * fit.radius
 
 
-@settings(max_examples=200)
+@settings(max_examples=examples(200))
 @given(degree=st.integers(1, 5), extra=st.integers(0, 4), data=st.data())
 def test_mutated_knot_vectors_give_an_answer_or_an_rbcad_error(degree, extra, data):
     n = degree + 1 + extra

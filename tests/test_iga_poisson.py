@@ -57,6 +57,7 @@ def test_nutils_map_is_rbcads_surface(degree: int) -> None:
     assert np.max(np.abs(values @ coefficients - points)) <= 1e-12
 
 
+@pytest.mark.slow
 def test_exact_geometry_converges_optimally_and_polynomial_stalls() -> None:
     rows = iga_poisson.study(degrees=(2, 3), elements=(4, 8, 16))
     l2, h1 = iga_poisson.rates(rows, "l2"), iga_poisson.rates(rows, "h1")
@@ -68,6 +69,7 @@ def test_exact_geometry_converges_optimally_and_polynomial_stalls() -> None:
         assert finest["polynomial"]["l2"] > 100 * finest["exact"]["l2"]
 
 
+@pytest.mark.cli
 def test_example_command_writes_plot_and_note(tmp_path: Path) -> None:
     done = subprocess.run(
         [sys.executable, str(EXAMPLES / "iga_poisson.py"), "--out", str(tmp_path), "--degrees", "2", "--elements", "2", "4"],
@@ -82,6 +84,7 @@ def test_example_command_writes_plot_and_note(tmp_path: Path) -> None:
     assert "figures/iga-poisson.png" in note and "| 2 | polynomial |" in note
 
 
+@pytest.mark.cli
 @pytest.mark.parametrize("elements", [["0", "4"], ["4"], ["2", "1000"]])
 def test_example_command_rejects_bad_elements_in_one_line(tmp_path: Path, elements: list[str]) -> None:
     done = subprocess.run(

@@ -13,6 +13,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytestmark = pytest.mark.cli
+
 PACKAGE = Path(__file__).resolve().parent.parent / "rbcad"
 CAD = {"OCP", "build123d", "cadquery"}
 #: Optional libraries that a pure import must not load either (they load when a function needs them).

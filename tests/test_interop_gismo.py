@@ -50,6 +50,7 @@ def test_a_revolved_surface_read_back_by_pygismo_evaluates_the_same(tmp_path: Pa
     assert float(np.max(np.abs(values - surface(u, u).reshape(-1, 3)))) <= 8 * 4 * EPS  # measured 1.5 ulps of the size 4
 
 
+@pytest.mark.cli
 def test_trap_pygismo_patch_of_a_temporary_multipatch_crashes(tmp_path: Path) -> None:
     """Pin: ``gsMultiPatch.patch(k)`` keeps no reference to its multi-patch; evaluated after the multi-patch is gone it
     reads freed memory (measured: a segmentation fault).  Run in a child process; rbcad's ``read_gismo`` holds it."""

@@ -18,6 +18,7 @@ from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.interop.splipy import read_g2, to_splipy, write_g2
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.surface import revolve
+from tests.helpers import examples
 
 EPS = float(np.finfo(float).eps)
 
@@ -55,7 +56,7 @@ def test_a_bspline_keeps_its_knots_and_a_polynomial_is_not_rational() -> None:
     assert np.allclose(polynomial.evaluate([0.0, 0.5, 1.0]), [[0, 0, 0], [1.5, 2, 0], [3, 4, 0]], rtol=0, atol=0)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     start=st.floats(-10.0, 10.0),
     sweep=st.floats(0.05, 2 * math.pi),

@@ -21,7 +21,6 @@ from rbcad.occ.shapes import distinct
 from tests.helpers import SAMPLES
 
 AS1 = SAMPLES / "as1-oc-214.stp"
-needs_samples = pytest.mark.skipif(not AS1.is_file(), reason="shared/step-samples/as1-oc-214.stp not present")
 
 
 @lru_cache(maxsize=1)
@@ -89,7 +88,7 @@ def _valid(shape: Any) -> bool:
 # ------------------------------------------------------------------ as1-oc-214.stp
 
 
-@needs_samples
+@pytest.mark.slow
 def test_as1_rational_circles_and_bspline_cylinders_become_native() -> None:
     curves_before, surfaces_before = _geometry_types(_as1())
     result = _as1_native()
@@ -107,7 +106,6 @@ def test_as1_rational_circles_and_bspline_cylinders_become_native() -> None:
     assert (report.curves_replaced, report.surfaces_replaced, report.curves_from_faces) == (84, 28, 28)
 
 
-@needs_samples
 def test_as1_topology_and_validity_are_kept() -> None:
     result = _as1_native()
     assert _topology(result.shape) == _topology(_as1())
@@ -121,7 +119,6 @@ def test_as1_topology_and_validity_are_kept() -> None:
     assert result.report.pcurve_deviation <= 1e-9 * result.report.size
 
 
-@needs_samples
 def test_as1_opencascades_volume_is_right_after_conversion() -> None:
     """BRepGProp's own volume against the span-by-span volume (:func:`rbcad.occ.integrals.integrals`) of the same
     shape, and against Gauss–Kronrod (``measure.volume``, 1e-10 adaptive).
@@ -143,7 +140,7 @@ def test_as1_opencascades_volume_is_right_after_conversion() -> None:
     assert report.occ_volume_after == pytest.approx(occ_volume(result.shape), rel=1e-15)
 
 
-@needs_samples
+@pytest.mark.slow
 def test_as1_input_is_not_modified() -> None:
     shape = _as1()
     _as1_native()
@@ -152,7 +149,6 @@ def test_as1_input_is_not_modified() -> None:
     assert volume(shape) == pytest.approx(integrals(shape)[1], rel=1e-8)  # Gauss-Kronrod: measured 8.8e-9 off
 
 
-@needs_samples
 def test_as1_step_is_smaller_and_reads_back_native(tmp_path: Any) -> None:
     from rbcad.occ.step import export_step, import_step
 
@@ -370,7 +366,6 @@ def test_null_shape_is_an_rbcad_error() -> None:
 # ------------------------------------------------------------------ OpenCascade traps (docs/opencascade.md §17-§20)
 
 
-@needs_samples
 def test_trap_brepbuilderapi_copy_gives_every_instance_its_own_copy() -> None:
     """§17: ``BRepBuilderAPI_Copy`` copies each placed instance of a part apart; ``ShapeCustom.ScaleShape(s, 1)`` keeps the sharing."""
     from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
@@ -410,7 +405,6 @@ def test_trap_replaced_surface_leaves_the_old_pcurves_in_the_edges() -> None:
     assert BRep_Tool.CurveOnSurface_s(edge, old, TopLoc_Location(), 0.0, 0.0) is None
 
 
-@needs_samples
 def test_trap_fix_remove_pcurve_keeps_a_good_pcurve() -> None:
     """§19: ``ShapeFix_Edge.FixRemovePCurve`` removes a pcurve only when it misses the vertices; ``ShapeBuild_Edge.RemovePCurve`` removes it.
 
@@ -451,6 +445,7 @@ def test_trap_fix_remove_pcurve_keeps_a_good_pcurve() -> None:
     assert removed < 1e-12  # computed on the plane from the new circle
 
 
+@pytest.mark.cli
 def test_trap_brepadaptor_curve2d_without_pcurve_crashes_the_process() -> None:
     """§20: ``BRepAdaptor_Curve2d(edge, face)`` on an edge with no pcurve on the face is made without complaint;
     evaluating it ends the process (no exception)."""
@@ -614,7 +609,7 @@ def test_rbcad_prisms_and_revolutions_become_native(name: str, make: Any, exact:
     assert occ_volume(result.shape) == pytest.approx(exact, rel=1e-13)
 
 
-@needs_samples
+@pytest.mark.slow
 def test_polynomial_arcs_take_the_circle_their_faces_meet_in_at_a_loose_tol_too() -> None:
     """At tol 1e-5 the certificate passes as1's polynomial near-circle arcs (5.2e-6 of their radius off); they still
     take the circle in which their plane and native cylinder meet, not their own fitted circle, so the solid closes."""
@@ -625,6 +620,7 @@ def test_polynomial_arcs_take_the_circle_their_faces_meet_in_at_a_loose_tol_too(
     assert result.report.occ_volume_after == pytest.approx(integrals(result.shape)[1], rel=1e-12)
 
 
+@pytest.mark.corpus
 def test_a_spindle_torus_is_recognised_where_opencascade_cannot_project() -> None:
     """tests/data/trj5_s1_in_spindle_face.step: a B-spline face 1.4e-13 mm from a spindle torus (major radius 0.0632 mm,
     minor 60 mm), where GeomAPI_ProjectPointOnSurf returns no point for 9 of the 81 samples that measure the fit; such
@@ -645,6 +641,7 @@ def test_a_spindle_torus_is_recognised_where_opencascade_cannot_project() -> Non
     assert torus.MajorRadius() == pytest.approx(0.0632006, rel=1e-6) and torus.MinorRadius() == pytest.approx(60.0, rel=1e-9)
 
 
+@pytest.mark.corpus
 @pytest.mark.parametrize("degree", [3, 5, 8])
 def test_a_round_trip_keeps_the_files_boundary_and_planes(degree: int) -> None:
     """tests/data/copal_cs_4_13_faces.step: 5 faces of Copal_CS-4-13Nx.stp (a KiCad switch, SolidWorks): cylinder faces
@@ -677,6 +674,7 @@ def test_a_round_trip_keeps_the_files_boundary_and_planes(degree: int) -> None:
             assert BRep_Tool.Tolerance_s(new) == BRep_Tool.Tolerance_s(old)
 
 
+@pytest.mark.corpus
 def test_a_generatrix_into_a_cones_apex_keeps_its_angle_there() -> None:
     """tests/data/pro7071_cone_face_degree5.step: a half cone of PRO7071.stp (OpenCascade's test data) as rbcad's
     degree-5 conversion wrote it, back to native (the corpus's round trip).  The cone found lies 4.7e-8 mm off the

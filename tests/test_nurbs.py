@@ -29,7 +29,6 @@ from tests.helpers import SAMPLES
 
 DEGREES = (2, 3, 5, 8)
 SAMPLE_FILES = ("as1-oc-214.stp", "as1_pe_203.stp", "base_interface_AP214.STEP", "featuretype.STEP", "screw.step")
-needs_samples = pytest.mark.skipif(not (SAMPLES / "as1-oc-214.stp").is_file(), reason="shared/step-samples not present")
 
 
 def _gk(shape: Any) -> float:
@@ -307,7 +306,7 @@ def _sample_converted(name: str, degree: int) -> nurbs.NurbsResult:
     return nurbs.to_nurbs(_sample(name), degree)
 
 
-@needs_samples
+@pytest.mark.slow
 @pytest.mark.parametrize("degree", DEGREES)
 @pytest.mark.parametrize("name", SAMPLE_FILES)
 def test_step_samples_convert_with_topology_validity_and_volume_kept(name: str, degree: int) -> None:
@@ -335,7 +334,6 @@ def test_step_samples_convert_with_topology_validity_and_volume_kept(name: str, 
         assert report.kept == {"edges": 0, "faces": 0}
 
 
-@needs_samples
 @pytest.mark.parametrize("name", SAMPLE_FILES)
 def test_step_samples_opencascade_volume_is_no_worse_and_mostly_right(name: str) -> None:
     """OpenCascade's own volume at degree 8, against Gauss–Kronrod of the original.
@@ -671,7 +669,7 @@ def test_trap_scale_shape_unshares_a_face_a_solid_places_twice() -> None:
     assert (before["distinct faces"], after["distinct faces"]) == (2, 3)
 
 
-@needs_samples
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SAMPLE_FILES)
 def test_step_samples_back_to_native_after_nurbs(name: str) -> None:
     """Both directions on every sample: degree 8, then back; valid, the same volume, the analytic faces back."""

@@ -125,6 +125,7 @@ def test_trap_all_equal_weights_are_not_rational():
     assert _raw_geom([1.0, 0.5, 1.0]).IsRational()
 
 
+@pytest.mark.cli
 def test_trap_weights_without_argument_aborts_on_ocp_8():
     """``Geom_BSplineCurve.Weights()`` corrupts the heap in OCP 8.0 (double free at exit); 7.9 is fine.
 

@@ -176,6 +176,7 @@ def test_trap_brepgprop_with_eps_never_refines_the_lateral_face():
     assert _rel(occ_volume(solid), math.pi) < 1e-14 and _rel(volume(solid), math.pi) < 1e-14
 
 
+@pytest.mark.cli
 def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge():
     """BRepFeat_MakeDPrism.PerformThruAll (CadQuery's cutThruAll) ends the process (SIGSEGV) on a face bounded by
     one closed B-spline edge — OpenCascade's own NURBS circle as much as rbcad's; a native circle works.  rbcad's
@@ -220,6 +221,7 @@ _DPRISM_FACE = (
 )
 
 
+@pytest.mark.cli
 def test_trap_tapered_prism_crashes_on_a_closed_bspline_edge():
     """``LocOpe_DPrism`` — build123d's and CadQuery's ``extrude(..., taper=...)``, and through ``BRepFeat_MakeDPrism``
     CadQuery's ``cutThruAll``, ``cutBlind("last")`` — ends the process (SIGSEGV) on a face bounded by one closed

@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from rbcad.errors import KnotVectorError, ParameterRangeError, ShapeError
 from rbcad.kernel.multipatch import Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
+from tests.helpers import SAMPLES
 
 EPS = float(np.finfo(float).eps)
 GRID = np.linspace(0.0, 1.0, 9)
@@ -333,6 +334,7 @@ def _rbcad(*args: Any, cwd: Path | None = None) -> subprocess.CompletedProcess[s
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, timeout=900, cwd=cwd)
 
 
+@pytest.mark.cli
 def test_export_a_step_solid_as_patches_in_each_format(tmp_path: Path) -> None:
     """A native torus and sphere and rbcad's NURBS cylinder in a STEP file, exported at degree 6 as G+Smo, splipy and
     Rhino patches (a native cylinder's caps are trimmed planes: no patches, the test below)."""
@@ -370,12 +372,9 @@ def test_export_a_step_solid_as_patches_in_each_format(tmp_path: Path) -> None:
         assert sorted({layer for layer, _ in read_3dm(tmp_path / "parts.3dm")}) == ["ball", "post", "torus"]
 
 
-@pytest.mark.skipif(
-    not (Path(__file__).resolve().parent.parent.parent / "shared" / "step-samples" / "screw.step").is_file(),
-    reason="shared/step-samples not beside the clone",
-)
+@pytest.mark.cli
 def test_a_trimmed_model_to_patches_exits_2_naming_the_face(tmp_path: Path) -> None:
-    samples = Path(__file__).resolve().parent.parent.parent / "shared" / "step-samples"
+    samples = SAMPLES
     for suffix in (".xml", ".g2", ".3dm"):
         result = _rbcad("export", samples / "as1-oc-214.stp", tmp_path / f"as1{suffix}", "--degree", 3)
         assert result.returncode == 2, result.stderr

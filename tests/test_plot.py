@@ -7,6 +7,7 @@ pytest.importorskip("matplotlib")
 from rbcad import RbcadError, ShapeError, circles, plot
 
 
+@pytest.mark.slow
 def test_png_and_svg_are_written_and_deterministic(tmp_path):
     for suffix in ("png", "svg"):
         a = plot.save(plot.curve_figure(circles.quartic_circle(), title="quartic"), tmp_path / f"a.{suffix}")

@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 from rbcad import RationalBezier, circles
 from rbcad.analysis.recognize import classify_circle
 from rbcad.circles import registry
+from tests.helpers import examples
 
 
 @pytest.mark.parametrize("name", registry.CONSTRUCTIONS)
@@ -70,7 +71,7 @@ def test_perturbed_circles_are_never_exact(degree, row, relative, sign):
     assert classify_circle(RationalBSpline(spline.degree, rows, spline.knots)).status != "exact"
 
 
-@settings(max_examples=50)
+@settings(max_examples=examples(50))
 @given(st.floats(-3.0, 3.0), st.floats(-1.5, 1.5), st.floats(0.3, 6.0), st.booleans())
 def test_the_normal_follows_the_direction_of_travel(yaw, pitch, sweep, backwards):
     """The reported normal is the one the curve runs counter-clockwise about, whatever sign the SVD picks."""
@@ -85,7 +86,7 @@ def test_the_normal_follows_the_direction_of_travel(yaw, pitch, sweep, backwards
     assert np.dot(fit.normal, axis) == pytest.approx(-1.0 if backwards else 1.0, abs=1e-9)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(
     degree=st.integers(1, 7),
     axis=st.integers(0, 2),

@@ -65,6 +65,7 @@ def test_all_nurbs_faces_are_bspline_surfaces():
         assert kinds and all(k == GeomAbs_BSplineSurface for k in kinds)
 
 
+@pytest.mark.slow
 def test_everyday_parts_equal_their_native_versions():
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeTorus
@@ -98,6 +99,7 @@ def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path):
     assert compare_solid(shape.shape, theirs(1.0), samples=8, native_samples=4).within(5)
 
 
+@pytest.mark.slow
 def test_mesh_volume_converges_and_is_watertight(tmp_path):
     pytest.importorskip("trimesh")
     from rbcad.occ.mesh import export_mesh, to_trimesh

@@ -186,7 +186,6 @@ def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path):
     assert not [x for x in reals if abs(x) > 1e-12 and 0 < abs(x - round(x)) < 1e-12]
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_trap_interface_model_number_is_zero_through_ocp():
     """``Interface_InterfaceModel.Number`` / ``IdentLabel`` answer 0 (and ``Contains`` False) for the model's own
     entities through OCP, so the #id of a read shape cannot be asked for; rbcad maps entities to their position
@@ -204,7 +203,6 @@ def test_trap_interface_model_number_is_zero_through_ocp():
     assert model.Number(entity) == 0 and model.IdentLabel(entity) == 0 and not model.Contains(entity)  # ... the model's lookup does not
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="shared/step-samples not present")
 def test_read_step_names_every_edge_by_its_file_id():
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer

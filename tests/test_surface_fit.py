@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from rbcad.analysis.surface_fit import SurfaceFit, distances, fit_surface, sphere_guess
 from rbcad.errors import ParameterRangeError, ShapeError
+from tests.helpers import examples
 
 
 def _frame(tilt: float, turn: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -42,7 +43,7 @@ def _points(kind: str, origin: np.ndarray, frame: tuple[np.ndarray, ...], a: flo
     return origin + rho[:, None] * (np.cos(u)[:, None] * x + np.sin(u)[:, None] * y) + zeta[:, None] * axis
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(
     kind=st.sampled_from(["sphere", "cylinder", "cone", "torus"]),
     tilt=st.floats(0.0, 3.0),

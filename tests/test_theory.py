@@ -1,6 +1,7 @@
 """The talk's claims checked symbolically (rbcad.analysis.theory) — including its three corrected errors."""
 
 import numpy as np
+import pytest
 import sympy as sp
 
 from rbcad import RationalBezier
@@ -21,6 +22,7 @@ def test_slides_three_quarters_fails_whenever_x1_is_not_zero():
     assert np.max(np.abs(np.hypot(*points.T) - 1)) > 0.1
 
 
+@pytest.mark.slow
 def test_solving_the_nine_equations_gives_w3_equal_minus_w1_for_every_full_circle():
     solutions = theory.derive_quartic_family()
     X1, W1, W3, Y1, Y3 = sp.symbols("X1 W1 W3 Y1 Y3")

@@ -27,6 +27,7 @@ from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
 from rbcad.occ.shapes import compound, is_valid, stored_pcurves
 from rbcad.occ.step import read_step
 from rbcad.occ.verify import measures, verify
+from tests.helpers import examples
 
 DATA = Path(__file__).resolve().parent / "data"
 EPS = float(np.finfo(float).eps)
@@ -103,6 +104,7 @@ def test_trap_fix_add_pcurve_orders_a_seam_wrongly_on_a_reversed_face() -> None:
     assert not is_valid(part)
 
 
+@pytest.mark.slow
 def test_kicad_capacitor_converts_validly() -> None:
     """Its revolution face's seam is mis-ordered by FixAddPCurve (§29): before the fix, invalid and volume +1.3e-2."""
     shape = _capacitor()
@@ -115,6 +117,7 @@ def test_kicad_capacitor_converts_validly() -> None:
     assert report.kept == {"edges": 4, "faces": 2} and report.kept_degree == 13
 
 
+@pytest.mark.cli
 def test_convert_command_on_kicad_model_as_typed(tmp_path: Path) -> None:
     """One fresh process, default options: exit 0, the file as read back valid with the input's volume; --strict exits 1
     because two faces of degree 13 were kept."""
@@ -132,6 +135,7 @@ def test_convert_command_on_kicad_model_as_typed(tmp_path: Path) -> None:
     assert strict.returncode == 1 and "2 faces and 4 edges kept at degree 13 > 5" in strict.stdout
 
 
+@pytest.mark.slow
 def test_convert_command_refuses_a_broken_conversion(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: Any) -> None:
     """The seam fix switched off: the broken solid is found, the face named by its #id, exit 2, nothing written."""
     from rbcad.cli.main import main
@@ -144,6 +148,7 @@ def test_convert_command_refuses_a_broken_conversion(tmp_path: Path, monkeypatch
     assert "nothing written" in error and not out.exists() and not list(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_to_nurbs_raises_on_a_broken_conversion(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(nurbs, "_keep_seam_order", lambda *args: None)
     with pytest.raises(ConversionError, match=r"face \d+ \(revolution -> bspline_surface\): not valid") as caught:
@@ -183,6 +188,7 @@ def test_verify_allows_the_slack_it_is_given() -> None:
     verify(before, grown, tolerance=1e-7)
 
 
+@pytest.mark.slow
 def test_revolution_face_integrals_match_gauss_kronrod() -> None:
     """§30: the capacitor's revolution face, span by span in numpy, against OpenCascade's adaptive integrators."""
     from OCP.BRepAdaptor import BRepAdaptor_Surface
@@ -235,6 +241,7 @@ def test_export_refuses_a_trimmed_face_before_any_conversion(tmp_path: Path, mon
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_export_iges_of_kicad_model_reads_back_as_the_model(tmp_path: Path, capsys: Any) -> None:
     """The IGES file as written is read back by OpenCascade and checked before it is kept; the headline counts what was
     kept (two faces of degree 13)."""
@@ -277,6 +284,7 @@ def test_measures_like_integrates_only_the_faces_that_changed(monkeypatch: pytes
     assert changed.changed == (top,)
 
 
+@pytest.mark.corpus
 def test_pcurve_into_a_sphere_pole_keeps_its_longitude() -> None:
     """bug29241.stp (OpenCascade's test data): a meridian edge ends at the sphere's pole, where projection picks any
     longitude; the fitted pcurve runs straight into the pole and the converted face is valid."""
@@ -338,6 +346,7 @@ def test_elementary_faces_are_integrated_in_closed_form(name: str) -> None:
         assert got_volume == pytest.approx(volume, rel=1e-14) and got_area == pytest.approx(area, rel=1e-14)
 
 
+@pytest.mark.corpus
 def test_trap_gauss_kronrod_is_1e_8_off_a_plane_face() -> None:
     """§32: a horizontal plane at z = 1.2 (a KiCad inductor's face, 71 edges): its volume contribution against z = 0 is
     exactly 1.2 x its area, which OpenCascade's own SurfaceProperties gives to 1 ulp; VolumePropertiesGK (eps 1e-13)
@@ -361,6 +370,7 @@ def test_trap_gauss_kronrod_is_1e_8_off_a_plane_face() -> None:
 COIL = DATA / "hci_1350_coil_face.step"
 
 
+@pytest.mark.slow
 def test_a_face_winding_more_than_once_round_its_cylinder_converts_in_memory() -> None:
     """A KiCad coil's wire: a cylinder face over 21.49 rad (3.4 turns).  Its B-spline is 4 arcs of 5.37 rad joined
     end to start: valid, its area to 1e-14 (a few ulps of a sum over the face)."""
@@ -371,6 +381,7 @@ def test_a_face_winding_more_than_once_round_its_cylinder_converts_in_memory() -
     assert integrals(result.shape)[0] == pytest.approx(before[0], rel=1e-14)
 
 
+@pytest.mark.cli
 def test_trap_step_reader_puts_a_winding_bspline_face_on_the_wrong_turn(tmp_path: Path) -> None:
     """§33: the coil's B-spline face of degree 8 written to STEP and read back is invalid, its area 4.7 for 27.5 (the
     reader projects its pcurves onto a surface that covers the same cylinder 3.4 times); the command refuses it, one
@@ -491,6 +502,7 @@ def test_trap_increase_degree_moves_a_periodic_surface() -> None:
     assert (new.UDegree(), new.VDegree()) == (5, 5) and moved(new) <= 4 * 2 * 2.2e-16
 
 
+@pytest.mark.slow
 def test_trap_step_reader_rebuilds_pcurves_farther_off_than_the_files_uncertainty(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """§35: the screw (its edges 2.4e-4 mm off their faces) as degree-5 NURBS, written with OpenCascade's default
     uncertainty (the average tolerance) and read back: the reader rebuilds the pcurves that lie farther off, and the
@@ -501,8 +513,6 @@ def test_trap_step_reader_rebuilds_pcurves_farther_off_than_the_files_uncertaint
     from tests.helpers import SAMPLES
 
     screw = SAMPLES / "screw.step"
-    if not screw.is_file():
-        pytest.skip("shared/step-samples/screw.step not present")
     from rbcad.occ import step
 
     converted = nurbs.to_nurbs(compound([s.shape for s in read_step(screw).shapes]), 5)
@@ -522,6 +532,7 @@ def test_trap_step_reader_rebuilds_pcurves_farther_off_than_the_files_uncertaint
         assert average <= 1e-12
 
 
+@pytest.mark.corpus
 def test_to_native_orders_a_seam_projected_anew_on_a_kept_surface() -> None:
     """A whole cone whose seam is a B-spline line (OpenCascade's trj2_io1-ug-214.stp, face 0): to_native makes the seam a
     line and projects both its pcurves anew on the cone it keeps; they came out swapped and the face invalid
@@ -560,6 +571,7 @@ def test_to_native_turns_a_plane_in_a_right_handed_frame(tmp_path: Path) -> None
     assert measures(back).volume == pytest.approx(before, rel=1e-12) and before < 0
 
 
+@pytest.mark.corpus
 def test_to_native_keeps_the_curves_that_left_a_kept_face_invalid(tmp_path: Path) -> None:
     """trj9_io1-tu-214.stp (OpenCascade's test data): a cylinder face keeps its surface, and the circles found for its
     edges left it not valid by BRepCheck; to_native refused the file ("face 0 (now a cylinder): not valid"). Now those
@@ -578,6 +590,7 @@ def test_to_native_keeps_the_curves_that_left_a_kept_face_invalid(tmp_path: Path
     assert is_valid(back) and measures(back).volume == pytest.approx(report.volume_before, rel=1e-9)
 
 
+@pytest.mark.corpus
 def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp_path: Path) -> None:
     """pr1db.stp (OpenCascade's test data): four B-spline faces of period 2 in u, each over [1, 2], with an edge along
     u = 2, where the surface closes; projected anew, that edge's pcurve came back at u = 0 and the four faces were not
@@ -610,6 +623,7 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp
     assert is_valid(back) and measures(back).volume == pytest.approx(before.volume, rel=1e-9)
 
 
+@pytest.mark.corpus
 def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(tmp_path: Path) -> None:
     """A KiCad model's revolution face (TDSON-8-1.step face 47) over u in [pi, 2 pi], kept at degree 5 (its meridian is
     of degree 6): its edge along u = 2 pi, converted, was projected onto u = 0 and the face was not valid (the model
@@ -624,6 +638,7 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_kept_periodic_face(t
     assert is_valid(_converted_as_typed(source, tmp_path / "nurbs.step", "--to", "nurbs", "--degree", "5"))
 
 
+@pytest.mark.corpus
 @pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
 def test_to_nurbs_maps_a_poles_pcurve_with_the_meridians_beside_it(tmp_path: Path, degree: int) -> None:
     """trj5_s1-in-214.stp face #1095 (OpenCascade's test data): a sphere face over the angles [-0.305, 4.712] from pole
@@ -642,6 +657,7 @@ def test_to_nurbs_maps_a_poles_pcurve_with_the_meridians_beside_it(tmp_path: Pat
         assert is_valid(_converted_as_typed(source, tmp_path / "nurbs.step", "--to", "nurbs", "--degree", "5"))
 
 
+@pytest.mark.corpus
 @pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
 def test_to_nurbs_puts_a_seam_projected_anew_on_the_inputs_copy_of_a_closed_surface(degree: int) -> None:
     """trj4_k1_geo-tu-214.stp face #611 (OpenCascade's test data): a whole turn of a torus over v in [7.33, 11.0] (past
@@ -656,6 +672,7 @@ def test_to_nurbs_puts_a_seam_projected_anew_on_the_inputs_copy_of_a_closed_surf
     assert after.area == pytest.approx(before.area, rel=1e-9) and after.volume == pytest.approx(before.volume, rel=1e-9)
 
 
+@pytest.mark.corpus
 def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_over_its_own_parameters() -> None:
     """bug24595_281390.stp (OpenCascade's test data) face 11: a B-spline surface of period 1 in v, the face over v in
     [0.697, 1.080]. Its span-by-span area took the face's v > 1 at v = 1 (162.318 mm², 2.6 % below OpenCascade's
@@ -724,7 +741,7 @@ def _random_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner_v: int
     inner_v=st.integers(0, 3),
 )
 @example(seed=99, pu=8, pv=6, inner_u=3, inner_v=3)  # the reference's parameter rounding at |S_u| ~ 8000
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, pu: int, pv: int, inner_u: int, inner_v: int) -> None:
     """The inner integral's last, partial knot span: each row's Bézier piece cut by de Casteljau and evaluated at the
     fixed Gauss nodes is the surface evaluated point by point by its B-spline basis functions (the NURBS Book's
@@ -791,7 +808,7 @@ def test_measurements_hold_blas_to_one_thread_and_give_the_caller_back_its_own()
     u_lines=st.lists(st.floats(-4, 4), max_size=5, unique=True),
     v_lines=st.lists(st.floats(-4, 4), max_size=5, unique=True),
 )
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     origin: tuple[float, float], angle: float, first: float, length: float, u_lines: list[float], v_lines: list[float]
 ) -> None:
@@ -858,6 +875,7 @@ def test_swept_ellipses_are_integrated_to_the_closed_form(name: str, ratio: floa
     assert got_volume == pytest.approx(volume, rel=1e-14) and got_area == pytest.approx(area, rel=1e-14)
 
 
+@pytest.mark.corpus
 def test_an_extruded_ellipse_of_opencascade_test_data_converts_with_its_closed_form_area() -> None:
     """trj5_k1-ug-214.stp (tests/data/README.md): refused at every degree while its elliptic cylinder (semi-axes 12.7
     and 5.715 mm, a whole turn) was integrated in one piece.  That face converted at degrees 2, 5 and 12: its area
@@ -936,6 +954,7 @@ def test_a_slack_per_face_admits_that_face_only() -> None:
         verify(before, part, area_slack=np.zeros(faces + 1), got=after)
 
 
+@pytest.mark.corpus
 def test_a_quarter_disc_whose_pcurve_lies_off_its_circle_converts_within_its_own_gap() -> None:
     """bm2_pe_t4-B.stp (tests/data/README.md): face #68, a quarter disc of r = 500 mm bounded by a cubic pcurve off its
     circle, measures 3.1e-8 above pi r^2 / 4 from that pcurve; converted, its pcurve rebuilt on the circle, it is
@@ -956,6 +975,8 @@ def test_a_quarter_disc_whose_pcurve_lies_off_its_circle_converts_within_its_own
         verify(before, result.shape)
 
 
+@pytest.mark.corpus
+@pytest.mark.cli
 @pytest.mark.parametrize("target", [["--to", "nurbs", "--degree", "5"], ["--to", "native"]])
 def test_the_quarter_disc_file_converts_as_typed(tmp_path: Path, target: list[str]) -> None:
     """bm2_pe_t4-B.stp as a user types the command (a fresh process, default options), both ways: exit 0 (both were
@@ -1007,6 +1028,7 @@ def _dense_pcurve_distance(edge: Any, face: Any, samples: int = 2001) -> float:
     return worst
 
 
+@pytest.mark.corpus
 def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
     """docs/opencascade.md §37: trj3_s1-md-214.stp (tests/data/README.md) face #108, a sphere (r = 60 mm) with a hole,
     whose circle of r = 19 mm has a cubic pcurve of 22 spans that meets it at BRepCheck's 23 evenly spaced points

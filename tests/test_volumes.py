@@ -74,6 +74,7 @@ def test_volume_patch_is_the_solid(name: str) -> None:
     assert np.all(jacobian > 0), name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_splipy_measures_the_closed_form_volume(name: str) -> None:
     pytest.importorskip("splipy", reason="splipy is in the [iga] extra")
