@@ -79,3 +79,19 @@ def test_public_names():
     for name in ["RationalBezier", "RationalBSpline", "RationalCurve", "bernstein_product", "RbcadError", "__version__"]:
         assert hasattr(rbcad, name)
     assert issubclass(rbcad.RbcadError, ValueError)
+
+
+def test_the_layers_are_attributes_of_rbcad_imported_on_first_use():
+    """``import rbcad; rbcad.circles`` works, and reaching the layers (``rbcad.occ`` too, whose modules import OCP
+    only when imported themselves) loads no CAD library."""
+    code = (
+        "import sys, rbcad\n"
+        "assert 'rbcad.circles' not in sys.modules\n"
+        "assert rbcad.circles.circle(8).degree == 8 and rbcad.analysis.speed_ratio and rbcad.interop and rbcad.occ\n"
+        f"loaded = set({sorted(CAD)!r}) & {{m.split('.')[0] for m in sys.modules}}\n"
+        "assert not loaded, loaded\n"
+        "assert 'circles' in dir(rbcad)\n"
+        "try:\n    rbcad.nothing\nexcept AttributeError as exc:\n    assert \"no attribute 'nothing'\" in str(exc)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
