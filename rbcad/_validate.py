@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat.exact import demands_exact, exact_array, is_sympy
+from rbcad.constants import MAX_DEGREE, MIN_DEGREE
 from rbcad.errors import KnotVectorError, NonFiniteError, ParameterRangeError, ShapeError
 
 __all__ = [
@@ -22,6 +23,7 @@ __all__ = [
     "direction_knots",
     "relative_tolerance",
     "integer",
+    "degree",
     "vector",
 ]
 
@@ -167,6 +169,12 @@ def vector(name: str, value: Any, size: int) -> np.ndarray:
     if array.shape != (size,):
         raise ShapeError(f"{name} must be a {size}-vector, got {array.shape[0]} entries")
     return array
+
+
+def degree(name: str, value: Any) -> int:
+    """``value`` as a degree rbcad makes: an int in [:data:`~rbcad.constants.MIN_DEGREE`,
+    :data:`~rbcad.constants.MAX_DEGREE`], or an rbcad error naming ``name``."""
+    return integer(name, value, MIN_DEGREE, MAX_DEGREE)
 
 
 def integer(name: str, value: Any, low: int, high: int | None = None) -> int:

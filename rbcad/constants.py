@@ -29,11 +29,15 @@
   whose one-edge circle OpenCascade's own integrators measure to ~1e-16 (degree 6:
   ~7e-14, degree 4-5: ~1e-10, degree 2-3: ~3e-3; :mod:`rbcad.occ.representation`),
   with all weights positive and 10 poles in the measurable representation.
+* :data:`MIN_DEGREE`, :data:`MAX_DEGREE` — the degrees rbcad makes circles, arcs and whole models of: 2 (the
+  quadratic arcs of the NURBS Book) to 12 (the optimal parametrizations are tabulated to degree 12).
 """
 
 from __future__ import annotations
 
 __all__ = [
+    "MIN_DEGREE",
+    "MAX_DEGREE",
     "CHECK_TOLERANCE",
     "NEAR_TOLERANCE",
     "CHECK_SCHEMA_VERSION",
@@ -58,3 +62,5 @@ MODEL_LENGTH_MIN = 1e-4
 MODEL_LENGTH_MAX = 1e7
 SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", "nurbs-torus", "nurbs-cone")
 DEFAULT_DEGREE = 8
+MIN_DEGREE = 2
+MAX_DEGREE = 12

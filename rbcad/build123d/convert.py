@@ -21,7 +21,7 @@ from typing import Any, TypeVar
 from build123d import Shape
 from build123d.topology import downcast
 
-from rbcad.constants import CHECK_TOLERANCE
+from rbcad.constants import CHECK_TOLERANCE, DEFAULT_DEGREE
 from rbcad.occ import native as _native
 from rbcad.occ import nurbs as _nurbs
 
@@ -41,7 +41,7 @@ def _same_kind(shape: S, converted: Any) -> S:
     return result
 
 
-def to_nurbs(shape: S, degree: int = 8) -> S:
+def to_nurbs(shape: S, degree: int = DEFAULT_DEGREE) -> S:
     """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
 
     The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no

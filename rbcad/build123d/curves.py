@@ -37,7 +37,8 @@ from typing import Any
 from build123d import Align, BaseEdgeObject, BaseSketchObject, Edge, Face, Mode, Plane, Vector, Wire
 
 from rbcad import circles
-from rbcad._validate import finite_float, integer, model_length
+from rbcad._validate import degree as valid_degree
+from rbcad._validate import finite_float, model_length
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -110,7 +111,7 @@ def circle_curve(radius: float, *, degree: int = DEFAULT_DEGREE, construction: s
 
     r = model_length("radius", radius)
     if construction is None:
-        return circles.circle(integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
+        return circles.circle(valid_degree("degree", degree), radius=r, **params)
     entry = registry.get(construction)
     if entry.kind != "circle":
         raise ParameterRangeError(f"construction {construction!r} makes an arc, not a full circle; use RationalArc")
@@ -126,7 +127,7 @@ def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int
         raise ParameterRangeError(
             f"arc_size must lie in (-360, 0) or (0, 360) degrees, got {arc_size!r}; use RationalCircle for a full circle"
         )
-    arc = circles.arc(math.radians(abs(size)), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
+    arc = circles.arc(math.radians(abs(size)), valid_degree("degree", degree), radius=r, **params)
     if size < 0:
         arc = arc.reversed()
     middle = start + size / 2

@@ -17,7 +17,7 @@ from typing import Any, TypeVar
 
 import cadquery as cq
 
-from rbcad.constants import CHECK_TOLERANCE
+from rbcad.constants import CHECK_TOLERANCE, DEFAULT_DEGREE
 from rbcad.occ import native as _native
 from rbcad.occ import nurbs as _nurbs
 
@@ -32,7 +32,7 @@ def _each(shape: Any, convert: Any) -> Any:
     return cq.Shape.cast(convert(shape))
 
 
-def to_nurbs(shape: T, degree: int = 8) -> T:
+def to_nurbs(shape: T, degree: int = DEFAULT_DEGREE) -> T:
     """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
 
     The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no

@@ -23,7 +23,8 @@ from typing import Any
 import cadquery as cq
 
 from rbcad import circles
-from rbcad._validate import finite_float, integer, model_length
+from rbcad._validate import degree as valid_degree
+from rbcad._validate import finite_float, model_length
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -105,7 +106,7 @@ def to_face(
 def circle_curve(radius: float, *, degree: int = DEFAULT_DEGREE, **params: Any) -> RationalCurve:
     """The planar rbcad circle of ``radius`` about the origin, starting on +x."""
     r = model_length("radius", radius)
-    return circles.circle(integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
+    return circles.circle(valid_degree("degree", degree), radius=r, **params)
 
 
 def arc_curve(radius: float, angle1: float = 0.0, angle2: float = 90.0, *, degree: int = DEFAULT_DEGREE, **params: Any) -> RationalCurve:
@@ -115,7 +116,7 @@ def arc_curve(radius: float, angle1: float = 0.0, angle2: float = 90.0, *, degre
     size = (a2 - a1) % 360.0
     if size == 0:
         raise ParameterRangeError(f"angle2 - angle1 must not be a multiple of 360 degrees, got {angle1!r}, {angle2!r}; use circle_edge")
-    arc = circles.arc(math.radians(size), integer("degree", degree, 2, circles.MAX_DEGREE), radius=r, **params)
+    arc = circles.arc(math.radians(size), valid_degree("degree", degree), radius=r, **params)
     return arc.rotate(math.radians(a1 + size / 2))
 
 

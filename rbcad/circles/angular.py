@@ -27,8 +27,9 @@ import math
 
 import numpy as np
 
-from rbcad._validate import finite_float, integer
-from rbcad.circles.any_degree import MAX_DEGREE, arc, circle
+from rbcad._validate import degree as valid_degree
+from rbcad._validate import finite_float
+from rbcad.circles.any_degree import arc, circle
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
@@ -68,7 +69,7 @@ def angle_arc(start: float, end: float, degree: int) -> RationalBSpline:
         A 2-D float spline, all weights positive, knots at the pieces' joints
         :math:`\theta_0 + k(\theta_1 - \theta_0)/K`, ends exactly at ``start`` and ``end``.
     """
-    p = integer("degree", degree, 2, MAX_DEGREE)
+    p = valid_degree("degree", degree)
     a, b = finite_float("start", start), finite_float("end", end)
     sweep = b - a
     turn = 2 * math.pi

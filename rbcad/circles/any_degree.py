@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from rbcad import constants
+from rbcad._validate import degree as valid_degree
 from rbcad._validate import integer
 from rbcad.circles._common import _angle, _check_positive, _simplify_rows, sized
 from rbcad.circles._math import Math, wants_exact
@@ -19,7 +21,7 @@ from rbcad.kernel.bspline import RationalBSpline
 __all__ = ["MAX_DEGREE", "circle", "arc", "optimal_speed_ratio"]
 
 
-MAX_DEGREE = 12
+MAX_DEGREE = constants.MAX_DEGREE  # re-exported: rbcad.circles.MAX_DEGREE
 
 
 def _optimal_data() -> dict[str, Any]:
@@ -102,7 +104,7 @@ def circle(
     values as Fractions, so the rows are exact rationals and the
     certificate is exactly zero.
     """
-    n = integer("degree", degree, 2, MAX_DEGREE)
+    n = valid_degree("degree", degree)
     if parametrization not in ("optimal", "elevated"):
         raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
     if n <= 3:
@@ -160,7 +162,7 @@ def arc(
     The arc is exact for any coefficients (the composition lies on the circle
     identically); the parametrization is near-optimal between grid sweeps.
     """
-    n = integer("degree", degree, 2, MAX_DEGREE)
+    n = valid_degree("degree", degree)
     if parametrization not in ("optimal", "elevated"):
         raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
     m = Math(wants_exact(exact, sweep))

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rbcad import circles
-from rbcad.constants import DEFAULT_DEGREE
+from rbcad.constants import DEFAULT_DEGREE, MAX_DEGREE, MIN_DEGREE
 from rbcad.errors import ParameterRangeError
 
 __all__ = ["Parameter", "Construction", "CONSTRUCTIONS", "MAX_PIECES", "MAX_EXACT_PIECES", "get", "build"]
@@ -171,7 +171,7 @@ CONSTRUCTIONS: dict[str, Construction] = {
             "any degree 2..12: (D^2 - N^2, 2ND, D^2 + N^2) with u = N/D speed-optimal; positive weights from degree 5",
             "§5",
             (
-                Parameter("degree", int, DEFAULT_DEGREE, "2 <= degree <= 12"),
+                Parameter("degree", int, DEFAULT_DEGREE, f"{MIN_DEGREE} <= degree <= {MAX_DEGREE}"),
                 Parameter("parametrization", str, "optimal", "'optimal' or 'elevated'"),
             ),
         ),
@@ -183,7 +183,7 @@ CONSTRUCTIONS: dict[str, Construction] = {
             "§5-6",
             (
                 Parameter("sweep", float, 4.71238898038469, "0 < sweep < 2*pi (degree 2: < pi, 3: < 4*pi/3)"),
-                Parameter("degree", int, DEFAULT_DEGREE, "2 <= degree <= 12"),
+                Parameter("degree", int, DEFAULT_DEGREE, f"{MIN_DEGREE} <= degree <= {MAX_DEGREE}"),
                 Parameter("parametrization", str, "optimal", "'optimal' or 'elevated'"),
             ),
         ),

@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import integer, positive_float
+from rbcad._validate import degree as valid_degree
+from rbcad._validate import positive_float
 from rbcad.circles.angular import angle_arc
-from rbcad.circles.any_degree import MAX_DEGREE
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.kernel.volume import RationalBSplineVolume
@@ -50,7 +50,7 @@ def _segment(degree: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _degree(degree: Any) -> int:
-    return integer("degree", degree, 2, MAX_DEGREE)
+    return valid_degree("degree", degree)
 
 
 def annulus(inner: float, outer: float, degree: int = 2) -> RationalBSplineSurface:

@@ -16,6 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from rbcad._validate import degree as valid_degree
 from rbcad.errors import ConversionError, ParameterRangeError, ShapeError
 
 __all__ = ["export_file", "check_folder_options", "FORMATS", "JOB"]
@@ -43,9 +44,6 @@ def _format(output: str | Path) -> str:
 def check_folder_options(fmt: str | None, degree: int | None) -> str:
     """The suffix of a folder's outputs for ``--format`` (``igs`` or ``.igs``), refused before any file is read
     when it names no format a STEP model goes to, or ``--degree`` is out of range."""
-    from rbcad._validate import integer
-    from rbcad.occ.nurbs import MAX_NURBS_DEGREE, MIN_DEGREE
-
     models = [suffix for suffix in FORMATS if suffix != ".dxf"]
     if fmt is None:
         raise ParameterRangeError(f"with a folder as INPUT, --format names the format of the outputs: one of {', '.join(models)}")
@@ -53,20 +51,18 @@ def check_folder_options(fmt: str | None, degree: int | None) -> str:
     if suffix not in models:
         raise ParameterRangeError(f"--format must be one of {', '.join(models)} (a STEP model's formats), got {fmt!r}")
     if degree is not None:
-        integer("--degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
+        valid_degree("--degree", degree)
     return suffix
 
 
 def _elevated(curve: Any, degree: int | None) -> Any:
     """``curve`` raised to ``degree`` (each Bézier piece elevated exactly), or as it is."""
-    from rbcad._validate import integer
-    from rbcad.circles.any_degree import MAX_DEGREE
     from rbcad.kernel.bezier import RationalBezier
     from rbcad.kernel.bspline import RationalBSpline
 
     if degree is None:
         return curve
-    p = integer("--degree", degree, 2, MAX_DEGREE)
+    p = valid_degree("--degree", degree)
     if p < curve.degree:
         raise ParameterRangeError(
             f"--degree must be at least the construction's degree {curve.degree} (elevation is exact, reduction is not), got {p}"

@@ -61,6 +61,9 @@ from rbcad.constants import (
     CHECK_TOLERANCE,
     CONVERT_MEMORY_MB,
     CONVERT_TIMEOUT,
+    DEFAULT_DEGREE,
+    MAX_DEGREE,
+    MIN_DEGREE,
     NEAR_TOLERANCE,
     SOLID_KINDS,
 )
@@ -497,7 +500,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--to", choices=("nurbs", "native"), required=True, help="nurbs: all B-splines of --degree; native: analytic geometry")
     p.add_argument(
-        "--degree", type=int, default=8, metavar="P", help="degree of every curve and surface with --to nurbs (2..12, default 8)"
+        "--degree",
+        type=int,
+        default=DEFAULT_DEGREE,
+        metavar="P",
+        help=f"degree of every curve and surface with --to nurbs ({MIN_DEGREE}..{MAX_DEGREE}, default {DEFAULT_DEGREE})",
     )
     p.add_argument(
         "--tol",

@@ -79,10 +79,11 @@ from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
+from rbcad import constants
 from rbcad._threads import one_blas_thread
-from rbcad._validate import integer
+from rbcad._validate import degree as valid_degree
 from rbcad.circles.angular import angle_arc
-from rbcad.circles.any_degree import MAX_DEGREE
+from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import ConversionError, OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBSplineSurface
@@ -106,9 +107,9 @@ from rbcad.occ.verify import verify as verify_result
 
 __all__ = ["to_nurbs", "face_bounds", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
 
-MIN_DEGREE = 2
-#: the highest degree :func:`to_nurbs` makes (that of the stored optimal circles, :data:`rbcad.circles.MAX_DEGREE`).
-MAX_NURBS_DEGREE = MAX_DEGREE
+MIN_DEGREE = constants.MIN_DEGREE
+#: the highest degree :func:`to_nurbs` makes (that of the stored optimal circles, :data:`rbcad.constants.MAX_DEGREE`).
+MAX_NURBS_DEGREE = constants.MAX_DEGREE
 #: a pcurve or a surface within this of the model's size (relative) is exact: a few ulps of float64 coordinates.
 EXACT_TOLERANCE = 1e-12
 _PCURVE_SAMPLES = 23  # as BRepCheck samples
@@ -1217,7 +1218,7 @@ def _face_label(original: Any, work: Any) -> Callable[[int | None], str]:
 
 @one_blas_thread
 def to_nurbs(
-    shape: Any, degree: int = 8, *, copy: bool = True, verify: bool = True, progress: Callable[[int, int], None] | None = None
+    shape: Any, degree: int = DEFAULT_DEGREE, *, copy: bool = True, verify: bool = True, progress: Callable[[int, int], None] | None = None
 ) -> NurbsResult:
     r"""Every curve and surface of ``shape`` as an exact B-spline of ``degree`` (each direction), topology kept.
 
@@ -1259,7 +1260,7 @@ def to_nurbs(
 
     from rbcad.occ.measure import box_size, occ_volume
 
-    p = integer("degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
+    p = valid_degree("degree", degree)
     original = unwrap(shape)
     before = kind_counts(original)
     measured_before, occ_before = measures_with(original, lambda: occ_volume(original))

@@ -21,6 +21,7 @@ from fractions import Fraction
 from typing import Any
 
 from rbcad import circles
+from rbcad._validate import degree as valid_degree
 from rbcad._validate import finite_float, integer, model_length
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError
@@ -54,13 +55,13 @@ def _exact(value: float) -> Fraction:
 
 def _circle(degree: int, radius: float = 1.0, center: tuple[float, float] = (0.0, 0.0)) -> Any:
     """The exact circle of ``degree``, rounded once to float (so 0 stays 0 and 2 stays 2 in the written file)."""
-    degree = integer("degree", degree, 2, circles.MAX_DEGREE)
+    degree = valid_degree("degree", degree)
     exact = circles.circle(degree, radius=_exact(radius), center=tuple(_exact(v) for v in center), exact=True)
     return exact.to_float()
 
 
 def _exact_circle(degree: int, radius: float, center: tuple[float, float]) -> Any:
-    degree = integer("profile_degree", degree, 2, circles.MAX_DEGREE)
+    degree = valid_degree("profile_degree", degree)
     return circles.circle(degree, radius=_exact(radius), center=tuple(_exact(v) for v in center), exact=True)
 
 
