@@ -8,20 +8,17 @@ from typing import Any
 
 import numpy as np
 
-from rbcad import constants
 from rbcad._validate import degree as valid_degree
 from rbcad._validate import integer
 from rbcad.circles._common import _angle, _check_positive, _simplify_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.circles.talk import cubic_arc, quadratic_arc, quadratic_circle, quartic_circle
+from rbcad.constants import MAX_DEGREE as MAX_DEGREE  # re-exported: rbcad.circles.MAX_DEGREE
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 
 __all__ = ["MAX_DEGREE", "circle", "arc", "optimal_speed_ratio"]
-
-
-MAX_DEGREE = constants.MAX_DEGREE  # re-exported: rbcad.circles.MAX_DEGREE
 
 
 def _optimal_data() -> dict[str, Any]:

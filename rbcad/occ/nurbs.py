@@ -79,11 +79,11 @@ from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
-from rbcad import constants
 from rbcad._threads import one_blas_thread
 from rbcad._validate import degree as valid_degree
 from rbcad.circles.angular import angle_arc
-from rbcad.constants import DEFAULT_DEGREE
+from rbcad.constants import DEFAULT_DEGREE, MAX_DEGREE
+from rbcad.constants import MIN_DEGREE as MIN_DEGREE
 from rbcad.errors import ConversionError, OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import RationalBSplineSurface
@@ -107,9 +107,8 @@ from rbcad.occ.verify import verify as verify_result
 
 __all__ = ["to_nurbs", "face_bounds", "NurbsResult", "NurbsReport", "FacePcurves", "MIN_DEGREE", "MAX_NURBS_DEGREE", "EXACT_TOLERANCE"]
 
-MIN_DEGREE = constants.MIN_DEGREE
 #: the highest degree :func:`to_nurbs` makes (that of the stored optimal circles, :data:`rbcad.constants.MAX_DEGREE`).
-MAX_NURBS_DEGREE = constants.MAX_DEGREE
+MAX_NURBS_DEGREE = MAX_DEGREE
 #: a pcurve or a surface within this of the model's size (relative) is exact: a few ulps of float64 coordinates.
 EXACT_TOLERANCE = 1e-12
 _PCURVE_SAMPLES = 23  # as BRepCheck samples
