@@ -1,4 +1,4 @@
-"""The README's Python examples run as written (each in a fresh folder), in the environment they need."""
+"""The Python examples of the README and of docs/tasks.md run as written (each in a fresh folder), in the environment they need."""
 
 from __future__ import annotations
 
@@ -12,8 +12,14 @@ import pytest
 
 pytestmark = pytest.mark.cli
 
-README = Path(__file__).resolve().parent.parent / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+PAGES = (README, ROOT / "docs" / "tasks.md")
+BLOCKS = [
+    pytest.param(block, id=f"{page.name}-{index}")
+    for page in PAGES
+    for index, block in enumerate(re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S))
+]
 
 
 def needs(block: str) -> list[str]:
@@ -21,9 +27,8 @@ def needs(block: str) -> list[str]:
     return [m.strip() for m in match.group(1).split(",")] if match else []
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_example_runs(index, tmp_path):
-    block = BLOCKS[index]
+@pytest.mark.parametrize("block", BLOCKS)
+def test_readme_example_runs(block, tmp_path):
     for module in needs(block):
         if importlib.util.find_spec(module) is None:
             pytest.skip(f"needs {module}")

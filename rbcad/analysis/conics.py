@@ -21,7 +21,7 @@ the six entries of :math:`Q`, solved by the null vector of their SVD (each equat
 the absolute values of its terms).  That covers degree-elevated quadratics and every rational
 reparametrization of a conic (rbcad's circles of degree 3..12, and their affine images, ellipses).
 
-**The independent check** (like :func:`rbcad.analysis.recognize._certified`): whatever proposed
+**The independent check** (like the one of :func:`rbcad.analysis.recognize.classify_circle`): whatever proposed
 :math:`Q`, the curve is on it only if on every Bézier piece each coefficient :math:`c_k` of
 :math:`X^{\mathsf T}QX` (with :math:`\|Q\|_F = 1`) is at most ``tol`` of
 :math:`\sum_{i+j=k}\binom ni\binom nj/\binom{2n}{k}\,|R_i|^{\mathsf T}J\,|R_j|` (:math:`J` all ones: every entry of

@@ -7,6 +7,7 @@ All functions take a :class:`~rbcad.RationalBezier` or a
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,7 @@ def _center(curve: RationalCurve, center: Any) -> np.ndarray:
     return c
 
 
-def _refined_max(f, lo: float, hi: float, samples: int, rounds: int = 3, keep: int = 8) -> float:
+def _refined_max(f: Callable[[np.ndarray], np.ndarray], lo: float, hi: float, samples: int, rounds: int = 3, keep: int = 8) -> float:
     """max of the vectorised ``f`` on [lo, hi]: dense samples, then local re-sampling around the top values."""
     t = np.linspace(lo, hi, samples)
     values = f(t)
