@@ -1,22 +1,41 @@
 """Hypothesis profiles and the test tiers.
 
-Profiles: ``ci`` (derandomized, reproducible) when ``CI`` is set; ``fast`` (a sixth of the examples, random) for
-``scripts/test --fast``, chosen by ``HYPOTHESIS_PROFILE=fast``; else ``dev`` (random, as many examples as ``ci``).
+Profiles: ``ci`` (60 examples a property, derandomized, reproducible) when ``CI`` is set (``.ci/run`` sets it);
+``fast`` (a sixth of them, random) for ``scripts/test --fast``, chosen by ``HYPOTHESIS_PROFILE=fast``; else ``dev``
+(a third, random: a developer's run, which new random examples keep exploring).
 A test that sets its own ``max_examples`` takes :func:`tests.helpers.examples` of it, which the profile scales.
 
 Tiers (markers registered in ``pyproject.toml``): ``slow`` (seconds per test and more: whole STEP samples
 converted and verified, the crash corpus, fuzzing), ``cli`` (the command in a fresh interpreter), ``corpus``
 (real files of other CAD systems, tests/data).  ``scripts/test --fast`` runs the rest, in parallel; the plain
-``scripts/test`` (CI) runs everything in both environments.
+``scripts/test`` (CI) runs everything in both environments but the ``pure`` modules (:mod:`tests.tiers`: they reach
+no OpenCascade and no CAD library, so the OCP version cannot change them), which it runs in ``.venv`` only:
+``RBCAD_SKIP_PURE=1`` deselects them.
 """
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, settings
 
+from tests.tiers import is_pure
+
 settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("dev", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("dev", max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("fast", max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "dev"))
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark the tests of pure modules ``pure``; with ``RBCAD_SKIP_PURE=1``, deselect them."""
+    for item in items:
+        if is_pure(Path(item.path)):
+            item.add_marker(pytest.mark.pure)
+    if os.environ.get("RBCAD_SKIP_PURE") == "1":
+        skipped = [item for item in items if item.get_closest_marker("pure")]
+        if skipped:
+            config.hook.pytest_deselected(items=skipped)
+            items[:] = [item for item in items if not item.get_closest_marker("pure")]

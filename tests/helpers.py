@@ -12,10 +12,10 @@ SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
 
 
 def examples(count: int) -> int:
-    """A test's own ``max_examples``, scaled like the profile's: ``count`` in ``ci`` and ``dev``, a sixth in ``fast``."""
+    """A test's own ``max_examples``, scaled like the profile's: ``count`` in ``ci``, a third in ``dev``, a sixth in ``fast``."""
     from hypothesis import settings
 
-    return max(5, count // 6) if settings().max_examples < 60 else count
+    return max(5, count * settings().max_examples // 60)
 
 
 def ulps(a: np.ndarray, b: np.ndarray, scale: float) -> float:

@@ -1,17 +1,16 @@
 """Every subcommand over a corpus of bad inputs, as typed: exit 2, one line on stderr naming what is wrong, no traceback.
 
 The rows of issue 12 ("tracebacks instead of one line", "silent nonsense with exit 0") are here with the
-fragment of the message that must name the parameter and its valid range.  The commands run as
-subprocesses, four at a time (each is a fresh interpreter, most of the time is its start).
+fragment of the message that must name the parameter and its valid range.  Each command runs in a fresh process
+as typed, forked from a server that loaded the command and OpenCascade once (:func:`tests.commands.run`: 0.1 s
+a case where a new interpreter takes 1.3 s).
 """
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
-
 import pytest
+
+from tests.commands import run
 
 pytestmark = pytest.mark.cli
 
@@ -85,16 +84,11 @@ BAD = [
 ]
 
 
-def _run(argv: list[str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "rbcad.cli", *argv], capture_output=True, text=True, timeout=300)
-
-
 def test_every_bad_input_is_one_line_naming_it(tmp_path):
     (tmp_path / "empty").mkdir()
     (tmp_path / "file.txt").write_text("not a model\n")
     cases = [([a.format(tmp=tmp_path) for a in argv], fragment) for argv, fragment in BAD]
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        results = list(pool.map(lambda case: _run(case[0]), cases))
+    results = [run(*argv, timeout=300) for argv, _ in cases]
     failures = []
     for (argv, fragment), out in zip(cases, results):
         lines = [line for line in out.stderr.splitlines() if line.strip()]

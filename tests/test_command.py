@@ -1,11 +1,18 @@
-"""The rbcad command end to end, in subprocesses: list, build, plot, gallery, check, bad input.
+"""The rbcad command end to end, as typed: list, build, plot, gallery, check, bad input.
+
+Each command runs in a fresh process forked from a server that loaded the command and OpenCascade once
+(:func:`tests.commands.run`); the listing and every subcommand's ``--help`` run in a new interpreter
+(``python -m rbcad.cli``, :func:`tests.commands.run_fresh`), the entry point itself.
 
 Every bad input must give exit code 2 and one line on stderr, never a traceback.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import re
 import subprocess
 import sys
 import time
@@ -15,6 +22,7 @@ import pytest
 
 pytest.importorskip("OCP")
 
+from tests.commands import run, run_fresh
 from tests.helpers import SAMPLES
 
 pytestmark = pytest.mark.cli
@@ -33,7 +41,7 @@ CONSTRUCTIONS = [
 
 
 def rbcad(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=600)
+    return run(*args, cwd=cwd, timeout=600)
 
 
 def assert_bad_input(result, fragment):
@@ -44,7 +52,7 @@ def assert_bad_input(result, fragment):
 
 
 def test_list_names_every_construction():
-    out = rbcad("list")
+    out = run_fresh("list")
     assert out.returncode == 0
     for name in CONSTRUCTIONS:
         assert name in out.stdout
@@ -104,15 +112,55 @@ def test_plot(tmp_path):
     assert (tmp_path / "q.svg").read_text().startswith("<?xml")
 
 
+#: The STL digests of the gallery, per OpenCascade version (STL files are not committed; its STEP, PNG and README are,
+#: in exports/). ``RBCAD_UPDATE_GOLDEN=1`` rewrites this OCP version's lines instead of comparing.
+GALLERY_STL = Path(__file__).resolve().parent / "data" / "gallery-stl.sha256"
+EXPORTS = Path(__file__).resolve().parent.parent / "exports"
+
+
+def ocp_version(step: Path) -> str:
+    """The OpenCascade version a STEP file was written by (its header's 'Open CASCADE STEP processor X.Y')."""
+    found = re.search(rb"Open CASCADE STEP processor ([\d.]+)", step.read_bytes())
+    assert found, step
+    return found.group(1).decode()
+
+
+def stl_digests(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.glob("*.stl"))}
+
+
+def golden_stl(version: str, digests: dict[str, str]) -> dict[str, str]:
+    """This OCP version's digests from GALLERY_STL; rewritten from ``digests`` when RBCAD_UPDATE_GOLDEN=1."""
+    lines = GALLERY_STL.read_text().splitlines() if GALLERY_STL.exists() else []
+    if os.environ.get("RBCAD_UPDATE_GOLDEN") == "1":
+        kept = [line for line in lines if not line.startswith(f"{version} ")]
+        GALLERY_STL.write_text("".join(f"{line}\n" for line in [*kept, *(f"{version} {d} {n}" for n, d in digests.items())]))
+        lines = GALLERY_STL.read_text().splitlines()
+    return {name: digest for v, digest, name in (line.split() for line in lines) if v == version}
+
+
+def without_processor(data: bytes) -> bytes:
+    """A STEP header's 'Open CASCADE STEP processor X.Y' line, the one place the OCP version shows, made neutral."""
+    return re.sub(rb"'Open CASCADE STEP processor [\d.]+','Open CASCADE [\d.]+'", b"'OCP'", data)
+
+
 def test_gallery_is_deterministic(tmp_path):
+    """The gallery once, compared with golden files: byte for byte the committed exports/ (STEP, PNG, README; a
+    second run, on any machine, writes the same) and the STL digests of tests/data/gallery-stl.sha256."""
     first = rbcad("gallery", "--out", tmp_path)
     assert first.returncode == 0, first.stderr
     files = sorted(p for p in tmp_path.rglob("*") if p.is_file())
-    snapshot = {p: p.read_bytes() for p in files}
     assert (tmp_path / "README.md").exists() and any(p.suffix == ".stl" for p in files) and any(p.suffix == ".png" for p in files)
-    second = rbcad("gallery", "--out", tmp_path)
-    assert second.returncode == 0
-    assert {p: p.read_bytes() for p in sorted(p for p in tmp_path.rglob("*") if p.is_file())} == snapshot
+    written = {p.relative_to(tmp_path) for p in files if p.suffix != ".stl"}
+    committed = {p.relative_to(EXPORTS) for p in EXPORTS.rglob("*") if p.is_file() and p.relative_to(EXPORTS) in written}
+    assert committed == written, f"written but not in exports/: {sorted(map(str, written - committed))} (run scripts/demo)"
+    for rel in sorted(written):
+        fresh, golden = (tmp_path / rel).read_bytes(), (EXPORTS / rel).read_bytes()
+        if rel.suffix == ".step":
+            fresh, golden = without_processor(fresh), without_processor(golden)
+        assert fresh == golden, f"exports/{rel} differs from what the gallery writes now (run scripts/demo)"
+    digests = stl_digests(tmp_path)
+    assert digests == golden_stl(ocp_version(tmp_path / "circle.step"), digests), "the STL files differ from tests/data/gallery-stl.sha256"
     from rbcad.cli.jobs import gallery_jobs
 
     total = len(gallery_jobs())
@@ -191,7 +239,7 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
 
 @pytest.mark.parametrize("command", ["list", "build", "plot", "gallery", "check", "selfcheck"])
 def test_every_subcommand_has_help(command):
-    out = rbcad(command, "--help")
+    out = run_fresh(command, "--help")
     assert out.returncode == 0 and "usage: rbcad" in out.stdout
 
 

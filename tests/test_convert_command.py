@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +11,7 @@ import pytest
 
 pytest.importorskip("OCP")
 
+from tests.commands import run
 from tests.helpers import SAMPLES
 
 pytestmark = pytest.mark.cli
@@ -20,7 +20,7 @@ AS1 = SAMPLES / "as1-oc-214.stp"
 
 
 def rbcad(*args: Any) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, timeout=900)
+    return run(*args, timeout=900)  # as typed, forked from a server that loaded OpenCascade once
 
 
 def assert_bad_input(result: subprocess.CompletedProcess[str], fragment: str) -> None:

@@ -58,4 +58,7 @@ def test_roles_become_links_and_code():
         sys.path.pop(0)
     text = "See :func:`rbcad.occ.step.export_step`, :class:`~rbcad.RationalBezier`, :func:`to_nurbs` and :math:`x^2`."
     out = sphinx_roles.MATH.sub(lambda m: rf"\({m.group(1)}\)", sphinx_roles.ROLE.sub(sphinx_roles.markdown, text))
-    assert out == r"See [`rbcad.occ.step.export_step`][rbcad.occ.step.export_step], [`RationalBezier`][rbcad.RationalBezier], `to_nurbs` and \(x^2\)."
+    assert (
+        out
+        == r"See [`rbcad.occ.step.export_step`][rbcad.occ.step.export_step], [`RationalBezier`][rbcad.RationalBezier], `to_nurbs` and \(x^2\)."
+    )

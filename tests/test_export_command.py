@@ -14,6 +14,7 @@ import pytest
 
 pytest.importorskip("OCP")
 
+from tests.commands import run
 from tests.helpers import SAMPLES
 
 pytestmark = pytest.mark.cli
@@ -23,7 +24,7 @@ RADIUS = 2.5
 
 
 def rbcad(*args: Any) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, timeout=900)
+    return run(*args, timeout=900)  # as typed, forked from a server that loaded OpenCascade once
 
 
 def _radial(points: np.ndarray) -> float:

@@ -6,12 +6,13 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+
+from tests.commands import run
 
 pytestmark = pytest.mark.cli
 
@@ -19,7 +20,7 @@ pytest.importorskip("OCP")
 
 
 def rbcad(*args: Any, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, timeout=900, cwd=cwd)
+    return run(*args, cwd=cwd, timeout=900)  # as typed, forked from a server that loaded OpenCascade once
 
 
 def assert_bad_input(result: subprocess.CompletedProcess[str], fragment: str) -> None:

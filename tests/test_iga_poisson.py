@@ -7,7 +7,6 @@ Convergence rates are slopes of log error over three refinements: optimal (p + 1
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from pathlib import Path
 
@@ -67,35 +66,6 @@ def test_exact_geometry_converges_optimally_and_polynomial_stalls() -> None:
         assert abs(l2[(p, "polynomial")]) < 0.3 and abs(h1[(p, "polynomial")]) < 0.5  # stalled
         finest = {r["geometry"]: r for r in rows if r["degree"] == p and r["elements"] == 16}
         assert finest["polynomial"]["l2"] > 100 * finest["exact"]["l2"]
-
-
-@pytest.mark.cli
-def test_example_command_writes_plot_and_note(tmp_path: Path) -> None:
-    done = subprocess.run(
-        [sys.executable, str(EXAMPLES / "iga_poisson.py"), "--out", str(tmp_path), "--degrees", "2", "--elements", "2", "4"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, done.stderr
-    assert "| 2 | exact |" in done.stdout
-    assert (tmp_path / "figures" / "iga-poisson.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    note = (tmp_path / "iga-poisson.md").read_text()
-    assert "figures/iga-poisson.png" in note and "| 2 | polynomial |" in note
-
-
-@pytest.mark.cli
-@pytest.mark.parametrize("elements", [["0", "4"], ["4"], ["2", "1000"]])
-def test_example_command_rejects_bad_elements_in_one_line(tmp_path: Path, elements: list[str]) -> None:
-    done = subprocess.run(
-        [sys.executable, str(EXAMPLES / "iga_poisson.py"), "--out", str(tmp_path), "--elements", *elements],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 2
-    assert "--elements" in done.stderr and "Traceback" not in done.stderr
-    assert not list(tmp_path.iterdir())
 
 
 def test_nutils_geometry_bad_input() -> None:

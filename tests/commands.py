@@ -1,0 +1,112 @@
+"""The ``rbcad`` command as typed, many times, at the cost of one interpreter start.
+
+``python -m rbcad.cli ...`` spends ~1.2 s of its ~1.3 s on a bad input starting Python and importing OpenCascade.
+:func:`run` gives the same result — a fresh process, ``sys.argv`` as typed, the console script's own entry
+(:func:`rbcad.cli.main.command`: exit code, flushed output, ``os._exit``), stdout and stderr apart, no terminal, stdin
+empty — by forking it from a server (one per test process) that imported the command and OpenCascade once and runs
+no thread, so each child starts as a fresh interpreter would, with those modules already loaded.
+
+Tests where the interpreter itself is the point (the entry point, start-up cost, memory, signals) run
+``python -m rbcad.cli`` instead (:func:`run_fresh`).
+"""
+
+from __future__ import annotations
+
+import atexit
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+#: The server: reads one JSON request per line, forks a child per request, answers with the exit code.
+SERVER = r"""
+import json, os, sys, time
+import rbcad.cli.jobs, rbcad.occ.step  # the command and OpenCascade, loaded once
+from rbcad.cli.main import command  # (the package's attribute ``main`` is the function, not the module)
+import OCP.STEPControl, OCP.BRepBuilderAPI, OCP.BRepGProp  # noqa: E401
+
+def child(request):
+    os.chdir(request["cwd"])
+    os.environ.update(request["env"])
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    for fd, path in ((1, request["stdout"]), (2, request["stderr"])):
+        os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600), fd)
+    sys.argv = ["rbcad", *request["argv"]]
+    try:
+        command()
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    except BaseException:
+        import traceback
+        traceback.print_exc()
+        code = 1
+    sys.stdout.flush(); sys.stderr.flush()
+    os._exit(code)
+
+for line in sys.stdin:
+    request = json.loads(line)
+    pid = os.fork()
+    if pid == 0:
+        child(request)
+    deadline = time.monotonic() + request["timeout"]
+    while True:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            code = os.waitstatus_to_exitcode(status)
+            break
+        if time.monotonic() > deadline:
+            os.kill(pid, 9)
+            os.waitpid(pid, 0)
+            code = None
+            break
+        time.sleep(0.005)
+    sys.stdout.write(json.dumps({"returncode": code}) + "\n")
+    sys.stdout.flush()
+"""
+
+_server: subprocess.Popen[str] | None = None
+
+
+def _started() -> subprocess.Popen[str]:
+    global _server
+    if _server is None or _server.poll() is not None:
+        _server = subprocess.Popen([sys.executable, "-c", SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        atexit.register(_server.kill)
+    return _server
+
+
+def run(
+    *args: Any, cwd: str | os.PathLike[str] | None = None, env: dict[str, str] | None = None, timeout: float = 600
+) -> subprocess.CompletedProcess[str]:
+    """``rbcad ARGS`` in a fresh process forked from the server; like ``subprocess.run(..., capture_output=True, text=True)``.
+
+    A child still running after ``timeout`` seconds is killed and :class:`subprocess.TimeoutExpired` raised.
+    """
+    argv = [str(a) for a in args]
+    server = _started()
+    with tempfile.TemporaryDirectory(prefix="rbcad-command-") as scratch:
+        out, err = Path(scratch) / "stdout", Path(scratch) / "stderr"
+        request = {
+            "argv": argv,
+            "cwd": str(cwd or os.getcwd()),
+            "env": env or {},
+            "stdout": str(out),
+            "stderr": str(err),
+            "timeout": timeout,
+        }
+        assert server.stdin is not None and server.stdout is not None
+        server.stdin.write(json.dumps(request) + "\n")
+        server.stdin.flush()
+        answer = json.loads(server.stdout.readline())
+        if answer["returncode"] is None:
+            raise subprocess.TimeoutExpired(["rbcad", *argv], timeout)
+        return subprocess.CompletedProcess(["rbcad", *argv], answer["returncode"], out.read_text(), err.read_text())
+
+
+def run_fresh(*args: Any, cwd: str | os.PathLike[str] | None = None, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    """``python -m rbcad.cli ARGS`` in a new interpreter, for tests where the interpreter's start is the point."""
+    return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=timeout)
