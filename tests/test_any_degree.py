@@ -20,7 +20,7 @@ DATA = json.loads(files("rbcad.circles").joinpath("data/optimal_parametrizations
 
 
 @pytest.mark.parametrize("degree", DEGREES)
-def test_circle_of_every_degree_is_exact_and_accurate(degree):
+def test_circle_of_every_degree_is_exact_and_accurate(degree) -> None:
     curve = circles.circle(degree)
     assert curve.degree == degree
     assert analysis.radial_error(curve) <= 2e-15
@@ -37,26 +37,26 @@ def test_circle_of_every_degree_is_exact_and_accurate(degree):
 @pytest.mark.parametrize(
     "degree, limit", [(4, 1.207107), (5, 1.207107), (6, 1.0045), (7, 1.0045), (8, 1.0001), (10, 1.000001), (12, 1.00000001)]
 )
-def test_optimal_speed_ratios(degree, limit):
+def test_optimal_speed_ratios(degree, limit) -> None:
     ratio = analysis.speed_ratio(circles.circle(degree))
     assert ratio <= limit
     assert ratio >= 1.0
 
 
-def test_optimal_quartic_is_the_x1_0_w2_1_member():
+def test_optimal_quartic_is_the_x1_0_w2_1_member() -> None:
     assert abs(analysis.speed_ratio(circles.circle(4)) - (1 + np.sqrt(2)) / 2) <= 1e-6
     a = circles.circle(4)(np.linspace(0, 1, 101))
     b = circles.quartic_circle(0.0, 1.0)(np.linspace(0, 1, 101))
     assert np.max(np.abs(a - b)) <= 1e-12
 
 
-def test_elevated_parametrization():
+def test_elevated_parametrization() -> None:
     curve = circles.circle(7, parametrization="elevated")
     assert curve.degree == 7 and abs(analysis.speed_ratio(curve) - 2.0) <= 1e-6
 
 
 @pytest.mark.parametrize("degree", [4, 6, 8, 10, 12])
-def test_stored_golden_data_reproduces_its_ratios(degree):
+def test_stored_golden_data_reproduces_its_ratios(degree) -> None:
     """Each stored optimum, rebuilt, has the speed ratio and weights stored with it."""
     entry = DATA["circle"][str(degree)]
     n, d = composition.circle_polynomials(degree // 2, entry["params"])
@@ -72,7 +72,7 @@ def test_stored_golden_data_reproduces_its_ratios(degree):
 
 @pytest.mark.parametrize("degree", DEGREES)
 @pytest.mark.parametrize("sweep", [0.3, np.pi / 2, 2.0, 3.0, 4.0, 5.5, 6.1])
-def test_arcs_of_every_degree(degree, sweep):
+def test_arcs_of_every_degree(degree, sweep) -> None:
     limit = {2: np.pi, 3: 4 * np.pi / 3}.get(degree, 2 * np.pi)
     if sweep >= limit:
         with pytest.raises((ParameterRangeError, NonPositiveWeightError)):
@@ -88,20 +88,20 @@ def test_arcs_of_every_degree(degree, sweep):
 
 @pytest.mark.parametrize("degree", [4, 6, 8])
 @pytest.mark.parametrize("sweep_degrees", [90, 180, 240, 270, 350])
-def test_arc_at_grid_sweeps_has_the_stored_optimal_ratio(degree, sweep_degrees):
+def test_arc_at_grid_sweeps_has_the_stored_optimal_ratio(degree, sweep_degrees) -> None:
     curve = circles.arc(np.radians(sweep_degrees), degree)
     assert analysis.speed_ratio(curve) <= circles.optimal_speed_ratio(degree, sweep_degrees) * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("degree", [4, 6])
-def test_arc_between_grid_sweeps_is_near_the_neighbouring_optima(degree):
+def test_arc_between_grid_sweeps_is_near_the_neighbouring_optima(degree) -> None:
     for sweep_degrees in [45.5, 123.25, 271.7]:
         ratio = analysis.speed_ratio(circles.arc(np.radians(sweep_degrees), degree))
         upper = circles.optimal_speed_ratio(degree, int(np.ceil(sweep_degrees)))
         assert ratio <= upper * (1 + 1e-4)
 
 
-def test_exact_arcs():
+def test_exact_arcs() -> None:
     curve = circles.arc(sp.pi * 2 / 3, 6)
     assert curve.is_exact and analysis.certificate(curve).is_zero
     assert analysis.certificate(circles.arc(sp.pi / 2, 2)).is_zero
@@ -112,7 +112,7 @@ def test_exact_arcs():
     st.integers(1, 5),
     st.lists(st.fractions(min_value=-3, max_value=3, max_denominator=9), min_size=6, max_size=6),
 )
-def test_any_composition_is_exactly_a_circle(k, values):
+def test_any_composition_is_exactly_a_circle(k, values) -> None:
     """(D^2 - N^2, 2ND, D^2 + N^2) lies on the circle for *every* N, D: the certificate is exactly 0."""
     count = composition.free_parameter_count(k)
     n, d = composition.arc_polynomials(k, Fraction(1, 2), values[:count])
@@ -122,7 +122,7 @@ def test_any_composition_is_exactly_a_circle(k, values):
     assert analysis.certificate(curve).is_zero
 
 
-def test_bad_any_degree_calls():
+def test_bad_any_degree_calls() -> None:
     with pytest.raises(ParameterRangeError, match="degree must be >= 2 and <= 12"):
         circles.circle(13)
     with pytest.raises(ParameterRangeError, match="degree must be >= 2"):
@@ -135,7 +135,7 @@ def test_bad_any_degree_calls():
         circles.arc(7.0, 6)
 
 
-def test_stored_optima_are_compact_json():
+def test_stored_optima_are_compact_json() -> None:
     """The data file is stored as scripts/optimize_parametrizations.py writes it (compact_json): sorted keys,
     no whitespace; 376 KB instead of the 488 KB it took pretty-printed."""
     text = files("rbcad.circles").joinpath("data/optimal_parametrizations.json").read_text()
@@ -147,12 +147,12 @@ def test_stored_optima_are_compact_json():
     "degree, sweep, message",
     [(7, None, "degree must be one of 4, 6, 8, 10, 12"), (6, 0.5, "sweep_degrees must be a whole number"), (6, 360, "sweep_degrees")],
 )
-def test_optimal_speed_ratio_bad_input(degree, sweep, message):
+def test_optimal_speed_ratio_bad_input(degree, sweep, message) -> None:
     with pytest.raises(ParameterRangeError, match=message):
         circles.optimal_speed_ratio(degree, sweep)
 
 
-def test_speed_profile_of_several_curves_at_once_is_each_curve_s():
+def test_speed_profile_of_several_curves_at_once_is_each_curve_s() -> None:
     """``arc`` compares its three candidates in one evaluation: each column is that curve's own speed profile."""
     ts = np.linspace(0.0, 1.0, 257)
     polynomials = [composition.arc_polynomials(3, np.tan(sweep / 4), [0.2, 0.9]) for sweep in (0.5, 2.0, 4.0)]

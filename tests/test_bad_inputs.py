@@ -10,6 +10,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import pytest
 
@@ -89,7 +90,7 @@ def _run(argv: list[str]) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *argv], capture_output=True, text=True, timeout=300)
 
 
-def test_every_bad_input_is_one_line_naming_it(tmp_path):
+def test_every_bad_input_is_one_line_naming_it(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     (tmp_path / "file.txt").write_text("not a model\n")
     cases = [([a.format(tmp=tmp_path) for a in argv], fragment) for argv, fragment in BAD]

@@ -39,19 +39,19 @@ def bound(curve: RationalBezier) -> float:
 
 
 @given(beziers(), st.lists(dyadic, min_size=1, max_size=6))
-def test_evaluation_matches_exact_evaluation(curve, ts):
+def test_evaluation_matches_exact_evaluation(curve, ts) -> None:
     assert ulps(curve(np.array(ts)), exact_points(curve, ts), scale_of(curve)) <= bound(curve)
 
 
 @given(beziers(max_degree=6), st.integers(1, 4), st.lists(dyadic, min_size=1, max_size=5))
-def test_elevation_leaves_the_curve_unchanged(curve, times, ts):
+def test_elevation_leaves_the_curve_unchanged(curve, times, ts) -> None:
     up = curve.elevate(times)
     assert up.degree == curve.degree + times
     assert ulps(up(np.array(ts)), exact_points(curve, ts), scale_of(curve)) <= bound(up)
 
 
 @given(beziers(), st.integers(1, 63), st.lists(dyadic, min_size=1, max_size=5))
-def test_split_leaves_the_curve_unchanged(curve, j, ts):
+def test_split_leaves_the_curve_unchanged(curve, j, ts) -> None:
     s = j / 64  # dyadic: s*t and s + (1-s)*t are exact in float64
     left, right = curve.split(s)
     ts = np.array(ts)
@@ -60,19 +60,19 @@ def test_split_leaves_the_curve_unchanged(curve, j, ts):
 
 
 @given(beziers(max_degree=6), st.sampled_from([0.25, 0.5, 2.0, 3.0, 7.0]), st.lists(dyadic, min_size=1, max_size=5))
-def test_reparametrization_is_the_moebius_map(curve, rho, ts):
+def test_reparametrization_is_the_moebius_map(curve, rho, ts) -> None:
     new = curve.reparametrize(rho)
     mapped = [rho * Fraction(x) / (1 - Fraction(x) + rho * Fraction(x)) for x in ts]
     assert ulps(new(np.array(ts)), exact_points(curve, mapped), scale_of(curve)) <= bound(curve)
 
 
 @given(beziers(), st.lists(dyadic, min_size=1, max_size=6))
-def test_reversal(curve, ts):
+def test_reversal(curve, ts) -> None:
     ts = np.array(ts)
     assert ulps(curve.reversed()(ts), curve(1 - ts), scale_of(curve)) <= 2 * bound(curve)
 
 
-def test_split_of_an_exact_curve_is_exact():
+def test_split_of_an_exact_curve_is_exact() -> None:
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, Fraction(1, 3)], [0, -1, 0], [1, 0, 1]])
     left, right = quartic.split(Fraction(1, 3))
     assert left.is_exact and right.is_exact
@@ -84,7 +84,7 @@ def test_split_of_an_exact_curve_is_exact():
     assert list(pieces[1].evaluate_exact(Fraction(1, 2))) == list(quartic.evaluate_exact(Fraction(3, 8)))
 
 
-def test_elevating_the_talks_quartic_gives_its_quintic_exactly():
+def test_elevating_the_talks_quartic_gives_its_quintic_exactly() -> None:
     third = Fraction(1, 3)
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, third], [0, -1, 0], [1, 0, 1]])
     fifth = Fraction(1, 5)
@@ -123,7 +123,7 @@ def exact_rows(draw):
 
 @pytest.mark.slow
 @given(exact_rows(), st.integers(1, 4), st.fractions(min_value=0, max_value=1, max_denominator=9))
-def test_derivatives_match_sympy_at_rational_t(rows, order, x):
+def test_derivatives_match_sympy_at_rational_t(rows, order, x) -> None:
     curve = RationalBezier.from_homogeneous(rows)
     exact = [sp.diff(c, t_sym, order).subs(t_sym, sp.Rational(x)) for c in sympy_curve(rows)]
     exact = np.array([float(v) for v in exact])
@@ -134,14 +134,14 @@ def test_derivatives_match_sympy_at_rational_t(rows, order, x):
     assert np.max(np.abs(got - exact)) <= 1e-12 * size
 
 
-def test_derivative_beyond_the_degree_is_not_zero_for_a_rational_curve():
+def test_derivative_beyond_the_degree_is_not_zero_for_a_rational_curve() -> None:
     arc = RationalBezier([[1, 0], [1, 1], [0, 1]], [1, np.sqrt(0.5), 1])
     assert np.linalg.norm(arc.derivative(0.3, 3)) > 0.1
 
 
 # ------------------------------------------------------ points at infinity
 @given(st.fractions(min_value=Fraction(1, 50), max_value=Fraction(49, 50), max_denominator=97))
-def test_zero_weights_evaluate_finitely_where_w_is_not_zero(x):
+def test_zero_weights_evaluate_finitely_where_w_is_not_zero(x) -> None:
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, Fraction(1, 3)], [0, -1, 0], [1, 0, 1]])
     point = quartic(float(x))
     assert np.all(np.isfinite(point))
@@ -149,7 +149,7 @@ def test_zero_weights_evaluate_finitely_where_w_is_not_zero(x):
     assert quartic.at_infinity.tolist() == [False, True, False, True, False]
 
 
-def test_w_zero_where_a_point_is_asked_raises():
+def test_w_zero_where_a_point_is_asked_raises() -> None:
     # W(t) = (1-t)^2 - t^2 ... a line through a point at infinity at t = 1/2.
     line = RationalBezier.from_homogeneous([[0.0, 1.0], [1.0, 0.0], [2.0, -1.0]])
     assert line.denominator(0.5) == 0
@@ -163,7 +163,7 @@ def test_w_zero_where_a_point_is_asked_raises():
 
 
 # ---------------------------------------------------------- affine maps
-def test_affine_maps_and_placement():
+def test_affine_maps_and_placement() -> None:
     arc = RationalBezier([[1, 0], [1, 1], [0, 1]], [1, np.sqrt(0.5), 1])
     ts = np.linspace(0, 1, 33)
     moved = arc.translate([2, -1]).scale(3, center=[2, -1]).rotate(np.pi / 2, center=[2, -1])
@@ -176,7 +176,7 @@ def test_affine_maps_and_placement():
     assert np.allclose(np.hypot(space(ts)[:, 1] - 2, space(ts)[:, 2] - 3), 1, atol=1e-15)
 
 
-def test_points_at_infinity_transform_as_directions():
+def test_points_at_infinity_transform_as_directions() -> None:
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, Fraction(1, 3)], [0, -1, 0], [1, 0, 1]])
     moved = quartic.translate([Fraction(5), Fraction(7)])
     assert moved.is_exact
@@ -184,7 +184,7 @@ def test_points_at_infinity_transform_as_directions():
     assert list(moved.evaluate_exact(Fraction(1, 3))) == [v + d for v, d in zip(quartic.evaluate_exact(Fraction(1, 3)), (5, 7))]
 
 
-def test_multiply_by_a_common_factor_keeps_curve_and_parametrization():
+def test_multiply_by_a_common_factor_keeps_curve_and_parametrization() -> None:
     arc = RationalBezier([[1, 0], [1, 1], [0, 1]], [1, np.sqrt(0.5), 1])
     cubic = arc.multiply([1.0, 2.0])
     assert cubic.degree == 3
@@ -193,7 +193,7 @@ def test_multiply_by_a_common_factor_keeps_curve_and_parametrization():
     assert not np.allclose(cubic.weights, arc.elevate().weights)
 
 
-def test_points_and_weights_round_trip():
+def test_points_and_weights_round_trip() -> None:
     curve = RationalBezier.from_homogeneous([[2.0, 0.0, 2.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.5]])
     again = RationalBezier(curve.points, curve.weights)
     assert np.array_equal(again.homogeneous, curve.homogeneous)
@@ -213,12 +213,12 @@ def test_points_and_weights_round_trip():
         ([["a", "b"]], None, ShapeError, "real numbers"),
     ],
 )
-def test_bad_construction(points, weights, error, message):
+def test_bad_construction(points, weights, error, message) -> None:
     with pytest.raises(error, match=message):
         RationalBezier(points, weights)
 
 
-def test_bad_homogeneous_rows():
+def test_bad_homogeneous_rows() -> None:
     with pytest.raises(ShapeError, match="d\\+1 >= 2 columns"):
         RationalBezier.from_homogeneous([[1.0], [2.0]])
     with pytest.raises(ShapeError, match="all zero"):
@@ -227,7 +227,7 @@ def test_bad_homogeneous_rows():
         RationalBezier.from_homogeneous([[1.0, 0.0], [2.0, 0.0]])
 
 
-def test_bad_parameters():
+def test_bad_parameters() -> None:
     arc = RationalBezier([[1, 0], [1, 1], [0, 1]], [1, np.sqrt(0.5), 1])
     with pytest.raises(ParameterRangeError, match=r"t must lie in \[0.0, 1.0\]"):
         arc(1.5)
@@ -257,7 +257,7 @@ def test_bad_parameters():
         arc.scale(0)
 
 
-def test_vectorised_shapes():
+def test_vectorised_shapes() -> None:
     arc = RationalBezier([[1, 0, 0], [1, 1, 0], [0, 1, 0]], [1, np.sqrt(0.5), 1])
     assert arc(0.5).shape == (3,)
     assert arc(np.linspace(0, 1, 5)).shape == (5, 3)
@@ -266,7 +266,7 @@ def test_vectorised_shapes():
     assert arc.dim == 3 and arc.degree == 2 and not arc.is_exact
 
 
-def test_degree_is_bounded_where_float_binomials_stay_finite():
+def test_degree_is_bounded_where_float_binomials_stay_finite() -> None:
     """C(n, k) overflows float64 beyond n = 1029: the kernel refuses degree > 1000 up front (elevate(2000) used to
     raise OverflowError at evaluation, elevate(10**6) ran for minutes)."""
     from rbcad.kernel.curve import MAX_KERNEL_DEGREE

@@ -53,7 +53,7 @@ grid = np.linspace(0, 1, 257)
 
 
 @given(splines(), st.integers(1, 127), st.integers(1, 3))
-def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times):
+def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times) -> None:
     u = j / 128
     s = sum(1 for k in spline.knots if k == u)
     times = min(times, spline.degree - s)
@@ -65,7 +65,7 @@ def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times):
 
 
 @given(splines())
-def test_bezier_extraction_and_rejoining(spline):
+def test_bezier_extraction_and_rejoining(spline) -> None:
     pieces = spline.beziers()
     intervals = spline.bezier_intervals()
     assert len(pieces) == len(intervals)
@@ -81,7 +81,7 @@ def test_bezier_extraction_and_rejoining(spline):
         assert joined.knots.tolist().count(value) <= spline.knots.tolist().count(value)
 
 
-def test_rejoining_generic_pieces_recovers_the_knot_vector():
+def test_rejoining_generic_pieces_recovers_the_knot_vector() -> None:
     rng = np.random.default_rng(3)
     knots = [0, 0, 0, 0, 0.25, 0.5, 0.5, 0.75, 0.75, 0.75, 1, 1, 1, 1]
     spline = RationalBSpline(3, np.c_[rng.normal(size=(10, 3)), rng.uniform(0.5, 2, 10)], knots)
@@ -91,7 +91,7 @@ def test_rejoining_generic_pieces_recovers_the_knot_vector():
     assert ulps(joined(grid), spline(grid), scale(spline)) <= 64
 
 
-def test_from_beziers_reduces_only_where_really_smooth():
+def test_from_beziers_reduces_only_where_really_smooth() -> None:
     bez = RationalBezier([[0, 0], [1, 2], [3, 1], [4, 0]], [1, 2, 0.5, 1])
     left, right = bez.split(0.5)
     one = RationalBSpline.from_beziers([left, right])
@@ -103,7 +103,7 @@ def test_from_beziers_reduces_only_where_really_smooth():
     assert list(kinked.knots) == [0, 0, 0, 0, 1, 1, 1, 2, 2, 2, 2]
 
 
-def test_from_beziers_exact_pieces_and_scaled_rows():
+def test_from_beziers_exact_pieces_and_scaled_rows() -> None:
     # The same point as a row times 2: the factor is divided out.
     a = RationalBezier.from_homogeneous([[Fraction(0), Fraction(0), Fraction(1)], [Fraction(1), Fraction(1), Fraction(1)]])
     b = RationalBezier.from_homogeneous([[Fraction(2), Fraction(2), Fraction(2)], [Fraction(4), Fraction(0), Fraction(2)]])
@@ -112,7 +112,7 @@ def test_from_beziers_exact_pieces_and_scaled_rows():
     assert joined.homogeneous[2].tolist() == [2, 0, 1]
 
 
-def test_from_beziers_rejects_a_gap():
+def test_from_beziers_rejects_a_gap() -> None:
     a = RationalBezier([[0, 0], [1, 1]])
     b = RationalBezier([[1, 1.001], [2, 0]])
     with pytest.raises(ShapeError, match="do not join"):
@@ -125,7 +125,7 @@ def test_from_beziers_rejects_a_gap():
         RationalBSpline.from_beziers([a], [0, 1, 2])
 
 
-def test_quadratic_circle_spline_accuracy_and_continuity():
+def test_quadratic_circle_spline_accuracy_and_continuity() -> None:
     c = circle()
     u = np.linspace(0, 4, 40001)
     assert np.max(np.abs(np.hypot(*c(u).T) - 1)) <= 2 * np.spacing(1.0)
@@ -140,7 +140,7 @@ def test_quadratic_circle_spline_accuracy_and_continuity():
     assert c.is_closed() and c.is_clamped and not c.is_periodic
 
 
-def test_periodic_circle():
+def test_periodic_circle() -> None:
     arcs = circle().beziers()
     periodic = RationalBSpline.from_beziers(arcs, periodic=True)
     assert periodic.is_periodic and not periodic.is_clamped
@@ -158,7 +158,7 @@ def test_periodic_circle():
     assert periodic.continuity()[-1].seam
 
 
-def test_periodic_reduces_a_smooth_seam():
+def test_periodic_reduces_a_smooth_seam() -> None:
     # A uniform periodic cubic: every knot simple, the seam as smooth as the rest.
     rng = np.random.default_rng(7)
     rows = np.c_[rng.normal(size=(6, 2)), rng.uniform(0.5, 2, 6)]
@@ -170,7 +170,7 @@ def test_periodic_reduces_a_smooth_seam():
     assert seam.seam and seam.homogeneous == 2 and seam.parametric == 2
 
 
-def test_exact_spline_operations_stay_exact():
+def test_exact_spline_operations_stay_exact() -> None:
     rows = [[Fraction(x * w), Fraction(y * w), Fraction(w)] for (x, y), w in zip(CORNERS[:3], [1, 1, 1])]
     s = RationalBSpline(2, rows, [0, 0, 0, 1, 1, 1])
     inserted = s.insert_knot(Fraction(1, 3))
@@ -178,7 +178,7 @@ def test_exact_spline_operations_stay_exact():
     assert all(piece.is_exact for piece in inserted.beziers())
 
 
-def test_derivatives_against_finite_differences():
+def test_derivatives_against_finite_differences() -> None:
     c = circle()
     u = np.array([0.3, 1.7, 2.2, 3.9])
     h = 1e-6
@@ -201,12 +201,12 @@ def test_derivatives_against_finite_differences():
         (2, np.where(CIRCLE_ROWS == 1, np.inf, CIRCLE_ROWS), CIRCLE_KNOTS, NonFiniteError, "finite"),
     ],
 )
-def test_bad_splines(degree, rows, knots, error, message):
+def test_bad_splines(degree, rows, knots, error, message) -> None:
     with pytest.raises(error, match=message):
         RationalBSpline(degree, rows, knots)
 
 
-def test_bad_spline_calls():
+def test_bad_spline_calls() -> None:
     c = circle()
     with pytest.raises(ParameterRangeError, match=r"u must lie in \[0.0, 4.0\]"):
         c(4.5)
@@ -222,7 +222,7 @@ def test_bad_spline_calls():
 
 
 @given(splines(), st.integers(0, 3))
-def test_piecewise_evaluation_matches_de_boor(spline, order):
+def test_piecewise_evaluation_matches_de_boor(spline, order) -> None:
     """The public (span-by-span Bézier) evaluator against the NURBS Book's de Boor basis (A2.2)."""
     from rbcad._hazmat import bspline as hazmat
 
@@ -258,7 +258,7 @@ def periodic_splines(draw):
 
 
 @given(periodic_splines())
-def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline):
+def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline) -> None:
     """beziers() then from_beziers(periodic=True) (a three-lap chain whose seams are breakpoints[0] + k * period)."""
     values, _ = spline.breakpoints()
     pieces = spline.beziers()
@@ -277,7 +277,7 @@ def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline):
 
 
 @pytest.mark.slow
-def test_beziers_and_from_beziers_scale_linearly():
+def test_beziers_and_from_beziers_scale_linearly() -> None:
     """beziers() is one pass (NURBS Book A5.6) and from_beziers removes knots on O(p) windows: 3000 pieces take
     about 10 times as long as 300 (measured 0.06 s and 0.4 s at 3000; the quadratic versions took 1 s and ~8 s,
     100 times 300's).  The ratio of the two, each the fastest of a few runs in this test, is asserted below 40:
@@ -300,7 +300,7 @@ def test_beziers_and_from_beziers_scale_linearly():
     assert fastest(3000, 3) / fastest(300, 5) < 40
 
 
-def test_exact_bezier_extraction_in_one_pass():
+def test_exact_bezier_extraction_in_one_pass() -> None:
     """The decomposition on exact rows and knots: pieces equal to the ones from inserting every knot p times."""
     p = 3
     knots = [Fraction(0)] * 4 + [Fraction(1, 3), Fraction(1, 2), Fraction(1, 2), Fraction(3, 4)] + [Fraction(1)] * 4
@@ -317,7 +317,7 @@ def test_exact_bezier_extraction_in_one_pass():
     assert [piece.homogeneous.tolist() for piece in pieces] == [e.tolist() for e in expected]
 
 
-def test_periodic_join_whose_seam_is_no_knot():
+def test_periodic_join_whose_seam_is_no_knot() -> None:
     """A closed chain cut in the middle of a span: the seam is C^p, not a knot, so the period starts at the next knot."""
     rng = np.random.default_rng(7)
     rows = np.c_[rng.normal(size=(6, 2)), rng.uniform(0.5, 2, 6)]
@@ -348,7 +348,7 @@ def _textbook_basis(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray)
 
 
 @given(st.integers(1, 12), st.lists(st.floats(0.01, 0.99), max_size=8), st.data())
-def test_vectorised_basis_functions_are_a2_2_to_the_bit(p, inner, data):
+def test_vectorised_basis_functions_are_a2_2_to_the_bit(p, inner, data) -> None:
     """One numpy step per degree instead of A2.2's loop over r: the same products and sums, so the same bits (at the
     knots too, multiple knots included)."""
     from rbcad._hazmat.bspline import basis_functions, find_spans

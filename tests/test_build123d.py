@@ -20,7 +20,7 @@ from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_w
 from rbcad.occ.compare import compare_edge
 
 
-def test_builder_mode_circle_is_exact():
+def test_builder_mode_circle_is_exact() -> None:
     with BuildLine() as line:
         RationalCircle(10, degree=6)
     (edge,) = line.line.edges()
@@ -28,7 +28,7 @@ def test_builder_mode_circle_is_exact():
     assert compare_edge(edge, (0, 0, 0), (0, 0, 1), 10).within(10)
 
 
-def test_builder_mode_with_locations_and_planes():
+def test_builder_mode_with_locations_and_planes() -> None:
     with BuildLine() as line, Locations((5, 0), (0, 5)):
         RationalCircle(1, degree=5)
     edges = line.line.edges()
@@ -44,7 +44,7 @@ def test_builder_mode_with_locations_and_planes():
     assert private.line is None or len(private.line.edges()) == 0
 
 
-def test_algebra_mode_and_named_constructions():
+def test_algebra_mode_and_named_constructions() -> None:
     circle = Plane.XZ * RationalCircle(3, construction="quartic-circle", x1=0.2, w2=1.0)
     assert compare_edge(circle, (0, 0, 0), (0, 1, 0), 3).within(3)
     moved = Pos(1, 2, 3) * RationalCircle(4, degree=12)
@@ -57,7 +57,7 @@ def test_algebra_mode_and_named_constructions():
     assert compare_edge(clockwise, (0, 0, 0), (0, 0, 1), 2).sweep == pytest.approx(-math.radians(120), abs=1e-12)
 
 
-def test_sketch_and_solid_from_a_rational_circle():
+def test_sketch_and_solid_from_a_rational_circle() -> None:
     with BuildPart() as part:
         with BuildSketch():
             with BuildLine():
@@ -68,7 +68,7 @@ def test_sketch_and_solid_from_a_rational_circle():
     assert len(part.part.solids()) == 1
 
 
-def test_edges_wires_and_planes():
+def test_edges_wires_and_planes() -> None:
     spline = circles.quadratic_circle(4)
     assert len(to_edges(spline)) == 4
     wire = to_wire(spline, Plane.YZ, representation="per-span")
@@ -79,7 +79,7 @@ def test_edges_wires_and_planes():
     assert periodic.wrapped is not None
 
 
-def test_bad_inputs():
+def test_bad_inputs() -> None:
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         RationalCircle(0)
     with pytest.raises(ParameterRangeError, match="arc_size must lie in"):
@@ -94,7 +94,7 @@ def test_bad_inputs():
         to_edge(circles.circle(6), "XY")
 
 
-def test_disc_and_annulus_faces():
+def test_disc_and_annulus_faces() -> None:
     from rbcad import NotPlanarError, RationalBezier
     from rbcad.build123d import to_face
 
@@ -109,7 +109,7 @@ def test_disc_and_annulus_faces():
         to_face(circles.arc(2.0, 4))
 
 
-def test_build123d_solids_against_build123d_primitives():
+def test_build123d_solids_against_build123d_primitives() -> None:
     from build123d import Align, Cone, Cylinder, Solid, Sphere, Torus
 
     from rbcad.build123d import solids
@@ -133,7 +133,7 @@ def test_build123d_solids_against_build123d_primitives():
 FLANGE_VOLUME = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
 
 
-def test_flange_of_default_rational_discs_has_opencascades_volume_right():
+def test_flange_of_default_rational_discs_has_opencascades_volume_right() -> None:
     """The issue's bound: part.volume (BRepGProp, no eps) within 1e-12 of the exact volume, as the native twin
     (the flange of examples/build123d_parts.py: RationalDisc against build123d's Circle)."""
     import sys
@@ -149,7 +149,7 @@ def test_flange_of_default_rational_discs_has_opencascades_volume_right():
     assert abs(part.volume - twin.volume) / twin.volume <= 1e-12
 
 
-def test_flange_in_builder_line_mode_and_algebra_mode():
+def test_flange_in_builder_line_mode_and_algebra_mode() -> None:
     from build123d import PolarLocations
 
     with BuildPart() as builder:
@@ -175,7 +175,7 @@ def test_flange_in_builder_line_mode_and_algebra_mode():
     assert part.is_valid and abs(part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
 
 
-def test_rational_disc_honours_locations_align_and_mode():
+def test_rational_disc_honours_locations_align_and_mode() -> None:
     from build123d import Align, GridLocations
 
     from rbcad.build123d import RationalDisc
@@ -194,7 +194,7 @@ def test_rational_disc_honours_locations_align_and_mode():
     assert abs(washer.sketch.area - math.pi * 84) / (84 * math.pi) <= 1e-12
 
 
-def test_talk_forms_stay_one_keyword_away():
+def test_talk_forms_stay_one_keyword_away() -> None:
     """degree=2 and the quartic are still there; OpenCascade's own volume of their one-edge prism is off
     (3e-3 and 1e-10: the pinned traps in tests/test_occ_measurable.py); representation='per-span' fixes it."""
     from rbcad.build123d import RationalDisc
@@ -208,7 +208,7 @@ def test_talk_forms_stay_one_keyword_away():
     assert quartic.is_valid and abs(quartic.volume - exact) / exact < 1e-8
 
 
-def test_representation_keyword_errors():
+def test_representation_keyword_errors() -> None:
     from rbcad.build123d import RationalDisc
 
     with pytest.raises(ParameterRangeError, match="representation must be one of"):
@@ -219,7 +219,7 @@ def test_representation_keyword_errors():
         RationalDisc(-1)
 
 
-def test_circle_radius_selects_rational_and_native_circles():
+def test_circle_radius_selects_rational_and_native_circles() -> None:
     """build123d's Edge.radius (and so SortBy.RADIUS) knows native circles only: on an rbcad edge it raises
     ValueError (pinned); rbcad.build123d.circle_radius works on both, as a sort_by/filter_by key."""
     from build123d import Axis, Circle, Edge, SortBy

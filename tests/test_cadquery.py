@@ -16,13 +16,13 @@ from rbcad.cadquery import arc_edge, circle_edge, to_edge, to_edges, to_wire
 from rbcad.occ.compare import compare_edge
 
 
-def test_circle_edge_is_exact_on_any_plane():
+def test_circle_edge_is_exact_on_any_plane() -> None:
     edge = circle_edge(10, (1, 2, 3), (0, 1, 0), degree=6)
     assert isinstance(edge, cq.Edge) and edge.isValid() and edge.geomType() == "BSPLINE"
     assert compare_edge(edge, (1, 2, 3), (0, 1, 0), 10).within(10)
 
 
-def test_workplane_extrudes_a_rational_disc():
+def test_workplane_extrudes_a_rational_disc() -> None:
     edge = circle_edge(5, degree=5)
     solid = cq.Workplane().add(cq.Wire.assembleEdges([edge])).toPending().extrude(3).val()
     assert isinstance(solid, cq.Solid) and solid.isValid()
@@ -30,7 +30,7 @@ def test_workplane_extrudes_a_rational_disc():
     assert face.isValid()
 
 
-def test_arcs_and_wires():
+def test_arcs_and_wires() -> None:
     arc = arc_edge(4, angle1=10, angle2=250, degree=4)
     report = compare_edge(arc, (0, 0, 0), (0, 0, 1), 4)
     assert report.within(4) and report.sweep == pytest.approx(math.radians(240), abs=1e-12)
@@ -40,21 +40,21 @@ def test_arcs_and_wires():
     assert isinstance(to_edge(circles.arc(1.0, 7), (0, 0, 1), (1, 0, 0), (0, 1, 0)), cq.Edge)
 
 
-def test_bad_inputs():
+def test_bad_inputs() -> None:
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         circle_edge(-1)
     with pytest.raises(ParameterRangeError, match="multiple of 360"):
         arc_edge(1, angle1=0, angle2=360)
 
 
-def test_faces():
+def test_faces() -> None:
     from rbcad.cadquery import to_face
 
     ring = to_face(circles.circle(6, radius=5), [circles.circle(6, radius=1)], (0, 0, 2), (0, 1, 0))
     assert ring.isValid() and len(ring.innerWires()) == 1
 
 
-def test_cadquery_solids():
+def test_cadquery_solids() -> None:
     from rbcad.cadquery import solid
     from rbcad.occ.compare import compare_solid
 
@@ -66,7 +66,7 @@ def test_cadquery_solids():
 
 
 # ------------------------------------------------- the Workplane plugin and CadQuery's own numbers
-def test_workplane_rational_circle_extrudes_with_cadquerys_volume_right():
+def test_workplane_rational_circle_extrudes_with_cadquerys_volume_right() -> None:
     import rbcad.cadquery  # noqa: F401 - registers Workplane.rationalCircle
 
     solid = cq.Workplane().rationalCircle(10, degree=6).extrude(3).val()
@@ -76,7 +76,7 @@ def test_workplane_rational_circle_extrudes_with_cadquerys_volume_right():
     assert abs(default.Area() - (2 * math.pi * 100 + 2 * math.pi * 10 * 3)) / default.Area() <= 1e-12
 
 
-def test_workplane_rational_circle_under_push_points_and_polar_array():
+def test_workplane_rational_circle_under_push_points_and_polar_array() -> None:
     pushed = cq.Workplane().pushPoints([(0, 0), (20, 0), (0, 20)]).rationalCircle(3).extrude(2)
     assert len(pushed.vals()) == 1 and len(pushed.val().Solids()) == 3
     assert abs(pushed.val().Volume() - 3 * math.pi * 9 * 2) / (54 * math.pi) <= 1e-12
@@ -90,7 +90,7 @@ def test_workplane_rational_circle_under_push_points_and_polar_array():
     assert abs(ours.Volume() - exact) / exact <= 1e-12 and abs(theirs.Volume() - exact) / exact <= 1e-12
 
 
-def test_workplane_rational_circle_for_construction_and_errors():
+def test_workplane_rational_circle_for_construction_and_errors() -> None:
     for method in ("circle", "rationalCircle"):  # the same behaviour as CadQuery's own circle
         construction = getattr(cq.Workplane(), method)(5, forConstruction=True)
         assert len(construction.vals()) == 1 and construction.ctx.pendingWires == []
@@ -101,7 +101,7 @@ def test_workplane_rational_circle_for_construction_and_errors():
         cq.Workplane().rationalCircle(1, representation="fast")
 
 
-def test_circle_radius_selects_rational_and_native_circles():
+def test_circle_radius_selects_rational_and_native_circles() -> None:
     from rbcad.cadquery import circle_radius
 
     part = cq.Workplane().rationalCircle(50).extrude(10).faces(">Z").workplane().circle(15).cutBlind(-10)

@@ -36,19 +36,19 @@ ALL = {
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_radial_error_unit_circle(name):
+def test_radial_error_unit_circle(name) -> None:
     curve = ALL[name]()
     assert analysis.radial_error(curve, samples=100_001) <= 2e-15
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_radial_error_large_offset_circle(name):
+def test_radial_error_large_offset_circle(name) -> None:
     curve = ALL[name](radius=1e3, center=(1e3, -2e3))
     assert analysis.radial_error(curve, center=(1e3, -2e3), radius=1e3, samples=100_001) <= 4e-15
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_float_certificate_is_at_rounding_level(name):
+def test_float_certificate_is_at_rounding_level(name) -> None:
     cert = analysis.certificate(ALL[name]())
     assert not cert.exact and cert.is_zero and cert.relative <= 1e-15
 
@@ -65,11 +65,11 @@ def test_float_certificate_is_at_rounding_level(name):
         (lambda: circles.cubic_semicircle(1.0), 2.0, 1e-6),
     ],
 )
-def test_speed_ratios(curve, ratio, tol):
+def test_speed_ratios(curve, ratio, tol) -> None:
     assert abs(analysis.speed_ratio(curve()) - ratio) <= tol
 
 
-def test_weights_of_the_talks_examples():
+def test_weights_of_the_talks_examples() -> None:
     assert circles.quintic_circle(0, Fraction(1, 3)).weights.tolist() == [
         1,
         sp.Rational(1, 5),
@@ -99,18 +99,18 @@ def test_weights_of_the_talks_examples():
         lambda: circles.cubic_semicircle_from_tangent(Fraction(8)),
     ],
 )
-def test_exact_certificates_are_exactly_zero(curve):
+def test_exact_certificates_are_exactly_zero(curve) -> None:
     cert = analysis.certificate(curve())
     assert cert.exact and cert.is_zero and cert.max_abs == 0
 
 
-def test_exact_certificate_with_radius_and_center():
+def test_exact_certificate_with_radius_and_center() -> None:
     curve = circles.quadratic_arc(sp.pi / 3, radius=3, center=(Fraction(1, 2), -2))
     assert analysis.certificate(curve, center=(Fraction(1, 2), -2), radius=3).is_zero
     assert not analysis.certificate(curve, center=(Fraction(1, 2), -2), radius=Fraction(301, 100)).is_zero
 
 
-def test_ellipse_with_the_circle_weight_gets_a_nonzero_certificate():
+def test_ellipse_with_the_circle_weight_gets_a_nonzero_certificate() -> None:
     from rbcad import RationalBezier
 
     ellipse = RationalBezier([[2, 0], [2, 1], [0, 1]], [1, np.sqrt(0.5), 1])  # x^2/4 + y^2 = 1 quarter
@@ -120,7 +120,7 @@ def test_ellipse_with_the_circle_weight_gets_a_nonzero_certificate():
     assert not analysis.certificate(exact, radius=1).is_zero
 
 
-def test_cubic_arc_bound_240_degrees():
+def test_cubic_arc_bound_240_degrees() -> None:
     assert min(circles.cubic_arc(4 * np.pi / 3 - 1e-9).weights) > 0
     with pytest.raises(NonPositiveWeightError, match="4\\*pi/3"):
         circles.cubic_arc(4 * np.pi / 3)
@@ -130,7 +130,7 @@ def test_cubic_arc_bound_240_degrees():
     assert min(slides.weights) < 0
 
 
-def test_semicircle_and_ruler_construction_agree():
+def test_semicircle_and_ruler_construction_agree() -> None:
     alpha = 1.3
     t = np.linspace(0, 1, 1001)
     a = circles.cubic_semicircle(alpha)
@@ -142,7 +142,7 @@ def test_semicircle_and_ruler_construction_agree():
     )
 
 
-def test_quadratic_circle_continuity():
+def test_quadratic_circle_continuity() -> None:
     for joint in analysis.continuity(circles.quadratic_circle(5)):
         assert joint.parametric >= 1 and joint.geometric == 2
     assert analysis.continuity(circles.quadratic_circle(4))[-1].seam
@@ -168,12 +168,12 @@ def test_quadratic_circle_continuity():
         (lambda: circles.quadratic_arc(1.0, center=(0, 0, 0)), ShapeError, "center must be a 2-vector"),
     ],
 )
-def test_bad_parameters(call, error, message):
+def test_bad_parameters(call, error, message) -> None:
     with pytest.raises(error, match=message):
         call()
 
 
-def test_registry_lists_and_builds_every_construction():
+def test_registry_lists_and_builds_every_construction() -> None:
     assert set(registry.CONSTRUCTIONS) >= {
         "quadratic-arc",
         "quadratic-circle",
@@ -195,14 +195,14 @@ def test_registry_lists_and_builds_every_construction():
         registry.build("quadratic-arc", zz=1)
 
 
-def test_analysis_rejects_a_bad_radius():
+def test_analysis_rejects_a_bad_radius() -> None:
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         analysis.radial_error(circles.circle(6), radius=0)
 
 
 @pytest.mark.parametrize("pieces", [3, 4, 7, 12])
 @pytest.mark.parametrize("exact", [False, True])
-def test_quadratic_circle_is_the_join_of_its_arcs(pieces, exact):
+def test_quadratic_circle_is_the_join_of_its_arcs(pieces, exact) -> None:
     """Built directly (rows and double knots); from_beziers of the arcs gives the same rows and knots, exactly."""
     spline = circles.quadratic_circle(pieces, exact=exact)
     breaks = [Fraction(i, pieces) for i in range(pieces + 1)] if exact else [i / pieces for i in range(pieces + 1)]
@@ -213,7 +213,7 @@ def test_quadratic_circle_is_the_join_of_its_arcs(pieces, exact):
 
 
 @pytest.mark.parametrize("pieces", [4, 8, 12, 24, 1000])
-def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces):
+def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces) -> None:
     """Angles reduced to the first octant: multiples of 90 degrees are exact 0 and 1, mirror images equal magnitudes,
     and every value within an ulp of the exact construction rounded once."""
     rows = circles.quadratic_circle(pieces).homogeneous
@@ -226,7 +226,7 @@ def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces):
         assert np.max(np.abs(rows - exact)) <= np.spacing(1.0)
 
 
-def test_quadratic_circle_of_1000_arcs_is_linear_in_its_arcs():
+def test_quadratic_circle_of_1000_arcs_is_linear_in_its_arcs() -> None:
     """Linear in the pieces: 1000 arcs in ~0.01 s (float), about 10 times 100 arcs.  The ratio of the two, each the
     fastest of a few runs in this test, is asserted below 40 (a quadratic construction would be ~100): a busy
     machine slows both alike, and no absolute time is asserted."""
@@ -246,7 +246,7 @@ def test_quadratic_circle_of_1000_arcs_is_linear_in_its_arcs():
     assert analysis.radial_error(spline) <= 2e-15
 
 
-def test_registry_bounds_of_quadratic_circle():
+def test_registry_bounds_of_quadratic_circle() -> None:
     construction = registry.get("quadratic-circle")
     assert f"pieces <= {registry.MAX_PIECES}" in construction.parameters[0].valid
     assert construction.build(pieces=registry.MAX_EXACT_PIECES, exact=True).is_exact

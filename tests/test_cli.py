@@ -14,28 +14,28 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *args], capture_output=True, text=True)
 
 
-def test_version():
+def test_version() -> None:
     out = run("--version")
     assert out.returncode == 0 and out.stdout.strip() == f"rbcad {rbcad.__version__}"
 
 
-def test_selfcheck_prints_a_table_and_passes():
+def test_selfcheck_prints_a_table_and_passes() -> None:
     out = run("selfcheck", "--samples", "2001")
     assert out.returncode == 0, out.stdout + out.stderr
     assert "7 passed, 0 failed" in out.stdout
     assert "quadratic circle spline" in out.stdout
 
 
-def test_no_command_is_bad_input():
+def test_no_command_is_bad_input() -> None:
     out = run()
     assert out.returncode == 2 and "usage" in out.stdout
 
 
-def test_bad_option_value_is_exit_2_without_traceback():
+def test_bad_option_value_is_exit_2_without_traceback() -> None:
     out = run("selfcheck", "--samples", "many")
     assert out.returncode == 2 and "Traceback" not in out.stderr
 
 
-def test_too_few_samples_is_an_rbcad_error_exit_2():
+def test_too_few_samples_is_an_rbcad_error_exit_2() -> None:
     out = run("selfcheck", "--samples", "1")
     assert out.returncode == 2 and "samples must be >= 101 and <= 2000001" in out.stderr and "Traceback" not in out.stderr

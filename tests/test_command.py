@@ -36,14 +36,14 @@ def rbcad(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=600)
 
 
-def assert_bad_input(result, fragment):
+def assert_bad_input(result, fragment) -> None:
     assert result.returncode == 2, result.stdout + result.stderr
     assert "Traceback" not in result.stderr and "Traceback" not in result.stdout
     lines = [line for line in result.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and fragment in lines[0], result.stderr
 
 
-def test_list_names_every_construction():
+def test_list_names_every_construction() -> None:
     out = rbcad("list")
     assert out.returncode == 0
     for name in CONSTRUCTIONS:
@@ -54,7 +54,7 @@ def test_list_names_every_construction():
 
 
 @pytest.mark.parametrize("name", CONSTRUCTIONS)
-def test_build_then_check_round_trip(name, tmp_path):
+def test_build_then_check_round_trip(name, tmp_path: Path) -> None:
     step = tmp_path / f"{name}.step"
     out = rbcad("build", name, "--radius", 7.5, "--center", "1,2,3", "--normal", "0,1,1", "-o", step, "--json")
     assert out.returncode == 0, out.stderr
@@ -69,7 +69,7 @@ def test_build_then_check_round_trip(name, tmp_path):
     assert max(abs(a - b) for a, b in zip(curve["center"], (1, 2, 3))) <= 1e-9 * 7.5
 
 
-def test_build_solids_stl_png_and_text_report(tmp_path):
+def test_build_solids_stl_png_and_text_report(tmp_path: Path) -> None:
     out = rbcad(
         "build",
         "quintic-circle",
@@ -98,13 +98,13 @@ def test_build_solids_stl_png_and_text_report(tmp_path):
     assert report["weight_range"][0] > 0
 
 
-def test_plot(tmp_path):
+def test_plot(tmp_path: Path) -> None:
     assert rbcad("plot", "quartic-circle", "-o", tmp_path / "q.svg").returncode == 0
     assert rbcad("plot", "circle", "--param", "degree=8", "--speed", "-o", tmp_path / "s.png").returncode == 0
     assert (tmp_path / "q.svg").read_text().startswith("<?xml")
 
 
-def test_gallery_is_deterministic(tmp_path):
+def test_gallery_is_deterministic(tmp_path: Path) -> None:
     first = rbcad("gallery", "--out", tmp_path)
     assert first.returncode == 0, first.stderr
     files = sorted(p for p in tmp_path.rglob("*") if p.is_file())
@@ -120,7 +120,7 @@ def test_gallery_is_deterministic(tmp_path):
     assert len(lines) == total and lines[0].startswith(f"[1/{total}] ") and lines[-1] == f"[{total}/{total}] circle-nurbs-cone"
 
 
-def test_check_on_real_files():
+def test_check_on_real_files() -> None:
     out = rbcad(
         "check",
         "--json",
@@ -150,7 +150,7 @@ def test_check_on_real_files():
     assert "file unit INCH" in text
 
 
-def test_check_finds_a_non_circle(tmp_path):
+def test_check_finds_a_non_circle(tmp_path: Path) -> None:
     from rbcad import RationalBezier
     from rbcad.occ.curves import to_topods_edge
     from rbcad.occ.step import export_step
@@ -161,7 +161,7 @@ def test_check_finds_a_non_circle(tmp_path):
     assert data["files"][0]["summary"]["not_circle"] == 1
 
 
-def test_bad_inputs_exit_2_with_one_line(tmp_path):
+def test_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty.step").write_bytes(b"")
     (tmp_path / "binary.step").write_bytes(b"\x00\x01\x02ISO")
     (tmp_path / "text.step").write_text("hello world\n")
@@ -190,13 +190,13 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("command", ["list", "build", "plot", "gallery", "check", "selfcheck"])
-def test_every_subcommand_has_help(command):
+def test_every_subcommand_has_help(command) -> None:
     out = rbcad(command, "--help")
     assert out.returncode == 0 and "usage: rbcad" in out.stdout
 
 
 # ------------------------------------------------------------ hostile files (issue: check survives them)
-def _hostile(tmp_path, kind):
+def _hostile(tmp_path: Path, kind):
     """A copy of the CAx-IF sample with one number pushed to an extreme."""
     import re
 
@@ -214,7 +214,7 @@ def _hostile(tmp_path, kind):
     return path
 
 
-def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path):
+def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path: Path) -> None:
     """A weight of 1e300 used to give 'exact' (every sample on one pole); 1e8 made the child grow to 24 GB (a full
     N x N SVD).  Now: not exact, and the whole check fits in 1 GiB of address space."""
     for kind in ("weight-1e300", "weight-1e8"):
@@ -225,7 +225,7 @@ def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path):
         assert rbcad("check", "--strict", _hostile(tmp_path, kind)).returncode == 1
 
 
-def test_nothing_is_dropped_silently(tmp_path):
+def test_nothing_is_dropped_silently(tmp_path: Path) -> None:
     """A weight of 0 makes OpenCascade's reader drop two edges (the curve's and its face's other one); a coordinate
     of 1e400 makes 56 curves unreadable: each is counted, named by #id and explained (text and JSON), and --strict fails."""
     import re
@@ -262,7 +262,7 @@ def test_nothing_is_dropped_silently(tmp_path):
     assert all(ok_table[s["id"]].startswith("ADVANCED_FACE") for s in ok["surfaces"])
 
 
-def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path):
+def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path: Path) -> None:
     """The ids come from the record's position in the file (OCP's ``Interface_InterfaceModel.Number`` answers 0):
     renumbered and shuffled records still give each curve its own #id."""
     import random
@@ -285,14 +285,14 @@ def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path):
     assert all(edges[c["curve"]] == c["id"] for c in report["curves"])
 
 
-def test_check_limits_are_one_line_errors():
+def test_check_limits_are_one_line_errors() -> None:
     sample = SAMPLES / "as1-oc-214.stp"
     assert_bad_input(rbcad("check", "--timeout", "0.05", sample), "took longer than --timeout 0.05 s")
     assert_bad_input(rbcad("check", "--timeout", "-1", sample), "--timeout must be > 0")
     assert_bad_input(rbcad("check", "--memory", "10", sample), "--memory must lie in [1024, 1048576]")
 
 
-def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path):
+def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path: Path) -> None:
     """Part 21 treats comments as white space and keywords case-insensitively; OpenCascade reads such files."""
     text = (SAMPLES / "as1-oc-214.stp").read_text()
     path = tmp_path / "commented.stp"
@@ -302,7 +302,7 @@ def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path):
     assert json.loads(out.stdout)["files"][0]["summary"]["exact"] == 28
 
 
-def test_tolerance_has_a_range(tmp_path):
+def test_tolerance_has_a_range(tmp_path: Path) -> None:
     from rbcad import RationalBezier
     from rbcad.occ.curves import to_topods_edge
     from rbcad.occ.step import export_step
@@ -312,7 +312,7 @@ def test_tolerance_has_a_range(tmp_path):
 
 
 # ------------------------------------------------------------ batches: folders, --jobs, JSON lines, summary
-def _batch_folder(tmp_path):
+def _batch_folder(tmp_path: Path):
     """A folder of models as QA meets them: two good files (one in a sub-folder, one .STP), one truncated, one that hangs."""
     folder = tmp_path / "models"
     (folder / "sub").mkdir(parents=True)
@@ -324,7 +324,7 @@ def _batch_folder(tmp_path):
     return folder
 
 
-def test_batch_over_a_folder_goes_on_past_a_bad_file(tmp_path):
+def test_batch_over_a_folder_goes_on_past_a_bad_file(tmp_path: Path) -> None:
     folder = _batch_folder(tmp_path)
     out = rbcad("check", folder, "--jobs", "2")
     assert out.returncode == 2 and "Traceback" not in out.stderr
@@ -336,7 +336,7 @@ def test_batch_over_a_folder_goes_on_past_a_bad_file(tmp_path):
     assert "3 files in" in out.stdout and "2 ok" in out.stdout and "1 could not be checked" in out.stdout
 
 
-def test_batch_json_lines_and_document_name_every_file(tmp_path):
+def test_batch_json_lines_and_document_name_every_file(tmp_path: Path) -> None:
     folder = _batch_folder(tmp_path)
     lines = rbcad("check", folder, "--jsonl", "--jobs", "2")
     assert lines.returncode == 2
@@ -352,7 +352,7 @@ def test_batch_json_lines_and_document_name_every_file(tmp_path):
     assert [f["file"] for f in document["files"]] == sorted(e["file"] for e in entries)  # sorted, whatever the order of completion
 
 
-def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path):
+def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path: Path) -> None:
     """One control point of a rational curve written 5.E999 makes OpenCascade's reader hang (more than 11 minutes
     measured): in a batch, that file is an error after --timeout and the others are checked.  Should a future OCP
     stop hanging on it, this test says so."""
@@ -372,7 +372,7 @@ def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path):
     assert out.returncode == 2 and "1 of 2 files could not be checked" in out.stderr
 
 
-def test_batch_arguments_are_checked_up_front(tmp_path):
+def test_batch_arguments_are_checked_up_front(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     assert_bad_input(rbcad("check", tmp_path / "empty"), "a folder with no STEP files")
     assert_bad_input(rbcad("check", tmp_path / "nope"), "no such file or folder")
@@ -382,7 +382,7 @@ def test_batch_arguments_are_checked_up_front(tmp_path):
     assert_bad_input(rbcad("check", sample, "--jobs", "two"), "invalid int value")
 
 
-def test_check_batch_under_concurrent_futures(tmp_path):
+def test_check_batch_under_concurrent_futures(tmp_path: Path) -> None:
     """examples/check_batch.py: the per-file function under an engine of one's own."""
     folder = _batch_folder(tmp_path)
     example = Path(__file__).resolve().parent.parent / "examples" / "check_batch.py"
@@ -392,7 +392,7 @@ def test_check_batch_under_concurrent_futures(tmp_path):
     assert len(entries) == 3 and sum(1 for e in entries if e["exact"] == 1) == 2 and sum(1 for e in entries if e["error"]) == 1
 
 
-def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path):
+def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path: Path) -> None:
     """A child that dies (here: kill -9 while OpenCascade's reader hangs) is that file's one-line error, not a hang."""
     import re
     import threading
@@ -432,7 +432,7 @@ def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path):
     assert message.startswith(f"{hang}: it could not be read or checked (signal 9") and "\n" not in message
 
 
-def test_a_thousand_arc_spline_builds_and_checks_within_bounds(tmp_path):
+def test_a_thousand_arc_spline_builds_and_checks_within_bounds(tmp_path: Path) -> None:
     """rbcad's own `quadratic-circle --param pieces=1000` output (302 KB) needed 30 GB to check and 350 s to build:
     now both finish in seconds (no time is asserted: benchmarks/RESULTS.md §8 has the numbers; a build as slow as
     it was would only end in the helper's 600 s timeout) and the check fits in the smallest --memory."""
@@ -446,7 +446,7 @@ def test_a_thousand_arc_spline_builds_and_checks_within_bounds(tmp_path):
     assert report["curves"][0]["poles"] >= 2000 and report["resources"]["peak_memory_mb"] < 1024
 
 
-def test_check_names_an_ellipse_with_its_semi_axes(tmp_path):
+def test_check_names_an_ellipse_with_its_semi_axes(tmp_path: Path) -> None:
     """The quarter ellipse x^2/4 + y^2 = 1 is not a circle, and `check` says which conic it is (docs/check.md §3)."""
     from rbcad import RationalBezier
     from rbcad.occ.curves import to_topods_edge
@@ -467,7 +467,7 @@ def test_check_names_an_ellipse_with_its_semi_axes(tmp_path):
     assert "1 ellipse" in text and "ellipse #" in text and "semi-axes 2, 1 mm at (1, 2, 3)" in text
 
 
-def test_a_rational_curve_with_equal_weights_is_classified_not_lost(tmp_path):
+def test_a_rational_curve_with_equal_weights_is_classified_not_lost(tmp_path: Path) -> None:
     """A RATIONAL_B_SPLINE_CURVE whose weights are all equal reaches OpenCascade as a polynomial B-spline (trap
     docs/opencascade.md §2); check still classifies it — here a quadratic spline on a circle's poles: not a circle."""
     import re

@@ -8,6 +8,7 @@ centre and radius — for every construction, radius 1e-3 to 1e4, any plane.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -32,7 +33,7 @@ PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1),
 @pytest.mark.parametrize("name", UNIT)
 @pytest.mark.parametrize("radius", [1e-3, 1.0, 1e4])
 @pytest.mark.parametrize("plane", range(len(PLANES)))
-def test_edge_equals_the_native_circle(name, radius, plane):
+def test_edge_equals_the_native_circle(name, radius, plane) -> None:
     origin, xdir, normal = PLANES[plane]
     origin = tuple(v * radius for v in origin)
     curve = UNIT[name]().scale(radius).place(origin, normal, xdir)
@@ -51,7 +52,7 @@ def test_edge_equals_the_native_circle(name, radius, plane):
     assert report.within(size)
 
 
-def test_an_ellipse_is_not_recognized():
+def test_an_ellipse_is_not_recognized() -> None:
     from rbcad import RationalBezier
 
     ellipse = RationalBezier([[2, 0], [2, 1], [0, 1]], [1, np.sqrt(0.5), 1])
@@ -59,7 +60,7 @@ def test_an_ellipse_is_not_recognized():
     assert not report.recognized and report.max_distance > 0.5 and not report.within(1.0)
 
 
-def test_bad_comparisons():
+def test_bad_comparisons() -> None:
     edge = to_topods_edge(circles.circle(6))
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         compare_edge(edge, (0, 0, 0), (0, 0, 1), 0.0)
@@ -86,7 +87,7 @@ def _face_area_default(edges):
     return props.Mass()
 
 
-def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
+def test_trap_brepgprop_area_of_one_multi_span_rational_edge() -> None:
     """docs/opencascade.md: BRepGProp's default face area on ONE 4-span rational circle edge is off by ~2e-4;
     one edge per Bézier span gives ~1e-11.  rbcad's comparisons pass eps=1e-9 instead.  If a future OCP
     measures the single edge correctly, this test fails: the pin can go."""
@@ -97,7 +98,7 @@ def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
     assert split < 1e-9
 
 
-def test_trap_step_reader_makes_closed_curves_periodic(tmp_path):
+def test_trap_step_reader_makes_closed_curves_periodic(tmp_path: Path) -> None:
     """OpenCascade's STEP reader returns a closed clamped B-spline as a periodic one (same curve)."""
     from rbcad.occ.curves import curve_of_edge
     from rbcad.occ.shapes import edges_of

@@ -42,7 +42,7 @@ def parallel(a, b, tol=1e-12):
     return abs(abs(float(np.dot(a, b))) - 1) <= tol
 
 
-def test_quarter_ellipse_is_named_exactly():
+def test_quarter_ellipse_is_named_exactly() -> None:
     assert ELLIPSE.is_exact
     fit = classify_conic(ELLIPSE)
     assert fit.kind == "ellipse" and fit.reason is None
@@ -52,13 +52,13 @@ def test_quarter_ellipse_is_named_exactly():
     assert classify_circle(ELLIPSE).status == "not_circle"
 
 
-def test_parabola_has_vertex_axis_and_focal_length():
+def test_parabola_has_vertex_axis_and_focal_length() -> None:
     fit = classify_conic(PARABOLA)
     assert fit.kind == "parabola" and fit.center is None and fit.semi_axes is None
     assert close(fit.vertex, [0, 0, 0]) and close(fit.axes[0], [0, 1, 0]) and fit.focal_length == pytest.approx(0.25, abs=1e-14)
 
 
-def test_hyperbola_with_weight_above_one():
+def test_hyperbola_with_weight_above_one() -> None:
     fit = classify_conic(HYPERBOLA)
     assert fit.kind == "hyperbola"
     assert close(fit.semi_axes, [2, 1]) and close(fit.center, [0, 0, 0]) and parallel(fit.axes[0], [1, 0, 0])
@@ -73,7 +73,7 @@ def test_hyperbola_with_weight_above_one():
     ],
     ids=["arc", "circle-4-pieces", "circle-5", "circle-6", "circle-8", "circle-12"],
 )
-def test_a_circle_is_the_ellipse_classify_circle_finds(curve):
+def test_a_circle_is_the_ellipse_classify_circle_finds(curve) -> None:
     """Degree 5..12 circles are rational reparametrizations of the quadratic one (not degree elevations): still conics."""
     circle = classify_circle(curve)
     fit = classify_conic(curve)
@@ -84,7 +84,7 @@ def test_a_circle_is_the_ellipse_classify_circle_finds(curve):
 
 
 @pytest.mark.parametrize("name", registry.CONSTRUCTIONS)
-def test_every_named_construction_is_an_ellipse_with_equal_semi_axes(name):
+def test_every_named_construction_is_an_ellipse_with_equal_semi_axes(name) -> None:
     """Including the quartic circle with weights 1, 0, 1/3, 0, 1 (two rows at infinity)."""
     curve = registry.CONSTRUCTIONS[name].build()
     fit, circle = classify_conic(curve), classify_circle(curve)
@@ -94,20 +94,20 @@ def test_every_named_construction_is_an_ellipse_with_equal_semi_axes(name):
 
 @pytest.mark.parametrize("times", [1, 2, 3])
 @pytest.mark.parametrize("curve", [ELLIPSE, PARABOLA, HYPERBOLA], ids=["ellipse", "parabola", "hyperbola"])
-def test_degree_elevated_quadratics_are_recognized(curve, times):
+def test_degree_elevated_quadratics_are_recognized(curve, times) -> None:
     elevated = curve.elevate(times)
     assert elevated.is_exact and elevated.degree == 2 + times
     assert _same(classify_conic(elevated), classify_conic(curve), 1e-12)
 
 
-def test_an_affine_image_of_a_degree_8_circle_is_an_ellipse():
+def test_an_affine_image_of_a_degree_8_circle_is_an_ellipse() -> None:
     """Not a degree elevation: the quadratic circle composed with a rational map, then stretched."""
     stretched = circles.circle(8).transform(np.diag([2.0, 1.0, 1.0]))
     fit = classify_conic(stretched)
     assert fit.kind == "ellipse" and close(fit.semi_axes, [2, 1]) and close(fit.center, [0, 0, 0])
 
 
-def test_a_reparametrized_ellipse_with_extreme_weights_is_still_one():
+def test_a_reparametrized_ellipse_with_extreme_weights_is_still_one() -> None:
     """Möbius w_i -> rho^i w_i (rho = 1e100: weights up to 1e200) is the same curve: the balance undoes it."""
     fit = classify_conic(ELLIPSE.to_float().reparametrize(1e100))
     assert fit.kind == "ellipse" and close(fit.semi_axes, [2, 1]) and close(fit.center, [0, 0, 0])
@@ -139,7 +139,7 @@ def _same(a: ConicFit, b: ConicFit, tol: float) -> bool:
     quaternion=st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda q: np.linalg.norm(q) > 0.1),
     offset=st.lists(st.floats(-100, 100), min_size=3, max_size=3),
 )
-def test_placed_in_3d_the_parameters_move_with_the_curve(which, quaternion, offset):
+def test_placed_in_3d_the_parameters_move_with_the_curve(which, quaternion, offset) -> None:
     rotation, shift = _rotation(quaternion), np.asarray(offset)
     flat = which.to_float()
     rows = np.array(flat.homogeneous)
@@ -156,14 +156,14 @@ def test_placed_in_3d_the_parameters_move_with_the_curve(which, quaternion, offs
     assert abs(float(np.dot(fit.axes[0], fit.axes[1]))) < 1e-12
 
 
-def test_a_generic_rational_cubic_is_no_conic_and_says_why():
+def test_a_generic_rational_cubic_is_no_conic_and_says_why() -> None:
     cubic = RationalBezier([[0, 0], [1, 2], [3, -1], [4, 1]], [1, 2, Fraction(1, 2), 1])
     fit = classify_conic(cubic)
     assert fit.kind == "none" and fit.reason.startswith("degree 3, not a conic") and fit.residual > 1e-3
     assert fit.center is None and fit.semi_axes is None and fit.vertex is None
 
 
-def test_pieces_of_different_conics_are_not_one_conic():
+def test_pieces_of_different_conics_are_not_one_conic() -> None:
     parabola = RationalBezier([[0, 1], [1, 1], [2, 0]], [1, 1, 1])  # starts where the quarter ellipse ends
     spline = RationalBSpline.from_beziers([ELLIPSE.to_float(), parabola])
     fit = classify_conic(spline)
@@ -172,7 +172,7 @@ def test_pieces_of_different_conics_are_not_one_conic():
     assert classify_conic(same).kind == "ellipse"
 
 
-def test_a_spline_of_a_thousand_short_arcs_is_one_ellipse_until_one_weight_moves():
+def test_a_spline_of_a_thousand_short_arcs_is_one_ellipse_until_one_weight_moves() -> None:
     """All pieces together determine the conic (the first 0.36-degree arc alone gave the semi-axes to 1e-11 only);
     one weight moved by 1 % puts the curve 2.5e-8 of its size off the ellipse: two pieces on other ellipses."""
     ellipse = circles.quadratic_circle(1000).to_float().transform(np.diag([2.0, 1.0, 1.0]))
@@ -184,14 +184,14 @@ def test_a_spline_of_a_thousand_short_arcs_is_one_ellipse_until_one_weight_moves
     assert moved.kind == "none" and moved.reason.startswith("pieces of different conics") and moved.residual > 1e-9
 
 
-def test_not_planar_and_straight_curves_say_why():
+def test_not_planar_and_straight_curves_say_why() -> None:
     twisted = RationalBezier([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 1]], [1, 1, 1, 1])
     assert classify_conic(twisted).reason.startswith("not planar")
     line = RationalBezier([[0, 0, 0], [1, 1, 1], [3, 3, 3]], [1, 2, 1])
     assert classify_conic(line).reason.startswith("a straight line")
 
 
-def test_bad_input_is_an_rbcad_error():
+def test_bad_input_is_an_rbcad_error() -> None:
     with pytest.raises(ShapeError, match="RationalBezier or RationalBSpline"):
         classify_conic([[0, 0], [1, 1]])
     with pytest.raises(ShapeError, match="2-D or 3-D"):
@@ -200,7 +200,7 @@ def test_bad_input_is_an_rbcad_error():
         classify_conic(ELLIPSE, tol=0.5)
 
 
-def test_the_dict_is_strict_json():
+def test_the_dict_is_strict_json() -> None:
     for curve in (ELLIPSE, PARABOLA, HYPERBOLA, RationalBezier([[0, 0], [1, 2], [3, -1], [4, 1]], [1, 2, 0.5, 1])):
         text = json.dumps(classify_conic(curve).as_dict(), allow_nan=False)
         assert set(json.loads(text)) == {"kind", "center", "axes", "semi_axes", "vertex", "focal_length", "residual", "reason"}
@@ -229,7 +229,7 @@ def _exact_conic(points, weights):
 
 
 @pytest.mark.parametrize("exponent", [-300, -100, -8, -3, -1, 1, 3, 8, 100, 300])
-def test_extreme_weights_never_give_a_false_conic(exponent):
+def test_extreme_weights_never_give_a_false_conic(exponent) -> None:
     """A weight 10^e in the middle: the true conic (sympy, exact) or none, never another."""
     points = [(2, 0), (2, 1), (0, 1)]
     weight = sp.Integer(10) ** exponent
@@ -253,7 +253,7 @@ def test_extreme_weights_never_give_a_false_conic(exponent):
     relative=st.floats(1e-7, 1e-2),
     sign=st.sampled_from([-1.0, 1.0]),
 )
-def test_perturbed_ellipses_are_never_the_original(degree, row, column, relative, sign):
+def test_perturbed_ellipses_are_never_the_original(degree, row, column, relative, sign) -> None:
     """One weight or pole coordinate of the (elevated) quarter ellipse moved by more than the tolerance: a quadratic is
     then another conic, a higher degree none (or, moved by little more than the tolerance, a conic of other parameters);
     never the ellipse 2, 1 at 0 again."""

@@ -36,21 +36,21 @@ def modules() -> dict[str, bool]:
 
 
 @pytest.mark.parametrize("module", [m for m in modules() if m != "rbcad"])
-def test_every_module_is_in_the_api_reference(module):
+def test_every_module_is_in_the_api_reference(module) -> None:
     """A new module without a ``::: module`` in docs/api fails here, naming it; a package is covered by its modules."""
     listed = documented()
     covered = module in listed or (modules()[module] and any(name.startswith(module + ".") for name in listed))
     assert covered, f"{module} is in no docs/api/*.md page (add '::: {module}')"
 
 
-def test_every_directive_names_a_module():
+def test_every_directive_names_a_module() -> None:
     """No stale ``::: name``: each is a module of rbcad (griffe would fail the build less clearly)."""
     known = modules()
     for name in documented():
         assert name in known, f"docs/api names {name}, which is not a module of rbcad"
 
 
-def test_roles_become_links_and_code():
+def test_roles_become_links_and_code() -> None:
     sys.path.insert(0, str(ROOT / "docs" / "_ext"))
     try:
         import sphinx_roles
@@ -58,4 +58,7 @@ def test_roles_become_links_and_code():
         sys.path.pop(0)
     text = "See :func:`rbcad.occ.step.export_step`, :class:`~rbcad.RationalBezier`, :func:`to_nurbs` and :math:`x^2`."
     out = sphinx_roles.MATH.sub(lambda m: rf"\({m.group(1)}\)", sphinx_roles.ROLE.sub(sphinx_roles.markdown, text))
-    assert out == r"See [`rbcad.occ.step.export_step`][rbcad.occ.step.export_step], [`RationalBezier`][rbcad.RationalBezier], `to_nurbs` and \(x^2\)."
+    assert (
+        out
+        == r"See [`rbcad.occ.step.export_step`][rbcad.occ.step.export_step], [`RationalBezier`][rbcad.RationalBezier], `to_nurbs` and \(x^2\)."
+    )

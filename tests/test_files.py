@@ -81,7 +81,7 @@ def umask() -> Iterator[None]:
 
 # ------------------------------------------------------------------ regular files and modes
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002, 0o027, 0o000])
-def test_a_new_file_gets_0666_minus_the_umask(tmp_path, umask, mask):
+def test_a_new_file_gets_0666_minus_the_umask(tmp_path: Path, umask, mask) -> None:
     os.umask(mask)
     written = atomic_write(tmp_path / "new.step", "data")
     assert written == tmp_path / "new.step" and written.read_text() == "data"
@@ -92,7 +92,7 @@ def test_a_new_file_gets_0666_minus_the_umask(tmp_path, umask, mask):
     assert temporaries(tmp_path) == []
 
 
-def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path, umask):
+def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path: Path, umask) -> None:
     os.umask(0o222)
     with atomic_path(tmp_path / "x.svg") as temporary:
         temporary.write_text("<svg/>")  # the caller reopens the temporary by name
@@ -103,7 +103,7 @@ def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path, uma
 
 
 @pytest.mark.parametrize("mode", [0o600, 0o640, 0o644, 0o755, 0o664])
-def test_a_replaced_file_keeps_its_own_mode_and_is_replaced_in_one_rename(tmp_path, umask, mode):
+def test_a_replaced_file_keeps_its_own_mode_and_is_replaced_in_one_rename(tmp_path: Path, umask, mode) -> None:
     target = tmp_path / "part.step"
     target.write_bytes(OLD)
     target.chmod(mode)
@@ -121,7 +121,7 @@ def test_a_replaced_file_keeps_its_own_mode_and_is_replaced_in_one_rename(tmp_pa
 
 
 @pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="only root may give a file to another owner")
-def test_a_file_root_replaces_keeps_its_owner_and_group(tmp_path):
+def test_a_file_root_replaces_keeps_its_owner_and_group(tmp_path: Path) -> None:
     target = tmp_path / "theirs.step"
     target.write_bytes(OLD)
     os.chown(target, 65534, 65534)
@@ -131,13 +131,13 @@ def test_a_file_root_replaces_keeps_its_owner_and_group(tmp_path):
     assert (after.st_uid, after.st_gid, stat.S_IMODE(after.st_mode)) == (65534, 65534, 0o4640) and target.read_bytes() == b"new"
 
 
-def test_a_very_long_name_still_gets_a_temporary_beside_it(tmp_path):
+def test_a_very_long_name_still_gets_a_temporary_beside_it(tmp_path: Path) -> None:
     target = tmp_path / ("p" * 250 + ".step")  # 255 bytes: no room for a prefix and a suffix
     atomic_write(target, "long")
     assert target.read_text() == "long" and temporaries(tmp_path) == []
 
 
-def test_folders_and_missing_folders_are_refused_naming_the_path(tmp_path):
+def test_folders_and_missing_folders_are_refused_naming_the_path(tmp_path: Path) -> None:
     with pytest.raises(WriteError, match=r"cannot write '.*missing/x\.step': the folder '.*missing' does not exist"):
         atomic_write(tmp_path / "missing" / "x.step", "x")
     with pytest.raises(StepError, match="does not exist"):  # writable_target raises the caller's error class
@@ -151,7 +151,9 @@ def test_folders_and_missing_folders_are_refused_naming_the_path(tmp_path):
 
 
 # ------------------------------------------------------------------ symbolic links
-def test_a_link_is_kept_and_the_file_it_points_to_is_replaced_in_its_own_folder(tmp_path, umask, monkeypatch):
+def test_a_link_is_kept_and_the_file_it_points_to_is_replaced_in_its_own_folder(
+    tmp_path: Path, umask, monkeypatch: pytest.MonkeyPatch
+) -> None:
     shared = tmp_path / "shared"
     work = tmp_path / "work"
     shared.mkdir()
@@ -172,7 +174,7 @@ def test_a_link_is_kept_and_the_file_it_points_to_is_replaced_in_its_own_folder(
     assert temporaries(shared) == temporaries(work) == []
 
 
-def test_a_dangling_link_creates_its_target_and_a_link_into_nowhere_is_refused(tmp_path):
+def test_a_dangling_link_creates_its_target_and_a_link_into_nowhere_is_refused(tmp_path: Path) -> None:
     (tmp_path / "out.step").symlink_to("made.step")
     atomic_write(tmp_path / "out.step", "made")
     assert (tmp_path / "out.step").is_symlink() and (tmp_path / "made.step").read_text() == "made"
@@ -188,7 +190,7 @@ def test_a_dangling_link_creates_its_target_and_a_link_into_nowhere_is_refused(t
 
 # ------------------------------------------------------------------ devices, FIFOs, descriptors
 @needs_dev_full
-def test_dev_null_and_dev_full_are_written_through_and_stay_devices():
+def test_dev_null_and_dev_full_are_written_through_and_stay_devices() -> None:
     atomic_write("/dev/null", b"x" * 3_000_000)
     with pytest.raises(WriteError) as caught:
         atomic_write("/dev/full", "data")
@@ -200,7 +202,7 @@ def test_dev_null_and_dev_full_are_written_through_and_stay_devices():
 
 
 @needs_dev_full
-def test_a_link_to_dev_full_names_the_link_and_stays_a_link(tmp_path):
+def test_a_link_to_dev_full_names_the_link_and_stays_a_link(tmp_path: Path) -> None:
     (tmp_path / "out.step").symlink_to("/dev/full")
     with pytest.raises(WriteError, match=r"^cannot write '.*out\.step': No space left on device$"):
         atomic_write(tmp_path / "out.step", "data")
@@ -220,7 +222,7 @@ def fifo_reader(fifo: Path) -> tuple[threading.Thread, bytearray]:
     return reader, received
 
 
-def test_a_fifo_is_written_through_and_gets_nothing_from_a_failed_body(tmp_path):
+def test_a_fifo_is_written_through_and_gets_nothing_from_a_failed_body(tmp_path: Path) -> None:
     fifo = tmp_path / "viewer.fifo"
     os.mkfifo(fifo)
     payload = os.urandom(300_000)  # more than a pipe holds: the reader must run alongside
@@ -242,7 +244,7 @@ def test_a_fifo_is_written_through_and_gets_nothing_from_a_failed_body(tmp_path)
     assert stat.S_ISFIFO(fifo.lstat().st_mode) and temporaries(tmp_path) == []
 
 
-def test_a_descriptor_is_written_to_itself():
+def test_a_descriptor_is_written_to_itself() -> None:
     read_end, write_end = os.pipe()
     try:
         atomic_write(f"/dev/fd/{write_end}", b"through /dev/fd")
@@ -256,7 +258,7 @@ def test_a_descriptor_is_written_to_itself():
 
 
 @pytest.mark.cli
-def test_dev_stdout_appends_when_the_shell_appends_and_keeps_the_order(tmp_path):
+def test_dev_stdout_appends_when_the_shell_appends_and_keeps_the_order(tmp_path: Path) -> None:
     log = tmp_path / "all.step"
     log.write_bytes(b"earlier\n")
     code = "import sys; from rbcad._files import atomic_write; print('before'); atomic_write('/dev/stdout', 'STEP\\n'); print('after')"
@@ -267,7 +269,7 @@ def test_dev_stdout_appends_when_the_shell_appends_and_keeps_the_order(tmp_path)
     assert piped.stdout == b"before\nSTEP\nafter\n"
 
 
-def test_block_devices_and_sockets_are_refused(tmp_path):
+def test_block_devices_and_sockets_are_refused(tmp_path: Path) -> None:
     device = tmp_path / "disk"
     try:
         os.mknod(device, 0o600 | stat.S_IFBLK, os.makedev(7, 200))
@@ -300,7 +302,7 @@ def _is_temporary(descriptor: int) -> bool:
 @pytest.mark.parametrize("code", [errno.ENOSPC, errno.EIO, errno.EDQUOT])
 @pytest.mark.parametrize("step", ["write", "fsync", "fchmod", "close", "replace"])
 @pytest.mark.parametrize("how", ["atomic_write", "atomic_path"])
-def test_a_failing_system_call_leaves_the_file_intact(tmp_path, monkeypatch, umask, code, step, how):
+def test_a_failing_system_call_leaves_the_file_intact(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, umask, code, step, how) -> None:
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
     target.chmod(0o640 if step == "fchmod" else 0o644)  # fchmod is only called when the mode must change
@@ -341,7 +343,7 @@ def test_a_failing_system_call_leaves_the_file_intact(tmp_path, monkeypatch, uma
 
 
 @pytest.mark.parametrize("code", [errno.EACCES, errno.EROFS, errno.ENOSPC])
-def test_a_folder_that_refuses_new_files_is_named_with_the_reason(tmp_path, monkeypatch, code):
+def test_a_folder_that_refuses_new_files_is_named_with_the_reason(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, code) -> None:
     """The monkeypatched variant of the read-only folder (runs as root too; the kernel's own is below)."""
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
@@ -360,7 +362,7 @@ def test_a_folder_that_refuses_new_files_is_named_with_the_reason(tmp_path, monk
     assert target.read_bytes() == OLD and sorted(p.name for p in tmp_path.iterdir()) == ["keep.step"]
 
 
-def test_an_error_in_the_body_names_the_users_path_not_the_temporary(tmp_path):
+def test_an_error_in_the_body_names_the_users_path_not_the_temporary(tmp_path: Path) -> None:
     target = tmp_path / "fig.png"
     target.write_bytes(OLD)
     with pytest.raises(WriteError) as caught, atomic_path(target) as temporary:
@@ -376,7 +378,7 @@ def test_an_error_in_the_body_names_the_users_path_not_the_temporary(tmp_path):
 
 
 @needs_dev_full
-def test_a_figure_to_a_link_to_dev_full_is_one_write_error(tmp_path):
+def test_a_figure_to_a_link_to_dev_full_is_one_write_error(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
     from rbcad import circles, plot
 
@@ -400,7 +402,7 @@ def limit_file_size(size: int):
     return set_limit
 
 
-def test_a_file_size_limit_is_a_write_error_and_the_file_is_kept(tmp_path):
+def test_a_file_size_limit_is_a_write_error_and_the_file_is_kept(tmp_path: Path) -> None:
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
     code = f"""
@@ -447,7 +449,7 @@ def in_small_tmpfs(folder: Path, script: str, *, read_only: bool = False) -> sub
 @pytest.mark.cli
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])
-def test_a_full_or_read_only_file_system_is_a_write_error_and_the_file_is_kept(tmp_path, read_only):
+def test_a_full_or_read_only_file_system_is_a_write_error_and_the_file_is_kept(tmp_path: Path, read_only) -> None:
     folder = tmp_path / "disk"
     folder.mkdir()
     write = tmp_path / "write.py"
@@ -512,7 +514,7 @@ def _chmod_stops_a_child() -> bool:
 
 
 @pytest.fixture
-def read_only_folder(tmp_path) -> Iterator[Path]:
+def read_only_folder(tmp_path: Path) -> Iterator[Path]:
     """A folder its owner made read-only (``chmod 0555``), holding the owner's ``keep.step``; see :func:`as_owner`."""
     if not _chmod_stops_a_child():
         pytest.skip("chmod 0555 does not stop this user from writing (root, and the capability to ignore modes cannot be dropped)")
@@ -524,7 +526,7 @@ def read_only_folder(tmp_path) -> Iterator[Path]:
     folder.chmod(0o755)
 
 
-def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_folder):
+def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_folder) -> None:
     folder = read_only_folder
     code = f"""
         import os
@@ -548,7 +550,7 @@ def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_fold
     assert (folder / "keep.step").read_bytes() == OLD and sorted(p.name for p in folder.iterdir()) == ["keep.step"]
 
 
-def test_a_read_only_file_is_refused_though_its_folder_would_allow_the_rename(read_only_folder):
+def test_a_read_only_file_is_refused_though_its_folder_would_allow_the_rename(read_only_folder) -> None:
     folder = read_only_folder
     folder.chmod(0o755)  # the folder writable, the file not
     (folder / "keep.step").chmod(0o444)
@@ -596,7 +598,7 @@ def _start_writer(target: Path, slow: bool) -> subprocess.Popen[str]:
     return writer
 
 
-def test_kill_9_in_the_middle_of_a_write_leaves_the_old_file_and_at_most_one_named_temporary(tmp_path):
+def test_kill_9_in_the_middle_of_a_write_leaves_the_old_file_and_at_most_one_named_temporary(tmp_path: Path) -> None:
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
     writer = _start_writer(target, slow=True)
@@ -611,7 +613,7 @@ def test_kill_9_in_the_middle_of_a_write_leaves_the_old_file_and_at_most_one_nam
 
 
 @pytest.mark.slow
-def test_kill_9_at_any_moment_gives_the_old_file_or_the_whole_new_one(tmp_path):
+def test_kill_9_at_any_moment_gives_the_old_file_or_the_whole_new_one(tmp_path: Path) -> None:
     """Writes at full speed, killed at moments spread over the whole write (data, fsync, rename, exit)."""
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
@@ -654,7 +656,7 @@ def assert_one_line_error(result: subprocess.CompletedProcess[str], expected: st
 @pytest.mark.slow
 @needs_ocp
 @needs_dev_full
-def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path):
+def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path: Path) -> None:
     assert_one_line_error(command("build", "circle", "-o", "/dev/full"), "cannot write '/dev/full': No space left on device")
     assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
     (tmp_path / "out.step").symlink_to("/dev/full")
@@ -672,7 +674,7 @@ def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path):
 
 @pytest.mark.slow
 @needs_ocp
-def test_command_writes_through_a_link_and_a_fifo(tmp_path, umask):
+def test_command_writes_through_a_link_and_a_fifo(tmp_path: Path, umask) -> None:
     (tmp_path / "v1.step").write_bytes(OLD)
     (tmp_path / "v1.step").chmod(0o640)
     (tmp_path / "part.step").symlink_to("v1.step")
@@ -693,7 +695,7 @@ def test_command_writes_through_a_link_and_a_fifo(tmp_path, umask):
 
 @pytest.mark.slow
 @needs_ocp
-def test_command_read_only_folder_keeps_the_file(read_only_folder):
+def test_command_read_only_folder_keeps_the_file(read_only_folder) -> None:
     out = command("build", "circle", "-o", "keep.step", cwd=read_only_folder, **as_owner())
     assert_one_line_error(out, f"cannot write 'keep.step': Permission denied (cannot create a file in the folder {'.'!r})")
     assert (read_only_folder / "keep.step").read_bytes() == OLD and sorted(p.name for p in read_only_folder.iterdir()) == ["keep.step"]
@@ -701,7 +703,7 @@ def test_command_read_only_folder_keeps_the_file(read_only_folder):
 
 @pytest.mark.slow
 @needs_ocp
-def test_command_file_size_limit_keeps_the_file(tmp_path):
+def test_command_file_size_limit_keeps_the_file(tmp_path: Path) -> None:
     (tmp_path / "keep.step").write_bytes(b"old\n")
     out = command("build", "circle", "-o", "keep.step", cwd=tmp_path, preexec_fn=limit_file_size(1000))  # the STEP file is ~3.9 kB
     assert_one_line_error(out, "cannot write 'keep.step': File too large")
@@ -712,7 +714,7 @@ def test_command_file_size_limit_keeps_the_file(tmp_path):
 @needs_ocp
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])
-def test_command_full_or_read_only_file_system_keeps_the_file(tmp_path, read_only):
+def test_command_full_or_read_only_file_system_keeps_the_file(tmp_path: Path, read_only) -> None:
     folder = tmp_path / "disk"
     folder.mkdir()
     rbcad = Path(sys.executable).with_name("rbcad")

@@ -117,7 +117,7 @@ def _rational_edges(path: Path) -> int:
 
 
 @pytest.fixture(scope="module")
-def fuzz_batch(tmp_path_factory):
+def fuzz_batch(tmp_path_factory: pytest.TempPathFactory):
     """The mutated corpus, checked once as one batch: ``rbcad check FOLDER --jsonl --jobs 2``."""
     pytest.importorskip("OCP")
     folder = tmp_path_factory.mktemp("fuzz")
@@ -150,7 +150,7 @@ def fuzz_batch(tmp_path_factory):
     return files, out, [json.loads(line) for line in out.stdout.splitlines()], seconds, changed
 
 
-def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch):
+def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch) -> None:
     files, out, entries, seconds, _ = fuzz_batch
     assert out.returncode in (0, 2) and "Traceback" not in out.stderr + out.stdout
     assert sorted(e["file"] for e in entries) == [str(f) for f in files]  # one entry per file, none lost
@@ -169,7 +169,7 @@ def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch):
         assert s["unreadable"] == len(entry["unreadable"]) and all(u["reason"] for u in entry["unreadable"])
 
 
-def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch):
+def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch) -> None:
     """Correct answers, not just survival: a curve whose weight or pole was pushed far away is never 'exact'
     (it is near, not a circle, unreadable or dropped — and then listed by its #id); a file cut before its
     DATA has nothing to classify."""
@@ -197,7 +197,7 @@ _extreme = st.sampled_from([0.0, -1.0, 1e-300, 1e300, -1e300, 1e-8, 1e8, float("
     degree=st.integers(1, 6),
     data=st.data(),
 )
-def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data):
+def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data) -> None:
     points = np.array(data.draw(st.lists(st.lists(_extreme, min_size=3, max_size=3), min_size=degree + 1, max_size=degree + 1)))
     weights = np.array(data.draw(st.lists(_extreme, min_size=degree + 1, max_size=degree + 1)))
     try:
@@ -219,7 +219,7 @@ def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data):
 
 @settings(max_examples=examples(200))
 @given(degree=st.integers(1, 5), extra=st.integers(0, 4), data=st.data())
-def test_mutated_knot_vectors_give_an_answer_or_an_rbcad_error(degree, extra, data):
+def test_mutated_knot_vectors_give_an_answer_or_an_rbcad_error(degree, extra, data) -> None:
     n = degree + 1 + extra
     rows = np.column_stack([np.cos(np.arange(n)), np.sin(np.arange(n)), np.ones(n)])
     knots = sorted(data.draw(st.lists(st.floats(0, 1), min_size=n + degree + 1, max_size=n + degree + 1)))

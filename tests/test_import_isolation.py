@@ -49,17 +49,17 @@ MODULES = sorted(PACKAGE.rglob("*.py"))
 PURE = [p for p in MODULES if _is_pure(p) and p.name != "__main__.py"]
 
 
-def test_the_rule_covers_every_module():
+def test_the_rule_covers_every_module() -> None:
     assert len(PURE) >= 20 and len(MODULES) > len(PURE)
     assert {p.relative_to(PACKAGE).parts[0] for p in MODULES} >= {"kernel", "circles", "analysis", *CAD_LAYERS}
 
 
-def test_pure_modules_have_no_cad_import_statement():
+def test_pure_modules_have_no_cad_import_statement() -> None:
     offenders = {_module_name(p): sorted(_imported_roots(p) & CAD) for p in PURE}
     assert {name: roots for name, roots in offenders.items() if roots} == {}
 
 
-def test_importing_every_pure_module_loads_no_cad_or_optional_library():
+def test_importing_every_pure_module_loads_no_cad_or_optional_library() -> None:
     """Also the command's entry module: ``rbcad --help`` must start without OpenCascade."""
     names = [_module_name(p) for p in PURE] + ["rbcad.cli", "rbcad.cli.main", "rbcad.cli.jobs"]
     code = (
@@ -73,7 +73,7 @@ def test_importing_every_pure_module_loads_no_cad_or_optional_library():
     assert out.stdout.strip() == "", f"importing the pure modules loaded: {out.stdout.strip()}"
 
 
-def test_public_names():
+def test_public_names() -> None:
     import rbcad
 
     for name in ["RationalBezier", "RationalBSpline", "RationalCurve", "bernstein_product", "RbcadError", "__version__"]:
@@ -81,7 +81,7 @@ def test_public_names():
     assert issubclass(rbcad.RbcadError, ValueError)
 
 
-def test_the_layers_are_attributes_of_rbcad_imported_on_first_use():
+def test_the_layers_are_attributes_of_rbcad_imported_on_first_use() -> None:
     """``import rbcad; rbcad.circles`` works, and reaching the layers (``rbcad.occ`` too, whose modules import OCP
     only when imported themselves) loads no CAD library."""
     code = (

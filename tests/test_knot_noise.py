@@ -64,7 +64,7 @@ def noisy_splines(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpli
 
 
 @given(noisy_splines())
-def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case):
+def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case) -> None:
     knots, clean, noisy = case
     assert distinct(noisy.knots)[1] == distinct(clean.knots)[1]  # the same multiplicities
     assert np.max(np.abs(noisy.knots - clean.knots)) <= knots.noise  # each group takes one of its own values
@@ -74,7 +74,7 @@ def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case):
 
 
 @given(noisy_splines())
-def test_clamped_form_and_bezier_pieces_of_noisy_knots(case):
+def test_clamped_form_and_bezier_pieces_of_noisy_knots(case) -> None:
     knots, clean, noisy = case
     tol = bound(clean, knots.noise, knots.shortest)
     clamped = noisy.clamped()
@@ -95,7 +95,7 @@ def test_clamped_form_and_bezier_pieces_of_noisy_knots(case):
 
 
 @given(noisy_splines(), st.data())
-def test_knot_insertion_on_noisy_knots(case, data):
+def test_knot_insertion_on_noisy_knots(case, data) -> None:
     knots, clean, noisy = case
     tol = bound(clean, knots.noise, knots.shortest)
     values, counts = distinct(clean.knots)
@@ -141,7 +141,7 @@ def closed_clamped(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpl
 
 
 @given(closed_clamped())
-def test_periodic_curves_re_read_from_closed_clamped_ones(case):
+def test_periodic_curves_re_read_from_closed_clamped_ones(case) -> None:
     knots, closed = case
     p = closed.degree
     assert closed.is_clamped and closed.is_closed()
@@ -175,7 +175,7 @@ def degree_13_closed_curve() -> tuple[RationalBSpline, np.ndarray]:
     return RationalBSpline(p, rows, knots), knots
 
 
-def test_the_degree_13_curve_of_the_issue():
+def test_the_degree_13_curve_of_the_issue() -> None:
     """A noisy zero as the first knot: the extension's seam copies were 4*pi - (4*pi - 8.09e-15) = 8.88e-15
     (rounding), then 8.09e-15: not monotone, and the clamped form and pieces came out wrong (off by 1.07)."""
     closed, knots = degree_13_closed_curve()
@@ -198,7 +198,7 @@ def test_the_degree_13_curve_of_the_issue():
     assert np.max(np.abs(again.clamped()(u) - closed(u))) <= tol
 
 
-def test_the_degree_13_curve_read_back_from_opencascade():
+def test_the_degree_13_curve_read_back_from_opencascade() -> None:
     """OpenCascade's SetPeriodic on the closed clamped curve, with a noisy first knot, read by from_geom."""
     pytest.importorskip("OCP")
     from OCP.Geom import Geom_BSplineCurve
@@ -230,7 +230,7 @@ def test_the_degree_13_curve_read_back_from_opencascade():
         assert np.max(np.abs(spline(u) - closed(u))) <= tol
 
 
-def test_knots_out_of_order_beyond_the_tolerance_are_refused():
+def test_knots_out_of_order_beyond_the_tolerance_are_refused() -> None:
     rows = np.c_[np.eye(4)[:, :2], np.ones(4)]
     tol = hazmat.knot_tolerance(np.array([0.0, 1.0]))
     end = RationalBSpline(1, rows[:3], [0, 0, 0.5, 1, 1 - tol / 2])  # within the tolerance: the clamped end
@@ -246,7 +246,7 @@ def test_knots_out_of_order_beyond_the_tolerance_are_refused():
 
 
 @given(noisy_knots(max_degree=25), st.integers(1, 1000))
-def test_a_decrease_beyond_the_tolerance_is_an_rbcad_error(knots, millions):
+def test_a_decrease_beyond_the_tolerance_is_an_rbcad_error(knots, millions) -> None:
     """Move one knot below its predecessor by more than the tolerance: refused, never a numpy error."""
     p = knots.degree
     vector = knots.noisy.copy()
@@ -257,7 +257,7 @@ def test_a_decrease_beyond_the_tolerance_is_an_rbcad_error(knots, millions):
         RationalBSpline(p, rows, vector)
 
 
-def test_merging_that_overfills_a_knot_is_an_rbcad_error():
+def test_merging_that_overfills_a_knot_is_an_rbcad_error() -> None:
     rows = np.c_[np.arange(6.0), np.ones(6)]
     # an interior knot 0.5 twice and 0.5 + 1e-16 once: a triple knot, too many for degree 2
     with pytest.raises(KnotVectorError, match="multiplicity 3"):
@@ -266,7 +266,7 @@ def test_merging_that_overfills_a_knot_is_an_rbcad_error():
         RationalBSpline.periodic(2, rows[:4], [0, 1e-17, 0.5, 1, 1])
 
 
-def test_a_span_shorter_than_rounding_at_a_clamped_end_is_dropped():
+def test_a_span_shorter_than_rounding_at_a_clamped_end_is_dropped() -> None:
     """[0, 0, 0, 0, 1e-16, ...]: merged, the end has multiplicity 5 > p + 1; row 0, whose basis function
     lives on [0, 1e-16] only, is dropped with the extra knot.  The exact-knot spline keeps the 1e-16 span."""
     rng = np.random.default_rng(1)
@@ -279,7 +279,7 @@ def test_a_span_shorter_than_rounding_at_a_clamped_end_is_dropped():
     assert np.max(np.abs(noisy(u) - exact(u))) <= 1e-14
 
 
-def test_exact_knots_are_never_merged():
+def test_exact_knots_are_never_merged() -> None:
     tiny = Fraction(1, 10**30)
     rows = [[Fraction(0), Fraction(1)], [Fraction(1), Fraction(1)], [Fraction(2), Fraction(1)]]
     spline = RationalBSpline(1, rows, [0, 0, tiny, 1, 1])
@@ -290,7 +290,7 @@ def test_exact_knots_are_never_merged():
     assert hazmat.knot_tolerance(np.array([Fraction(0), Fraction(1)], dtype=object)) == 0.0
 
 
-def test_merge_knots_keeps_the_first_value_of_each_group_and_is_idempotent():
+def test_merge_knots_keeps_the_first_value_of_each_group_and_is_idempotent() -> None:
     t = 4 * np.pi
     knots = np.array([0.0, 8.88e-15, 8.09e-15, 1.0, 1.0 + 3e-15, 1.0 - 2e-15, t - 1e-14, t, t + 2e-15])
     tol = hazmat.knot_tolerance(knots)
@@ -301,7 +301,7 @@ def test_merge_knots_keeps_the_first_value_of_each_group_and_is_idempotent():
     assert np.array_equal(hazmat.merge_knots(clean, hazmat.knot_tolerance(clean)), clean)
 
 
-def test_periodic_extension_writes_every_seam_copy_as_one_number():
+def test_periodic_extension_writes_every_seam_copy_as_one_number() -> None:
     """flat[0] = 0.1: (0.1 + T) - T is not 0.1 in float; the extension never computes it that way."""
     flat = np.array([0.1, 0.3, 0.7, 0.7, 0.7])
     ext = hazmat.periodic_extension(flat, 3, periods=3)
@@ -316,14 +316,14 @@ def test_periodic_extension_writes_every_seam_copy_as_one_number():
     assert np.max(np.abs(spline.insert_knot(0.2)(u) - spline(u))) <= 1e-14
 
 
-def test_a_knot_algorithm_failure_is_a_per_curve_rbcad_error(monkeypatch):
+def test_a_knot_algorithm_failure_is_a_per_curve_rbcad_error(monkeypatch: pytest.MonkeyPatch) -> None:
     """Should a knot vector still defeat an algorithm, the caller gets a KnotVectorError naming the spline, never numpy's
     ValueError (what the issue saw: 'could not broadcast input array from shape (14,4) into shape (26,4)')."""
     closed, _ = degree_13_closed_curve()
     rng = np.random.default_rng(13)
     periodic = RationalBSpline.periodic(13, np.c_[rng.normal(size=(26, 3)), rng.uniform(0.5, 2, 26)], np.arange(27.0))
 
-    def broken(*args, **kwargs):
+    def broken(*args, **kwargs) -> None:
         raise ValueError("could not broadcast input array from shape (14,4) into shape (26,4)")
 
     monkeypatch.setattr(hazmat, "insert_knot", broken)

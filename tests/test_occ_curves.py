@@ -42,7 +42,7 @@ def domain(curve):
 
 
 @pytest.mark.parametrize("name", CONSTRUCTIONS)
-def test_every_construction_becomes_an_equal_occ_curve(name):
+def test_every_construction_becomes_an_equal_occ_curve(name) -> None:
     curve = CONSTRUCTIONS[name]()
     u = domain(curve)
     expected = np.c_[curve(u), np.zeros(u.shape[0])]
@@ -58,20 +58,20 @@ def test_every_construction_becomes_an_equal_occ_curve(name):
         assert again.is_periodic and np.max(np.abs(again(u) - expected)) <= 2e-15
 
 
-def test_vanishing_denominator_is_an_rbcad_error():
+def test_vanishing_denominator_is_an_rbcad_error() -> None:
     through_infinity = RationalBezier.from_homogeneous([[0.0, 1.0, 1.0], [1.0, 0.0, -1.0], [2.0, -1.0, 1.0]])
     with pytest.raises(ZeroDenominatorError, match="point at\\s+infinity"):
         curves.to_geom(through_infinity)
 
 
-def test_negative_denominator_everywhere_is_the_same_curve():
+def test_negative_denominator_everywhere_is_the_same_curve() -> None:
     arc = circles.quadratic_arc(1.0)
     flipped = RationalBezier.from_homogeneous(-arc.homogeneous)
     u = np.linspace(0, 1, 33)
     assert np.max(np.abs(occ_points(curves.to_geom(flipped), u)[:, :2] - arc(u))) <= 2e-15
 
 
-def test_all_equal_weights_give_the_exact_curve():
+def test_all_equal_weights_give_the_exact_curve() -> None:
     line = RationalBezier.from_homogeneous([[0.0, 0.0, 0.0, 2.0], [2.0, 4.0, 0.0, 2.0], [6.0, 0.0, 2.0, 2.0]])
     geom = curves.to_geom(line)
     assert not geom.IsRational()  # OpenCascade drops equal weights ...
@@ -79,7 +79,7 @@ def test_all_equal_weights_give_the_exact_curve():
     assert np.max(np.abs(occ_points(geom, u) - line(u))) <= 4e-15  # ... and the curve is unchanged
 
 
-def test_bad_inputs():
+def test_bad_inputs() -> None:
     with pytest.raises(ShapeError, match="d = 1"):
         curves.to_geom(RationalBezier([[0.0], [1.0]]))
     with pytest.raises(ShapeError, match="closed"):
@@ -88,7 +88,7 @@ def test_bad_inputs():
         curves.from_geom(object())
 
 
-def test_edges_carry_the_curve():
+def test_edges_carry_the_curve() -> None:
     edge = curves.to_topods_edge(circles.circle(6))
     geom, first, last = curves.curve_of_edge(edge)
     assert (first, last) == (0.0, 1.0)
@@ -111,7 +111,7 @@ def _raw_geom(weights):
     return Geom_BSplineCurve(poles, w, knots, mults, 2)
 
 
-def test_trap_occ_rejects_weights_at_or_below_zero():
+def test_trap_occ_rejects_weights_at_or_below_zero() -> None:
     """docs/opencascade.md: Geom_BSplineCurve raises Standard_ConstructionError for a weight <= 0."""
     with pytest.raises(Exception) as info:
         _raw_geom([1.0, 0.0, 1.0])
@@ -120,13 +120,13 @@ def test_trap_occ_rejects_weights_at_or_below_zero():
         _raw_geom([1.0, -0.5, 1.0])
 
 
-def test_trap_all_equal_weights_are_not_rational():
+def test_trap_all_equal_weights_are_not_rational() -> None:
     assert not _raw_geom([0.5, 0.5, 0.5]).IsRational()
     assert _raw_geom([1.0, 0.5, 1.0]).IsRational()
 
 
 @pytest.mark.cli
-def test_trap_weights_without_argument_aborts_on_ocp_8():
+def test_trap_weights_without_argument_aborts_on_ocp_8() -> None:
     """``Geom_BSplineCurve.Weights()`` corrupts the heap in OCP 8.0 (double free at exit); 7.9 is fine.
 
     rbcad reads weights with ``Weight(i)``.  If a new OCP fixes this, this test fails: drop the pin.
@@ -143,7 +143,7 @@ def test_trap_weights_without_argument_aborts_on_ocp_8():
         assert result.returncode == 0
 
 
-def test_ocp_static_names_rbcad_calls_directly_exist():
+def test_ocp_static_names_rbcad_calls_directly_exist() -> None:
     """Pins occ/_compat.py's claim: these static methods keep their ``_s`` name in OCP 7.9 and 8.0 alike,
     so rbcad calls them directly; only the downcasts and the collections differ (handled in _compat)."""
     from OCP.BRep import BRep_Tool

@@ -61,14 +61,14 @@ def _numbers(curve, radius, center, representation="measurable"):
 
 @pytest.mark.parametrize("degree", range(6, 13))
 @pytest.mark.parametrize("radius, center", [(1.0, (0.0, 0.0)), (1e-3, (2e-3, -1e-3)), (1e3, (4e3, 1e3))])
-def test_default_representation_makes_opencascade_measure_circles_right(degree, radius, center):
+def test_default_representation_makes_opencascade_measure_circles_right(degree, radius, center) -> None:
     errors = _numbers(circles.circle(degree), radius, center)
     assert max(errors.values()) <= 1e-12, errors
 
 
 @pytest.mark.parametrize("degree", [6, 8, 12])
 @pytest.mark.parametrize("sweep", [30, 90, 180, 270, 350])
-def test_default_representation_makes_opencascade_measure_arcs_right(degree, sweep):
+def test_default_representation_makes_opencascade_measure_arcs_right(degree, sweep) -> None:
     """A circular segment (arc + chord), extruded: OpenCascade's area and volume against the exact ones."""
     from rbcad import RationalBezier, RationalBSpline
 
@@ -83,7 +83,7 @@ def test_default_representation_makes_opencascade_measure_arcs_right(degree, swe
     assert _rel(occ_length(to_topods_edge(arc.place())), theta) <= 1e-12
 
 
-def test_the_measurable_curve_is_the_same_curve():
+def test_the_measurable_curve_is_the_same_curve() -> None:
     """Knot insertion does not move the curve: OpenCascade's points at rbcad's parameters, to a few ulps."""
     for degree in (2, 4, 6, 8, 12):
         curve = circles.circle(degree, radius=7.5, center=(1.0, -2.0))
@@ -96,7 +96,7 @@ def test_the_measurable_curve_is_the_same_curve():
         assert len(spline.bezier_intervals()) == len(measurable(curve).bezier_intervals()) or degree == 4
 
 
-def test_measurable_uses_the_gauss_points_it_targets():
+def test_measurable_uses_the_gauss_points_it_targets() -> None:
     for degree in range(2, 13):
         spline = measurable(circles.circle(degree))
         assert gauss_points(spline.degree, len(spline.bezier_intervals())) >= TARGET_GAUSS_POINTS
@@ -104,21 +104,21 @@ def test_measurable_uses_the_gauss_points_it_targets():
 
 
 @pytest.mark.parametrize("representation", ["sometimes", "", None, 3])
-def test_bad_representation_is_an_rbcad_error(representation):
+def test_bad_representation_is_an_rbcad_error(representation) -> None:
     with pytest.raises(ParameterRangeError, match="representation must be one of 'measurable', 'as-built', 'per-span'"):
         to_geom(circles.circle(6), representation=representation)
     with pytest.raises(ParameterRangeError, match="representation"):
         planar_face(circles.circle(6).place(), representation=representation)
 
 
-def test_per_span_is_not_one_curve():
+def test_per_span_is_not_one_curve() -> None:
     with pytest.raises(ParameterRangeError, match="per-span"):
         to_geom(circles.circle(2), representation="per-span")
 
 
 # ---------------------------------------------------------------- the measurements behind the policy
 @pytest.mark.parametrize("degree", range(2, 13))
-def test_per_span_is_right_at_every_degree(degree):
+def test_per_span_is_right_at_every_degree(degree) -> None:
     """``representation="per-span"``: OpenCascade's own length, disc area, prism volume and area and torus volume of a
     circle within 1e-14 at every degree (measured <= 7.2e-16; a one-edge degree 4 or 5 circle leaves the prism and
     torus ~1e-10 off, the quadratic ~3e-3); a whole circle of one span (degree >= 4) is three edges."""
@@ -129,7 +129,7 @@ def test_per_span_is_right_at_every_degree(degree):
     assert len(edge_curves(curve.place(), "per-span")) == (3 if spans == 1 else spans)
 
 
-def test_trap_single_knots_add_gauss_points_on_a_planar_face():
+def test_trap_single_knots_add_gauss_points_on_a_planar_face() -> None:
     """BRepGProp integrates a planar face with one Gauss interval per edge and 2(p+1)k points: the degree-6
     circle as built (1 span, 14 points) is 6e-10 off, with one knot more (28 points) 3e-16."""
     curve = circles.circle(6)
@@ -139,7 +139,7 @@ def test_trap_single_knots_add_gauss_points_on_a_planar_face():
     assert refined["disc"] < 1e-14
 
 
-def test_trap_lateral_faces_need_a_uniform_parametrization():
+def test_trap_lateral_faces_need_a_uniform_parametrization() -> None:
     """The lateral face of a prism or revolution is integrated with 18 points over the whole basis curve, whatever
     its knots: the quadratic 4-arc circle stays 3e-3 off in one edge (and OpenCascade's own degree-2 NURBS circle
     1.3e-3), degree 4/5 ~1e-10; one edge per span fixes it (8 quadratic arcs: 1e-16)."""
@@ -160,7 +160,7 @@ def test_trap_lateral_faces_need_a_uniform_parametrization():
     assert 1e-4 < _rel(occ_volume(_prism(face, 1.0)), math.pi) < 1e-2
 
 
-def test_trap_brepgprop_with_eps_never_refines_the_lateral_face():
+def test_trap_brepgprop_with_eps_never_refines_the_lateral_face() -> None:
     """With eps, BRepGProp integrates a prism's lateral face with ~6 points over the whole circle and never refines
     that direction: no one-edge circle gets within eps=1e-9 (degree 8: 4e-6; OpenCascade's own QuasiAngular
     degree-6 circle: 4e-5).  CadQuery's Volume(tol) takes this path; rbcad's own measure (Gauss-Kronrod) does not."""
@@ -177,7 +177,7 @@ def test_trap_brepgprop_with_eps_never_refines_the_lateral_face():
 
 
 @pytest.mark.cli
-def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge():
+def test_trap_dprism_thru_all_crashes_on_a_closed_bspline_edge() -> None:
     """BRepFeat_MakeDPrism.PerformThruAll (CadQuery's cutThruAll) ends the process (SIGSEGV) on a face bounded by
     one closed B-spline edge — OpenCascade's own NURBS circle as much as rbcad's; a native circle works.  rbcad's
     adapters guard the constructor (rbcad.occ.evolved: the edge cut in three first); called directly, it still dies."""
@@ -222,7 +222,7 @@ _DPRISM_FACE = (
 
 
 @pytest.mark.cli
-def test_trap_tapered_prism_crashes_on_a_closed_bspline_edge():
+def test_trap_tapered_prism_crashes_on_a_closed_bspline_edge() -> None:
     """``LocOpe_DPrism`` — build123d's and CadQuery's ``extrude(..., taper=...)``, and through ``BRepFeat_MakeDPrism``
     CadQuery's ``cutThruAll``, ``cutBlind("last")`` — ends the process (SIGSEGV) on a face bounded by one closed
     B-spline edge, OpenCascade's own NURBS circle as much as rbcad's (OCCT 7.9.3 and 8.0).  ``BRepFill_Evolved`` cuts
@@ -242,7 +242,7 @@ def test_trap_tapered_prism_crashes_on_a_closed_bspline_edge():
     assert runs["one"].returncode < 0, "OpenCascade no longer crashes here: review docs/opencascade.md §14"
 
 
-def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_bspline():
+def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_bspline() -> None:
     """CadQuery's ``clean()`` after ``union``/``intersect`` (``ShapeUpgrade_UnifySameDomain(s, True, True, True)``)
     raises ``Geom_RectangularTrimmedSurface::U parameters out of range`` where the boolean cut the side of a prism over
     a closed, non-periodic B-spline (rbcad's circles, OpenCascade's own made non-periodic): ``IntUnifyFaces``
@@ -279,7 +279,7 @@ def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_
         unify("one")
 
 
-def test_trap_unify_same_domain_keeps_two_coaxial_extrusions_of_a_bspline_circle_apart():
+def test_trap_unify_same_domain_keeps_two_coaxial_extrusions_of_a_bspline_circle_apart() -> None:
     """Two stacked prisms over the same circle, fused and unified (build123d's and CadQuery's ``clean``): native
     circles give one lateral face, B-spline circles (OpenCascade's own, like rbcad's) two.  ``IsSameDomain``
     (ShapeUpgrade_UnifySameDomain.cxx) merges faces on the same surface handle and location, on planes, on elementary
@@ -311,7 +311,7 @@ def test_trap_unify_same_domain_keeps_two_coaxial_extrusions_of_a_bspline_circle
     assert faces(native=False) == 4  # the side stays in two
 
 
-def test_edge_curve_read_back_is_what_was_written():
+def test_edge_curve_read_back_is_what_was_written() -> None:
     edge = to_topods_edge(circles.quartic_circle().place())
     written = from_geom(curve_of_edge(edge)[0])
     assert written.degree == 4 and np.all(written.weights > 0)

@@ -28,7 +28,7 @@ def needs(block: str) -> list[str]:
 
 
 @pytest.mark.parametrize("block", BLOCKS)
-def test_readme_example_runs(block, tmp_path):
+def test_readme_example_runs(block, tmp_path: Path) -> None:
     for module in needs(block):
         if importlib.util.find_spec(module) is None:
             pytest.skip(f"needs {module}")
@@ -38,7 +38,7 @@ def test_readme_example_runs(block, tmp_path):
         assert (tmp_path / step).read_text().startswith("ISO-10303-21;")
 
 
-def test_readme_shows_the_two_commands_first():
+def test_readme_shows_the_two_commands_first() -> None:
     text = README.read_text()
     first_block = text.split("```")[1]
     assert "scripts/demo" in first_block and "scripts/test" in first_block

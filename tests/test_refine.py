@@ -13,7 +13,7 @@ from rbcad.kernel.refine import positive_weights, trimmed
 
 
 @pytest.mark.parametrize("x1, w2", [(0.0, 1 / 3), (0.0, 1.0), (0.3, 1.0), (-0.5, 0.7), (0.9, 2.0)])
-def test_quartic_weights_after_one_knot_match_the_formula(x1, w2):
+def test_quartic_weights_after_one_knot_match_the_formula(x1, w2) -> None:
     """docs/maths.md §3: one knot at 1/2 gives (1, (1+x1)/2, (x1+w2)/2, (w2-x1)/2, (1-x1)/2, 1)."""
     spline = positive_weights(circles.quartic_circle(x1, w2))
     expected = [1, (1 + x1) / 2, (x1 + w2) / 2, (w2 - x1) / 2, (1 - x1) / 2, 1]
@@ -21,7 +21,7 @@ def test_quartic_weights_after_one_knot_match_the_formula(x1, w2):
     assert list(spline.knots) == [0, 0, 0, 0, 0, 0.5, 1, 1, 1, 1, 1]
 
 
-def test_positive_weights_keeps_the_curve_to_a_few_ulps():
+def test_positive_weights_keeps_the_curve_to_a_few_ulps() -> None:
     """Knot insertion is exact in exact arithmetic; in float each inserted row is a convex combination,
     so the curve moves by a few ulps of its size (here: unit circles, 1e-15 absolute)."""
     for name, construction in registry.CONSTRUCTIONS.items():
@@ -32,13 +32,13 @@ def test_positive_weights_keeps_the_curve_to_a_few_ulps():
         assert np.max(np.abs(spline(u) - curve(u))) <= 2e-15, name
 
 
-def test_positive_weights_refuses_a_denominator_that_vanishes():
+def test_positive_weights_refuses_a_denominator_that_vanishes() -> None:
     through_infinity = RationalBezier.from_homogeneous([[0.0, 1.0, 1.0], [1.0, 0.0, -1.0], [2.0, -1.0, 1.0]])
     with pytest.raises(ZeroDenominatorError, match="point at\\s+infinity"):
         positive_weights(through_infinity)
 
 
-def test_positive_weights_of_an_all_negative_curve_negates_the_rows():
+def test_positive_weights_of_an_all_negative_curve_negates_the_rows() -> None:
     arc = circles.quadratic_arc(1.0)
     negated = RationalBezier.from_homogeneous(-arc.float_homogeneous)
     spline = positive_weights(negated)
@@ -46,7 +46,7 @@ def test_positive_weights_of_an_all_negative_curve_negates_the_rows():
     assert np.all(spline.weights > 0) and np.max(np.abs(spline(u) - arc(u))) <= 1e-15
 
 
-def test_trimmed_is_the_same_curve_on_the_sub_interval():
+def test_trimmed_is_the_same_curve_on_the_sub_interval() -> None:
     circle = circles.quadratic_circle()
     part = trimmed(circle, 0.1, 0.6)
     assert [float(v) for v in part.domain] == [0.1, 0.6]
@@ -55,14 +55,14 @@ def test_trimmed_is_the_same_curve_on_the_sub_interval():
     assert part.is_clamped and not part.is_closed()
 
 
-def test_trimmed_exact_stays_exact():
+def test_trimmed_exact_stays_exact() -> None:
     circle = circles.quadratic_circle(exact=True)
     part = trimmed(circle, Fraction(1, 4), Fraction(3, 4))
     assert part.is_exact and list(part.domain) == [Fraction(1, 4), Fraction(3, 4)]
     assert part.beziers()[0].homogeneous.tolist() == circle.beziers()[1].homogeneous.tolist()
 
 
-def test_trimmed_of_a_periodic_spline_and_of_a_bezier():
+def test_trimmed_of_a_periodic_spline_and_of_a_bezier() -> None:
     periodic = RationalBSpline.from_beziers(circles.quadratic_circle().beziers(), [0, 1, 2, 3, 4], periodic=True)
     part = trimmed(periodic, 0.5, 3.5)
     u = np.linspace(0.5, 3.5, 301)
@@ -73,12 +73,12 @@ def test_trimmed_of_a_periodic_spline_and_of_a_bezier():
 
 
 @pytest.mark.parametrize("first, last", [(0.6, 0.1), (-0.5, 0.5), (0.2, 1.5), (0.3, 0.3)])
-def test_trimmed_refuses_parameters_outside_the_domain(first, last):
+def test_trimmed_refuses_parameters_outside_the_domain(first, last) -> None:
     with pytest.raises(ParameterRangeError, match="first and last must satisfy"):
         trimmed(circles.quadratic_circle(), first, last)
 
 
-def test_one_curve_interface():
+def test_one_curve_interface() -> None:
     """A Bézier curve and a spline answer the same questions (no isinstance anywhere)."""
     arc = circles.arc(np.pi, 6)
     circle = circles.circle(3)
@@ -95,7 +95,7 @@ def test_one_curve_interface():
         RationalBezier([[1.0, 2.0]]).to_bspline()
 
 
-def test_trimmed_at_a_knot_given_with_rounding_noise_is_trimmed_at_the_knot():
+def test_trimmed_at_a_knot_given_with_rounding_noise_is_trimmed_at_the_knot() -> None:
     """An edge's range read from a file lands a few ulps off the knot: no sliver span of 1e-16 is made."""
     circle = circles.quadratic_circle()
     clean = trimmed(circle, 0.25, 0.75)

@@ -9,6 +9,7 @@ Torus and Cone wrap), placed like rbcad's: axis z, base at z = 0.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -38,7 +39,7 @@ CASES = {
 @pytest.mark.parametrize("name", CASES)
 @pytest.mark.parametrize("nurbs", [False, True])
 @pytest.mark.parametrize("scale", [1e-3, 1.0, 1e4])
-def test_solid_equals_its_native_twin(name, nurbs, scale):
+def test_solid_equals_its_native_twin(name, nurbs, scale) -> None:
     ours, theirs = CASES[name]
     report = compare_solid(ours(scale, nurbs), theirs(scale), samples=10, native_samples=5)
     size = 5 * scale
@@ -47,7 +48,7 @@ def test_solid_equals_its_native_twin(name, nurbs, scale):
     assert report.max_distance <= 1e-12 * size and report.max_distance_native <= 1e-12 * size
 
 
-def test_all_nurbs_faces_are_bspline_surfaces():
+def test_all_nurbs_faces_are_bspline_surfaces() -> None:
     from OCP.BRepAdaptor import BRepAdaptor_Surface
     from OCP.GeomAbs import GeomAbs_BSplineSurface
     from OCP.TopAbs import TopAbs_FACE
@@ -66,7 +67,7 @@ def test_all_nurbs_faces_are_bspline_surfaces():
 
 
 @pytest.mark.slow
-def test_everyday_parts_equal_their_native_versions():
+def test_everyday_parts_equal_their_native_versions() -> None:
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeTorus
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
@@ -89,7 +90,7 @@ def test_everyday_parts_equal_their_native_versions():
 
 @pytest.mark.parametrize("name", ["cylinder", "sphere", "torus", "cone"])
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path):
+def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path: Path) -> None:
     from rbcad.occ.step import export_step, import_step
 
     ours, theirs = CASES[name]
@@ -100,7 +101,7 @@ def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path):
 
 
 @pytest.mark.slow
-def test_mesh_volume_converges_and_is_watertight(tmp_path):
+def test_mesh_volume_converges_and_is_watertight(tmp_path: Path) -> None:
     pytest.importorskip("trimesh")
     from rbcad.occ.mesh import export_mesh, to_trimesh
 
@@ -137,12 +138,12 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path):
         (lambda: solids.native_primitive("cube", 1.0), "kind must be one of cylinder, cone, sphere, torus"),
     ],
 )
-def test_bad_input(call, message):
+def test_bad_input(call, message) -> None:
     with pytest.raises(RbcadError, match=message):
         call()
 
 
-def test_solids_on_any_axis():
+def test_solids_on_any_axis() -> None:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
     from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
@@ -153,7 +154,7 @@ def test_solids_on_any_axis():
 
 @pytest.mark.parametrize("name", ["cylinder", "cone", "cone-apex", "sphere", "torus"])
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_opencascades_own_numbers_on_default_solids(name, nurbs):
+def test_opencascades_own_numbers_on_default_solids(name, nurbs) -> None:
     """What build123d's .volume/.area and CadQuery's .Volume()/.Area() report (BRepGProp without eps) on rbcad's
     default solids (degree 8 circles and profiles) equals the native twin's to 1e-12 (measured <= 4e-16;
     the former defaults, degree 5/6 and the cubic semicircle, gave up to 2.6e-8: docs/opencascade.md §12)."""

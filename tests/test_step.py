@@ -41,7 +41,7 @@ def ulps(a, b):
 
 @pytest.mark.parametrize("name", CURVES)
 @pytest.mark.parametrize("schema", ["AP214", "AP242"])
-def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name, schema, tmp_path):
+def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name, schema, tmp_path: Path) -> None:
     curve = CURVES[name]().place((1.0, -2.0, 0.5), (0, 0, 1), (1, 1, 0))
     original = to_geom(curve)
     path = export_step(to_topods_edge(curve), tmp_path / "c.step", schema)
@@ -61,7 +61,7 @@ def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name, schema, tmp_p
     assert analysis.radial_error(spline.to_float(), center=centre, radius=radius, samples=2001) <= 1e-14
 
 
-def test_default_writer_loses_digits_and_ours_does_not(tmp_path):
+def test_default_writer_loses_digits_and_ours_does_not(tmp_path: Path) -> None:
     curve = circles.circle(6, radius=3)
     original = geom_data(to_geom(curve, periodic=True))
     ours = geom_data(read_back(export_step(to_topods_edge(curve, periodic=True), tmp_path / "a.step")))
@@ -70,7 +70,7 @@ def test_default_writer_loses_digits_and_ours_does_not(tmp_path):
     assert ulps(original[0], theirs[0]) > 50
 
 
-def test_every_real_keeps_its_decimal_point_and_17_digits(tmp_path):
+def test_every_real_keeps_its_decimal_point_and_17_digits(tmp_path: Path) -> None:
     path = export_step(to_topods_edge(circles.circle(7, radius=1 / 3)), tmp_path / "c.step", "AP242")
     text = path.read_text()
     assert text.startswith("ISO-10303-21;") and "AP242" in text.upper()
@@ -81,7 +81,7 @@ def test_every_real_keeps_its_decimal_point_and_17_digits(tmp_path):
     assert mantissas and all(len(m.replace(".", "")) == 17 for m in mantissas)
 
 
-def test_names_survive(tmp_path):
+def test_names_survive(tmp_path: Path) -> None:
     shapes = {"rim": to_topods_edge(circles.circle(6, radius=5)), "hub": to_topods_edge(circles.circle(5, radius=1))}
     path = export_step(shapes, tmp_path / "named.step")
     assert sorted(s.name for s in import_step(path)) == ["hub", "rim"]
@@ -89,7 +89,7 @@ def test_names_survive(tmp_path):
     assert [s.name for s in import_step(path)] == ["shape-1"]
 
 
-def test_writes_are_atomic_and_errors_are_clear(tmp_path):
+def test_writes_are_atomic_and_errors_are_clear(tmp_path: Path) -> None:
     target = tmp_path / "keep.step"
     target.write_text("precious")
     with pytest.raises(ShapeError):
@@ -121,7 +121,7 @@ def _entity_counts(path):
     }
 
 
-def test_trap_step_writer_writes_a_revolved_torus_without_its_edges(tmp_path):
+def test_trap_step_writer_writes_a_revolved_torus_without_its_edges(tmp_path: Path) -> None:
     """OpenCascade's writer makes a VERTEX_LOOP of any wire whose edges read as one seam back and forth; the wire
     BRepPrimAPI_MakeRevol stores for a revolved closed profile (E1, E1', E2', E2) reads so, and the torus face is
     written without edges.  Pinned with OpenCascade's plain writer; rbcad's export_step reorders (next test)."""
@@ -139,7 +139,7 @@ def test_trap_step_writer_writes_a_revolved_torus_without_its_edges(tmp_path):
 
 
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nurbs, tmp_path):
+def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nurbs, tmp_path: Path) -> None:
     from OCP.BRepCheck import BRepCheck_Analyzer
 
     from rbcad.occ import solids
@@ -157,7 +157,7 @@ def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nu
 
 
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, tmp_path):
+def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, tmp_path: Path) -> None:
     """A complete sphere is written with one VERTEX_LOOP at a pole (the CAX-IF practice OpenCascade follows for its
     native sphere too): V - E + F = 1 - 0 + 1 = 2."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeSphere
@@ -170,7 +170,7 @@ def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, t
 
 
 @pytest.mark.parametrize("kind", ["sphere", "torus", "cylinder", "cone"])
-def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path):
+def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path: Path) -> None:
     """The all-NURBS faces are built from the exact constructions and rounded once: where 0, 1 or 2 is meant the
     file says 0, 1 or 2 (formerly 6.1232339957367660E-17 and 1.9999999999999998E+00)."""
     from rbcad.occ import solids
@@ -186,7 +186,7 @@ def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path):
     assert not [x for x in reals if abs(x) > 1e-12 and 0 < abs(x - round(x)) < 1e-12]
 
 
-def test_trap_interface_model_number_is_zero_through_ocp():
+def test_trap_interface_model_number_is_zero_through_ocp() -> None:
     """``Interface_InterfaceModel.Number`` / ``IdentLabel`` answer 0 (and ``Contains`` False) for the model's own
     entities through OCP, so the #id of a read shape cannot be asked for; rbcad maps entities to their position
     by identity (pybind11 keeps one Python object per C++ entity) and positions to #ids in file order
@@ -203,7 +203,7 @@ def test_trap_interface_model_number_is_zero_through_ocp():
     assert model.Number(entity) == 0 and model.IdentLabel(entity) == 0 and not model.Contains(entity)  # ... the model's lookup does not
 
 
-def test_read_step_names_every_edge_by_its_file_id():
+def test_read_step_names_every_edge_by_its_file_id() -> None:
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer
 

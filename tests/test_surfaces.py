@@ -13,7 +13,7 @@ from rbcad.kernel.surface import RationalBezierSurface, implicit_certificate, re
 GRID = np.linspace(0, 1, 41)
 
 
-def test_sphere_cylinder_cone_torus_lie_on_their_surfaces():
+def test_sphere_cylinder_cone_torus_lie_on_their_surfaces() -> None:
     circle = circles.circle(5)
     sphere = revolve(circles.arc(np.pi, 3).scale(2.0), circle)
     assert sphere.degrees == (3, 5) and sphere.weights.min() > 0
@@ -37,14 +37,14 @@ def test_sphere_cylinder_cone_torus_lie_on_their_surfaces():
     assert np.max(np.abs(wrong)) > 1e-3
 
 
-def test_exact_surfaces_have_exactly_zero_certificates():
+def test_exact_surfaces_have_exactly_zero_certificates() -> None:
     sphere = revolve(circles.cubic_semicircle(exact=True), circles.circle(5, exact=True))
     assert sphere.is_exact and all(v == 0 for v in implicit_certificate(sphere, "sphere", radius=1).ravel())
     torus = revolve(circles.circle(5, radius=Fraction(1, 2), center=(Fraction(2), 0), exact=True), circles.circle(5, exact=True))
     assert all(v == 0 for v in implicit_certificate(torus, "torus", major_radius=2, minor_radius=Fraction(1, 2)).ravel())
 
 
-def test_bad_surfaces():
+def test_bad_surfaces() -> None:
     with pytest.raises(ShapeError, match="shape \\(n\\+1, m\\+1, 4\\)"):
         RationalBezierSurface(np.zeros((2, 2, 3)))
     with pytest.raises(ShapeError, match="2-D curves"):
@@ -53,7 +53,7 @@ def test_bad_surfaces():
         implicit_certificate(revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5)), "ellipsoid")
 
 
-def test_certificate_sizes_are_checked():
+def test_certificate_sizes_are_checked() -> None:
     from rbcad import ParameterRangeError
 
     surface = revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5))

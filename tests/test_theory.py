@@ -8,11 +8,11 @@ from rbcad import RationalBezier
 from rbcad.analysis import theory
 
 
-def test_corrected_quartic_family_is_a_circle_identically():
+def test_corrected_quartic_family_is_a_circle_identically() -> None:
     assert theory.quartic_family_residuals() == [0] * 9
 
 
-def test_slides_three_quarters_fails_whenever_x1_is_not_zero():
+def test_slides_three_quarters_fails_whenever_x1_is_not_zero() -> None:
     residuals = theory.slides_quartic_residuals()
     assert any(r != 0 for r in residuals)
     assert all(r.subs(theory.x1, 0) == 0 for r in residuals)
@@ -23,7 +23,7 @@ def test_slides_three_quarters_fails_whenever_x1_is_not_zero():
 
 
 @pytest.mark.slow
-def test_solving_the_nine_equations_gives_w3_equal_minus_w1_for_every_full_circle():
+def test_solving_the_nine_equations_gives_w3_equal_minus_w1_for_every_full_circle() -> None:
     solutions = theory.derive_quartic_family()
     X1, W1, W3, Y1, Y3 = sp.symbols("X1 W1 W3 Y1 Y3")
     full = [s for s in solutions if s.get(Y1, Y1) != 0 and s[W3] == -s[W1].subs({}, simultaneous=True)]
@@ -49,7 +49,7 @@ def test_solving_the_nine_equations_gives_w3_equal_minus_w1_for_every_full_circl
     assert abs(angle[-1] - angle[0]) < 1e-12 and np.ptp(angle) < np.pi  # goes out and comes back
 
 
-def test_cubic_positivity_bound_is_240_degrees_not_270():
+def test_cubic_positivity_bound_is_240_degrees_not_270() -> None:
     assert theory.cubic_positivity_limit() == 2 * sp.pi / 3
     w1, w2 = theory.cubic_arc_weights(3 * sp.pi / 4, 1)  # the slides' theta = 3 pi / 2 sweep
     assert w1 < 0 and w2 < 0
@@ -59,16 +59,16 @@ def test_cubic_positivity_bound_is_240_degrees_not_270():
     assert abs(grid[np.argmax(bound)] - 1) < 1e-9 and bound.max() == 0.5
 
 
-def test_talks_quintic_is_its_quartic_elevated():
+def test_talks_quintic_is_its_quartic_elevated() -> None:
     assert theory.quintic_is_elevated_quartic()
 
 
-def test_ruler_construction():
+def test_ruler_construction() -> None:
     assert theory.ruler_product() == 1
     assert theory.ruler_equals_semicircle() == [0] * 12
 
 
-def test_no_single_quadratic_or_cubic_closes_a_circle():
+def test_no_single_quadratic_or_cubic_closes_a_circle() -> None:
     for n in (2, 3):
         for solution in theory.closed_low_degree_solutions(n):
             # every inner row is a multiple of (1, 0, 1): the curve is the constant point (1, 0)
@@ -79,7 +79,7 @@ def test_no_single_quadratic_or_cubic_closes_a_circle():
                     assert value == sp.Symbol("x" + str(name)[1:])
 
 
-def test_product_formula():
+def test_product_formula() -> None:
     for n in range(4):
         for m in range(4):
             assert theory.product_formula_holds(n, m)
