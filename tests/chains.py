@@ -159,7 +159,7 @@ def build123d_chains() -> dict[str, Callable[[Any], Any]]:
     def box_with_holes(circle: Any, count: int, depth: float) -> Any:
         box = bd.Box(100, 100, 10)
         faces = [(bd.Plane.XY.offset(5) * hole).faces()[0] for hole in holes(circle, count)]
-        return box - bd.extrude(faces, depth, dir=(0, 0, -1))
+        return box - bd.extrude(faces, depth, dir=(0, 0, -1))  # type: ignore[arg-type]  # extrude takes a list of faces too; its hint names one
 
     def cross(circle: Any) -> Any:
         return bd.Pos(-20, 0, 5) * bd.Rot(0, 90, 0) * bd.extrude(circle(3), 40)

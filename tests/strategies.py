@@ -16,7 +16,7 @@ dyadic = st.integers(0, 1024).map(lambda j: j / 1024)
 
 
 @st.composite
-def beziers(draw, min_degree: int = 1, max_degree: int = 8, dim: int | None = None) -> RationalBezier:
+def beziers(draw: st.DrawFn, min_degree: int = 1, max_degree: int = 8, dim: int | None = None) -> RationalBezier:
     n = draw(st.integers(min_degree, max_degree))
     d = draw(st.integers(1, 3)) if dim is None else dim
     points = np.array(draw(st.lists(st.lists(coordinate, min_size=d, max_size=d), min_size=n + 1, max_size=n + 1)))
@@ -52,11 +52,13 @@ class NoisyKnots:
 
 
 @st.composite
-def noisy_knots(draw, min_degree: int = 1, max_degree: int = 25, noise_ulps: int = 64, clamped: bool | None = None) -> NoisyKnots:
+def noisy_knots(
+    draw: st.DrawFn, min_degree: int = 1, max_degree: int = 25, noise_ulps: int = 64, clamped: bool | None = None
+) -> NoisyKnots:
     """A valid clamped or unclamped (``clamped=None``: either) knot vector of degree ``min_degree..max_degree`` with rounding noise."""
     p = draw(st.integers(min_degree, max_degree))
     offset, length = draw(st.sampled_from(KNOT_RANGES))
-    values = draw(st.lists(st.integers(0, 64), min_size=2, max_size=8, unique=True).map(sorted))
+    values: list[float] = list(draw(st.lists(st.integers(0, 64), min_size=2, max_size=8, unique=True).map(sorted)))
     if clamped is None:
         clamped = draw(st.booleans())
     ends = (p + 1, p + 1) if clamped else (draw(st.integers(1, p + 1)), draw(st.integers(1, p + 1)))
@@ -86,7 +88,7 @@ def _has_domain(mults: list[int], p: int) -> bool:
 
 
 @st.composite
-def rows_for(draw, count: int, dim: int | None = None) -> np.ndarray:
+def rows_for(draw: st.DrawFn, count: int, dim: int | None = None) -> np.ndarray:
     """``count`` homogeneous rows ``(w b, w)``: coordinates in [-10, 10], weights in [0.25, 4]."""
     d = draw(st.integers(2, 3)) if dim is None else dim
     points = np.array(draw(st.lists(st.lists(coordinate, min_size=d, max_size=d), min_size=count, max_size=count)))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from fractions import Fraction
 from math import comb
 
@@ -16,7 +17,7 @@ from rbcad import ShapeError, bernstein_basis, bernstein_elevate, bernstein_prod
 t = sp.Symbol("t")
 
 
-def as_polynomial(coefficients) -> sp.Expr:
+def as_polynomial(coefficients: Sequence[Fraction | int]) -> sp.Expr:
     n = len(coefficients) - 1
     return sp.expand(sum(sp.Rational(c) * comb(n, i) * t**i * (1 - t) ** (n - i) for i, c in enumerate(coefficients)))
 
@@ -25,14 +26,14 @@ small_fraction = st.fractions(min_value=-5, max_value=5, max_denominator=7)
 
 
 @given(st.lists(small_fraction, min_size=1, max_size=7), st.lists(small_fraction, min_size=1, max_size=7))
-def test_product_formula_equals_polynomial_multiplication_exactly(a, b) -> None:
+def test_product_formula_equals_polynomial_multiplication_exactly(a: list[Fraction], b: list[Fraction]) -> None:
     c = bernstein_product(np.array(a, dtype=object), np.array(b, dtype=object))
     assert c.dtype == object and all(isinstance(v, Fraction) for v in c)
     assert sp.expand(as_polynomial(list(c)) - as_polynomial(a) * as_polynomial(b)) == 0
 
 
 @given(st.lists(st.floats(-3, 3), min_size=1, max_size=9), st.lists(st.floats(-3, 3), min_size=1, max_size=9))
-def test_float_product_matches_exact_product(a, b) -> None:
+def test_float_product_matches_exact_product(a: list[float], b: list[float]) -> None:
     exact = bernstein_product(np.array([Fraction(x) for x in a], dtype=object), np.array([Fraction(x) for x in b], dtype=object))
     approx = bernstein_product(a, b)
     # Each c_k is a convex-like combination of products a_i b_j: error <= a few ulp of max|a| max|b|.
@@ -59,7 +60,7 @@ def test_product_with_sympy_numbers_stays_symbolic() -> None:
 
 
 @given(st.integers(0, 20), st.floats(0, 1))
-def test_basis_is_a_partition_of_unity(n, x) -> None:
+def test_basis_is_a_partition_of_unity(n: int, x: float) -> None:
     values = bernstein_basis(n, x)
     assert values.shape == (n + 1,)
     assert np.all(values >= 0)
@@ -67,7 +68,7 @@ def test_basis_is_a_partition_of_unity(n, x) -> None:
 
 
 @given(st.lists(small_fraction, min_size=1, max_size=6), st.integers(0, 4))
-def test_elevation_keeps_the_polynomial_exactly(a, times) -> None:
+def test_elevation_keeps_the_polynomial_exactly(a: list[Fraction], times: int) -> None:
     up = bernstein_elevate(np.array(a, dtype=object), times)
     assert len(up) == len(a) + times
     assert sp.expand(as_polynomial(list(up)) - as_polynomial(a)) == 0
@@ -82,7 +83,7 @@ def test_bad_inputs_raise_rbcad_errors() -> None:
 
 
 @given(st.integers(0, 8), st.integers(0, 8), st.integers(0, 2**32 - 1))
-def test_float_product_is_the_double_loop_to_the_bit(n, m, seed) -> None:
+def test_float_product_is_the_double_loop_to_the_bit(n: int, m: int, seed: int) -> None:
     """Float products take all j at once for each i: each c_k gets the same terms in the same order as the double
     loop of the formula, so the same bits (also with trailing axes that broadcast)."""
     rng = np.random.default_rng(seed)

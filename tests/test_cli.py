@@ -10,7 +10,7 @@ import rbcad
 pytestmark = pytest.mark.cli
 
 
-def run(*args):
+def run(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *args], capture_output=True, text=True)
 
 

@@ -38,7 +38,8 @@ def _geometry(path: Path) -> tuple[set[tuple[str, int]], set[tuple[str, int, int
     from rbcad.occ.shapes import distinct
     from rbcad.occ.step import import_step
 
-    curves, surfaces = set(), set()
+    curves: set[tuple[str, int]] = set()
+    surfaces: set[tuple[str, int, int]] = set()
     for item in import_step(path):
         for edge in map(topods_edge, distinct(item.shape, TopAbs_EDGE)):
             if not BRep_Tool.Degenerated_s(edge):
@@ -46,7 +47,8 @@ def _geometry(path: Path) -> tuple[set[tuple[str, int]], set[tuple[str, int, int
                 curves.add((type(c).__name__, c.Degree() if hasattr(c, "Degree") else -1))
         for face in map(topods_face, distinct(item.shape, TopAbs_FACE)):
             s = BRep_Tool.Surface_s(face)
-            surfaces.add((type(s).__name__, *((s.UDegree(), s.VDegree()) if hasattr(s, "UDegree") else (-1, -1))))
+            u, v = (s.UDegree(), s.VDegree()) if hasattr(s, "UDegree") else (-1, -1)
+            surfaces.add((type(s).__name__, u, v))
     return curves, surfaces
 
 

@@ -36,7 +36,7 @@ def modules() -> dict[str, bool]:
 
 
 @pytest.mark.parametrize("module", [m for m in modules() if m != "rbcad"])
-def test_every_module_is_in_the_api_reference(module) -> None:
+def test_every_module_is_in_the_api_reference(module: str) -> None:
     """A new module without a ``::: module`` in docs/api fails here, naming it; a package is covered by its modules."""
     listed = documented()
     covered = module in listed or (modules()[module] and any(name.startswith(module + ".") for name in listed))

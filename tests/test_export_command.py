@@ -7,7 +7,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import pytest
@@ -15,6 +15,9 @@ import pytest
 pytest.importorskip("OCP")
 
 from tests.helpers import SAMPLES
+
+if TYPE_CHECKING:
+    from ezdxf.entities import Spline
 
 pytestmark = pytest.mark.cli
 
@@ -65,6 +68,7 @@ def test_every_format_from_its_suffix_reads_back_as_the_circle(tmp_path: Path) -
     import ezdxf
 
     (entity,) = list(ezdxf.readfile(written[".dxf"]).modelspace())
+    entity = cast("Spline", entity)  # a SPLINE, as asserted next
     tool = entity.construction_tool()
     assert entity.dxftype() == "SPLINE" and entity.dxf.layer == "quintic-circle" and len(entity.weights) == 6
     assert _radial(np.array(list(tool.points(t * tool.max_t)))) <= 8 * EPS
@@ -85,6 +89,7 @@ def test_degree_elevates_exactly(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert "degree 8, 9 poles" in result.stdout
     (entity,) = list(ezdxf.readfile(tmp_path / "rim.dxf").modelspace())
+    entity = cast("Spline", entity)  # the one SPLINE written
     tool = entity.construction_tool()
     assert entity.dxf.degree == 8
     points = np.array(list(tool.points(np.linspace(0.0, tool.max_t, 257))))

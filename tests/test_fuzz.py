@@ -21,6 +21,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -95,15 +96,19 @@ def curve_mutations(text: str, name: str, rng: random.Random, count: int) -> dic
         body = record.group(2)
         if i % 2 == 0:  # a weight
             group = re.search(r"RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", body)
+            assert group is not None  # every record chosen is a rational curve
             weights = list(re.finditer(r"[^,\s]+", group.group(1)))
             weight = rng.choice(weights)
             start = record.start(2) + group.start(1) + weight.start()
             value = rng.choice(["1.E300", "1.E8", "-1.", "0.", "1.E-300"])
             out[f"{name}-weight{i}"] = (text[:start] + value + text[start + len(weight.group()) :], curve)
         else:  # a coordinate of a pole
-            poles = [int(k) for k in re.findall(r"#(\d+)", re.search(r"B_SPLINE_CURVE\s*\(\s*\d+\s*,\s*\(([^)]*)\)", body).group(1))]
+            pole_list = re.search(r"B_SPLINE_CURVE\s*\(\s*\d+\s*,\s*\(([^)]*)\)", body)
+            assert pole_list is not None
+            poles = [int(k) for k in re.findall(r"#(\d+)", pole_list.group(1))]
             pole = records[rng.choice(poles)]
             number = re.search(r"\(\s*([-+0-9.E]+)", pole.group(2))
+            assert number is not None
             start = pole.start(2) + number.start(1)
             value = rng.choice(["1.E300", "1.E8", "-7.5"])
             out[f"{name}-pole{i}"] = (text[:start] + value + text[start + len(number.group(1)) :], curve)
@@ -116,8 +121,12 @@ def _rational_edges(path: Path) -> int:
     return len(edge_rational_curves(path.read_text(errors="replace")))
 
 
+#: The checked batch: its files, the finished command, its JSON lines, its seconds, the #id each mutation changed.
+FuzzBatch = tuple[list[Path], subprocess.CompletedProcess[str], list[dict[str, Any]], float, dict[str, int]]
+
+
 @pytest.fixture(scope="module")
-def fuzz_batch(tmp_path_factory: pytest.TempPathFactory):
+def fuzz_batch(tmp_path_factory: pytest.TempPathFactory) -> FuzzBatch:
     """The mutated corpus, checked once as one batch: ``rbcad check FOLDER --jsonl --jobs 2``."""
     pytest.importorskip("OCP")
     folder = tmp_path_factory.mktemp("fuzz")
@@ -150,7 +159,7 @@ def fuzz_batch(tmp_path_factory: pytest.TempPathFactory):
     return files, out, [json.loads(line) for line in out.stdout.splitlines()], seconds, changed
 
 
-def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch) -> None:
+def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch: FuzzBatch) -> None:
     files, out, entries, seconds, _ = fuzz_batch
     assert out.returncode in (0, 2) and "Traceback" not in out.stderr + out.stdout
     assert sorted(e["file"] for e in entries) == [str(f) for f in files]  # one entry per file, none lost
@@ -169,7 +178,7 @@ def test_fuzz_batch_ends_every_file_in_an_error_or_an_answer(fuzz_batch) -> None
         assert s["unreadable"] == len(entry["unreadable"]) and all(u["reason"] for u in entry["unreadable"])
 
 
-def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch) -> None:
+def test_fuzz_batch_finds_what_the_mutations_did(fuzz_batch: FuzzBatch) -> None:
     """Correct answers, not just survival: a curve whose weight or pole was pushed far away is never 'exact'
     (it is near, not a circle, unreadable or dropped — and then listed by its #id); a file cut before its
     DATA has nothing to classify."""
@@ -197,7 +206,7 @@ _extreme = st.sampled_from([0.0, -1.0, 1e-300, 1e300, -1e300, 1e-8, 1e8, float("
     degree=st.integers(1, 6),
     data=st.data(),
 )
-def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data) -> None:
+def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree: int, data: st.DataObject) -> None:
     points = np.array(data.draw(st.lists(st.lists(_extreme, min_size=3, max_size=3), min_size=degree + 1, max_size=degree + 1)))
     weights = np.array(data.draw(st.lists(_extreme, min_size=degree + 1, max_size=degree + 1)))
     try:
@@ -210,6 +219,7 @@ def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data) ->
         return
     assert fit.status in ("exact", "near", "not_circle")
     if fit.status == "exact":  # then it really is: every sample on the fitted circle
+        assert fit.center is not None and fit.normal is not None and fit.radius is not None  # set when exact
         t = np.linspace(0, 1, 257)
         p = np.asarray(curve(t), dtype=float)
         assert np.all(np.isfinite(p))
@@ -219,7 +229,7 @@ def test_mutated_bezier_inputs_give_an_answer_or_an_rbcad_error(degree, data) ->
 
 @settings(max_examples=examples(200))
 @given(degree=st.integers(1, 5), extra=st.integers(0, 4), data=st.data())
-def test_mutated_knot_vectors_give_an_answer_or_an_rbcad_error(degree, extra, data) -> None:
+def test_mutated_knot_vectors_give_an_answer_or_an_rbcad_error(degree: int, extra: int, data: st.DataObject) -> None:
     n = degree + 1 + extra
     rows = np.column_stack([np.cos(np.arange(n)), np.sin(np.arange(n)), np.ones(n)])
     knots = sorted(data.draw(st.lists(st.floats(0, 1), min_size=n + degree + 1, max_size=n + degree + 1)))

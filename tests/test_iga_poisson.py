@@ -104,7 +104,7 @@ def test_nutils_geometry_bad_input() -> None:
     _, reference = mesh.rectilinear([np.linspace(0.0, 1.0, 2)] * 2)
     surface = iga_poisson.quarter_annulus(2)
     with pytest.raises(ShapeError, match="RationalBezierSurface"):
-        nutils_geometry("annulus", reference)
+        nutils_geometry("annulus", reference)  # type: ignore[arg-type]  # not a surface, on purpose: the error is the test
     with pytest.raises(ParameterRangeError, match="dims must be 2 or 3, got 4"):
         nutils_geometry(surface, reference, dims=4)
     rows = np.array(surface.homogeneous, dtype=float)

@@ -40,6 +40,7 @@ def _rim() -> Any:
 
 def _radial_error(edge: Any) -> float:
     spline = spline_of_edge(edge)
+    assert spline is not None  # a B-spline edge
     first, last = (float(v) for v in spline.domain)
     points = np.asarray(spline(np.linspace(first, last, 2001)), dtype=float)
     return float(np.max(np.abs(np.hypot(points[:, 0], points[:, 1]) - RADIUS))) / RADIUS
@@ -52,6 +53,7 @@ def test_a_quintic_circle_comes_back_to_the_bit(tmp_path: Path) -> None:
     assert " 126," in path.read_text() or "126," in path.read_text()
     (edge,) = _edges(import_iges(path))
     original, back = spline_of_edge(_rim()), spline_of_edge(edge)
+    assert original is not None and back is not None  # B-spline edges
     assert back.degree == original.degree
     assert np.array_equal(np.asarray(back.float_homogeneous), np.asarray(original.float_homogeneous))
     assert np.array_equal(np.asarray(back.knots, dtype=float), np.asarray(original.knots, dtype=float))

@@ -21,7 +21,7 @@ EPS = float(np.finfo(float).eps)
 needs_build123d = pytest.mark.skipif(importlib.util.find_spec("build123d") is None, reason="build123d lives in .venv (OCP 8.0)")
 
 
-def _curves() -> list[tuple[str, object]]:
+def _curves() -> list[tuple[str, RationalBezier | RationalBSpline]]:
     named = [(f"circle of degree {p}", circle(p)) for p in range(2, 11) if p != 4]  # the quartic: a pole at infinity
     return named + [("quadratic circle", quadratic_circle()), ("arc of degree 7", angle_arc(0.5, 4.0, 7))]
 

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rbcad.kernel.curve import RationalCurve
+
 rhino3dm = pytest.importorskip("rhino3dm", reason="rhino3dm is an extra ([exchange]); installed by scripts/test in both environments")
 
 from rbcad.circles import arc, circle, quadratic_circle
@@ -24,8 +26,8 @@ def _curve_points(curve: object, t: np.ndarray) -> np.ndarray:
     return np.array([[p.X, p.Y, p.Z] for p in (curve.PointAt(float(x)) for x in t)])  # type: ignore[attr-defined]
 
 
-def _rbcad_points(curve: object, t: np.ndarray) -> np.ndarray:
-    points = np.asarray(curve(t), dtype=float)  # type: ignore[operator]
+def _rbcad_points(curve: RationalCurve, t: np.ndarray) -> np.ndarray:
+    points = np.asarray(curve(t), dtype=float)
     return np.c_[points, np.zeros(len(points))] if points.shape[1] == 2 else points
 
 
@@ -84,6 +86,7 @@ def test_3dm_reads_back_with_its_layers_and_the_same_points(tmp_path: Path) -> N
     back = read_3dm(target)
     assert [name for name, _ in back] == [name for name, _ in objects]
     for (_, original), (_, read) in zip(objects[:2], back[:2]):
+        assert isinstance(original, RationalCurve)  # the first two are the circles
         assert isinstance(read, rhino3dm.NurbsCurve) and read.IsRational and read.Degree == original.degree
         t = np.linspace(float(original.domain[0]), float(original.domain[1]), 65)
         assert np.array_equal(_curve_points(read, t), _curve_points(to_rhino(original), t))

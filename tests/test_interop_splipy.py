@@ -53,7 +53,7 @@ def test_a_bspline_keeps_its_knots_and_a_polynomial_is_not_rational() -> None:
     line = RationalBezier.from_homogeneous([[0.0, 0.0, 0.0, 1.0], [3.0, 4.0, 0.0, 1.0]])
     polynomial = to_splipy(line)
     assert not polynomial.rational and polynomial.dimension == 3
-    assert np.allclose(polynomial.evaluate([0.0, 0.5, 1.0]), [[0, 0, 0], [1.5, 2, 0], [3, 4, 0]], rtol=0, atol=0)
+    assert np.allclose(polynomial.evaluate([0.0, 0.5, 1.0]), [[0.0, 0.0, 0.0], [1.5, 2.0, 0.0], [3.0, 4.0, 0.0]], rtol=0, atol=0)
 
 
 @settings(max_examples=examples(40), deadline=None)

@@ -28,7 +28,7 @@ def needs(block: str) -> list[str]:
 
 
 @pytest.mark.parametrize("block", BLOCKS)
-def test_readme_example_runs(block, tmp_path: Path) -> None:
+def test_readme_example_runs(block: str, tmp_path: Path) -> None:
     for module in needs(block):
         if importlib.util.find_spec(module) is None:
             pytest.skip(f"needs {module}")

@@ -7,21 +7,27 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from rbcad import RationalBezier, ShapeError, circles
+from rbcad import RationalBezier, RationalBSpline, ShapeError, circles
 from rbcad.kernel.surface import RationalBezierSurface, implicit_certificate, revolve
 
 GRID = np.linspace(0, 1, 41)
 
 
+def _span(curve: RationalBezier | RationalBSpline) -> RationalBezier:
+    """A full circle of degree 4 or more, which is one Bézier span (``circles.circle`` is typed for every degree)."""
+    assert isinstance(curve, RationalBezier)
+    return curve
+
+
 def test_sphere_cylinder_cone_torus_lie_on_their_surfaces() -> None:
-    circle = circles.circle(5)
+    circle = _span(circles.circle(5))
     sphere = revolve(circles.arc(np.pi, 3).scale(2.0), circle)
     assert sphere.degrees == (3, 5) and sphere.weights.min() > 0
     assert np.max(np.abs(np.linalg.norm(sphere(GRID, GRID), axis=2) - 2)) <= 8e-15
     cylinder = revolve(RationalBezier([[3, 0], [3, 5]]), circle)
     p = cylinder(GRID, GRID)
     assert np.max(np.abs(np.hypot(p[..., 0], p[..., 1]) - 3)) <= 1e-14
-    torus = revolve(circles.circle(6, radius=1.5, center=(5, 0)), circle)
+    torus = revolve(_span(circles.circle(6, radius=1.5, center=(5, 0))), circle)
     q = torus(GRID, GRID)
     assert np.max(np.abs(np.hypot(np.hypot(q[..., 0], q[..., 1]) - 5, q[..., 2]) - 1.5)) <= 2e-14
     for surface, kind, size in [
@@ -38,9 +44,11 @@ def test_sphere_cylinder_cone_torus_lie_on_their_surfaces() -> None:
 
 
 def test_exact_surfaces_have_exactly_zero_certificates() -> None:
-    sphere = revolve(circles.cubic_semicircle(exact=True), circles.circle(5, exact=True))
+    sphere = revolve(circles.cubic_semicircle(exact=True), _span(circles.circle(5, exact=True)))
     assert sphere.is_exact and all(v == 0 for v in implicit_certificate(sphere, "sphere", radius=1).ravel())
-    torus = revolve(circles.circle(5, radius=Fraction(1, 2), center=(Fraction(2), 0), exact=True), circles.circle(5, exact=True))
+    torus = revolve(
+        _span(circles.circle(5, radius=Fraction(1, 2), center=(Fraction(2), 0), exact=True)), _span(circles.circle(5, exact=True))
+    )
     assert all(v == 0 for v in implicit_certificate(torus, "torus", major_radius=2, minor_radius=Fraction(1, 2)).ravel())
 
 
@@ -48,15 +56,15 @@ def test_bad_surfaces() -> None:
     with pytest.raises(ShapeError, match="shape \\(n\\+1, m\\+1, 4\\)"):
         RationalBezierSurface(np.zeros((2, 2, 3)))
     with pytest.raises(ShapeError, match="2-D curves"):
-        revolve(circles.circle(6).place(), circles.circle(6))
+        revolve(_span(circles.circle(6)).place(), _span(circles.circle(6)))
     with pytest.raises(Exception, match="kind must be"):
-        implicit_certificate(revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5)), "ellipsoid")
+        implicit_certificate(revolve(RationalBezier([[1, 0], [1, 1]]), _span(circles.circle(5))), "ellipsoid")
 
 
 def test_certificate_sizes_are_checked() -> None:
     from rbcad import ParameterRangeError
 
-    surface = revolve(RationalBezier([[1, 0], [1, 1]]), circles.circle(5))
+    surface = revolve(RationalBezier([[1, 0], [1, 1]]), _span(circles.circle(5)))
     with pytest.raises(ParameterRangeError, match="takes the sizes radius; missing \\['radius'\\]"):
         implicit_certificate(surface, "cylinder")
     with pytest.raises(ParameterRangeError, match="unknown \\['r'\\]"):

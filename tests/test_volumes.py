@@ -171,7 +171,8 @@ def test_gismo_seams_are_the_ones_gismo_computes(name: str, tmp_path: Path) -> N
         ours_found, theirs_found = (re.search(rf"<{tag}>(.*?)</{tag}>", text, re.S) for text in (xml, theirs))
         assert (ours_found.group(1).split() if ours_found else []) == (theirs_found.group(1).split() if theirs_found else []), tag
     expected_seams = 2 if name.startswith("torus") else 1
-    assert xml.count("\n") and len(re.search(r"<interfaces>(.*?)</interfaces>", xml, re.S).group(1).split()) == 10 * expected_seams
+    interfaces = re.search(r"<interfaces>(.*?)</interfaces>", xml, re.S)
+    assert xml.count("\n") and interfaces is not None and len(interfaces.group(1).split()) == 10 * expected_seams
 
 
 def test_seams_bad_input_names_the_parameter() -> None:
