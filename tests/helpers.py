@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 #: Five STEP files of other CAD systems (CAx-IF, OpenCascade, SolidWorks; origins and licences in its README).
 SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
@@ -18,7 +19,7 @@ def examples(count: int) -> int:
     return max(5, count // 6) if settings().max_examples < 60 else count
 
 
-def ulps(a: np.ndarray, b: np.ndarray, scale: float) -> float:
+def ulps(a: npt.ArrayLike, b: npt.ArrayLike, scale: float) -> float:
     """``max|a - b|`` in units of the float64 spacing at ``scale``."""
     diff = np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)))
     return float(diff / np.spacing(float(scale)))

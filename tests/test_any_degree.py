@@ -20,7 +20,7 @@ DATA = json.loads(files("rbcad.circles").joinpath("data/optimal_parametrizations
 
 
 @pytest.mark.parametrize("degree", DEGREES)
-def test_circle_of_every_degree_is_exact_and_accurate(degree) -> None:
+def test_circle_of_every_degree_is_exact_and_accurate(degree: int) -> None:
     curve = circles.circle(degree)
     assert curve.degree == degree
     assert analysis.radial_error(curve) <= 2e-15
@@ -37,7 +37,7 @@ def test_circle_of_every_degree_is_exact_and_accurate(degree) -> None:
 @pytest.mark.parametrize(
     "degree, limit", [(4, 1.207107), (5, 1.207107), (6, 1.0045), (7, 1.0045), (8, 1.0001), (10, 1.000001), (12, 1.00000001)]
 )
-def test_optimal_speed_ratios(degree, limit) -> None:
+def test_optimal_speed_ratios(degree: int, limit: float) -> None:
     ratio = analysis.speed_ratio(circles.circle(degree))
     assert ratio <= limit
     assert ratio >= 1.0
@@ -56,7 +56,7 @@ def test_elevated_parametrization() -> None:
 
 
 @pytest.mark.parametrize("degree", [4, 6, 8, 10, 12])
-def test_stored_golden_data_reproduces_its_ratios(degree) -> None:
+def test_stored_golden_data_reproduces_its_ratios(degree: int) -> None:
     """Each stored optimum, rebuilt, has the speed ratio and weights stored with it."""
     entry = DATA["circle"][str(degree)]
     n, d = composition.circle_polynomials(degree // 2, entry["params"])
@@ -72,7 +72,7 @@ def test_stored_golden_data_reproduces_its_ratios(degree) -> None:
 
 @pytest.mark.parametrize("degree", DEGREES)
 @pytest.mark.parametrize("sweep", [0.3, np.pi / 2, 2.0, 3.0, 4.0, 5.5, 6.1])
-def test_arcs_of_every_degree(degree, sweep) -> None:
+def test_arcs_of_every_degree(degree: int, sweep: float) -> None:
     limit = {2: np.pi, 3: 4 * np.pi / 3}.get(degree, 2 * np.pi)
     if sweep >= limit:
         with pytest.raises((ParameterRangeError, NonPositiveWeightError)):
@@ -88,13 +88,13 @@ def test_arcs_of_every_degree(degree, sweep) -> None:
 
 @pytest.mark.parametrize("degree", [4, 6, 8])
 @pytest.mark.parametrize("sweep_degrees", [90, 180, 240, 270, 350])
-def test_arc_at_grid_sweeps_has_the_stored_optimal_ratio(degree, sweep_degrees) -> None:
+def test_arc_at_grid_sweeps_has_the_stored_optimal_ratio(degree: int, sweep_degrees: int) -> None:
     curve = circles.arc(np.radians(sweep_degrees), degree)
     assert analysis.speed_ratio(curve) <= circles.optimal_speed_ratio(degree, sweep_degrees) * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("degree", [4, 6])
-def test_arc_between_grid_sweeps_is_near_the_neighbouring_optima(degree) -> None:
+def test_arc_between_grid_sweeps_is_near_the_neighbouring_optima(degree: int) -> None:
     for sweep_degrees in [45.5, 123.25, 271.7]:
         ratio = analysis.speed_ratio(circles.arc(np.radians(sweep_degrees), degree))
         upper = circles.optimal_speed_ratio(degree, int(np.ceil(sweep_degrees)))
@@ -112,7 +112,7 @@ def test_exact_arcs() -> None:
     st.integers(1, 5),
     st.lists(st.fractions(min_value=-3, max_value=3, max_denominator=9), min_size=6, max_size=6),
 )
-def test_any_composition_is_exactly_a_circle(k, values) -> None:
+def test_any_composition_is_exactly_a_circle(k: int, values: list[Fraction]) -> None:
     """(D^2 - N^2, 2ND, D^2 + N^2) lies on the circle for *every* N, D: the certificate is exactly 0."""
     count = composition.free_parameter_count(k)
     n, d = composition.arc_polynomials(k, Fraction(1, 2), values[:count])
@@ -147,9 +147,9 @@ def test_stored_optima_are_compact_json() -> None:
     "degree, sweep, message",
     [(7, None, "degree must be one of 4, 6, 8, 10, 12"), (6, 0.5, "sweep_degrees must be a whole number"), (6, 360, "sweep_degrees")],
 )
-def test_optimal_speed_ratio_bad_input(degree, sweep, message) -> None:
+def test_optimal_speed_ratio_bad_input(degree: int, sweep: float | None, message: str) -> None:
     with pytest.raises(ParameterRangeError, match=message):
-        circles.optimal_speed_ratio(degree, sweep)
+        circles.optimal_speed_ratio(degree, sweep)  # type: ignore[arg-type]  # 0.5 among them, on purpose: the error is the test
 
 
 def test_speed_profile_of_several_curves_at_once_is_each_curve_s() -> None:

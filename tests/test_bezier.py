@@ -11,9 +11,11 @@ reparametrization) are compared with *exact* evaluation of the original curve.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from fractions import Fraction
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 import sympy as sp
 from hypothesis import given
@@ -30,7 +32,7 @@ from tests.helpers import ulps
 from tests.strategies import beziers, dyadic, scale_of
 
 
-def exact_points(curve: RationalBezier, ts) -> np.ndarray:
+def exact_points(curve: RationalBezier, ts: Iterable[float | Fraction]) -> np.ndarray:
     return np.array([[float(v) for v in curve.evaluate_exact(Fraction(x))] for x in ts])
 
 
@@ -39,37 +41,37 @@ def bound(curve: RationalBezier) -> float:
 
 
 @given(beziers(), st.lists(dyadic, min_size=1, max_size=6))
-def test_evaluation_matches_exact_evaluation(curve, ts) -> None:
+def test_evaluation_matches_exact_evaluation(curve: RationalBezier, ts: list[float]) -> None:
     assert ulps(curve(np.array(ts)), exact_points(curve, ts), scale_of(curve)) <= bound(curve)
 
 
 @given(beziers(max_degree=6), st.integers(1, 4), st.lists(dyadic, min_size=1, max_size=5))
-def test_elevation_leaves_the_curve_unchanged(curve, times, ts) -> None:
+def test_elevation_leaves_the_curve_unchanged(curve: RationalBezier, times: int, ts: list[float]) -> None:
     up = curve.elevate(times)
     assert up.degree == curve.degree + times
     assert ulps(up(np.array(ts)), exact_points(curve, ts), scale_of(curve)) <= bound(up)
 
 
 @given(beziers(), st.integers(1, 63), st.lists(dyadic, min_size=1, max_size=5))
-def test_split_leaves_the_curve_unchanged(curve, j, ts) -> None:
+def test_split_leaves_the_curve_unchanged(curve: RationalBezier, j: int, ts: list[float]) -> None:
     s = j / 64  # dyadic: s*t and s + (1-s)*t are exact in float64
     left, right = curve.split(s)
-    ts = np.array(ts)
-    assert ulps(left(ts), exact_points(curve, s * ts), scale_of(curve)) <= 2 * bound(curve)
-    assert ulps(right(ts), exact_points(curve, s + (1 - s) * ts), scale_of(curve)) <= 2 * bound(curve)
+    t = np.array(ts)
+    assert ulps(left(t), exact_points(curve, s * t), scale_of(curve)) <= 2 * bound(curve)
+    assert ulps(right(t), exact_points(curve, s + (1 - s) * t), scale_of(curve)) <= 2 * bound(curve)
 
 
 @given(beziers(max_degree=6), st.sampled_from([0.25, 0.5, 2.0, 3.0, 7.0]), st.lists(dyadic, min_size=1, max_size=5))
-def test_reparametrization_is_the_moebius_map(curve, rho, ts) -> None:
+def test_reparametrization_is_the_moebius_map(curve: RationalBezier, rho: float, ts: list[float]) -> None:
     new = curve.reparametrize(rho)
     mapped = [rho * Fraction(x) / (1 - Fraction(x) + rho * Fraction(x)) for x in ts]
     assert ulps(new(np.array(ts)), exact_points(curve, mapped), scale_of(curve)) <= bound(curve)
 
 
 @given(beziers(), st.lists(dyadic, min_size=1, max_size=6))
-def test_reversal(curve, ts) -> None:
-    ts = np.array(ts)
-    assert ulps(curve.reversed()(ts), curve(1 - ts), scale_of(curve)) <= 2 * bound(curve)
+def test_reversal(curve: RationalBezier, ts: list[float]) -> None:
+    t = np.array(ts)
+    assert ulps(curve.reversed()(t), curve(1 - t), scale_of(curve)) <= 2 * bound(curve)
 
 
 def test_split_of_an_exact_curve_is_exact() -> None:
@@ -103,7 +105,7 @@ def test_elevating_the_talks_quartic_gives_its_quintic_exactly() -> None:
 t_sym = sp.Symbol("t")
 
 
-def sympy_curve(rows):
+def sympy_curve(rows: list[list[Fraction]]) -> list[sp.Expr]:
     n = len(rows) - 1
     basis = [sp.binomial(n, i) * t_sym**i * (1 - t_sym) ** (n - i) for i in range(n + 1)]
     d = len(rows[0]) - 1
@@ -116,17 +118,17 @@ positive = st.fractions(min_value=Fraction(1, 2), max_value=3, max_denominator=5
 
 
 @st.composite
-def exact_rows(draw):
+def exact_rows(draw: st.DrawFn) -> list[list[Fraction]]:
     n = draw(st.integers(1, 5))
     return [[draw(small) * w, draw(small) * w, w] for w in [draw(positive) for _ in range(n + 1)]]
 
 
 @pytest.mark.slow
 @given(exact_rows(), st.integers(1, 4), st.fractions(min_value=0, max_value=1, max_denominator=9))
-def test_derivatives_match_sympy_at_rational_t(rows, order, x) -> None:
+def test_derivatives_match_sympy_at_rational_t(rows: list[list[Fraction]], order: int, x: Fraction) -> None:
     curve = RationalBezier.from_homogeneous(rows)
-    exact = [sp.diff(c, t_sym, order).subs(t_sym, sp.Rational(x)) for c in sympy_curve(rows)]
-    exact = np.array([float(v) for v in exact])
+    symbolic = [sp.diff(c, t_sym, order).subs(t_sym, sp.Rational(x)) for c in sympy_curve(rows)]
+    exact = np.array([float(v) for v in symbolic])
     got = curve.derivative(float(x), order)
     # Derivatives: relative error ~1e-13 of the k-th derivative's size (a few ulps times
     # the amplification of the quotient rule), so compare against max(|exact|, scale).
@@ -141,7 +143,7 @@ def test_derivative_beyond_the_degree_is_not_zero_for_a_rational_curve() -> None
 
 # ------------------------------------------------------ points at infinity
 @given(st.fractions(min_value=Fraction(1, 50), max_value=Fraction(49, 50), max_denominator=97))
-def test_zero_weights_evaluate_finitely_where_w_is_not_zero(x) -> None:
+def test_zero_weights_evaluate_finitely_where_w_is_not_zero(x: Fraction) -> None:
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, Fraction(1, 3)], [0, -1, 0], [1, 0, 1]])
     point = quartic(float(x))
     assert np.all(np.isfinite(point))
@@ -213,7 +215,7 @@ def test_points_and_weights_round_trip() -> None:
         ([["a", "b"]], None, ShapeError, "real numbers"),
     ],
 )
-def test_bad_construction(points, weights, error, message) -> None:
+def test_bad_construction(points: npt.ArrayLike, weights: npt.ArrayLike | None, error: type[Exception], message: str) -> None:
     with pytest.raises(error, match=message):
         RationalBezier(points, weights)
 
@@ -240,7 +242,7 @@ def test_bad_parameters() -> None:
     with pytest.raises(ParameterRangeError, match="times must be >= 0"):
         arc.elevate(-1)
     with pytest.raises(ParameterRangeError, match="order must be an integer"):
-        arc.derivative(0.5, 1.5)
+        arc.derivative(0.5, 1.5)  # type: ignore[arg-type]  # not an integer, on purpose: the error is the test
     with pytest.raises(ParameterRangeError, match="strictly increasing"):
         arc.subdivide([0.5, 0.25])
     with pytest.raises(ShapeError, match="offset must have 2 entries"):

@@ -32,7 +32,7 @@ def circle() -> RationalBSpline:
 
 
 @st.composite
-def splines(draw):
+def splines(draw: st.DrawFn) -> RationalBSpline:
     p = draw(st.integers(1, 5))
     interior = draw(st.lists(st.integers(1, 7), min_size=0, max_size=6).map(sorted))
     # cap multiplicities at p
@@ -53,7 +53,7 @@ grid = np.linspace(0, 1, 257)
 
 
 @given(splines(), st.integers(1, 127), st.integers(1, 3))
-def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times) -> None:
+def test_knot_insertion_leaves_the_curve_unchanged(spline: RationalBSpline, j: int, times: int) -> None:
     u = j / 128
     s = sum(1 for k in spline.knots if k == u)
     times = min(times, spline.degree - s)
@@ -65,7 +65,7 @@ def test_knot_insertion_leaves_the_curve_unchanged(spline, j, times) -> None:
 
 
 @given(splines())
-def test_bezier_extraction_and_rejoining(spline) -> None:
+def test_bezier_extraction_and_rejoining(spline: RationalBSpline) -> None:
     pieces = spline.beziers()
     intervals = spline.bezier_intervals()
     assert len(pieces) == len(intervals)
@@ -201,7 +201,7 @@ def test_derivatives_against_finite_differences() -> None:
         (2, np.where(CIRCLE_ROWS == 1, np.inf, CIRCLE_ROWS), CIRCLE_KNOTS, NonFiniteError, "finite"),
     ],
 )
-def test_bad_splines(degree, rows, knots, error, message) -> None:
+def test_bad_splines(degree: int, rows: np.ndarray, knots: list[float], error: type[Exception], message: str) -> None:
     with pytest.raises(error, match=message):
         RationalBSpline(degree, rows, knots)
 
@@ -222,7 +222,7 @@ def test_bad_spline_calls() -> None:
 
 
 @given(splines(), st.integers(0, 3))
-def test_piecewise_evaluation_matches_de_boor(spline, order) -> None:
+def test_piecewise_evaluation_matches_de_boor(spline: RationalBSpline, order: int) -> None:
     """The public (span-by-span Bézier) evaluator against the NURBS Book's de Boor basis (A2.2)."""
     from rbcad._hazmat import bspline as hazmat
 
@@ -245,7 +245,7 @@ def test_piecewise_evaluation_matches_de_boor(spline, order) -> None:
 
 
 @st.composite
-def periodic_splines(draw):
+def periodic_splines(draw: st.DrawFn) -> RationalBSpline:
     """A periodic spline of degree 1..5 on breakpoints offset + step * i (inexact floats: the seam is not a round number)."""
     p = draw(st.integers(1, 5))
     n = draw(st.integers(max(p, 2), 12))
@@ -258,7 +258,7 @@ def periodic_splines(draw):
 
 
 @given(periodic_splines())
-def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline) -> None:
+def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline: RationalBSpline) -> None:
     """beziers() then from_beziers(periodic=True) (a three-lap chain whose seams are breakpoints[0] + k * period)."""
     values, _ = spline.breakpoints()
     pieces = spline.beziers()
@@ -348,7 +348,7 @@ def _textbook_basis(p: int, knots: np.ndarray, spans: np.ndarray, t: np.ndarray)
 
 
 @given(st.integers(1, 12), st.lists(st.floats(0.01, 0.99), max_size=8), st.data())
-def test_vectorised_basis_functions_are_a2_2_to_the_bit(p, inner, data) -> None:
+def test_vectorised_basis_functions_are_a2_2_to_the_bit(p: int, inner: list[float], data: st.DataObject) -> None:
     """One numpy step per degree instead of A2.2's loop over r: the same products and sums, so the same bits (at the
     knots too, multiple knots included)."""
     from rbcad._hazmat.bspline import basis_functions, find_spans

@@ -54,8 +54,12 @@ def distinct(knots: np.ndarray) -> tuple[list[float], list[int]]:
     return hazmat.distinct(np.asarray(knots, dtype=float))
 
 
+#: A knot vector with rounding noise and the spline on its clean and on its noisy knots.
+NoisySplines = tuple[NoisyKnots, RationalBSpline, RationalBSpline]
+
+
 @st.composite
-def noisy_splines(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpline, RationalBSpline]:
+def noisy_splines(draw: st.DrawFn, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpline, RationalBSpline]:
     knots = draw(noisy_knots(max_degree=max_degree))
     rows = draw(rows_for(knots.clean.shape[0] - knots.degree - 1))
     clean = RationalBSpline(knots.degree, rows, knots.clean)
@@ -64,7 +68,7 @@ def noisy_splines(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpli
 
 
 @given(noisy_splines())
-def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case) -> None:
+def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case: NoisySplines) -> None:
     knots, clean, noisy = case
     assert distinct(noisy.knots)[1] == distinct(clean.knots)[1]  # the same multiplicities
     assert np.max(np.abs(noisy.knots - clean.knots)) <= knots.noise  # each group takes one of its own values
@@ -74,7 +78,7 @@ def test_noisy_knots_are_merged_into_the_noise_free_knot_vector(case) -> None:
 
 
 @given(noisy_splines())
-def test_clamped_form_and_bezier_pieces_of_noisy_knots(case) -> None:
+def test_clamped_form_and_bezier_pieces_of_noisy_knots(case: NoisySplines) -> None:
     knots, clean, noisy = case
     tol = bound(clean, knots.noise, knots.shortest)
     clamped = noisy.clamped()
@@ -95,7 +99,7 @@ def test_clamped_form_and_bezier_pieces_of_noisy_knots(case) -> None:
 
 
 @given(noisy_splines(), st.data())
-def test_knot_insertion_on_noisy_knots(case, data) -> None:
+def test_knot_insertion_on_noisy_knots(case: NoisySplines, data: st.DataObject) -> None:
     knots, clean, noisy = case
     tol = bound(clean, knots.noise, knots.shortest)
     values, counts = distinct(clean.knots)
@@ -132,7 +136,7 @@ def occ_periodic(p: int, rows: np.ndarray, knots: np.ndarray) -> tuple[np.ndarra
 
 
 @st.composite
-def closed_clamped(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpline]:
+def closed_clamped(draw: st.DrawFn, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpline]:
     knots = draw(noisy_knots(max_degree=max_degree, clamped=True).filter(lambda k: k.clean.shape[0] - 2 * k.degree - 2 >= max(k.degree, 2)))
     p = knots.degree
     rows = draw(rows_for(knots.clean.shape[0] - p - 1))
@@ -141,7 +145,7 @@ def closed_clamped(draw, max_degree: int = 25) -> tuple[NoisyKnots, RationalBSpl
 
 
 @given(closed_clamped())
-def test_periodic_curves_re_read_from_closed_clamped_ones(case) -> None:
+def test_periodic_curves_re_read_from_closed_clamped_ones(case: tuple[NoisyKnots, RationalBSpline]) -> None:
     knots, closed = case
     p = closed.degree
     assert closed.is_clamped and closed.is_closed()
@@ -246,7 +250,7 @@ def test_knots_out_of_order_beyond_the_tolerance_are_refused() -> None:
 
 
 @given(noisy_knots(max_degree=25), st.integers(1, 1000))
-def test_a_decrease_beyond_the_tolerance_is_an_rbcad_error(knots, millions) -> None:
+def test_a_decrease_beyond_the_tolerance_is_an_rbcad_error(knots: NoisyKnots, millions: int) -> None:
     """Move one knot below its predecessor by more than the tolerance: refused, never a numpy error."""
     p = knots.degree
     vector = knots.noisy.copy()
@@ -323,7 +327,7 @@ def test_a_knot_algorithm_failure_is_a_per_curve_rbcad_error(monkeypatch: pytest
     rng = np.random.default_rng(13)
     periodic = RationalBSpline.periodic(13, np.c_[rng.normal(size=(26, 3)), rng.uniform(0.5, 2, 26)], np.arange(27.0))
 
-    def broken(*args, **kwargs) -> None:
+    def broken(*args: object, **kwargs: object) -> None:
         raise ValueError("could not broadcast input array from shape (14,4) into shape (26,4)")
 
     monkeypatch.setattr(hazmat, "insert_knot", broken)
