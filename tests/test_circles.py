@@ -7,13 +7,14 @@ centre's magnitude adds rounding of a few ulps of 2e3 to coordinates of size 1e3
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from rbcad import NonPositiveWeightError, ParameterRangeError, ShapeError, analysis, circles
+from rbcad import NonPositiveWeightError, ParameterRangeError, RationalBezier, RationalBSpline, ShapeError, analysis, circles
 from rbcad.circles import registry
 
 ALL = {
@@ -36,19 +37,19 @@ ALL = {
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_radial_error_unit_circle(name) -> None:
+def test_radial_error_unit_circle(name: str) -> None:
     curve = ALL[name]()
     assert analysis.radial_error(curve, samples=100_001) <= 2e-15
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_radial_error_large_offset_circle(name) -> None:
+def test_radial_error_large_offset_circle(name: str) -> None:
     curve = ALL[name](radius=1e3, center=(1e3, -2e3))
     assert analysis.radial_error(curve, center=(1e3, -2e3), radius=1e3, samples=100_001) <= 4e-15
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_float_certificate_is_at_rounding_level(name) -> None:
+def test_float_certificate_is_at_rounding_level(name: str) -> None:
     cert = analysis.certificate(ALL[name]())
     assert not cert.exact and cert.is_zero and cert.relative <= 1e-15
 
@@ -65,7 +66,7 @@ def test_float_certificate_is_at_rounding_level(name) -> None:
         (lambda: circles.cubic_semicircle(1.0), 2.0, 1e-6),
     ],
 )
-def test_speed_ratios(curve, ratio, tol) -> None:
+def test_speed_ratios(curve: Callable[[], RationalBezier | RationalBSpline], ratio: float, tol: float) -> None:
     assert abs(analysis.speed_ratio(curve()) - ratio) <= tol
 
 
@@ -99,7 +100,7 @@ def test_weights_of_the_talks_examples() -> None:
         lambda: circles.cubic_semicircle_from_tangent(Fraction(8)),
     ],
 )
-def test_exact_certificates_are_exactly_zero(curve) -> None:
+def test_exact_certificates_are_exactly_zero(curve: Callable[[], RationalBezier | RationalBSpline]) -> None:
     cert = analysis.certificate(curve())
     assert cert.exact and cert.is_zero and cert.max_abs == 0
 
@@ -155,7 +156,7 @@ def test_quadratic_circle_continuity() -> None:
         (lambda: circles.quadratic_arc(0), ParameterRangeError, "sweep must lie in"),
         (lambda: circles.quadratic_arc(np.nan), Exception, "sweep must be finite"),
         (lambda: circles.quadratic_circle(2), ParameterRangeError, "pieces must be >= 3"),
-        (lambda: circles.quadratic_circle(4.0), ParameterRangeError, "pieces must be an integer"),
+        (lambda: circles.quadratic_circle(4.0), ParameterRangeError, "pieces must be an integer"),  # type: ignore[arg-type]  # a float on purpose
         (lambda: circles.quartic_circle(2.0, 0.0), ParameterRangeError, "alpha\\^2"),
         (lambda: circles.quartic_circle(orientation=0), ParameterRangeError, "orientation must be 1"),
         (lambda: circles.quintic_circle(0.3, 1.0), NonPositiveWeightError, "\\|x1\\| < 1/4"),
@@ -168,7 +169,7 @@ def test_quadratic_circle_continuity() -> None:
         (lambda: circles.quadratic_arc(1.0, center=(0, 0, 0)), ShapeError, "center must be a 2-vector"),
     ],
 )
-def test_bad_parameters(call, error, message) -> None:
+def test_bad_parameters(call: Callable[[], object], error: type[Exception], message: str) -> None:
     with pytest.raises(error, match=message):
         call()
 
@@ -202,7 +203,7 @@ def test_analysis_rejects_a_bad_radius() -> None:
 
 @pytest.mark.parametrize("pieces", [3, 4, 7, 12])
 @pytest.mark.parametrize("exact", [False, True])
-def test_quadratic_circle_is_the_join_of_its_arcs(pieces, exact) -> None:
+def test_quadratic_circle_is_the_join_of_its_arcs(pieces: int, exact: bool) -> None:
     """Built directly (rows and double knots); from_beziers of the arcs gives the same rows and knots, exactly."""
     spline = circles.quadratic_circle(pieces, exact=exact)
     breaks = [Fraction(i, pieces) for i in range(pieces + 1)] if exact else [i / pieces for i in range(pieces + 1)]
@@ -213,7 +214,7 @@ def test_quadratic_circle_is_the_join_of_its_arcs(pieces, exact) -> None:
 
 
 @pytest.mark.parametrize("pieces", [4, 8, 12, 24, 1000])
-def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces) -> None:
+def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces: int) -> None:
     """Angles reduced to the first octant: multiples of 90 degrees are exact 0 and 1, mirror images equal magnitudes,
     and every value within an ulp of the exact construction rounded once."""
     rows = circles.quadratic_circle(pieces).homogeneous

@@ -8,7 +8,9 @@ centre and radius — for every construction, radius 1e-3 to 1e4, any plane.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,6 +19,8 @@ pytest.importorskip("OCP")
 
 from rbcad import (
     ParameterRangeError,
+    RationalBezier,
+    RationalBSpline,
     ShapeError,
     circles,
 )
@@ -24,7 +28,7 @@ from rbcad.circles import registry
 from rbcad.occ.compare import compare_edge
 from rbcad.occ.curves import to_topods_edge
 
-UNIT = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
+UNIT: dict[str, Callable[[], RationalBezier | RationalBSpline]] = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 UNIT.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
 UNIT.update({f"arc(5.0, {n})": (lambda n=n: circles.arc(5.0, n)) for n in (4, 6, 9, 12)})
 PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1), (1, 2, -2))]
@@ -33,9 +37,9 @@ PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1),
 @pytest.mark.parametrize("name", UNIT)
 @pytest.mark.parametrize("radius", [1e-3, 1.0, 1e4])
 @pytest.mark.parametrize("plane", range(len(PLANES)))
-def test_edge_equals_the_native_circle(name, radius, plane) -> None:
-    origin, xdir, normal = PLANES[plane]
-    origin = tuple(v * radius for v in origin)
+def test_edge_equals_the_native_circle(name: str, radius: float, plane: int) -> None:
+    unit_origin, xdir, normal = PLANES[plane]
+    origin = tuple(v * radius for v in unit_origin)
     curve = UNIT[name]().scale(radius).place(origin, normal, xdir)
     report = compare_edge(to_topods_edge(curve), origin, normal, radius)
     size = max(radius, float(np.linalg.norm(origin)))
@@ -43,12 +47,13 @@ def test_edge_equals_the_native_circle(name, radius, plane) -> None:
     assert report.max_distance_native <= 1e-12 * size
     assert report.length_rel_error <= 1e-9
     assert report.recognized
+    assert report.recognized_center is not None and report.recognized_radius is not None and report.recognized_normal is not None
     assert np.linalg.norm(np.subtract(report.recognized_center, origin)) <= 1e-9 * size
     assert abs(report.recognized_radius - radius) <= 1e-9 * radius
     n = np.asarray(normal, float) / np.linalg.norm(normal)
     assert abs(abs(float(np.dot(report.recognized_normal, n))) - 1) <= 1e-12
     if report.closed:
-        assert report.area_rel_error <= 1e-9 and abs(abs(report.sweep) - 2 * math.pi) <= 1e-12
+        assert report.area_rel_error is not None and report.area_rel_error <= 1e-9 and abs(abs(report.sweep) - 2 * math.pi) <= 1e-12
     assert report.within(size)
 
 
@@ -73,7 +78,7 @@ def test_bad_comparisons() -> None:
 
 
 # ---------------------------------------------------------------- OCCT traps pinned
-def _face_area_default(edges):
+def _face_area_default(edges: list[Any]) -> float:
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps

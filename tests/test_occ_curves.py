@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import pytest
@@ -27,22 +29,22 @@ from rbcad.circles import registry
 from rbcad.occ import curves
 from rbcad.occ._compat import OCP_COLLECTIONS, Array1OfInteger, Array1OfPnt, Array1OfReal
 
-CONSTRUCTIONS = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
+CONSTRUCTIONS: dict[str, Callable[[], RationalBezier | RationalBSpline]] = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 CONSTRUCTIONS.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
 CONSTRUCTIONS.update({f"arc(4.5, {n})": (lambda n=n: circles.arc(4.5, n)) for n in (4, 7, 12)})
 
 
-def occ_points(geom, u):
+def occ_points(geom: Any, u: np.ndarray) -> np.ndarray:
     return np.array([[geom.Value(x).X(), geom.Value(x).Y(), geom.Value(x).Z()] for x in u])
 
 
-def domain(curve):
+def domain(curve: RationalBezier | RationalBSpline) -> np.ndarray:
     lo, hi = curve.domain if isinstance(curve, RationalBSpline) else (0.0, 1.0)
     return np.linspace(float(lo), float(hi), 257)
 
 
 @pytest.mark.parametrize("name", CONSTRUCTIONS)
-def test_every_construction_becomes_an_equal_occ_curve(name) -> None:
+def test_every_construction_becomes_an_equal_occ_curve(name: str) -> None:
     curve = CONSTRUCTIONS[name]()
     u = domain(curve)
     expected = np.c_[curve(u), np.zeros(u.shape[0])]
@@ -96,7 +98,7 @@ def test_edges_carry_the_curve() -> None:
 
 
 # ------------------------------------------------------------------ OCCT traps pinned
-def _raw_geom(weights):
+def _raw_geom(weights: Sequence[float]) -> Any:
     from OCP.Geom import Geom_BSplineCurve
     from OCP.gp import gp_Pnt
 

@@ -21,19 +21,19 @@ from tests.helpers import examples
 
 
 @pytest.mark.parametrize("name", registry.CONSTRUCTIONS)
-def test_every_construction_is_exact(name) -> None:
+def test_every_construction_is_exact(name: str) -> None:
     assert classify_circle(registry.CONSTRUCTIONS[name].build()).status == "exact"
 
 
 @pytest.mark.parametrize("degree", range(2, 13))
-def test_placed_circles_are_exact_with_their_radius(degree) -> None:
+def test_placed_circles_are_exact_with_their_radius(degree: int) -> None:
     curve = circles.circle(degree, radius=7.5, center=(1e3, -2e3)).place((0, 0, 5), (0, 1, 1), (1, 0, 0))
     fit = classify_circle(curve)
     assert fit.status == "exact" and fit.radius == pytest.approx(7.5, rel=1e-12)
 
 
 @pytest.mark.parametrize("weight", [1e300, 1e100, 1e8, 1e-8, 1e-100, 1e-300])
-def test_extreme_weights_are_never_exact(weight) -> None:
+def test_extreme_weights_are_never_exact(weight: float) -> None:
     """A weight of 1e300 puts every interior sample on one pole: the fit is perfect (deviation 5e-16) but the
     curve is no circle; it was reported 'exact' before the independent check."""
     arc = circles.quadratic_arc(np.pi / 2)
@@ -55,7 +55,7 @@ def test_many_samples_stay_linear_in_memory() -> None:
     relative=st.floats(1e-7, 1e-2),
     sign=st.sampled_from([-1.0, 1.0]),
 )
-def test_perturbed_circles_are_never_exact(degree, row, relative, sign) -> None:
+def test_perturbed_circles_are_never_exact(degree: int, row: int, relative: float, sign: float) -> None:
     """Any weight of an exact circle moved by more than the tolerance (1e-9) makes it not exact."""
     from rbcad import RationalBSpline
 
@@ -73,7 +73,7 @@ def test_perturbed_circles_are_never_exact(degree, row, relative, sign) -> None:
 
 @settings(max_examples=examples(50))
 @given(st.floats(-3.0, 3.0), st.floats(-1.5, 1.5), st.floats(0.3, 6.0), st.booleans())
-def test_the_normal_follows_the_direction_of_travel(yaw, pitch, sweep, backwards) -> None:
+def test_the_normal_follows_the_direction_of_travel(yaw: float, pitch: float, sweep: float, backwards: bool) -> None:
     """The reported normal is the one the curve runs counter-clockwise about, whatever sign the SVD picks."""
     axis = np.array([math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw), math.sin(pitch)])
     arc = circles.arc(sweep, degree=4) if sweep < 2 * math.pi - 0.1 else circles.circle(4)
@@ -83,6 +83,7 @@ def test_the_normal_follows_the_direction_of_travel(yaw, pitch, sweep, backwards
         curve = curve.reversed()
     fit = classify_circle(curve)
     assert fit.status == "exact"
+    assert fit.normal is not None  # set when exact
     assert np.dot(fit.normal, axis) == pytest.approx(-1.0 if backwards else 1.0, abs=1e-9)
 
 

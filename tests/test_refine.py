@@ -13,7 +13,7 @@ from rbcad.kernel.refine import positive_weights, trimmed
 
 
 @pytest.mark.parametrize("x1, w2", [(0.0, 1 / 3), (0.0, 1.0), (0.3, 1.0), (-0.5, 0.7), (0.9, 2.0)])
-def test_quartic_weights_after_one_knot_match_the_formula(x1, w2) -> None:
+def test_quartic_weights_after_one_knot_match_the_formula(x1: float, w2: float) -> None:
     """docs/maths.md §3: one knot at 1/2 gives (1, (1+x1)/2, (x1+w2)/2, (w2-x1)/2, (1-x1)/2, 1)."""
     spline = positive_weights(circles.quartic_circle(x1, w2))
     expected = [1, (1 + x1) / 2, (x1 + w2) / 2, (w2 - x1) / 2, (1 - x1) / 2, 1]
@@ -28,7 +28,8 @@ def test_positive_weights_keeps_the_curve_to_a_few_ulps() -> None:
         curve = construction.build()
         spline = positive_weights(curve)
         assert np.all(spline.weights > 0), name
-        u = np.linspace(*(float(v) for v in curve.domain), 4001)
+        lo, hi = (float(v) for v in curve.domain)
+        u = np.linspace(lo, hi, 4001)
         assert np.max(np.abs(spline(u) - curve(u))) <= 2e-15, name
 
 
@@ -73,7 +74,7 @@ def test_trimmed_of_a_periodic_spline_and_of_a_bezier() -> None:
 
 
 @pytest.mark.parametrize("first, last", [(0.6, 0.1), (-0.5, 0.5), (0.2, 1.5), (0.3, 0.3)])
-def test_trimmed_refuses_parameters_outside_the_domain(first, last) -> None:
+def test_trimmed_refuses_parameters_outside_the_domain(first: float, last: float) -> None:
     with pytest.raises(ParameterRangeError, match="first and last must satisfy"):
         trimmed(circles.quadratic_circle(), first, last)
 

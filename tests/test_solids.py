@@ -9,7 +9,9 @@ Torus and Cone wrap), placed like rbcad's: axis z, base at z = 0.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -39,7 +41,7 @@ CASES = {
 @pytest.mark.parametrize("name", CASES)
 @pytest.mark.parametrize("nurbs", [False, True])
 @pytest.mark.parametrize("scale", [1e-3, 1.0, 1e4])
-def test_solid_equals_its_native_twin(name, nurbs, scale) -> None:
+def test_solid_equals_its_native_twin(name: str, nurbs: bool, scale: float) -> None:
     ours, theirs = CASES[name]
     report = compare_solid(ours(scale, nurbs), theirs(scale), samples=10, native_samples=5)
     size = 5 * scale
@@ -90,7 +92,7 @@ def test_everyday_parts_equal_their_native_versions() -> None:
 
 @pytest.mark.parametrize("name", ["cylinder", "sphere", "torus", "cone"])
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_step_round_trip_of_solids_keeps_the_targets(name, nurbs, tmp_path: Path) -> None:
+def test_step_round_trip_of_solids_keeps_the_targets(name: str, nurbs: bool, tmp_path: Path) -> None:
     from rbcad.occ.step import export_step, import_step
 
     ours, theirs = CASES[name]
@@ -138,7 +140,7 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path: Path) -> None:
         (lambda: solids.native_primitive("cube", 1.0), "kind must be one of cylinder, cone, sphere, torus"),
     ],
 )
-def test_bad_input(call, message) -> None:
+def test_bad_input(call: Callable[[], Any], message: str) -> None:
     with pytest.raises(RbcadError, match=message):
         call()
 
@@ -154,7 +156,7 @@ def test_solids_on_any_axis() -> None:
 
 @pytest.mark.parametrize("name", ["cylinder", "cone", "cone-apex", "sphere", "torus"])
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_opencascades_own_numbers_on_default_solids(name, nurbs) -> None:
+def test_opencascades_own_numbers_on_default_solids(name: str, nurbs: bool) -> None:
     """What build123d's .volume/.area and CadQuery's .Volume()/.Area() report (BRepGProp without eps) on rbcad's
     default solids (degree 8 circles and profiles) equals the native twin's to 1e-12 (measured <= 4e-16;
     the former defaults, degree 5/6 and the cubic semicircle, gave up to 2.6e-8: docs/opencascade.md §12)."""

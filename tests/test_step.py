@@ -2,25 +2,28 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 pytest.importorskip("OCP")
 
-from rbcad import ShapeError, StepError, analysis, circles
+from rbcad import RationalBezier, RationalBSpline, ShapeError, StepError, analysis, circles
 from rbcad.circles import registry
 from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge
 from rbcad.occ.shapes import edges_of
 from rbcad.occ.step import export_step, import_step, step_reals
 from tests.helpers import SAMPLES
 
-CURVES = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
+CURVES: dict[str, Callable[[], RationalBezier | RationalBSpline]] = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 CURVES.update({f"circle({n})": (lambda n=n: circles.circle(n, radius=7.5)) for n in (2, 5, 8, 12)})
 
 
-def geom_data(geom):
+def geom_data(geom: Any) -> tuple[np.ndarray, list[float], list[int]]:
     n = geom.NbPoles()
     poles = np.array([[*geom.Pole(i).Coord(), geom.Weight(i)] for i in range(1, n + 1)])
     knots = [geom.Knot(i) for i in range(1, geom.NbKnots() + 1)]
@@ -28,20 +31,20 @@ def geom_data(geom):
     return poles, knots, mults
 
 
-def read_back(path):
+def read_back(path: Path) -> Any:
     (edge,) = list(edges_of(import_step(path)[0].shape))
     geom, _, _ = curve_of_edge(edge)
     return geom
 
 
-def ulps(a, b):
+def ulps(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float(np.max(np.abs(a - b) / np.spacing(np.maximum(np.abs(a), np.abs(b)) + 1e-300)))
 
 
 @pytest.mark.parametrize("name", CURVES)
 @pytest.mark.parametrize("schema", ["AP214", "AP242"])
-def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name, schema, tmp_path: Path) -> None:
+def test_round_trip_keeps_poles_weights_knots_within_one_ulp(name: str, schema: str, tmp_path: Path) -> None:
     curve = CURVES[name]().place((1.0, -2.0, 0.5), (0, 0, 1), (1, 1, 0))
     original = to_geom(curve)
     path = export_step(to_topods_edge(curve), tmp_path / "c.step", schema)
@@ -111,7 +114,7 @@ def test_writes_are_atomic_and_errors_are_clear(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------ the file as strict readers see it
-def _entity_counts(path):
+def _entity_counts(path: Path) -> dict[str, int]:
     import re
 
     text = path.read_text()
@@ -139,7 +142,7 @@ def test_trap_step_writer_writes_a_revolved_torus_without_its_edges(tmp_path: Pa
 
 
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nurbs, tmp_path: Path) -> None:
+def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nurbs: bool, tmp_path: Path) -> None:
     from OCP.BRepCheck import BRepCheck_Analyzer
 
     from rbcad.occ import solids
@@ -157,7 +160,7 @@ def test_written_torus_has_both_seams_and_the_euler_characteristic_of_a_torus(nu
 
 
 @pytest.mark.parametrize("nurbs", [False, True])
-def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, tmp_path: Path) -> None:
+def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs: bool, tmp_path: Path) -> None:
     """A complete sphere is written with one VERTEX_LOOP at a pole (the CAX-IF practice OpenCascade follows for its
     native sphere too): V - E + F = 1 - 0 + 1 = 2."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeSphere
@@ -170,7 +173,7 @@ def test_written_sphere_is_bounded_as_opencascade_bounds_its_own_sphere(nurbs, t
 
 
 @pytest.mark.parametrize("kind", ["sphere", "torus", "cylinder", "cone"])
-def test_written_nurbs_surfaces_hold_exact_values_exactly(kind, tmp_path: Path) -> None:
+def test_written_nurbs_surfaces_hold_exact_values_exactly(kind: str, tmp_path: Path) -> None:
     """The all-NURBS faces are built from the exact constructions and rounded once: where 0, 1 or 2 is meant the
     file says 0, 1 or 2 (formerly 6.1232339957367660E-17 and 1.9999999999999998E+00)."""
     from rbcad.occ import solids
@@ -215,11 +218,11 @@ def test_read_step_names_every_edge_by_its_file_id() -> None:
     read = read_step(sample, list(table))
     assert read.has_ids
     explorer = TopExp_Explorer(read.shapes[0].shape, TopAbs_EDGE)
-    ids = set()
+    ids: set[int | None] = set()
     while explorer.More():
         ids.add(read.entity_id(explorer.Current()))
         explorer.Next()
-    assert None not in ids and all(table[i].startswith("EDGE_CURVE") for i in ids)
+    assert None not in ids and all(table[i].startswith("EDGE_CURVE") for i in ids if i is not None)
     assert not read_step(sample, list(table)[:-1]).has_ids  # records and model disagree: ids unknown, never wrong
 
 
