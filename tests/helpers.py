@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
+
+T = TypeVar("T")
 
 #: Five STEP files of other CAD systems (CAx-IF, OpenCascade, SolidWorks; origins and licences in its README).
 SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
@@ -35,3 +37,9 @@ def gmsh_volumes(gmsh: Any, path: Path) -> list[float]:
         return [gmsh.model.occ.getMass(dim, tag) for dim, tag in gmsh.model.getEntities(3)]
     finally:
         gmsh.finalize()
+
+
+def known(value: T | None) -> T:
+    """``value``, a field the result sets in the case the test is in (a ``None`` there fails the test)."""
+    assert value is not None
+    return value

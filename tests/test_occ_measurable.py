@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace,
 from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
 
-from rbcad import ParameterRangeError, circles
+from rbcad import ParameterRangeError, RationalBezier, RationalBSpline, circles
 from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import occ_area, occ_length, occ_volume
@@ -33,11 +34,13 @@ def _rel(value: float, exact: float) -> float:
     return abs(value - exact) / abs(exact)
 
 
-def _prism(face, height):
+def _prism(face: Any, height: float) -> Any:
     return BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, height)).Shape()
 
 
-def _numbers(curve, radius, center, representation="measurable"):
+def _numbers(
+    curve: RationalBezier | RationalBSpline, radius: float, center: tuple[float, float], representation: str = "measurable"
+) -> dict[str, float]:
     """OpenCascade's own length, disc area, prism volume and area, torus volume: relative errors."""
     height, big = 2 * radius, 3 * radius
     placed = curve.scale(radius).translate(center).place()
@@ -61,14 +64,14 @@ def _numbers(curve, radius, center, representation="measurable"):
 
 @pytest.mark.parametrize("degree", range(6, 13))
 @pytest.mark.parametrize("radius, center", [(1.0, (0.0, 0.0)), (1e-3, (2e-3, -1e-3)), (1e3, (4e3, 1e3))])
-def test_default_representation_makes_opencascade_measure_circles_right(degree, radius, center) -> None:
+def test_default_representation_makes_opencascade_measure_circles_right(degree: int, radius: float, center: tuple[float, float]) -> None:
     errors = _numbers(circles.circle(degree), radius, center)
     assert max(errors.values()) <= 1e-12, errors
 
 
 @pytest.mark.parametrize("degree", [6, 8, 12])
 @pytest.mark.parametrize("sweep", [30, 90, 180, 270, 350])
-def test_default_representation_makes_opencascade_measure_arcs_right(degree, sweep) -> None:
+def test_default_representation_makes_opencascade_measure_arcs_right(degree: int, sweep: int) -> None:
     """A circular segment (arc + chord), extruded: OpenCascade's area and volume against the exact ones."""
     from rbcad import RationalBezier, RationalBSpline
 
@@ -104,11 +107,11 @@ def test_measurable_uses_the_gauss_points_it_targets() -> None:
 
 
 @pytest.mark.parametrize("representation", ["sometimes", "", None, 3])
-def test_bad_representation_is_an_rbcad_error(representation) -> None:
+def test_bad_representation_is_an_rbcad_error(representation: str | int | None) -> None:
     with pytest.raises(ParameterRangeError, match="representation must be one of 'measurable', 'as-built', 'per-span'"):
-        to_geom(circles.circle(6), representation=representation)
+        to_geom(circles.circle(6), representation=representation)  # type: ignore[arg-type]  # None and 3 on purpose
     with pytest.raises(ParameterRangeError, match="representation"):
-        planar_face(circles.circle(6).place(), representation=representation)
+        planar_face(circles.circle(6).place(), representation=representation)  # type: ignore[arg-type]  # as above
 
 
 def test_per_span_is_not_one_curve() -> None:
@@ -118,7 +121,7 @@ def test_per_span_is_not_one_curve() -> None:
 
 # ---------------------------------------------------------------- the measurements behind the policy
 @pytest.mark.parametrize("degree", range(2, 13))
-def test_per_span_is_right_at_every_degree(degree) -> None:
+def test_per_span_is_right_at_every_degree(degree: int) -> None:
     """``representation="per-span"``: OpenCascade's own length, disc area, prism volume and area and torus volume of a
     circle within 1e-14 at every degree (measured <= 7.2e-16; a one-edge degree 4 or 5 circle leaves the prism and
     torus ~1e-10 off, the quadratic ~3e-3); a whole circle of one span (degree >= 4) is three edges."""
@@ -255,7 +258,7 @@ def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_
     from OCP.ShapeUpgrade import ShapeUpgrade_UnifySameDomain
     from OCP.Standard import Standard_ConstructionError
 
-    def prism(x: float, kind: str):
+    def prism(x: float, kind: str) -> Any:
         circle = Geom_Circle(gp_Ax2(gp_Pnt(x, 0, 0), gp_Dir(0, 0, 1)), 10.0)
         curve = circle if kind == "native" else GeomConvert.CurveToBSplineCurve_s(circle)
         if kind != "native" and curve.IsPeriodic():
@@ -268,7 +271,7 @@ def test_trap_unify_same_domain_raises_on_an_extrusion_of_a_closed_non_periodic_
             wire.Add(BRepBuilderAPI_MakeEdge(curve, first + k * step, first + (k + 1) * step).Edge())
         return BRepPrimAPI_MakePrism(BRepBuilderAPI_MakeFace(wire.Wire(), True).Face(), gp_Vec(0, 0, 10)).Shape()
 
-    def unify(kind: str):
+    def unify(kind: str) -> Any:
         fused = BRepAlgoAPI_Fuse(prism(0.0, kind), prism(8.0, kind)).Shape()
         unifier = ShapeUpgrade_UnifySameDomain(fused, True, True, True)
         unifier.Build()
@@ -292,7 +295,7 @@ def test_trap_unify_same_domain_keeps_two_coaxial_extrusions_of_a_bspline_circle
     from OCP.TopAbs import TopAbs_FACE
     from OCP.TopExp import TopExp_Explorer
 
-    def prism(z: float, native: bool):
+    def prism(z: float, native: bool) -> Any:
         circle = Geom_Circle(gp_Ax2(gp_Pnt(0, 0, z), gp_Dir(0, 0, 1)), 10.0)
         curve = circle if native else GeomConvert.CurveToBSplineCurve_s(circle)
         wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(curve).Edge()).Wire()

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -31,7 +33,7 @@ EXACT = {
 BOUND = {"flange": 1e-12, "slot_plate": 1e-12, "pulley": 1e-12, "bent_pipe": 1e-8}
 
 
-def _round_trip(shape, tmp_path: Path, valid, volume):
+def _round_trip(shape: Any, tmp_path: Path, valid: Callable[[Any], bool], volume: Callable[[Any], float]) -> tuple[bool, float]:
     from rbcad.occ.step import export_step, import_step
 
     path = export_step({"part": shape}, tmp_path / "part.step")
@@ -40,7 +42,7 @@ def _round_trip(shape, tmp_path: Path, valid, volume):
 
 
 @pytest.mark.parametrize("name", EXACT)
-def test_build123d_part_equals_its_native_twin(name, tmp_path: Path) -> None:
+def test_build123d_part_equals_its_native_twin(name: str, tmp_path: Path) -> None:
     pytest.importorskip("build123d")
     import build123d_parts as parts
     from build123d import Solid
@@ -54,7 +56,7 @@ def test_build123d_part_equals_its_native_twin(name, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("fillet_radius, chamfer_length", [(2.0, 0.0), (0.0, 1.0), (2.0, 1.0)])
-def test_build123d_flange_with_fillet_and_chamfer(fillet_radius, chamfer_length, tmp_path: Path) -> None:
+def test_build123d_flange_with_fillet_and_chamfer(fillet_radius: float, chamfer_length: float, tmp_path: Path) -> None:
     pytest.importorskip("build123d")
     import build123d_parts as parts
     from build123d import Solid
@@ -68,7 +70,7 @@ def test_build123d_flange_with_fillet_and_chamfer(fillet_radius, chamfer_length,
 
 
 @pytest.mark.parametrize("name", EXACT)
-def test_cadquery_part_equals_its_native_twin(name, tmp_path: Path) -> None:
+def test_cadquery_part_equals_its_native_twin(name: str, tmp_path: Path) -> None:
     cq = pytest.importorskip("cadquery")
     import cadquery_parts as parts
 
@@ -81,7 +83,7 @@ def test_cadquery_part_equals_its_native_twin(name, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("fillet_radius, chamfer_length", [(2.0, 0.0), (0.0, 1.0)])
-def test_cadquery_flange_with_fillet_and_chamfer(fillet_radius, chamfer_length) -> None:
+def test_cadquery_flange_with_fillet_and_chamfer(fillet_radius: float, chamfer_length: float) -> None:
     pytest.importorskip("cadquery")
     import cadquery_parts as parts
 
@@ -126,7 +128,7 @@ def test_cadquery_hub_flange_is_valid_and_its_native_twin_within_the_fillets_bou
 
 
 @pytest.mark.parametrize("name", EXACT)
-def test_gmsh_reads_the_written_part_with_the_exact_volume(name, tmp_path: Path) -> None:
+def test_gmsh_reads_the_written_part_with_the_exact_volume(name: str, tmp_path: Path) -> None:
     """A second reader: gmsh (its own OpenCascade build) imports the STEP file rbcad wrote and measures the same
     volume as the exact one (1e-12; the shelled pipe 1e-8, as OpenCascade's own) — before the representation
     policy, gmsh measured the default extruded disc 3.0e-3 off."""
