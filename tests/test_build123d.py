@@ -18,12 +18,13 @@ from rbcad import (
 )
 from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_wire
 from rbcad.occ.compare import compare_edge
+from tests.helpers import known
 
 
 def test_builder_mode_circle_is_exact() -> None:
     with BuildLine() as line:
         RationalCircle(10, degree=6)
-    (edge,) = line.line.edges()
+    (edge,) = known(line.line).edges()
     assert edge.geom_type.name == "BSPLINE"
     assert compare_edge(edge, (0, 0, 0), (0, 0, 1), 10).within(10)
 
@@ -31,13 +32,13 @@ def test_builder_mode_circle_is_exact() -> None:
 def test_builder_mode_with_locations_and_planes() -> None:
     with BuildLine() as line, Locations((5, 0), (0, 5)):
         RationalCircle(1, degree=5)
-    edges = line.line.edges()
+    edges = known(line.line).edges()
     assert len(edges) == 2
     for centre in [(5, 0, 0), (0, 5, 0)]:  # (build123d's own centre of mass is off by ~4e-7 here)
         assert sum(compare_edge(e, centre, (0, 0, 1), 1).within(5) for e in edges) == 1
     with BuildLine(Plane.XZ) as vertical:
         RationalCircle(2, degree=8)
-    (edge,) = vertical.line.edges()
+    (edge,) = known(vertical.line).edges()
     assert compare_edge(edge, (0, 0, 0), tuple(Plane.XZ.z_dir), 2).within(2)
     with BuildLine() as private:
         RationalCircle(1, mode=Mode.PRIVATE)
@@ -64,8 +65,8 @@ def test_sketch_and_solid_from_a_rational_circle() -> None:
                 RationalCircle(3, degree=6)
             make_face()
         extrude(amount=2)
-    assert part.part.is_valid
-    assert len(part.part.solids()) == 1
+    assert known(part.part).is_valid
+    assert len(known(part.part).solids()) == 1
 
 
 def test_edges_wires_and_planes() -> None:
@@ -91,7 +92,7 @@ def test_bad_inputs() -> None:
     with pytest.raises(ParameterRangeError, match="degree must be"):
         RationalCircle(1, degree=13)
     with pytest.raises(ShapeError, match="build123d Plane"):
-        to_edge(circles.circle(6), "XY")
+        to_edge(circles.circle(6), "XY")  # type: ignore[arg-type]  # a name, not a Plane, on purpose: the error is the test
 
 
 def test_disc_and_annulus_faces() -> None:
@@ -165,8 +166,8 @@ def test_flange_in_builder_line_mode_and_algebra_mode() -> None:
                 RationalCircle(15)
             make_face(mode=Mode.SUBTRACT)
         extrude(amount=10)
-    assert len(builder.part.faces()) == 10
-    assert abs(builder.part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
+    assert len(known(builder.part).faces()) == 10
+    assert abs(known(builder.part).volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
 
     from rbcad.build123d import RationalDisc
 

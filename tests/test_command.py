@@ -6,6 +6,7 @@ Every bad input must give exit code 2 and one line on stderr, never a traceback.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -15,7 +16,7 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from tests.helpers import SAMPLES
+from tests.helpers import SAMPLES, known
 
 pytestmark = pytest.mark.cli
 
@@ -32,11 +33,11 @@ CONSTRUCTIONS = [
 ]
 
 
-def rbcad(*args, cwd=None):
+def rbcad(*args: object, cwd: str | os.PathLike[str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "rbcad.cli", *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=600)
 
 
-def assert_bad_input(result, fragment) -> None:
+def assert_bad_input(result: subprocess.CompletedProcess[str], fragment: str) -> None:
     assert result.returncode == 2, result.stdout + result.stderr
     assert "Traceback" not in result.stderr and "Traceback" not in result.stdout
     lines = [line for line in result.stderr.splitlines() if line.strip()]
@@ -54,7 +55,7 @@ def test_list_names_every_construction() -> None:
 
 
 @pytest.mark.parametrize("name", CONSTRUCTIONS)
-def test_build_then_check_round_trip(name, tmp_path: Path) -> None:
+def test_build_then_check_round_trip(name: str, tmp_path: Path) -> None:
     step = tmp_path / f"{name}.step"
     out = rbcad("build", name, "--radius", 7.5, "--center", "1,2,3", "--normal", "0,1,1", "-o", step, "--json")
     assert out.returncode == 0, out.stderr
@@ -190,24 +191,24 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("command", ["list", "build", "plot", "gallery", "check", "selfcheck"])
-def test_every_subcommand_has_help(command) -> None:
+def test_every_subcommand_has_help(command: str) -> None:
     out = rbcad(command, "--help")
     assert out.returncode == 0 and "usage: rbcad" in out.stdout
 
 
 # ------------------------------------------------------------ hostile files (issue: check survives them)
-def _hostile(tmp_path: Path, kind):
+def _hostile(tmp_path: Path, kind: str) -> Path:
     """A copy of the CAx-IF sample with one number pushed to an extreme."""
     import re
 
     text = (SAMPLES / "as1-oc-214.stp").read_text()
     if kind.startswith("weight"):
-        match = re.search(r"RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", text)
+        match = known(re.search(r"RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", text))
         weights = match.group(1).split(",")
         weights[1] = {"weight-1e300": "1.E300", "weight-1e8": "1.E8", "weight-0": "0."}[kind]
         text = text[: match.start(1)] + ",".join(weights) + text[match.end(1) :]
     else:
-        match = re.search(r"CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text)
+        match = known(re.search(r"CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text))
         text = text[: match.start(1)] + "1.E400" + text[match.end(1) :]
     path = tmp_path / f"{kind}.stp"
     path.write_text(text)
@@ -312,7 +313,7 @@ def test_tolerance_has_a_range(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------ batches: folders, --jobs, JSON lines, summary
-def _batch_folder(tmp_path: Path):
+def _batch_folder(tmp_path: Path) -> Path:
     """A folder of models as QA meets them: two good files (one in a sub-folder, one .STP), one truncated, one that hangs."""
     folder = tmp_path / "models"
     (folder / "sub").mkdir(parents=True)
@@ -362,8 +363,8 @@ def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path: Path) -> None
     folder.mkdir()
     text = (SAMPLES / "as1-oc-214.stp").read_text()
     (folder / "good.stp").write_text(text)
-    curve = re.search(r"B_SPLINE_CURVE\(\s*\d+\s*,\s*\(\s*#(\d+)", text)
-    pole = re.search(rf"#{curve.group(1)}\s*=\s*CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text)
+    curve = known(re.search(r"B_SPLINE_CURVE\(\s*\d+\s*,\s*\(\s*#(\d+)", text))
+    pole = known(re.search(rf"#{curve.group(1)}\s*=\s*CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text))
     (folder / "hang.stp").write_text(text[: pole.start(1)] + "5.E999" + text[pole.end(1) :])
     out = rbcad("check", folder, "--jsonl", "--timeout", "20", "--jobs", "2")
     entries = {Path(e["file"]).name: e for e in map(json.loads, out.stdout.splitlines())}
@@ -402,8 +403,8 @@ def test_a_child_killed_mid_read_is_one_line_naming_the_signal(tmp_path: Path) -
     from rbcad.errors import StepError
 
     text = (SAMPLES / "as1-oc-214.stp").read_text()
-    curve = re.search(r"B_SPLINE_CURVE\(\s*\d+\s*,\s*\(\s*#(\d+)", text)
-    pole = re.search(rf"#{curve.group(1)}\s*=\s*CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text)
+    curve = known(re.search(r"B_SPLINE_CURVE\(\s*\d+\s*,\s*\(\s*#(\d+)", text))
+    pole = known(re.search(rf"#{curve.group(1)}\s*=\s*CARTESIAN_POINT\s*\(\s*'[^']*'\s*,\s*\(\s*([-+0-9.E]+)", text))
     hang = tmp_path / "hang.stp"
     hang.write_text(text[: pole.start(1)] + "5.E999" + text[pole.end(1) :])
     before = {p.pid for p in psutil.Process().children(recursive=True)}
@@ -478,7 +479,7 @@ def test_a_rational_curve_with_equal_weights_is_classified_not_lost(tmp_path: Pa
     assert rbcad("build", "quadratic-circle", "--solid", "extrude", "-o", source).returncode == 0
     text = source.read_text()
     curve = min(edge_rational_curves(entities(text)))
-    record = re.search(rf"#{curve}\s*=.*?RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", text, re.S)
+    record = known(re.search(rf"#{curve}\s*=.*?RATIONAL_B_SPLINE_CURVE\s*\(\s*\(([^)]*)\)", text, re.S))
     count = len(record.group(1).split(","))
     path = tmp_path / "equal.step"
     path.write_text(text[: record.start(1)] + ",".join(["1."] * count) + text[record.end(1) :])

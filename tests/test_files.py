@@ -24,8 +24,9 @@ import tempfile
 import textwrap
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -81,7 +82,7 @@ def umask() -> Iterator[None]:
 
 # ------------------------------------------------------------------ regular files and modes
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002, 0o027, 0o000])
-def test_a_new_file_gets_0666_minus_the_umask(tmp_path: Path, umask, mask) -> None:
+def test_a_new_file_gets_0666_minus_the_umask(tmp_path: Path, umask: None, mask: int) -> None:
     os.umask(mask)
     written = atomic_write(tmp_path / "new.step", "data")
     assert written == tmp_path / "new.step" and written.read_text() == "data"
@@ -92,7 +93,7 @@ def test_a_new_file_gets_0666_minus_the_umask(tmp_path: Path, umask, mask) -> No
     assert temporaries(tmp_path) == []
 
 
-def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path: Path, umask) -> None:
+def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path: Path, umask: None) -> None:
     os.umask(0o222)
     with atomic_path(tmp_path / "x.svg") as temporary:
         temporary.write_text("<svg/>")  # the caller reopens the temporary by name
@@ -103,7 +104,7 @@ def test_a_umask_that_forbids_writing_still_lets_atomic_path_write(tmp_path: Pat
 
 
 @pytest.mark.parametrize("mode", [0o600, 0o640, 0o644, 0o755, 0o664])
-def test_a_replaced_file_keeps_its_own_mode_and_is_replaced_in_one_rename(tmp_path: Path, umask, mode) -> None:
+def test_a_replaced_file_keeps_its_own_mode_and_is_replaced_in_one_rename(tmp_path: Path, umask: None, mode: int) -> None:
     target = tmp_path / "part.step"
     target.write_bytes(OLD)
     target.chmod(mode)
@@ -152,7 +153,7 @@ def test_folders_and_missing_folders_are_refused_naming_the_path(tmp_path: Path)
 
 # ------------------------------------------------------------------ symbolic links
 def test_a_link_is_kept_and_the_file_it_points_to_is_replaced_in_its_own_folder(
-    tmp_path: Path, umask, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, umask: None, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     shared = tmp_path / "shared"
     work = tmp_path / "work"
@@ -165,7 +166,12 @@ def test_a_link_is_kept_and_the_file_it_points_to_is_replaced_in_its_own_folder(
     (work / "latest.step").symlink_to(work / "part.step")  # a chain of two links
     renames: list[tuple[str, str]] = []
     replace = os.replace
-    monkeypatch.setattr(os, "replace", lambda a, b: (renames.append((os.fspath(a), os.fspath(b))), replace(a, b))[1])
+
+    def recording_replace(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> None:
+        renames.append((os.fspath(a), os.fspath(b)))
+        replace(a, b)
+
+    monkeypatch.setattr(os, "replace", recording_replace)
     for link in (work / "part.step", work / "latest.step"):
         atomic_write(link, link.name)
         assert real.read_text() == link.name and stat.S_IMODE(real.stat().st_mode) == 0o640
@@ -302,7 +308,9 @@ def _is_temporary(descriptor: int) -> bool:
 @pytest.mark.parametrize("code", [errno.ENOSPC, errno.EIO, errno.EDQUOT])
 @pytest.mark.parametrize("step", ["write", "fsync", "fchmod", "close", "replace"])
 @pytest.mark.parametrize("how", ["atomic_write", "atomic_path"])
-def test_a_failing_system_call_leaves_the_file_intact(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, umask, code, step, how) -> None:
+def test_a_failing_system_call_leaves_the_file_intact(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, umask: None, code: int, step: str, how: str
+) -> None:
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
     target.chmod(0o640 if step == "fchmod" else 0o644)  # fchmod is only called when the mode must change
@@ -310,7 +318,7 @@ def test_a_failing_system_call_leaves_the_file_intact(tmp_path: Path, monkeypatc
     real = getattr(os, step)
     calls = []
 
-    def failing(*args, **kwargs):
+    def failing(*args: Any, **kwargs: Any) -> Any:
         first = args[0]
         if _is_temporary(first) if isinstance(first, int) else os.fspath(first).endswith(TEMPORARY_SUFFIX):
             calls.append(step)
@@ -343,13 +351,13 @@ def test_a_failing_system_call_leaves_the_file_intact(tmp_path: Path, monkeypatc
 
 
 @pytest.mark.parametrize("code", [errno.EACCES, errno.EROFS, errno.ENOSPC])
-def test_a_folder_that_refuses_new_files_is_named_with_the_reason(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, code) -> None:
+def test_a_folder_that_refuses_new_files_is_named_with_the_reason(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, code: int) -> None:
     """The monkeypatched variant of the read-only folder (runs as root too; the kernel's own is below)."""
     target = tmp_path / "keep.step"
     target.write_bytes(OLD)
     real = os.open
 
-    def refusing(path, flags, *args, **kwargs):
+    def refusing(path: str | os.PathLike[str], flags: int, *args: Any, **kwargs: Any) -> int:
         if flags & os.O_CREAT:
             raise OSError(code, os.strerror(code), os.fspath(path))
         return real(path, flags, *args, **kwargs)
@@ -389,11 +397,11 @@ def test_a_figure_to_a_link_to_dev_full_is_one_write_error(tmp_path: Path) -> No
 
 
 # ------------------------------------------------------------------ the kernel's own faults, in child processes
-def python(code: str, **kwargs) -> subprocess.CompletedProcess[str]:
+def python(code: str, **kwargs: Any) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=300, cwd=ROOT, **kwargs)
 
 
-def limit_file_size(size: int):
+def limit_file_size(size: int) -> Callable[[], None]:
     import resource
 
     def set_limit() -> None:
@@ -449,7 +457,7 @@ def in_small_tmpfs(folder: Path, script: str, *, read_only: bool = False) -> sub
 @pytest.mark.cli
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])
-def test_a_full_or_read_only_file_system_is_a_write_error_and_the_file_is_kept(tmp_path: Path, read_only) -> None:
+def test_a_full_or_read_only_file_system_is_a_write_error_and_the_file_is_kept(tmp_path: Path, read_only: bool) -> None:
     folder = tmp_path / "disk"
     folder.mkdir()
     write = tmp_path / "write.py"
@@ -491,7 +499,7 @@ def _without_dac_override() -> None:
             raise OSError(ctypes.get_errno(), os.strerror(ctypes.get_errno()))
 
 
-def as_owner() -> dict[str, object]:
+def as_owner() -> dict[str, Any]:
     """subprocess.run arguments under which the owner of a ``chmod 0555`` folder cannot write into it.
 
     Without privileges, nothing is needed.  As root (tests often run so), chmod does not stop
@@ -526,7 +534,7 @@ def read_only_folder(tmp_path: Path) -> Iterator[Path]:
     folder.chmod(0o755)
 
 
-def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_folder) -> None:
+def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_folder: Path) -> None:
     folder = read_only_folder
     code = f"""
         import os
@@ -550,7 +558,7 @@ def test_a_read_only_folder_is_a_write_error_and_the_file_is_kept(read_only_fold
     assert (folder / "keep.step").read_bytes() == OLD and sorted(p.name for p in folder.iterdir()) == ["keep.step"]
 
 
-def test_a_read_only_file_is_refused_though_its_folder_would_allow_the_rename(read_only_folder) -> None:
+def test_a_read_only_file_is_refused_though_its_folder_would_allow_the_rename(read_only_folder: Path) -> None:
     folder = read_only_folder
     folder.chmod(0o755)  # the folder writable, the file not
     (folder / "keep.step").chmod(0o444)
@@ -641,7 +649,7 @@ def test_kill_9_at_any_moment_gives_the_old_file_or_the_whole_new_one(tmp_path: 
 
 
 # ------------------------------------------------------------------ the command as typed
-def command(*args: object, **kwargs) -> subprocess.CompletedProcess[str]:
+def command(*args: object, **kwargs: Any) -> subprocess.CompletedProcess[str]:
     script = Path(sys.executable).with_name("rbcad")
     head = [str(script)] if script.exists() else [sys.executable, "-m", "rbcad.cli"]
     return subprocess.run([*head, *map(str, args)], capture_output=True, text=True, timeout=600, **kwargs)
@@ -674,7 +682,7 @@ def test_command_dev_full_a_link_to_it_and_a_block_device(tmp_path: Path) -> Non
 
 @pytest.mark.slow
 @needs_ocp
-def test_command_writes_through_a_link_and_a_fifo(tmp_path: Path, umask) -> None:
+def test_command_writes_through_a_link_and_a_fifo(tmp_path: Path, umask: None) -> None:
     (tmp_path / "v1.step").write_bytes(OLD)
     (tmp_path / "v1.step").chmod(0o640)
     (tmp_path / "part.step").symlink_to("v1.step")
@@ -695,7 +703,7 @@ def test_command_writes_through_a_link_and_a_fifo(tmp_path: Path, umask) -> None
 
 @pytest.mark.slow
 @needs_ocp
-def test_command_read_only_folder_keeps_the_file(read_only_folder) -> None:
+def test_command_read_only_folder_keeps_the_file(read_only_folder: Path) -> None:
     out = command("build", "circle", "-o", "keep.step", cwd=read_only_folder, **as_owner())
     assert_one_line_error(out, f"cannot write 'keep.step': Permission denied (cannot create a file in the folder {'.'!r})")
     assert (read_only_folder / "keep.step").read_bytes() == OLD and sorted(p.name for p in read_only_folder.iterdir()) == ["keep.step"]
@@ -714,7 +722,7 @@ def test_command_file_size_limit_keeps_the_file(tmp_path: Path) -> None:
 @needs_ocp
 @needs_tmpfs
 @pytest.mark.parametrize("read_only", [False, True], ids=["full", "read-only"])
-def test_command_full_or_read_only_file_system_keeps_the_file(tmp_path: Path, read_only) -> None:
+def test_command_full_or_read_only_file_system_keeps_the_file(tmp_path: Path, read_only: bool) -> None:
     folder = tmp_path / "disk"
     folder.mkdir()
     rbcad = Path(sys.executable).with_name("rbcad")

@@ -62,16 +62,16 @@ def _degrees(shape: Any) -> tuple[set[tuple[str, int]], set[tuple[str, int, int]
     from OCP.BRep import BRep_Tool
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
-    curves = set()
+    curves: set[tuple[str, int]] = set()
     for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if not BRep_Tool.Degenerated_s(edge):
             curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
             curves.add((type(curve).__name__, curve.Degree() if hasattr(curve, "Degree") else -1))
-    surfaces = set()
+    surfaces: set[tuple[str, int, int]] = set()
     for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         surface = BRep_Tool.Surface_s(face)
-        degrees = (surface.UDegree(), surface.VDegree()) if hasattr(surface, "UDegree") else (-1, -1)
-        surfaces.add((type(surface).__name__, *degrees))
+        u, v = (surface.UDegree(), surface.VDegree()) if hasattr(surface, "UDegree") else (-1, -1)
+        surfaces.add((type(surface).__name__, u, v))
     return curves, surfaces
 
 
@@ -365,7 +365,7 @@ def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
     from OCP.GeomAbs import GeomAbs_Circle, GeomAbs_Cone, GeomAbs_Cylinder, GeomAbs_Sphere, GeomAbs_Torus
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
-    out = []
+    out: list[tuple[str, tuple[float, ...]]] = []
     for face in map(topods_face, distinct(shape, TopAbs_FACE)):
         surface = BRepAdaptor_Surface(face, False)
         kind = surface.GetType()
@@ -461,7 +461,7 @@ def _cylinder_with_v_spans(degree: int, balance: bool) -> Any:
     original = nurbs._balanced
     try:
         if not balance:
-            nurbs._balanced = lambda converted: converted  # type: ignore[assignment]
+            nurbs._balanced = lambda converted: converted
         return nurbs.to_nurbs(BRepPrimAPI_MakeCylinder(2, 5).Shape(), degree, verify=False).shape
     finally:
         nurbs._balanced = original

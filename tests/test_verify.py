@@ -27,7 +27,7 @@ from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
 from rbcad.occ.shapes import compound, is_valid, stored_pcurves
 from rbcad.occ.step import read_step
 from rbcad.occ.verify import measures, verify
-from tests.helpers import examples
+from tests.helpers import examples, known
 
 DATA = Path(__file__).resolve().parent / "data"
 EPS = float(np.finfo(float).eps)
@@ -308,7 +308,8 @@ def test_verify_rejects_bad_tolerances(keyword: str, value: float, fragment: str
 
     part = _box_with_hole()
     with pytest.raises(ParameterRangeError, match=fragment):
-        verify(measures(part), part, **{keyword: value})
+        options: dict[str, Any] = {keyword: value}
+        verify(measures(part), part, **options)
 
 
 def _primitives() -> dict[str, tuple[Any, float, float]]:
@@ -968,9 +969,9 @@ def test_a_quarter_disc_whose_pcurve_lies_off_its_circle_converts_within_its_own
     result = nurbs.to_nurbs(shape, degree=5)
     assert result.report.valid_after
     quarter = math.pi * 500.0**2 / 4
-    k = int(np.argmax(np.abs(result.measures.areas - before.areas)))  # the face that moved most
+    k = int(np.argmax(np.abs(known(result.measures).areas - before.areas)))  # the face that moved most
     assert before.areas[k] == pytest.approx(quarter * (1 + 3.1e-8), rel=1e-9)
-    assert result.measures.areas[k] == pytest.approx(quarter, rel=1e-14)
+    assert known(result.measures).areas[k] == pytest.approx(quarter, rel=1e-14)
     with pytest.raises(ConversionError, match=f"face {k}: its area"):
         verify(before, result.shape)
 
@@ -1070,5 +1071,5 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
         converted_edges.append(topods_edge(explorer.Current()))
         explorer.Next()
     assert _dense_pcurve_distance(converted_edges[-1], converted) < 1e-9
-    change = abs(result.measures.areas[3] - measures(shape).areas[3])
-    assert 1e-7 * result.measures.areas[3] < change < dense * occ_length(circle)
+    change = abs(known(result.measures).areas[3] - measures(shape).areas[3])
+    assert 1e-7 * known(result.measures).areas[3] < change < dense * occ_length(circle)
