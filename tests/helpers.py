@@ -1,4 +1,4 @@
-"""Test helpers: tolerances in ulps, the STEP samples of tests/data/samples, gmsh as a second reader."""
+"""Test helpers: tolerances in ulps, the STEP samples of tests/data/samples, gmsh as a second reader, optional results made known."""
 
 from __future__ import annotations
 
