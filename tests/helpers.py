@@ -1,11 +1,14 @@
-"""Test helpers: tolerances in ulps, the STEP samples of tests/data/samples, gmsh as a second reader."""
+"""Test helpers: tolerances in ulps, the STEP samples of tests/data/samples, gmsh as a second reader, optional results made known."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
+import numpy.typing as npt
+
+T = TypeVar("T")
 
 #: Five STEP files of other CAD systems (CAx-IF, OpenCascade, SolidWorks; origins and licences in its README).
 SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
@@ -18,7 +21,7 @@ def examples(count: int) -> int:
     return max(5, count * settings().max_examples // 60)
 
 
-def ulps(a: np.ndarray, b: np.ndarray, scale: float) -> float:
+def ulps(a: npt.ArrayLike, b: npt.ArrayLike, scale: float) -> float:
     """``max|a - b|`` in units of the float64 spacing at ``scale``."""
     diff = np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)))
     return float(diff / np.spacing(float(scale)))
@@ -34,3 +37,9 @@ def gmsh_volumes(gmsh: Any, path: Path) -> list[float]:
         return [gmsh.model.occ.getMass(dim, tag) for dim, tag in gmsh.model.getEntities(3)]
     finally:
         gmsh.finalize()
+
+
+def known(value: T | None) -> T:
+    """``value``, a field the result sets in the case the test is in (a ``None`` there fails the test)."""
+    assert value is not None
+    return value

@@ -8,6 +8,8 @@ a case where a new interpreter takes 1.3 s).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from tests.commands import run
@@ -84,7 +86,7 @@ BAD = [
 ]
 
 
-def test_every_bad_input_is_one_line_naming_it(tmp_path):
+def test_every_bad_input_is_one_line_naming_it(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     (tmp_path / "file.txt").write_text("not a model\n")
     cases = [([a.format(tmp=tmp_path) for a in argv], fragment) for argv, fragment in BAD]

@@ -18,33 +18,34 @@ from rbcad import (
 )
 from rbcad.build123d import RationalArc, RationalCircle, to_edge, to_edges, to_wire
 from rbcad.occ.compare import compare_edge
+from tests.helpers import known
 
 
-def test_builder_mode_circle_is_exact():
+def test_builder_mode_circle_is_exact() -> None:
     with BuildLine() as line:
         RationalCircle(10, degree=6)
-    (edge,) = line.line.edges()
+    (edge,) = known(line.line).edges()
     assert edge.geom_type.name == "BSPLINE"
     assert compare_edge(edge, (0, 0, 0), (0, 0, 1), 10).within(10)
 
 
-def test_builder_mode_with_locations_and_planes():
+def test_builder_mode_with_locations_and_planes() -> None:
     with BuildLine() as line, Locations((5, 0), (0, 5)):
         RationalCircle(1, degree=5)
-    edges = line.line.edges()
+    edges = known(line.line).edges()
     assert len(edges) == 2
     for centre in [(5, 0, 0), (0, 5, 0)]:  # (build123d's own centre of mass is off by ~4e-7 here)
         assert sum(compare_edge(e, centre, (0, 0, 1), 1).within(5) for e in edges) == 1
     with BuildLine(Plane.XZ) as vertical:
         RationalCircle(2, degree=8)
-    (edge,) = vertical.line.edges()
+    (edge,) = known(vertical.line).edges()
     assert compare_edge(edge, (0, 0, 0), tuple(Plane.XZ.z_dir), 2).within(2)
     with BuildLine() as private:
         RationalCircle(1, mode=Mode.PRIVATE)
     assert private.line is None or len(private.line.edges()) == 0
 
 
-def test_algebra_mode_and_named_constructions():
+def test_algebra_mode_and_named_constructions() -> None:
     circle = Plane.XZ * RationalCircle(3, construction="quartic-circle", x1=0.2, w2=1.0)
     assert compare_edge(circle, (0, 0, 0), (0, 1, 0), 3).within(3)
     moved = Pos(1, 2, 3) * RationalCircle(4, degree=12)
@@ -57,18 +58,18 @@ def test_algebra_mode_and_named_constructions():
     assert compare_edge(clockwise, (0, 0, 0), (0, 0, 1), 2).sweep == pytest.approx(-math.radians(120), abs=1e-12)
 
 
-def test_sketch_and_solid_from_a_rational_circle():
+def test_sketch_and_solid_from_a_rational_circle() -> None:
     with BuildPart() as part:
         with BuildSketch():
             with BuildLine():
                 RationalCircle(3, degree=6)
             make_face()
         extrude(amount=2)
-    assert part.part.is_valid
-    assert len(part.part.solids()) == 1
+    assert known(part.part).is_valid
+    assert len(known(part.part).solids()) == 1
 
 
-def test_edges_wires_and_planes():
+def test_edges_wires_and_planes() -> None:
     spline = circles.quadratic_circle(4)
     assert len(to_edges(spline)) == 4
     wire = to_wire(spline, Plane.YZ, representation="per-span")
@@ -79,7 +80,7 @@ def test_edges_wires_and_planes():
     assert periodic.wrapped is not None
 
 
-def test_bad_inputs():
+def test_bad_inputs() -> None:
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         RationalCircle(0)
     with pytest.raises(ParameterRangeError, match="arc_size must lie in"):
@@ -91,10 +92,10 @@ def test_bad_inputs():
     with pytest.raises(ParameterRangeError, match="degree must be"):
         RationalCircle(1, degree=13)
     with pytest.raises(ShapeError, match="build123d Plane"):
-        to_edge(circles.circle(6), "XY")
+        to_edge(circles.circle(6), "XY")  # type: ignore[arg-type]  # a name, not a Plane, on purpose: the error is the test
 
 
-def test_disc_and_annulus_faces():
+def test_disc_and_annulus_faces() -> None:
     from rbcad import NotPlanarError, RationalBezier
     from rbcad.build123d import to_face
 
@@ -109,7 +110,7 @@ def test_disc_and_annulus_faces():
         to_face(circles.arc(2.0, 4))
 
 
-def test_build123d_solids_against_build123d_primitives():
+def test_build123d_solids_against_build123d_primitives() -> None:
     from build123d import Align, Cone, Cylinder, Solid, Sphere, Torus
 
     from rbcad.build123d import solids
@@ -133,7 +134,7 @@ def test_build123d_solids_against_build123d_primitives():
 FLANGE_VOLUME = math.pi * (50**2 - 6 * 5**2 - 15**2) * 10
 
 
-def test_flange_of_default_rational_discs_has_opencascades_volume_right():
+def test_flange_of_default_rational_discs_has_opencascades_volume_right() -> None:
     """The issue's bound: part.volume (BRepGProp, no eps) within 1e-12 of the exact volume, as the native twin
     (the flange of examples/build123d_parts.py: RationalDisc against build123d's Circle)."""
     import sys
@@ -149,7 +150,7 @@ def test_flange_of_default_rational_discs_has_opencascades_volume_right():
     assert abs(part.volume - twin.volume) / twin.volume <= 1e-12
 
 
-def test_flange_in_builder_line_mode_and_algebra_mode():
+def test_flange_in_builder_line_mode_and_algebra_mode() -> None:
     from build123d import PolarLocations
 
     with BuildPart() as builder:
@@ -165,8 +166,8 @@ def test_flange_in_builder_line_mode_and_algebra_mode():
                 RationalCircle(15)
             make_face(mode=Mode.SUBTRACT)
         extrude(amount=10)
-    assert len(builder.part.faces()) == 10
-    assert abs(builder.part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
+    assert len(known(builder.part).faces()) == 10
+    assert abs(known(builder.part).volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
 
     from rbcad.build123d import RationalDisc
 
@@ -175,7 +176,7 @@ def test_flange_in_builder_line_mode_and_algebra_mode():
     assert part.is_valid and abs(part.volume - FLANGE_VOLUME) / FLANGE_VOLUME <= 1e-12
 
 
-def test_rational_disc_honours_locations_align_and_mode():
+def test_rational_disc_honours_locations_align_and_mode() -> None:
     from build123d import Align, GridLocations
 
     from rbcad.build123d import RationalDisc
@@ -194,7 +195,7 @@ def test_rational_disc_honours_locations_align_and_mode():
     assert abs(washer.sketch.area - math.pi * 84) / (84 * math.pi) <= 1e-12
 
 
-def test_talk_forms_stay_one_keyword_away():
+def test_talk_forms_stay_one_keyword_away() -> None:
     """degree=2 and the quartic are still there; OpenCascade's own volume of their one-edge prism is off
     (3e-3 and 1e-10: the pinned traps in tests/test_occ_measurable.py); representation='per-span' fixes it."""
     from rbcad.build123d import RationalDisc
@@ -208,7 +209,7 @@ def test_talk_forms_stay_one_keyword_away():
     assert quartic.is_valid and abs(quartic.volume - exact) / exact < 1e-8
 
 
-def test_representation_keyword_errors():
+def test_representation_keyword_errors() -> None:
     from rbcad.build123d import RationalDisc
 
     with pytest.raises(ParameterRangeError, match="representation must be one of"):
@@ -219,7 +220,7 @@ def test_representation_keyword_errors():
         RationalDisc(-1)
 
 
-def test_circle_radius_selects_rational_and_native_circles():
+def test_circle_radius_selects_rational_and_native_circles() -> None:
     """build123d's Edge.radius (and so SortBy.RADIUS) knows native circles only: on an rbcad edge it raises
     ValueError (pinned); rbcad.build123d.circle_radius works on both, as a sort_by/filter_by key."""
     from build123d import Axis, Circle, Edge, SortBy

@@ -8,6 +8,9 @@ centre and radius — for every construction, radius 1e-3 to 1e4, any plane.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,6 +19,8 @@ pytest.importorskip("OCP")
 
 from rbcad import (
     ParameterRangeError,
+    RationalBezier,
+    RationalBSpline,
     ShapeError,
     circles,
 )
@@ -23,7 +28,7 @@ from rbcad.circles import registry
 from rbcad.occ.compare import compare_edge
 from rbcad.occ.curves import to_topods_edge
 
-UNIT = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
+UNIT: dict[str, Callable[[], RationalBezier | RationalBSpline]] = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 UNIT.update({f"circle({n})": (lambda n=n: circles.circle(n)) for n in range(2, 13)})
 UNIT.update({f"arc(5.0, {n})": (lambda n=n: circles.arc(5.0, n)) for n in (4, 6, 9, 12)})
 PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1), (1, 2, -2))]
@@ -32,9 +37,9 @@ PLANES = [((0.0, 0.0, 0.0), (1, 0, 0), (0, 0, 1)), ((3.0, -2.0, 5.0), (0, 1, 1),
 @pytest.mark.parametrize("name", UNIT)
 @pytest.mark.parametrize("radius", [1e-3, 1.0, 1e4])
 @pytest.mark.parametrize("plane", range(len(PLANES)))
-def test_edge_equals_the_native_circle(name, radius, plane):
-    origin, xdir, normal = PLANES[plane]
-    origin = tuple(v * radius for v in origin)
+def test_edge_equals_the_native_circle(name: str, radius: float, plane: int) -> None:
+    unit_origin, xdir, normal = PLANES[plane]
+    origin = tuple(v * radius for v in unit_origin)
     curve = UNIT[name]().scale(radius).place(origin, normal, xdir)
     report = compare_edge(to_topods_edge(curve), origin, normal, radius)
     size = max(radius, float(np.linalg.norm(origin)))
@@ -42,16 +47,17 @@ def test_edge_equals_the_native_circle(name, radius, plane):
     assert report.max_distance_native <= 1e-12 * size
     assert report.length_rel_error <= 1e-9
     assert report.recognized
+    assert report.recognized_center is not None and report.recognized_radius is not None and report.recognized_normal is not None
     assert np.linalg.norm(np.subtract(report.recognized_center, origin)) <= 1e-9 * size
     assert abs(report.recognized_radius - radius) <= 1e-9 * radius
     n = np.asarray(normal, float) / np.linalg.norm(normal)
     assert abs(abs(float(np.dot(report.recognized_normal, n))) - 1) <= 1e-12
     if report.closed:
-        assert report.area_rel_error <= 1e-9 and abs(abs(report.sweep) - 2 * math.pi) <= 1e-12
+        assert report.area_rel_error is not None and report.area_rel_error <= 1e-9 and abs(abs(report.sweep) - 2 * math.pi) <= 1e-12
     assert report.within(size)
 
 
-def test_an_ellipse_is_not_recognized():
+def test_an_ellipse_is_not_recognized() -> None:
     from rbcad import RationalBezier
 
     ellipse = RationalBezier([[2, 0], [2, 1], [0, 1]], [1, np.sqrt(0.5), 1])
@@ -59,7 +65,7 @@ def test_an_ellipse_is_not_recognized():
     assert not report.recognized and report.max_distance > 0.5 and not report.within(1.0)
 
 
-def test_bad_comparisons():
+def test_bad_comparisons() -> None:
     edge = to_topods_edge(circles.circle(6))
     with pytest.raises(ParameterRangeError, match="radius must be > 0"):
         compare_edge(edge, (0, 0, 0), (0, 0, 1), 0.0)
@@ -72,7 +78,7 @@ def test_bad_comparisons():
 
 
 # ---------------------------------------------------------------- OCCT traps pinned
-def _face_area_default(edges):
+def _face_area_default(edges: list[Any]) -> float:
     from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
@@ -86,7 +92,7 @@ def _face_area_default(edges):
     return props.Mass()
 
 
-def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
+def test_trap_brepgprop_area_of_one_multi_span_rational_edge() -> None:
     """docs/opencascade.md: BRepGProp's default face area on ONE 4-span rational circle edge is off by ~2e-4;
     one edge per Bézier span gives ~1e-11.  rbcad's comparisons pass eps=1e-9 instead.  If a future OCP
     measures the single edge correctly, this test fails: the pin can go."""
@@ -97,7 +103,7 @@ def test_trap_brepgprop_area_of_one_multi_span_rational_edge():
     assert split < 1e-9
 
 
-def test_trap_step_reader_makes_closed_curves_periodic(tmp_path):
+def test_trap_step_reader_makes_closed_curves_periodic(tmp_path: Path) -> None:
     """OpenCascade's STEP reader returns a closed clamped B-spline as a periodic one (same curve)."""
     from rbcad.occ.curves import curve_of_edge
     from rbcad.occ.shapes import edges_of

@@ -70,7 +70,7 @@ def is_pure(path: Path) -> bool:
 
 def _local_sources(imported: set[str]) -> set[Path]:
     """The files of the test helpers and examples among ``imported`` (``tests.helpers``, ``.strategies``, ``iga_poisson``)."""
-    found = set()
+    found: set[Path] = set()
     for name in imported:
         parts = name.lstrip(".").split(".")
         stem = parts[1] if parts[0] == "tests" and len(parts) > 1 else parts[0]
