@@ -9,7 +9,6 @@ Every bad input must give exit code 2 and one line on stderr, never a traceback.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import re
@@ -18,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("OCP")
@@ -112,10 +112,11 @@ def test_plot(tmp_path: Path) -> None:
     assert (tmp_path / "q.svg").read_text().startswith("<?xml")
 
 
-#: The STL digests of the gallery, per OpenCascade version (STL files are not committed; its STEP, PNG and README are,
-#: in exports/). ``RBCAD_UPDATE_GOLDEN=1`` rewrites this OCP version's lines instead of comparing.
-GALLERY_STL = Path(__file__).resolve().parent / "data" / "gallery-stl.sha256"
+#: The volume of every STL mesh the gallery writes, per OpenCascade version (the STL files are not committed; its
+#: STEP, PNG and README are, in exports/). ``RBCAD_UPDATE_GOLDEN=1`` rewrites this OCP version's lines.
+GALLERY_STL = Path(__file__).resolve().parent / "data" / "gallery-stl.txt"
 EXPORTS = Path(__file__).resolve().parent.parent / "exports"
+NUMBER = re.compile(rb"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 
 
 def ocp_version(step: Path) -> str:
@@ -125,28 +126,54 @@ def ocp_version(step: Path) -> str:
     return found.group(1).decode()
 
 
-def stl_digests(folder: Path) -> dict[str, str]:
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.glob("*.stl"))}
+def stl_volume(path: Path) -> float:
+    """The volume a binary STL mesh encloses: the sum of its facets' signed tetrahedra, v0 · (v1 × v2) / 6."""
+    data = path.read_bytes()
+    count = int(np.frombuffer(data[80:84], dtype="<u4")[0])
+    records = np.frombuffer(data[84 : 84 + 50 * count], dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]))
+    v = records["v"].astype(float)
+    return float(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2])).sum() / 6)
 
 
-def golden_stl(version: str, digests: dict[str, str]) -> dict[str, str]:
-    """This OCP version's digests from GALLERY_STL; rewritten from ``digests`` when RBCAD_UPDATE_GOLDEN=1."""
+def golden_volumes(version: str, volumes: dict[str, float]) -> dict[str, float]:
+    """This OCP version's mesh volumes from GALLERY_STL; rewritten from ``volumes`` when RBCAD_UPDATE_GOLDEN=1."""
     lines = GALLERY_STL.read_text().splitlines() if GALLERY_STL.exists() else []
     if os.environ.get("RBCAD_UPDATE_GOLDEN") == "1":
         kept = [line for line in lines if not line.startswith(f"{version} ")]
-        GALLERY_STL.write_text("".join(f"{line}\n" for line in [*kept, *(f"{version} {d} {n}" for n, d in digests.items())]))
+        GALLERY_STL.write_text("".join(f"{line}\n" for line in [*kept, *(f"{version} {v!r} {n}" for n, v in volumes.items())]))
         lines = GALLERY_STL.read_text().splitlines()
-    return {name: digest for v, digest, name in (line.split() for line in lines) if v == version}
+    return {name: float(value) for v, value, name in (line.split() for line in lines) if v == version}
 
 
-def without_processor(data: bytes) -> bytes:
-    """A STEP header's 'Open CASCADE STEP processor X.Y' line, the one place the OCP version shows, made neutral."""
-    return re.sub(rb"'Open CASCADE STEP processor [\d.]+','Open CASCADE [\d.]+'", b"'OCP'", data)
+def same_but_rounding(fresh: bytes, golden: bytes) -> bool:
+    """Equal text but for the last bits of its numbers, which another CPU's libm and SIMD may round otherwise.
+
+    Numbers (the STEP file's 17-digit coordinates, the README's measured errors) match when within 1e-13 of their
+    size (at least 1: the models have radius 1), so an error of 3.3e-16 printed as 2.2e-16 elsewhere matches and a
+    moved pole does not; every other byte must be equal.  The STEP header's 'Open CASCADE STEP processor X.Y' (the
+    one place the OCP version shows) is left out.
+    """
+    mask = rb"'Open CASCADE STEP processor [\d.]+','Open CASCADE [\d.]+'"
+    fresh, golden = re.sub(mask, b"'OCP'", fresh), re.sub(mask, b"'OCP'", golden)
+    if NUMBER.split(fresh) != NUMBER.split(golden):
+        return False
+    a = np.array([float(x) for x in NUMBER.findall(fresh)])
+    b = np.array([float(x) for x in NUMBER.findall(golden)])
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= 1e-13 * np.maximum(1.0, np.abs(b))))
+
+
+def same_image(fresh: Path, golden: Path) -> bool:
+    """The same picture: equal pixels but at most one in 10^4 (antialiasing of an edge a rounding moves)."""
+    from matplotlib.image import imread
+
+    a, b = imread(fresh), imread(golden)
+    return a.shape == b.shape and np.count_nonzero(np.any(a != b, axis=-1)) <= a.shape[0] * a.shape[1] // 10_000
 
 
 def test_gallery_is_deterministic(tmp_path: Path) -> None:
-    """The gallery once, compared with golden files: byte for byte the committed exports/ (STEP, PNG, README; a
-    second run, on any machine, writes the same) and the STL digests of tests/data/gallery-stl.sha256."""
+    """The gallery once, compared with golden files: the committed exports/ (STEP, PNG, README) as written now on
+    any machine (:func:`same_but_rounding`, :func:`same_image`), and the STL meshes' volumes of
+    tests/data/gallery-stl.txt to 1e-9."""
     first = rbcad("gallery", "--out", tmp_path)
     assert first.returncode == 0, first.stderr
     files = sorted(p for p in tmp_path.rglob("*") if p.is_file())
@@ -155,12 +182,14 @@ def test_gallery_is_deterministic(tmp_path: Path) -> None:
     committed = {p.relative_to(EXPORTS) for p in EXPORTS.rglob("*") if p.is_file() and p.relative_to(EXPORTS) in written}
     assert committed == written, f"written but not in exports/: {sorted(map(str, written - committed))} (run scripts/demo)"
     for rel in sorted(written):
-        fresh, golden = (tmp_path / rel).read_bytes(), (EXPORTS / rel).read_bytes()
-        if rel.suffix == ".step":
-            fresh, golden = without_processor(fresh), without_processor(golden)
-        assert fresh == golden, f"exports/{rel} differs from what the gallery writes now (run scripts/demo)"
-    digests = stl_digests(tmp_path)
-    assert digests == golden_stl(ocp_version(tmp_path / "circle.step"), digests), "the STL files differ from tests/data/gallery-stl.sha256"
+        fresh, golden = tmp_path / rel, EXPORTS / rel
+        same = same_image(fresh, golden) if rel.suffix == ".png" else same_but_rounding(fresh.read_bytes(), golden.read_bytes())
+        assert same, f"exports/{rel} differs from what the gallery writes now (run scripts/demo)"
+    volumes = {p.name: stl_volume(p) for p in sorted(tmp_path.glob("*.stl"))}
+    expected = golden_volumes(ocp_version(tmp_path / "circle.step"), volumes)
+    assert expected.keys() == volumes.keys()
+    for name, volume in volumes.items():
+        assert abs(volume - expected[name]) <= 1e-9 * abs(expected[name]), (name, volume, expected[name])
     from rbcad.cli.jobs import gallery_jobs
 
     total = len(gallery_jobs())
