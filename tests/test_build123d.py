@@ -235,3 +235,14 @@ def test_circle_radius_selects_rational_and_native_circles() -> None:
     assert circle_radius(Circle(7).edges()[0]) == pytest.approx(7, rel=1e-15)
     assert circle_radius(RationalArc((0, 0), 3, 0, 120).edges()[0]) == pytest.approx(3, rel=1e-12)
     assert circle_radius(Edge.make_line((0, 0), (1, 0)), "no circle") == "no circle"
+
+
+def test_help_on_each_objects_constructor_lists_its_own_parameters() -> None:
+    """``help(RationalDisc.__init__)`` shows rbcad's parameters, not the docstring of build123d's base class."""
+    import inspect
+
+    from rbcad.build123d import RationalArc, RationalCircle, RationalDisc
+
+    for cls in (RationalCircle, RationalArc, RationalDisc):
+        doc = inspect.getdoc(cls.__init__) or ""
+        assert doc == inspect.getdoc(cls) and "radius (float)" in doc and "Compound" not in doc, cls

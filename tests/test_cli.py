@@ -39,3 +39,13 @@ def test_bad_option_value_is_exit_2_without_traceback() -> None:
 def test_too_few_samples_is_an_rbcad_error_exit_2() -> None:
     out = run("selfcheck", "--samples", "1")
     assert out.returncode == 2 and "samples must be >= 101 and <= 2000001" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_the_progress_label_never_cuts_a_word() -> None:
+    from rbcad.cli.progress import short_label
+
+    assert short_label("models/as1-oc-214.stp") == "models/as1-oc-214.stp"
+    assert short_label("/a/very/long/folder/name/for/the/models/as1-oc-214.stp") == "…/as1-oc-214.stp"
+    long = "Connector_PinHeader_2.54mm_PinHeader_2x20_P2.54mm_Vertical_SMD.step"
+    shown = short_label("kicad/" + long)
+    assert len(shown) <= 40 and shown.endswith("…") and long.startswith(shown[:-1]) and long[len(shown) - 1] in " -_."

@@ -229,3 +229,9 @@ class RationalDisc(BaseSketchObject):
         self.rbcad_curve = curve
         self.radius = radius
         super().__init__(to_face(curve, representation=representation), 0, align, mode)
+
+
+# ``help(RationalDisc.__init__)`` would show the base class's (build123d's ``Compound``) docstring: each object's
+# constructor documents its own parameters, which its class docstring lists.
+for _object in (RationalCircle, RationalArc, RationalDisc):
+    _object.__init__.__doc__ = _object.__doc__

@@ -6,7 +6,26 @@ import sys
 from types import TracebackType
 from typing import Any
 
-__all__ = ["Progress"]
+__all__ = ["Progress", "short_label"]
+
+#: The widest label beside the bar, in characters.
+LABEL_WIDTH = 40
+
+
+def short_label(label: str, width: int = LABEL_WIDTH) -> str:
+    """``label`` in at most ``width`` characters, never cut inside a word.
+
+    A path keeps its file name (``…/name.step``); a name too long for that keeps its leading words, up to the last
+    separator (space, ``-``, ``_``, ``.``) that fits, then ``…``.
+    """
+    if len(label) <= width:
+        return label
+    name = label.rsplit("/", 1)[-1]
+    if len(name) + 2 <= width:
+        return "…/" + name
+    head = name[: width - 1]
+    cut = max(head.rfind(c) for c in " -_.")
+    return (head[:cut] if cut > 0 else head) + "…"
 
 
 class Progress:
@@ -28,7 +47,7 @@ class Progress:
         """One more item is done; ``label`` says which."""
         self.done += 1
         if self._bar is not None:
-            self._bar.set_postfix_str(label[-40:], refresh=False)
+            self._bar.set_postfix_str(short_label(label), refresh=False)
             self._bar.update()
         elif self.enabled:
             sys.stderr.write(f"[{self.done}/{self.total}] {label}\n")
