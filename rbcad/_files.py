@@ -154,6 +154,12 @@ def _inspect(path: str | os.PathLike[str], error: type[RbcadError]) -> _Plan:
                 raise refuse(f"it is a link to {str(real)!r}, whose folder does not exist")
             raise refuse(f"the folder {str(real.parent)!r} does not exist")
         return _Plan(given, real, None, stream=False, linked=linked)
+    return _existing_plan(given, real, status, linked, refuse)
+
+
+def _existing_plan(given: str, real: Path, status: os.stat_result, linked: bool, refuse: Callable[..., RbcadError]) -> _Plan:
+    """How to write to ``given``, which exists (``real`` once its links are followed): a stream, or a regular file
+    that may be written; ``refuse(reason, errno)`` otherwise."""
     mode = status.st_mode
     if stat.S_ISDIR(mode):
         raise refuse("it is a folder")

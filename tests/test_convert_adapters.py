@@ -95,8 +95,8 @@ def test_the_real_parts_convert_exactly(name: str, native: bool) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
     import build123d_parts as parts
 
+    from rbcad.occ.convert.to_nurbs import to_nurbs
     from rbcad.occ.integrals import integrals
-    from rbcad.occ.nurbs import to_nurbs
 
     part = getattr(parts, name)(native=native)
     result = to_nurbs(part, 8)

@@ -94,10 +94,10 @@ def test_degree_elevates_exactly(tmp_path: Path) -> None:
 def test_a_step_model_goes_to_iges_as_exact_nurbs(tmp_path: Path) -> None:
     """A STEP model, every curve and surface a B-spline of degree 5, to IGES (B-rep): OpenCascade reads back one solid
     whose own volume is the original's span-by-span volume to 1e-12 (measured 3.1e-15)."""
+    from rbcad.occ.convert.census import kind_counts
     from rbcad.occ.iges import import_iges
     from rbcad.occ.integrals import integrals
     from rbcad.occ.measure import occ_volume
-    from rbcad.occ.native import kind_counts
     from rbcad.occ.step import import_step
 
     source = SAMPLES / "base_interface_AP214.STEP"

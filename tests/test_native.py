@@ -1,4 +1,4 @@
-"""``rbcad.occ.native.to_native``: exact B-spline geometry back to OpenCascade's native curves and surfaces."""
+"""``rbcad.occ.convert.to_native.to_native``: exact B-spline geometry back to OpenCascade's native curves and surfaces."""
 
 from __future__ import annotations
 
@@ -13,8 +13,10 @@ import pytest
 pytest.importorskip("OCP")
 
 from rbcad.errors import ParameterRangeError, RbcadError, ShapeError
-from rbcad.occ import native, solids
+from rbcad.occ import solids
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
+from rbcad.occ.convert import census, native_curves, native_surfaces, pcurves
+from rbcad.occ.convert import to_native as native
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_volume, volume
 from rbcad.occ.shapes import distinct
@@ -264,7 +266,7 @@ def test_nurbs_convert_round_trip_gives_back_opencascades_primitives(kind: str, 
     nurbs = BRepBuilderAPI_NurbsConvert(primitive, True).Shape()
     result = native.to_native(nurbs)
     assert {k: v for k, v in result.report.after.items() if v} == native_kinds
-    assert result.report.after == native.kind_counts(primitive)
+    assert result.report.after == census.kind_counts(primitive)
     assert _topology(result.shape) == _topology(primitive)
     assert result.report.max_displacement <= 1e-12 * result.report.size
     _check_exact_volume(result, exact)
@@ -396,7 +398,7 @@ def test_trap_replaced_surface_leaves_the_old_pcurves_in_the_edges() -> None:
     assert isinstance(old, Geom_BSplineSurface)
     edge = topods_edge(TopExp_Explorer(face, TopAbs_EDGE).Current())
     assert BRep_Tool.CurveOnSurface_s(edge, old, TopLoc_Location(), 0.0, 0.0) is not None
-    found = native.surface_replacement(face, 1e-9)
+    found = native_surfaces.surface_replacement(face, 1e-9)
     assert found is not None
     replacement, _ = found
     BRep_Builder().UpdateFace(face, replacement, TopLoc_Location(), 1e-7)
@@ -434,12 +436,12 @@ def test_trap_fix_remove_pcurve_keeps_a_good_pcurve() -> None:
     deviations = []
     for remove in (lambda e, f: ShapeFix_Edge().FixRemovePCurve(e, f), lambda e, f: ShapeBuild_Edge().RemovePCurve(e, f)):
         face, edge = planar_circle_edges(BRepBuilderAPI_Copy(_as1(), True, False).Shape())[0]  # the file's pcurves, stored
-        found = native._curve_replacement(edge, 1e-9)
+        found = native_curves.curve_replacement(edge, 1e-9)
         assert found is not None
         result = remove(edge, face)
         BRep_Builder().UpdateEdge(edge, found.curve, BRep_Tool.Tolerance_s(edge))
         BRep_Builder().Range(edge, found.first, found.last)
-        deviations.append((result, native.pcurve_deviation(edge, face)))
+        deviations.append((result, pcurves.pcurve_deviation(edge, face)))
     (fix_result, kept), (_, removed) = deviations
     assert fix_result is False and kept > 1.0  # pin: the old pcurve is still used
     assert removed < 1e-12  # computed on the plane from the new circle
@@ -507,11 +509,11 @@ def test_ellipses_come_back_native_with_their_semi_axes(degree: int) -> None:
     from OCP.Geom import Geom_Ellipse
     from OCP.TopAbs import TopAbs_EDGE
 
-    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.convert.to_nurbs import to_nurbs
 
     shape = _obliquely_cut_cylinder()
     nurbs = to_nurbs(shape, degree).shape
-    assert native.kind_counts(nurbs)["ellipse"] == 0
+    assert census.kind_counts(nurbs)["ellipse"] == 0
     result = native.to_native(nurbs)
     report = result.report
     assert report.valid_after and _topology(result.shape) == _topology(shape)
@@ -634,7 +636,7 @@ def test_a_spindle_torus_is_recognised_where_opencascade_cannot_project() -> Non
 
     path = Path(__file__).resolve().parent / "data" / "trj5_s1_in_spindle_face.step"
     (face,) = face_list(compound([s.shape for s in read_step(path).shapes]))
-    found = native.surface_replacement(face, 1e-9)
+    found = native_surfaces.surface_replacement(face, 1e-9)
     assert found is not None
     torus, displacement = found
     assert isinstance(torus, Geom_ToroidalSurface) and displacement < 1e-12
@@ -654,7 +656,7 @@ def test_a_round_trip_keeps_the_files_boundary_and_planes(degree: int) -> None:
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_Plane
 
-    from rbcad.occ import nurbs
+    from rbcad.occ.convert import to_nurbs as nurbs
     from rbcad.occ.shapes import compound
     from rbcad.occ.step import read_step
     from rbcad.occ.verify import measures

@@ -1,4 +1,4 @@
-"""``rbcad.occ.nurbs.to_nurbs``: whole shapes to exact NURBS of one degree, topology kept, OpenCascade's numbers right.
+"""``rbcad.occ.convert.to_nurbs.to_nurbs``: whole shapes to exact NURBS of one degree, topology kept, OpenCascade's numbers right.
 
 Tolerances: geometry (sampled distance both ways between each converted curve or surface and its original) within
 1e-12 of the model's size, a few ulps of its coordinates; volumes and areas integrated span by span
@@ -20,8 +20,11 @@ import pytest
 pytest.importorskip("OCP")
 
 from rbcad.errors import ParameterRangeError, ShapeError
-from rbcad.occ import native, nurbs, solids
+from rbcad.occ import solids
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
+from rbcad.occ.convert import arcs, census, nurbs_surfaces, pcurves
+from rbcad.occ.convert import to_native as native
+from rbcad.occ.convert import to_nurbs as nurbs
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_area, occ_volume, volume
 from rbcad.occ.shapes import distinct
@@ -378,7 +381,7 @@ def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
         elif kind == GeomAbs_Torus:
             out.append(("torus", (surface.Torus().MajorRadius(), surface.Torus().MinorRadius())))
         else:
-            out.append((native.surface_kind(face), ()))
+            out.append((census.surface_kind(face), ()))
     for edge in map(topods_edge, distinct(shape, TopAbs_EDGE)):
         if BRep_Tool.Degenerated_s(edge):
             continue
@@ -386,7 +389,7 @@ def _analytic(shape: Any) -> list[tuple[str, tuple[float, ...]]]:
         if curve.GetType() == GeomAbs_Circle:
             out.append(("circle", (curve.Circle().Radius(), *curve.Circle().Location().Coord())))
         else:
-            out.append((native._curve_kind(edge), ()))
+            out.append((census.curve_kind(edge), ()))
     return sorted((kind, tuple(round(v, 9) + 0.0 for v in values)) for kind, values in out)
 
 
@@ -458,13 +461,13 @@ def _cylinder_with_v_spans(degree: int, balance: bool) -> Any:
     """A native cylinder converted, with or without the v knots that match its u spans."""
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
 
-    original = nurbs._balanced
+    original = nurbs_surfaces.balanced
     try:
         if not balance:
-            nurbs._balanced = lambda converted: converted  # type: ignore[assignment]
+            nurbs_surfaces.balanced = lambda converted: converted  # type: ignore[assignment]
         return nurbs.to_nurbs(BRepPrimAPI_MakeCylinder(2, 5).Shape(), degree, verify=False).shape
     finally:
-        nurbs._balanced = original
+        nurbs_surfaces.balanced = original
 
 
 def test_trap_brepgprop_volume_counts_v_spans_for_the_u_integral() -> None:
@@ -686,7 +689,7 @@ def test_step_samples_back_to_native_after_nurbs(name: str) -> None:
     if name == "as1-oc-214.stp":
         assert report.curves_from_faces == 28
         assert occ_volume(back.shape) == pytest.approx(integrals(back.shape)[1], rel=1e-12)
-    before = native.kind_counts(original)
+    before = census.kind_counts(original)
     analytic = ("plane", "cylinder", "cone", "sphere", "torus")
     # every analytic face comes back analytic (the B-spline faces of the file, as1's cylinders, become analytic too)
     assert sum(report.after[k] for k in analytic) >= sum(before[k] for k in analytic)
@@ -709,7 +712,7 @@ def test_arc_is_measurable_angle_arc_to_rounding(degree: int) -> None:
     ranges += [(a, a + rng.uniform(0.01, 2 * math.pi)) for a in rng.uniform(-7.0, 7.0, 6)]
     eps = float(np.finfo(float).eps)
     for first, last in ranges:
-        ours, reference = nurbs._arc(first, last, degree), measurable(angle_arc(first, last, degree))
+        ours, reference = arcs.arc_over(first, last, degree), measurable(angle_arc(first, last, degree))
         assert (ours.degree, len(ours.knots)) == (reference.degree, len(reference.knots))
         assert (ours.knots[0], ours.knots[-1]) == (first, last)
         scale = max(1.0, abs(first), abs(last))
@@ -726,10 +729,10 @@ def test_arc_parameter_reaches_the_angle_to_the_last_bits(degree: int) -> None:
     the angles' size), monotone in the angle, ends on the ends (to 1e-13: the arc's own rounding there)."""
     eps = float(np.finfo(float).eps)
     for first, last in ((0.0, 2 * math.pi), (0.3, 1.2), (-math.pi, math.pi), (4.0, 4.0 + 1e-3)):
-        arc = nurbs._arc(first, last, degree)
+        arc = arcs.arc_over(first, last, degree)
         angles = np.r_[np.linspace(first, last, 2001), np.random.default_rng(degree).uniform(first, last, 2000)]
-        x = nurbs._arc_parameter(arc, angles)
-        point = nurbs._points_2d(arc, x)
+        x = arcs.arc_parameter(arc, angles)
+        point = arcs._points_2d(arc, x)
         c, s = np.cos(angles), np.sin(angles)
         miss = np.arctan2(point[:, 1] * c - point[:, 0] * s, point[:, 0] * c + point[:, 1] * s)  # signed angle off
         assert np.max(np.abs(miss)) <= 4 * eps * max(1.0, abs(first), abs(last))
@@ -753,7 +756,7 @@ def test_fit_pcurve_meets_its_tolerance_passes_through_its_breaks_and_reports_it
     at the kink exactly (to rounding), within ``allowed`` between (checked here at 2000 other points, on a plane:
     the parameter distance is the 3-D one), and a tolerance it cannot reach gives its best fit with the true error."""
     breaks = np.array([0.0, 0.4, 1.0])
-    geom, error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-12)
+    geom, error = pcurves.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-12)
     kink = next(k for k in range(1, geom.NbKnots() + 1) if geom.Knot(k) == 0.4)
     assert error <= 1e-12 and geom.Degree() == 7 and geom.Multiplicity(kink) == 7  # C0 at the kink only
     assert all(geom.Multiplicity(k) == 1 for k in range(2, geom.NbKnots()) if k != kink)
@@ -761,9 +764,9 @@ def test_fit_pcurve_meets_its_tolerance_passes_through_its_breaks_and_reports_it
     fitted = np.array([geom.Value(float(t)).Coord() for t in s])
     assert np.max(np.abs(fitted[:3] - _kinked(breaks))) <= 4 * np.finfo(float).eps
     assert np.max(np.linalg.norm(fitted - _kinked(s), axis=1)) <= 1.5 * error  # the error reported: measured 1.01x
-    loose, loose_error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-3)
+    loose, loose_error = pcurves.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-3)
     assert loose.NbPoles() < geom.NbPoles() and 1e-12 < loose_error <= 1e-3  # one span per piece is enough for 1e-3
-    best, best_error = nurbs.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-300)
+    best, best_error = pcurves.fit_pcurve(_kinked, 0.0, 1.0, breaks, _plane(), 1e-300)
     assert best.NbPoles() == 2 * (7 + 32) - 1 and 0 < best_error <= error  # 32 spans per piece, the best it has
 
 

@@ -175,7 +175,7 @@ def _solids() -> dict[str, Any]:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 
     from rbcad.occ import solids
-    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.convert.to_nurbs import to_nurbs
 
     return {
         "cylinder": solids.cylinder(1.0, 2.0, degree=6, nurbs=True),
@@ -254,7 +254,7 @@ def test_faces_that_are_no_patch_are_named() -> None:
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
 
     from rbcad.occ import solids
-    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.convert.to_nurbs import to_nurbs
     from rbcad.occ.patches import multipatch
     from rbcad.occ.shapes import compound
 

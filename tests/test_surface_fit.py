@@ -1,5 +1,5 @@
 """The best-fitting sphere, cylinder, cone and torus (rbcad.analysis.surface_fit), and recognition with it
-(rbcad.occ.native.analytic_surface, shared by ``rbcad check`` and ``to_native``).
+(rbcad.occ.convert.native_surfaces.analytic_surface, shared by ``rbcad check`` and ``to_native``).
 
 Tolerances: points sampled on an exact surface (rounded once to float) are fitted to within 1e-12 of the model's
 size from a first guess 1e-4 off (Gauss-Newton converges quadratically; what is left is rounding, ~10 ulps of a size
@@ -140,7 +140,7 @@ def test_trap_surf_to_ana_surf_misses_a_surface_its_best_fit_finds(name: str) ->
     from OCP.Geom import Geom_SphericalSurface, Geom_ToroidalSurface
     from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
 
-    from rbcad.occ.native import analytic_surface
+    from rbcad.occ.convert.native_surfaces import analytic_surface
 
     surface, size = _shaken(name, 1e-9)
     allowed = 2e-9 * size

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 pytest.importorskip("OCP")
 
 from rbcad.errors import ConversionError
-from rbcad.occ import nurbs
+from rbcad.occ.convert import to_nurbs as nurbs
 from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
 from rbcad.occ.shapes import compound, is_valid, stored_pcurves
 from rbcad.occ.step import read_step
@@ -140,7 +140,7 @@ def test_convert_command_refuses_a_broken_conversion(tmp_path: Path, monkeypatch
     """The seam fix switched off: the broken solid is found, the face named by its #id, exit 2, nothing written."""
     from rbcad.cli.main import main
 
-    monkeypatch.setattr(nurbs, "_keep_seam_order", lambda *args: None)
+    monkeypatch.setattr(nurbs, "keep_seam_order", lambda *args: None)
     out = tmp_path / "c.step"
     assert main(["convert", str(CAPACITOR), str(out), "--to", "nurbs", "--degree", "5"]) == 2
     error = capsys.readouterr().err.strip()
@@ -150,7 +150,7 @@ def test_convert_command_refuses_a_broken_conversion(tmp_path: Path, monkeypatch
 
 @pytest.mark.slow
 def test_to_nurbs_raises_on_a_broken_conversion(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(nurbs, "_keep_seam_order", lambda *args: None)
+    monkeypatch.setattr(nurbs, "keep_seam_order", lambda *args: None)
     with pytest.raises(ConversionError, match=r"face \d+ \(revolution -> bspline_surface\): not valid") as caught:
         nurbs.to_nurbs(_capacitor(), 5)
     assert caught.value.face is not None
@@ -538,7 +538,7 @@ def test_to_native_orders_a_seam_projected_anew_on_a_kept_surface() -> None:
     line and projects both its pcurves anew on the cone it keeps; they came out swapped and the face invalid
     ("face 0 (now a cone): not valid"). Now the seams of kept surfaces are ordered as those of new ones: valid, its
     area and volume contribution as before (1e-13: the verification's own check is 1e-9)."""
-    from rbcad.occ import native
+    from rbcad.occ.convert import to_native as native
 
     (face,) = face_list(compound([s.shape for s in read_step(DATA / "trj2_io1_ug_cone_face.step").shapes]))
     before = integrals(face)
@@ -558,7 +558,7 @@ def test_to_native_turns_a_plane_in_a_right_handed_frame(tmp_path: Path) -> None
     from OCP.BRep import BRep_Tool
     from OCP.Geom import Geom_Plane
 
-    from rbcad.occ import native
+    from rbcad.occ.convert import to_native as native
     from rbcad.occ.step import export_step, import_step
 
     shape = compound([s.shape for s in read_step(TURNED_PLANE).shapes])
@@ -577,7 +577,7 @@ def test_to_native_keeps_the_curves_that_left_a_kept_face_invalid(tmp_path: Path
     edges left it not valid by BRepCheck; to_native refused the file ("face 0 (now a cylinder): not valid"). Now those
     edges keep their curves on the next attempt: valid, the other curves replaced, area and volume kept (1e-9), and so
     the file as typed (a fresh process, read back by OpenCascade)."""
-    from rbcad.occ import native
+    from rbcad.occ.convert import to_native as native
 
     source = DATA / "trj9_io1-tu-214.stp"
     shape = compound([s.shape for s in read_step(source).shapes])
@@ -601,7 +601,8 @@ def test_to_nurbs_keeps_a_projected_pcurve_on_its_copy_of_a_periodic_surface(tmp
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
-    from rbcad.occ.native import gap_slacks, pcurve_gap_lengths
+    from rbcad.occ.convert.pcurves import pcurve_gap_lengths
+    from rbcad.occ.verify import gap_slacks
 
     def occ_area(of: Any) -> float:
         props = GProp_GProps()
@@ -697,7 +698,7 @@ def test_the_file_check_sees_a_face_whose_normal_the_file_turned(tmp_path: Path,
     whose plane came back turned (to_native's old u-reversed plane, written right-handed) is refused: exit 2, the face
     named, nothing written."""
     from rbcad.cli.convert import convert_file
-    from rbcad.occ import native
+    from rbcad.occ.convert import native_surfaces as native
 
     monkeypatch.setattr(native, "_turned", lambda surface: surface.UReversed())
     out = tmp_path / "out.step"
@@ -784,7 +785,7 @@ def test_measurements_hold_blas_to_one_thread_and_give_the_caller_back_its_own()
     from threadpoolctl import threadpool_info, threadpool_limits
 
     from rbcad._threads import one_blas_thread
-    from rbcad.occ.native import to_native
+    from rbcad.occ.convert.to_native import to_native
 
     def blas_threads() -> list[int]:
         return [info["num_threads"] for info in threadpool_info() if info["user_api"] == "blas"]
@@ -999,8 +1000,8 @@ def test_pcurve_gaps_excuse_at_most_a_millionth_of_the_shape_per_face() -> None:
     """gap_slacks: a face's slack is its pcurves' gaps times their lengths (its volume's that times max |z|), but never
     above GAP_SLACK_LIMIT of the input's area and volume scale (a file whose edges lie 3.7 mm off its faces,
     bm2_ec_exhaust-A.stp, would otherwise pass a volume 3.4e-3 off)."""
-    from rbcad.occ.native import gap_slacks, pcurve_gap_lengths
-    from rbcad.occ.verify import GAP_SLACK_LIMIT
+    from rbcad.occ.convert.pcurves import pcurve_gap_lengths
+    from rbcad.occ.verify import GAP_SLACK_LIMIT, gap_slacks
 
     part = _box_with_hole()
     before = measures(part)
@@ -1033,7 +1034,7 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
     """docs/opencascade.md §37: trj3_s1-md-214.stp (tests/data/README.md) face #108, a sphere (r = 60 mm) with a hole,
     whose circle of r = 19 mm has a cubic pcurve of 22 spans that meets it at BRepCheck's 23 evenly spaced points
     (2.2e-13 mm) and lies 3.2e-3 mm off between them, 3e4 times the edge's tolerance (1e-7 mm): BRepCheck_Analyzer
-    calls the shape valid.  rbcad measures an input's gaps 8 times a knot span (native.pcurve_gap_lengths), and
+    calls the shape valid.  rbcad measures an input's gaps 8 times a knot span (rbcad.occ.convert.pcurves.pcurve_gap_lengths), and
     the conversion, whose pcurve follows the circle (dense: within 1e-9 mm), moves that face's area by 2e-7 of it
     (4.3e-3 mm²), within that gap times the circle's length: converted, not refused (OCP 8.0; on 7.9 the file is
     refused, another face not valid)."""
@@ -1044,8 +1045,8 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
     from OCP.TopExp import TopExp_Explorer
 
     from rbcad.occ._compat import topods_edge
+    from rbcad.occ.convert.pcurves import pcurve_deviation, pcurve_gap_lengths
     from rbcad.occ.measure import occ_length
-    from rbcad.occ.native import pcurve_deviation, pcurve_gap_lengths
 
     shape = compound([s.shape for s in read_step(DATA / "trj3_s1-md-214.stp").shapes])
     face = face_list(shape)[3]

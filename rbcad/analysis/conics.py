@@ -368,27 +368,43 @@ def classify_conic(curve: Any, tol: float = CHECK_TOLERANCE) -> ConicFit:
     frame = _frame(curve, pieces, tol)
     if isinstance(frame, str):
         return _none(frame)
+    placed = _rows_in_plane(pieces, frame, tol)
+    if isinstance(placed, str):
+        return _none(placed)
+    rows, centre, size = placed
+    return _conic_of_rows(rows, frame, centre, size, tol, (m, n))
+
+
+def _rows_in_plane(pieces: np.ndarray, frame: Any, tol: float) -> tuple[np.ndarray, np.ndarray, float] | str:
+    """The pieces' 2-D homogeneous rows in the plane ``frame``, centred and scaled so that the control points have
+    half-size 1, with that centre and size; or the reason there is no conic (no finite point, a straight line...)."""
     origin, u, v, _ = frame
     rel = pieces[..., :3] - pieces[..., 3:] * origin
     flat = np.stack([rel @ u, rel @ v, pieces[..., 3]], axis=-1)  # (m, n+1, 3): (x w, y w, w) in the plane
     w = flat[..., 2]
     finite = np.abs(w) > 0
     if not np.any(finite):
-        return _none("every control row is a point at infinity")
+        return "every control row is a point at infinity"
     points = flat[..., :2][finite] / w[finite][:, None]
     low, high = points.min(axis=0), points.max(axis=0)
     centre = (low + high) / 2
     size = float(np.max(high - low)) / 2
     if not (math.isfinite(size) and size > 0):
-        return _none("a degenerate curve (all its control points coincide)")
+        return "a degenerate curve (all its control points coincide)"
     rows = np.stack([(flat[..., 0] - w * centre[0]) / size, (flat[..., 1] - w * centre[1]) / size, w], axis=-1)
     projective = rows.reshape(-1, 3)
     lengths = _norms(projective)
     if np.any(lengths == 0):
-        return _none("a control row is zero (no point, not even at infinity)")
+        return "a control row is zero (no point, not even at infinity)"
     sigma = np.linalg.svd(projective / lengths[:, None], compute_uv=False)  # each row a projective point: rank 2 = on one line
     if sigma[-1] <= tol * sigma[0]:
-        return _none("a straight line (its control points, and directions at infinity, are collinear)")
+        return "a straight line (its control points, and directions at infinity, are collinear)"
+    return rows, centre, size
+
+
+def _conic_of_rows(rows: np.ndarray, frame: Any, centre: np.ndarray, size: float, tol: float, shape: tuple[int, int]) -> ConicFit:
+    """The conic through every piece of ``rows`` (``m`` pieces of degree ``n``), checked on each, classified."""
+    m, n = shape
     rows = _balanced(rows)
     norms = _norms(rows)
     if np.any(norms[norms > 0] < 1 / _SPAN) or np.any(norms == 0):

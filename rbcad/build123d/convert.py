@@ -11,7 +11,7 @@
     nurbs = to_nurbs(part, degree=5)   # every edge and face a B-spline of degree 5, exact
     nurbs.volume                       # 20 * 20 * 5 - pi * 4**2 * 5 to ~1e-15
 
-The report (distances, pcurves, volumes before and after) is :func:`rbcad.occ.nurbs.to_nurbs`'s.
+The report (distances, pcurves, volumes before and after) is :func:`rbcad.occ.convert.to_nurbs.to_nurbs`'s.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from build123d import Shape
 from build123d.topology import downcast
 
 from rbcad.constants import CHECK_TOLERANCE, DEFAULT_DEGREE
-from rbcad.occ import native as _native
-from rbcad.occ import nurbs as _nurbs
+from rbcad.occ.convert import to_native as _native
+from rbcad.occ.convert import to_nurbs as _nurbs
 
 __all__ = ["to_nurbs", "to_native"]
 
@@ -42,7 +42,7 @@ def _same_kind(shape: S, converted: Any) -> S:
 
 
 def to_nurbs(shape: S, degree: int = DEFAULT_DEGREE) -> S:
-    """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
+    """``shape`` with every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.convert.to_nurbs.to_nurbs`.
 
     The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no
     face lost); a failure raises :class:`rbcad.errors.ConversionError` naming the face."""
@@ -50,7 +50,7 @@ def to_nurbs(shape: S, degree: int = DEFAULT_DEGREE) -> S:
 
 
 def to_native(shape: S, tol: float = CHECK_TOLERANCE) -> S:
-    """``shape`` with every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`.
+    """``shape`` with every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.convert.to_native.to_native`.
 
     Checked like :func:`to_nurbs` (within ``max(1e-9, tol)``); a failure raises :class:`rbcad.errors.ConversionError`."""
     return _same_kind(shape, _native.to_native(shape, tol).shape)

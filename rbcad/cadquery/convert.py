@@ -18,8 +18,8 @@ from typing import Any, TypeVar
 import cadquery as cq
 
 from rbcad.constants import CHECK_TOLERANCE, DEFAULT_DEGREE
-from rbcad.occ import native as _native
-from rbcad.occ import nurbs as _nurbs
+from rbcad.occ.convert import to_native as _native
+from rbcad.occ.convert import to_nurbs as _nurbs
 
 __all__ = ["to_nurbs", "to_native", "register"]
 
@@ -33,7 +33,7 @@ def _each(shape: Any, convert: Any) -> Any:
 
 
 def to_nurbs(shape: T, degree: int = DEFAULT_DEGREE) -> T:
-    """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.nurbs.to_nurbs`.
+    """Every curve and surface an exact B-spline of ``degree`` (2..12): :func:`rbcad.occ.convert.to_nurbs.to_nurbs`.
 
     The result is checked against ``shape`` before it is returned (valid, each face's area and volume within 1e-9, no
     face lost); a failure raises :class:`rbcad.errors.ConversionError` naming the face."""
@@ -42,7 +42,7 @@ def to_nurbs(shape: T, degree: int = DEFAULT_DEGREE) -> T:
 
 
 def to_native(shape: T, tol: float = CHECK_TOLERANCE) -> T:
-    """Every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.native.to_native`.
+    """Every exactly analytic B-spline back to native geometry: :func:`rbcad.occ.convert.to_native.to_native`.
 
     Checked like :func:`to_nurbs` (within ``max(1e-9, tol)``); a failure raises :class:`rbcad.errors.ConversionError`."""
     result: T = _each(shape, lambda s: _native.to_native(s, tol).shape)

@@ -29,7 +29,7 @@ def sized(curve: Any, radius: Any = 1, center: Any = (0, 0)) -> Any:
     return out
 
 
-def _angle(name: str, value: Any, low: float, high: float, m: Math, *, inclusive_high: bool = False) -> Any:
+def checked_angle(name: str, value: Any, low: float, high: float, m: Math, *, inclusive_high: bool = False) -> Any:
     """Validate an angle in (low, high) and return it in the construction's arithmetic."""
     number = finite_float(name, value)
     ok = low < number < high or (inclusive_high and number == high)
@@ -39,7 +39,7 @@ def _angle(name: str, value: Any, low: float, high: float, m: Math, *, inclusive
     return m.num(value)
 
 
-def _check_positive(curve: RationalBezier, what: str, hint: str) -> None:
+def check_positive(curve: RationalBezier, what: str, hint: str) -> None:
     """Positive weights, with a margin of a few ulps so float rounding cannot fake positivity."""
     w = [float(v) for v in curve.weights]
     exact_min = min(curve.weights) if curve.is_exact else None
@@ -49,7 +49,8 @@ def _check_positive(curve: RationalBezier, what: str, hint: str) -> None:
 
 
 # ---------------------------------------------------------------- helpers
-def _rows(rows: list[list[Any]], m: Math) -> np.ndarray:
+def as_rows_in(rows: list[list[Any]], m: Math) -> np.ndarray:
+    """``rows`` in the construction's arithmetic: exact sympy numbers (fractions as rationals) or float64."""
     if m.exact:
         import sympy
 
@@ -61,7 +62,8 @@ def _rows(rows: list[list[Any]], m: Math) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def _simplify_rows(rows: np.ndarray, m: Math) -> np.ndarray:
+def simplified_rows(rows: np.ndarray, m: Math) -> np.ndarray:
+    """``rows`` simplified (radicals rationalised) in exact arithmetic; float64 as they are otherwise."""
     if not m.exact:
         return np.asarray(rows, dtype=float)
     import sympy

@@ -10,7 +10,7 @@ import numpy as np
 
 from rbcad._validate import degree as valid_degree
 from rbcad._validate import integer
-from rbcad.circles._common import _angle, _check_positive, _simplify_rows, sized
+from rbcad.circles._common import check_positive, checked_angle, simplified_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.circles.talk import cubic_arc, quadratic_arc, quadratic_circle, quartic_circle
 from rbcad.constants import MAX_DEGREE as MAX_DEGREE  # re-exported: rbcad.circles.MAX_DEGREE
@@ -131,7 +131,7 @@ def _unit_circle(n: int, parametrization: str, pieces: int | None, exact: bool) 
         nn, dd = circle_polynomials(even // 2, _exact_params(params, exact), one)
         curve = curve_from_polynomials(nn, dd, full=True).elevate(n - even)
     if n >= 5:
-        _check_positive(curve, f"circle(degree={n})", "this is a bug: degree >= 5 circles have positive weights")
+        check_positive(curve, f"circle(degree={n})", "this is a bug: degree >= 5 circles have positive weights")
     return curve
 
 
@@ -163,7 +163,7 @@ def arc(
     if parametrization not in ("optimal", "elevated"):
         raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
     m = Math(wants_exact(exact, sweep))
-    value = _angle("sweep", sweep, 0.0, float(2 * np.pi), m)
+    value = checked_angle("sweep", sweep, 0.0, float(2 * np.pi), m)
     if n == 2 or (parametrization == "elevated" and float(value) < np.pi and n != 3):
         return sized(quadratic_arc(sweep, exact=exact).elevate(n - 2), radius, center)
     if n == 3 or parametrization == "elevated":
@@ -189,8 +189,8 @@ def arc(
     nn, dd = arc_polynomials(even // 2, tan_quarter, _exact_params([float(v) for v in best], m.exact))
     curve = curve_from_polynomials(nn, dd, full=False)
     if m.exact:
-        curve = RationalBezier.from_homogeneous(_simplify_rows(curve.homogeneous, m))
+        curve = RationalBezier.from_homogeneous(simplified_rows(curve.homogeneous, m))
     curve = curve.elevate(n - even)
     if not allow_nonpositive:
-        _check_positive(curve, f"arc(sweep={sweep!r}, degree={n})", "pass allow_nonpositive=True to accept it")
+        check_positive(curve, f"arc(sweep={sweep!r}, degree={n})", "pass allow_nonpositive=True to accept it")
     return sized(curve, radius, center)

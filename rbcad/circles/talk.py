@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._validate import finite_float, integer, positive_number
-from rbcad.circles._common import EPS, _angle, _check_positive, _rows, _simplify_rows, sized
+from rbcad.circles._common import EPS, as_rows_in, check_positive, checked_angle, simplified_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
@@ -62,12 +62,12 @@ def quadratic_arc(sweep: Any, *, radius: Any = 1, center: Any = (0, 0), exact: b
         ``0 < sweep < pi`` (the middle weight :math:`\cos\varphi` is positive).
     """
     m = Math(wants_exact(exact, sweep))
-    phi = _angle("sweep", sweep, 0.0, float(np.pi), m) / 2
+    phi = checked_angle("sweep", sweep, 0.0, float(np.pi), m) / 2
     c, s = m.cos(phi), m.sin(phi)
     if not m.exact and c <= 8 * EPS:
         raise ParameterRangeError(f"sweep must lie in (0, pi) radians, got {sweep!r} (cos(sweep/2) rounds to 0)")
     rows = [[c, -s, 1], [1, 0, c], [c, s, 1]]
-    return sized(RationalBezier.from_homogeneous(_rows(rows, m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(as_rows_in(rows, m)), radius, center)
 
 
 class _UnitPoints:
@@ -211,7 +211,7 @@ def quartic_circle(
         [-x, -alpha, -x],
         [1, 0, 1],
     ]
-    curve = RationalBezier.from_homogeneous(_rows(rows, m))
+    curve = RationalBezier.from_homogeneous(as_rows_in(rows, m))
     _check_denominator(curve, f"x1 = {x1!r}, w2 = {w2!r}")
     return sized(curve, radius, center)
 
@@ -243,7 +243,7 @@ def quintic_circle(x1: Any = 0.0, w2: Any = 1.0, *, radius: Any = 1, center: Any
     """
     quartic = quartic_circle(x1, w2, exact=exact)
     quintic = quartic.elevate()
-    _check_positive(
+    check_positive(
         quintic,
         f"quintic_circle(x1={x1!r}, w2={w2!r})",
         "positive weights need |x1| < 1/4 and 3*w2 > 2*|x1|",
@@ -285,17 +285,17 @@ def cubic_arc(
         Return the curve even when a weight is ``<= 0``.
     """
     m = Math(wants_exact(exact, sweep, b))
-    theta = _angle("sweep", sweep, 0.0, float(2 * np.pi), m) / 2
+    theta = checked_angle("sweep", sweep, 0.0, float(2 * np.pi), m) / 2
     bb = m.num(positive_number("b", b))
     c, s = m.cos(theta), m.sin(theta)
-    quadratic = RationalBezier.from_homogeneous(_rows([[c, -s, 1], [1, 0, c], [c, s, 1]], m))
+    quadratic = RationalBezier.from_homogeneous(as_rows_in([[c, -s, 1], [1, 0, c], [c, s, 1]], m))
     rho = 1 / m.sqrt(bb)
-    cubic = quadratic.reparametrize(rho).multiply(_rows([[1], [bb]], m)[:, 0])
+    cubic = quadratic.reparametrize(rho).multiply(as_rows_in([[1], [bb]], m)[:, 0])
     if m.exact:
-        cubic = RationalBezier.from_homogeneous(_simplify_rows(cubic.homogeneous, m))
+        cubic = RationalBezier.from_homogeneous(simplified_rows(cubic.homogeneous, m))
     if not allow_nonpositive:
         bound = "sweep < 4*pi/3 at b = 1; in general cos(sweep/2) > -min(b, 1/b)**1.5 / 2"
-        _check_positive(cubic, f"cubic_arc(sweep={sweep!r}, b={b!r})", f"positive weights need {bound} (or pass allow_nonpositive=True)")
+        check_positive(cubic, f"cubic_arc(sweep={sweep!r}, b={b!r})", f"positive weights need {bound} (or pass allow_nonpositive=True)")
     return sized(cubic, radius, center)
 
 
@@ -312,7 +312,7 @@ def cubic_semicircle(alpha: Any = 1.0, *, radius: Any = 1, center: Any = (0, 0),
     w1 = 1 / (3 * a * a)
     w2 = a * a / 3
     rows = [[0, -1, 1], [2 * a**3 * w1, -w1, w1], [2 / a**3 * w2, w2, w2], [0, 1, 1]]
-    return sized(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(simplified_rows(as_rows_in(rows, m), m)), radius, center)
 
 
 def cubic_semicircle_from_tangent(x_minus: Any, *, radius: Any = 1, center: Any = (0, 0), exact: bool = False) -> RationalBezier:
@@ -335,4 +335,4 @@ def cubic_semicircle_from_tangent(x_minus: Any, *, radius: Any = 1, center: Any 
     w1 = 1 / (3 * m.root(xm * xm, 3))
     w2 = 1 / (3 * m.root(xp * xp, 3))
     rows = [[0, -1, 1], [2 * xm * w1, -w1, w1], [2 * xp * w2, w2, w2], [0, 1, 1]]
-    return sized(RationalBezier.from_homogeneous(_simplify_rows(_rows(rows, m), m)), radius, center)
+    return sized(RationalBezier.from_homogeneous(simplified_rows(as_rows_in(rows, m), m)), radius, center)

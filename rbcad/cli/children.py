@@ -40,8 +40,8 @@ MAX_JOBS = 64
 _PRELOAD = [
     "rbcad.occ.stepcheck",
     "rbcad.occ.step",
-    "rbcad.occ.nurbs",
-    "rbcad.occ.native",
+    "rbcad.occ.convert.to_nurbs",
+    "rbcad.occ.convert.to_native",
     "rbcad.occ.verify",
     "rbcad.analysis.recognize",
     "OCP.STEPCAFControl",

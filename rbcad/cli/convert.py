@@ -34,8 +34,9 @@ def _process_seconds() -> float | None:
 
 def check_options(to: str, degree: int, tol: float) -> None:
     """Refuse, before any file is read, a direction, degree or tolerance out of range (one line naming it)."""
-    from rbcad.occ.native import MAX_TOLERANCE
-    from rbcad.occ.nurbs import MAX_NURBS_DEGREE, MIN_DEGREE
+    from rbcad.constants import MIN_DEGREE
+    from rbcad.occ.convert.to_nurbs import MAX_NURBS_DEGREE
+    from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 
     if to not in DIRECTIONS:
         raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
@@ -54,8 +55,8 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
     written.  A progress bar (tqdm) runs on stderr over the faces and edges when stderr is a terminal.
     """
     from rbcad.cli.progress import Progress
-    from rbcad.occ.native import to_native
-    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.convert.to_native import to_native
+    from rbcad.occ.convert.to_nurbs import to_nurbs
     from rbcad.occ.step import convert_step
     from rbcad.occ.verify import FileCheck
 

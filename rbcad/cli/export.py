@@ -4,7 +4,7 @@ INPUT is a construction name (as in ``rbcad build``: ``--param``, ``--radius``, 
 file.  A construction goes to every format: ``.g2`` (splipy's writer), ``.xml`` (G+Smo, read back by pygismo),
 ``.3dm`` (rhino3dm), ``.dxf`` (an exact SPLINE through ezdxf), ``.igs``/``.iges`` and ``.step``/``.stp`` (17 digits,
 through OpenCascade); ``--degree P`` elevates it (exactly) to degree P.  A STEP model is first made all-NURBS of
-``--degree`` (:func:`rbcad.occ.nurbs.to_nurbs`, default 8), then goes to ``.step`` and ``.igs``/``.iges`` whole, and to
+``--degree`` (:func:`rbcad.occ.convert.to_nurbs.to_nurbs`, default 8), then goes to ``.step`` and ``.igs``/``.iges`` whole, and to
 ``.g2``, ``.xml`` and ``.3dm`` as untrimmed patches (:func:`rbcad.occ.patches.multipatch`: the G+Smo file with the
 interfaces and boundaries; the 3dm file a layer per product); a model with trimmed faces cannot be patches (exit 2
 names the face), nor can a model go to ``.dxf`` (2-D profiles).  Every file is written atomically; bad input exits
@@ -136,7 +136,7 @@ def export_file(
 
 
 def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> dict[str, Any]:
-    from rbcad.occ.nurbs import to_nurbs
+    from rbcad.occ.convert.to_nurbs import to_nurbs
     from rbcad.occ.step import import_step
 
     if kind == "dxf":

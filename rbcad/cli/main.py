@@ -5,8 +5,8 @@ with a rational curve that is not an exact circle, or an unreadable entity); 2 b
 of a ``check`` batch that could not be checked (one line on stderr, never a traceback).
 
 ``rbcad convert INPUT OUTPUT --to nurbs --degree P`` / ``--to native [--tol T]`` converts a STEP model
-(:mod:`rbcad.cli.convert`: :func:`rbcad.occ.nurbs.to_nurbs`, :func:`rbcad.occ.native.to_native`), ``--json`` prints
-the report (the fields of :class:`rbcad.occ.nurbs.NurbsReport` or :class:`rbcad.occ.native.NativeReport` with
+(:mod:`rbcad.cli.convert`: :func:`rbcad.occ.convert.to_nurbs.to_nurbs`, :func:`rbcad.occ.convert.to_native.to_native`), ``--json`` prints
+the report (the fields of :class:`rbcad.occ.convert.to_nurbs.NurbsReport` or :class:`rbcad.occ.convert.to_native.NativeReport` with
 ``input``, ``output``, ``to`` and ``seconds``).  With a folder as INPUT, ``convert`` (and ``export --format F``) does
 every STEP file under it into OUTPUT, each in a child of its own (:mod:`rbcad.cli.folders`): ``--jsonl`` prints each
 file's report (``{"input", "output", "error"}`` for one that failed, ``{"input", "output", "skipped"}`` for one up
@@ -394,15 +394,15 @@ def _batch_options(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--force", action="store_true", help="with folders: redo outputs that are already there and newer than their input")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="rbcad", description="Exact circles as rational Bézier / NURBS curves: build, plot, export, check.")
-    parser.add_argument("--version", action="version", version=f"rbcad {__version__}")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-
+def _add_list(commands: Any) -> None:
+    """``rbcad list``: every named construction"""
     p = commands.add_parser("list", help="every named construction with its parameters", description="List every named construction.")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=_list)
 
+
+def _add_build(commands: Any) -> None:
+    """``rbcad build``: one construction (and solid) to STEP, compared with native"""
     p = commands.add_parser(
         "build",
         help="build one construction (and solid), write STEP, compare with native",
@@ -431,6 +431,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_build)
 
+
+def _add_plot(commands: Any) -> None:
+    """``rbcad plot``: a picture of a construction"""
     p = commands.add_parser(
         "plot",
         help="picture of a construction (PNG or SVG)",
@@ -442,6 +445,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", action="store_true", help="draw the speed profile |C'(t)| instead")
     p.set_defaults(run=_plot)
 
+
+def _add_gallery(commands: Any) -> None:
+    """``rbcad gallery``: every construction and solid to files"""
     p = commands.add_parser(
         "gallery",
         help="every construction and solid to STEP, STL, PNG and a README",
@@ -450,6 +456,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="exports", help="the folder to write (must exist), default exports")
     p.set_defaults(run=_gallery)
 
+
+def _add_check(commands: Any) -> None:
+    """``rbcad check``: are the rational curves of STEP files exact circles?"""
     p = commands.add_parser(
         "check",
         help="are the rational curves of STEP files exact circles?",
@@ -483,6 +492,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_check)
 
+
+def _add_convert(commands: Any) -> None:
+    """``rbcad convert``: a STEP model to exact NURBS, or back to native geometry"""
     p = commands.add_parser(
         "convert",
         help="a STEP model to exact NURBS of one degree, or back to native circles and surfaces",
@@ -518,6 +530,9 @@ def build_parser() -> argparse.ArgumentParser:
     _batch_options(p, "converted")
     p.set_defaults(run=_convert)
 
+
+def _add_export(commands: Any) -> None:
+    """``rbcad export``: exact NURBS to another format"""
     p = commands.add_parser(
         "export",
         help="exact NURBS to splipy (.g2), G+Smo (.xml), Rhino (.3dm), DXF, IGES or STEP, the format from OUTPUT's suffix",
@@ -543,11 +558,23 @@ def build_parser() -> argparse.ArgumentParser:
     _batch_options(p, "exported")
     p.set_defaults(run=_export)
 
+
+def _add_selfcheck(commands: Any) -> None:
+    """``rbcad selfcheck``: the kernel measured on the talk's circles"""
     p = commands.add_parser(
         "selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check."
     )
     p.add_argument("--samples", type=int, default=100_001, help="parameters per curve (default 100001, range 101..2000001)")
     p.set_defaults(run=_selfcheck)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``rbcad`` parser: one subcommand each, added by its own function."""
+    parser = _Parser(prog="rbcad", description="Exact circles as rational Bézier / NURBS curves: build, plot, export, check.")
+    parser.add_argument("--version", action="version", version=f"rbcad {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for add in (_add_list, _add_build, _add_plot, _add_gallery, _add_check, _add_convert, _add_export, _add_selfcheck):
+        add(commands)
     return parser
 
 

@@ -25,7 +25,8 @@ from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve, float_domain
 from rbcad.kernel.refine import positive_weights, trimmed
-from rbcad.occ._compat import Array1OfInteger, Array1OfPnt, Array1OfReal, topods_edge
+from rbcad.occ._compat import topods_edge
+from rbcad.occ.geom import bspline_curve
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, measurable, one_edge
 
 __all__ = ["to_geom", "from_geom", "bspline_rows", "to_topods_edge", "curve_of_edge", "spline_of_edge", "circle_radius"]
@@ -46,23 +47,6 @@ def _canonical_periodic(spline: RationalBSpline) -> tuple[np.ndarray, np.ndarray
         rows = np.roll(rows, -shift, axis=0)
         flat = np.array([flat[(i + shift) % n] + period * ((i + shift) // n) for i in range(n + 1)])
     return rows, flat
-
-
-def _arrays(rows: np.ndarray, knots: list[float], mults: list[int]) -> tuple[Any, Any, Any, Any]:
-    from OCP.gp import gp_Pnt
-
-    poles = Array1OfPnt(1, rows.shape[0])
-    weights = Array1OfReal(1, rows.shape[0])
-    for i, row in enumerate(rows):
-        w = float(row[-1])
-        poles.SetValue(i + 1, gp_Pnt(*(float(v) / w for v in row[:3])))
-        weights.SetValue(i + 1, w)
-    knot_array = Array1OfReal(1, len(knots))
-    mult_array = Array1OfInteger(1, len(knots))
-    for i, (k, m) in enumerate(zip(knots, mults)):
-        knot_array.SetValue(i + 1, k)
-        mult_array.SetValue(i + 1, m)
-    return poles, weights, knot_array, mult_array
 
 
 def _rows_3d(rows: np.ndarray) -> np.ndarray:
@@ -108,8 +92,6 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None, representatio
     if one_edge(representation) == "measurable":
         spline = measurable(spline)
     spline = positive_weights(spline)
-    from OCP.Geom import Geom_BSplineCurve
-
     if periodic:
         rows, flat = _canonical_periodic(spline)
         knots, mults = distinct([float(v) for v in flat])
@@ -120,9 +102,8 @@ def to_geom(curve: RationalCurve, *, periodic: bool | None = None, representatio
         rows = to_float_array(spline.homogeneous)
         knots, mults = distinct([float(v) for v in to_float_array(spline.knots)])
     rows = _rows_3d(rows)
-    arrays = _arrays(rows, knots, mults)
     try:
-        return Geom_BSplineCurve(*arrays, spline.degree, bool(periodic))
+        return bspline_curve(rows, knots, mults, spline.degree, bool(periodic))
     except Exception as exc:  # OCP raises Standard_Failure subclasses
         raise OpenCascadeError(
             f"Geom_BSplineCurve refused degree {spline.degree}, {rows.shape[0]} poles, knots {knots}, mults {mults}, "

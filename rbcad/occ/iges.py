@@ -53,7 +53,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
     from OCP.IGESData import IGESData_IGESWriter
     from OCP.IGESSelect import IGESSelect_WorkLibrary
 
-    from rbcad.occ.step import _Quiet
+    from rbcad.occ.step import QuietMessages
 
     if mode not in IGES_MODES:
         raise ShapeError(f"mode must be one of {', '.join(IGES_MODES)}, got {mode!r}")
@@ -62,7 +62,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
         raise ShapeError("shapes is empty: nothing to write")
     solids = [unwrap(shape) for shape in items]
     target = writable_target(path)
-    with _Quiet():
+    with QuietMessages():
         IGESControl_Controller.Init_s()
         writer = IGESControl_Writer("MM", IGES_MODES[mode])
         for shape in solids:
@@ -90,12 +90,12 @@ def import_iges(path: str | os.PathLike[str]) -> Any:
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.IGESControl import IGESControl_Reader
 
-    from rbcad.occ.step import _Quiet
+    from rbcad.occ.step import QuietMessages
 
     name = os.fspath(path)
     if not Path(name).is_file():
         raise ShapeError(f"path must name an existing IGES file, got {name!r}")
-    with _Quiet():
+    with QuietMessages():
         reader = IGESControl_Reader()
         if reader.ReadFile(name) != IFSelect_ReturnStatus.IFSelect_RetDone or reader.TransferRoots() == 0:
             raise ShapeError(f"OpenCascade read no shape from {name!r} (not an IGES file, or nothing it can transfer)")

@@ -700,7 +700,7 @@ def smooth_pieces(
 
 def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
     r"""``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points :math:`(u(t), v(t))` (for :func:`smooth_pieces`, and the
-    pcurve fits of :mod:`rbcad.occ.nurbs`).
+    pcurve fits of :mod:`rbcad.occ.convert.to_nurbs`).
 
     A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) is evaluated in numpy from its
     homogeneous poles, :math:`\sum_i N_{i,p}(t) w_i P_i / \sum_i N_{i,p}(t) w_i` (NURBS Book A4.1, vectorised over

@@ -22,10 +22,17 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepTools import BRepTools
+from OCP.GeomAbs import GeomAbs_BSplineSurface
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED, TopAbs_WIRE
+from OCP.TopExp import TopExp, TopExp_Explorer
 
 from rbcad.errors import ShapeError
 from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
+from rbcad.occ._compat import IndexedMapOfShape, topods_edge
 from rbcad.occ.shapes import distinct, pcurves_of, unwrap
 from rbcad.occ.surfaces import bspline_surface
 
@@ -67,7 +74,7 @@ def _wires(face: Any) -> int:
 def refuse_trimmed(shape: Any) -> None:
     """Raise for the first face of ``shape`` that cannot become an untrimmed patch, before any conversion.
 
-    :func:`rbcad.occ.nurbs.to_nurbs` builds each new surface on its face's parameter box
+    :func:`rbcad.occ.convert.to_nurbs.to_nurbs` builds each new surface on its face's parameter box
     (:func:`rbcad.occ.shapes.face_bounds`) and keeps a B-spline surface's own domain, so a face converts to a patch
     exactly when it has one wire, a B-spline face's box is its surface's domain, and every edge's pcurve runs along a
     side of the box, each side reached: what :func:`multipatch` asks of the result, read from the input (a few
@@ -115,18 +122,9 @@ def multipatch(shape: Any) -> MultiPatch:
     Raises
     ------
     ShapeError
-        A face is not a B-spline surface (convert with :func:`rbcad.occ.nurbs.to_nurbs` first), is trimmed, or
+        A face is not a B-spline surface (convert with :func:`rbcad.occ.convert.to_nurbs.to_nurbs` first), is trimmed, or
         has a side shared in part with several faces; an edge is shared by more than two faces.
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.BRepTools import BRepTools
-    from OCP.GeomAbs import GeomAbs_BSplineSurface
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED, TopAbs_WIRE
-    from OCP.TopExp import TopExp, TopExp_Explorer
-
-    from rbcad.occ._compat import IndexedMapOfShape, topods_edge
-
     root = unwrap(shape)
     edges = IndexedMapOfShape()
     TopExp.MapShapes_s(root, TopAbs_EDGE, edges)
@@ -137,48 +135,70 @@ def multipatch(shape: Any) -> MultiPatch:
     on_edge: dict[int, list[tuple[int, int]]] = {}
     degenerate: set[tuple[int, int]] = set()
     for k, face in enumerate(faces):
-        adaptor = BRepAdaptor_Surface(face)
-        if adaptor.GetType() != GeomAbs_BSplineSurface:
-            raise ShapeError(f"face {k} is not a B-spline surface ({adaptor.GetType()}): convert the shape with to_nurbs first")
-        surface = bspline_surface(adaptor.BSpline())
-        (a, b), (c, d) = surface.domain
-        box = tuple(float(x) for x in BRepTools.UVBounds_s(face))
-        span = (b - a, d - c)
-        if any(abs(x - y) > SIDE_TOLERANCE * span[i // 2] for i, (x, y) in enumerate(zip(box, (a, b, c, d), strict=True))):
-            raise ShapeError(f"face {k} is trimmed: its parameter box {box} is not its surface's domain {(a, b, c, d)}")
-        wires = TopExp_Explorer(face, TopAbs_WIRE)
-        count = 0
-        while wires.More():
-            count += 1
-            wires.Next()
-        if count != 1:
-            raise ShapeError(f"face {k} is trimmed: it has {count} wires (a patch has one, its four sides)")
+        surface = _untrimmed_surface(face, k)
         flip = face.Orientation() == TopAbs_REVERSED
-        reached: set[int] = set()
-        explorer = TopExp_Explorer(face, TopAbs_EDGE)
-        while explorer.More():
-            edge = topods_edge(explorer.Current())
-            pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
-            if pcurve is None:
-                raise ShapeError(f"face {k} has an edge without a pcurve: it cannot be read as a patch")
-            first, last = BRep_Tool.Range_s(edge, face)
-            uv = np.array([[(p := pcurve.Value(t)).X(), p.Y()] for t in np.linspace(first, last, 7)])
-            side = _side(uv, (a, b, c, d), k)
-            if flip and side in (1, 2):
-                side = 3 - side
-            reached.add(side)
-            if BRep_Tool.Degenerated_s(edge):
-                degenerate.add((k, side))
-            else:
-                entry = on_edge.setdefault(edges.FindIndex(edge), [])
-                if (k, side) not in entry:
-                    entry.append((k, side))
-            explorer.Next()
-        if reached != {1, 2, 3, 4}:
-            missing = ", ".join(SIDE_NAMES[s] for s in sorted({1, 2, 3, 4} - reached))
-            raise ShapeError(f"face {k} is trimmed: no edge runs along its {missing} side")
+        _read_sides(face, k, surface, flip, edges, on_edge, degenerate)
         surfaces.append(_reversed_in_u(surface) if flip else surface)
     return _joined(surfaces, on_edge, degenerate)
+
+
+def _untrimmed_surface(face: Any, k: int) -> RationalBSplineSurface:
+    """Face ``k``'s B-spline surface in the model's frame, or a ShapeError: not a B-spline, or trimmed (its parameter
+    box is not the surface's domain, or it has more than one wire)."""
+    adaptor = BRepAdaptor_Surface(face)
+    if adaptor.GetType() != GeomAbs_BSplineSurface:
+        raise ShapeError(f"face {k} is not a B-spline surface ({adaptor.GetType()}): convert the shape with to_nurbs first")
+    surface = bspline_surface(adaptor.BSpline())
+    (a, b), (c, d) = surface.domain
+    box = tuple(float(x) for x in BRepTools.UVBounds_s(face))
+    span = (b - a, d - c)
+    if any(abs(x - y) > SIDE_TOLERANCE * span[i // 2] for i, (x, y) in enumerate(zip(box, (a, b, c, d), strict=True))):
+        raise ShapeError(f"face {k} is trimmed: its parameter box {box} is not its surface's domain {(a, b, c, d)}")
+    wires = TopExp_Explorer(face, TopAbs_WIRE)
+    count = 0
+    while wires.More():
+        count += 1
+        wires.Next()
+    if count != 1:
+        raise ShapeError(f"face {k} is trimmed: it has {count} wires (a patch has one, its four sides)")
+    return surface
+
+
+def _read_sides(
+    face: Any,
+    k: int,
+    surface: RationalBSplineSurface,
+    flip: bool,
+    edges: Any,
+    on_edge: dict[int, list[tuple[int, int]]],
+    degenerate: set[tuple[int, int]],
+) -> None:
+    """The side of patch ``k`` each edge of ``face`` runs along (u reversed when ``flip``), into ``on_edge`` (by the
+    edge's index in ``edges``) or ``degenerate``; a ShapeError when a side has no edge."""
+    (a, b), (c, d) = surface.domain
+    reached: set[int] = set()
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+        if pcurve is None:
+            raise ShapeError(f"face {k} has an edge without a pcurve: it cannot be read as a patch")
+        first, last = BRep_Tool.Range_s(edge, face)
+        uv = np.array([[(p := pcurve.Value(t)).X(), p.Y()] for t in np.linspace(first, last, 7)])
+        side = _side(uv, (a, b, c, d), k)
+        if flip and side in (1, 2):
+            side = 3 - side
+        reached.add(side)
+        if BRep_Tool.Degenerated_s(edge):
+            degenerate.add((k, side))
+        else:
+            entry = on_edge.setdefault(edges.FindIndex(edge), [])
+            if (k, side) not in entry:
+                entry.append((k, side))
+        explorer.Next()
+    if reached != {1, 2, 3, 4}:
+        missing = ", ".join(SIDE_NAMES[s] for s in sorted({1, 2, 3, 4} - reached))
+        raise ShapeError(f"face {k} is trimmed: no edge runs along its {missing} side")
 
 
 def _joined(

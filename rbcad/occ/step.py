@@ -111,10 +111,10 @@ def loops_in_parameter_order(shape: Any, tolerance: float = 1e-7) -> Any:
     return reshape.Apply(shape) if changed else shape
 
 
-class _Quiet:
+class QuietMessages:
     """Silence OpenCascade's transfer statistics on stdout while a file is read or written."""
 
-    def __enter__(self) -> _Quiet:
+    def __enter__(self) -> QuietMessages:
         from OCP.Message import Message, Message_Gravity
 
         self._printers = []
@@ -208,7 +208,7 @@ def export_step(
     from OCP.TDocStd import TDocStd_Document
     from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
-    with _Quiet():
+    with QuietMessages():
         _set_schema(schema)
         document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
         tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
@@ -265,7 +265,7 @@ def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
     from OCP.TCollection import TCollection_ExtendedString
     from OCP.TDocStd import TDocStd_Document
 
-    with _Quiet():
+    with QuietMessages():
         reader = STEPCAFControl_Reader()
         reader.SetNameMode(True)
         if styles:
@@ -363,7 +363,7 @@ def convert_step(
     """Read a STEP file as an XCAF document, change its geometry in place with ``transform``, write it to ``target``.
 
     ``transform(shape)`` receives one compound of every top-level shape of the document and must replace its
-    geometry in place (:func:`rbcad.occ.nurbs.to_nurbs` and :func:`rbcad.occ.native.to_native` with
+    geometry in place (:func:`rbcad.occ.convert.to_nurbs.to_nurbs` and :func:`rbcad.occ.convert.to_native.to_native` with
     ``copy=False``); the document's labels point at the same sub-shapes, so product names, assembly structure,
     colours and layers are written back as they were read.  17 significant digits.  ``check(path, result)``, when
     given, is called on the file as written (a hidden temporary beside ``target``) before it replaces ``target``; if
@@ -392,7 +392,7 @@ def convert_step(
     name = _face_names(reader, source_path, face_list(shape))
     try:
         result = transform(shape)
-        with _Quiet():
+        with QuietMessages():
             _set_schema(schema)
             writer = STEPCAFControl_Writer()
             writer.SetNameMode(True)

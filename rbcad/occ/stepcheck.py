@@ -11,13 +11,31 @@ Rational 2-D pcurves are counted from the file's entities
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from OCP.BRep import BRep_Tool
+from OCP.Geom import (
+    Geom_BSplineCurve,
+    Geom_BSplineSurface,
+    Geom_Circle,
+    Geom_ConicalSurface,
+    Geom_CylindricalSurface,
+    Geom_Plane,
+    Geom_SphericalSurface,
+    Geom_ToroidalSurface,
+)
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
 from rbcad.analysis.conics import ConicFit, classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.constants import CHECK_TOLERANCE
+from rbcad.occ.convert.native_surfaces import analytic_surface
 from rbcad.occ.curves import curve_of_edge, spline_of_edge
+from rbcad.occ.measure import box_size
+from rbcad.occ.shapes import distinct
+from rbcad.occ.step import read_step
 from rbcad.occ.steptext import edge_curve, edge_rational_curves, entities, length_unit, rational_curve_dimensions
 
 __all__ = ["inspect_step"]
@@ -30,54 +48,80 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     (``EDGE_CURVE`` / ``ADVANCED_FACE``; ``curve``: the B-spline curve's own ``#id``), or None where
     OpenCascade's reader does not say.
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.Geom import Geom_BSplineCurve, Geom_BSplineSurface, Geom_Circle
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-
-    from rbcad.occ.native import analytic_surface
-    from rbcad.occ.shapes import distinct
-    from rbcad.occ.step import read_step
-
     source = Path(path)
     text = source.read_text(errors="replace")
     table = entities(text)
     read = read_step(source, list(table))
-    curves: list[dict[str, Any]] = []
-    native_circles = 0
-    native_radii: set[float] = set()
-    other_curves = 0
+    found = _inspect_edges(read, table, tol)
+    surfaces = _inspect_surfaces(read, tol, found.unreadable)
+    in_file = edge_rational_curves(table)
+    missing = set(in_file) - found.reached
+    if missing and read.has_ids:  # was the edge rebuilt as another curve by the reader's repairs, or dropped?
+        _rebuilt_by_the_reader(found, read, table, tol, missing)
+    found.unreadable += _dropped_by_the_reader(in_file, missing, found.unknown)
+    return {
+        "file": str(source),
+        "file_unit": length_unit(text),
+        "length_unit": "mm",
+        "tolerance": tol,
+        "summary": _summary(found, surfaces, pcurves=sum(1 for d in rational_curve_dimensions(table) if d == 2)),
+        "curves": found.curves,
+        "surfaces": surfaces,
+        "unreadable": found.unreadable,
+    }
+
+
+@dataclass
+class _EdgeCensus:
+    """What the distinct edges are: the classified rational B-spline curves, the unreadable entities, the native
+    circles and other curves, the ``#id`` of every rational curve that reached the model."""
+
+    curves: list[dict[str, Any]] = field(default_factory=list)
+    unreadable: list[dict[str, Any]] = field(default_factory=list)
+    native_circles: int = 0
+    native_radii: set[float] = field(default_factory=set)
+    other_curves: int = 0
+    reached: set[int] = field(default_factory=set)
+    unknown: int = 0  # rational edges whose entity OpenCascade's reader does not name
+    others: list[tuple[int, Any, Any]] = field(default_factory=list)  # (index, edge, curve) of the other edges
+
+
+def _inspect_edges(read: Any, table: dict[int, str], tol: float) -> _EdgeCensus:
+    """Every distinct edge: a rational B-spline classified (circle? conic?), a native circle or other curve counted.
+
+    OpenCascade finds an edge's entity by a search over the whole transfer (O(entities) per edge): ids are asked
+    for B-spline edges and failures only, and for the other edges only when a rational curve went missing."""
+    found = _EdgeCensus()
     seen_edges: list[Any] = []
     for item in read.shapes:
         seen_edges.extend(distinct(item.shape, TopAbs_EDGE, located=True))
-    unreadable: list[dict[str, Any]] = []
-    in_file = edge_rational_curves(table)
-    reached: set[int] = set()  # the #id of every rational curve that reached the model
-    unknown = 0  # rational edges whose entity OpenCascade's reader does not name
-    # OpenCascade finds an edge's entity by a search over the whole transfer (O(entities) per edge): ids are asked
-    # for B-spline edges and failures only, and for the other edges only when a rational curve went missing
-    others: list[tuple[int, Any, Any]] = []
     for index, edge in enumerate(seen_edges):
         degenerate = BRep_Tool.Degenerated_s(edge)  # a pole or an apex: no curve, nothing to classify
         try:
             geom = None if degenerate else curve_of_edge(edge)[0]
         except Exception as exc:  # no 3-D curve, or OpenCascade refused it: counted, never dropped
             where = _where(read, table, index, edge)
-            reached.add(where["curve"] or 0)
-            unreadable.append(_problem("edge", where, exc))
+            found.reached.add(where["curve"] or 0)
+            found.unreadable.append(_problem("edge", where, exc))
             continue
         if not (isinstance(geom, Geom_BSplineCurve) and geom.IsRational()):
-            others.append((index, edge, geom))
+            found.others.append((index, edge, geom))
             if isinstance(geom, Geom_Circle):
-                native_circles += 1
-                native_radii.add(float(f"{geom.Radius():.12g}"))
+                found.native_circles += 1
+                found.native_radii.add(float(f"{geom.Radius():.12g}"))
             elif geom is not None:
-                other_curves += 1
+                found.other_curves += 1
             continue
         where = _where(read, table, index, edge)
         if where["curve"] is not None:
-            reached.add(where["curve"])
-        unknown += where["curve"] is None
-        _classify(edge, geom, where, tol, curves, unreadable)
+            found.reached.add(where["curve"])
+        found.unknown += where["curve"] is None
+        _classify(edge, geom, where, tol, found.curves, found.unreadable)
+    return found
+
+
+def _inspect_surfaces(read: Any, tol: float, unreadable: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Every distinct B-spline face: is it exactly a plane, cylinder, cone, sphere or torus (within ``tol`` x its size)?"""
     surfaces: list[dict[str, Any]] = []
     for item in read.shapes:
         for index, face in enumerate(distinct(item.shape, TopAbs_FACE, located=True)):
@@ -95,30 +139,39 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
             surfaces.append(
                 {"id": where["id"], "rational": bool(surface.IsURational() or surface.IsVRational()), "status": _surface_kind(analytic)}
             )
-    pcurves = sum(1 for d in rational_curve_dimensions(table) if d == 2)
-    missing = set(in_file) - reached
-    if missing and read.has_ids:  # was the edge rebuilt as another curve by the reader's repairs, or dropped?
-        for index, edge, geom in others:
-            where = _where(read, table, index, edge)
-            if not missing:
-                break
-            if where["curve"] in missing:
-                missing.discard(where["curve"])
-                if isinstance(geom, Geom_BSplineCurve):  # all weights equal in the file: OpenCascade holds it as polynomial
-                    other_curves -= 1
-                    _classify(edge, geom, where, tol, curves, unreadable)
-                    continue
-                what = "a degenerate edge" if geom is None else f"a {type(geom).__name__}"
-                unreadable.append(
-                    {
-                        "kind": "rational curve",
-                        **where,
-                        "reason": f"OpenCascade's reader made this edge {what}, not the file's rational B-spline "
-                        "(it rebuilds curves that do not fit their vertices or surfaces)",
-                    }
-                )
+    return surfaces
+
+
+def _rebuilt_by_the_reader(found: _EdgeCensus, read: Any, table: dict[int, str], tol: float, missing: set[int]) -> None:
+    """The file's rational curves that reached the model as another curve: classified after all where OpenCascade
+    holds them as a polynomial B-spline (all weights equal in the file), else unreadable, naming what they became.
+    Each is taken out of ``missing``."""
+    for index, edge, geom in found.others:
+        where = _where(read, table, index, edge)
+        if not missing:
+            break
+        if where["curve"] in missing:
+            missing.discard(where["curve"])
+            if isinstance(geom, Geom_BSplineCurve):  # all weights equal in the file: OpenCascade holds it as polynomial
+                found.other_curves -= 1
+                _classify(edge, geom, where, tol, found.curves, found.unreadable)
+                continue
+            what = "a degenerate edge" if geom is None else f"a {type(geom).__name__}"
+            found.unreadable.append(
+                {
+                    "kind": "rational curve",
+                    **where,
+                    "reason": f"OpenCascade's reader made this edge {what}, not the file's rational B-spline "
+                    "(it rebuilds curves that do not fit their vertices or surfaces)",
+                }
+            )
+
+
+def _dropped_by_the_reader(in_file: dict[int, Any], missing: set[int], unknown: int) -> list[dict[str, Any]]:
+    """The unreadable entries of the rational curves that never reached the model: each by ``#id`` when every
+    classified edge is known by its ``#id``, else only their count (when it exceeds the edges without one)."""
     if unknown == 0:  # every classified edge is known by #id: name each one OpenCascade's reader dropped
-        unreadable += [
+        return [
             {
                 "kind": "rational curve",
                 "index": None,
@@ -128,9 +181,9 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
             }
             for curve_id in sorted(missing)
         ]
-    elif len(missing) > unknown:  # some edges came without #id: only the count of dropped ones is certain
+    if len(missing) > unknown:  # some edges came without #id: only the count of dropped ones is certain
         shown = ", ".join(f"#{i}" for i in sorted(missing)[:20]) + (", ..." if len(missing) > 20 else "")
-        unreadable.append(
+        return [
             {
                 "kind": "rational curve",
                 "index": None,
@@ -139,29 +192,24 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
                 "reason": f"{len(missing) - unknown} of the file's {len(in_file)} rational B-spline edge curves did not reach the model "
                 f"(OpenCascade's reader dropped them: a weight <= 0, a broken reference, ...; among {shown})",
             }
-        )
-    summary = {
+        ]
+    return []
+
+
+def _summary(found: _EdgeCensus, surfaces: list[dict[str, Any]], pcurves: int) -> dict[str, Any]:
+    curves = found.curves
+    return {
         "exact": sum(1 for c in curves if c["status"] == "exact"),
         "near": sum(1 for c in curves if c["status"] == "near"),
         "not_circle": sum(1 for c in curves if c["status"] == "not_circle"),
         "conics": {k: sum(1 for c in curves if c.get("conic", {}).get("kind") == k) for k in ("ellipse", "parabola", "hyperbola")},
         "pcurves": pcurves,
-        "native_circles": native_circles,
-        "native_circle_radii": sorted(native_radii),
-        "other_curves": other_curves,
+        "native_circles": found.native_circles,
+        "native_circle_radii": sorted(found.native_radii),
+        "other_curves": found.other_curves,
         "bspline_surfaces": len(surfaces),
         "surfaces_exact": {k: sum(1 for s in surfaces if s["status"] == k) for k in ("cylinder", "cone", "sphere", "torus", "plane")},
-        "unreadable": len(unreadable),
-    }
-    return {
-        "file": str(source),
-        "file_unit": length_unit(text),
-        "length_unit": "mm",
-        "tolerance": tol,
-        "summary": summary,
-        "curves": curves,
-        "surfaces": surfaces,
-        "unreadable": unreadable,
+        "unreadable": len(found.unreadable),
     }
 
 
@@ -226,14 +274,10 @@ def _finite(value: Any) -> bool:
 
 
 def _face_size(face: Any) -> float:
-    from rbcad.occ.measure import box_size
-
     return max(box_size(face), 1e-300)
 
 
 def _surface_kind(analytic: Any) -> str:
-    from OCP.Geom import Geom_ConicalSurface, Geom_CylindricalSurface, Geom_Plane, Geom_SphericalSurface, Geom_ToroidalSurface
-
     for cls, name in (
         (Geom_CylindricalSurface, "cylinder"),
         (Geom_ConicalSurface, "cone"),

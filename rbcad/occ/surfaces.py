@@ -9,7 +9,7 @@ import numpy as np
 from rbcad._hazmat.exact import to_float_array
 from rbcad.errors import NonPositiveWeightError, OpenCascadeError, ShapeError
 from rbcad.kernel.surface import RationalBezierSurface, RationalBSplineSurface
-from rbcad.occ._compat import Array1OfInteger, Array1OfReal, Array2OfPnt, Array2OfReal
+from rbcad.occ.geom import surface_geom
 
 __all__ = ["to_geom_surface", "surface_face", "bspline_surface"]
 
@@ -19,31 +19,13 @@ def to_geom_surface(surface: RationalBezierSurface) -> Any:
 
     Every weight must be positive (OpenCascade refuses the others).
     """
-    from OCP.Geom import Geom_BSplineSurface
-    from OCP.gp import gp_Pnt
-
     rows = to_float_array(surface.homogeneous)
     w = rows[..., 3]
     if np.any(w <= 0):
         raise NonPositiveWeightError(f"OpenCascade surfaces need positive weights; the smallest is {w.min():.3g}")
     n, m = surface.degrees
-    poles = Array2OfPnt(1, n + 1, 1, m + 1)
-    weights = Array2OfReal(1, n + 1, 1, m + 1)
-    for i in range(n + 1):
-        for j in range(m + 1):
-            poles.SetValue(i + 1, j + 1, gp_Pnt(*(rows[i, j, :3] / w[i, j])))
-            weights.SetValue(i + 1, j + 1, float(w[i, j]))
-
-    def knots(degree: int) -> tuple[Any, Any]:
-        values, mults = Array1OfReal(1, 2), Array1OfInteger(1, 2)
-        for k in (1, 2):
-            values.SetValue(k, float(k - 1))
-            mults.SetValue(k, degree + 1)
-        return values, mults
-
-    (uk, um), (vk, vm) = knots(n), knots(m)
     try:
-        return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, n, m, False, False)
+        return surface_geom(rows, np.repeat([0.0, 1.0], n + 1), np.repeat([0.0, 1.0], m + 1), n, m)
     except Exception as exc:
         raise OpenCascadeError(f"Geom_BSplineSurface refused the patch: {type(exc).__name__}: {exc}") from exc
 

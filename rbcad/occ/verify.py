@@ -32,6 +32,7 @@ from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
 from rbcad._validate import relative_tolerance
 from rbcad.errors import ConversionError, ParameterRangeError
+from rbcad.occ.convert.pcurves import pcurve_gap_lengths
 from rbcad.occ.integrals import FaceIntegrals, face_list
 from rbcad.occ.shapes import is_valid, pcurves_of
 
@@ -46,11 +47,13 @@ __all__ = [
     "FileCheck",
     "VERIFY_TOLERANCE",
     "GAP_SLACK_LIMIT",
+    "gap_slacks",
+    "displacement_slack",
 ]
 
 #: the relative change of area or volume above which a conversion fails (exact conversions: ~1e-15).
 VERIFY_TOLERANCE = 1e-9
-#: the most an input's own pcurve gaps may excuse in one face (:func:`rbcad.occ.native.gap_slacks`): this share of its
+#: the most an input's own pcurve gaps may excuse in one face (:func:`rbcad.occ.verify.gap_slacks`): this share of its
 #: area and of its volume scale, the corpus judge's threshold for a changed solid; a face sloppier than that is refused.
 GAP_SLACK_LIMIT = 1e-6
 _OPEN_SHELL_SCALE = 1e-6
@@ -277,6 +280,41 @@ def edge_tolerance(face: Any) -> float:
     return largest
 
 
+def gap_slacks(gap_lengths: np.ndarray, shape: Any, before: Measures) -> tuple[np.ndarray, np.ndarray]:
+    r"""``verify``'s (area, volume) slacks, one per placed face of ``shape``, for an input whose pcurves lie off its
+    edges by :math:`g_e` (``gap_lengths``: :func:`pcurve_gap_lengths` of the input, :math:`\sum_e g_e L_e` per face).
+
+    A face is integrated over the domain its pcurves bound; a pcurve :math:`g` off its 3-D curve of length :math:`L`
+    bounds a domain whose image differs from the 3-D curves' by a strip of area at most :math:`g L`: the input's
+    measures are known only to that.  A conversion that rebuilds such a pcurve on its 3-D curve (or a reader that
+    does: docs/opencascade.md §35) may move the face's area by its :math:`\sum_e g_e L_e` and its contribution
+    :math:`\iint z\,n_z\,dA` by :math:`\max |z|` (over ``shape``) times that.  The conversion's own error (a
+    pcurve it fits) is not allowed for: that is held to the tolerance.  Nor is a file's sloppiness beyond
+    :data:`~rbcad.occ.verify.GAP_SLACK_LIMIT`: no face is allowed more than that share of ``before``'s (the input's
+    :class:`~rbcad.occ.verify.Measures`) area and volume scale (bm2_ec_exhaust-A.stp, its edges up to 3.7 mm off its
+    faces, would otherwise pass a volume 3.4e-3 off)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    BRepBndLib.Add_s(shape, box)
+    height = 0.0 if box.IsVoid() else max(abs(box.CornerMin().Z()), abs(box.CornerMax().Z()))
+    area, volume = gap_lengths, gap_lengths * height
+    return np.minimum(area, GAP_SLACK_LIMIT * before.area), np.minimum(volume, GAP_SLACK_LIMIT * before.volume_scale)
+
+
+def displacement_slack(displacement: float, shape: Any, area: float) -> tuple[float, float]:
+    """What moving every curve and surface of ``shape`` (of area ``area``) by up to ``displacement`` may change
+    (``verify``'s ``area_slack, volume_slack``): the volume by that times the area, each face's area by that times its perimeter (all edges' length, each counted on
+    both of its faces).  An edge snapped onto the circle its faces meet in moves its faces' boundaries by its own
+    tolerance (as1-oc-214.stp: 2.8e-5 mm, a face's area 1.7e-9 of the shape's)."""
+    from rbcad.occ.measure import occ_length
+
+    if displacement == 0.0:
+        return 0.0, 0.0
+    return displacement * occ_length(shape), displacement * area
+
+
 class FileCheck:
     """The file as written and read back, checked against the converted shape: ``check(path, report)`` for
     :func:`rbcad.occ.step.convert_step`.
@@ -288,7 +326,7 @@ class FileCheck:
     again (:func:`measures_like`).  OpenCascade's reader rebuilds a pcurve that lies off its 3-D curve (a file's
     edges up to their tolerance off their faces: the screw's 2.4e-4 mm, a KiCad switch's 8.8e-4 mm); where that
     moves a face by more than 1e-9 of the shape's area or volume, and by more than its pcurves' gaps allow
-    (:func:`rbcad.occ.native.gap_slacks`: those of the shape written), the file is refused, naming the face and its edges'
+    (:func:`rbcad.occ.verify.gap_slacks`: those of the shape written), the file is refused, naming the face and its edges'
     tolerance.  After the call, ``file`` holds what the file holds (valid, faces, rebuilt, area, volume) and
     ``seconds`` the time it took.
     """
@@ -307,7 +345,6 @@ class FileCheck:
     def __call__(self, path: Any, report: Any) -> None:
         import time
 
-        from rbcad.occ.native import displacement_slack, gap_slacks, pcurve_gap_lengths
         from rbcad.occ.shapes import compound
         from rbcad.occ.step import read_step
 
