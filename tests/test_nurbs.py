@@ -777,7 +777,7 @@ def test_pcurve_values_is_opencascade_s_value() -> None:
     from OCP.gp import gp_Ax2d, gp_Dir2d, gp_Pnt2d
 
     from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
-    from rbcad.occ.integrals import pcurve_values
+    from rbcad.occ.pcurve_pieces import pcurve_values
 
     rng = np.random.default_rng(3)
     poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)

@@ -755,10 +755,10 @@ def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, 
     fraction or node is 1e-3 off or more)."""
     from OCP.gp import gp_Pnt, gp_Vec
 
-    from rbcad.occ import integrals
+    from rbcad.occ import integrands as integrals
 
     surface = _random_geom_surface(seed, pu, pv, inner_u, inner_v)
-    patch = integrals._Patch(surface, None)
+    patch = integrals.Patch(surface, None)
     assert patch.bezier_spans() is not None
     rng = np.random.default_rng(seed)
     u, v = rng.uniform(0, 1, 64), rng.uniform(0, 1, 64)
@@ -816,12 +816,12 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     """A straight pcurve's pieces in closed form, :math:`t = (c - P_k)/D_k`, are those :func:`smooth_pieces` finds by
     sampling and refining to the last bit: the same number, ends within 4 ulps of the range (pieces shorter than that
     are the search's and may be missing from one of them: none here is shorter than 1e-12)."""
-    from rbcad.occ import integrals
+    from rbcad.occ import integrals, pcurve_pieces
 
     point, direction = np.array(origin), np.array([math.cos(angle), math.sin(angle)])
     last = first + length
     closed_form = integrals._line_pieces(point, direction, first, last, np.array(u_lines), np.array(v_lines))
-    sampled = integrals.smooth_pieces(
+    sampled = pcurve_pieces.smooth_pieces(
         lambda ts: point[None, :] + np.asarray(ts)[:, None] * direction[None, :], first, last, u_lines, v_lines
     )
     if any(b - a < 1e-12 for a, b in closed_form + sampled):

@@ -30,12 +30,27 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepClass import BRepClass_FaceClassifier
+from OCP.BRepGProp import BRepGProp
+from OCP.GCPnts import GCPnts_AbscissaPoint
+from OCP.GeomConvert import GeomConvert_CurveToAnaCurve
+from OCP.gp import gp_Ax2, gp_Circ, gp_Dir, gp_Pnt, gp_Pnt2d
+from OCP.GProp import GProp_GProps
+from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition, ShapeAnalysis_Curve, ShapeAnalysis_Surface
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_ON
+from OCP.TopExp import TopExp_Explorer
 
 from rbcad._validate import integer, positive_float, vector
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.occ import measure as occ_measure
-from rbcad.occ._compat import topods_face
-from rbcad.occ.shapes import edges_of
+from rbcad.occ._compat import topods_edge, topods_face
+from rbcad.occ.curves import curve_of_edge
+from rbcad.occ.measure import area, box_size, volume
+from rbcad.occ.shapes import edges_of, unwrap
 
 __all__ = ["EdgeComparison", "compare_edge", "circle_frame", "SolidComparison", "compare_solid"]
 
@@ -72,7 +87,6 @@ class EdgeComparison:
 
 def circle_frame(normal: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """An orthonormal ``(x, y, n)`` for the plane with ``normal`` (x chosen like OpenCascade's gp_Ax2)."""
-    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
     n = vector("normal", normal, 3)
     length = float(np.linalg.norm(n))
@@ -104,12 +118,6 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
     samples : int
         Parameters sampled on each curve (>= 3).
     """
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.GCPnts import GCPnts_AbscissaPoint
-    from OCP.gp import gp_Pnt
-    from OCP.ShapeAnalysis import ShapeAnalysis_Curve
-
-    from rbcad.occ.curves import curve_of_edge
 
     c = vector("center", center, 3)
     x_axis, y_axis, n = circle_frame(normal)
@@ -165,9 +173,6 @@ def compare_edge(edge: Any, center: Any, normal: Any, radius: float, *, samples:
 
 
 def _recognize(edge: Any, geom: Any, first: float, last: float, size: float) -> tuple[bool, Any, Any, Any]:
-    from OCP.GeomConvert import GeomConvert_CurveToAnaCurve
-    from OCP.gp import gp_Circ
-    from OCP.ShapeAnalysis import ShapeAnalysis_CanonicalRecognition
 
     tolerance = 1e-9 * size
     try:
@@ -183,7 +188,6 @@ def _recognize(edge: Any, geom: Any, first: float, last: float, size: float) -> 
 
 
 def _disc(edge: Any) -> Any:
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
 
     try:
         return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(edge).Wire(), True).Face()
@@ -192,8 +196,6 @@ def _disc(edge: Any) -> Any:
 
 
 def _disc_area_error(edge: Any, radius: float) -> float:
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
     BRepGProp.SurfaceProperties_s(_disc(edge), props, 1e-9)
@@ -230,11 +232,6 @@ class SolidComparison:
 
 def _face_samples(shape: Any, per_direction: int) -> np.ndarray:
     """Points on every face of ``shape`` on a ``per_direction``² grid of its UV box, kept where inside the face."""
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.BRepClass import BRepClass_FaceClassifier
-    from OCP.gp import gp_Pnt2d
-    from OCP.TopAbs import TopAbs_FACE, TopAbs_IN
-    from OCP.TopExp import TopExp_Explorer
 
     points = []
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
@@ -264,16 +261,6 @@ def _max_distance_to(points: np.ndarray, shape: Any) -> float:
     the nearest point — on the single-patch NURBS sphere at radius 3e4, and on
     models smaller than its 1e-7 working tolerance.)
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.BRepClass import BRepClass_FaceClassifier
-    from OCP.gp import gp_Pnt
-    from OCP.ShapeAnalysis import ShapeAnalysis_Curve, ShapeAnalysis_Surface
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_ON
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
-    from rbcad.occ.measure import box_size
 
     surface_of = BRep_Tool.Surface_s
     size = box_size(shape)
@@ -324,10 +311,6 @@ def compare_solid(solid: Any, native: Any, *, samples: int = 24, native_samples:
     default ``BRepGProp`` numbers of both shapes (what build123d's ``.volume``/``.area``
     and CadQuery's ``.Volume()``/``.Area()`` report), compared.
     """
-    from OCP.BRepCheck import BRepCheck_Analyzer
-
-    from rbcad.occ.measure import area, volume
-    from rbcad.occ.shapes import unwrap
 
     ours, theirs = unwrap(solid), unwrap(native)
     samples = integer("samples", samples, 2)

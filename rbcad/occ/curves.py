@@ -16,6 +16,9 @@ import math
 from typing import Any
 
 import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+from OCP.Geom import Geom_BSplineCurve, Geom_Circle
 
 from rbcad._hazmat.bspline import distinct
 from rbcad._hazmat.exact import to_float_array
@@ -151,7 +154,6 @@ def from_geom(geom: Any) -> RationalBSpline:
 
 def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None, representation: str = DEFAULT_REPRESENTATION) -> Any:
     """A ``TopoDS_Edge`` on :func:`to_geom`'s curve."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
 
     geom = to_geom(curve, periodic=periodic, representation=representation)
     try:
@@ -167,7 +169,6 @@ def to_topods_edge(curve: RationalCurve, *, periodic: bool | None = None, repres
 
 def curve_of_edge(edge: Any) -> tuple[Any, float, float]:
     """``(Geom_Curve, first, last)`` of a ``TopoDS_Edge``'s 3-D curve (OCP returns the most derived class)."""
-    from OCP.BRep import BRep_Tool
 
     shape = topods_edge(edge)
     curve_at = BRep_Tool.Curve_s
@@ -186,7 +187,6 @@ def spline_of_edge(edge: Any) -> RationalBSpline | None:
     ending at 6.28318530717959; OpenCascade's own test data has (0.975, 1.105) on [0, 1], where OpenCascade extends
     the end span) is clamped to the domain, as ``Geom_BSplineCurve`` bounds its own parameters; None when nothing of
     the domain is left."""
-    from OCP.Geom import Geom_BSplineCurve
 
     geom, first, last = curve_of_edge(edge)
     if not isinstance(geom, Geom_BSplineCurve):
@@ -223,7 +223,6 @@ def circle_radius(edge: Any, default: Any = None, tol: float = CHECK_TOLERANCE) 
     ``edges.sort_by(lambda e: circle_radius(e, 0.0))``.  Edges that are no circle (within the relative
     ``tol``, :mod:`rbcad.analysis.recognize`) give ``default``.
     """
-    from OCP.Geom import Geom_BSplineCurve, Geom_Circle
 
     shape = getattr(edge, "wrapped", edge)
     geom, first, last = curve_of_edge(shape)

@@ -19,6 +19,17 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace
+from OCP.BRepLib import BRepLib
+from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
+from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve
+from OCP.TopAbs import TopAbs_REVERSED, TopAbs_WIRE
+from OCP.TopExp import TopExp, TopExp_Explorer
+from OCP.TopoDS import TopoDS_Wire
+
+from rbcad.occ._compat import topods_wire
+
 __all__ = ["PIECES", "with_closed_edges_cut", "guarded", "guard"]
 
 #: The pieces of a closed edge: as many as ``BRepFill_Evolved``'s ``CutEdge`` makes of a closed circle.
@@ -28,11 +39,6 @@ PIECES = 3
 def _cut_edge(edge: Any) -> list[Any] | None:
     """The edges of a closed B-spline or Bézier edge between its cuts (:func:`_cuts`), in the wire's order (``edge``'s
     orientation kept); None for any other edge."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
-    from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve
-    from OCP.TopAbs import TopAbs_REVERSED
-    from OCP.TopExp import TopExp
 
     if BRep_Tool.Degenerated_s(edge) or not TopExp.FirstVertex_s(edge).IsSame(TopExp.LastVertex_s(edge)):
         return None
@@ -51,7 +57,6 @@ def _cut_edge(edge: Any) -> list[Any] | None:
 def _cuts(curve: Any, first: float, last: float) -> list[float]:
     """Where to cut a closed curve over ``[first, last]``: at its Bézier joints (knots of full multiplicity, the
     construction's arcs: the quadratic circle's four) when there are at least two inside, else at the thirds."""
-    from OCP.Geom import Geom_BSplineCurve
 
     joints: list[float] = []
     if isinstance(curve, Geom_BSplineCurve):
@@ -65,9 +70,6 @@ def _cuts(curve: Any, first: float, last: float) -> list[float]:
 
 def _cut_wire(wire: Any, face: Any) -> Any | None:
     """``wire`` of ``face`` with its closed B-spline edges cut (:func:`_cut_edge`), or None if it has none."""
-    from OCP.BRep import BRep_Builder
-    from OCP.BRepTools import BRepTools_WireExplorer
-    from OCP.TopoDS import TopoDS_Wire
 
     builder, out, cut = BRep_Builder(), TopoDS_Wire(), False
     builder.MakeWire(out)
@@ -86,14 +88,6 @@ def _cut_wire(wire: Any, face: Any) -> Any | None:
 def with_closed_edges_cut(face: Any) -> Any:
     """``face`` (a planar ``TopoDS_Face``) with every closed B-spline or Bézier edge of its wires cut in
     :data:`PIECES` edges of the same curve or more (:func:`_cuts`); ``face`` itself when it has none."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
-    from OCP.BRepLib import BRepLib
-    from OCP.BRepTools import BRepTools
-    from OCP.TopAbs import TopAbs_WIRE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_wire
 
     outer = BRepTools.OuterWire_s(face)
     wires, cut = [], False

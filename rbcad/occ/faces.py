@@ -5,6 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.ShapeFix import ShapeFix_Face
+
 from rbcad.analysis.measures import plane_of
 from rbcad.errors import NotPlanarError, OpenCascadeError, RbcadError, ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -16,7 +20,6 @@ __all__ = ["closed_wire", "planar_face"]
 
 def closed_wire(curve: RationalCurve, *, representation: str = DEFAULT_REPRESENTATION) -> Any:
     """A closed ``TopoDS_Wire`` of a closed 3-D curve: one edge, or one per Bézier span (``representation="per-span"``)."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeWire
 
     if not curve.is_closed():
         raise ShapeError("a face boundary must be a closed curve; this one does not end where it starts")
@@ -44,9 +47,6 @@ def planar_face(
     one flat face per side, which OpenCascade measures right; one edge around the corners makes one C0 lateral face
     that ``BRepGProp`` integrates 2.8 % off, docs/opencascade.md §21) while its round holes stay one edge each.
     """
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
-    from OCP.BRepCheck import BRepCheck_Analyzer
-    from OCP.ShapeFix import ShapeFix_Face
 
     check_representation(representation)
     hole_representation = check_representation(representation if hole_representation is None else hole_representation)

@@ -17,9 +17,15 @@ import os
 from pathlib import Path
 from typing import Any
 
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.IGESControl import IGESControl_Controller, IGESControl_Reader, IGESControl_Writer
+from OCP.IGESData import IGESData_IGESWriter
+from OCP.IGESSelect import IGESSelect_WorkLibrary
+
 from rbcad._files import checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.occ.shapes import unwrap
+from rbcad.occ.step import QuietMessages
 
 __all__ = ["export_iges", "import_iges", "FULL_PRECISION_FORMAT", "IGES_MODES"]
 
@@ -49,11 +55,6 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
     WriteError
         ``path`` cannot be written (nothing is left half-written).
     """
-    from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
-    from OCP.IGESData import IGESData_IGESWriter
-    from OCP.IGESSelect import IGESSelect_WorkLibrary
-
-    from rbcad.occ.step import QuietMessages
 
     if mode not in IGES_MODES:
         raise ShapeError(f"mode must be one of {', '.join(IGES_MODES)}, got {mode!r}")
@@ -87,10 +88,6 @@ def import_iges(path: str | os.PathLike[str]) -> Any:
     ShapeError
         ``path`` is not a file, or OpenCascade reads no shape from it.
     """
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.IGESControl import IGESControl_Reader
-
-    from rbcad.occ.step import QuietMessages
 
     name = os.fspath(path)
     if not Path(name).is_file():

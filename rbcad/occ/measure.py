@@ -22,9 +22,18 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from OCP.Bnd import Bnd_Box
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+from OCP.BRepBndLib import BRepBndLib
+from OCP.BRepGProp import BRepGProp
+from OCP.GeomAbs import GeomAbs_C2, GeomAbs_Plane
+from OCP.gp import gp_Pnt, gp_Vec
+from OCP.GProp import GProp_GProps
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED
+from OCP.TopExp import TopExp_Explorer
 
 from rbcad.errors import OpenCascadeError
-from rbcad.occ._compat import topods_face
+from rbcad.occ._compat import Array1OfReal, topods_edge, topods_face
 
 __all__ = ["face_area", "area", "volume", "box_size", "occ_length", "occ_area", "occ_volume"]
 
@@ -34,9 +43,6 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
 
 
 def _intervals(adaptor: Any, count: Any, fill: Any, first: float, last: float) -> np.ndarray:
-    from OCP.GeomAbs import GeomAbs_C2
-
-    from rbcad.occ._compat import Array1OfReal
 
     n = count(GeomAbs_C2)
     if n <= 1:
@@ -52,12 +58,6 @@ def _gauss(a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _planar_area(face: Any, plane: Any) -> float:
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.gp import gp_Pnt, gp_Vec
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
 
     position = plane.Position()
     origin = np.array(position.Location().Coord())
@@ -87,9 +87,6 @@ def _planar_area(face: Any, plane: Any) -> float:
 
 def face_area(face: Any) -> float:
     """The area of one face (model units squared), integrated as described in the module docstring."""
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_Plane
-    from OCP.gp import gp_Pnt, gp_Vec
 
     surface = BRepAdaptor_Surface(face)
     if surface.GetType() == GeomAbs_Plane:
@@ -113,8 +110,6 @@ def face_area(face: Any) -> float:
 
 def area(shape: Any) -> float:
     """The total area of every face of ``shape``."""
-    from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopExp import TopExp_Explorer
 
     total = 0.0
     explorer = TopExp_Explorer(shape, TopAbs_FACE)
@@ -126,8 +121,6 @@ def area(shape: Any) -> float:
 
 def volume(shape: Any, eps: float = 1e-10) -> float:
     """Volume by ``BRepGProp.VolumePropertiesGK`` (Gauss–Kronrod, adaptive to the relative error ``eps``)."""
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
     try:
@@ -138,8 +131,6 @@ def volume(shape: Any, eps: float = 1e-10) -> float:
 
 
 def _brepgprop(shape: Any, kind: str) -> float:
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
 
     props = GProp_GProps()
     method = {"length": BRepGProp.LinearProperties_s, "area": BRepGProp.SurfaceProperties_s, "volume": BRepGProp.VolumeProperties_s}[kind]
@@ -167,8 +158,6 @@ def occ_volume(shape: Any) -> float:
 
 def box_size(shape: Any) -> float:
     """The largest side of the shape's axis-aligned bounding box (0 for a shape with no geometry: its box is void)."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepBndLib import BRepBndLib
 
     box = Bnd_Box()
     BRepBndLib.Add_s(shape, box, False)

@@ -15,6 +15,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepMesh import BRepMesh_IncrementalMesh
+from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopLoc import TopLoc_Location
 
 from rbcad._files import atomic_write, writable_target
 from rbcad._validate import finite_float, positive_float
@@ -27,7 +32,7 @@ __all__ = ["to_trimesh", "export_mesh", "mesh_target"]
 
 def _trimesh() -> Any:
     try:
-        import trimesh
+        import trimesh  # lazy: an optional extra (rbcad[mesh])
     except ImportError as exc:  # pragma: no cover - only without the extra
         raise RbcadError("rbcad.occ.mesh needs trimesh: pip install 'rbcad[mesh]'") from exc
     return trimesh
@@ -35,11 +40,6 @@ def _trimesh() -> Any:
 
 def to_trimesh(shape: Any, tolerance: float, *, angular_tolerance: float = 0.5) -> Any:
     """A ``trimesh.Trimesh`` of ``shape`` with chordal deviation at most about ``tolerance``."""
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepMesh import BRepMesh_IncrementalMesh
-    from OCP.TopAbs import TopAbs_FACE, TopAbs_REVERSED
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopLoc import TopLoc_Location
 
     trimesh = _trimesh()
     tol = positive_float("tolerance", tolerance)

@@ -25,15 +25,16 @@ import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepTools import BRepTools
+from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface, Geom_RectangularTrimmedSurface
 from OCP.GeomAbs import GeomAbs_BSplineSurface
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED, TopAbs_WIRE
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
 
 from rbcad.errors import ShapeError
 from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
-from rbcad.occ._compat import IndexedMapOfShape, topods_edge
-from rbcad.occ.shapes import distinct, pcurves_of, unwrap
+from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
+from rbcad.occ.shapes import distinct, face_bounds, pcurves_of, unwrap
 from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["multipatch", "refuse_trimmed"]
@@ -61,8 +62,6 @@ def _side(uv: np.ndarray, box: tuple[float, float, float, float], face: int) -> 
 
 
 def _wires(face: Any) -> int:
-    from OCP.TopAbs import TopAbs_WIRE
-    from OCP.TopExp import TopExp_Explorer
 
     wires, count = TopExp_Explorer(face, TopAbs_WIRE), 0
     while wires.More():
@@ -85,12 +84,6 @@ def refuse_trimmed(shape: Any) -> None:
     ShapeError
         Naming the face (its index among the distinct placed faces) and why it is trimmed.
     """
-    from OCP.BRep import BRep_Tool
-    from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface, Geom_RectangularTrimmedSurface
-    from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD
-
-    from rbcad.occ._compat import topods_face
-    from rbcad.occ.shapes import face_bounds
 
     for k, face in enumerate(distinct(unwrap(shape), TopAbs_FACE, located=True)):
         count = _wires(face)

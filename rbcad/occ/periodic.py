@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from OCP.Geom import Geom_BSplineSurface
+
 __all__ = ["clamped_copy"]
 
 
@@ -17,7 +19,6 @@ def clamped_copy(geom: Any, window: tuple[float, ...] | None = None) -> Any:
     1.080], bug24595_281390.stp; an edge over [0.975, 1.105] of a curve of period 1), the period is taken from the
     window's start, ``Segment`` cutting the periodic copy itself (after ``SetNotPeriodic`` it refuses); see
     :func:`_covering` for the windows that keep the surface's own period."""
-    from OCP.Geom import Geom_BSplineSurface
 
     copy = geom.Copy()
     if isinstance(copy, Geom_BSplineSurface):

@@ -5,14 +5,34 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
+from OCP.Bnd import Bnd_Box2d
+from OCP.BndLib import BndLib_Add2dCurve
+from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepTools import BRepTools
+from OCP.ShapeFix import ShapeFix_ShapeTolerance
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
+from OCP.TopExp import TopExp, TopExp_Explorer
+from OCP.TopLoc import TopLoc_Location
+from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
+
 from rbcad.errors import ShapeError
+from rbcad.occ._compat import (
+    IndexedMapOfShape,
+    box2d_bounds,
+    topods_edge,
+    topods_face,
+    topods_shell,
+    topods_solid,
+    topods_vertex,
+    topods_wire,
+)
 
 __all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of", "raise_tolerance", "face_bounds"]
 
 
 def unwrap(shape: Any) -> Any:
     """The ``TopoDS_Shape`` of a build123d or CadQuery shape (or the shape itself)."""
-    from OCP.TopoDS import TopoDS_Shape
 
     inner = getattr(shape, "wrapped", shape)
     if not isinstance(inner, TopoDS_Shape):
@@ -24,10 +44,6 @@ def unwrap(shape: Any) -> Any:
 
 def edges_of(shape: Any) -> Iterator[Any]:
     """Every distinct ``TopoDS_Edge`` of ``shape`` (shared edges once)."""
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp
-
-    from rbcad.occ._compat import IndexedMapOfShape, topods_edge
 
     edge_map = IndexedMapOfShape()
     mapper = TopExp.MapShapes_s
@@ -45,11 +61,6 @@ def distinct(shape: Any, kind: Any, *, located: bool = False) -> list[Any]:
     updates in place (``to_nurbs``, ``to_native``).  ``located=True`` gives its first occurrence as placed in
     ``shape``: geometry in the model's frame (``rbcad check``).
     """
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
-    from OCP.TopExp import TopExp_Explorer
-    from OCP.TopLoc import TopLoc_Location
-
-    from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face, topods_shell, topods_solid, topods_vertex, topods_wire
 
     downcasts = {
         TopAbs_EDGE: topods_edge,
@@ -75,8 +86,6 @@ def distinct(shape: Any, kind: Any, *, located: bool = False) -> list[Any]:
 
 def compound(shapes: Any) -> Any:
     """One ``TopoDS_Compound`` holding ``shapes`` (OCP shapes, or build123d / CadQuery ones), shared sub-shapes kept shared."""
-    from OCP.BRep import BRep_Builder
-    from OCP.TopoDS import TopoDS_Compound
 
     builder, result = BRep_Builder(), TopoDS_Compound()
     builder.MakeCompound(result)
@@ -89,10 +98,6 @@ def stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
     """The pcurves of ``edge`` on ``face`` as ``BRep_Builder`` stores them: ``(the FORWARD edge's, the REVERSED
     edge's)``, both read on the FORWARD face (``BRep_Tool`` swaps a seam's two pcurves on a REVERSED face:
     docs/opencascade.md §22).  On an edge that is no seam the two are the same curve; None where there is none."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_FORWARD, TopAbs_REVERSED
-
-    from rbcad.occ._compat import topods_edge, topods_face
 
     forward = topods_face(face.Oriented(TopAbs_FORWARD))
     first = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
@@ -102,7 +107,6 @@ def stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
 
 def is_valid(shape: Any) -> bool:
     """``BRepCheck_Analyzer(shape).IsValid()``."""
-    from OCP.BRepCheck import BRepCheck_Analyzer
 
     return bool(BRepCheck_Analyzer(unwrap(shape)).IsValid())
 
@@ -110,11 +114,6 @@ def is_valid(shape: Any) -> bool:
 def pcurves_of(face: Any) -> Iterator[tuple[Any, Any, float, float]]:
     """``(edge, pcurve, first, last)`` for every edge of ``face`` in its own order, as ``face`` holds it: the pcurve
     (None where there is none) and the edge's range on the face."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
 
     explorer = TopExp_Explorer(face, TopAbs_EDGE)
     while explorer.More():
@@ -127,12 +126,6 @@ def pcurves_of(face: Any) -> Iterator[tuple[Any, Any, float, float]]:
 def raise_tolerance(edge: Any, tolerance: float) -> None:
     """Raise the tolerance of ``edge`` (and of its vertices where lower) to ``tolerance`` (mm), never lower it: what a
     pcurve fitted or projected within that distance of the edge's 3-D curve needs (``ShapeFix_ShapeTolerance``)."""
-    from OCP.BRep import BRep_Tool
-    from OCP.ShapeFix import ShapeFix_ShapeTolerance
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_vertex
 
     setter = ShapeFix_ShapeTolerance()
     setter.SetTolerance(edge, tolerance, TopAbs_EDGE)
@@ -147,14 +140,6 @@ def raise_tolerance(edge: Any, tolerance: float) -> None:
 def face_bounds(face: Any) -> tuple[float, float, float, float]:
     """The face's parameter rectangle from its pcurves, tight (``BndLib_Add2dCurve.AddOptimal``, no gap): a B-spline
     pcurve's control polygon, which ``BRepTools.UVBounds`` boxes, can overshoot a whole turn."""
-    from OCP.Bnd import Bnd_Box2d
-    from OCP.BndLib import BndLib_Add2dCurve
-    from OCP.BRep import BRep_Tool
-    from OCP.BRepTools import BRepTools
-    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import box2d_bounds, topods_edge, topods_face
 
     box = Bnd_Box2d()
     forward = topods_face(face.Oriented(TopAbs_FORWARD))

@@ -20,14 +20,35 @@ import math
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+from OCP.BRep import BRep_Builder
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid, BRepBuilderAPI_Sewing, BRepBuilderAPI_Transform
+from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.BRepPrimAPI import (
+    BRepPrimAPI_MakeBox,
+    BRepPrimAPI_MakeCone,
+    BRepPrimAPI_MakeCylinder,
+    BRepPrimAPI_MakePrism,
+    BRepPrimAPI_MakeRevol,
+    BRepPrimAPI_MakeSphere,
+    BRepPrimAPI_MakeTorus,
+)
+from OCP.gp import gp_Ax1, gp_Ax2, gp_Ax3, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+from OCP.ShapeFix import ShapeFix_Solid
+from OCP.TopAbs import TopAbs_FACE, TopAbs_SHELL, TopAbs_SOLID
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS_Shell
+
 from rbcad import circles
 from rbcad._validate import degree as valid_degree
 from rbcad._validate import finite_float, integer, model_length
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
+from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.surface import revolve
-from rbcad.occ._compat import topods_shell, topods_solid
+from rbcad.occ._compat import ListOfShape, topods_shell, topods_solid
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import volume
 from rbcad.occ.representation import DEFAULT_REPRESENTATION
@@ -73,8 +94,6 @@ def _single_span_circle(degree: int) -> RationalBezier:
 
 
 def _revolve_face(face: Any, angle: float = 2 * math.pi) -> Any:
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeRevol
-    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt
 
     maker = BRepPrimAPI_MakeRevol(face, gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), angle, True)
     maker.Build()
@@ -89,7 +108,6 @@ def native_primitive(kind: str, *arguments: Any) -> Any:
     ``kind`` is ``"cylinder"``, ``"cone"``, ``"sphere"`` or ``"torus"``; ``arguments`` are the maker's
     (for example ``radius, height``, or a ``gp_Ax2`` first to place it).
     """
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCone, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere, BRepPrimAPI_MakeTorus
 
     makers = {
         "cylinder": BRepPrimAPI_MakeCylinder,
@@ -104,8 +122,6 @@ def native_primitive(kind: str, *arguments: Any) -> Any:
 
 def one_solid(shape: Any) -> Any:
     """The first ``TopoDS_Solid`` inside ``shape`` (an rbcad error if there is none)."""
-    from OCP.TopAbs import TopAbs_SOLID
-    from OCP.TopExp import TopExp_Explorer
 
     explorer = TopExp_Explorer(shape, TopAbs_SOLID)
     if not explorer.More():
@@ -114,10 +130,6 @@ def one_solid(shape: Any) -> Any:
 
 
 def _sew(faces: list[Any], tolerance: float) -> Any:
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid, BRepBuilderAPI_Sewing
-    from OCP.ShapeFix import ShapeFix_Solid
-    from OCP.TopAbs import TopAbs_SHELL
-    from OCP.TopExp import TopExp_Explorer
 
     sewing = BRepBuilderAPI_Sewing(tolerance)
     for face in faces:
@@ -128,10 +140,6 @@ def _sew(faces: list[Any], tolerance: float) -> Any:
     if explorer.More():
         shell = topods_shell(explorer.Current())
     else:  # a single face sewn to itself (seams closed) stays a face: wrap it in a shell
-        from OCP.BRep import BRep_Builder
-        from OCP.TopAbs import TopAbs_FACE
-        from OCP.TopoDS import TopoDS_Shell
-
         builder = BRep_Builder()
         shell = TopoDS_Shell()
         builder.MakeShell(shell)
@@ -152,7 +160,6 @@ def _sew(faces: list[Any], tolerance: float) -> Any:
 
 def check_solid(solid: Any) -> Any:
     """``solid`` if ``BRepCheck_Analyzer`` accepts it and its volume is positive, else an rbcad error."""
-    from OCP.BRepCheck import BRepCheck_Analyzer
 
     if not BRepCheck_Analyzer(solid).IsValid():
         raise OpenCascadeError("the solid is not valid (BRepCheck_Analyzer)")
@@ -169,10 +176,6 @@ def placed(shape: Any, center: Any = (0, 0, 0), normal: Any = (0, 0, 1)) -> Any:
     ParameterRangeError
         ``direction`` is zero or not finite (a degenerate axis).
     """
-    import numpy as np
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
-    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Trsf
-
     o = [finite_float("center", v) for v in center]
     d = [finite_float("normal", v) for v in normal]
     if len(o) != 3 or len(d) != 3:
@@ -197,9 +200,6 @@ def cylinder(
     """A cylinder about z of ``radius`` and ``height`` (base at z = 0)."""
     r, h = model_length("radius", radius), model_length("height", height)
     if not nurbs:
-        from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
-        from OCP.gp import gp_Vec
-
         face = planar_face(_circle(degree, r).place((0, 0, 0), (0, 0, 1), (1, 0, 0)))
         maker = BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, h))
         return placed(check_solid(one_solid(maker.Shape())), center, normal)
@@ -228,8 +228,6 @@ def cone(
     if r2 < 0:
         raise ParameterRangeError(f"radius2 must be >= 0, got {radius2!r}")
     if not nurbs:
-        from rbcad.kernel.bspline import RationalBSpline
-
         outline = (
             RationalBSpline.from_beziers(
                 [_segment((0, 0), (r1, 0)), _segment((r1, 0), (r2, h)), _segment((r2, h), (0, h)), _segment((0, h), (0, 0))]
@@ -260,13 +258,11 @@ def sphere(
     profile_degree = integer("profile_degree", profile_degree, 2, circles.MAX_DEGREE)
     if profile_degree < 3:
         raise ParameterRangeError("profile_degree must be >= 3: a quadratic arc cannot span 180 degrees with positive weights")
-    import sympy
+    import sympy  # lazy: sympy takes ~0.5 s to import, and only the exact meridian of a sphere needs it
 
     # from (0, -r) through (r, 0) to (0, r); exact rows, so the poles on the axis are exactly 0
     meridian = circles.arc(sympy.pi, profile_degree, exact=True).scale(_exact(r))
     if not nurbs:
-        from rbcad.kernel.bspline import RationalBSpline
-
         outline = RationalBSpline.from_beziers([meridian, _segment((0, r), (0, -r))])
         face = planar_face(outline.place((0, 0, 0), (0, -1, 0), (1, 0, 0)), representation="per-span")
         return placed(check_solid(_revolve_face(face)), center, normal)
@@ -302,8 +298,6 @@ def torus(
 # ------------------------------------------------------------------ everyday parts
 def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree: int = DEFAULT_DEGREE) -> Any:
     """A flat washer: the annulus between two rbcad circles, extruded along z."""
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism
-    from OCP.gp import gp_Vec
 
     big, small, t = (
         model_length("outer_radius", outer_radius),
@@ -358,12 +352,6 @@ def plate_with_holes(
     ``native=True``: a box minus OpenCascade's native cylinders (the twin to
     compare with).
     """
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
-    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism
-    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec
-
-    from rbcad.kernel.bspline import RationalBSpline
-    from rbcad.occ._compat import ListOfShape
 
     a, b, t, r = (
         model_length(n, v) for n, v in (("length", length), ("width", width), ("thickness", thickness), ("hole_radius", hole_radius))

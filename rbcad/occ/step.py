@@ -15,15 +15,36 @@ from __future__ import annotations
 
 import io as _io
 import os
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from rbcad._files import atomic_write, checked_write, writable_target
-from rbcad.errors import OpenCascadeError, ShapeError, StepError
+from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
+from OCP.BRepTools import BRepTools_ReShape
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.Interface import Interface_Static
+from OCP.Message import Message, Message_Gravity
+from OCP.ShapeAnalysis import ShapeAnalysis_Wire, ShapeAnalysis_WireOrder
+from OCP.ShapeFix import ShapeFix_Wire
+from OCP.STEPCAFControl import STEPCAFControl_Reader, STEPCAFControl_Writer
+from OCP.STEPControl import STEPControl_Controller, STEPControl_StepModelType
+from OCP.StepData import StepData_StepWriter
+from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
+from OCP.TDataStd import TDataStd_Name
+from OCP.TDocStd import TDocStd_Document
+from OCP.TopAbs import TopAbs_FACE, TopAbs_WIRE
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopLoc import TopLoc_Location
+from OCP.XCAFDoc import XCAFDoc_DocumentTool
+
+from rbcad._files import atomic_path, atomic_write, checked_write, writable_target
+from rbcad.errors import ConversionError, OpenCascadeError, ShapeError, StepError
+from rbcad.occ._compat import LabelSequence, topods_face, topods_wire
+from rbcad.occ.integrals import face_list
 from rbcad.occ.shapes import compound, unwrap
-from rbcad.occ.steptext import refuse_unreadable
+from rbcad.occ.steptext import entities, refuse_unreadable
 
 __all__ = [
     "convert_step",
@@ -82,13 +103,6 @@ def loops_in_parameter_order(shape: Any, tolerance: float = 1e-7) -> Any:
     (``ShapeAnalysis_WireOrder`` in 2-D) writes both seams.  The shape is the same; only the
     order of the edges in the wires changes.
     """
-    from OCP.BRepTools import BRepTools_ReShape
-    from OCP.ShapeAnalysis import ShapeAnalysis_Wire, ShapeAnalysis_WireOrder
-    from OCP.ShapeFix import ShapeFix_Wire
-    from OCP.TopAbs import TopAbs_FACE, TopAbs_WIRE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_face, topods_wire
 
     reshape = BRepTools_ReShape()
     changed = False
@@ -115,7 +129,6 @@ class QuietMessages:
     """Silence OpenCascade's transfer statistics on stdout while a file is read or written."""
 
     def __enter__(self) -> QuietMessages:
-        from OCP.Message import Message, Message_Gravity
 
         self._printers = []
         messenger = Message.DefaultMessenger_s()
@@ -136,8 +149,6 @@ WRITE_PRECISION_GREATEST = 1
 
 
 def _set_schema(schema: str) -> None:
-    from OCP.Interface import Interface_Static
-    from OCP.STEPControl import STEPControl_Controller
 
     if schema not in SCHEMAS:
         raise ShapeError(f"schema must be one of {', '.join(SCHEMAS)}, got {schema!r}")
@@ -151,12 +162,8 @@ def _set_schema(schema: str) -> None:
 
 
 def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | None = None) -> bytes:
-    from OCP.StepData import StepData_StepWriter
 
     if timestamp is not None:
-        from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
-        from OCP.TCollection import TCollection_HAsciiString
-
         header = APIHeaderSection_MakeHeader(model)
         header.SetTimeStamp(TCollection_HAsciiString(timestamp))
     writer = StepData_StepWriter(model)
@@ -201,12 +208,6 @@ def export_step(
     """
     target = writable_target(path, StepError)
     named = _named(shapes)
-    from OCP.STEPCAFControl import STEPCAFControl_Writer
-    from OCP.STEPControl import STEPControl_StepModelType
-    from OCP.TCollection import TCollection_ExtendedString
-    from OCP.TDataStd import TDataStd_Name
-    from OCP.TDocStd import TDocStd_Document
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
     with QuietMessages():
         _set_schema(schema)
@@ -260,10 +261,6 @@ def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
     Raises StepError for a missing, empty or non-STEP file, or one OpenCascade cannot read or transfer.
     """
     refuse_unreadable(source)
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.STEPCAFControl import STEPCAFControl_Reader
-    from OCP.TCollection import TCollection_ExtendedString
-    from OCP.TDocStd import TDocStd_Document
 
     with QuietMessages():
         reader = STEPCAFControl_Reader()
@@ -288,10 +285,6 @@ def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None)
     """
     source = Path(path)
     reader, document = _read_document(source, styles=False)
-    from OCP.TDataStd import TDataStd_Name
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
-
-    from rbcad.occ._compat import LabelSequence
 
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()
@@ -320,8 +313,6 @@ def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
 
 def step_reals(path: str | os.PathLike[str]) -> Iterable[str]:
     """Every REAL literal of a STEP file's DATA section (for checks of the written format)."""
-    import re
-
     text = Path(path).read_text(errors="replace")
     data = text.split("DATA;", 1)[-1]
     return re.findall(r"(?<![\w.#'])[-+]?\d+\.\d*(?:E[-+]?\d+)?(?![\w'])", data)
@@ -329,9 +320,6 @@ def step_reals(path: str | os.PathLike[str]) -> Iterable[str]:
 
 def _face_names(reader: Any, source: Path, faces: list[Any]) -> Any:
     """``name(k)``: face ``k`` of ``faces`` as the STEP file calls it (``face #123``), for messages."""
-    from OCP.TopLoc import TopLoc_Location
-
-    from rbcad.occ.steptext import entities
 
     def name(k: int | None) -> str:
         if k is None:
@@ -370,18 +358,10 @@ def convert_step(
     ``transform`` or ``check`` raises, ``target`` is left as it was.  A :class:`~rbcad.errors.ConversionError` is
     raised again naming the file and the face by its ``#id``.  Returns what ``transform`` returned.
     """
-    from rbcad.errors import ConversionError
-    from rbcad.occ.integrals import face_list
 
     destination = writable_target(target, StepError)
     source_path = Path(source)
     reader, document = _read_document(source_path, styles=True)  # kept alive with the document until the end
-    from OCP.STEPCAFControl import STEPCAFControl_Writer
-    from OCP.STEPControl import STEPControl_StepModelType
-    from OCP.XCAFDoc import XCAFDoc_DocumentTool
-
-    from rbcad._files import atomic_path
-    from rbcad.occ._compat import LabelSequence
 
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 
 from rbcad._hazmat.exact import to_float_array
 from rbcad.errors import NonPositiveWeightError, OpenCascadeError, ShapeError
@@ -32,7 +33,6 @@ def to_geom_surface(surface: RationalBezierSurface) -> Any:
 
 def surface_face(surface: RationalBezierSurface, tolerance: float = 1e-9) -> Any:
     """A ``TopoDS_Face`` on the whole patch (natural bounds; degenerate edges where a side collapses)."""
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
 
     geom = to_geom_surface(surface)
     try:

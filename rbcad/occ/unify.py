@@ -19,6 +19,8 @@ import functools
 from collections.abc import Callable
 from typing import Any, TypeVar
 
+from OCP.Standard import Standard_ConstructionError
+
 __all__ = ["guarded_clean", "guard_clean"]
 
 S = TypeVar("S")
@@ -26,7 +28,6 @@ S = TypeVar("S")
 
 def guarded_clean(clean: Callable[[S], S]) -> Callable[[S], S]:
     """``clean`` (a shape's method) returning the shape itself where it raises ``Standard_ConstructionError``."""
-    from OCP.Standard import Standard_ConstructionError
 
     @functools.wraps(clean)
     def guarded(self: S) -> S:

@@ -16,25 +16,36 @@ and its contribution :math:`\iint_F z\,n_z\,dA` to the volume, integrated span b
   those of a vertical wall are all 0.
 
 A face turned inside out keeps its area and changes the sign of its contribution; a seam whose two pcurves are
-swapped does the same (the KiCad capacitors of issue 22); a lost or doubled face changes the count or the totals.
+swapped does the same (KiCad's capacitor models); a lost or doubled face changes the count or the totals.
 """
 
 from __future__ import annotations
 
 import functools
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
+from OCP.Bnd import Bnd_Box
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepBndLib import BRepBndLib
+from OCP.gp import gp_Pnt, gp_Vec
+from OCP.TopAbs import TopAbs_EDGE
+from OCP.TopExp import TopExp_Explorer
 
 from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
 from rbcad._validate import relative_tolerance
 from rbcad.errors import ConversionError, ParameterRangeError
+from rbcad.occ._compat import topods_edge
 from rbcad.occ.convert.pcurves import pcurve_gap_lengths
 from rbcad.occ.integrals import FaceIntegrals, face_list
-from rbcad.occ.shapes import is_valid, pcurves_of
+from rbcad.occ.measure import box_size, occ_length
+from rbcad.occ.shapes import compound, is_valid, pcurves_of
+from rbcad.occ.step import read_step
 
 __all__ = [
     "Measures",
@@ -107,8 +118,6 @@ def _fingerprint(face: Any) -> tuple[Any, np.ndarray, np.ndarray]:
     """The face's orientation, the 3-D points of its boundary (its surface at each edge's pcurve, 9 parameters per
     edge, in the face's own order, placed) and the surface's unit normals there (0 where it has none): a plane whose
     normal was turned keeps its boundary, not its integrals."""
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.gp import gp_Pnt, gp_Vec
 
     surface = BRepAdaptor_Surface(face)
     frames = []  # (point, S_u, S_v) at each boundary parameter
@@ -137,7 +146,6 @@ def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float 
     boundary is the reference face's (the same orientation, its surface at its pcurves within ``tolerance`` of the
     shape's size at 9 points per edge, and the surface's normals there within 1e-6) takes the reference's numbers; every other face is integrated.  A file
     written and read back keeps most faces bit for bit: this checks it at the cost of the faces its reader changed."""
-    from rbcad.occ.measure import box_size
 
     faces, reference_faces = face_list(shape), face_list(reference)
     if len(faces) != len(reference_faces) or len(reference_faces) != len(known.areas):
@@ -267,11 +275,6 @@ def verify(
 
 def edge_tolerance(face: Any) -> float:
     """The largest tolerance of the edges of ``face`` (mm): how far its edges may lie off it."""
-    from OCP.BRep import BRep_Tool
-    from OCP.TopAbs import TopAbs_EDGE
-    from OCP.TopExp import TopExp_Explorer
-
-    from rbcad.occ._compat import topods_edge
 
     explorer, largest = TopExp_Explorer(face, TopAbs_EDGE), 0.0
     while explorer.More():
@@ -293,8 +296,6 @@ def gap_slacks(gap_lengths: np.ndarray, shape: Any, before: Measures) -> tuple[n
     :data:`~rbcad.occ.verify.GAP_SLACK_LIMIT`: no face is allowed more than that share of ``before``'s (the input's
     :class:`~rbcad.occ.verify.Measures`) area and volume scale (bm2_ec_exhaust-A.stp, its edges up to 3.7 mm off its
     faces, would otherwise pass a volume 3.4e-3 off)."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepBndLib import BRepBndLib
 
     box = Bnd_Box()
     BRepBndLib.Add_s(shape, box)
@@ -308,7 +309,6 @@ def displacement_slack(displacement: float, shape: Any, area: float) -> tuple[fl
     (``verify``'s ``area_slack, volume_slack``): the volume by that times the area, each face's area by that times its perimeter (all edges' length, each counted on
     both of its faces).  An edge snapped onto the circle its faces meet in moves its faces' boundaries by its own
     tolerance (as1-oc-214.stp: 2.8e-5 mm, a face's area 1.7e-9 of the shape's)."""
-    from rbcad.occ.measure import occ_length
 
     if displacement == 0.0:
         return 0.0, 0.0
@@ -343,11 +343,6 @@ class FileCheck:
         self._input, self._shape, self._measures = face_list(source), shape, converted
 
     def __call__(self, path: Any, report: Any) -> None:
-        import time
-
-        from rbcad.occ.shapes import compound
-        from rbcad.occ.step import read_step
-
         started = time.perf_counter()
         converted = self._measures
         if converted is None:

@@ -8,8 +8,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from rbcad._hazmat.bspline import evaluate
 from rbcad.circles.angular import angle_arc
 from rbcad.kernel.bspline import RationalBSpline
+from rbcad.occ.integrands import local_bases
 from rbcad.occ.representation import measurable
 
 __all__ = ["arc_over", "arc_parameter", "angle_of", "clear_arc_caches"]
@@ -101,7 +103,6 @@ def arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
     tx, ty = np.cos(target), np.sin(target)
     rows = np.asarray(arc.float_homogeneous, dtype=float)
     knots = np.asarray(arc.knots, dtype=float)
-    from rbcad.occ.integrals import local_bases
 
     offsets = np.arange(arc.degree + 1)
     for _ in range(12):
@@ -121,7 +122,6 @@ def arc_parameter(arc: RationalBSpline, angle: np.ndarray) -> np.ndarray:
 
 def _points_2d(spline: RationalBSpline, x: np.ndarray) -> np.ndarray:
     """A 2-D rational spline at ``x`` (vectorised Cox–de Boor on its homogeneous rows): (len(x), 2)."""
-    from rbcad._hazmat.bspline import evaluate
 
     rows = np.asarray(spline.float_homogeneous, dtype=float)
     h = evaluate(spline.degree, np.asarray(spline.knots, dtype=float), rows, np.asarray(x, dtype=float))

@@ -5,6 +5,8 @@ from __future__ import annotations
 from typing import Any
 
 from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
+from OCP.GeomAbs import GeomAbs_CurveType, GeomAbs_SurfaceType
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 
 from rbcad.occ._compat import (
@@ -35,40 +37,38 @@ SURFACE_KINDS = (
 )
 
 
-def curve_kind(edge: Any) -> str:
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.GeomAbs import GeomAbs_CurveType as T
+_CURVE_NAMES = {
+    GeomAbs_CurveType.GeomAbs_Line: "line",
+    GeomAbs_CurveType.GeomAbs_Circle: "circle",
+    GeomAbs_CurveType.GeomAbs_Ellipse: "ellipse",
+    GeomAbs_CurveType.GeomAbs_Hyperbola: "hyperbola",
+    GeomAbs_CurveType.GeomAbs_Parabola: "parabola",
+    GeomAbs_CurveType.GeomAbs_BezierCurve: "bezier_curve",
+    GeomAbs_CurveType.GeomAbs_BSplineCurve: "bspline_curve",
+    GeomAbs_CurveType.GeomAbs_OffsetCurve: "offset_curve",
+}
+_SURFACE_NAMES = {
+    GeomAbs_SurfaceType.GeomAbs_Plane: "plane",
+    GeomAbs_SurfaceType.GeomAbs_Cylinder: "cylinder",
+    GeomAbs_SurfaceType.GeomAbs_Cone: "cone",
+    GeomAbs_SurfaceType.GeomAbs_Sphere: "sphere",
+    GeomAbs_SurfaceType.GeomAbs_Torus: "torus",
+    GeomAbs_SurfaceType.GeomAbs_BezierSurface: "bezier_surface",
+    GeomAbs_SurfaceType.GeomAbs_BSplineSurface: "bspline_surface",
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfRevolution: "revolution",
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfExtrusion: "extrusion",
+    GeomAbs_SurfaceType.GeomAbs_OffsetSurface: "offset_surface",
+}
 
-    names = {
-        T.GeomAbs_Line: "line",
-        T.GeomAbs_Circle: "circle",
-        T.GeomAbs_Ellipse: "ellipse",
-        T.GeomAbs_Hyperbola: "hyperbola",
-        T.GeomAbs_Parabola: "parabola",
-        T.GeomAbs_BezierCurve: "bezier_curve",
-        T.GeomAbs_BSplineCurve: "bspline_curve",
-        T.GeomAbs_OffsetCurve: "offset_curve",
-    }
-    return names.get(BRepAdaptor_Curve(edge).GetType(), "other_curve")
+
+def curve_kind(edge: Any) -> str:
+    """The kind of ``edge``'s curve, one of :data:`CURVE_KINDS` (``BRepAdaptor_Curve.GetType``: a trimmed curve by its basis)."""
+    return _CURVE_NAMES.get(BRepAdaptor_Curve(edge).GetType(), "other_curve")
 
 
 def surface_kind(face: Any) -> str:
-    from OCP.BRepAdaptor import BRepAdaptor_Surface
-    from OCP.GeomAbs import GeomAbs_SurfaceType as T
-
-    names = {
-        T.GeomAbs_Plane: "plane",
-        T.GeomAbs_Cylinder: "cylinder",
-        T.GeomAbs_Cone: "cone",
-        T.GeomAbs_Sphere: "sphere",
-        T.GeomAbs_Torus: "torus",
-        T.GeomAbs_BezierSurface: "bezier_surface",
-        T.GeomAbs_BSplineSurface: "bspline_surface",
-        T.GeomAbs_SurfaceOfRevolution: "revolution",
-        T.GeomAbs_SurfaceOfExtrusion: "extrusion",
-        T.GeomAbs_OffsetSurface: "offset_surface",
-    }
-    return names.get(BRepAdaptor_Surface(face, False).GetType(), "other_surface")
+    """The kind of ``face``'s surface, one of :data:`SURFACE_KINDS` (``BRepAdaptor_Surface.GetType``)."""
+    return _SURFACE_NAMES.get(BRepAdaptor_Surface(face, False).GetType(), "other_surface")
 
 
 def kind_counts(shape: Any) -> dict[str, int]:

@@ -19,9 +19,10 @@ from OCP.Geom import (
     Geom_SphericalSurface,
     Geom_ToroidalSurface,
 )
-from OCP.gp import gp_Pnt
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 from OCP.TopExp import TopExp
 
+from rbcad.analysis.conics import classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 from rbcad.occ.curves import spline_of_edge
@@ -51,7 +52,6 @@ def _circle_along(points: np.ndarray, center: np.ndarray, normal: np.ndarray, ra
     sampled curve ``points``: it starts at the curve's start (its x axis points there, so parameter 0 is the first
     vertex) and turns the way the curve does; ``closed`` gives it the whole turn.  None when the curve does not turn
     monotonically about the normal (not a simple arc).  The displacement is the largest sampled distance to the circle."""
-    from OCP.gp import gp_Ax2, gp_Dir
 
     start = points[0]
     x_axis = (start - center) - ((start - center) @ normal) * normal
@@ -193,9 +193,6 @@ def _native_ellipse(spline: Any, tol: float) -> Replacement | None:
     the normal :math:`X \times Y` turned so that :math:`\theta` grows along the edge (the same vertices, the same
     direction).  The displacement is the largest sampled :math:`|P - E(\theta(P))|` (an upper bound of the distance).
     """
-    from OCP.gp import gp_Ax2, gp_Dir
-
-    from rbcad.analysis.conics import classify_conic
 
     fit = classify_conic(spline, tol)
     if fit.kind != "ellipse" or fit.center is None or fit.axes is None or fit.semi_axes is None:
@@ -225,7 +222,6 @@ def _native_ellipse(spline: Any, tol: float) -> Replacement | None:
 
 def _native_line(spline: Any, tol: float) -> Replacement | None:
     """The ``Geom_Line`` (range 0 to the length) of a B-spline on a straight segment, else None."""
-    from OCP.gp import gp_Dir
 
     rows = np.asarray(spline.float_homogeneous, dtype=float)
     weights = rows[:, -1]
@@ -248,8 +244,6 @@ def _native_line(spline: Any, tol: float) -> Replacement | None:
 
 
 def curve_replacement(edge: Any, tol: float) -> Replacement | None:
-
-    from rbcad.occ.curves import spline_of_edge
 
     if BRep_Tool.Degenerated_s(edge):
         return None

@@ -8,23 +8,29 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve2d
 from OCP.BRepCheck import BRepCheck_Analyzer
+from OCP.Extrema import Extrema_LocateExtPC
 from OCP.Geom import (
     Geom_BSplineSurface,
 )
 from OCP.Geom2d import Geom2d_Line
 from OCP.GeomAdaptor import GeomAdaptor_Curve
-from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec2d
+from OCP.gp import gp_Dir2d, gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
+from OCP.Precision import Precision
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD
+from OCP.ShapeFix import ShapeFix_Wire
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FORWARD, TopAbs_WIRE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
 from rbcad.occ._compat import (
     topods_edge,
+    topods_wire,
 )
 from rbcad.occ.convert.native_curves import Replacement
 from rbcad.occ.convert.pcurves import clean_breaks, fit_pcurve, pcurve_deviation
+from rbcad.occ.pcurve_pieces import pcurve_knots, pcurve_values, smooth_pieces
 from rbcad.occ.shapes import raise_tolerance, stored_pcurves
 
 __all__ = [
@@ -43,8 +49,6 @@ __all__ = [
 
 def _pcurve_ends(face: Any) -> list[tuple[Any, Any, Any]]:
     """``(oriented edge, first point, last point)`` of every pcurve of ``face`` (both of a seam), in parameter order."""
-    from OCP.BRepAdaptor import BRepAdaptor_Curve2d
-    from OCP.TopExp import TopExp_Explorer
 
     out = []
     explorer = TopExp_Explorer(face, TopAbs_EDGE)
@@ -87,7 +91,6 @@ def degenerate_pcurves(builder: Any, face: Any, links: list[tuple[Any, tuple[int
     """Give each degenerate edge of ``face`` (it has no 3-D curve to project) the straight pcurve between the same
     ends of its neighbours' pcurves as before (``links`` from :func:`degenerate_links` on the old surface).
     False when a degenerate edge could not be linked."""
-    from OCP.gp import gp_Dir2d
 
     ends = _pcurve_ends(face)
     degenerate = sum(1 for edge, _, _ in ends if BRep_Tool.Degenerated_s(edge))
@@ -110,10 +113,6 @@ def fix_periodic_pcurves(face: Any) -> None:
     """Shift each pcurve of ``face`` by whole periods so that its wires close in the parameter plane, and give each
     seam its two pcurves in the order of the wire (``ShapeFix_Wire.FixShifted`` and ``FixSeam``; both change pcurves
     in place, never edges or wires)."""
-    from OCP.ShapeFix import ShapeFix_Wire
-    from OCP.TopAbs import TopAbs_WIRE
-
-    from rbcad.occ._compat import topods_wire
 
     explorer = TopExp_Explorer(face, TopAbs_WIRE)
     while explorer.More():
@@ -140,7 +139,6 @@ def keeps_boundary(edge: Any, edge_index: Any, curve_new: dict[int, Replacement]
     by 2.2e-3.  A pcurve within 1e-7 mm (a boolean's approximation of an ellipse on a cylinder, 6.8e-8 mm) and a curve
     that did move (a boolean's intersection, now the circle its faces meet in) take the exact curve's pcurve.
     """
-    from OCP.Precision import Precision
 
     replacement = curve_new.get(edge_index.FindIndex(edge.Located(TopLoc_Location())) - 1)
     return replacement is None or (gap > max(trigger, Precision.Confusion_s()) and replacement.displacement <= trigger)
@@ -171,7 +169,6 @@ def _parameter_map(source: Any, span: tuple[float, float], target: Any, onto: tu
     """``f(ts)``: the parameters on ``target`` (over ``onto``) of the points ``source(ts)`` (``source`` over ``span``),
     each the local extremum (``Extrema_LocateExtPC``) nearest the parameter that maps ``span`` linearly onto ``onto``:
     two parametrizations of one curve (a B-spline edge and the ellipse that replaces it) run the same way."""
-    from OCP.Extrema import Extrema_LocateExtPC
 
     adaptor = GeomAdaptor_Curve(target, onto[0], onto[1])
     scale = (onto[1] - onto[0]) / (span[1] - span[0])
@@ -195,7 +192,6 @@ def _at_poles(surface: Any, uv: np.ndarray) -> np.ndarray:
     over ``uv`` — at a cone's apex or a sphere's pole, one point for every u, or as near as a fitted surface puts it
     (PRO7071.stp: 7.6e-8 mm from the file's vertex along a cone of radius 50, the derivative 1.2e-9 of the largest):
     there a projection's u is anything."""
-    from OCP.gp import gp_Vec
 
     point, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
     speeds = np.empty((len(uv), 2))
@@ -241,8 +237,6 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     face's domain — and its area and volume — are the old ones, even where the file's 3-D curve is off the face (as1's
     near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).
     """
-
-    from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
 
     pcurve, old_surface = boundary.pcurve, boundary.surface
     new_surface = BRep_Tool.Surface_s(face)

@@ -12,18 +12,24 @@ from OCP.Geom import (
     Geom_BSplineSurface,
     Geom_ConicalSurface,
     Geom_CylindricalSurface,
+    Geom_ElementarySurface,
     Geom_Plane,
     Geom_SphericalSurface,
+    Geom_SweptSurface,
     Geom_ToroidalSurface,
 )
-from OCP.gp import gp_Pnt
+from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
+from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
+from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Vec
 from OCP.TopAbs import TopAbs_EDGE
 from OCP.TopExp import TopExp_Explorer
 
+from rbcad.analysis.surface_fit import SurfaceFit, distances, fit_surface, sphere_guess
 from rbcad.occ._compat import (
     topods_edge,
 )
 from rbcad.occ.convert.census import surface_kind
+from rbcad.occ.measure import box_size
 
 _SAMPLES_PER_SPAN = 4
 __all__ = ["analytic_surface", "surface_replacement", "has_degenerate_edge", "is_singular", "is_elementary_face"]
@@ -34,7 +40,6 @@ _SURFACE_GRID = 9
 def _plane_of_poles(surface: Any, allowed: float) -> Any:
     """The ``Geom_Plane`` through the poles of a B-spline surface when they all lie within ``allowed`` of one plane
     (then so does the surface: it is in their convex hull), else None."""
-    from OCP.gp import gp_Dir
 
     poles = np.array([surface.Pole(i, j).Coord() for i in range(1, surface.NbUPoles() + 1) for j in range(1, surface.NbVPoles() + 1)])
     centre = poles.mean(axis=0)
@@ -65,9 +70,6 @@ def analytic_surface(surface: Any, allowed: float, bounds: tuple[float, float, f
     unbounded and bounded to ``bounds``, and the algebraic sphere of the points: the first fit within ``allowed`` of
     every point, in its guess's frame (its handedness kept).  Shared with ``rbcad check``.
     """
-    from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
-
-    from rbcad.analysis.surface_fit import fit_surface, sphere_guess
 
     found = _plane_of_poles(surface, allowed) if isinstance(surface, Geom_BSplineSurface) else None
     if found is not None:
@@ -119,8 +121,6 @@ def _span_samples(knots: list[float], low: float, high: float) -> np.ndarray:
 def _as_fit(analytic: Any) -> Any:
     """An OpenCascade sphere, cylinder, cone or torus as a :class:`~rbcad.analysis.surface_fit.SurfaceFit` (else None)."""
 
-    from rbcad.analysis.surface_fit import SurfaceFit
-
     if not isinstance(analytic, (Geom_ConicalSurface, Geom_CylindricalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)):
         return None
     frame = analytic.Position()
@@ -137,7 +137,6 @@ def _as_fit(analytic: Any) -> Any:
 def _as_geom(fit: Any, like: Any) -> Any:
     """The OpenCascade surface of ``fit``, in the frame of the surface ``like`` (its x direction turned square to the
     fitted axis, its handedness kept; any frame when None)."""
-    from OCP.gp import gp_Ax3, gp_Dir
 
     axis = np.asarray(fit.axis, dtype=float)
     hint = np.array(like.Position().XDirection().Coord()) if like is not None else np.eye(3)[int(np.argmin(np.abs(axis)))]
@@ -158,12 +157,6 @@ def _as_geom(fit: Any, like: Any) -> Any:
 
 def surface_replacement(face: Any, tol: float) -> tuple[Any, float] | None:
     """``(analytic Geom_Surface with the face's normal, displacement)`` for a B-spline face, else None."""
-    from OCP.Geom import Geom_BSplineSurface, Geom_ElementarySurface, Geom_SweptSurface
-    from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
-    from OCP.gp import gp_Vec
-
-    from rbcad.analysis.surface_fit import distances
-    from rbcad.occ.measure import box_size
 
     surface = BRep_Tool.Surface_s(face)
     if not isinstance(surface, (Geom_BSplineSurface, Geom_SweptSurface)):
@@ -213,7 +206,6 @@ def _in_own_parameters(analytic: Any, surface: Any, bounds: tuple[float, float, 
     (Copal_CS-4-13Nx.stp) has a 4.2e-7 mm gap — has an area that depends on where (u, v) start (there: 1.5e-7 of the
     face's area).
     """
-    from OCP.gp import gp_Ax3, gp_Dir, gp_Vec
 
     if not isinstance(analytic, Geom_Plane):
         return analytic
@@ -236,7 +228,6 @@ def _turned(surface: Any) -> Any:
     """``surface`` with its normal turned: a plane in the right-handed frame of its x direction and the opposite
     normal (STEP's axis placement holds right-handed frames only: a left-handed plane is written turned, docs
     §36); any other surface by reversing u (a left-handed frame, which the file check of ``rbcad convert`` refuses)."""
-    from OCP.gp import gp_Ax3, gp_Dir
 
     if isinstance(surface, Geom_Plane):
         frame = surface.Position()

@@ -23,6 +23,7 @@ from OCP.GeomConvert import GeomConvert
 
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.occ.convert.arcs import arc_over
+from rbcad.occ.curves import bspline_rows, from_geom
 from rbcad.occ.geom import curve_geom
 from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.representation import TARGET_GAUSS_POINTS
@@ -33,7 +34,6 @@ __all__ = ["curve_rows", "clamped_line", "elevated", "ConvertedCurve", "subdivid
 def curve_rows(geom: Any) -> tuple[np.ndarray, np.ndarray, int]:
     """``(homogeneous rows, flat knots, degree)`` of a clamped ``Geom_BSplineCurve`` (read straight from OpenCascade:
     no kernel curve is built; a periodic one is unclamped by :func:`rbcad.occ.curves.from_geom`)."""
-    from rbcad.occ.curves import bspline_rows, from_geom
 
     degree, rows, flat, periodic = bspline_rows(geom)
     if periodic:

@@ -10,7 +10,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
-from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec2d
+from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.TopLoc import TopLoc_Location
 
@@ -20,7 +20,7 @@ from rbcad.occ.convert.nurbs_surfaces import ConvertedSurface
 from rbcad.occ.convert.pcurves import clean_breaks, fit_pcurve, pcurve_deviation
 from rbcad.occ.convert.tolerances import EXACT_TOLERANCE
 from rbcad.occ.geom import bspline_curve, curve_geom
-from rbcad.occ.integrals import pcurve_knots, pcurve_values, smooth_pieces
+from rbcad.occ.pcurve_pieces import pcurve_knots, pcurve_values, smooth_pieces
 from rbcad.occ.shapes import raise_tolerance, stored_pcurves
 
 __all__ = [
@@ -119,7 +119,7 @@ def fitted_pcurve(
     ``ShapeAnalysis_Surface.NextValueOfUV`` (continued from the old pcurve's start, so no seam is jumped), mapped to the new parameters by inverting the face's angle arcs
     (:func:`arc_parameter`), and fitted by least squares with a spline of degree 7 that is only C0 where the mapped
     boundary may have a kink (the 3-D curve's knots, the old pcurve's, where it crosses a joint of the face's angle
-    arcs: :func:`rbcad.occ.integrals.smooth_pieces`), each piece cut into 1, 2, ... 16 spans until, sampled, the
+    arcs: :func:`rbcad.occ.pcurve_pieces.smooth_pieces`), each piece cut into 1, 2, ... 16 spans until, sampled, the
     fitted pcurve runs within ``allowed`` (on the new surface, in 3-D) of the mapped one.  The fit error is that distance; the pcurve's distance to the 3-D curve also
     holds the file's own gap between its edges and faces.
     """
@@ -236,7 +236,6 @@ def _off_the_pole(surface: Any, u: float, v: float, previous: Any) -> tuple[floa
     """``(u, v)`` at a singular point of ``surface`` (a sphere's pole, a cone's apex): the parameter along which the
     surface does not move there is any value, and projection picks one (bug29241.stp: the far end of the face's u
     range); it is given the boundary's previous value, so the pcurve runs straight into the pole."""
-    from OCP.gp import gp_Vec
 
     point, along_u, along_v = gp_Pnt(), gp_Vec(), gp_Vec()
     surface.D1(u, v, point, along_u, along_v)

@@ -28,6 +28,7 @@ from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.convert.arcs import arc_over
 from rbcad.occ.convert.nurbs_curves import clamped_line, elevated, profile_rows, subdivide_spans
 from rbcad.occ.geom import surface_geom
+from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["ConvertedSurface", "balanced", "convert_surface"]
 
@@ -45,7 +46,6 @@ class ConvertedSurface:
     @cached_property
     def spline(self) -> RationalBSplineSurface:
         """The new surface read back for numpy evaluation (the pcurve fits' distance checks), once per face."""
-        from rbcad.occ.surfaces import bspline_surface
 
         return bspline_surface(self.geom)
 

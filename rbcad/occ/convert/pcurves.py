@@ -20,6 +20,7 @@ from OCP.TopAbs import TopAbs_EDGE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
+from rbcad._hazmat.bspline import dense_basis
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ._compat import (
     IndexedMapOfShape,
@@ -27,6 +28,8 @@ from rbcad.occ._compat import (
 )
 from rbcad.occ.geom import curve_geom
 from rbcad.occ.integrals import face_list
+from rbcad.occ.measure import occ_length
+from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["pcurve_deviation", "pcurve_gap_lengths", "clean_breaks", "fit_pcurve", "clear_fit_cache"]
 
@@ -59,9 +62,6 @@ def pcurve_gap_lengths(shape: Any, only: Collection[int] | None = None) -> np.nd
     r""":math:`\sum_e g_e L_e` for every placed face of ``shape`` (``face_list`` order): each edge's pcurve distance
     from its 3-D curve (both of a seam) times its length (each distinct face measured once; with ``only``, those
     faces' indices, the others 0)."""
-
-    from rbcad.occ._compat import topods_edge
-    from rbcad.occ.measure import occ_length
 
     known: dict[int, float] = {}
     index = IndexedMapOfShape()
@@ -125,7 +125,6 @@ def _piece_fit(parts: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     them are fit points, :math:`A^+`, the end columns :math:`(a_0, a_1)` at the fit points, and the spline's basis
     at the check positions.
     """
-    from rbcad._hazmat.bspline import dense_basis
 
     q = _FIT_DEGREE
     count = q + parts
@@ -143,8 +142,6 @@ def _surface_points(surface: Any) -> Callable[[np.ndarray], np.ndarray]:
     """``uv (N, 2) -> points (N, 3)`` of a ``Geom_Surface`` or a :class:`RationalBSplineSurface`: a B-spline in numpy
     (:meth:`RationalBSplineSurface.points_at`; parameters clipped to its domain, where OpenCascade would extend the
     end spans instead), any other surface point by point with ``Value``."""
-
-    from rbcad.occ.surfaces import bspline_surface
 
     if isinstance(surface, Geom_BSplineSurface):
         surface = bspline_surface(surface)

@@ -1,78 +1,14 @@
-r"""B-spline geometry that is exactly analytic, replaced by OpenCascade's native curves and surfaces.
+r"""B-spline geometry that is exactly analytic, replaced by OpenCascade's native curves and surfaces: :func:`to_native`.
 
-:func:`to_native` takes any shape (solid, shell, compound, an assembly read from STEP) and returns a copy
-in which
-
-* every **B-spline edge** that :func:`rbcad.analysis.recognize.classify_circle` finds ``"exact"``
-  (sampled fit *and* its independent Bernstein certificate, relative tolerance ``tol``) lies on a
-  ``Geom_Circle`` with the fitted centre, normal and radius;
-* every **rational B-spline edge** that :func:`rbcad.analysis.conics.classify_conic` finds an ellipse lies on a
-  ``Geom_Ellipse`` with its centre, axes and semi-axes;
-* every **B-spline edge whose poles are collinear** (within ``tol`` of its length, so the curve is on the
-  segment: the convex-hull certificate) and project in order along it lies on a ``Geom_Line``;
-* every **B-spline edge between a plane and a coaxial cylinder, cone, sphere or torus** (native already or
-  after the conversion) that is no exact circle itself but lies within its own tolerance of the circle they meet
-  in lies on that circle (:func:`_intersection_circle`: as1-oc-214.stp's 28 polynomial near-circle arcs; a
-  boolean's approximated intersection curves): the faces then close up exactly;
-* every **B-spline face, surface of extrusion or surface of revolution** that OpenCascade's
-  ``GeomConvert_SurfToAnaSurf`` converts within ``tol`` × the face's size (it reads the basis curve of a swept
-  surface) — and whose sampled distance to the converted surface is within that too (rbcad measures it
-  itself) — lies on the plane, cylinder, cone, sphere or torus found.
-
-Topology is kept: the same solids, faces, edges and vertices (the shape is copied with
-``ShapeCustom.ScaleShape(shape, 1)``, which keeps the parts an assembly places several times shared —
-``BRepBuilderAPI_Copy`` does not, ``docs/opencascade.md`` §17 — and its geometry is replaced in place with
-``BRep_Builder``; a face a solid places twice, such as a prism's caps, gets a copy each, §23).  A new circle
-starts at the edge's first vertex (its x axis points there) and turns along the edge, so the edge runs between
-the same vertices in the same direction; a new ellipse runs from the first vertex's angle the same way; a new
-line is parametrised by arc length from the first vertex.  The 3-D curves change their parametrisation, so the pcurves of every
-replaced edge, and every pcurve on a replaced face, are rebuilt: old ones removed
-(``ShapeBuild_Edge.RemovePCurve``, not ``ShapeFix_Edge.FixRemovePCurve``, which keeps good-looking ones, §19),
-new ones projected as OpenCascade's own shape healing does (``ShapeFix_Edge.FixAddPCurve``:
-``ShapeConstruct_ProjectCurveOnSurface``, which returns exact lines for the isoparametric boundaries of a
-cylinder, cone, sphere or torus, and gives a seam its second pcurve one period away; on a plane OpenCascade
-computes pcurves when asked and none is stored), pcurves shifted by whole periods until the wires close
-(``ShapeFix_Wire.FixShifted``, ``FixSeam``), a degenerate edge's pcurve straight between the same ends of its
-neighbours as before (§20), the orphans on the old surfaces dropped (``BRepTools.RemoveUnusedPCurves``, §18).
-Every rebuilt pcurve is then measured against its 3-D curve (:attr:`NativeReport.pcurve_deviation`);
-``ShapeFix_Edge.FixSameParameter`` is called only on an edge that exceeds its tolerance.  An analytic surface
-whose normal points the other way than the B-spline's is reversed (``UReversed``), so every face keeps its
-material side.
-
-What is *not* replaced, so that nothing exact becomes approximate and topology stays:
-
-* an edge whose faces are not all elementary afterwards (plane, cylinder, cone, sphere, torus): on a kept
-  B-spline face, or an extrusion or revolution of the B-spline curve itself, its exact isoline pcurve would
-  become a projected approximation (the disc caps of rbcad's NURBS cylinder keep their B-spline circles);
-* a face with a degenerate edge whose new surface would be a plane, cylinder or torus (no singular point for
-  that edge to sit on);
-* a face whose conversion came out invalid (``BRepCheck_Analyzer`` on the face) when the input was valid: the
-  conversion is redone with that face kept;
-* polynomial B-spline arcs (no polynomial is a circle) that lie on no plane-and-revolution pair: only a loose
-  ``tol`` certifies them;
-* the disc caps of rbcad's cones and NURBS cylinders: a plane cannot hold their degenerate edge at the centre,
-  and dropping it (and the seam that leads to it) would change the topology.
-
-A pcurve projected on a curved face that is no isoline (an ellipse on a cylinder) is refitted to the exact
-parameters of its edge where the projection strays (:func:`_fit_to_curve`, docs/opencascade.md §25); a face with
-two seams (a torus) has their pcurve pairs ordered together (:func:`_order_seam_pcurves`).
-
-OpenCascade has all the pieces (``ShapeCustom_Surface.ConvertToAnalytical``,
-``GeomConvert_CurveToAnaCurve``, ``ShapeAnalysis_CanonicalRecognition``) but no whole-shape command:
-``ShapeAnalysis_CanonicalRecognition`` only answers "is this face/shell/edge/wire a plane, cylinder,
-..., circle" and returns the gp primitive, and ``ShapeCustom`` converts B-splines *to* analytic surfaces
-nowhere (its modifications go the other way, or to revolutions).  A ``BRepTools_Modification`` written in
-Python (not tried) would return handles and reals through C++ references (``NewCurve(E, C&, L&, Tol&)``),
-which pybind11 callbacks cannot fill.  Curves are gated by rbcad's certificate, not by OpenCascade's
-recognition.
-
-The report (:class:`NativeReport`) gives, over the distinct edges and faces (each shared or instanced
-sub-shape once), the count of each kind of curve and surface before and after, the largest displacement
-(sampled distance from each replaced curve and surface to its replacement, mm, and relative to the model's
-size), the validity before and after (``BRepCheck_Analyzer``) and OpenCascade's own volume before and
-after (``BRepGProp.VolumeProperties``, what build123d's ``.volume`` and CadQuery's ``.Volume()`` report)
-beside the volume and area integrated span by span (:mod:`rbcad.occ.integrals`), with which the result is checked
-(:mod:`rbcad.occ.verify`) before it is returned.
+Every B-spline edge certified a circle (:func:`rbcad.analysis.recognize.classify_circle`, relative ``tol``), an
+ellipse (:func:`rbcad.analysis.conics.classify_conic`) or a line (collinear poles) takes a ``Geom_Circle``,
+``Geom_Ellipse`` or ``Geom_Line`` (:mod:`.native_curves`); an edge between a plane and a coaxial surface of revolution
+takes the circle they meet in; every B-spline, extrusion or revolution face within ``tol`` x its size of a plane,
+cylinder, cone, sphere or torus takes it (:mod:`.native_surfaces`); the pcurves of what changed are rebuilt
+(:mod:`.native_pcurves`).  Topology, vertices and edge directions are kept; a face whose conversion comes out invalid
+is redone kept as it was; the result is checked against the input (:func:`rbcad.occ.verify.verify`: areas and
+volumes span by span within ``max(1e-9, tol)``) before it is returned.  Lengths in model units (mm from STEP).
+The design in full, and what is not replaced and why: docs/conversion.md.
 """
 
 from __future__ import annotations
@@ -137,14 +73,14 @@ class NativeReport:
     Attributes
     ----------
     before, after : dict
-        Count of each kind in :data:`CURVE_KINDS` and :data:`SURFACE_KINDS` over the distinct edges
+        Count of each kind in :data:`~rbcad.occ.convert.census.CURVE_KINDS` and :data:`~rbcad.occ.convert.census.SURFACE_KINDS` over the distinct edges
         (degenerate ones left out) and faces.
     curves_replaced, surfaces_replaced : int
         Distinct edges and faces whose geometry was replaced.
     curves_from_faces : int
         Of ``curves_replaced``, the B-spline edges that are no exact circle themselves (as1-oc-214.stp's polynomial
         near-circle arcs: no polynomial is a circle) but lie, within their own tolerance, on the circle in which their plane and coaxial cylinder, cone, sphere or torus
-        meet, and now lie on it exactly (see :func:`intersection_circle`).
+        meet, and now lie on it exactly (see :func:`~rbcad.occ.convert.native_curves.intersection_circle`).
     max_displacement : float
         The largest sampled distance from a replaced curve or surface to its replacement (0 if none).
     relative_displacement : float
@@ -533,7 +469,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     shape : TopoDS_Shape or build123d / CadQuery shape
         Any shape: solid, shell, compound, an assembly read from STEP.  It is not modified.
     tol : float
-        Relative tolerance in (0, :data:`MAX_TOLERANCE`): of a curve's radius or length (its certificate,
+        Relative tolerance in (0, :data:`~rbcad.occ.convert.tolerances.MAX_TOLERANCE`): of a curve's radius or length (its certificate,
         :mod:`rbcad.analysis.recognize`), of a face's size for surfaces.  Default
         :data:`rbcad.constants.CHECK_TOLERANCE` (1e-9), what ``rbcad check`` calls exact.
     copy : bool

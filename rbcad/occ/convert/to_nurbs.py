@@ -1,38 +1,15 @@
-r"""Whole shapes to exact NURBS of one degree: every edge a ``Geom_BSplineCurve``, every face a ``Geom_BSplineSurface``.
+r"""Whole shapes to exact NURBS of one degree, topology kept: :func:`to_nurbs`.
 
-:func:`to_nurbs` takes any shape (solid, shell, compound, an assembly read from STEP) and returns a copy whose
-every 3-D curve and every surface is a B-spline of degree ``p`` in every direction, all weights positive:
-
-* **lines and planes** are elevated exactly (equally spaced poles: the parameter stays the old one);
-* **circles and ellipses** become the arc of :func:`rbcad.circles.angular.angle_arc` on the *same* parameter range
-  (:math:`C(\theta_0)` and :math:`C(\theta_1)` exactly where the old curve had them), mapped affinely:
-  :math:`C + a\,x(t)\,X + b\,y(t)\,Y`;
-* **cylinders, cones, spheres, tori and surfaces of revolution** are the homogeneous tensor product of that arc
-  (in :math:`u`, over the face's own angular range) with their profile (a line, an arc, or the converted basis
-  curve), :math:`H_{kj} = w_j\,[W_k\,c_j + X_k\,e_{1j} + Y_k\,e_{2j}]` for the circle's homogeneous poles
-  :math:`(X_k, Y_k, W_k)` and a profile pole of weight :math:`w_j` at axial point :math:`c_j` with radial vectors
-  :math:`e_{1j}, e_{2j}` (the NURBS Book §8.5, any degree); **surfaces of linear extrusion** are the basis curve
-  times an elevated line;
-* **B-spline and Bézier curves and surfaces** of degree :math:`\le p` are elevated exactly
-  (``IncreaseDegree``: the same parameters).
-
-Every rational direction is then given the knots of the ``"measurable"`` representation
-(:mod:`rbcad.occ.representation`: single knots until :math:`2(p+1)k \ge 30`) so that OpenCascade's own
-``BRepGProp`` integrates the result right.
-
-**Parameters and pcurves.**  Each face keeps its parameter rectangle (``BRepTools.UVBounds``), so a pcurve
-that is an isoline of an angular direction is the *same* ``Geom2d_Line`` on the new surface, and the edge on it
-is given the new surface's isocurve as its 3-D curve (``UIso``/``VIso``, reparametrised by the old line): the
-pcurve is then exact by construction.  On a plane every pcurve is the affine projection of the new 3-D curve's
-poles (exact).  Every other pcurve is kept when it still fits the new curve on the new surface (sampled,
-within :data:`EXACT_TOLERANCE` of the model's size) and otherwise projected as OpenCascade's shape healing does
-(``ShapeFix_Edge.FixAddPCurve``), measured and reported per face: its edge's tolerance grows to cover it.
-
-Topology is kept: the geometry of a copy (``ShapeCustom.ScaleShape(shape, 1)``, which keeps instanced parts
-shared, docs/opencascade.md §17) is replaced in place with ``BRep_Builder``; solids, shells, faces, wires, edges
-and vertices, their orientations and locations, stay as they were.  Nothing is approximated silently:
-curves and surfaces that cannot be brought to degree ``p`` exactly (a B-spline of higher degree, an offset
-surface) are kept or approximated and counted in the report.
+Every 3-D curve becomes a ``Geom_BSplineCurve`` and every surface a ``Geom_BSplineSurface`` of degree ``p`` in each
+direction, all weights positive: lines and planes elevated (the same parameter); circles and ellipses the arc of
+:func:`rbcad.circles.angular.angle_arc` on the same parameter range, :math:`C + a\,x(t)\,X + b\,y(t)\,Y`
+(:mod:`.nurbs_curves`); cylinders, cones, spheres, tori and revolutions the homogeneous tensor product of that arc
+and their profile, :math:`H_{kj} = w_j\,[W_k\,c_j + X_k\,e_{1j} + Y_k\,e_{2j}]`, extrusions the basis curve times
+an elevated line (:mod:`.nurbs_surfaces`); B-splines and Béziers of degree :math:`\le p` elevated exactly.  Rational
+directions get the ``"measurable"`` knots (:mod:`rbcad.occ.representation`).  Each face keeps its parameter
+rectangle, so isoline pcurves stay exact; the others are projected, kept or fitted (:mod:`.nurbs_pcurves`).  What
+cannot be brought to degree ``p`` exactly is kept or approximated and counted in the report.  The design in full:
+docs/conversion.md.
 """
 
 from __future__ import annotations
@@ -140,7 +117,7 @@ class NurbsReport:
         surface lies on the old one, and the verification keeps each face's area span by span, so the new face
         covers the old one.
     pcurves, exact_pcurves : int
-        Pcurves (a seam's two counted twice) and those as exact as before: within :data:`EXACT_TOLERANCE` of the size,
+        Pcurves (a seam's two counted twice) and those as exact as before: within :data:`~rbcad.occ.convert.tolerances.EXACT_TOLERANCE` of the size,
         or of the gap the input had there (a file's edges can lie off their faces by its tolerance).
     pcurve_deviation, pcurve_deviation_before : float
         The largest sampled distance between a pcurve (on its surface) and its edge's 3-D curve, after and before.

@@ -1,0 +1,154 @@
+r"""Pcurves as numpy evaluators (values and frames), their knots, and their smooth pieces between the knot
+lines of a surface (where the boundary integrand may kink)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.gp import gp_Pnt2d, gp_Vec2d
+
+from rbcad._hazmat.bspline import evaluate
+from rbcad.occ.curves import bspline_rows
+from rbcad.occ.integrands import local_bases
+
+__all__ = ["pcurve_knots", "smooth_pieces", "pcurve_values", "pcurve_frames"]
+
+_CROSSING_SAMPLES = 64
+
+
+def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None = None) -> list[float]:
+    """The knots of a B-spline pcurve (a trimmed one's basis) strictly inside ``(first, last)``; with ``continuity``,
+    only those where the pcurve is at most that smooth (C^k, k = degree - multiplicity)."""
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if not isinstance(basis, Geom2d_BSplineCurve):
+        return []
+    degree = basis.Degree()
+    return [
+        basis.Knot(i)
+        for i in range(1, basis.NbKnots() + 1)
+        if first < basis.Knot(i) < last and (continuity is None or degree - basis.Multiplicity(i) <= continuity)
+    ]
+
+
+def smooth_pieces(
+    values: Callable[[np.ndarray], np.ndarray], first: float, last: float, u_lines: Any, v_lines: Any, knots: Iterable[float] = ()
+) -> list[tuple[float, float]]:
+    """``[first, last]`` cut at ``knots`` and wherever the parameter curve ``values(ts) = (N, 2)`` array of ``(u, v)``
+    crosses one of the lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a
+    function of it is smooth.
+
+    Crossings are found on 64 samples and refined to the last bit, all crossings at once: each bracket cut in 16
+    parts per call of ``values``, 14 calls; a sample on a line is a cut.
+    """
+    cuts = {first, last} | {float(k) for k in knots if first < k < last}
+    ts = np.linspace(first, last, _CROSSING_SAMPLES + 1)
+    uv = np.asarray(values(ts), dtype=float).reshape(len(ts), 2)
+    lo_list, hi_list, columns, levels, sides = [], [], [], [], []
+    for column, lines in ((0, np.asarray(u_lines, dtype=float)), (1, np.asarray(v_lines, dtype=float))):
+        for line in lines:
+            side = np.sign(uv[:, column] - line)
+            cuts |= {float(t) for t in ts[1:-1][side[1:-1] == 0]}  # a sample right on the line
+            for k in np.nonzero(side[:-1] * side[1:] < 0)[0]:
+                lo_list.append(ts[k])
+                hi_list.append(ts[k + 1])
+                columns.append(column)
+                levels.append(line)
+                sides.append(side[k])
+    if lo_list:
+        # every bracket cut in 16 at once, 14 times (16**14 > 2**53: to the last bit), in one call of values each
+        lo, hi = np.array(lo_list), np.array(hi_list)
+        column_index, level, start_side = np.array(columns), np.array(levels), np.array(sides)
+        fractions = np.linspace(0.0, 1.0, 17)[1:-1]
+        for _ in range(14):
+            inner = lo[:, None] + (hi - lo)[:, None] * fractions[None, :]  # (crossings, 15)
+            at = np.asarray(values(inner.ravel()), dtype=float).reshape(len(lo), len(fractions), 2)
+            chosen = np.take_along_axis(at, column_index[:, None, None].repeat(len(fractions), axis=1), axis=2)[..., 0]
+            same = np.sign(chosen - level[:, None]) == start_side[:, None]  # still on the start's side
+            count = np.sum(np.cumprod(same, axis=1), axis=1)  # how many of the 15 lie before the crossing
+            padded = np.concatenate([lo[:, None], inner, hi[:, None]], axis=1)
+            rows = np.arange(len(lo))
+            lo, hi = padded[rows, count], padded[rows, count + 1]
+        cuts |= {float(t) for t in 0.5 * (lo + hi)}
+    ordered = sorted(cuts)
+    return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
+
+
+def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
+    r"""``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points :math:`(u(t), v(t))` (for :func:`smooth_pieces`, and the
+    pcurve fits of :mod:`rbcad.occ.convert.to_nurbs`).
+
+    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) is evaluated in numpy from its
+    homogeneous poles, :math:`\sum_i N_{i,p}(t) w_i P_i / \sum_i N_{i,p}(t) w_i` (NURBS Book A4.1, vectorised over
+    ``ts``), a line as :math:`P + t D`; other curves, a periodic B-spline, and parameters beyond a B-spline's
+    domain (where OpenCascade extends its end spans) point by point with ``Value``."""
+
+    def one_by_one(ts: np.ndarray) -> np.ndarray:
+        return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if isinstance(basis, Geom2d_Line):
+        line = basis.Lin2d()
+        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+        return lambda ts: origin[None, :] + np.atleast_1d(np.asarray(ts, dtype=float))[:, None] * direction[None, :]
+    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
+        return one_by_one
+    degree, rows, flat, _ = bspline_rows(basis)
+    low, high = float(flat[degree]), float(flat[len(rows)])
+
+    def values(ts: np.ndarray) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(ts, dtype=float))
+        if t.size and (t.min() < low or t.max() > high):
+            return one_by_one(t)
+        h = evaluate(degree, flat, rows, t)
+        return h[:, :2] / h[:, 2:3]
+
+    return values
+
+
+def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    r"""``ts -> (points, tangents)``, (N, 2) arrays of a ``Geom2d_Curve``'s :math:`(u, v)` and :math:`(u', v')`.
+
+    A clamped B-spline in numpy from its homogeneous poles, :math:`A = \sum_i N_{i,p} (w_i P_i, w_i)`,
+    :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w` (NURBS Book eq. 4.8), a line as
+    :math:`P + t D`; other curves, a periodic B-spline and parameters beyond a B-spline's domain point by point with
+    ``D1``."""
+
+    def one_by_one(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        points, tangents = np.empty((len(ts), 2)), np.empty((len(ts), 2))
+        point, tangent = gp_Pnt2d(), gp_Vec2d()
+        for k, t in enumerate(ts):
+            pcurve.D1(float(t), point, tangent)
+            points[k], tangents[k] = point.Coord(), tangent.Coord()
+        return points, tangents
+
+    basis = pcurve
+    while isinstance(basis, Geom2d_TrimmedCurve):
+        basis = basis.BasisCurve()
+    if isinstance(basis, Geom2d_Line):
+        line = basis.Lin2d()
+        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+        return lambda ts: (origin[None, :] + np.asarray(ts, dtype=float)[:, None] * direction[None, :], np.tile(direction, (len(ts), 1)))
+    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
+        return one_by_one
+    degree, rows, flat, _ = bspline_rows(basis)
+    low, high = float(flat[degree]), float(flat[len(rows)])
+
+    def frames(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.asarray(ts, dtype=float)
+        if t.size and (t.min() < low or t.max() > high):
+            return one_by_one(t)
+        values, slopes, start = local_bases(degree, flat, t)
+        local = rows[start[:, None] + np.arange(degree + 1)[None, :]]  # (N, p + 1, 3)
+        a, da = np.einsum("nk,nkc->nc", values, local), np.einsum("nk,nkc->nc", slopes, local)
+        point = a[:, :2] / a[:, 2:3]
+        return point, (da[:, :2] - point * da[:, 2:3]) / a[:, 2:3]
+
+    return frames
