@@ -1,4 +1,10 @@
-"""The exact circular arcs of :func:`~rbcad.occ.convert.to_nurbs.to_nurbs`, and the angle each reaches at a parameter."""
+r"""The exact circular arcs of :func:`~rbcad.occ.convert.to_nurbs.to_nurbs`, and the angle each reaches at a parameter.
+
+:func:`arc_over` is the unit arc of :func:`rbcad.circles.angular.angle_arc` from angle ``first`` to ``last`` on the
+parameter range [first, last] (2-D homogeneous rows :math:`(w x, w y, w)`, measurable knots), cached; a sweep past a
+whole turn is joined from equal arcs of at most a turn each.  :func:`arc_parameter` inverts it (the parameter at which the arc reaches an
+angle, radians), :func:`angle_of` maps parameters to angles: the parameter maps of converted circles and surfaces.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,11 @@
-"""B-spline edges that are exactly a circle, an ellipse or a line, and the native curve for each."""
+"""B-spline edges that are exactly a circle, an ellipse or a line, and the native curve for each.
+
+A circle must pass :func:`rbcad.analysis.recognize.classify_circle` (sampled fit and Bernstein certificate, relative
+``tol``), an ellipse :func:`rbcad.analysis.conics.classify_conic`, a line have collinear poles within ``tol`` of its
+length; an edge between a plane and a coaxial surface of revolution takes the circle they meet in when it lies within
+its own tolerance of it.  Each :class:`Replacement` starts at the edge's first vertex and turns its way, with the
+largest sampled displacement (model units).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,9 @@
-"""The pcurves of the faces :func:`~rbcad.occ.convert.to_native.to_native` changed, rebuilt on their new surfaces."""
+"""The pcurves of the faces :func:`~rbcad.occ.convert.to_native.to_native` changed, rebuilt on their new surfaces.
+
+Projected as OpenCascade's shape healing does, moved by whole periods to the seam, a degenerate edge's straight
+between its neighbours' ends, a torus's seam pairs ordered; where the projection strays (or the file's boundary lies
+off its 3-D curve), fitted to the edge's exact parameters or to the old boundary (docs/opencascade.md §25, §29).
+"""
 
 from __future__ import annotations
 

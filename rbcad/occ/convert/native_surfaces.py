@@ -1,4 +1,9 @@
-"""B-spline and swept faces that are exactly a plane, cylinder, cone, sphere or torus, and the native surface for each."""
+"""B-spline and swept faces that are exactly a plane, cylinder, cone, sphere or torus, and the native surface for each.
+
+OpenCascade's ``GeomConvert_SurfToAnaSurf`` proposes the surface; rbcad accepts it only within ``tol`` x the face's
+size (the largest side of its bounding box, model units) measured by its own samples, in the face's own parameters,
+turned where its normal points the other way; :func:`analytic_surface` is also what ``rbcad check`` reports.
+"""
 
 from __future__ import annotations
 

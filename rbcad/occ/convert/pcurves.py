@@ -1,4 +1,11 @@
-"""Pcurves of both conversions: fitting one to an edge on a surface, and measuring how far each lies off its edge."""
+"""Pcurves of both conversions: fitting one to an edge on a surface, and measuring how far each lies off its edge.
+
+:func:`fit_pcurve` fits a target boundary (new surface parameters as a function of the edge parameter) by least
+squares with a degree-7 spline, C0 at the given breaks, each piece cut until the fit lies within ``allowed`` (model
+units, on the surface in 3-D).  :func:`pcurve_deviation` is the largest distance between a pcurve on its surface and
+its edge's 3-D curve at the same parameter (23 samples, as ``BRepCheck``); :func:`pcurve_gap_lengths` sums each face's
+gaps times their edges' lengths (model units squared: an area bound).
+"""
 
 from __future__ import annotations
 
