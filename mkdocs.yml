@@ -17,6 +17,7 @@ nav:
   - The mathematics: maths.md
   - OpenCascade traps: opencascade.md
   - Reading rbcad check: check.md
+  - How the conversions came to be: conversion.md
   - API reference:
       - Kernel: api/kernel.md
       - Circles: api/circles.md

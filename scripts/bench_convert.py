@@ -26,9 +26,9 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from rbcad.occ.convert.to_nurbs import clear_caches, to_nurbs
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_volume
-from rbcad.occ.nurbs import to_nurbs
 from rbcad.occ.solids import plate_with_holes
 from rbcad.occ.step import export_step, import_step
 
@@ -68,9 +68,7 @@ def _nurbs_convert(shape: Any) -> tuple[Any, float]:
 
 
 def _rbcad(shape: Any, degree: int) -> tuple[Any, float]:
-    from rbcad.occ import nurbs
-
-    nurbs.clear_caches()  # every run cold, as in a fresh `rbcad convert` process: no arcs of a previous run
+    clear_caches()  # every run cold, as in a fresh `rbcad convert` process: no arcs of a previous run
     result = to_nurbs(shape, degree, verify=False)
     return result.shape, result.report.seconds
 

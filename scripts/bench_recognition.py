@@ -27,7 +27,7 @@ edge's range (clamped to a non-periodic curve's domain, as rbcad does):
 **Surfaces.**  Every distinct face whose surface is a ``Geom_BSplineSurface``, ``Geom_SurfaceOfRevolution`` or
 ``Geom_SurfaceOfLinearExtrusion`` (what ``to_native`` converts), over its UV bounds (``BRepTools.UVBounds_s``):
 
-* *rbcad*: ``rbcad.occ.native.surface_replacement(face, 1e-9)`` (the recognition ``to_native`` runs;
+* *rbcad*: ``rbcad.occ.convert.native_surfaces.surface_replacement(face, 1e-9)`` (the recognition ``to_native`` runs;
   ``to_native`` may still keep a recognised face for topological reasons: a degenerate edge, recorded apart):
   the kind found (plane/cylinder/cone/sphere/torus or none) and its displacement divided by the face's size.
 * *independent*: points evaluated by OpenCascade (``Geom_Surface.Value``) on a grid over the UV bounds (at least 3
@@ -542,9 +542,9 @@ def _one_file(path: Path, name: str) -> None:
 
     from rbcad.analysis.recognize import classify_circle
     from rbcad.occ._compat import topods_edge, topods_face
+    from rbcad.occ.convert.native_surfaces import has_degenerate_edge, surface_replacement
     from rbcad.occ.curves import spline_of_edge
     from rbcad.occ.measure import box_size
-    from rbcad.occ.native import has_degenerate_edge, surface_replacement
     from rbcad.occ.shapes import distinct
 
     def emit(record: dict[str, Any]) -> None:

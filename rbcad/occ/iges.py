@@ -17,9 +17,15 @@ import os
 from pathlib import Path
 from typing import Any
 
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.IGESControl import IGESControl_Controller, IGESControl_Reader, IGESControl_Writer
+from OCP.IGESData import IGESData_IGESWriter
+from OCP.IGESSelect import IGESSelect_WorkLibrary
+
 from rbcad._files import checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.occ.shapes import unwrap
+from rbcad.occ.step import QuietMessages
 
 __all__ = ["export_iges", "import_iges", "FULL_PRECISION_FORMAT", "IGES_MODES"]
 
@@ -49,11 +55,6 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
     WriteError
         ``path`` cannot be written (nothing is left half-written).
     """
-    from OCP.IGESControl import IGESControl_Controller, IGESControl_Writer
-    from OCP.IGESData import IGESData_IGESWriter
-    from OCP.IGESSelect import IGESSelect_WorkLibrary
-
-    from rbcad.occ.step import _Quiet
 
     if mode not in IGES_MODES:
         raise ShapeError(f"mode must be one of {', '.join(IGES_MODES)}, got {mode!r}")
@@ -62,7 +63,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
         raise ShapeError("shapes is empty: nothing to write")
     solids = [unwrap(shape) for shape in items]
     target = writable_target(path)
-    with _Quiet():
+    with QuietMessages():
         IGESControl_Controller.Init_s()
         writer = IGESControl_Writer("MM", IGES_MODES[mode])
         for shape in solids:
@@ -87,15 +88,11 @@ def import_iges(path: str | os.PathLike[str]) -> Any:
     ShapeError
         ``path`` is not a file, or OpenCascade reads no shape from it.
     """
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.IGESControl import IGESControl_Reader
-
-    from rbcad.occ.step import _Quiet
 
     name = os.fspath(path)
     if not Path(name).is_file():
         raise ShapeError(f"path must name an existing IGES file, got {name!r}")
-    with _Quiet():
+    with QuietMessages():
         reader = IGESControl_Reader()
         if reader.ReadFile(name) != IFSelect_ReturnStatus.IFSelect_RetDone or reader.TransferRoots() == 0:
             raise ShapeError(f"OpenCascade read no shape from {name!r} (not an IGES file, or nothing it can transfer)")
