@@ -1,10 +1,12 @@
-"""The ``rbcad`` command as typed, many times, at the cost of one interpreter start.
+"""The ``rbcad`` command (or any ``python -m MODULE``) as typed, many times, at the cost of one interpreter start.
 
 ``python -m rbcad.cli ...`` spends ~1.2 s of its ~1.3 s on a bad input starting Python and importing OpenCascade.
 :func:`run` gives the same result — a fresh process, ``sys.argv`` as typed, the console script's own entry
 (:func:`rbcad.cli.main.command`: exit code, flushed output, ``os._exit``), stdout and stderr apart, no terminal, stdin
-empty — by forking it from a server (one per test process) that imported the command and OpenCascade once and runs
-no thread, so each child starts as a fresh interpreter would, with those modules already loaded.
+empty, a signal's death as a negative exit code — by forking it from a server (one per test process) that imported
+the command and OpenCascade once and runs no thread, so each child starts as a fresh interpreter would, with those
+modules already loaded.  :func:`run_module` does the same for ``python -m MODULE ARGS`` (the crash corpus of
+tests/test_chains.py), with the libraries it names imported into the server first.
 
 Tests where the interpreter itself is the point (the entry point, start-up cost, memory, signals) run
 ``python -m rbcad.cli`` instead (:func:`run_fresh`).
@@ -23,7 +25,8 @@ from typing import Any
 
 #: The server: reads one JSON request per line, forks a child per request, answers with the exit code.
 SERVER = r"""
-import json, os, sys, time
+import importlib, json, os, runpy, sys, time
+sys.path.insert(0, sys.argv[1])  # the repository: tests.* importable whatever the caller's folder
 import rbcad.cli.jobs, rbcad.occ.step  # the command and OpenCascade, loaded once
 from rbcad.cli.main import command  # (the package's attribute ``main`` is the function, not the module)
 import OCP.STEPControl, OCP.BRepBuilderAPI, OCP.BRepGProp  # noqa: E401
@@ -31,15 +34,18 @@ import OCP.STEPControl, OCP.BRepBuilderAPI, OCP.BRepGProp  # noqa: E401
 def child(request):
     os.chdir(request["cwd"])
     os.environ.update(request["env"])
-    null = os.open(os.devnull, os.O_RDONLY)
-    os.dup2(null, 0)
+    os.dup2(os.open(os.devnull, os.O_RDONLY), 0)
     for fd, path in ((1, request["stdout"]), (2, request["stderr"])):
         os.dup2(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600), fd)
-    sys.argv = ["rbcad", *request["argv"]]
     try:
-        command()
+        if request["module"] == "rbcad.cli":
+            sys.argv = ["rbcad", *request["argv"]]
+            command()
+        sys.argv = [request["module"], *request["argv"]]
+        runpy.run_module(request["module"], run_name="__main__", alter_sys=True)
+        code = 0
     except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
     except BaseException:
         import traceback
         traceback.print_exc()
@@ -49,6 +55,8 @@ def child(request):
 
 for line in sys.stdin:
     request = json.loads(line)
+    for name in request["preload"]:
+        importlib.import_module(name)
     pid = os.fork()
     if pid == 0:
         child(request)
@@ -74,7 +82,8 @@ _server: subprocess.Popen[str] | None = None
 def _started() -> subprocess.Popen[str]:
     global _server
     if _server is None or _server.poll() is not None:
-        _server = subprocess.Popen([sys.executable, "-c", SERVER], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        root = str(Path(__file__).resolve().parent.parent)
+        _server = subprocess.Popen([sys.executable, "-c", SERVER, root], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         atexit.register(_server.kill)
     return _server
 
@@ -86,12 +95,28 @@ def run(
 
     A child still running after ``timeout`` seconds is killed and :class:`subprocess.TimeoutExpired` raised.
     """
+    return run_module("rbcad.cli", *args, cwd=cwd, env=env, timeout=timeout)
+
+
+def run_module(
+    module: str,
+    *args: Any,
+    preload: tuple[str, ...] = (),
+    cwd: str | os.PathLike[str] | None = None,
+    env: dict[str, str] | None = None,
+    timeout: float = 600,
+) -> subprocess.CompletedProcess[str]:
+    """``python -m MODULE ARGS`` in a fresh process forked from the server, the modules ``preload`` names (a CAD
+    library) imported into the server first; killed and :class:`subprocess.TimeoutExpired` after ``timeout`` s."""
     argv = [str(a) for a in args]
+    shown = ["rbcad", *argv] if module == "rbcad.cli" else ["python", "-m", module, *argv]
     server = _started()
     with tempfile.TemporaryDirectory(prefix="rbcad-command-") as scratch:
         out, err = Path(scratch) / "stdout", Path(scratch) / "stderr"
         request = {
+            "module": module,
             "argv": argv,
+            "preload": list(preload),
             "cwd": str(cwd or os.getcwd()),
             "env": env or {},
             "stdout": str(out),
@@ -103,8 +128,8 @@ def run(
         server.stdin.flush()
         answer = json.loads(server.stdout.readline())
         if answer["returncode"] is None:
-            raise subprocess.TimeoutExpired(["rbcad", *argv], timeout)
-        return subprocess.CompletedProcess(["rbcad", *argv], answer["returncode"], out.read_text(), err.read_text())
+            raise subprocess.TimeoutExpired(shown, timeout)
+        return subprocess.CompletedProcess(shown, answer["returncode"], out.read_text(), err.read_text())
 
 
 def run_fresh(*args: Any, cwd: str | os.PathLike[str] | None = None, timeout: float = 600) -> subprocess.CompletedProcess[str]:

@@ -8,9 +8,11 @@ A test that sets its own ``max_examples`` takes :func:`tests.helpers.examples` o
 Tiers (markers registered in ``pyproject.toml``): ``slow`` (seconds per test and more: whole STEP samples
 converted and verified, the crash corpus, fuzzing), ``cli`` (the command in a fresh interpreter), ``corpus``
 (real files of other CAD systems, tests/data).  ``scripts/test --fast`` runs the rest, in parallel; the plain
-``scripts/test`` (CI) runs everything in both environments but the ``pure`` modules (:mod:`tests.tiers`: they reach
-no OpenCascade and no CAD library, so the OCP version cannot change them), which it runs in ``.venv`` only:
-``RBCAD_SKIP_PURE=1`` deselects them.
+``scripts/test`` (CI) runs everything in both environments but two kinds of test it runs in ``.venv`` only
+(``RBCAD_ONCE_DONE=1`` deselects them in the second): the ``pure`` modules (:mod:`tests.tiers`: they reach no
+OpenCascade and no CAD library, so the OCP version cannot change them) and the ``once`` ones (rbcad's own
+command-line and file handling: argument checks before any work, atomic writes, folder batches; each module says
+why).
 """
 
 from __future__ import annotations
@@ -30,12 +32,12 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.enviro
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Mark the tests of pure modules ``pure``; with ``RBCAD_SKIP_PURE=1``, deselect them."""
+    """Mark the tests of pure modules ``pure``; with ``RBCAD_ONCE_DONE=1``, deselect them and the ``once`` tests."""
     for item in items:
         if is_pure(Path(item.path)):
             item.add_marker(pytest.mark.pure)
-    if os.environ.get("RBCAD_SKIP_PURE") == "1":
-        skipped = [item for item in items if item.get_closest_marker("pure")]
-        if skipped:
-            config.hook.pytest_deselected(items=skipped)
-            items[:] = [item for item in items if not item.get_closest_marker("pure")]
+    if os.environ.get("RBCAD_ONCE_DONE") == "1":
+        done = [item for item in items if item.get_closest_marker("pure") or item.get_closest_marker("once")]
+        if done:
+            config.hook.pytest_deselected(items=done)
+            items[:] = [item for item in items if item not in done]

@@ -14,7 +14,8 @@ import pytest
 
 from tests.commands import run
 
-pytestmark = pytest.mark.cli
+# once: every case is refused by rbcad's own checks before OpenCascade does any work (tests/conftest.py)
+pytestmark = [pytest.mark.cli, pytest.mark.once]
 
 pytest.importorskip("OCP")
 

@@ -1,7 +1,7 @@
 """The crash corpus: everyday chains of CadQuery and build123d operations on rbcad circles, each in a child process.
 
 Every chain of :mod:`tests.chains` is built with the library's native circle and with rbcad's at degrees 2, 5 and 8
-in every representation, in one child process per chain: a signal death (OpenCascade's segfaults, docs/opencascade.md
+in every representation, in one child process per chain (forked from a server that imported the library once, :func:`tests.commands.run_module`): a signal death (OpenCascade's segfaults, docs/opencascade.md
 §14) fails the test and names the case it died in.  Each rbcad case must give a valid part whose OpenCascade volume
 (area, for a section) lies within the chain's bound of the native twin's, or fail with one of the errors pinned below;
 the exact route (``...-exactly``: the operation on the native twins, the result back to exact NURBS) also has the
@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from tests import chains
+from tests.commands import run_module
 
 pytestmark = pytest.mark.slow
 
@@ -111,7 +110,8 @@ def _library_chains() -> list[tuple[str, str]]:
 
 def _outcomes(library: str, chain: str) -> list[dict[str, Any]]:
     """The child's outcome lines; a signal death or error fails, naming the case it died in."""
-    run = subprocess.run([sys.executable, "-m", "tests.chains", library, chain], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    # forked from a server that imported the library once (a fresh interpreter's start is ~3 s of a chain's ~10)
+    run = run_module("tests.chains", library, chain, preload=(library,), cwd=ROOT, timeout=900)
     lines = [json.loads(line) for line in run.stdout.splitlines() if line.startswith("{")]
     started = [line["start"] for line in lines if "start" in line]
     assert run.returncode == 0, f"{library} {chain} died ({run.returncode}) in {started[-1] if started else None}: {run.stderr[-1500:]}"

@@ -51,6 +51,7 @@ def test_every_directive_names_a_module() -> None:
 
 
 def test_roles_become_links_and_code() -> None:
+    pytest.importorskip("griffe", reason="mkdocstrings (the docs extra) is in .venv")
     sys.path.insert(0, str(ROOT / "docs" / "_ext"))
     try:
         import sphinx_roles

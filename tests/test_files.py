@@ -33,6 +33,9 @@ import pytest
 from rbcad import RbcadError, StepError, WriteError
 from rbcad._files import TEMPORARY_SUFFIX, atomic_path, atomic_write, writable_target
 
+# once: the writer is rbcad's own (rbcad/_files.py), the same on either OCP version (tests/conftest.py)
+pytestmark = pytest.mark.once
+
 ROOT = Path(__file__).resolve().parent.parent
 OLD = b"precious user data\n" * 1000
 TEMPORARY = re.compile(r"\..+\.[0-9a-f]{8}" + re.escape(TEMPORARY_SUFFIX))

@@ -14,7 +14,9 @@ import pytest
 
 from tests.commands import run
 
-pytestmark = pytest.mark.cli
+# once: the batch (a child per file, limits, skipping, the table) is rbcad's own; the conversions it runs are
+# tested on both OCP versions by test_convert_command.py, test_nurbs.py and test_native.py (tests/conftest.py)
+pytestmark = [pytest.mark.cli, pytest.mark.once]
 
 pytest.importorskip("OCP")
 
