@@ -39,7 +39,7 @@ from OCP.Geom import (
     Geom_SurfaceOfLinearExtrusion,
     Geom_SurfaceOfRevolution,
 )
-from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.Geom2d import Geom2d_Line
 from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
@@ -51,7 +51,7 @@ from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
 from rbcad.occ.integrands import GAUSS_NODES, GAUSS_WEIGHTS, Elementary, Extruded, Patch, Revolved, Swept
-from rbcad.occ.pcurve_pieces import pcurve_frames, pcurve_knots, pcurve_values, smooth_pieces
+from rbcad.occ.pcurve_pieces import pcurve_frames, pcurve_knots, pcurve_values, smooth_pieces, untrimmed
 from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.shapes import face_bounds, pcurves_of
 
@@ -169,9 +169,7 @@ def _occ_face_integrals(face: Any) -> tuple[float, float]:
 def _straight(pcurve: Any, swap: bool) -> tuple[np.ndarray, np.ndarray] | None:
     """A straight pcurve's point and direction :math:`(P, D)`, :math:`(u, v) = P + t D` (their columns exchanged when
     ``swap``); None for any other pcurve."""
-
-    while isinstance(pcurve, Geom2d_TrimmedCurve):
-        pcurve = pcurve.BasisCurve()
+    pcurve = untrimmed(pcurve)
     if not isinstance(pcurve, Geom2d_Line):
         return None
     line = pcurve.Lin2d()

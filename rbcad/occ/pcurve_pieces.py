@@ -19,13 +19,18 @@ __all__ = ["pcurve_knots", "smooth_pieces", "pcurve_values", "pcurve_frames"]
 _CROSSING_SAMPLES = 64
 
 
+def untrimmed(pcurve: Any) -> Any:
+    """The curve under every ``Geom2d_TrimmedCurve`` around ``pcurve`` (the same points, its own parameter range)."""
+    while isinstance(pcurve, Geom2d_TrimmedCurve):
+        pcurve = pcurve.BasisCurve()
+    return pcurve
+
+
 def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None = None) -> list[float]:
     """The knots of a B-spline pcurve (a trimmed one's basis) strictly inside ``(first, last)``; with ``continuity``,
     only those where the pcurve is at most that smooth (C^k, k = degree - multiplicity)."""
 
-    basis = pcurve
-    while isinstance(basis, Geom2d_TrimmedCurve):
-        basis = basis.BasisCurve()
+    basis = untrimmed(pcurve)
     if not isinstance(basis, Geom2d_BSplineCurve):
         return []
     degree = basis.Degree()
@@ -91,9 +96,7 @@ def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
     def one_by_one(ts: np.ndarray) -> np.ndarray:
         return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
 
-    basis = pcurve
-    while isinstance(basis, Geom2d_TrimmedCurve):
-        basis = basis.BasisCurve()
+    basis = untrimmed(pcurve)
     if isinstance(basis, Geom2d_Line):
         line = basis.Lin2d()
         origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
@@ -129,9 +132,7 @@ def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.nd
             points[k], tangents[k] = point.Coord(), tangent.Coord()
         return points, tangents
 
-    basis = pcurve
-    while isinstance(basis, Geom2d_TrimmedCurve):
-        basis = basis.BasisCurve()
+    basis = untrimmed(pcurve)
     if isinstance(basis, Geom2d_Line):
         line = basis.Lin2d()
         origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())

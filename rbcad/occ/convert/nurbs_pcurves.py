@@ -9,7 +9,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from OCP.BRep import BRep_Tool
-from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.Geom2d import Geom2d_Line
 from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec, gp_Vec2d
 from OCP.ShapeAnalysis import ShapeAnalysis_Surface
 from OCP.TopLoc import TopLoc_Location
@@ -20,7 +20,7 @@ from rbcad.occ.convert.nurbs_surfaces import ConvertedSurface
 from rbcad.occ.convert.pcurves import clean_breaks, fit_pcurve, pcurve_deviation
 from rbcad.occ.convert.tolerances import EXACT_TOLERANCE
 from rbcad.occ.geom import bspline_curve, curve_geom
-from rbcad.occ.pcurve_pieces import pcurve_knots, pcurve_values, smooth_pieces
+from rbcad.occ.pcurve_pieces import pcurve_knots, pcurve_values, smooth_pieces, untrimmed
 from rbcad.occ.shapes import raise_tolerance, stored_pcurves
 
 __all__ = [
@@ -39,9 +39,7 @@ __all__ = [
 
 def iso_line(pcurve: Any) -> tuple[float, float, int, float] | None:
     """``(u0, v0, direction 0 = along u / 1 = along v, sign)`` of a pcurve that is an isoline ``P0 + s (±1, 0)`` or ``(0, ±1)``."""
-
-    while isinstance(pcurve, Geom2d_TrimmedCurve):
-        pcurve = pcurve.BasisCurve()
+    pcurve = untrimmed(pcurve)
     if not isinstance(pcurve, Geom2d_Line):
         return None
     origin, direction = pcurve.Location(), pcurve.Direction()
