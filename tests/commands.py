@@ -6,7 +6,8 @@
 empty, a signal's death as a negative exit code — by forking it from a server (one per test process) that imported
 the command and OpenCascade once and runs no thread, so each child starts as a fresh interpreter would, with those
 modules already loaded.  :func:`run_module` does the same for ``python -m MODULE ARGS`` (the crash corpus of
-tests/test_chains.py), with the libraries it names imported into the server first.
+tests/test_chains.py) and :func:`run_code` for ``python -c CODE`` (the README's examples), with the libraries they
+name imported into the server first.
 
 Tests where the interpreter itself is the point (the entry point, start-up cost, memory, signals) run
 ``python -m rbcad.cli`` instead (:func:`run_fresh`).
@@ -41,6 +42,11 @@ def child(request):
         if request["module"] == "rbcad.cli":
             sys.argv = ["rbcad", *request["argv"]]
             command()
+        if request["module"] == "-c":  # python -c CODE: the code as __main__, sys.path[0] the folder
+            sys.argv, sys.path[0] = ["-c"], ""
+            exec(compile(request["argv"][0], "<string>", "exec"), {"__name__": "__main__", "__builtins__": __builtins__})
+            sys.stdout.flush(); sys.stderr.flush()
+            os._exit(0)
         sys.argv = [request["module"], *request["argv"]]
         runpy.run_module(request["module"], run_name="__main__", alter_sys=True)
         code = 0
@@ -130,6 +136,13 @@ def run_module(
         if answer["returncode"] is None:
             raise subprocess.TimeoutExpired(shown, timeout)
         return subprocess.CompletedProcess(shown, answer["returncode"], out.read_text(), err.read_text())
+
+
+def run_code(
+    code: str, preload: tuple[str, ...] = (), cwd: str | os.PathLike[str] | None = None, timeout: float = 300
+) -> subprocess.CompletedProcess[str]:
+    """``python -c CODE`` in a fresh process forked from the server (``preload``: modules imported into it first)."""
+    return run_module("-c", code, preload=preload, cwd=cwd, timeout=timeout)
 
 
 def run_fresh(*args: Any, cwd: str | os.PathLike[str] | None = None, timeout: float = 600) -> subprocess.CompletedProcess[str]:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import importlib.util
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from tests.commands import run_code
 
 pytestmark = pytest.mark.cli
 
@@ -32,7 +32,8 @@ def test_readme_example_runs(block: str, tmp_path: Path) -> None:
     for module in needs(block):
         if importlib.util.find_spec(module) is None:
             pytest.skip(f"needs {module}")
-    result = subprocess.run([sys.executable, "-c", block], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    # python -c BLOCK in a fresh process, forked from a server that imported what it needs once (tests.commands)
+    result = run_code(block, preload=("rbcad", *needs(block)), cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
     for step in re.findall(r'"(\w+\.step)"', block):
         assert (tmp_path / step).read_text().startswith("ISO-10303-21;")
