@@ -104,7 +104,7 @@ def relative_tolerance(name: str, value: Any, high: float, meaning: str = "relat
     except (TypeError, ValueError):
         number = math.nan
     if isinstance(value, bool) or not (math.isfinite(number) and 0 < number < high):
-        raise ParameterRangeError(f"{name} must be > 0 and < {high:g} ({meaning}), got {value!r}")
+        raise ParameterRangeError(f"{name} must lie in (0, {high:g}) ({meaning}), got {value!r}")
     return number
 
 
@@ -182,9 +182,10 @@ def integer(name: str, value: Any, low: int, high: int | None = None) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise ParameterRangeError(f"{name} must be an integer, got {value!r}")
     number = int(value)
-    if number < low or (high is not None and number > high):
-        upper = "" if high is None else f" and <= {high}"
-        raise ParameterRangeError(f"{name} must be >= {low}{upper}, got {number}")
+    if high is None and number < low:
+        raise ParameterRangeError(f"{name} must be >= {low}, got {number}")
+    if high is not None and not low <= number <= high:
+        raise ParameterRangeError(f"{name} must lie in [{low}, {high}], got {number}")
     return number
 
 

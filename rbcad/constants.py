@@ -49,6 +49,8 @@ __all__ = [
     "MODEL_LENGTH_MAX",
     "SOLID_KINDS",
     "DEFAULT_DEGREE",
+    "STEP_SUFFIXES",
+    "SELFCHECK_SAMPLES",
 ]
 
 CHECK_TOLERANCE = 1e-9
@@ -64,3 +66,8 @@ SOLID_KINDS = ("extrude", "revolve", "torus", "nurbs-cylinder", "nurbs-sphere", 
 DEFAULT_DEGREE = 8
 MIN_DEGREE = 2
 MAX_DEGREE = 12
+#: The suffixes of STEP files (any case) that folders are searched for and a STEP OUTPUT may have.
+STEP_SUFFIXES = (".step", ".stp")
+#: The parameters per curve ``rbcad selfcheck`` may sample: fewer than 101 leave no sample strictly inside the
+#: quartic's domain; 2 000 001 make the command peak at 286 MB resident (:func:`rbcad.analysis.selfcheck.run_checks`).
+SELFCHECK_SAMPLES = (101, 2_000_001)

@@ -21,7 +21,10 @@ from rbcad._hazmat.exact import to_float_array
 from rbcad.errors import RbcadError, ShapeError
 from rbcad.kernel.curve import RationalCurve, float_domain
 
-__all__ = ["curve_figure", "speed_figure", "save", "figure_target"]
+__all__ = ["curve_figure", "speed_figure", "save", "figure_target", "FIGURE_SUFFIXES"]
+
+#: The picture formats :func:`save` writes, by suffix (any case).
+FIGURE_SUFFIXES = (".png", ".svg")
 
 
 def _pyplot() -> Any:
@@ -112,7 +115,7 @@ def speed_figure(curve: RationalCurve, *, title: str | None = None, samples: int
 
 def figure_target(path: str | os.PathLike[str]) -> Path:
     """``path`` when a figure can be written there (``.png`` or ``.svg``, in a folder that exists), else an rbcad error."""
-    if Path(path).suffix.lower() not in (".png", ".svg"):
+    if Path(path).suffix.lower() not in FIGURE_SUFFIXES:
         raise ShapeError(f"path must end in .png or .svg, got {Path(path).name!r}")
     return writable_target(path)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from fractions import Fraction
 from importlib.resources import files
 
@@ -123,9 +124,9 @@ def test_any_composition_is_exactly_a_circle(k: int, values: list[Fraction]) -> 
 
 
 def test_bad_any_degree_calls() -> None:
-    with pytest.raises(ParameterRangeError, match="degree must be >= 2 and <= 12"):
+    with pytest.raises(ParameterRangeError, match=re.escape("degree must lie in [2, 12]")):
         circles.circle(13)
-    with pytest.raises(ParameterRangeError, match="degree must be >= 2"):
+    with pytest.raises(ParameterRangeError, match=re.escape("degree must lie in [2, 12]")):
         circles.arc(1.0, 1)
     with pytest.raises(ParameterRangeError, match="parametrization must be"):
         circles.circle(6, parametrization="fast")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from fractions import Fraction
 
 import numpy as np
@@ -191,18 +192,18 @@ def test_derivatives_against_finite_differences() -> None:
 @pytest.mark.parametrize(
     "degree, rows, knots, error, message",
     [
-        (2, CIRCLE_ROWS, CIRCLE_KNOTS[:-1], KnotVectorError, "N \\+ p \\+ 1"),
+        (2, CIRCLE_ROWS, CIRCLE_KNOTS[:-1], KnotVectorError, "N + p + 1"),
         (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 3.5], KnotVectorError, "non-decreasing"),
         (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 1, 2, 3, 3, 4, 4, 4], KnotVectorError, "multiplicity 3"),
         (2, CIRCLE_ROWS, [0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, np.nan], KnotVectorError, "finite"),
         (2, CIRCLE_ROWS, [0.0] * 12, KnotVectorError, "positive length"),
-        (0, CIRCLE_ROWS, CIRCLE_KNOTS, ParameterRangeError, "degree must be >= 1"),
+        (0, CIRCLE_ROWS, CIRCLE_KNOTS, ParameterRangeError, "degree must lie in [1, 1000]"),
         (2, CIRCLE_ROWS[:2], [0, 0, 0, 1, 1], ShapeError, "at least 3 rows"),
         (2, np.where(CIRCLE_ROWS == 1, np.inf, CIRCLE_ROWS), CIRCLE_KNOTS, NonFiniteError, "finite"),
     ],
 )
 def test_bad_splines(degree: int, rows: np.ndarray, knots: list[float], error: type[Exception], message: str) -> None:
-    with pytest.raises(error, match=message):
+    with pytest.raises(error, match=re.escape(message)):
         RationalBSpline(degree, rows, knots)
 
 

@@ -257,7 +257,7 @@ def test_registry_bounds_of_quadratic_circle() -> None:
     ):
         construction.build(pieces=13, exact=True)
     assert not construction.build(pieces=13).is_exact
-    with pytest.raises(ParameterRangeError, match=r"quadratic-circle: pieces must be <= 10000 \(.*\), got 10001"):
+    with pytest.raises(ParameterRangeError, match=r"pieces must be <= 10000 for quadratic-circle \(.*\), got 10001"):
         construction.build(pieces=10001)
     with pytest.raises(ParameterRangeError, match="pieces must be an integer"):
         construction.build(pieces="many")

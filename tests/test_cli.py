@@ -38,7 +38,7 @@ def test_bad_option_value_is_exit_2_without_traceback() -> None:
 
 def test_too_few_samples_is_an_rbcad_error_exit_2() -> None:
     out = run("selfcheck", "--samples", "1")
-    assert out.returncode == 2 and "samples must be >= 101 and <= 2000001" in out.stderr and "Traceback" not in out.stderr
+    assert out.returncode == 2 and "samples must lie in [101, 2000001]" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_the_progress_label_never_cuts_a_word() -> None:

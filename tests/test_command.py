@@ -252,18 +252,21 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
     assert_bad_input(rbcad("check", tmp_path / "text.step"), "not a STEP file")
     assert_bad_input(rbcad("check", tmp_path / "truncated.step"), "truncated")
     assert_bad_input(rbcad("check", tmp_path / "folder.step"), "folder")
-    assert_bad_input(rbcad("check", good, "--tol", "-1"), "--tol must be > 0")
-    assert_bad_input(rbcad("build", "nope", "-o", tmp_path / "x.step"), "unknown construction")
+    assert_bad_input(rbcad("check", good, "--tol", "-1"), "--tol must lie in (0, 0.001)")
+    assert_bad_input(rbcad("build", "nope", "-o", tmp_path / "x.step"), "NAME must be a construction of 'rbcad list'")
     assert_bad_input(rbcad("build", "quadratic-arc", "--param", "sweep=4", "-o", tmp_path / "x.step"), "sweep must lie in")
-    assert_bad_input(rbcad("build", "quadratic-arc", "--param", "zz=1", "-o", tmp_path / "x.step"), "no parameter 'zz'")
+    assert_bad_input(
+        rbcad("build", "quadratic-arc", "--param", "zz=1", "-o", tmp_path / "x.step"), "--param must name a parameter of quadratic-arc"
+    )
     assert_bad_input(rbcad("build", "quadratic-arc", "--param", "sweep=abc", "-o", tmp_path / "x.step"), "must be a float")
     assert_bad_input(rbcad("build", "quadratic-circle", "--radius", "-2", "-o", tmp_path / "x.step"), "--radius must be > 0")
     assert_bad_input(rbcad("build", "quadratic-circle", "--center", "1,2", "-o", tmp_path / "x.step"), "X,Y,Z")
     assert_bad_input(rbcad("build", "quadratic-arc", "--solid", "extrude", "-o", tmp_path / "x.step"), "needs a full circle")
     assert_bad_input(rbcad("build", "quadratic-circle", "-o", tmp_path / "missing" / "x.step"), "does not exist")
-    assert_bad_input(rbcad("gallery", "--out", tmp_path / "missing"), "no such folder")
+    (tmp_path / "file.txt").write_text("a file")
+    assert_bad_input(rbcad("gallery", "--out", tmp_path / "file.txt"), "--out must be a folder (made if missing)")
     assert_bad_input(rbcad("plot", "quadratic-arc", "-o", tmp_path / "x.jpg"), ".png or .svg")
-    assert_bad_input(rbcad("frobnicate"), "invalid choice")
+    assert_bad_input(rbcad("frobnicate"), "COMMAND must be one of list, build,")
 
 
 @pytest.mark.parametrize("command", ["list", "build", "plot", "gallery", "check", "selfcheck"])
@@ -385,7 +388,7 @@ def test_tolerance_has_a_range(tmp_path: Path) -> None:
     from rbcad.occ.step import export_step
 
     good = export_step(to_topods_edge(RationalBezier([[0, 0], [1, 1], [2, 0]], [1, 0.5, 1])), tmp_path / "g.step")
-    assert_bad_input(rbcad("check", good, "--tol", "1e10"), "--tol must be > 0 and < 0.001")
+    assert_bad_input(rbcad("check", good, "--tol", "1e10"), "--tol must lie in (0, 0.001)")
 
 
 # ------------------------------------------------------------ batches: folders, --jobs, JSON lines, summary
@@ -456,7 +459,7 @@ def test_batch_arguments_are_checked_up_front(tmp_path: Path) -> None:
     sample = tmp_path / "a.step"
     assert rbcad("build", "quadratic-circle", "-o", sample).returncode == 0
     assert_bad_input(rbcad("check", sample, "--jobs", "0"), "--jobs must lie in [1, 64]")
-    assert_bad_input(rbcad("check", sample, "--jobs", "two"), "invalid int value")
+    assert_bad_input(rbcad("check", sample, "--jobs", "two"), "--jobs must be an integer, got 'two'")
 
 
 def test_check_batch_under_concurrent_futures(tmp_path: Path) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from fractions import Fraction
 from typing import Any
 
@@ -204,7 +205,7 @@ def test_bad_input_is_an_rbcad_error() -> None:
         classify_conic([[0, 0], [1, 1]])
     with pytest.raises(ShapeError, match="2-D or 3-D"):
         classify_conic(RationalBezier([[0], [1], [3]], [1, 2, 1]))
-    with pytest.raises(ParameterRangeError, match=r"tol must be > 0 and < 0\.001 \(relative\), got 0\.5"):
+    with pytest.raises(ParameterRangeError, match=re.escape("tol must lie in (0, 0.001) (relative), got 0.5")):
         classify_conic(ELLIPSE, tol=0.5)
 
 

@@ -192,10 +192,10 @@ def test_text_report_names_every_count_and_the_volumes(tmp_path: Path) -> None:
     [
         (("--to", "nurbs", "--degree", "1"), "--degree must lie in [2, 12], got 1"),
         (("--to", "nurbs", "--degree", "13"), "--degree must lie in [2, 12], got 13"),
-        (("--to", "native", "--tol", "0"), "--tol must be > 0 and < 0.001"),
-        (("--to", "native", "--tol", "0.5"), "--tol must be > 0 and < 0.001"),
-        (("--to", "sideways"), "invalid choice: 'sideways'"),
-        (("--degree", "5"), "the following arguments are required: --to"),
+        (("--to", "native", "--tol", "0"), "--tol must lie in (0, 0.001)"),
+        (("--to", "native", "--tol", "0.5"), "--tol must lie in (0, 0.001)"),
+        (("--to", "sideways"), "--to must be one of nurbs, native, got 'sideways'"),
+        (("--degree", "5"), "--to must be given"),
     ],
 )
 def test_bad_options_are_one_line_and_write_nothing(tmp_path: Path, arguments: tuple[str, ...], fragment: str) -> None:

@@ -118,16 +118,16 @@ def test_a_step_model_goes_to_iges_as_exact_nurbs(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (("quintic-circle", "rim.obj"), "OUTPUT must end in one of .g2, .xml, .3dm, .dxf, .igs, .iges, .step, .stp"),
-        (("quintic-circle", "rim"), "got 'no suffix'"),
-        (("nosuch", "rim.g2"), "unknown construction 'nosuch'"),
+        (("quintic-circle", "rim.obj"), "OUTPUT must end in .g2, .xml, .3dm, .dxf, .igs, .iges, .step or .stp (its format), got"),
+        (("quintic-circle", "rim"), "(its format), got"),
+        (("nosuch", "rim.g2"), "NAME must be a construction of 'rbcad list'"),
         (("quintic-circle", "rim.dxf", "--degree", "3"), "--degree must be at least the construction's degree 5"),
         (("quintic-circle", "rim.dxf", "--degree", "13"), "--degree"),
         (("quintic-circle", "rim.dxf", "--radius", "-1"), "--radius"),
-        (("quintic-circle", "rim.dxf", "--param", "nope=1"), "has no parameter 'nope'"),
+        (("quintic-circle", "rim.dxf", "--param", "nope=1"), "--param must name a parameter of quintic-circle"),
         (("quartic-circle", "rim.xml"), "weights must be > 0 for G+Smo"),
         (("circle", "rim.dxf", "--param", "degree=11"), "degree must be <= 10 for a DXF SPLINE"),
-        (("missing.step", "out.igs"), "INPUT must be a construction name (see 'rbcad list') or an existing STEP file"),
+        (("missing.step", "out.igs"), "missing.step: no such file or folder"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(args: tuple[str, ...], fragment: str, tmp_path: Path) -> None:

@@ -107,7 +107,7 @@ def test_the_summary_table_has_a_row_per_file_and_the_totals(models: Path, tmp_p
     assert result.returncode == 0, result.stderr
     header, row, totals = result.stdout.splitlines()
     assert header.split()[:2] == ["file", "done"] and "torus.STP" in row and row.rstrip().endswith("ok")
-    assert totals.startswith("1 files in ") and "1 written, 0 skipped" in totals and "0 failed" in totals
+    assert totals.startswith("1 file in ") and "1 written, 0 skipped" in totals and "0 failed" in totals
 
 
 def test_a_file_over_the_time_limit_is_its_error_and_leaves_nothing(models: Path, tmp_path: Path) -> None:
@@ -176,7 +176,7 @@ def test_an_export_folder_writes_each_model_in_the_format_asked(models: Path, tm
         (("convert", "{tmp}/empty", "{tmp}/out", "--to", "nurbs"), "a folder with no STEP files"),
         (("convert", "{models}", "{tmp}/out", "--to", "nurbs", "--jobs", "0"), "--jobs must lie in [1, 64]"),
         (("convert", "{models}", "{tmp}/out", "--to", "nurbs", "--timeout", "-1"), "--timeout"),
-        (("convert", "{models}", "{tmp}/out", "--to", "nurbs", "--memory", "10"), "--memory must lie in [1024, 1048576] MiB"),
+        (("convert", "{models}", "{tmp}/out", "--to", "nurbs", "--memory", "10"), "--memory must lie in [1024, 1048576] (MiB"),
         (("convert", "{models}", "{tmp}/out", "--to", "nurbs", "--degree", "13"), "--degree must lie in [2, 12]"),
         (("export", "{models}", "{tmp}/out"), "--format names the format"),
         (("export", "{models}", "{tmp}/out", "--format", "dxf"), "--format must be one of"),

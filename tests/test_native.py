@@ -344,11 +344,11 @@ def test_shapes_without_bsplines_come_back_unchanged() -> None:
     [
         (("not a shape",), ShapeError, "expected an OpenCascade shape"),
         ((None,), ShapeError, "expected an OpenCascade shape"),
-        ((solids.cylinder(1.0, 1.0), 0.0), ParameterRangeError, "tol must be > 0 and < 0.001 (relative)"),
-        ((solids.cylinder(1.0, 1.0), -1e-9), ParameterRangeError, "tol must be > 0 and < 0.001 (relative)"),
-        ((solids.cylinder(1.0, 1.0), 1e-3), ParameterRangeError, "tol must be > 0 and < 0.001 (relative)"),
-        ((solids.cylinder(1.0, 1.0), float("nan")), ParameterRangeError, "tol must be > 0 and < 0.001 (relative)"),
-        ((solids.cylinder(1.0, 1.0), "tight"), ParameterRangeError, "tol must be > 0 and < 0.001 (relative), got 'tight'"),
+        ((solids.cylinder(1.0, 1.0), 0.0), ParameterRangeError, "tol must lie in (0, 0.001) (relative)"),
+        ((solids.cylinder(1.0, 1.0), -1e-9), ParameterRangeError, "tol must lie in (0, 0.001) (relative)"),
+        ((solids.cylinder(1.0, 1.0), 1e-3), ParameterRangeError, "tol must lie in (0, 0.001) (relative)"),
+        ((solids.cylinder(1.0, 1.0), float("nan")), ParameterRangeError, "tol must lie in (0, 0.001) (relative)"),
+        ((solids.cylinder(1.0, 1.0), "tight"), ParameterRangeError, "tol must lie in (0, 0.001) (relative), got 'tight'"),
     ],
 )
 def test_bad_input_is_one_line_rbcad_error(arguments: tuple[Any, ...], error: type[RbcadError], words: str) -> None:

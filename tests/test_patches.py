@@ -110,7 +110,7 @@ def test_bspline_surface_evaluates_as_splipy_does(data: Any) -> None:
         ((1, 1), np.ones((5, 2, 4)), [0, 0, 0.5, 0.5, 0.5, 1, 1], [0, 0, 1, 1], KnotVectorError, "wrong"),
         ((1, 1), np.ones((2, 2, 4)), [0, 0, 1, 1], [1, 0, 1, 1], KnotVectorError, "non-decreasing"),
         ((1,), np.ones((2, 2, 4)), [0, 0, 1, 1], [0, 0, 1, 1], ShapeError, "degrees must be a pair (p, q)"),
-        ((1, 0), np.ones((2, 2, 4)), [0, 0, 1, 1], [0, 0, 1, 1], Exception, "degrees[1] must be >= 1"),
+        ((1, 0), np.ones((2, 2, 4)), [0, 0, 1, 1], [0, 0, 1, 1], Exception, "degrees[1] must lie in [1, 32]"),
         ((1, 1), np.ones((2, 2, 3)), [0, 0, 1, 1], [0, 0, 1, 1], ShapeError, "shape (N, M, 4)"),
     ],
 )

@@ -9,6 +9,7 @@ Torus and Cone wrap), placed like rbcad's: axis z, base at z = 0.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -129,7 +130,7 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path: Path) -> None:
         (lambda: solids.torus(1, 2), "minor_radius must be < major_radius"),
         (lambda: solids.torus(3, 1, profile_degree=2, nurbs=True), "profile_degree >= 5"),
         (lambda: solids.sphere(1, profile_degree=2), "profile_degree must be >= 3"),
-        (lambda: solids.cylinder(1, 1, degree=4, nurbs=True), "degree must be >= 5"),
+        (lambda: solids.cylinder(1, 1, degree=4, nurbs=True), "degree must lie in [5, 12]"),
         (lambda: solids.cone(1, -1, 1), "radius2 must be >= 0"),
         (lambda: solids.washer(1, 2, 1), "inner_radius must be < outer_radius"),
         (lambda: solids.elbow(5, 1, 400), "angle must lie in"),
@@ -141,7 +142,7 @@ def test_mesh_volume_converges_and_is_watertight(tmp_path: Path) -> None:
     ],
 )
 def test_bad_input(call: Callable[[], Any], message: str) -> None:
-    with pytest.raises(RbcadError, match=message):
+    with pytest.raises(RbcadError, match=re.escape(message)):
         call()
 
 

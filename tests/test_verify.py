@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -297,8 +298,8 @@ def test_pcurve_into_a_sphere_pole_keeps_its_longitude() -> None:
 @pytest.mark.parametrize(
     ("keyword", "value", "fragment"),
     [
-        ("tolerance", 0.0, "tolerance must be > 0 and < 0.001"),
-        ("tolerance", 0.5, "tolerance must be"),
+        ("tolerance", 0.0, "tolerance must lie in (0, 0.001)"),
+        ("tolerance", 0.5, "tolerance must lie in"),
         ("area_slack", -1.0, "area_slack"),
         ("volume_slack", math.nan, "volume_slack"),
     ],
@@ -307,7 +308,7 @@ def test_verify_rejects_bad_tolerances(keyword: str, value: float, fragment: str
     from rbcad.errors import ParameterRangeError
 
     part = _box_with_hole()
-    with pytest.raises(ParameterRangeError, match=fragment):
+    with pytest.raises(ParameterRangeError, match=re.escape(fragment)):
         options: dict[str, Any] = {keyword: value}
         verify(measures(part), part, **options)
 

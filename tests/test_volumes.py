@@ -131,7 +131,7 @@ def test_volume_evaluates_as_splipy_does(p: int, q: int, r: int, extra: int, see
 @pytest.mark.parametrize(
     ("call", "error", "fragment"),
     [
-        (lambda: volumes.cylinder(2.0, 3.0, 1), ParameterRangeError, "degree must be >= 2"),
+        (lambda: volumes.cylinder(2.0, 3.0, 1), ParameterRangeError, "degree must lie in [2, 12]"),
         (lambda: volumes.cylinder(2.0, -3.0), ParameterRangeError, "height must be > 0, got -3.0"),
         (lambda: volumes.tube(0.0, 2.0, 3.0), ParameterRangeError, "inner must be > 0, got 0.0"),
         (lambda: volumes.annulus(3.0, 2.0), ParameterRangeError, "inner must lie in [0, outer) = [0, 2.0), got 3.0"),
@@ -181,7 +181,7 @@ def test_seams_bad_input_names_the_parameter() -> None:
     tube = volumes.tube(1.0, 2.0, 3.0, 2)
     with pytest.raises(ShapeError, match="tensor must be a RationalBSplineSurface or RationalBSplineVolume, got str"):
         seams("tube")  # type: ignore[arg-type]
-    with pytest.raises(ParameterRangeError, match=re.escape("tolerance must be > 0 and < 0.001 (relative), got -1.0")):
+    with pytest.raises(ParameterRangeError, match=re.escape("tolerance must lie in (0, 0.001) (relative), got -1.0")):
         seams(tube, tolerance=-1.0)
     with pytest.raises(ParameterRangeError, match="patch must be >= 0, got -1"):
         seams(tube, patch=-1)

@@ -14,6 +14,7 @@ from fractions import Fraction
 import numpy as np
 
 from rbcad._validate import integer
+from rbcad.constants import SELFCHECK_SAMPLES
 from rbcad.kernel.bezier import RationalBezier
 from rbcad.kernel.bspline import RationalBSpline
 
@@ -54,7 +55,7 @@ def run_checks(samples: int = 100_001) -> list[Check]:
     (its ends are points at infinity); the top bounds memory (the command peaks at 286 MB resident with
     2_000_001, measured; 1e11 would need terabytes).
     """
-    samples = integer("samples", samples, 101, 2_000_001)
+    samples = integer("samples", samples, *SELFCHECK_SAMPLES)
     t = np.linspace(0.0, 1.0, samples)
     third = Fraction(1, 3)
     quartic = RationalBezier.from_homogeneous([[1, 0, 1], [0, 1, 0], [-1, 0, third], [0, -1, 0], [1, 0, 1]])

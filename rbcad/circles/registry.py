@@ -76,7 +76,7 @@ class Construction:
             if not isinstance(value, (int, float)) or isinstance(value, bool):
                 continue  # the builder says what is wrong with it
             if p.maximum is not None and value > p.maximum:
-                raise ParameterRangeError(f"{self.name}: {p.name} must be <= {p.maximum} ({p.maximum_reason}), got {value!r}")
+                raise ParameterRangeError(f"{p.name} must be <= {p.maximum} for {self.name} ({p.maximum_reason}), got {value!r}")
             if exact and p.exact_maximum is not None and value > p.exact_maximum:
                 raise ParameterRangeError(
                     f"{self.name}: exact=True needs {p.name} <= {p.exact_maximum} ({p.exact_reason}), got {value!r}; build it in float"

@@ -25,15 +25,16 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from rbcad.cli.arguments import step_files
 from rbcad.cli.children import MAX_JOBS, Limits, run_batch, run_in_child
+from rbcad.cli.wording import counted
 from rbcad.constants import CHECK_MEMORY_MB, CHECK_TIMEOUT, CHECK_TOLERANCE
 from rbcad.errors import RbcadError, StepError
 from rbcad.occ.steptext import refuse_unreadable
 
-__all__ = ["check_file", "check_targets", "check_batch", "report_lines", "summary_table", "verdict", "STEP_SUFFIXES", "MAX_JOBS"]
+__all__ = ["check_file", "check_targets", "check_batch", "report_lines", "summary_table", "verdict", "MAX_JOBS"]
 
 #: File name endings (any case) that a folder given to ``rbcad check`` is searched for.
-STEP_SUFFIXES = (".step", ".stp")
 
 
 def check_file(
@@ -83,10 +84,7 @@ def check_targets(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
     for given in paths:
         path = Path(given)
         if path.is_dir():
-            found = sorted(p for p in path.rglob("*") if p.suffix.lower() in STEP_SUFFIXES and p.is_file())
-            if not found:
-                raise StepError(f"{path}: a folder with no STEP files ({', '.join('*' + s for s in STEP_SUFFIXES)}, any case)")
-            out.extend(found)
+            out.extend(step_files(path))
         elif path.exists():
             out.append(path)
         else:
@@ -217,7 +215,7 @@ def summary_table(reports: list[dict[str, Any]], seconds: float) -> list[str]:
     lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[-1] for row in rows]
     verdicts = [verdict(r) for r in reports]
     lines.append(
-        f"{len(reports)} files in {seconds:.1f} s: {verdicts.count('ok')} ok, {verdicts.count('review')} to review "
+        f"{counted(len(reports), 'file')} in {seconds:.1f} s: {verdicts.count('ok')} ok, {verdicts.count('review')} to review "
         f"(near-circles, non-circles or unreadable entities), {verdicts.count('error')} could not be checked"
     )
     return lines

@@ -9,6 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from rbcad._validate import relative_tolerance
+from rbcad.cli.arguments import ranged_int
+from rbcad.cli.wording import counted
 from rbcad.errors import RbcadError
 
 __all__ = ["convert_file", "check_options", "report_lines", "incomplete", "DIRECTIONS", "JOB"]
@@ -40,8 +42,8 @@ def check_options(to: str, degree: int, tol: float) -> None:
 
     if to not in DIRECTIONS:
         raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
-    if to == "nurbs" and not MIN_DEGREE <= degree <= MAX_NURBS_DEGREE:
-        raise RbcadError(f"--degree must lie in [{MIN_DEGREE}, {MAX_NURBS_DEGREE}], got {degree!r}")
+    if to == "nurbs":
+        ranged_int("--degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     if to == "native":
         relative_tolerance("--tol", tol, MAX_TOLERANCE)
 
@@ -154,17 +156,17 @@ def report_lines(report: dict[str, Any]) -> list[str]:
         if fitted:
             worst = max(f["fit_error"] for f in fitted)
             lines.append(
-                f"  {sum(f['fitted'] for f in fitted)} pcurves fitted on {len(fitted)} faces, within {worst:.2g} mm of the exact boundary"
+                f"  {counted(sum(f['fitted'] for f in fitted), 'pcurve')} fitted on {counted(len(fitted), 'face')}, within {worst:.2g} mm of the exact boundary"
             )
     else:
         lines.append(
-            f"{r['input']} -> {r['output']}: {r['curves_replaced']} curves and {r['surfaces_replaced']} surfaces to native geometry, "
+            f"{r['input']} -> {r['output']}: {counted(r['curves_replaced'], 'curve')} and {counted(r['surfaces_replaced'], 'surface')} to native geometry, "
             f"tol {r['tolerance']:g}"
         )
         lines.append(_times(r))
         met = r.get("curves_from_faces", 0)
         where = f" ({met} of them the circles their faces meet in, within their edges' tolerance)" if met else ""
-        lines.append(f"  replaced: {r['curves_replaced']} curves{where}, {r['surfaces_replaced']} surfaces")
+        lines.append(f"  replaced: {counted(r['curves_replaced'], 'curve')}{where}, {counted(r['surfaces_replaced'], 'surface')}")
         lines.append(
             f"  largest displacement: {r['max_displacement']:.2g} mm ({r['relative_displacement']:.1e} of the size {r['size']:.6g} mm)"
         )

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from rbcad._validate import degree as valid_degree
+from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import ConversionError, ParameterRangeError, ShapeError
 
 __all__ = ["export_file", "check_folder_options", "FORMATS", "JOB"]
@@ -137,7 +138,8 @@ def export_file(
 
 def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> dict[str, Any]:
     from rbcad.occ.convert.to_nurbs import to_nurbs
-    from rbcad.occ.step import import_step
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import import_step, refuse_empty
 
     if kind == "dxf":
         raise ShapeError(
@@ -148,13 +150,14 @@ def _export_step(source: Path, output: Path, kind: str, degree: int | None) -> d
     if output.resolve() == source.resolve():
         raise ParameterRangeError(f"OUTPUT must not be INPUT ({str(source)!r}): the model would be overwritten while it is read")
     shapes = import_step(source)
-    p = 8 if degree is None else degree
+    whole = compound([item.shape for item in shapes])
+    refuse_empty(source, whole)
+    p = DEFAULT_DEGREE if degree is None else degree
     if kind in ("g2", "gismo", "3dm"):  # refused before any conversion: a trimmed face is found in the input
         from rbcad.occ.patches import refuse_trimmed
-        from rbcad.occ.shapes import compound
 
         try:
-            refuse_trimmed(compound([item.shape for item in shapes]))
+            refuse_trimmed(whole)
         except ShapeError as exc:
             raise ShapeError(f"{source.name}: {exc}; {_PATCH_FORMATS}") from None
     results = [(item.name, to_nurbs(item.shape, p)) for item in shapes]

@@ -22,8 +22,9 @@ from pathlib import Path
 from typing import Any
 
 from rbcad._files import remove_temporaries
-from rbcad.cli.check import STEP_SUFFIXES
+from rbcad.cli.arguments import step_files
 from rbcad.cli.children import Limits, run_batch, run_in_child
+from rbcad.cli.wording import counted
 from rbcad.errors import RbcadError, StepError
 
 __all__ = ["FileJob", "folder_jobs", "run_folder", "run_file", "summary_table", "is_up_to_date"]
@@ -51,11 +52,8 @@ def folder_jobs(source: str | os.PathLike[str], target: str | os.PathLike[str], 
     inside, root = out.resolve(), given.resolve()
     if inside == root or root in inside.parents:
         raise StepError(f"OUTPUT {str(out)!r} must not be INPUT {str(given)!r} or lie inside it (a second run would read the outputs)")
-    found = sorted(p for p in given.rglob("*") if p.suffix.lower() in STEP_SUFFIXES and p.is_file())
-    if not found:
-        raise StepError(f"{given}: a folder with no STEP files ({', '.join('*' + s for s in STEP_SUFFIXES)}, any case)")
     jobs = []
-    for path in found:
+    for path in step_files(given):
         relative = path.relative_to(given)
         jobs.append(FileJob(path, out / (relative.with_suffix(suffix) if suffix else relative)))
     return jobs
@@ -122,9 +120,9 @@ def _outcome(report: dict[str, Any]) -> tuple[str, str, str]:
     if "skipped" in report:
         return "skipped (" + report["skipped"] + ")", "", ""
     if report.get("to") == "native":
-        done = f"{report['surfaces_replaced']} surfaces, {report['curves_replaced']} curves native"
+        done = f"{counted(report['surfaces_replaced'], 'surface')}, {counted(report['curves_replaced'], 'curve')} native"
     elif "patches" in report:
-        done = f"{report['patches']} patches of degree {report['degree']}"
+        done = f"{counted(report['patches'], 'patch')} of degree {report['degree']}"
     else:
         done = f"{report['exact_faces']}/{report['faces']} faces of degree {report['degree']}"
     before, written = report.get("volume_before"), report.get("file", {}).get("volume")
@@ -148,7 +146,7 @@ def summary_table(reports: list[dict[str, Any]], seconds: float) -> list[str]:
     failed = sum("error" in r for r in reports)
     skipped = sum("skipped" in r for r in reports)
     lines.append(
-        f"{len(reports)} files in {seconds:.1f} s: {len(reports) - failed - skipped} written, {skipped} skipped "
+        f"{counted(len(reports), 'file')} in {seconds:.1f} s: {len(reports) - failed - skipped} written, {skipped} skipped "
         f"(up to date; --force redoes them), {failed} failed (nothing written for them)"
     )
     return lines

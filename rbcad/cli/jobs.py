@@ -39,8 +39,8 @@ def parse_param(construction: registry.Construction, text: str) -> tuple[str, An
         raise ParameterRangeError(f"--param must look like KEY=VALUE, got {text!r}")
     types = {p.name: p.type for p in construction.parameters}
     if key not in types:
-        known = ", ".join(types) or "(none)"
-        raise ParameterRangeError(f"{construction.name} has no parameter {key!r}; its parameters are {known}")
+        known = ", ".join(types) or "none"
+        raise ParameterRangeError(f"--param must name a parameter of {construction.name} ({known}), got {key!r}")
     kind = types[key]
     try:
         if kind is int:

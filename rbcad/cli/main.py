@@ -53,7 +53,9 @@ from typing import Any, NoReturn
 from rbcad import __version__
 from rbcad._threads import one_blas_thread
 from rbcad._validate import positive_float, relative_tolerance
+from rbcad.cli.arguments import as_options, construction, direction, output_folder, output_suffix, ranged_int, step_input, usage_error
 from rbcad.cli.children import MAX_JOBS
+from rbcad.cli.wording import counted
 from rbcad.constants import (
     CHECK_MEMORY_MB,
     CHECK_SCHEMA_VERSION,
@@ -64,14 +66,19 @@ from rbcad.constants import (
     DEFAULT_DEGREE,
     MAX_DEGREE,
     MIN_DEGREE,
+    MODEL_LENGTH_MAX,
+    MODEL_LENGTH_MIN,
     NEAR_TOLERANCE,
+    SELFCHECK_SAMPLES,
     SOLID_KINDS,
+    STEP_SUFFIXES,
 )
 from rbcad.errors import RbcadError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, ONE_EDGE_REPRESENTATIONS
 
 __all__ = ["main", "build_parser"]
 
+RADIUS_HELP = f"radius in mm (range [{MODEL_LENGTH_MIN:g}, {MODEL_LENGTH_MAX:g}]), default 1"
 CHECK_TOL_HELP = (
     f"relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}): real exporters print 11-12 significant digits, so an "
     f"exact circle read back deviates by up to ~1e-10 of its radius; {CHECK_TOLERANCE:g} keeps a factor 10 of margin. "
@@ -80,27 +87,26 @@ CHECK_TOL_HELP = (
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports bad usage as one line and exit code 2."""
+    """argparse that reports bad usage as one line in the words of every other refusal, and exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"rbcad: error: {usage_error(message)}\n")
 
 
 def _vector(text: str) -> tuple[float, float, float]:
-    parts = text.split(",")
     try:
-        values = tuple(float(p) for p in parts)
+        values = tuple(float(p) for p in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y,Z numbers, got {text!r}") from None
+        values = ()
     if len(values) != 3:
-        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}")
-    return values
+        raise argparse.ArgumentTypeError(f"must be three numbers X,Y,Z, got {text!r}")
+    return (values[0], values[1], values[2])
 
 
 def _selfcheck(args: argparse.Namespace) -> int:
     from rbcad.analysis.selfcheck import format_table, run_checks
 
-    checks = run_checks(args.samples)
+    checks = run_checks(ranged_int("--samples", args.samples, SELFCHECK_SAMPLES[0], SELFCHECK_SAMPLES[1]))
     print(f"rbcad {__version__} kernel self-check ({args.samples} samples each; eps = 2.22e-16)")
     print(format_table(checks))
     failed = [c for c in checks if not c.ok]
@@ -133,23 +139,41 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _params(name: str, items: list[str]) -> dict[str, Any]:
-    from rbcad.circles.registry import get
+    """The ``--param KEY=VALUE`` items of the construction ``name``, typed, and tried: a value out of its range is
+    refused here, naming ``--param KEY`` (:func:`rbcad.cli.arguments.as_options`)."""
     from rbcad.cli.jobs import parse_param
 
-    construction = get(name)
-    return dict(parse_param(construction, item) for item in items)
+    chosen = construction("NAME", name)
+    params = dict(parse_param(chosen, item) for item in items)
+    with as_options({key: f"--param {key}" for key in params}):
+        chosen.build(**params)
+    return params
+
+
+def _outputs(args: argparse.Namespace) -> None:
+    """``-o`` (STEP), ``--stl`` (a mesh) and ``--png`` (a picture) of ``rbcad build``, by suffix, before any work."""
+    from rbcad.occ.mesh import MESH_SUFFIXES
+    from rbcad.plot import FIGURE_SUFFIXES
+
+    output_suffix("-o/--output", args.output, STEP_SUFFIXES, "STEP")
+    if args.stl is not None:
+        output_suffix("--stl", args.stl, MESH_SUFFIXES, "a mesh")
+    if args.png is not None:
+        output_suffix("--png", args.png, FIGURE_SUFFIXES, "a picture")
 
 
 def _build(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import build
 
+    params = _params(args.name, args.param)
+    _outputs(args)
     report = build(
         args.name,
         args.output,
         radius=args.radius,
         center=args.center,
-        normal=args.normal,
-        params=_params(args.name, args.param),
+        normal=direction("--normal", args.normal),
+        params=params,
         solid=args.solid,
         height=args.height,
         major_radius=args.major_radius,
@@ -162,7 +186,7 @@ def _build(args: argparse.Namespace) -> int:
         return 0
     edge = report["edge"]
     print(
-        f"{args.name}: degree {report['degree']}, {report['poles']} poles, weights {report['weight_range'][0]:.6g} .. {report['weight_range'][1]:.6g}"
+        f"{args.name}: degree {report['degree']}, {counted(report['poles'], 'pole')}, weights {report['weight_range'][0]:.6g} .. {report['weight_range'][1]:.6g}"
     )
     print(
         f"  speed ratio {report['speed_ratio']:.7f}, radial error {report['radial_error']:.2e}, "
@@ -175,7 +199,7 @@ def _build(args: argparse.Namespace) -> int:
     )
     written = report["written"]
     print(
-        f"  written ({args.representation}): degree {written['degree']}, {written['poles']} poles, {written['spans']} spans; "
+        f"  written ({args.representation}): degree {written['degree']}, {counted(written['poles'], 'pole')}, {counted(written['spans'], 'span')}; "
         f"OpenCascade's own length error {edge['occ_length_rel_error']:.2e}"
         + (f", disc area error {edge['occ_area_rel_error']:.2e}" if edge["occ_area_rel_error"] is not None else "")
     )
@@ -192,9 +216,10 @@ def _build(args: argparse.Namespace) -> int:
 
 def _plot(args: argparse.Namespace) -> int:
     from rbcad import plot
-    from rbcad.circles.registry import get
 
-    curve = get(args.name).build(**_params(args.name, args.param))
+    params = _params(args.name, args.param)
+    output_suffix("-o/--output", args.output, plot.FIGURE_SUFFIXES, "a picture")
+    curve = construction("NAME", args.name).build(**params)
     figure = plot.speed_figure(curve, title=args.name) if args.speed else plot.curve_figure(curve, title=args.name)
     plot.save(figure, args.output)
     print(f"wrote {args.output}")
@@ -205,10 +230,11 @@ def _gallery(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import gallery, gallery_jobs
     from rbcad.cli.progress import Progress
 
+    output_folder("--out", args.out)
     with Progress(len(gallery_jobs()), "model") as progress:
         reports = gallery(args.out, progress.advance)
     bad = [r["label"] for r in reports if not r["edge"]["recognized"] or ("solid" in r and not r["solid"]["valid"])]
-    print(f"wrote {len(reports)} models to {args.out} (README.md, STEP, STL, PNG)")
+    print(f"wrote {counted(len(reports), 'model')} to {args.out} (README.md, STEP, STL, PNG)")
     if bad:
         print(f"not recognized / invalid: {', '.join(bad)}", file=sys.stderr)
         return 1
@@ -224,6 +250,7 @@ def _check(args: argparse.Namespace) -> int:
     relative_tolerance("--tol", args.tol, NEAR_TOLERANCE, "relative; 'near' begins there")
     timeout = positive_float("--timeout", args.timeout)
     _memory(args.memory)
+    _jobs(args.jobs)
     files = check_targets(args.files)
     single = len(files) == 1 and not any(Path(p).is_dir() for p in args.files)
     start = time.perf_counter()
@@ -252,9 +279,11 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _memory(memory_mb: int) -> int:
-    if not 1024 <= memory_mb <= 1 << 20:
-        raise RbcadError(f"--memory must lie in [1024, 1048576] MiB (OpenCascade alone maps ~700 MiB), got {memory_mb}")
-    return memory_mb
+    return ranged_int("--memory", memory_mb, 1024, 1 << 20, "MiB; OpenCascade alone maps ~700 MiB")
+
+
+def _jobs(jobs: int) -> int:
+    return ranged_int("--jobs", jobs, 1, MAX_JOBS, "each job is a child of up to --memory MiB")
 
 
 def _limits(args: argparse.Namespace, doing: str, failed: str) -> Any:
@@ -263,6 +292,7 @@ def _limits(args: argparse.Namespace, doing: str, failed: str) -> Any:
 
     timeout = CONVERT_TIMEOUT if args.timeout is None else positive_float("--timeout", args.timeout)
     memory = CONVERT_MEMORY_MB if args.memory is None else _memory(args.memory)
+    _jobs(args.jobs)
     return Limits(timeout, memory, doing, failed)
 
 
@@ -316,30 +346,40 @@ def _convert(args: argparse.Namespace) -> int:
     check_options(args.to, args.degree, args.tol)
     options = {"to": args.to, "degree": args.degree, "tol": args.tol}
     limits = _limits(args, "converting it", "it could not be converted")
-    if Path(args.input).is_dir():
+    target = _single_target(args.input, args.output)
+    if Path(args.input).resolve() == Path(target).resolve():
+        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {target!r} for both")
+    if step_input(args.input).is_dir():
         reports = _folder(args, JOB, options, None, limits)
         if any("error" in r for r in reports):
             return 2
         return 1 if args.strict and any(incomplete(r) for r in reports) else 0
-    report = _one_file(args, JOB, options, _single_target(args.input, args.output), limits)
+    output_suffix("OUTPUT", target, STEP_SUFFIXES, "convert writes STEP")
+    report = _one_file(args, JOB, options, target, limits)
     print(json.dumps(report, indent=1) if args.json else "\n".join(report_lines(report)))
     return 1 if args.strict and incomplete(report) else 0
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rbcad.cli.export import JOB, check_folder_options
+    from rbcad.cli.export import FORMATS, JOB, check_folder_options
 
     limits = _limits(args, "exporting it", "it could not be exported")
+    if args.degree is not None:
+        ranged_int("--degree", args.degree, MIN_DEGREE, MAX_DEGREE)
     if Path(args.input).is_dir():
         suffix = check_folder_options(args.format, args.degree)
         reports = _folder(args, JOB, {"degree": args.degree}, suffix, limits)
         return 2 if any("error" in r for r in reports) else 0
     if args.format is not None:
         raise RbcadError(f"--format is for a folder as INPUT (a file's format is OUTPUT's suffix), got --format {args.format!r}")
-    is_name = not (Path(args.input).suffix.lower() in (".step", ".stp") or Path(args.input).exists())
+    is_name = not (Path(args.input).suffix.lower() in STEP_SUFFIXES or Path(args.input).exists())
+    if not is_name:
+        step_input(args.input)
+    output_suffix("OUTPUT", args.output, tuple(FORMATS), "its format")
     options: dict[str, Any] = {"degree": args.degree}
     if is_name:
-        options |= {"params": _params(args.input, args.param), "radius": args.radius, "center": args.center, "normal": args.normal}
+        options |= {"params": _params(args.input, args.param), "radius": args.radius, "center": args.center}
+        options["normal"] = direction("--normal", args.normal)
     report = _one_file(args, JOB, options, args.output, limits)
     if args.json:
         print(json.dumps(report, indent=1))
@@ -351,14 +391,15 @@ def _export(args: argparse.Namespace) -> int:
 def _exported(report: dict[str, Any]) -> str:
     """What ``rbcad export`` wrote, in words."""
     if "poles" in report:
-        return f"degree {report['degree']}, {report['poles']} poles"
+        return f"degree {report['degree']}, {counted(report['poles'], 'pole')}"
     if "patches" in report:
         return (
-            f"{report['shapes']} shapes as {report['patches']} patches of degree {report['degree']}, {report['interfaces']} interfaces, "
+            f"{counted(report['shapes'], 'shape')} as {counted(report['patches'], 'patch')} of degree {report['degree']}, "
+            f"{counted(report['interfaces'], 'interface')}, "
             f"{report['boundary_sides']} boundary and {report['degenerate_sides']} degenerate sides"
         )
     what = (
-        f"{report['shapes']} shapes, {report['exact_faces']} of {report['faces']} faces and {report['exact_edges']} of "
+        f"{counted(report['shapes'], 'shape')}, {report['exact_faces']} of {report['faces']} faces and {report['exact_edges']} of "
         f"{report['edges']} edges exact B-splines of degree {report['degree']}"
     )
     if report["kept"]["faces"] or report["kept"]["edges"]:
@@ -373,7 +414,7 @@ def _batch_options(p: argparse.ArgumentParser, what: str) -> None:
         type=int,
         default=1,
         metavar="N",
-        help=f"with folders: files {what} at a time, each in its own child (default 1, range 1..{MAX_JOBS})",
+        help=f"with folders: files {what} at a time, each in its own child (default 1, range [1, {MAX_JOBS}])",
     )
     p.add_argument(
         "--timeout",
@@ -388,7 +429,7 @@ def _batch_options(p: argparse.ArgumentParser, what: str) -> None:
         type=int,
         default=None,
         metavar="MIB",
-        help=f"address-space limit of that child in MiB (default {CONVERT_MEMORY_MB} with folders, range 1024..1048576)",
+        help=f"address-space limit of that child in MiB (default {CONVERT_MEMORY_MB} with folders, range [1024, 1048576])",
     )
     p.add_argument("--jsonl", action="store_true", help="with folders: print one JSON line per file as each is done")
     p.add_argument("--force", action="store_true", help="with folders: redo outputs that are already there and newer than their input")
@@ -408,19 +449,19 @@ def _add_build(commands: Any) -> None:
         help="build one construction (and solid), write STEP, compare with native",
         description="Build a construction, write full-precision STEP and print the comparison with the native circle or solid.",
     )
-    p.add_argument("name", help="a construction name (see 'rbcad list')")
-    p.add_argument("-o", "--output", required=True, help="the STEP file to write")
-    p.add_argument("--radius", type=float, default=1.0, help="radius (> 0), default 1")
+    p.add_argument("name", metavar="NAME", help="a construction name (see 'rbcad list')")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.step", help="the STEP file to write (.step or .stp)")
+    p.add_argument("--radius", type=float, default=1.0, help=RADIUS_HELP)
     p.add_argument("--center", type=_vector, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="centre, default 0,0,0")
     p.add_argument("--normal", type=_vector, default=(0.0, 0.0, 1.0), metavar="X,Y,Z", help="plane normal, default 0,0,1")
     p.add_argument(
         "--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (repeatable); angles may use pi"
     )
     p.add_argument("--solid", choices=SOLID_KINDS, help="make a solid")
-    p.add_argument("--height", type=float, default=1.0, help="height of extruded / cylinder / cone solids, default 1")
-    p.add_argument("--major-radius", type=float, default=None, help="major radius of a torus (default 3 x radius)")
-    p.add_argument("--stl", default=None, help="also write an STL mesh of the solid")
-    p.add_argument("--png", default=None, help="also write a picture of the construction")
+    p.add_argument("--height", type=float, default=1.0, help="height of extruded / cylinder / cone solids in mm, default 1")
+    p.add_argument("--major-radius", type=float, default=None, help="major radius of a torus in mm (default 3 x radius)")
+    p.add_argument("--stl", default=None, metavar="MESH", help="also write a mesh of the solid (.stl, .ply or .glb; needs --solid)")
+    p.add_argument("--png", default=None, metavar="PICTURE", help="also write a picture of the construction (.png or .svg)")
     p.add_argument(
         "--representation",
         choices=ONE_EDGE_REPRESENTATIONS,
@@ -439,9 +480,11 @@ def _add_plot(commands: Any) -> None:
         help="picture of a construction (PNG or SVG)",
         description="Draw a construction: curve, control polygon, weights, points at infinity.",
     )
-    p.add_argument("name")
-    p.add_argument("-o", "--output", required=True, help="OUT.png or OUT.svg")
-    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("name", metavar="NAME", help="a construction name (see 'rbcad list')")
+    p.add_argument("-o", "--output", required=True, metavar="PICTURE", help="the picture to write (.png or .svg)")
+    p.add_argument(
+        "--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (repeatable); angles may use pi"
+    )
     p.add_argument("--speed", action="store_true", help="draw the speed profile |C'(t)| instead")
     p.set_defaults(run=_plot)
 
@@ -453,7 +496,7 @@ def _add_gallery(commands: Any) -> None:
         help="every construction and solid to STEP, STL, PNG and a README",
         description="Write the gallery (deterministic files).",
     )
-    p.add_argument("--out", default="exports", help="the folder to write (must exist), default exports")
+    p.add_argument("--out", default="exports", metavar="FOLDER", help="the folder to write (made if missing), default exports")
     p.set_defaults(run=_gallery)
 
 
@@ -470,7 +513,11 @@ def _add_check(commands: Any) -> None:
     p.add_argument("--jsonl", action="store_true", help="print one JSON line per file as each is done (the --json file entries)")
     p.add_argument("--details", action="store_true", help="with several files, print each file's report before the summary table")
     p.add_argument(
-        "--jobs", type=int, default=1, metavar="N", help=f"files checked at a time, each in its own child (default 1, range 1..{MAX_JOBS})"
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help=f"files checked at a time, each in its own child (default 1, range [1, {MAX_JOBS}])",
     )
     p.add_argument("--tol", type=float, default=CHECK_TOLERANCE, metavar="REL", help=CHECK_TOL_HELP)
     p.add_argument(
@@ -488,7 +535,7 @@ def _add_check(commands: Any) -> None:
         type=int,
         default=CHECK_MEMORY_MB,
         metavar="MIB",
-        help=f"address-space limit of that child in MiB (default {CHECK_MEMORY_MB}, range 1024..1048576)",
+        help=f"address-space limit of that child in MiB (default {CHECK_MEMORY_MB}, range [1024, 1048576])",
     )
     p.set_defaults(run=_check)
 
@@ -516,14 +563,14 @@ def _add_convert(commands: Any) -> None:
         type=int,
         default=DEFAULT_DEGREE,
         metavar="P",
-        help=f"degree of every curve and surface with --to nurbs ({MIN_DEGREE}..{MAX_DEGREE}, default {DEFAULT_DEGREE})",
+        help=f"degree of every curve and surface with --to nurbs (range [{MIN_DEGREE}, {MAX_DEGREE}], default {DEFAULT_DEGREE})",
     )
     p.add_argument(
         "--tol",
         type=float,
         default=CHECK_TOLERANCE,
         metavar="REL",
-        help=f"with --to native: relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}, range (0, 1e-3))",
+        help=f"with --to native: relative tolerance for 'exact' (default {CHECK_TOLERANCE:g}, range (0, {NEAR_TOLERANCE:g}))",
     )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--strict", action="store_true", help="exit 1 when any face or edge was kept or approximated (--to nurbs)")
@@ -549,9 +596,15 @@ def _add_export(commands: Any) -> None:
     p.add_argument(
         "--format", default=None, metavar="SUFFIX", help="with a folder as INPUT: the outputs' format (g2, xml, 3dm, igs, iges, step, stp)"
     )
-    p.add_argument("--degree", type=int, default=None, metavar="P", help="elevate to degree P (2..12; a STEP model: default 8)")
+    p.add_argument(
+        "--degree",
+        type=int,
+        default=None,
+        metavar="P",
+        help=f"elevate to degree P (range [{MIN_DEGREE}, {MAX_DEGREE}]; a STEP model: default {DEFAULT_DEGREE})",
+    )
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help="a construction parameter (see 'rbcad list')")
-    p.add_argument("--radius", type=float, default=1.0, help="radius (> 0), default 1")
+    p.add_argument("--radius", type=float, default=1.0, help=RADIUS_HELP)
     p.add_argument("--center", type=_vector, default=(0.0, 0.0, 0.0), metavar="X,Y,Z", help="centre, default 0,0,0")
     p.add_argument("--normal", type=_vector, default=(0.0, 0.0, 1.0), metavar="X,Y,Z", help="plane normal, default 0,0,1")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -564,7 +617,12 @@ def _add_selfcheck(commands: Any) -> None:
     p = commands.add_parser(
         "selfcheck", help="measure the kernel on the talk's circles and print a table", description="Kernel self-check."
     )
-    p.add_argument("--samples", type=int, default=100_001, help="parameters per curve (default 100001, range 101..2000001)")
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=100_001,
+        help=f"parameters per curve (default 100001, range [{SELFCHECK_SAMPLES[0]}, {SELFCHECK_SAMPLES[1]}])",
+    )
     p.set_defaults(run=_selfcheck)
 
 

@@ -24,8 +24,8 @@ from OCP.IGESSelect import IGESSelect_WorkLibrary
 
 from rbcad._files import checked_write, writable_target
 from rbcad.errors import OpenCascadeError, ShapeError
+from rbcad.occ.messages import CapturedMessages
 from rbcad.occ.shapes import unwrap
-from rbcad.occ.step import QuietMessages
 
 __all__ = ["export_iges", "import_iges", "FULL_PRECISION_FORMAT", "IGES_MODES"]
 
@@ -63,7 +63,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
         raise ShapeError("shapes is empty: nothing to write")
     solids = [unwrap(shape) for shape in items]
     target = writable_target(path)
-    with QuietMessages():
+    with CapturedMessages():
         IGESControl_Controller.Init_s()
         writer = IGESControl_Writer("MM", IGES_MODES[mode])
         for shape in solids:
@@ -92,7 +92,7 @@ def import_iges(path: str | os.PathLike[str]) -> Any:
     name = os.fspath(path)
     if not Path(name).is_file():
         raise ShapeError(f"path must name an existing IGES file, got {name!r}")
-    with QuietMessages():
+    with CapturedMessages():
         reader = IGESControl_Reader()
         if reader.ReadFile(name) != IFSelect_ReturnStatus.IFSelect_RetDone or reader.TransferRoots() == 0:
             raise ShapeError(f"OpenCascade read no shape from {name!r} (not an IGES file, or nothing it can transfer)")

@@ -27,7 +27,10 @@ from rbcad.errors import OpenCascadeError, RbcadError, ShapeError
 from rbcad.occ._compat import topods_face
 from rbcad.occ.shapes import unwrap
 
-__all__ = ["to_trimesh", "export_mesh", "mesh_target"]
+__all__ = ["to_trimesh", "export_mesh", "mesh_target", "MESH_SUFFIXES"]
+
+#: The mesh formats :func:`export_mesh` writes, by suffix (any case).
+MESH_SUFFIXES = (".stl", ".ply", ".glb")
 
 
 def _trimesh() -> Any:
@@ -83,7 +86,7 @@ def to_trimesh(shape: Any, tolerance: float, *, angular_tolerance: float = 0.5) 
 
 def mesh_target(path: str | os.PathLike[str]) -> Path:
     """``path`` when a mesh can be written there (``.stl``, ``.ply`` or ``.glb``, in a folder that exists), else an rbcad error."""
-    if Path(path).suffix.lower() not in (".stl", ".ply", ".glb"):
+    if Path(path).suffix.lower() not in MESH_SUFFIXES:
         raise ShapeError(f"path must end in .stl, .ply or .glb, got {Path(path).name!r}")
     return writable_target(path)
 

@@ -25,7 +25,6 @@ from OCP.APIHeaderSection import APIHeaderSection_MakeHeader
 from OCP.BRepTools import BRepTools_ReShape
 from OCP.IFSelect import IFSelect_ReturnStatus
 from OCP.Interface import Interface_Static
-from OCP.Message import Message, Message_Gravity
 from OCP.ShapeAnalysis import ShapeAnalysis_Wire, ShapeAnalysis_WireOrder
 from OCP.ShapeFix import ShapeFix_Wire
 from OCP.STEPCAFControl import STEPCAFControl_Reader, STEPCAFControl_Writer
@@ -34,7 +33,7 @@ from OCP.StepData import StepData_StepWriter
 from OCP.TCollection import TCollection_ExtendedString, TCollection_HAsciiString
 from OCP.TDataStd import TDataStd_Name
 from OCP.TDocStd import TDocStd_Document
-from OCP.TopAbs import TopAbs_FACE, TopAbs_WIRE
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_WIRE
 from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.XCAFDoc import XCAFDoc_DocumentTool
@@ -43,6 +42,7 @@ from rbcad._files import atomic_path, atomic_write, checked_write, writable_targ
 from rbcad.errors import ConversionError, OpenCascadeError, ShapeError, StepError
 from rbcad.occ._compat import LabelSequence, topods_face, topods_wire
 from rbcad.occ.integrals import face_list
+from rbcad.occ.messages import CapturedMessages
 from rbcad.occ.shapes import compound, unwrap
 from rbcad.occ.steptext import entities, refuse_unreadable
 
@@ -56,6 +56,7 @@ __all__ = [
     "SCHEMAS",
     "FULL_PRECISION_FORMAT",
     "loops_in_parameter_order",
+    "refuse_empty",
 ]
 
 #: rbcad schema names -> OpenCascade's ``write.step.schema`` values.
@@ -125,24 +126,6 @@ def loops_in_parameter_order(shape: Any, tolerance: float = 1e-7) -> Any:
     return reshape.Apply(shape) if changed else shape
 
 
-class QuietMessages:
-    """Silence OpenCascade's transfer statistics on stdout while a file is read or written."""
-
-    def __enter__(self) -> QuietMessages:
-
-        self._printers = []
-        messenger = Message.DefaultMessenger_s()
-        printers = messenger.Printers()
-        for printer in printers:
-            self._printers.append((printer, printer.GetTraceLevel()))
-            printer.SetTraceLevel(Message_Gravity.Message_Fail)
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        for printer, level in self._printers:
-            printer.SetTraceLevel(level)
-
-
 #: ``write.precision.mode`` 1, "Greatest": the STEP file's ``UNCERTAINTY_MEASURE_WITH_UNIT`` is the largest tolerance of
 #: the shape's vertices, edges and faces (OpenCascade's default 0 writes their average).
 WRITE_PRECISION_GREATEST = 1
@@ -209,7 +192,7 @@ def export_step(
     target = writable_target(path, StepError)
     named = _named(shapes)
 
-    with QuietMessages():
+    with CapturedMessages():
         _set_schema(schema)
         document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
         tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
@@ -262,19 +245,26 @@ def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
     """
     refuse_unreadable(source)
 
-    with QuietMessages():
+    with CapturedMessages() as messages:
         reader = STEPCAFControl_Reader()
         reader.SetNameMode(True)
         if styles:
             reader.SetColorMode(True)
             reader.SetLayerMode(True)
         status = reader.ReadFile(str(source))
-        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
-            raise StepError(f"cannot read {str(source)!r}: OpenCascade's STEP reader returned {status}")
+    if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+        raise StepError(f"{source}: not a readable STEP file ({_reason(messages, status.name)})")
+    with CapturedMessages() as messages:
         document = TDocStd_Document(TCollection_ExtendedString("XmlXCAF"))
-        if not reader.Transfer(document):
-            raise StepError(f"cannot read {str(source)!r}: the transfer of its entities failed")
+        transferred = reader.Transfer(document)
+    if not transferred:
+        raise StepError(f"{source}: its entities could not be made into shapes ({_reason(messages, 'the transfer failed')})")
     return reader, document
+
+
+def _reason(messages: CapturedMessages, otherwise: str) -> str:
+    """OpenCascade's first error while reading, as rbcad words it: ``OpenCascade's reader: ...``."""
+    return f"OpenCascade's reader: {messages.reason() or otherwise}"
 
 
 def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None) -> StepRead:
@@ -304,6 +294,13 @@ def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None)
     if ids is not None:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
         numbers = {model.Value(number): number for number in range(1, count + 1)}
     return StepRead(out, reader, session.TransferReader(), numbers, ids)
+
+
+def refuse_empty(source: Path, shape: Any) -> None:
+    """A :class:`~rbcad.errors.StepError` ``PATH: no geometry in it`` when ``shape`` (what was read) has no edge:
+    nothing to convert or export, which must not pass as done."""
+    if not TopExp_Explorer(shape, TopAbs_EDGE).More():
+        raise StepError(f"{source}: no geometry in it (OpenCascade's reader made no face or edge of its entities)")
 
 
 def import_step(path: str | os.PathLike[str]) -> list[StepShape]:
@@ -366,13 +363,12 @@ def convert_step(
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()
     tool.GetFreeShapes(labels)
-    if labels.Length() == 0:
-        raise StepError(f"{str(source_path)!r} holds no shape")
     shape = compound([tool.GetShape_s(labels.Value(i)) for i in range(1, labels.Length() + 1)])
+    refuse_empty(source_path, shape)
     name = _face_names(reader, source_path, face_list(shape))
     try:
         result = transform(shape)
-        with QuietMessages():
+        with CapturedMessages():
             _set_schema(schema)
             writer = STEPCAFControl_Writer()
             writer.SetNameMode(True)
