@@ -16,6 +16,7 @@ nav:
   - One import per task: tasks.md
   - The mathematics: maths.md
   - OpenCascade traps: opencascade.md
+  - The command line contract: cli.md
   - Reading rbcad check: check.md
   - How the conversions came to be: conversion.md
   - API reference:

@@ -11,7 +11,8 @@ import numpy.typing as npt
 T = TypeVar("T")
 
 #: Five STEP files of other CAD systems (CAx-IF, OpenCascade, SolidWorks; origins and licences in its README).
-SAMPLES = Path(__file__).resolve().parent / "data" / "samples"
+DATA = Path(__file__).resolve().parent / "data"
+SAMPLES = DATA / "samples"
 
 
 def examples(count: int) -> int:

@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("OCP")
 
 from tests.commands import run
-from tests.helpers import SAMPLES
+from tests.helpers import DATA, SAMPLES
 
 pytestmark = pytest.mark.cli
 
@@ -218,3 +218,42 @@ def test_bad_files_are_one_line_and_leave_the_output_as_it_was(tmp_path: Path) -
     _coloured_step(source)
     assert_bad_input(rbcad("convert", source, tmp_path / "no" / "such" / "folder.step", "--to", "nurbs"), "folder.step")
     assert not (tmp_path / "no").exists()
+
+
+def test_a_file_opencascade_cannot_parse_is_the_same_line_everywhere_and_opencascade_prints_nothing(tmp_path: Path) -> None:
+    """A STEP file that opens and ends as one but breaks off in its DATA section passes rbcad's first look and
+    reaches OpenCascade's parser, which refuses it.  ``check``, ``convert`` and ``export`` say so in one line naming
+    the file and OpenCascade's reason; OpenCascade's own coloured ``**** ERR StepFile`` lines reach neither stdout
+    nor stderr (rbcad.occ.messages routes its messenger); nothing is written."""
+    cut = tmp_path / "cut.step"
+    text = AS1.read_text()
+    broken_off = text.index("CARTESIAN_POINT(", len(text) // 2) + len("CARTESIAN_POINT(")  # an entity left open
+    cut.write_text(text[:broken_off] + "'',(1.,\nENDSEC;\nEND-ISO-10303-21;\n")
+    lines = set()
+    for argv in (("check", cut), ("convert", cut, tmp_path / "out.step", "--to", "nurbs"), ("export", cut, tmp_path / "out.igs")):
+        result = rbcad(*argv)
+        assert result.returncode == 2 and result.stdout == "", result.stdout + result.stderr
+        assert "\x1b[" not in result.stderr and "****" not in result.stderr
+        assert_bad_input(result, f"{cut}: not a readable STEP file (OpenCascade's reader: StepFile : Undefined Parsing: Line ")
+        lines.add(result.stderr)
+    assert len(lines) == 1 and sorted(p.name for p in tmp_path.iterdir()) == ["cut.step"]
+
+
+def test_a_model_without_geometry_is_refused_not_converted(tmp_path: Path) -> None:
+    """A STEP file whose products OpenCascade reads but that holds no face or edge (here the first eleven entities of
+    a KiCad model: its contexts and products, none of its geometry): ``convert`` and ``export`` have nothing to do,
+    which must not pass as done (before: ``0 of 0 faces ... exact``, exit 0 and an empty file written).  A DATA
+    section with no entity at all is refused by OpenCascade's transfer, in the same form."""
+    text = (DATA / "c_elec_4x5.3.step").read_text()
+    first_point = text.index("CARTESIAN_POINT")
+    products = text[: text.rindex("\n#", 0, first_point)]
+    void = products[: products.index("\n#")]
+    cases = {"products.step": (products, "no geometry in it"), "void.step": (void, "its entities could not be made into shapes")}
+    for name, (head, words) in cases.items():
+        (tmp_path / name).write_text(head + "\nENDSEC;\nEND-ISO-10303-21;\n")
+        for argv in (
+            ("convert", tmp_path / name, tmp_path / "out.step", "--to", "nurbs"),
+            ("export", tmp_path / name, tmp_path / "out.step"),
+        ):
+            assert_bad_input(rbcad(*argv), f"{tmp_path / name}: {words}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(cases)

@@ -76,15 +76,15 @@ def _elevated(curve: Any, degree: int | None) -> Any:
 
 
 def _construction(name: str, params: dict[str, Any], radius: float, center: Any, normal: Any, degree: int | None) -> Any:
-    from rbcad._validate import model_length
+    from rbcad._validate import model_length, model_reach
     from rbcad.circles import registry
     from rbcad.occ.compare import circle_frame
 
     curve = _elevated(registry.get(name).build(**params), degree)
     x, _, n = circle_frame(normal)
-    return curve.scale(model_length("--radius", radius)).place(
-        tuple(float(v) for v in center), tuple(float(v) for v in n), tuple(float(v) for v in x)
-    )
+    size = model_length("--radius", radius)
+    origin = model_reach("--center", center, size)
+    return curve.scale(size).place(tuple(float(v) for v in origin), tuple(float(v) for v in n), tuple(float(v) for v in x))
 
 
 def export_file(
