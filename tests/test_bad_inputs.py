@@ -50,6 +50,9 @@ BAD = [
     (["build", "circle", "--param", "degree=1000", "-o", OUT], "--param degree must lie in [2, 12], got 1000"),
     (["build", "circle", "--param", "degree", "-o", OUT], "--param must look like KEY=VALUE, got 'degree'"),
     (["build", "quadratic-circle", "--param", "pieces=2", "-o", OUT], "--param pieces must be >= 3"),
+    # weights so far apart that OpenCascade's evaluation of the curve breaks down: refused, not written as a circle
+    (["build", "quartic-circle", "--param", "w2=1e300", "-o", OUT], "the curve as OpenCascade holds it lies 1.41 mm from the circle"),
+    (["build", "quartic-circle", "--param", "w2=1e12", "-o", OUT], "mm from the circle it must be (at most 1e-07 mm"),
     (["build", "quartic-circle", "--param", "weight=0", "-o", OUT], "--param must name a parameter of quartic-circle"),
     (["build", "nope", "-o", OUT], "NAME must be a construction of 'rbcad list' (quadratic-arc, "),
     (["build", "circle", "--stl", "{tmp}/x.stl", "-o", OUT], "--stl needs --solid"),

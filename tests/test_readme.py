@@ -43,3 +43,14 @@ def test_readme_shows_the_two_commands_first() -> None:
     text = README.read_text()
     first_block = text.split("```")[1]
     assert "scripts/demo" in first_block and "scripts/test" in first_block
+
+
+def test_the_demo_writes_only_into_an_untracked_folder() -> None:
+    """``scripts/demo`` leaves ``git status`` clean on any machine: everything it writes goes to ``demo/``, which
+    .gitignore lists (another CPU rounds the last digit of a radial error of a few ulps otherwise, and the committed
+    exports/ and README would change)."""
+    demo = (ROOT / "scripts" / "demo").read_text()
+    commands = [line for line in demo.splitlines() if line.startswith(".venv/bin/")]
+    assert commands and all('--out "$out"' in line for line in commands), commands
+    assert "out=demo" in demo and "/demo/" in (ROOT / ".gitignore").read_text().splitlines()
+    assert "README.md" not in " ".join(commands) and "--readme" not in demo

@@ -24,10 +24,10 @@ from rbcad._files import atomic_write
 from rbcad._validate import model_length, model_reach
 from rbcad.circles import registry
 from rbcad.constants import MODEL_LENGTH_MIN, SOLID_KINDS
-from rbcad.errors import ParameterRangeError, RbcadError, ShapeError, StepError
+from rbcad.errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError, StepError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, one_edge
 
-__all__ = ["parse_param", "build", "gallery", "gallery_jobs", "SOLID_BUILDERS", "GALLERY_TIMESTAMP"]
+__all__ = ["parse_param", "build", "gallery", "gallery_jobs", "distance_tolerance", "SOLID_BUILDERS", "GALLERY_TIMESTAMP"]
 #: Fixed STEP header time stamp of gallery files (so a second run rewrites identical bytes).
 GALLERY_TIMESTAMP = "2026-01-01T00:00:00"
 
@@ -154,11 +154,12 @@ def build(
             "occ_area_rel_error": comparison.occ_area_rel_error,
         }
         shapes = {f"{name}-{solid}": shape}
-        if stl is not None:
-            from rbcad.occ.mesh import export_mesh, to_trimesh
+    _refuse_broken(report)
+    if solid is not None and stl is not None:
+        from rbcad.occ.mesh import export_mesh, to_trimesh
 
-            export_mesh(to_trimesh(shape, 1e-3 * radius), stl)
-            report["stl"] = str(stl)
+        export_mesh(to_trimesh(shapes[f"{name}-{solid}"], 1e-3 * radius), stl)
+        report["stl"] = str(stl)
     export_step(shapes, output, timestamp=timestamp)
     report["step"] = str(output)
     if png is not None:
@@ -167,6 +168,29 @@ def build(
         plot.save(plot.curve_figure(curve, title=name), png)
         report["png"] = str(png)
     return report
+
+
+def distance_tolerance(radius: float) -> float:
+    """How far (mm) the curve OpenCascade holds may lie from the circle it must be: OpenCascade's confusion
+    ``1e-7`` mm, or ``1e-12`` of the radius where float64 cannot hold that (a radius of 1e7 mm: spacing 2e-9 mm)."""
+    return max(1e-7, 1e-12 * radius)
+
+
+def _refuse_broken(report: dict[str, Any]) -> None:
+    """A :class:`~rbcad.errors.OpenCascadeError` before anything is written when the edge as OpenCascade holds it
+    is not the circle (weights so far apart that its evaluation breaks down) or the solid is not valid."""
+    label = f"{report['construction']}" + "".join(f" --param {k}={v}" for k, v in report["params"].items())
+    edge = report["edge"]
+    distance = max(edge["max_distance"], edge["max_distance_native"])
+    tolerance = distance_tolerance(report["radius"])
+    if not distance <= tolerance:
+        low, high = report["weight_range"]
+        raise OpenCascadeError(
+            f"{label}: the curve as OpenCascade holds it lies {distance:.3g} mm from the circle it must be (at most "
+            f"{tolerance:g} mm; its weights span {low:.3g} .. {high:.3g}); nothing written"
+        )
+    if "solid" in report and not report["solid"]["valid"]:
+        raise OpenCascadeError(f"{label}: the {report['solid']['kind']} solid is not valid (BRepCheck_Analyzer); nothing written")
 
 
 def _writable_outputs(output: str | Path, stl: str | Path | None, png: str | Path | None) -> None:
