@@ -12,6 +12,10 @@ goes on with the next file.
   ``{"file": PATH, "error": MESSAGE}`` in its place.
 
 Threads (not processes) of the parent wait for the children: the work, and the GIL that OCP holds, are there.
+
+Ctrl-C and SIGTERM (:mod:`rbcad.cli.interrupts` has the contract): the children ignore SIGINT, the parent kills
+every running child on any exception (SIGKILL, then waits for it) and removes what it was writing; a batch starts
+no child once it is interrupted.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from rbcad import errors
+from rbcad.cli import interrupts
 from rbcad.errors import RbcadError
 
 __all__ = ["Limits", "run_in_child", "run_batch", "MAX_JOBS"]
@@ -47,6 +52,9 @@ _PRELOAD = [
     "OCP.STEPCAFControl",
     "OCP.XCAFDoc",
     "OCP.GeomConvert",
+    "rbcad.cli.children",
+    # last: SIGINT ignored in the server before it saves the handlers its children get back (rbcad.cli._fork_server)
+    "rbcad.cli._fork_server",
 ]
 _SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memory")
 _context: Any = None
@@ -54,6 +62,10 @@ _context_lock = threading.Lock()
 #: How many children run at once (:func:`run_batch`'s ``jobs``): each gets its share of the cores for its own
 #: forked workers (:mod:`rbcad._forked`), so that ``--jobs 2`` on 2 cores makes 2 processes, not 4.
 _running_jobs = 1
+#: The children running now, and whether a batch was interrupted (then a child started is killed at once).
+_live: set[Any] = set()
+_live_lock = threading.Lock()
+_stopping = False
 Item = TypeVar("Item")
 
 
@@ -89,6 +101,7 @@ def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: i
 
     from rbcad._forked import set_workers
 
+    interrupts.child_ignores()  # first (SIGINT is ignored since the fork already: rbcad.cli._fork_server)
     set_workers(workers)
     start = time.perf_counter()
     quiet = os.open(os.devnull, os.O_WRONLY)
@@ -176,24 +189,54 @@ def run_in_child(
         child = context.Process(
             target=_child, args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), stderr.name, sender, workers), daemon=True
         )
-        child.start()
-        sender.close()
+        started = False
         try:
+            with interrupts.mask_kept():  # multiprocessing unblocks SIGINT, SIGTERM (see interrupts.mask_kept)
+                child.start()
+            started = True
+            _register(child)
+            sender.close()
             message = _receive(receiver, child, source, limits, Path(stderr.name))
-        except RbcadError:
-            if cleanup is not None:
+        except BaseException:  # a limit, a death, or Ctrl-C / SIGTERM in this thread: the child ends, its temporary goes
+            if started:
                 child.kill()
                 child.join()
-                cleanup()
+                if cleanup is not None:
+                    cleanup()
             raise
         finally:
-            if child.is_alive():
-                child.kill()
-            child.join()
+            sender.close()
+            if started:
+                _unregister(child)
+                if child.is_alive():
+                    child.kill()
+                child.join()
             receiver.close()
     report: dict[str, Any] = _reported(message, source, limits)
     report["resources"]["seconds"] = time.perf_counter() - start
     return report
+
+
+def _register(child: Any) -> None:
+    """Count ``child`` among the running ones; kill it at once if its batch was interrupted meanwhile."""
+    with _live_lock:
+        _live.add(child)
+        if _stopping:
+            child.kill()
+
+
+def _unregister(child: Any) -> None:
+    with _live_lock:
+        _live.discard(child)
+
+
+def _stop_children() -> None:
+    """Kill every running child (their threads then see them die at once and remove their temporaries)."""
+    global _stopping
+    with _live_lock:
+        _stopping = True
+        for child in _live:
+            child.kill()
 
 
 def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: Path) -> dict[str, Any]:
@@ -238,23 +281,34 @@ def run_batch(
 
     ``one`` returns the item's report, or its error as ``{"file": ..., "error": ...}`` (it should not raise; an
     :class:`~rbcad.errors.RbcadError` it raises ends the batch).  ``on_result`` is called with each report as
-    soon as it is done (in the order of completion): a progress bar, JSON lines.  On Ctrl-C the items not started
-    are not started.
+    soon as it is done (in the order of completion): a progress bar, JSON lines.  On Ctrl-C or SIGTERM
+    (:mod:`rbcad.cli.interrupts`) the items not started are not started, the running children are killed and
+    waited for, and ``on_result`` is not called again; a call under way is finished first.
     """
     if not 1 <= jobs <= MAX_JOBS:
         raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
-    global _running_jobs
+    global _running_jobs, _stopping
     reports: list[dict[str, Any] | None] = [None] * len(items)
-    pool = ThreadPoolExecutor(max_workers=jobs)
+    # the threads block SIGINT and SIGTERM: the main thread, waiting in as_completed, gets them and acts at once
+    pool = ThreadPoolExecutor(max_workers=jobs, initializer=interrupts.block_in_thread)
     _running_jobs = jobs
     try:
-        futures = {pool.submit(one, item): index for index, item in enumerate(items)}
-        for future in as_completed(futures):
-            report = future.result()
-            reports[futures[future]] = report
-            if on_result is not None:
-                on_result(report)
-    finally:  # Ctrl-C: files not started are not started (the running children get the terminal's SIGINT too)
+        with interrupts.batch(len(items)) as progress:
+            futures = {pool.submit(one, item): index for index, item in enumerate(items)}
+            for future in as_completed(futures):
+                report = future.result()
+                with interrupts.deferred():  # the line and the progress step whole, and none after the signal
+                    reports[futures[future]] = report
+                    progress.done += 1
+                    if on_result is not None:
+                        on_result(report)
+    except BaseException:  # Ctrl-C, SIGTERM: nothing more starts, the running children are killed
+        pool.shutdown(wait=False, cancel_futures=True)
+        _stop_children()
+        raise
+    finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        with _live_lock:
+            _stopping = False
         _running_jobs = 1
     return [r for r in reports if r is not None]

@@ -585,8 +585,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "run", None):
         parser.print_help()
         return 2
+    from rbcad.cli import interrupts
+
     try:
-        return int(args.run(args))
+        with interrupts.handling():  # Ctrl-C, SIGTERM: one line, 130 / 143, nothing half-written, no child left
+            return int(args.run(args))
+    except KeyboardInterrupt as exc:
+        return interrupts.report(exc)
     except RbcadError as exc:
         if getattr(exc, "errno", None) == errno.EPIPE:  # -o /dev/stdout | head: the reader went away
             return 0
@@ -607,7 +612,13 @@ def command() -> NoReturn:
     teardown, which frees the OpenCascade objects of a converted model one by one (0.25-0.4 s of ``rbcad convert
     featuretype.STEP``, measured: a tenth of the command).  A reader that went away (``| head``) is no error.
     """
-    code = main()
+    from rbcad.cli import interrupts
+
+    try:
+        code = main()
+    except KeyboardInterrupt as exc:  # before main's handler was set (the parser, the imports of a command)
+        code = interrupts.report(exc)
+    interrupts.ignore_signals()  # from here on a Ctrl-C cannot cut the flush into a traceback
     try:
         sys.stdout.flush()
         sys.stderr.flush()
