@@ -31,6 +31,7 @@ import threading
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError
 
 __all__ = ["forked_map", "run_tasks", "set_workers", "workers", "usable_cores", "MAX_WORKERS"]
@@ -52,7 +53,7 @@ def set_workers(count: int | None) -> None:
     """Use ``count`` processes per map from now on (1: none but the caller; None: the default, see the module)."""
     global _workers
     if count is not None and not 1 <= count <= MAX_WORKERS:
-        raise ParameterRangeError(f"workers must lie in [1, {MAX_WORKERS}] or be None, got {count!r}")
+        raise ParameterRangeError(f"workers must lie in [1, {MAX_WORKERS}] or be None, got {shown(count)}")
     _workers = count
 
 
@@ -63,7 +64,7 @@ def workers() -> int:
     text = os.environ.get("RBCAD_WORKERS", "").strip()
     if text:
         if not text.isdigit() or not 1 <= int(text) <= MAX_WORKERS:
-            raise ParameterRangeError(f"RBCAD_WORKERS must be an integer in [1, {MAX_WORKERS}], got {text!r}")
+            raise ParameterRangeError(f"RBCAD_WORKERS must be an integer in [1, {MAX_WORKERS}], got {shown(text)}")
         return int(text)
     return min(usable_cores(), MAX_WORKERS)
 

@@ -25,7 +25,16 @@ __all__ = [
     "integer",
     "degree",
     "vector",
+    "shown",
 ]
+
+
+def shown(value: Any) -> str:
+    """``value`` as a message shows it: ``repr`` of the value, a numpy scalar as the Python number it holds
+    (``1.5``, not numpy 2's ``np.float64(1.5)``)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
 
 
 def _has_exact_entries(array: np.ndarray) -> bool:
@@ -85,7 +94,7 @@ def as_parameters(name: str, t: Any, low: float, high: float) -> tuple[np.ndarra
     try:
         array = np.asarray(t, dtype=float)
     except (TypeError, ValueError):
-        raise ParameterRangeError(f"{name} must be a real number or an array of them, got {t!r}") from None
+        raise ParameterRangeError(f"{name} must be a real number or an array of them, got {shown(t)}") from None
     scalar = array.ndim == 0
     flat = array.reshape(-1)
     if not np.all(np.isfinite(flat)):
@@ -104,7 +113,7 @@ def relative_tolerance(name: str, value: Any, high: float, meaning: str = "relat
     except (TypeError, ValueError):
         number = math.nan
     if isinstance(value, bool) or not (math.isfinite(number) and 0 < number < high):
-        raise ParameterRangeError(f"{name} must lie in (0, {high:g}) ({meaning}), got {value!r}")
+        raise ParameterRangeError(f"{name} must lie in (0, {high:g}) ({meaning}), got {shown(value)}")
     return number
 
 
@@ -113,9 +122,9 @@ def finite_float(name: str, value: Any) -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ParameterRangeError(f"{name} must be a real number, got {value!r}") from None
+        raise ParameterRangeError(f"{name} must be a real number, got {shown(value)}") from None
     if not math.isfinite(number):
-        raise NonFiniteError(f"{name} must be finite, got {value!r}")
+        raise NonFiniteError(f"{name} must be finite, got {shown(value)}")
     return number
 
 
@@ -123,7 +132,7 @@ def positive_float(name: str, value: Any) -> float:
     """``value`` as a finite float > 0 (the one positivity check of every size: radii, heights, tolerances)."""
     number = finite_float(name, value)
     if number <= 0:
-        raise ParameterRangeError(f"{name} must be > 0, got {value!r}")
+        raise ParameterRangeError(f"{name} must be > 0, got {shown(value)}")
     return number
 
 
@@ -134,7 +143,7 @@ def model_length(name: str, value: Any) -> float:
     number = positive_float(name, value)
     if not MODEL_LENGTH_MIN <= number <= MODEL_LENGTH_MAX:
         raise ParameterRangeError(
-            f"{name} must lie in [{MODEL_LENGTH_MIN:g}, {MODEL_LENGTH_MAX:g}] mm (OpenCascade works to 1e-7 mm), got {value!r}"
+            f"{name} must lie in [{MODEL_LENGTH_MIN:g}, {MODEL_LENGTH_MAX:g}] mm (OpenCascade works to 1e-7 mm), got {shown(value)}"
         )
     return number
 
@@ -180,7 +189,7 @@ def degree(name: str, value: Any) -> int:
 def integer(name: str, value: Any, low: int, high: int | None = None) -> int:
     """``value`` as an int in ``[low, high]`` (``high=None``: no upper bound)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ParameterRangeError(f"{name} must be an integer, got {value!r}")
+        raise ParameterRangeError(f"{name} must be an integer, got {shown(value)}")
     number = int(value)
     if high is None and number < low:
         raise ParameterRangeError(f"{name} must be >= {low}, got {number}")

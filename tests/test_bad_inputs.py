@@ -11,6 +11,7 @@ a case where a new interpreter takes 1.3 s).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -268,3 +269,26 @@ def test_the_same_mistake_reads_the_same_in_every_subcommand(tmp_path: Path, mis
     if words.startswith("{tmp}/"):  # a mistake of a file to read: the whole line is the mistake's
         assert set(lines) == {words}, lines
     assert _written(tmp_path) == before
+
+
+def test_numbers_in_messages_are_shown_as_python_numbers() -> None:
+    """numpy 2 prints a scalar as ``np.float64(1.5)``; a message shows the number a user typed or passed
+    (:func:`rbcad._validate.shown`), whatever type it came in."""
+    import numpy as np
+
+    from rbcad import circles
+    from rbcad._validate import shown
+    from rbcad.errors import RbcadError
+
+    def numpy_int(value: int) -> Any:  # what a numpy caller passes where an int is typed
+        return np.int64(value)
+
+    assert shown(np.float64(1.5)) == "1.5" and shown(np.int64(3)) == "3" and shown("a.jpg") == "'a.jpg'"
+    for call in (
+        lambda: circles.circle(numpy_int(13)),
+        lambda: circles.arc(np.float64(7.0)),
+        lambda: circles.quadratic_circle(numpy_int(2)),
+    ):
+        with pytest.raises(RbcadError) as caught:
+            call()
+        assert "np." not in str(caught.value), caught.value

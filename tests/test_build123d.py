@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -89,7 +90,7 @@ def test_bad_inputs() -> None:
         RationalCircle(1, construction="nope")
     with pytest.raises(ParameterRangeError, match="makes an arc"):
         RationalCircle(1, construction="cubic-arc")
-    with pytest.raises(ParameterRangeError, match="degree must be"):
+    with pytest.raises(ParameterRangeError, match=re.escape("degree must lie in [2, 12], got 13")):
         RationalCircle(1, degree=13)
     with pytest.raises(ShapeError, match="build123d Plane"):
         to_edge(circles.circle(6), "XY")  # type: ignore[arg-type]  # a name, not a Plane, on purpose: the error is the test

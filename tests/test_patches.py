@@ -140,7 +140,7 @@ def test_side_points_sample_each_side_from_its_first_to_its_last_parameter() -> 
     }
     for side, points in expected.items():
         np.testing.assert_allclose(side_points(patch, side, 3), points, rtol=0, atol=4 * EPS * 6)
-    with pytest.raises(ParameterRangeError, match="side must be"):
+    with pytest.raises(ParameterRangeError, match=re.escape("side must lie in [1, 4], got 5")):
         side_points(patch, 5, 3)
     with pytest.raises(ParameterRangeError, match="samples must be"):
         side_points(patch, 1, 1)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError
 
 __all__ = ["SurfaceFit", "KINDS", "distances", "fit_surface", "sphere_guess"]
@@ -106,7 +107,7 @@ def _jacobian(distance: Callable[[np.ndarray, np.ndarray], np.ndarray], points: 
 
 def _checked(kind: str, points: np.ndarray) -> np.ndarray:
     if kind not in KINDS:
-        raise ParameterRangeError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        raise ParameterRangeError(f"kind must be one of {', '.join(KINDS)}, got {shown(kind)}")
     cloud = np.asarray(points, dtype=float)
     if cloud.ndim != 2 or cloud.shape[1] != 3 or len(cloud) < 8:
         raise ShapeError(f"points must be an (N, 3) array with N >= 8, got shape {cloud.shape}")

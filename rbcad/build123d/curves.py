@@ -38,7 +38,7 @@ from build123d import Align, BaseEdgeObject, BaseSketchObject, Edge, Face, Mode,
 
 from rbcad import circles
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import finite_float, model_length
+from rbcad._validate import finite_float, model_length, shown
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -125,7 +125,7 @@ def arc_curve(radius: float, start_angle: float, arc_size: float, *, degree: int
     start = finite_float("start_angle", start_angle)
     if not 0 < abs(size) < 360:
         raise ParameterRangeError(
-            f"arc_size must lie in (-360, 0) or (0, 360) degrees, got {arc_size!r}; use RationalCircle for a full circle"
+            f"arc_size must lie in (-360, 0) or (0, 360) degrees, got {shown(arc_size)}; use RationalCircle for a full circle"
         )
     arc = circles.arc(math.radians(abs(size)), valid_degree("degree", degree), radius=r, **params)
     if size < 0:

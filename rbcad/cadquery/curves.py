@@ -24,7 +24,7 @@ import cadquery as cq
 
 from rbcad import circles
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import finite_float, model_length
+from rbcad._validate import finite_float, model_length, shown
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError, ShapeError
 from rbcad.kernel.curve import RationalCurve
@@ -115,7 +115,9 @@ def arc_curve(radius: float, angle1: float = 0.0, angle2: float = 90.0, *, degre
     a1, a2 = finite_float("angle1", angle1), finite_float("angle2", angle2)
     size = (a2 - a1) % 360.0
     if size == 0:
-        raise ParameterRangeError(f"angle2 - angle1 must not be a multiple of 360 degrees, got {angle1!r}, {angle2!r}; use circle_edge")
+        raise ParameterRangeError(
+            f"angle2 - angle1 must not be a multiple of 360 degrees, got {shown(angle1)}, {angle2!r}; use circle_edge"
+        )
     arc = circles.arc(math.radians(size), valid_degree("degree", degree), radius=r, **params)
     return arc.rotate(math.radians(a1 + size / 2))
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import as_rows, finite_float, positive_number
+from rbcad._validate import as_rows, finite_float, positive_number, shown
 from rbcad.circles._math import Math
 from rbcad.errors import NonPositiveWeightError, ParameterRangeError, ShapeError
 from rbcad.kernel.bezier import RationalBezier
@@ -35,7 +35,7 @@ def checked_angle(name: str, value: Any, low: float, high: float, m: Math, *, in
     ok = low < number < high or (inclusive_high and number == high)
     if not ok:
         bracket = "]" if inclusive_high else ")"
-        raise ParameterRangeError(f"{name} must lie in ({low!r}, {high!r}{bracket} radians, got {value!r}")
+        raise ParameterRangeError(f"{name} must lie in ({low!r}, {high!r}{bracket} radians, got {shown(value)}")
     return m.num(value)
 
 

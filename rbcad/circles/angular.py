@@ -28,7 +28,7 @@ import math
 import numpy as np
 
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import finite_float
+from rbcad._validate import finite_float, shown
 from rbcad.circles.any_degree import arc, circle
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
@@ -74,7 +74,7 @@ def angle_arc(start: float, end: float, degree: int) -> RationalBSpline:
     sweep = b - a
     turn = 2 * math.pi
     if not 0 < sweep <= turn * (1 + FULL_TURN_TOLERANCE):
-        raise ParameterRangeError(f"end - start must lie in (0, 2 pi] radians, got {sweep!r} (start {start!r}, end {end!r})")
+        raise ParameterRangeError(f"end - start must lie in (0, 2 pi] radians, got {shown(sweep)} (start {start!r}, end {end!r})")
     full = sweep >= turn * (1 - FULL_TURN_TOLERANCE)
     if full and p >= 5:
         (span,) = circle(p).beziers()

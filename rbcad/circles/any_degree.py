@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import integer
+from rbcad._validate import integer, shown
 from rbcad.circles._common import check_positive, checked_angle, simplified_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.circles.talk import cubic_arc, quadratic_arc, quadratic_circle, quartic_circle
@@ -43,14 +43,14 @@ def optimal_speed_ratio(degree: int, sweep_degrees: int | None = None) -> float:
     stored = sorted(int(k) for k in data["circle"])
     if degree not in stored:
         raise ParameterRangeError(
-            f"degree must be one of {', '.join(map(str, stored))} (optima are stored for even degrees; odd ones are elevated), got {degree!r}"
+            f"degree must be one of {', '.join(map(str, stored))} (optima are stored for even degrees; odd ones are elevated), got {shown(degree)}"
         )
     if sweep_degrees is None:
         return float(data["circle"][str(degree)]["speed_ratio"])
     for entry in data["arc"][str(degree)]:
         if entry["sweep_degrees"] == sweep_degrees:
             return float(entry["speed_ratio"])
-    raise ParameterRangeError(f"sweep_degrees must be a whole number of degrees in 1..359 (the stored grid), got {sweep_degrees!r}")
+    raise ParameterRangeError(f"sweep_degrees must be a whole number of degrees in 1..359 (the stored grid), got {shown(sweep_degrees)}")
 
 
 #: The parameters at which :func:`arc` compares its candidates' speed ratios.
@@ -103,11 +103,11 @@ def circle(
     """
     n = valid_degree("degree", degree)
     if parametrization not in ("optimal", "elevated"):
-        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
+        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {shown(parametrization)}")
     if n <= 3:
         integer("pieces", 4 if pieces is None else pieces, 3)
     elif pieces not in (None, 1):
-        raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {pieces!r}")
+        raise ParameterRangeError(f"pieces must be 1 (or omitted) for degree >= 4, got {shown(pieces)}")
     return sized(_unit_circle(n, parametrization, pieces, bool(exact)), radius, center)
 
 
@@ -161,7 +161,7 @@ def arc(
     """
     n = valid_degree("degree", degree)
     if parametrization not in ("optimal", "elevated"):
-        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {parametrization!r}")
+        raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {shown(parametrization)}")
     m = Math(wants_exact(exact, sweep))
     value = checked_angle("sweep", sweep, 0.0, float(2 * np.pi), m)
     if n == 2 or (parametrization == "elevated" and float(value) < np.pi and n != 3):

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rbcad import circles
+from rbcad._validate import shown
 from rbcad.constants import DEFAULT_DEGREE, MAX_DEGREE, MIN_DEGREE
 from rbcad.errors import ParameterRangeError
 
@@ -76,10 +77,10 @@ class Construction:
             if not isinstance(value, (int, float)) or isinstance(value, bool):
                 continue  # the builder says what is wrong with it
             if p.maximum is not None and value > p.maximum:
-                raise ParameterRangeError(f"{p.name} must be <= {p.maximum} for {self.name} ({p.maximum_reason}), got {value!r}")
+                raise ParameterRangeError(f"{p.name} must be <= {p.maximum} for {self.name} ({p.maximum_reason}), got {shown(value)}")
             if exact and p.exact_maximum is not None and value > p.exact_maximum:
                 raise ParameterRangeError(
-                    f"{self.name}: exact=True needs {p.name} <= {p.exact_maximum} ({p.exact_reason}), got {value!r}; build it in float"
+                    f"{self.name}: exact=True needs {p.name} <= {p.exact_maximum} ({p.exact_reason}), got {shown(value)}; build it in float"
                 )
         return self.builder(**arguments)
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import finite_float, integer, positive_number
+from rbcad._validate import finite_float, integer, positive_number, shown
 from rbcad.circles._common import EPS, as_rows_in, check_positive, checked_angle, simplified_rows, sized
 from rbcad.circles._math import Math, wants_exact
 from rbcad.errors import ParameterRangeError
@@ -65,7 +65,7 @@ def quadratic_arc(sweep: Any, *, radius: Any = 1, center: Any = (0, 0), exact: b
     phi = checked_angle("sweep", sweep, 0.0, float(np.pi), m) / 2
     c, s = m.cos(phi), m.sin(phi)
     if not m.exact and c <= 8 * EPS:
-        raise ParameterRangeError(f"sweep must lie in (0, pi) radians, got {sweep!r} (cos(sweep/2) rounds to 0)")
+        raise ParameterRangeError(f"sweep must lie in (0, pi) radians, got {shown(sweep)} (cos(sweep/2) rounds to 0)")
     rows = [[c, -s, 1], [1, 0, c], [c, s, 1]]
     return sized(RationalBezier.from_homogeneous(as_rows_in(rows, m)), radius, center)
 
@@ -194,7 +194,7 @@ def quartic_circle(
         1 counter-clockwise (the upper sign), -1 clockwise.
     """
     if orientation not in (1, -1):
-        raise ParameterRangeError(f"orientation must be 1 (counter-clockwise) or -1 (clockwise), got {orientation!r}")
+        raise ParameterRangeError(f"orientation must be 1 (counter-clockwise) or -1 (clockwise), got {shown(orientation)}")
     m = Math(wants_exact(exact, x1, w2))
     x = m.num(finite_float("x1", x1) if not m.exact else x1)
     w = m.num(finite_float("w2", w2) if not m.exact else w2)

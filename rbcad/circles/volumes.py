@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import positive_float
+from rbcad._validate import positive_float, shown
 from rbcad.circles.angular import angle_arc
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.surface import RationalBSplineSurface
@@ -61,7 +61,7 @@ def annulus(inner: float, outer: float, degree: int = 2) -> RationalBSplineSurfa
         positive_float("inner", inner)
     r_o = positive_float("outer", outer)
     if not 0 <= inner < r_o:
-        raise ParameterRangeError(f"inner must lie in [0, outer) = [0, {r_o}), got {inner!r}")
+        raise ParameterRangeError(f"inner must lie in [0, outer) = [0, {r_o}), got {shown(inner)}")
     circle, knots_v = _unit_arc(0.0, 2 * math.pi, p)
     t, knots_u = _segment(p)
     radii = inner + (r_o - inner) * t

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from rbcad._validate import integer, vector
+from rbcad._validate import integer, shown, vector
 from rbcad.constants import STEP_SUFFIXES
 from rbcad.errors import ParameterRangeError, RbcadError, StepError
 
@@ -156,7 +156,7 @@ def construction(option: str, name: str) -> Any:
     from rbcad.circles.registry import CONSTRUCTIONS
 
     if name not in CONSTRUCTIONS:
-        raise ParameterRangeError(f"{option} must be a construction of 'rbcad list' ({', '.join(CONSTRUCTIONS)}), got {name!r}")
+        raise ParameterRangeError(f"{option} must be a construction of 'rbcad list' ({', '.join(CONSTRUCTIONS)}), got {shown(name)}")
     return CONSTRUCTIONS[name]
 
 

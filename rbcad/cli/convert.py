@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from rbcad._validate import relative_tolerance
+from rbcad._validate import relative_tolerance, shown
 from rbcad.cli.arguments import ranged_int
 from rbcad.cli.wording import counted
 from rbcad.errors import RbcadError
@@ -41,7 +41,7 @@ def check_options(to: str, degree: int, tol: float) -> None:
     from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 
     if to not in DIRECTIONS:
-        raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {to!r}")
+        raise RbcadError(f"--to must be one of {', '.join(DIRECTIONS)}, got {shown(to)}")
     if to == "nurbs":
         ranged_int("--degree", degree, MIN_DEGREE, MAX_NURBS_DEGREE)
     if to == "native":
@@ -64,7 +64,7 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
 
     check_options(to, degree, tol)
     if Path(source).resolve() == Path(target).resolve():
-        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {target!r} for both")
+        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(target)} for both")
     started = time.perf_counter()
     bar: list[Progress] = []
     timing: dict[str, float] = {}

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from rbcad._validate import degree as valid_degree
+from rbcad._validate import shown
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import ConversionError, ParameterRangeError, ShapeError
 
@@ -50,7 +51,7 @@ def check_folder_options(fmt: str | None, degree: int | None) -> str:
         raise ParameterRangeError(f"with a folder as INPUT, --format names the format of the outputs: one of {', '.join(models)}")
     suffix = "." + fmt.lower().lstrip(".")
     if suffix not in models:
-        raise ParameterRangeError(f"--format must be one of {', '.join(models)} (a STEP model's formats), got {fmt!r}")
+        raise ParameterRangeError(f"--format must be one of {', '.join(models)} (a STEP model's formats), got {shown(fmt)}")
     if degree is not None:
         valid_degree("--degree", degree)
     return suffix

@@ -21,7 +21,7 @@ import numpy as np
 
 from rbcad import analysis
 from rbcad._files import atomic_write
-from rbcad._validate import model_length, model_reach
+from rbcad._validate import model_length, model_reach, shown
 from rbcad.circles import registry
 from rbcad.constants import MODEL_LENGTH_MIN, SOLID_KINDS
 from rbcad.errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError, StepError
@@ -36,11 +36,11 @@ def parse_param(construction: registry.Construction, text: str) -> tuple[str, An
     """``KEY=VALUE`` -> ``(key, typed value)`` by the construction's declared parameter types."""
     key, sep, value = text.partition("=")
     if not sep or not key:
-        raise ParameterRangeError(f"--param must look like KEY=VALUE, got {text!r}")
+        raise ParameterRangeError(f"--param must look like KEY=VALUE, got {shown(text)}")
     types = {p.name: p.type for p in construction.parameters}
     if key not in types:
         known = ", ".join(types) or "none"
-        raise ParameterRangeError(f"--param must name a parameter of {construction.name} ({known}), got {key!r}")
+        raise ParameterRangeError(f"--param must name a parameter of {construction.name} ({known}), got {shown(key)}")
     kind = types[key]
     try:
         if kind is int:
@@ -50,7 +50,7 @@ def parse_param(construction: registry.Construction, text: str) -> tuple[str, An
         return key, value
     except ValueError:
         article = "an" if kind.__name__[0] in "aeiou" else "a"
-        raise ParameterRangeError(f"--param {key} must be {article} {kind.__name__}, got {value!r}") from None
+        raise ParameterRangeError(f"--param {key} must be {article} {kind.__name__}, got {shown(value)}") from None
 
 
 def eval_number(text: str) -> float:
@@ -102,7 +102,7 @@ def build(
     params = dict(params or {})
     radius = model_length("--radius", radius)
     if solid is not None and solid not in SOLID_KINDS:
-        raise ParameterRangeError(f"--solid must be one of {', '.join(SOLID_KINDS)}, got {solid!r}")
+        raise ParameterRangeError(f"--solid must be one of {', '.join(SOLID_KINDS)}, got {shown(solid)}")
     if stl is not None and solid is None:
         raise ParameterRangeError("--stl needs --solid (a mesh needs a closed surface)")
     _writable_outputs(output, stl, png)

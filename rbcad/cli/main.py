@@ -52,7 +52,7 @@ from typing import Any, NoReturn
 
 from rbcad import __version__
 from rbcad._threads import one_blas_thread
-from rbcad._validate import positive_float, relative_tolerance
+from rbcad._validate import positive_float, relative_tolerance, shown
 from rbcad.cli.arguments import as_options, construction, direction, output_folder, output_suffix, ranged_int, step_input, usage_error
 from rbcad.cli.children import MAX_JOBS
 from rbcad.cli.wording import counted
@@ -99,7 +99,7 @@ def _vector(text: str) -> tuple[float, float, float]:
     except ValueError:
         values = ()
     if len(values) != 3:
-        raise argparse.ArgumentTypeError(f"must be three numbers X,Y,Z, got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be three numbers X,Y,Z, got {shown(text)}")
     return (values[0], values[1], values[2])
 
 
@@ -348,7 +348,7 @@ def _convert(args: argparse.Namespace) -> int:
     limits = _limits(args, "converting it", "it could not be converted")
     target = _single_target(args.input, args.output)
     if Path(args.input).resolve() == Path(target).resolve():
-        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {target!r} for both")
+        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(target)} for both")
     if step_input(args.input).is_dir():
         reports = _folder(args, JOB, options, None, limits)
         if any("error" in r for r in reports):

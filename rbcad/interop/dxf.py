@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.interop._nurbs import as_bspline, euclidean
 from rbcad.kernel.bezier import RationalBezier
@@ -82,7 +83,7 @@ def write_dxf(objects: Iterable[tuple[str, Any]] | dict[str, Any], path: str | o
     space = document.modelspace()
     for name, curve in pairs:
         if not isinstance(name, str) or not name.strip():
-            raise ParameterRangeError(f"a layer name must be a non-empty string, got {name!r}")
+            raise ParameterRangeError(f"a layer name must be a non-empty string, got {shown(name)}")
         degree, knots, points, weights = _spline(curve)
         if name not in document.layers:
             document.layers.add(name)

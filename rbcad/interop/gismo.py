@@ -19,6 +19,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.interop._nurbs import as_bspline, as_bspline_surface, euclidean
 from rbcad.kernel.bezier import RationalBezier
@@ -182,9 +183,9 @@ def read_gismo(path: str | os.PathLike[str]) -> GismoPatches:
         raise ShapeError("pygismo is not installed: pip install 'rbcad[iga]'") from exc
     name = os.fspath(path)
     if not Path(name).is_file():
-        raise ParameterRangeError(f"path must name an existing G+Smo XML file, got {name!r}")
+        raise ParameterRangeError(f"path must name an existing G+Smo XML file, got {shown(name)}")
     patches = pygismo.core.gsMultiPatch()
     source = pygismo.io.gsFileData(name)
     if not source.getAnyFirst(patches) or patches.nPatches() == 0:
-        raise ParameterRangeError(f"path must name a G+Smo XML file with a MultiPatch, got {name!r}")
+        raise ParameterRangeError(f"path must name a G+Smo XML file with a MultiPatch, got {shown(name)}")
     return GismoPatches(patches, source)

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.kernel.surface import RationalBezierSurface
 
@@ -63,7 +64,7 @@ def nutils_geometry(surface: RationalBezierSurface, coordinates: Any, dims: int 
     if not isinstance(surface, RationalBezierSurface):
         raise ShapeError(f"surface must be a RationalBezierSurface, got {type(surface).__name__}")
     if dims not in (2, 3):
-        raise ParameterRangeError(f"dims must be 2 or 3, got {dims!r}")
+        raise ParameterRangeError(f"dims must be 2 or 3, got {shown(dims)}")
     rows = np.asarray(surface.homogeneous, dtype=float)
     if np.any(rows[..., 3] <= 0):
         raise ParameterRangeError(f"every weight of surface must be > 0 for a nutils geometry, got minimum {rows[..., 3].min()!r}")
@@ -87,5 +88,5 @@ def nurbs_basis(topology: Any, degree: int, weight: Any) -> Any:
     geometry's own functions :math:`B_i^n B_j^m w_{ij} / W`).
     """
     if not isinstance(degree, int | np.integer) or degree < 1:
-        raise ParameterRangeError(f"degree must be an integer >= 1, got {degree!r}")
+        raise ParameterRangeError(f"degree must be an integer >= 1, got {shown(degree)}")
     return topology.basis("spline", degree=int(degree)) / weight

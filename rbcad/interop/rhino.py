@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError, WriteError
 from rbcad.interop._nurbs import as_bspline, as_bspline_surface
 from rbcad.kernel.bezier import RationalBezier
@@ -107,7 +108,7 @@ def write_3dm(objects: Iterable[tuple[str, Any]] | dict[str, Any], path: str | o
     layers: dict[str, int] = {}
     for name, obj in pairs:
         if not isinstance(name, str) or not name.strip():
-            raise ParameterRangeError(f"a layer name must be a non-empty string, got {name!r}")
+            raise ParameterRangeError(f"a layer name must be a non-empty string, got {shown(name)}")
         geometry = to_rhino(obj)
         if name not in layers:
             layers[name] = model.Layers.AddLayer(name, (0, 0, 0, 255))
@@ -136,6 +137,6 @@ def read_3dm(path: str | os.PathLike[str]) -> list[tuple[str, Any]]:
     name = os.fspath(path)
     model = rhino3dm.File3dm.Read(name) if Path(name).is_file() else None
     if model is None:
-        raise ParameterRangeError(f"path must name a .3dm file that rhino3dm can read, got {name!r}")
+        raise ParameterRangeError(f"path must name a .3dm file that rhino3dm can read, got {shown(name)}")
     layers = [model.Layers[i].Name for i in range(len(model.Layers))]
     return [(layers[item.Attributes.LayerIndex], item.Geometry) for item in model.Objects]

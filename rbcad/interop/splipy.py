@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError, ShapeError
 from rbcad.interop._nurbs import as_bspline, as_bspline_surface
 from rbcad.kernel.bezier import RationalBezier
@@ -124,9 +125,9 @@ def read_g2(path: str | os.PathLike[str]) -> list[Any]:
     _splipy()
     name = os.fspath(path)
     if not name.endswith(".g2"):
-        raise ParameterRangeError(f"path must name a .g2 file (splipy reads NAME + '.g2' otherwise), got {name!r}")
+        raise ParameterRangeError(f"path must name a .g2 file (splipy reads NAME + '.g2' otherwise), got {shown(name)}")
     if not Path(name).is_file():
-        raise ParameterRangeError(f"path must name an existing .g2 file, got {name!r}")
+        raise ParameterRangeError(f"path must name an existing .g2 file, got {shown(name)}")
     from splipy.io import G2
 
     with G2(name) as reader:

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat.bspline import multiplicity
-from rbcad._validate import integer
+from rbcad._validate import integer, shown
 from rbcad.errors import ParameterRangeError, ZeroDenominatorError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve, float_domain
@@ -105,7 +105,7 @@ def trimmed(curve: RationalCurve, first: Any, last: Any) -> RationalBSpline:
     lo, hi = float_domain(curve)
     a, b = float(first), float(last)
     if not lo <= a < b <= hi:
-        raise ParameterRangeError(f"first and last must satisfy {lo} <= first < last <= {hi} (the domain), got {first!r}, {last!r}")
+        raise ParameterRangeError(f"first and last must satisfy {lo} <= first < last <= {hi} (the domain), got {shown(first)}, {last!r}")
     current = curve.to_bspline()
     current = current.clamped() if current.is_periodic else current
     ends = []
@@ -118,7 +118,7 @@ def trimmed(curve: RationalCurve, first: Any, last: Any) -> RationalBSpline:
         ends.append(value)
     if not float(ends[0]) < float(ends[1]):
         raise ParameterRangeError(
-            f"first and last must be more than the knot tolerance apart, got {first!r}, {last!r} (both are the knot {ends[0]!r})"
+            f"first and last must be more than the knot tolerance apart, got {shown(first)}, {last!r} (both are the knot {ends[0]!r})"
         )
     return _between(current, ends[0], ends[1])
 

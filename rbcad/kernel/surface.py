@@ -28,7 +28,7 @@ import numpy as np
 from rbcad._hazmat import bernstein as _bernstein
 from rbcad._hazmat import bspline as _bspline
 from rbcad._hazmat.exact import demands_exact, is_exact, to_float_array
-from rbcad._validate import as_parameters, as_rows, direction_knots, integer
+from rbcad._validate import as_parameters, as_rows, direction_knots, integer, shown
 from rbcad.errors import ParameterRangeError, ShapeError, ZeroDenominatorError
 from rbcad.kernel.bezier import RationalBezier
 
@@ -115,7 +115,7 @@ class RationalBSplineSurface:
         try:
             p_raw, q_raw = degrees
         except (TypeError, ValueError):
-            raise ShapeError(f"degrees must be a pair (p, q), got {degrees!r}") from None
+            raise ShapeError(f"degrees must be a pair (p, q), got {shown(degrees)}") from None
         p, q = integer("degrees[0]", p_raw, 1, 32), integer("degrees[1]", q_raw, 1, 32)
         rows = np.asarray(as_rows("homogeneous", homogeneous, ndim=3), dtype=float)
         if rows.shape[2] != 4:
@@ -279,7 +279,7 @@ def implicit_certificate(surface: RationalBezierSurface, kind: str, **size: Any)
         "torus": ("major_radius", "minor_radius"),
     }
     if kind not in needed:
-        raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {kind!r}")
+        raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {shown(kind)}")
     missing = [name for name in needed[kind] if name not in size]
     extra = sorted(set(size) - set(needed[kind]))
     if missing or extra:
@@ -307,4 +307,4 @@ def implicit_certificate(surface: RationalBezierSurface, kind: str, **size: Any)
         big, small = size["major_radius"], size["minor_radius"]
         inner = xy + sq(z, z) + (big * big - small * small) * ww
         return sq(inner, inner) - 4 * big * big * sq(ww, xy)
-    raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {kind!r}")
+    raise ParameterRangeError(f"kind must be 'cylinder', 'sphere', 'cone' or 'torus', got {shown(kind)}")

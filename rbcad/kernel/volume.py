@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from rbcad._hazmat import bspline as _bspline
-from rbcad._validate import as_parameters, as_rows, direction_knots, integer
+from rbcad._validate import as_parameters, as_rows, direction_knots, integer, shown
 from rbcad.errors import ShapeError, ZeroDenominatorError
 
 __all__ = ["RationalBSplineVolume"]
@@ -40,7 +40,7 @@ class RationalBSplineVolume:
         except TypeError:
             raw = ()
         if len(raw) != 3:
-            raise ShapeError(f"degrees must be a triple (p, q, r), got {degrees!r}")
+            raise ShapeError(f"degrees must be a triple (p, q, r), got {shown(degrees)}")
         p, q, r = (integer(f"degrees[{k}]", value, 1, 32) for k, value in enumerate(raw))
         rows = np.asarray(as_rows("homogeneous", homogeneous, ndim=4), dtype=float)
         if rows.shape[3] != 4:

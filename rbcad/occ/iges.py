@@ -23,6 +23,7 @@ from OCP.IGESData import IGESData_IGESWriter
 from OCP.IGESSelect import IGESSelect_WorkLibrary
 
 from rbcad._files import checked_write, writable_target
+from rbcad._validate import shown
 from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.occ.messages import CapturedMessages
 from rbcad.occ.shapes import unwrap
@@ -57,7 +58,7 @@ def export_iges(shapes: Any, path: str | os.PathLike[str], *, mode: str = "faces
     """
 
     if mode not in IGES_MODES:
-        raise ShapeError(f"mode must be one of {', '.join(IGES_MODES)}, got {mode!r}")
+        raise ShapeError(f"mode must be one of {', '.join(IGES_MODES)}, got {shown(mode)}")
     items = list(shapes) if isinstance(shapes, list | tuple) else [shapes]
     if not items:
         raise ShapeError("shapes is empty: nothing to write")
@@ -91,7 +92,7 @@ def import_iges(path: str | os.PathLike[str]) -> Any:
 
     name = os.fspath(path)
     if not Path(name).is_file():
-        raise ShapeError(f"path must name an existing IGES file, got {name!r}")
+        raise ShapeError(f"path must name an existing IGES file, got {shown(name)}")
     with CapturedMessages():
         reader = IGESControl_Reader()
         if reader.ReadFile(name) != IFSelect_ReturnStatus.IFSelect_RetDone or reader.TransferRoots() == 0:

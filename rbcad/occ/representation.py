@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import math
 
+from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError
 from rbcad.kernel.bspline import RationalBSpline
 from rbcad.kernel.curve import RationalCurve
@@ -78,7 +79,7 @@ TARGET_GAUSS_POINTS = 30
 def check_representation(representation: str) -> str:
     """``representation`` if it is one of :data:`REPRESENTATIONS`, else an rbcad error naming them."""
     if representation not in REPRESENTATIONS:
-        raise ParameterRangeError(f"representation must be one of {', '.join(map(repr, REPRESENTATIONS))}, got {representation!r}")
+        raise ParameterRangeError(f"representation must be one of {', '.join(map(repr, REPRESENTATIONS))}, got {shown(representation)}")
     return representation
 
 

@@ -42,7 +42,7 @@ from OCP.TopoDS import TopoDS_Shell
 
 from rbcad import circles
 from rbcad._validate import degree as valid_degree
-from rbcad._validate import finite_float, integer, model_length
+from rbcad._validate import finite_float, integer, model_length, shown
 from rbcad.constants import DEFAULT_DEGREE
 from rbcad.errors import OpenCascadeError, ParameterRangeError
 from rbcad.kernel.bezier import RationalBezier
@@ -116,7 +116,7 @@ def native_primitive(kind: str, *arguments: Any) -> Any:
         "torus": BRepPrimAPI_MakeTorus,
     }
     if kind not in makers:
-        raise ParameterRangeError(f"kind must be one of {', '.join(makers)}, got {kind!r}")
+        raise ParameterRangeError(f"kind must be one of {', '.join(makers)}, got {shown(kind)}")
     return makers[kind](*arguments).Shape()
 
 
@@ -226,7 +226,7 @@ def cone(
     r1, h = model_length("radius1", radius1), model_length("height", height)
     r2 = finite_float("radius2", radius2)
     if r2 < 0:
-        raise ParameterRangeError(f"radius2 must be >= 0, got {radius2!r}")
+        raise ParameterRangeError(f"radius2 must be >= 0, got {shown(radius2)}")
     if not nurbs:
         outline = (
             RationalBSpline.from_beziers(
@@ -283,7 +283,7 @@ def torus(
     """A ring torus about z: tube of ``minor_radius`` around the circle of ``major_radius``."""
     big, small = model_length("major_radius", major_radius), model_length("minor_radius", minor_radius)
     if small >= big:
-        raise ParameterRangeError(f"minor_radius must be < major_radius for a ring torus, got {small!r} >= {big!r}")
+        raise ParameterRangeError(f"minor_radius must be < major_radius for a ring torus, got {shown(small)} >= {big!r}")
     tube = _circle(profile_degree, small, (big, 0.0)) if not nurbs else _exact_circle(profile_degree, small, (big, 0.0))
     if not nurbs:
         face = planar_face(tube.place((0, 0, 0), (0, -1, 0), (1, 0, 0)))
@@ -305,7 +305,7 @@ def washer(outer_radius: float, inner_radius: float, thickness: float, *, degree
         model_length("thickness", thickness),
     )
     if small >= big:
-        raise ParameterRangeError(f"inner_radius must be < outer_radius, got {small!r} >= {big!r}")
+        raise ParameterRangeError(f"inner_radius must be < outer_radius, got {shown(small)} >= {big!r}")
     frame = ((0, 0, 0), (0, 0, 1), (1, 0, 0))
     face = planar_face(_circle(degree, big).place(*frame), [_circle(degree, small).place(*frame)])
     return check_solid(one_solid(BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, t)).Shape()))
@@ -319,15 +319,15 @@ def elbow(bend_radius: float, pipe_radius: float, angle: float = 90.0, *, wall: 
     big, small = model_length("bend_radius", bend_radius), model_length("pipe_radius", pipe_radius)
     sweep = finite_float("angle", angle)
     if not 0 < sweep < 360:
-        raise ParameterRangeError(f"angle must lie in (0, 360) degrees, got {angle!r}")
+        raise ParameterRangeError(f"angle must lie in (0, 360) degrees, got {shown(angle)}")
     if small >= big:
-        raise ParameterRangeError(f"pipe_radius must be < bend_radius, got {small!r} >= {big!r}")
+        raise ParameterRangeError(f"pipe_radius must be < bend_radius, got {shown(small)} >= {big!r}")
     frame = ((0, 0, 0), (0, -1, 0), (1, 0, 0))
     holes = []
     if wall is not None:
         thickness = model_length("wall", wall)
         if thickness >= small:
-            raise ParameterRangeError(f"wall must be < pipe_radius, got {thickness!r} >= {small!r}")
+            raise ParameterRangeError(f"wall must be < pipe_radius, got {shown(thickness)} >= {small!r}")
         holes = [_circle(degree, small - thickness, (big, 0.0)).place(*frame)]
     face = planar_face(_circle(degree, small, (big, 0.0)).place(*frame), holes)
     return check_solid(_revolve_face(face, math.radians(sweep)))
@@ -359,7 +359,7 @@ def plate_with_holes(
     nr, nc = integer("rows", rows, 1), integer("columns", columns, 1)
     pitch_x, pitch_y = a / nc, b / nr
     if 2 * r >= min(pitch_x, pitch_y):
-        raise ParameterRangeError(f"hole_radius must be < half the hole pitch ({min(pitch_x, pitch_y) / 2:.6g}), got {r!r}")
+        raise ParameterRangeError(f"hole_radius must be < half the hole pitch ({min(pitch_x, pitch_y) / 2:.6g}), got {shown(r)}")
     centres = [(pitch_x * (j + 0.5), pitch_y * (i + 0.5)) for i in range(nr) for j in range(nc)]
     if native:
         plate = BRepPrimAPI_MakeBox(a, b, t).Shape()

@@ -39,6 +39,7 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.XCAFDoc import XCAFDoc_DocumentTool
 
 from rbcad._files import atomic_path, atomic_write, checked_write, writable_target
+from rbcad._validate import shown
 from rbcad.errors import ConversionError, OpenCascadeError, ShapeError, StepError
 from rbcad.occ._compat import LabelSequence, topods_face, topods_wire
 from rbcad.occ.integrals import face_list
@@ -87,7 +88,7 @@ def _named(shapes: Any) -> list[tuple[str, Any]]:
     out = []
     for name, shape in items:
         if not isinstance(name, str) or not name:
-            raise ShapeError(f"shape names must be non-empty strings, got {name!r}")
+            raise ShapeError(f"shape names must be non-empty strings, got {shown(name)}")
         out.append((name, loops_in_parameter_order(unwrap(shape))))
     return out
 
@@ -134,7 +135,7 @@ WRITE_PRECISION_GREATEST = 1
 def _set_schema(schema: str) -> None:
 
     if schema not in SCHEMAS:
-        raise ShapeError(f"schema must be one of {', '.join(SCHEMAS)}, got {schema!r}")
+        raise ShapeError(f"schema must be one of {', '.join(SCHEMAS)}, got {shown(schema)}")
     STEPControl_Controller.Init_s()  # before it, SetCVal silently does nothing
     if not Interface_Static.SetCVal_s("write.step.schema", SCHEMAS[schema]):
         raise OpenCascadeError(f"OpenCascade refused write.step.schema = {SCHEMAS[schema]}")

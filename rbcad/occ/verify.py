@@ -38,7 +38,7 @@ from OCP.TopExp import TopExp_Explorer
 
 from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
-from rbcad._validate import relative_tolerance
+from rbcad._validate import relative_tolerance, shown
 from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ._compat import topods_edge
 from rbcad.occ.convert.pcurves import pcurve_gap_lengths
@@ -216,8 +216,8 @@ def _slack(label: str, slack: float | np.ndarray, faces: int) -> np.ndarray:
     """``slack`` as an array: one number for every face, or one per face; finite and >= 0."""
     value = np.asarray(slack, dtype=float) if isinstance(slack, int | float | np.ndarray) else None
     if value is None or value.shape not in ((), (faces,)) or not bool(np.all(np.isfinite(value) & (value >= 0))):
-        shown = slack if isinstance(slack, int | float) else f"an array of shape {np.shape(slack)}"
-        raise ParameterRangeError(f"{label} must be a finite number >= 0 or {faces} of them (one per face), got {shown!r}")
+        given = shown(slack) if isinstance(slack, int | float) else f"an array of shape {np.shape(slack)}"
+        raise ParameterRangeError(f"{label} must be a finite number >= 0 or {faces} of them (one per face), got {given}")
     return value
 
 
