@@ -17,6 +17,7 @@ nav:
   - The mathematics: maths.md
   - OpenCascade traps: opencascade.md
   - The command line contract: cli.md
+  - Corpora, resumable, on a Ray cluster: corpora.md
   - Reading rbcad check: check.md
   - How the conversions came to be: conversion.md
   - API reference:

@@ -78,6 +78,12 @@ BAD = [
     (["check", "--memory", "99999999999", "{tmp}/file.txt"], "--memory must lie in [1024, 1048576]"),
     (["check", "--jobs", "1000", "{tmp}/file.txt"], "--jobs must lie in [1, 64]"),
     (["check"], "PATH must be given"),
+    # corpora: --results, --engine, --address
+    (["check", "{tmp}/models", "--results", "{tmp}/r.jsonl", "--json"], "--json must not be given with --results"),
+    (["check", "{tmp}/models", "--results", "{tmp}/empty"], "--results must be a file (JSON lines), got the folder"),
+    (["check", "{tmp}/models", "--engine", "spark"], "--engine must be one of local, ray, got 'spark'"),
+    (["check", "{tmp}/models", "--address", "auto"], "--address is for --engine ray, got --address 'auto' with --engine local"),
+    (["convert", "{tmp}/models", "{tmp}/out", "--to", "nurbs", "--address", "auto"], "--address is for --engine ray"),
     # selfcheck, list, the command itself
     (["selfcheck", "--samples", "0"], "--samples must lie in [101, 2000001], got 0"),
     (["selfcheck", "--samples", "2"], "--samples must lie in [101, 2000001], got 2"),

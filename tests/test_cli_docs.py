@@ -126,10 +126,10 @@ def _writes(argv: list[str]) -> list[str]:
     return [str(getattr(namespace, key)) for key in ("output", "out", "stl", "png") if getattr(namespace, key, None)]
 
 
-@pytest.mark.parametrize("source", ["README.md", "docs/cli.md"])
+@pytest.mark.parametrize("source", ["README.md", "docs/cli.md", "docs/corpora.md"])
 def test_every_command_line_shown_parses_and_reads_files_a_clone_has(source: str) -> None:
-    blocks = _command_lines(README if source == "README.md" else CLI_MD)
-    assert blocks or source != "README.md"
+    blocks = _command_lines((ROOT / source).read_text())
+    assert blocks or source == "docs/cli.md"
     for commands in blocks:
         written: set[str] = set()
         for argv in commands:

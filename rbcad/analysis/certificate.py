@@ -46,6 +46,19 @@ class Certificate:
     relative: float
 
 
+def _simplified(value: Any) -> Any:
+    """An exact coefficient simplified: first with every trigonometric function written through the tangent of its
+    half angle and the rational function cancelled (exact, and fast: an arc of a rational sweep is an identity in
+    ``tan``, which this proves zero in milliseconds), else by :func:`sympy.simplify` (seconds for trigonometric
+    expressions: ``rbcad build arc`` took 16 s that way)."""
+    import sympy
+
+    expression = sympy.sympify(value)
+    if sympy.cancel(expression.rewrite(sympy.tan)) == 0:
+        return sympy.Integer(0)
+    return sympy.nsimplify(sympy.simplify(expression))
+
+
 def certificate(curve: RationalCurve, center: Any = None, radius: Any = 1, normal: Any = None, tol: float = 1e-14) -> Certificate:
     r"""Certify (or refute) that ``curve`` lies on the circle of ``center``, ``radius`` (and ``normal`` in 3-D).
 
@@ -101,7 +114,7 @@ def certificate(curve: RationalCurve, center: Any = None, radius: Any = 1, norma
     if exact:
         import sympy
 
-        simplified = [np.array([sympy.nsimplify(sympy.simplify(sympy.sympify(v))) for v in cs], dtype=object) for cs in coefficient_sets]
+        simplified = [np.array([_simplified(v) for v in cs], dtype=object) for cs in coefficient_sets]
         max_abs = max(float(abs(sympy.N(v))) for cs in simplified for v in cs)
         zero = all(v == 0 for cs in simplified for v in cs)
         return Certificate(simplified, True, zero, max_abs, 0.0 if zero else float("inf"))

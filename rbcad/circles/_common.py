@@ -63,12 +63,22 @@ def as_rows_in(rows: list[list[Any]], m: Math) -> np.ndarray:
 
 
 def simplified_rows(rows: np.ndarray, m: Math) -> np.ndarray:
-    """``rows`` simplified (radicals rationalised) in exact arithmetic; float64 as they are otherwise."""
+    """``rows`` simplified (radicals rationalised) in exact arithmetic; float64 as they are otherwise.
+
+    An entry with a trigonometric function (an arc of a sweep given as a number: ``tan(sweep/4)``) is a rational
+    function of it, cancelled (:func:`sympy.cancel`, exact, milliseconds) rather than put through :func:`sympy.simplify`
+    (seconds each: ``rbcad build arc`` took 16 s).
+    """
     if not m.exact:
         return np.asarray(rows, dtype=float)
     import sympy
+    from sympy.functions.elementary.trigonometric import TrigonometricFunction
 
     out = np.empty(rows.shape, dtype=object)
     for index, v in np.ndenumerate(rows):
-        out[index] = sympy.radsimp(sympy.simplify(sympy.sympify(v)))
+        expression = sympy.sympify(v)
+        if expression.has(TrigonometricFunction):  # a rational function of tan(sweep/4): cancel is exact, simplify slow
+            out[index] = sympy.cancel(expression)
+        else:
+            out[index] = sympy.radsimp(sympy.simplify(expression))
     return out

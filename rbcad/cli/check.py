@@ -21,18 +21,21 @@ are in the children.  A batch under ``concurrent.futures`` directly::
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Iterable
+from collections import Counter
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from rbcad.cli.arguments import step_files
-from rbcad.cli.children import MAX_JOBS, Limits, run_batch, run_in_child
+from rbcad.cli.children import MAX_JOBS, Limits, run_in_child
+from rbcad.cli.engines import Engine
 from rbcad.cli.wording import counted
 from rbcad.constants import CHECK_MEMORY_MB, CHECK_TIMEOUT, CHECK_TOLERANCE
 from rbcad.errors import RbcadError, StepError
 from rbcad.occ.steptext import refuse_unreadable
 
-__all__ = ["check_file", "check_targets", "check_batch", "report_lines", "summary_table", "verdict", "MAX_JOBS"]
+__all__ = ["check_file", "check_targets", "check_batch", "CheckJob", "totals", "report_lines", "summary_table", "verdict", "MAX_JOBS"]
 
 #: File name endings (any case) that a folder given to ``rbcad check`` is searched for.
 
@@ -99,21 +102,35 @@ def check_batch(
     memory_mb: int = CHECK_MEMORY_MB,
     jobs: int = 1,
     on_result: Callable[[dict[str, Any]], None] | None = None,
+    engine: Engine | None = None,
 ) -> list[dict[str, Any]]:
     """Check ``files``, ``jobs`` at a time, each in its own child; the reports in the order of ``files``.
 
     A file that cannot be checked gives ``{"file": PATH, "error": MESSAGE}`` in its place (the one-line
     message :func:`check_file` raises) and the batch goes on.  ``on_result`` is called with each report
-    as soon as it is done (in the order of completion): a progress bar, JSON lines.
+    as soon as it is done (in the order of completion): a progress bar, JSON lines.  ``engine`` (default: here,
+    ``jobs`` at a time) is where the files are done (:mod:`rbcad.cli.engines`).
     """
+    return (engine or Engine("local", jobs)).ordered(files, CheckJob(tol, timeout, memory_mb), on_result)
 
-    def one(path: Path) -> dict[str, Any]:
+
+@dataclass(frozen=True)
+class CheckJob:
+    """One file's check with these limits: its report, or ``{"file": PATH, "error": MESSAGE}`` (picklable: a Ray task)."""
+
+    tol: float = CHECK_TOLERANCE
+    timeout: float = CHECK_TIMEOUT
+    memory_mb: int = CHECK_MEMORY_MB
+
+    def __call__(self, path: Path) -> dict[str, Any]:
         try:
-            return check_file(path, tol, timeout, memory_mb)
+            return check_file(path, self.tol, self.timeout, self.memory_mb)
         except RbcadError as exc:
-            return {"file": str(path), "error": str(exc)}
+            return self.failed(path, str(exc))
 
-    return run_batch(files, one, jobs, on_result)
+    def failed(self, path: Path, message: str) -> dict[str, Any]:
+        """The report of a file that could not be checked."""
+        return {"file": str(path), "error": message}
 
 
 def _entity(entry: dict[str, Any]) -> str:
@@ -213,9 +230,13 @@ def summary_table(reports: list[dict[str, Any]], seconds: float) -> list[str]:
     widths = [max(len(header[i]), *(len(row[i]) for row in rows)) for i in range(len(header) - 1)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths)) + "  result"]
     lines += ["  ".join(cell.ljust(w) for cell, w in zip(row, widths)) + "  " + row[-1] for row in rows]
-    verdicts = [verdict(r) for r in reports]
-    lines.append(
-        f"{counted(len(reports), 'file')} in {seconds:.1f} s: {verdicts.count('ok')} ok, {verdicts.count('review')} to review "
-        f"(near-circles, non-circles or unreadable entities), {verdicts.count('error')} could not be checked"
-    )
+    lines.append(totals(Counter(verdict(r) for r in reports), seconds))
     return lines
+
+
+def totals(counts: Mapping[str, int], seconds: float) -> str:
+    """The summary's last line from the number of files of each :func:`verdict` (``ok``, ``review``, ``error``)."""
+    return (
+        f"{counted(sum(counts.values()), 'file')} in {seconds:.1f} s: {counts.get('ok', 0)} ok, {counts.get('review', 0)} to review "
+        f"(near-circles, non-circles or unreadable entities), {counts.get('error', 0)} could not be checked"
+    )

@@ -27,8 +27,8 @@ import os
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -37,7 +37,7 @@ from rbcad import errors
 from rbcad.cli import interrupts
 from rbcad.errors import RbcadError
 
-__all__ = ["Limits", "run_in_child", "run_batch", "MAX_JOBS"]
+__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "MAX_JOBS"]
 
 #: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
 MAX_JOBS = 64
@@ -67,6 +67,8 @@ _live: set[Any] = set()
 _live_lock = threading.Lock()
 _stopping = False
 Item = TypeVar("Item")
+#: The end of the items of :func:`stream_batch`.
+_END = object()
 
 
 @dataclass(frozen=True)
@@ -283,25 +285,64 @@ def run_batch(
     :class:`~rbcad.errors.RbcadError` it raises ends the batch).  ``on_result`` is called with each report as
     soon as it is done (in the order of completion): a progress bar, JSON lines.  On Ctrl-C or SIGTERM
     (:mod:`rbcad.cli.interrupts`) the items not started are not started, the running children are killed and
-    waited for, and ``on_result`` is not called again; a call under way is finished first.
+    waited for, and ``on_result`` is not called again; a call under way is finished first.  :func:`stream_batch`
+    is the same without the list (and without knowing the items up front).
     """
+    reports: list[dict[str, Any] | None] = [None] * len(items)
+
+    def indexed(pair: tuple[int, Item]) -> tuple[int, dict[str, Any]]:
+        return pair[0], one(pair[1])
+
+    def done(pair: tuple[int, dict[str, Any]]) -> None:
+        reports[pair[0]] = pair[1]
+        if on_result is not None:
+            on_result(pair[1])
+
+    stream_batch(enumerate(items), indexed, jobs, done, total=len(items))
+    return [r for r in reports if r is not None]
+
+
+def stream_batch(
+    items: Iterable[Any],
+    one: Callable[[Any], Any],
+    jobs: int = 1,
+    on_result: Callable[[Any], None] | None = None,
+    total: int | None = None,
+) -> int:
+    """``one(item)`` for every item of a lazy iterable, ``jobs`` at a time, ``on_result`` with each result as it is
+    done; the number done.  At most ``2 * jobs`` items are taken from ``items`` ahead of their results, and no
+    result is kept: memory is flat in the number of items (a million files).  ``total``, when known, is what the
+    interrupt line counts against.  Ctrl-C and SIGTERM as :func:`run_batch` says."""
     if not 1 <= jobs <= MAX_JOBS:
         raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
     global _running_jobs, _stopping
-    reports: list[dict[str, Any] | None] = [None] * len(items)
-    # the threads block SIGINT and SIGTERM: the main thread, waiting in as_completed, gets them and acts at once
+    # the threads block SIGINT and SIGTERM: the main thread, waiting for them, gets the signals and acts at once
     pool = ThreadPoolExecutor(max_workers=jobs, initializer=interrupts.block_in_thread)
     _running_jobs = jobs
+    source = iter(items)
+    pending: set[Future[Any]] = set()
+
+    def refill() -> None:
+        while len(pending) < 2 * jobs:
+            item = next(source, _END)
+            if item is _END:
+                return
+            pending.add(pool.submit(one, item))
+
     try:
-        with interrupts.batch(len(items)) as progress:
-            futures = {pool.submit(one, item): index for index, item in enumerate(items)}
-            for future in as_completed(futures):
-                report = future.result()
-                with interrupts.deferred():  # the line and the progress step whole, and none after the signal
-                    reports[futures[future]] = report
-                    progress.done += 1
-                    if on_result is not None:
-                        on_result(report)
+        with interrupts.batch(total or 0) as progress:
+            refill()
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    pending.discard(future)
+                    result = future.result()
+                    with interrupts.deferred():  # the line and the progress step whole, and none after the signal
+                        progress.done += 1
+                        if on_result is not None:
+                            on_result(result)
+                refill()
+            return progress.done
     except BaseException:  # Ctrl-C, SIGTERM: nothing more starts, the running children are killed
         pool.shutdown(wait=False, cancel_futures=True)
         _stop_children()
@@ -311,4 +352,3 @@ def run_batch(
         with _live_lock:
             _stopping = False
         _running_jobs = 1
-    return [r for r in reports if r is not None]

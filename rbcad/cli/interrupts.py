@@ -154,7 +154,10 @@ def exit_code(error: KeyboardInterrupt) -> int:
 def report(error: KeyboardInterrupt) -> int:
     """Print the interrupt line on stderr (at the start of a line on a terminal); the exit code."""
     signum = error.signum if isinstance(error, Interrupted) else signal.SIGINT
-    done = f": {_state.done} of {_state.total} files done" if _state.total > 1 else ""
+    if _state.total > 1:
+        done = f": {_state.done} of {_state.total} files done"
+    else:  # a batch of files found as it goes (--results): how many were done, or nothing for one file
+        done = f": {_state.done} {'file' if _state.done == 1 else 'files'} done" if _state.done else ""
     start = "\r" if _isatty(sys.stderr) else ""  # over the terminal's echoed ^C (a progress bar is cleared already)
     with contextlib.suppress(OSError, ValueError):  # stderr gone (a closed terminal): the exit code still says it
         sys.stderr.write(f"{start}rbcad: {_WORDS.get(signum, 'interrupted')}{done}; nothing half-written\n")

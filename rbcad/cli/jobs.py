@@ -106,7 +106,8 @@ def build(
     if stl is not None and solid is None:
         raise ParameterRangeError("--stl needs --solid (a mesh needs a closed surface)")
     _writable_outputs(output, stl, png)
-    curve = _rounded_once(construction, params)
+    exact = _exact(construction, params)
+    curve = _rounded_once(construction, params, exact)
     _fits_the_model(construction, curve, radius, center, solid, height, major_radius)
     report: dict[str, Any] = {"construction": name, "params": params, "radius": radius, "center": list(center), "normal": list(normal)}
     report["degree"] = curve.degree
@@ -115,7 +116,7 @@ def build(
     report["weight_range"] = [lo + 0.0, hi + 0.0]
     report["speed_ratio"] = analysis.speed_ratio(curve, samples=20001)
     report["radial_error"] = analysis.radial_error(curve, samples=20001)
-    report["certificate"] = _certificate(construction, params)
+    report["certificate"] = _certificate(construction, params, exact)
     origin, xdir, n = _frame(center, normal)
     placed = curve.scale(radius).place(origin, n, xdir)
     edge = to_topods_edge(placed, representation=one_edge(representation))
@@ -230,21 +231,22 @@ def _fits_the_model(
     model_reach("--center", center, extent)
 
 
-def _rounded_once(construction: registry.Construction, params: dict[str, Any]) -> Any:
+def _exact(construction: registry.Construction, params: dict[str, Any]) -> Any:
+    """The construction built exactly (sympy), or None where it has no exact form."""
+    try:
+        return construction.build(**params, exact=True)
+    except (RbcadError, TypeError):
+        return None
+
+
+def _rounded_once(construction: registry.Construction, params: dict[str, Any], exact: Any) -> Any:
     """The construction built exactly and rounded once to float (0 stays 0 in the file), else built in float."""
-    try:
-        return construction.build(**params, exact=True).to_float()
-    except (RbcadError, TypeError):
-        return construction.build(**params)
+    return exact.to_float() if exact is not None else construction.build(**params)
 
 
-def _certificate(construction: registry.Construction, params: dict[str, Any]) -> dict[str, Any]:
-    try:
-        cert = analysis.certificate(construction.build(**params, exact=True))
-        return {"exact": True, "is_zero": cert.is_zero, "relative": cert.relative}
-    except (RbcadError, TypeError):
-        cert = analysis.certificate(construction.build(**params))
-        return {"exact": False, "is_zero": cert.is_zero, "relative": cert.relative}
+def _certificate(construction: registry.Construction, params: dict[str, Any], exact: Any) -> dict[str, Any]:
+    cert = analysis.certificate(exact if exact is not None else construction.build(**params))
+    return {"exact": exact is not None, "is_zero": cert.is_zero, "relative": cert.relative}
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,8 @@ import errno
 import json
 import os
 import sys
-from collections.abc import Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -55,6 +56,7 @@ from rbcad._threads import one_blas_thread
 from rbcad._validate import positive_float, relative_tolerance, shown
 from rbcad.cli.arguments import as_options, construction, direction, output_folder, output_suffix, ranged_int, step_input, usage_error
 from rbcad.cli.children import MAX_JOBS
+from rbcad.cli.engines import ENGINES
 from rbcad.cli.wording import counted
 from rbcad.constants import (
     CHECK_MEMORY_MB,
@@ -251,6 +253,9 @@ def _check(args: argparse.Namespace) -> int:
     timeout = positive_float("--timeout", args.timeout)
     _memory(args.memory)
     _jobs(args.jobs)
+    engine = _engine(args)
+    if args.results is not None:
+        return _check_resumable(args, engine, timeout)
     files = check_targets(args.files)
     single = len(files) == 1 and not any(Path(p).is_dir() for p in args.files)
     start = time.perf_counter()
@@ -261,7 +266,7 @@ def _check(args: argparse.Namespace) -> int:
             if args.jsonl:
                 print(json.dumps(report), flush=True)
 
-        reports = check_batch(files, args.tol, timeout, args.memory, args.jobs, done)
+        reports = check_batch(files, args.tol, timeout, args.memory, args.jobs, done, engine)
     failed = [r for r in reports if "error" in r]
     if single and failed:  # one file: its error is the command's error
         raise RbcadError(failed[0]["error"])
@@ -276,6 +281,70 @@ def _check(args: argparse.Namespace) -> int:
         print(f"rbcad: error: {len(failed)} of {len(reports)} files could not be checked (first: {failed[0]['error']})", file=sys.stderr)
         return 2
     return 1 if args.strict and any(verdict(r) == "review" for r in reports) else 0
+
+
+def _check_resumable(args: argparse.Namespace, engine: Any, timeout: float) -> int:
+    """``rbcad check --results FILE``: the files not yet in FILE, each appended as it is done; the totals from FILE."""
+    from rbcad.cli.check import CheckJob, totals, verdict
+    from rbcad.cli.results import walk
+
+    for path in args.files:  # a typo is refused before any work, as without --results
+        step_input(path)
+    job = CheckJob(args.tol, timeout, args.memory)
+    counts = _resumable(args, engine, walk(args.files), job, Path, "file", verdict, totals)
+    return 2 if counts["error"] else 1 if args.strict and counts["review"] else 0
+
+
+def _resumable(
+    args: argparse.Namespace,
+    engine: Any,
+    items: Iterable[Any],
+    one: Callable[[Any], dict[str, Any]],
+    source_of: Callable[[Any], Path],
+    label: str,
+    outcome: Callable[[dict[str, Any]], str],
+    totals: Callable[[Mapping[str, int], float], str],
+) -> Counter[str]:
+    """Every item whose file ``--results`` FILE does not record unchanged, done by ``engine`` and appended to FILE with
+    its ``outcome`` as it is done (printed too with ``--jsonl``); then the totals of FILE, its latest line per file
+    (:func:`rbcad.cli.results.tally`).  Returns how many files of FILE have each outcome."""
+    import time
+
+    from rbcad.cli.engines import failed
+    from rbcad.cli.progress import Progress
+    from rbcad.cli.results import Fingerprinted, Results, fingerprint
+
+    for flag in ("json", "details"):
+        if getattr(args, flag, False):
+            raise RbcadError(f"--{flag} must not be given with --results: FILE holds every report, read it (docs/corpora.md)")
+    start = time.perf_counter()
+    with Results(args.results) as results, Progress(None, "file") as progress:
+        recorded = results.recorded
+
+        def done(pair: tuple[dict[str, Any], dict[str, Any]]) -> None:
+            stamp, report = pair
+            results.append(stamp, outcome(report), report)
+            progress.advance(str(report.get(label, stamp["path"])))
+            if args.jsonl:
+                print(json.dumps(report), flush=True)
+
+        def lost(item: Any, message: str) -> tuple[dict[str, Any], dict[str, Any]]:
+            return fingerprint(source_of(item)), failed(one, item, message)
+
+        engine.stream((item for item in items if source_of(item) not in recorded), Fingerprinted(one, source_of), done, lost=lost)
+        counts = results.tally()
+    if not args.jsonl:
+        print(f"{args.results}: {progress.done} done now, {len(recorded)} recorded before; {totals(counts, time.perf_counter() - start)}")
+    if counts["error"]:
+        print(f"rbcad: error: {counts['error']} files of {args.results} failed (their lines there say why)", file=sys.stderr)
+    return counts
+
+
+def _engine(args: argparse.Namespace) -> Any:
+    """The :class:`rbcad.cli.engines.Engine` of ``--engine``, ``--jobs`` and ``--address``."""
+    from rbcad.cli.engines import Engine
+
+    return Engine(args.engine, args.jobs, args.address)
 
 
 def _memory(memory_mb: int) -> int:
@@ -313,13 +382,23 @@ def _one_file(args: argparse.Namespace, job: str, options: dict[str, Any], targe
     return run_file(job, FileJob(Path(args.input), Path(target)), options, limits)
 
 
-def _folder(args: argparse.Namespace, job: str, options: dict[str, Any], suffix: str | None, limits: Any) -> list[dict[str, Any]]:
-    """Every STEP file under INPUT to OUTPUT, each in a child of its own; a progress bar, ``--jsonl``, the table."""
+def _folder(
+    args: argparse.Namespace, job: str, options: dict[str, Any], suffix: str | None, limits: Any, flag: Callable[[dict[str, Any]], bool]
+) -> tuple[int, int]:
+    """Every STEP file under INPUT to OUTPUT, each in a child of its own; a progress bar, ``--jsonl``, the table (or,
+    with ``--results``, the files FILE does not record, and FILE's totals).  How many failed and how many ``flag``
+    marks."""
     import time
 
-    from rbcad.cli.folders import folder_jobs, run_folder, summary_table
+    from rbcad.cli.folders import FolderJob, folder_jobs, lazy_folder_jobs, outcome, run_folder, summary_table, totals
     from rbcad.cli.progress import Progress
 
+    engine = _engine(args)
+    if args.results is not None:
+        items = lazy_folder_jobs(args.input, args.output, suffix)
+        one = FolderJob(job, options, limits, args.force)
+        counts = _resumable(args, engine, items, one, lambda item: item.source, "input", lambda r: outcome(r, flag), totals)
+        return counts["error"], counts["incomplete"]
     files = folder_jobs(args.input, args.output, suffix)
     start = time.perf_counter()
     with Progress(len(files), "file") as progress:
@@ -329,7 +408,7 @@ def _folder(args: argparse.Namespace, job: str, options: dict[str, Any], suffix:
             if args.jsonl:
                 print(json.dumps(report), flush=True)
 
-        reports = run_folder(files, job, options, limits, args.jobs, args.force, done)
+        reports = run_folder(files, job, options, limits, args.jobs, args.force, done, engine)
     if args.json:
         print(json.dumps({"files": reports}, indent=1))
     elif not args.jsonl:
@@ -337,7 +416,7 @@ def _folder(args: argparse.Namespace, job: str, options: dict[str, Any], suffix:
     failed = [r for r in reports if "error" in r]
     if failed:
         print(f"rbcad: error: {len(failed)} of {len(reports)} files failed (first: {failed[0]['error']})", file=sys.stderr)
-    return reports
+    return len(failed), sum(flag(r) for r in reports if "error" not in r)
 
 
 def _convert(args: argparse.Namespace) -> int:
@@ -350,10 +429,8 @@ def _convert(args: argparse.Namespace) -> int:
     if Path(args.input).resolve() == Path(target).resolve():
         raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(target)} for both")
     if step_input(args.input).is_dir():
-        reports = _folder(args, JOB, options, None, limits)
-        if any("error" in r for r in reports):
-            return 2
-        return 1 if args.strict and any(incomplete(r) for r in reports) else 0
+        failed, flagged = _folder(args, JOB, options, None, limits, lambda r: "skipped" not in r and incomplete(r))
+        return 2 if failed else 1 if args.strict and flagged else 0
     output_suffix("OUTPUT", target, STEP_SUFFIXES, "convert writes STEP")
     report = _one_file(args, JOB, options, target, limits)
     print(json.dumps(report, indent=1) if args.json else "\n".join(report_lines(report)))
@@ -368,8 +445,8 @@ def _export(args: argparse.Namespace) -> int:
         ranged_int("--degree", args.degree, MIN_DEGREE, MAX_DEGREE)
     if Path(args.input).is_dir():
         suffix = check_folder_options(args.format, args.degree)
-        reports = _folder(args, JOB, {"degree": args.degree}, suffix, limits)
-        return 2 if any("error" in r for r in reports) else 0
+        failed, _ = _folder(args, JOB, {"degree": args.degree}, suffix, limits, lambda r: False)
+        return 2 if failed else 0
     if args.format is not None:
         raise RbcadError(f"--format is for a folder as INPUT (a file's format is OUTPUT's suffix), got --format {args.format!r}")
     is_name = not (Path(args.input).suffix.lower() in STEP_SUFFIXES or Path(args.input).exists())
@@ -433,6 +510,30 @@ def _batch_options(p: argparse.ArgumentParser, what: str) -> None:
     )
     p.add_argument("--jsonl", action="store_true", help="with folders: print one JSON line per file as each is done")
     p.add_argument("--force", action="store_true", help="with folders: redo outputs that are already there and newer than their input")
+    _corpus_options(p)
+
+
+def _corpus_options(p: argparse.ArgumentParser) -> None:
+    """``--results``, ``--engine``, ``--address``: a corpus, resumable, here or on a Ray cluster (docs/corpora.md)."""
+    p.add_argument(
+        "--results",
+        default=None,
+        metavar="FILE.jsonl",
+        help="append each file's result to FILE as it is done; a second run skips the files FILE records unchanged "
+        "(resumable; the totals are read from FILE)",
+    )
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="local",
+        help="where the files are done: local (--jobs children here, the default) or ray (tasks on a Ray cluster; needs rbcad[cluster])",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDRESS",
+        help="with --engine ray: the cluster to join (auto, or HOST:PORT); default: start Ray on this machine",
+    )
 
 
 def _add_list(commands: Any) -> None:
@@ -537,6 +638,7 @@ def _add_check(commands: Any) -> None:
         metavar="MIB",
         help=f"address-space limit of that child in MiB (default {CHECK_MEMORY_MB}, range [1024, 1048576])",
     )
+    _corpus_options(p)
     p.set_defaults(run=_check)
 
 

@@ -31,10 +31,11 @@ def short_label(label: str, width: int = LABEL_WIDTH) -> str:
 class Progress:
     """Progress of ``total`` items on stderr: a tqdm bar when stderr is a terminal, else ``[done/total] label`` lines.
 
+    ``total=None``: not known up front (a folder walked as it goes): a count and a rate, ``[done] label`` lines.
     ``enabled=False`` shows nothing (one file checked: its report is the progress).
     """
 
-    def __init__(self, total: int, unit: str, enabled: bool = True) -> None:
+    def __init__(self, total: int | None, unit: str, enabled: bool = True) -> None:
         self.total, self.done, self.enabled = total, 0, enabled
         self._bar: Any = None
         if enabled and sys.stderr.isatty():
@@ -50,7 +51,7 @@ class Progress:
             self._bar.set_postfix_str(short_label(label), refresh=False)
             self._bar.update()
         elif self.enabled:
-            sys.stderr.write(f"[{self.done}/{self.total}] {label}\n")
+            sys.stderr.write(f"[{self.done}{'' if self.total is None else f'/{self.total}'}] {label}\n")
             sys.stderr.flush()
 
     def __enter__(self) -> Progress:
