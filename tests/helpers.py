@@ -44,3 +44,10 @@ def known(value: T | None) -> T:
     """``value``, a field the result sets in the case the test is in (a ``None`` there fails the test)."""
     assert value is not None
     return value
+
+
+def main_script() -> dict[str, Any]:
+    """A child's job (rbcad.cli.children.run_in_child): the main script it ran again, its parent's, if any."""
+    import sys
+
+    return {"main_script": getattr(sys.modules["__main__"], "__file__", None)}

@@ -7,7 +7,8 @@ a cluster, and it is ended by its process id (SIGTERM: ``ray start --block`` end
 * the reports of ``rbcad check``'s per-file function over the STEP files of tests/data are those of the local
   engine (:func:`rbcad.cli.children.run_batch`), file for file: ``run_in_child`` works inside a Ray worker;
 * a worker SIGKILLed while its task runs (in a bounded child of rbcad's fork server) is replaced, the task runs
-  again and succeeds, every item is reported once, and the child of the killed worker does not outlive it;
+  again and succeeds, every item is reported once, and the child of the killed worker does not outlive it; the
+  bounded children of a worker do not run Ray's worker script again (a trap of multiprocessing, 1 s a file);
 * a task that kills its worker every time is the one-line error after ``max_retries``, never missing; nothing of
   Ray's reaches stdout or stderr;
 * Ctrl-C cancels the tasks under way (their workers end) and raises :class:`~rbcad.cli.interrupts.Interrupted`,
@@ -160,23 +161,14 @@ def _note(path: Path, value: object) -> None:
 
 def victim_once(folder: Path, item: str) -> dict[str, Any]:
     """``victim``'s first attempt notes its worker's pid and sleeps in a bounded child (rbcad's fork server, in the
-    worker); every other run answers at once."""
+    worker); every other run answers what a bounded child of the worker saw (:func:`tests.helpers.main_script`)."""
     with (folder / "attempts").open("a") as attempts:
         attempts.write(f"{item} {os.getpid()}\n")
     if item == "victim" and not (folder / "worker.pid").exists():
         _note(folder / "worker.pid", os.getpid())
         run_in_child("time:sleep", (PATIENCE,), Path(item), Limits(PATIENCE, 2048))
-    return {"file": item, "worker": os.getpid()}
-
-
-def main_of_child() -> dict[str, Any]:
-    """A child's job: the main script it ran again (its parent's, as ``__mp_main__``), if any."""
-    return {"main_script": getattr(sys.modules["__main__"], "__file__", None)}
-
-
-def child_of_worker(item: str) -> dict[str, Any]:
-    """``item``'s report from a bounded child (rbcad's fork server in the Ray worker)."""
-    return {"file": item} | run_in_child("tests.test_ray_engine:main_of_child", (), Path(item), Limits(PATIENCE, 16384))
+    child = run_in_child("tests.helpers:main_script", (), Path(item), Limits(PATIENCE, 2048))  # a bounded child, in the worker
+    return {"file": item, "worker": os.getpid(), "main_script": child["main_script"]}
 
 
 def doomed(item: str) -> dict[str, Any]:
@@ -213,12 +205,6 @@ def test_the_reports_are_the_local_engines_file_for_file(cluster: str) -> None:
     assert sum("error" in r for r in reports) == sum("error" in r for r in local) >= 1
 
 
-def test_the_children_in_a_worker_do_not_run_rays_worker_script_again(cluster: str) -> None:
-    reports: list[dict[str, Any]] = []
-    ray_batch(["a"], child_of_worker, address=cluster, on_result=reports.append)
-    assert [{key: r[key] for key in ("file", "main_script")} for r in reports] == [{"file": "a", "main_script": None}]
-
-
 def test_a_worker_killed_mid_task_is_replaced_and_the_task_done_again(cluster: str, tmp_path: Path) -> None:
     items = ["a", "b", "victim", "c", "d", "e"]
     killed: list[int] = []
@@ -240,6 +226,8 @@ def test_a_worker_killed_mid_task_is_replaced_and_the_task_done_again(cluster: s
     killer.join(timeout=PATIENCE)
     assert sorted(r["file"] for r in reports) == sorted(items)  # each once
     assert all("error" not in r for r in reports), reports
+    # trap: a fork server's child runs its parent's main script again, Ray's default_worker.py here (1 s a file)
+    assert [r["main_script"] for r in reports] == [None] * len(items)
     victim = next(r for r in reports if r["file"] == "victim")
     attempts = [line.split() for line in (tmp_path / "attempts").read_text().splitlines()]
     assert [int(pid) for item, pid in attempts if item == "victim"] == [killed[0], victim["worker"]]
