@@ -10,7 +10,7 @@ a cluster, and it is ended by its process id (SIGTERM: ``ray start --block`` end
   again and succeeds, every item is reported once, and the child of the killed worker does not outlive it; the
   bounded children of a worker do not run Ray's worker script again (a trap of multiprocessing, 1 s a file);
 * a task that kills its worker every time is the one-line error after ``max_retries``, never missing; nothing of
-  Ray's reaches stdout or stderr;
+  Ray's reaches stdout or stderr; what ``one`` raises is not retried and comes out as it was raised;
 * Ctrl-C cancels the tasks under way (their workers end) and raises :class:`~rbcad.cli.interrupts.Interrupted`,
   the batch's count right;
 * a Ray started here (``address=None``) says nothing and leaves nothing; without Ray, one line.
@@ -178,6 +178,13 @@ def doomed(item: str) -> dict[str, Any]:
     return {"file": item}
 
 
+def raising(folder: Path, item: str) -> dict[str, Any]:
+    """``one`` that notes its attempt, then raises (rbcad's own ``one`` functions return their errors instead)."""
+    with (folder / "attempts").open("a") as attempts:
+        attempts.write(f"{item}\n")
+    raise RbcadError(f"{item}: raised in the worker")
+
+
 def sleeper(folder: Path, item: str) -> dict[str, Any]:
     """Note the worker's pid in ``folder/ITEM.pid``, then sleep (until cancelled)."""
     _note(folder / f"{item}.pid", os.getpid())
@@ -247,6 +254,13 @@ def test_a_task_that_always_kills_its_worker_is_an_error_line(cluster: str, capf
     time.sleep(1.0)  # what Ray publishes about the dead worker reaches the driver within this
     out, err = capfd.readouterr()
     assert (out, err) == ("", "")
+
+
+def test_what_one_raises_ends_the_batch_as_it_was_raised(cluster: str, tmp_path: Path) -> None:
+    with pytest.raises(RbcadError) as raised:
+        ray_batch(["a"], partial(raising, tmp_path), address=cluster, on_result=lambda report: None, max_retries=2)
+    assert type(raised.value) is RbcadError and str(raised.value) == "a: raised in the worker"
+    assert (tmp_path / "attempts").read_text() == "a\n"  # not retried
 
 
 @pytest.mark.parametrize(("signum", "line", "code"), [(signal.SIGINT, "interrupted", 130), (signal.SIGTERM, "terminated", 143)])

@@ -65,7 +65,7 @@ def ray_batch(
         ``one(item) -> dict``: the item's JSON-ready report, or its failure as ``{"file": ..., "error": ...}``
         (as for :func:`rbcad.cli.children.run_batch`).  Pickled once (cloudpickle) and run in Ray's worker
         processes: it and the modules it names must be importable there.  What it raises is not retried and ends
-        the batch, raised here as Ray raises it (an instance of the same class).
+        the batch, raised here as it was raised there (Ray's traceback text dropped).
     address : str or None
         ``None`` or ``"local"``: start a Ray here with as many CPUs as this process may use, shut down at the
         end; ``"auto"`` (the cluster this machine belongs to, or ``RAY_ADDRESS``) or ``"HOST:PORT"``: connect to
@@ -144,8 +144,9 @@ def _streamed(
             why = ""
             try:
                 report = ray.get(ref)
-            except ray.exceptions.RayTaskError:
-                raise  # one raised: the batch ends, as under the local engine
+            except ray.exceptions.RayTaskError as exc:  # one raised: the batch ends, as under the local engine
+                cause = getattr(exc, "cause", None)
+                raise (cause if isinstance(cause, Exception) else exc) from None  # its own class and line, not Ray's traceback
             except ray.exceptions.RayError as exc:  # the worker or its node lost on every attempt
                 why = type(exc).__name__
             yield pending.pop(ref), report, why
