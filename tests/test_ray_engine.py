@@ -22,6 +22,7 @@ import contextlib
 import importlib
 import os
 import secrets
+import shutil
 import signal
 import socket
 import subprocess
@@ -139,6 +140,7 @@ def cluster() -> Iterator[str]:
             os.killpg(head.pid, signal.SIGKILL)
             head.wait()
         _wait_for(lambda: not _ray_processes(folder), "the cluster's processes to end", 60)
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 # --- what the tasks run (module-level: the workers import this module by name) ---
@@ -303,6 +305,7 @@ def test_a_ray_started_here_is_quiet_and_leaves_nothing(tmp_path: Path) -> None:
     assert sorted(result.stdout.split()) == ["a", "b", "c"] and result.stderr == ""
     assert (folder / "ray").is_dir()  # it ran there
     _wait_for(lambda: not _ray_processes(folder), "the local Ray's processes to end", 60)
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 def test_without_ray_one_line_says_how_to_install_it(monkeypatch: pytest.MonkeyPatch) -> None:
