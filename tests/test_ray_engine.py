@@ -10,7 +10,7 @@ a cluster, and it is ended by its process id (SIGTERM: ``ray start --block`` end
   again and succeeds, every item is reported once, and the child of the killed worker does not outlive it; the
   bounded children of a worker do not run Ray's worker script again (a trap of multiprocessing, 1 s a file);
 * a task that kills its worker every time is the one-line error after ``max_retries``, never missing; nothing of
-  Ray's reaches stdout or stderr;
+  Ray's reaches stdout or stderr; what ``one`` raises is not retried and comes out as it was raised;
 * Ctrl-C cancels the tasks under way (their workers end) and raises :class:`~rbcad.cli.interrupts.Interrupted`,
   the batch's count right;
 * a Ray started here (``address=None``) says nothing and leaves nothing; without Ray, one line.
@@ -22,6 +22,7 @@ import contextlib
 import importlib
 import os
 import secrets
+import shutil
 import signal
 import socket
 import subprocess
@@ -139,6 +140,7 @@ def cluster() -> Iterator[str]:
             os.killpg(head.pid, signal.SIGKILL)
             head.wait()
         _wait_for(lambda: not _ray_processes(folder), "the cluster's processes to end", 60)
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 # --- what the tasks run (module-level: the workers import this module by name) ---
@@ -176,6 +178,13 @@ def doomed(item: str) -> dict[str, Any]:
     if item == "doomed":
         os.kill(os.getpid(), signal.SIGKILL)
     return {"file": item}
+
+
+def raising(folder: Path, item: str) -> dict[str, Any]:
+    """``one`` that notes its attempt, then raises (rbcad's own ``one`` functions return their errors instead)."""
+    with (folder / "attempts").open("a") as attempts:
+        attempts.write(f"{item}\n")
+    raise RbcadError(f"{item}: raised in the worker")
 
 
 def sleeper(folder: Path, item: str) -> dict[str, Any]:
@@ -249,6 +258,13 @@ def test_a_task_that_always_kills_its_worker_is_an_error_line(cluster: str, capf
     assert (out, err) == ("", "")
 
 
+def test_what_one_raises_ends_the_batch_as_it_was_raised(cluster: str, tmp_path: Path) -> None:
+    with pytest.raises(RbcadError) as raised:
+        ray_batch(["a"], partial(raising, tmp_path), address=cluster, on_result=lambda report: None, max_retries=2)
+    assert type(raised.value) is RbcadError and str(raised.value) == "a: raised in the worker"
+    assert (tmp_path / "attempts").read_text() == "a\n"  # not retried
+
+
 @pytest.mark.parametrize(("signum", "line", "code"), [(signal.SIGINT, "interrupted", 130), (signal.SIGTERM, "terminated", 143)])
 def test_ctrl_c_and_sigterm_cancel_the_tasks_under_way(
     cluster: str, tmp_path: Path, capsys: pytest.CaptureFixture[str], signum: int, line: str, code: int
@@ -289,6 +305,7 @@ def test_a_ray_started_here_is_quiet_and_leaves_nothing(tmp_path: Path) -> None:
     assert sorted(result.stdout.split()) == ["a", "b", "c"] and result.stderr == ""
     assert (folder / "ray").is_dir()  # it ran there
     _wait_for(lambda: not _ray_processes(folder), "the local Ray's processes to end", 60)
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 def test_without_ray_one_line_says_how_to_install_it(monkeypatch: pytest.MonkeyPatch) -> None:
