@@ -20,6 +20,7 @@ no child once it is interrupted.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import multiprocessing
@@ -27,7 +28,7 @@ import os
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +38,7 @@ from rbcad import errors
 from rbcad.cli import interrupts
 from rbcad.errors import RbcadError
 
-__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "MAX_JOBS"]
+__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "MAX_JOBS"]
 
 #: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
 MAX_JOBS = 64
@@ -217,6 +218,18 @@ def run_in_child(
     report: dict[str, Any] = _reported(message, source, limits)
     report["resources"]["seconds"] = time.perf_counter() - start
     return report
+
+
+@contextlib.contextmanager
+def sharing_cores(jobs: int) -> Iterator[None]:
+    """Within the block, a child takes its share of the cores for its own forked workers as if ``jobs`` children
+    ran at once (a Ray worker: its node runs one task per CPU, each with one child)."""
+    global _running_jobs
+    before, _running_jobs = _running_jobs, max(1, jobs)
+    try:
+        yield
+    finally:
+        _running_jobs = before
 
 
 def _register(child: Any) -> None:

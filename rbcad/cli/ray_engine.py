@@ -161,8 +161,12 @@ def _lost(item: object, message: str) -> dict[str, Any]:
 
 
 def _run(one: Callable[[Any], dict[str, Any]], item: Any) -> dict[str, Any]:
-    """The task: ``one(item)`` in a Ray worker (its report crosses back as a plain dict)."""
-    with _main_not_run_again():
+    """The task: ``one(item)`` in a Ray worker (its report crosses back as a plain dict); its child's forked workers
+    are its share of the node's cores, the node running one task per CPU (:func:`rbcad.cli.children.sharing_cores`)."""
+    from rbcad._forked import usable_cores
+    from rbcad.cli.children import sharing_cores
+
+    with _main_not_run_again(), sharing_cores(usable_cores()):
         return one(item)
 
 
