@@ -32,10 +32,17 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.enviro
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Mark the tests of pure modules ``pure``; with ``RBCAD_ONCE_DONE=1``, deselect them and the ``once`` tests."""
+    """Mark the tests of pure modules ``pure``; with ``RBCAD_ONCE_DONE=1``, deselect them and the ``once`` tests; with
+    ``RBCAD_SECOND_ELSEWHERE=1`` (the first environment of scripts/test, the second running beside it), the ``second``
+    tests: each OCP-independent test runs in one environment, chosen so that the two take about as long."""
     for item in items:
         if is_pure(Path(item.path)):
             item.add_marker(pytest.mark.pure)
+    if os.environ.get("RBCAD_SECOND_ELSEWHERE") == "1":
+        elsewhere = [item for item in items if item.get_closest_marker("second")]
+        if elsewhere:
+            config.hook.pytest_deselected(items=elsewhere)
+            items[:] = [item for item in items if item not in elsewhere]
     if os.environ.get("RBCAD_ONCE_DONE") == "1":
         done = [item for item in items if item.get_closest_marker("pure") or item.get_closest_marker("once")]
         if done:

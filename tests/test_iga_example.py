@@ -12,6 +12,8 @@ import pytest
 pytest.importorskip("nutils", reason="nutils is in the [iga] extra (scripts/test installs it)")
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+#: numpy and nutils only, no OpenCascade: one environment runs it (the one with less to do, tests/conftest.py).
+pytestmark = pytest.mark.second
 
 
 @pytest.mark.cli

@@ -288,26 +288,6 @@ def test_ctrl_c_and_sigterm_cancel_the_tasks_under_way(
     assert {number: signal.getsignal(number) for number in interrupts.SIGNALS} == before
 
 
-def test_a_ray_started_here_is_quiet_and_leaves_nothing(tmp_path: Path) -> None:
-    code = (
-        "import json, sys\n"
-        "from rbcad.cli.ray_engine import ray_batch\n"
-        "items = [json.dumps({'file': name}) for name in 'abc']\n"
-        "ray_batch(items, json.loads, address=None, on_result=lambda r: print(r['file'], flush=True))\n"
-        "import ray; assert not ray.is_initialized()\n"
-    )
-    folder = Path(tempfile.mkdtemp(prefix="rbcad-ray-"))  # short: Ray's socket paths lie under it
-    (folder / "token").write_text(secrets.token_hex(32))  # not the user's ~/.ray/auth_token
-    environment = {key: value for key, value in os.environ.items() if not key.startswith("RAY_")}
-    environment |= {"PYTHONPATH": str(REPOSITORY), "RAY_AUTH_TOKEN_PATH": str(folder / "token"), "RAY_TMPDIR": str(folder)}
-    result = subprocess.run([sys.executable, "-c", code], env=environment, capture_output=True, text=True, timeout=PATIENCE)
-    assert result.returncode == 0, result.stderr
-    assert sorted(result.stdout.split()) == ["a", "b", "c"] and result.stderr == ""
-    assert (folder / "ray").is_dir()  # it ran there
-    _wait_for(lambda: not _ray_processes(folder), "the local Ray's processes to end", 60)
-    shutil.rmtree(folder, ignore_errors=True)
-
-
 def test_without_ray_one_line_says_how_to_install_it(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
     with pytest.raises(RbcadError) as raised:

@@ -7,9 +7,15 @@ process group: a lost node) or interrupted with Ctrl-C after a few files, then r
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import secrets
+import shutil
 import signal
+import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +43,27 @@ def _corpus(folder: Path, copies: int, models: list[Path] = MODELS) -> Path:
 
 def _lines(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def _naming(folder: Path) -> list[int]:
+    """The live processes whose command line names ``folder`` (a Ray started with its files there)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            with contextlib.suppress(OSError):
+                status = entry.joinpath("stat").read_text().rsplit(")", 1)[1].split()[0]
+                if status != "Z" and str(folder) in entry.joinpath("cmdline").read_bytes().decode(errors="replace"):
+                    found.append(int(entry.name))
+    return found
+
+
+def _waited(condition: Callable[[], bool], seconds: float = 60) -> bool:
+    deadline = time.monotonic() + seconds
+    while not condition():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.2)
+    return True
 
 
 def _comparable(report: dict[str, Any]) -> dict[str, Any]:
@@ -88,14 +115,26 @@ def test_the_walk_is_lazy_sorted_and_leaves_out_what_is_recorded(tmp_path: Path)
 
 
 @pytest.mark.once  # the orchestration of files is rbcad's own: the OCP version does not change it
-@pytest.mark.parametrize("how", ["sigkill", "ctrl-c"])
-def test_check_killed_and_started_again_records_every_file_once(tmp_path: Path, how: str) -> None:
+@pytest.mark.parametrize("how", ["sigkill", "ctrl-c", "ray"])
+def test_check_killed_and_started_again_records_every_file_once(tmp_path: Path, how: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Stopped after five files (SIGKILL of the whole process group: a node lost; Ctrl-C; Ctrl-C with the Ray
+    engine, which the second run uses too), then run again: every file once, and (SIGKILL, Ray) FILE as one clean
+    run of the local engine writes it, file for file.  The Ray that the command starts on this machine prints
+    nothing and leaves no process (its token and files in a folder of the test's, not the user's ~/.ray)."""
     pytest.importorskip("OCP")
+    if how == "ray":
+        pytest.importorskip("ray")
+        ray_folder = Path(tempfile.mkdtemp(prefix="rbcad-ray-"))  # short: Ray's socket paths lie under it
+        (ray_folder / "token").write_text(secrets.token_hex(32))
+        for key in [key for key in os.environ if key.startswith("RAY_")]:
+            monkeypatch.delenv(key)
+        monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(ray_folder / "token"))
+        monkeypatch.setenv("RAY_TMPDIR", str(ray_folder))
     from tests.test_interrupts import ctrl_c, typed
 
-    folder = _corpus(tmp_path / "models", 2)
+    folder = _corpus(tmp_path / "models", 1 if how == "ray" else 2)
     results = tmp_path / "check.jsonl"
-    argv = ["check", str(folder), "--results", str(results), "--jobs", "2"]
+    argv = ["check", str(folder), "--results", str(results), *(["--engine", "ray"] if how == "ray" else ["--jobs", "2"])]
 
     def ready(terminal: str, stdout: str, pid: int) -> bool:
         return results.exists() and results.read_text().count("\n") >= 5
@@ -103,14 +142,19 @@ def test_check_killed_and_started_again_records_every_file_once(tmp_path: Path, 
     def kill(master: int, pid: int) -> None:
         os.killpg(pid, signal.SIGKILL)  # the command, its fork server and its children at once: a node lost
 
-    first = typed(argv, tmp_path / "out1.txt", ready, kill if how == "sigkill" else ctrl_c)
+    first = typed(argv, tmp_path / "out1.txt", ready, kill if how == "sigkill" else ctrl_c)  # no process left after
     assert first.returncode == (-signal.SIGKILL if how == "sigkill" else 130), first.terminal
     done_first = len(_lines(results))
-    assert 5 <= done_first < 2 * len(MODELS), done_first
+    assert 5 <= done_first < len(list(walk([folder]))), done_first
     from tests.commands import run
 
-    second = run(*argv, timeout=900)
+    second = run(*argv, timeout=900, env=dict(os.environ))
     assert second.returncode == 0, second.stderr
+    if how == "ray":
+        said = first.terminal + second.stderr
+        assert not [word for word in ("raylet", "Ray ", "ray.", "WARNING", "INFO", "Traceback") if word in said], said  # quiet
+        assert (ray_folder / "ray").is_dir() and _waited(lambda: not _naming(ray_folder)), _naming(ray_folder)
+        shutil.rmtree(ray_folder, ignore_errors=True)
     lines = _lines(results)
     paths = [line["path"] for line in lines]
     expected = sorted(os.path.abspath(p) for p in walk([folder]))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -90,7 +91,8 @@ def step_files(folder: Path) -> list[Path]:
 
 
 def output_suffix(option: str, path: str | os.PathLike[str], allowed: Sequence[str], what: str) -> Path:
-    """``path`` when its suffix (any case) is one of ``allowed`` and its folder can be written, before any work.
+    """``path`` when its suffix (any case) is one of ``allowed`` and its folder can be written, before any work
+    (a special file -- a character device such as ``/dev/stdout``, a FIFO, a link to one -- whatever its name).
 
     ``what`` says what the subcommand writes there (``"STEP"``, ``"the format"``).  Raises
     ``OPTION must end in .a or .b (WHAT), got 'PATH'``, or the :class:`~rbcad.errors.WriteError` of
@@ -99,9 +101,20 @@ def output_suffix(option: str, path: str | os.PathLike[str], allowed: Sequence[s
     from rbcad._files import writable_target
 
     target = Path(path)
-    if target.suffix.lower() not in allowed:
+    if target.suffix.lower() not in allowed and not _is_special(target):
         raise ParameterRangeError(f"{option} must end in {suffixes(allowed)} ({what}), got {str(path)!r}")
     return writable_target(target)
+
+
+def _is_special(path: Path) -> bool:
+    """``path`` is (or links to) a special file: a stream (a character device such as ``/dev/stdout``, a FIFO a
+    viewer reads), whose name says nothing of the format, or what :func:`rbcad._files.writable_target` refuses by
+    what it is (a block device, a socket)."""
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
 
 
 def output_folder(option: str, path: str | os.PathLike[str]) -> Path:
