@@ -130,6 +130,8 @@ def test_check_killed_and_started_again_records_every_file_once(tmp_path: Path, 
             monkeypatch.delenv(key)
         monkeypatch.setenv("RAY_AUTH_TOKEN_PATH", str(ray_folder / "token"))
         monkeypatch.setenv("RAY_TMPDIR", str(ray_folder))
+        # Ray runs its workers at nice 15: beside a busy test suite they got almost no CPU (193 s, 27 s idle)
+        monkeypatch.setenv("RAY_worker_niceness", "0")
     from tests.test_interrupts import ctrl_c, typed
 
     folder = _corpus(tmp_path / "models", 1 if how == "ray" else 2)
