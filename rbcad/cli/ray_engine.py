@@ -100,6 +100,7 @@ def ray_batch(
     ray = _import_ray()
     if total is None and isinstance(items, Sized):
         total = len(items)
+    started_here = not ray.is_initialized() and address in (None, "local")
     with _quiet(ray), _connected(ray, address), _handlers_raise_their_own():
         task = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(_run)
         limit = in_flight or IN_FLIGHT_PER_CPU * max(1, int(ray.cluster_resources().get("CPU", 1)))
@@ -114,9 +115,14 @@ def ray_batch(
                         progress.done += 1
                         on_result(report)
         except BaseException:  # Ctrl-C, SIGTERM, a raising one: nothing more starts, the tasks under way end
-            for ref in pending:
-                with contextlib.suppress(Exception):
-                    ray.cancel(ref, force=True)
+            # Trap (Ray 2.60): cancelling tasks that the terminal's SIGINT is ending in their workers at the same
+            # moment can fail a check in the driver's task manager ("Tried to complete task that was not pending"),
+            # which prints Ray's bug notice and aborts the command; a Ray started here is shut down instead (its
+            # workers, and their children, end with it), a cluster's tasks are cancelled
+            if not started_here:
+                for ref in pending:
+                    with contextlib.suppress(Exception):
+                        ray.cancel(ref, force=True)
             raise
 
 
