@@ -4,7 +4,9 @@ Each command runs in a fresh process forked from a server that loaded the comman
 (:func:`tests.commands.run`); the listing and every subcommand's ``--help`` run in a new interpreter
 (``python -m rbcad.cli``, :func:`tests.commands.run_fresh`), the entry point itself.
 
-Every bad input must give exit code 2 and one line on stderr, never a traceback.
+Every bad input must give exit code 2 and one line on stderr, never a traceback.  The tests of rbcad's own argument
+checks and batch handling are ``second`` (tests/conftest.py): the OCP version cannot change them, so scripts/test
+runs them in one environment.
 """
 
 from __future__ import annotations
@@ -61,20 +63,26 @@ def test_list_names_every_construction() -> None:
     assert all("valid" in p for c in data for p in c["parameters"])
 
 
-@pytest.mark.parametrize("name", CONSTRUCTIONS)
-def test_build_then_check_round_trip(name: str, tmp_path: Path) -> None:
-    step = tmp_path / f"{name}.step"
-    out = rbcad("build", name, "--radius", 7.5, "--center", "1,2,3", "--normal", "0,1,1", "-o", step, "--json")
-    assert out.returncode == 0, out.stderr
-    report = json.loads(out.stdout)
-    assert report["edge"]["recognized"] and report["certificate"]["is_zero"]
-    assert max(report["edge"]["max_distance"], report["edge"]["max_distance_native"]) <= 1e-12 * 7.5 * 10
-    checked = json.loads(rbcad("check", step, "--json").stdout)
-    (entry,) = checked["files"]
-    assert entry["summary"]["exact"] == 1 and entry["summary"]["near"] == 0
-    (curve,) = entry["curves"]
-    assert curve["status"] == "exact" and abs(curve["radius"] - 7.5) <= 1e-9 * 7.5
-    assert max(abs(a - b) for a, b in zip(curve["center"], (1, 2, 3))) <= 1e-9 * 7.5
+def test_build_then_check_round_trip(tmp_path: Path) -> None:
+    """Every construction built as typed, then one ``rbcad check`` of all the files (one child per file, as for any
+    batch): each file's one curve exact, of the radius and centre it was built with."""
+    steps = []
+    for name in CONSTRUCTIONS:
+        step = tmp_path / f"{name}.step"
+        out = rbcad("build", name, "--radius", 7.5, "--center", "1,2,3", "--normal", "0,1,1", "-o", step, "--json")
+        assert out.returncode == 0, (name, out.stderr)
+        report = json.loads(out.stdout)
+        assert report["edge"]["recognized"] and report["certificate"]["is_zero"], name
+        assert max(report["edge"]["max_distance"], report["edge"]["max_distance_native"]) <= 1e-12 * 7.5 * 10, name
+        steps.append(step)
+    checked = json.loads(rbcad("check", *steps, "--json").stdout)
+    assert sorted(Path(entry["file"]).stem for entry in checked["files"]) == sorted(CONSTRUCTIONS)
+    for entry in checked["files"]:
+        name = Path(entry["file"]).stem
+        assert entry["summary"]["exact"] == 1 and entry["summary"]["near"] == 0, name
+        (curve,) = entry["curves"]
+        assert curve["status"] == "exact" and abs(curve["radius"] - 7.5) <= 1e-9 * 7.5, name
+        assert max(abs(a - b) for a, b in zip(curve["center"], (1, 2, 3))) <= 1e-9 * 7.5, name
 
 
 def test_build_solids_stl_png_and_text_report(tmp_path: Path) -> None:
@@ -238,6 +246,7 @@ def test_check_finds_a_non_circle(tmp_path: Path) -> None:
     assert data["files"][0]["summary"]["not_circle"] == 1
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty.step").write_bytes(b"")
     (tmp_path / "binary.step").write_bytes(b"\x00\x01\x02ISO")
@@ -269,6 +278,7 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path: Path) -> None:
     assert_bad_input(rbcad("frobnicate"), "COMMAND must be one of list, build,")
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 @pytest.mark.parametrize("command", ["list", "build", "plot", "gallery", "check", "selfcheck"])
 def test_every_subcommand_has_help(command: str) -> None:
     out = run_fresh(command, "--help")
@@ -298,11 +308,10 @@ def test_extreme_weights_are_never_exact_and_memory_stays_bounded(tmp_path: Path
     """A weight of 1e300 used to give 'exact' (every sample on one pole); 1e8 made the child grow to 24 GB (a full
     N x N SVD).  Now: not exact, and the whole check fits in 1 GiB of address space."""
     for kind in ("weight-1e300", "weight-1e8"):
-        out = rbcad("check", "--json", "--memory", "1024", _hostile(tmp_path, kind))
-        assert out.returncode == 0, out.stderr
+        out = rbcad("check", "--json", "--strict", "--memory", "1024", _hostile(tmp_path, kind))
+        assert out.returncode == 1, out.stderr  # --strict: a curve not exact
         summary = json.loads(out.stdout)["files"][0]["summary"]
         assert summary["exact"] == 27 and summary["near"] + summary["not_circle"] == 1
-        assert rbcad("check", "--strict", _hostile(tmp_path, kind)).returncode == 1
 
 
 def test_nothing_is_dropped_silently(tmp_path: Path) -> None:
@@ -312,6 +321,7 @@ def test_nothing_is_dropped_silently(tmp_path: Path) -> None:
 
     from rbcad.occ.steptext import edge_rational_curves, entities
 
+    reports = {}
     for kind, count in (("weight-0", 2), ("point-1e400", 56)):
         path = _hostile(tmp_path, kind)
         data = json.loads(rbcad("check", "--json", path).stdout)["files"][0]
@@ -325,13 +335,13 @@ def test_nothing_is_dropped_silently(tmp_path: Path) -> None:
                 assert table[problem["id"]].startswith("ADVANCED_FACE") and problem["curve"] is None
             else:
                 assert edges[problem["curve"]] == problem["id"]
-        text = rbcad("check", path)
-        assert text.returncode == 0 and "could not read or classify" in text.stdout
+        text = rbcad("check", "--strict", path)
+        assert text.returncode == 1 and "could not read or classify" in text.stdout  # --strict: an entity unreadable
         assert f"#{data['unreadable'][0]['id']} (curve #{data['unreadable'][0]['curve']})" in text.stdout
-        assert rbcad("check", "--strict", path).returncode == 1
+        reports[kind] = data
     # the weight 0 is in the file's first rational curve: that is the one named
     first = next(i for i, body in table.items() if "RATIONAL_B_SPLINE_CURVE" in body and i in edges)
-    weight_0 = json.loads(rbcad("check", "--json", _hostile(tmp_path, "weight-0")).stdout)["files"][0]
+    weight_0 = reports["weight-0"]
     assert first == weight_0["unreadable"][0]["curve"] and weight_0["summary"]["exact"] == 26
     assert all(re.search(r"dropped this edge", p["reason"]) for p in weight_0["unreadable"])
     ok = json.loads(rbcad("check", "--json", SAMPLES / "as1-oc-214.stp").stdout)["files"][0]
@@ -365,6 +375,7 @@ def test_entity_ids_follow_the_file_order_not_the_numbers(tmp_path: Path) -> Non
     assert all(edges[c["curve"]] == c["id"] for c in report["curves"])
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_check_limits_are_one_line_errors() -> None:
     sample = SAMPLES / "as1-oc-214.stp"
     assert_bad_input(rbcad("check", "--timeout", "0.05", sample), "took longer than --timeout 0.05 s")
@@ -382,6 +393,7 @@ def test_part21_comments_first_and_keywords_in_any_case_are_accepted(tmp_path: P
     assert json.loads(out.stdout)["files"][0]["summary"]["exact"] == 28
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_tolerance_has_a_range(tmp_path: Path) -> None:
     from rbcad import RationalBezier
     from rbcad.occ.curves import to_topods_edge
@@ -404,6 +416,7 @@ def _batch_folder(tmp_path: Path) -> Path:
     return folder
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_batch_over_a_folder_goes_on_past_a_bad_file(tmp_path: Path) -> None:
     folder = _batch_folder(tmp_path)
     out = rbcad("check", folder, "--jobs", "2")
@@ -416,6 +429,7 @@ def test_batch_over_a_folder_goes_on_past_a_bad_file(tmp_path: Path) -> None:
     assert "3 files in" in out.stdout and "2 ok" in out.stdout and "1 could not be checked" in out.stdout
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_batch_json_lines_and_document_name_every_file(tmp_path: Path) -> None:
     folder = _batch_folder(tmp_path)
     lines = rbcad("check", folder, "--jsonl", "--jobs", "2")
@@ -452,6 +466,7 @@ def test_a_hanging_file_costs_the_batch_only_its_timeout(tmp_path: Path) -> None
     assert out.returncode == 2 and "1 of 2 files could not be checked" in out.stderr
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_batch_arguments_are_checked_up_front(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     assert_bad_input(rbcad("check", tmp_path / "empty"), "a folder with no STEP files")
@@ -462,6 +477,7 @@ def test_batch_arguments_are_checked_up_front(tmp_path: Path) -> None:
     assert_bad_input(rbcad("check", sample, "--jobs", "two"), "--jobs must be an integer, got 'two'")
 
 
+@pytest.mark.second  # rbcad's own argument and batch handling: the same on either OCP version
 def test_check_batch_under_concurrent_futures(tmp_path: Path) -> None:
     """examples/check_batch.py: the per-file function under an engine of one's own."""
     folder = _batch_folder(tmp_path)

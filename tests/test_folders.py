@@ -155,6 +155,33 @@ def write_and_hang(source: str, target: str) -> dict[str, Any]:
     return {}
 
 
+def test_a_child_that_dies_is_named_by_its_last_stderr_line_kept_in_no_named_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The child's stderr goes to an unnamed temporary (nothing to leave behind when the command is SIGKILLed): the
+    temporary folder is empty while the child runs, and its last line names the death."""
+    import tempfile
+
+    from rbcad.cli.children import Limits, run_in_child
+    from rbcad.errors import StepError
+
+    temporaries = tmp_path / "tmp"
+    temporaries.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temporaries))
+    source = tmp_path / "in.step"
+    with pytest.raises(StepError) as caught:
+        run_in_child("tests.test_folders:list_and_die", (str(temporaries),), source, Limits(120.0, 2048))
+    assert str(caught.value) == f"{source}: it could not be read or checked (exit 3: the temporary folder holds [])"
+    assert not list(temporaries.iterdir())
+
+
+def list_and_die(folder: str) -> dict[str, Any]:
+    """A job that dies without a report, its last stderr line what ``folder`` holds."""
+    import sys
+
+    print("a first line", file=sys.stderr)
+    print(f"the temporary folder holds {sorted(os.listdir(folder))}", file=sys.stderr, flush=True)
+    os._exit(3)
+
+
 def test_an_export_folder_writes_each_model_in_the_format_asked(models: Path, tmp_path: Path) -> None:
     out = tmp_path / "iges"
     result = rbcad("export", models / "sub", out, "--format", "igs", "--jsonl")

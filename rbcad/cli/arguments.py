@@ -35,6 +35,7 @@ __all__ = [
     "step_files",
     "output_suffix",
     "output_folder",
+    "distinct_output",
     "ranged_int",
     "direction",
     "as_options",
@@ -127,6 +128,12 @@ def output_folder(option: str, path: str | os.PathLike[str]) -> Path:
     except OSError as exc:
         raise StepError(f"{option} {str(path)!r}: cannot make the folder ({exc.strerror})") from None
     return folder
+
+
+def distinct_output(source: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
+    """Nothing when ``target`` is not ``source`` (links resolved), else ``OUTPUT must differ from INPUT``."""
+    if Path(source).resolve() == Path(target).resolve():
+        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(str(target))} for both")
 
 
 def ranged_int(option: str, value: int, low: int, high: int, why: str = "") -> int:

@@ -24,6 +24,7 @@ import contextlib
 import importlib
 import json
 import multiprocessing
+import multiprocessing.reduction
 import os
 import tempfile
 import threading
@@ -32,16 +33,24 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import IO, Any, TypeVar
 
 from rbcad import errors
 from rbcad.cli import interrupts
+from rbcad.cli.arguments import ranged_int
 from rbcad.errors import RbcadError
 
-__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "MAX_JOBS"]
+__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "checked_jobs", "MAX_JOBS"]
 
 #: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
 MAX_JOBS = 64
+
+
+def checked_jobs(jobs: int) -> int:
+    """``jobs`` when it lies in [1, :data:`MAX_JOBS`], else ``--jobs must lie in [1, 64] (...), got JOBS``."""
+    return ranged_int("--jobs", jobs, 1, MAX_JOBS, "each job is a child of up to --memory MiB")
+
+
 #: What the fork server imports once, so that each child starts with OpenCascade loaded.
 _PRELOAD = [
     "rbcad.occ.stepcheck",
@@ -97,7 +106,24 @@ def _children() -> Any:
         return _context
 
 
-def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_path: str, sender: Any, workers: int) -> None:
+class _Inherited:
+    """A file descriptor of the parent's that the child receives when it starts (multiprocessing passes it to the
+    fork server, as it passes a pipe's end); unpickled in the child, it is the child's own descriptor number."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd = fd
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_descriptor, (multiprocessing.reduction.DupFd(self.fd),))
+
+
+def _descriptor(duplicate: Any) -> int:
+    """The child's descriptor of an :class:`_Inherited` one."""
+    fd: int = duplicate.detach()
+    return fd
+
+
+def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_fd: int, sender: Any, workers: int) -> None:
     """In the child: limit the address space and the workers, run ``job(*args, **kwargs)``, send its dict (or the
     failure) as JSON."""
     import resource
@@ -109,7 +135,7 @@ def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: i
     start = time.perf_counter()
     quiet = os.open(os.devnull, os.O_WRONLY)
     os.dup2(quiet, 1)  # OpenCascade's messages must not reach the command's output
-    os.dup2(os.open(stderr_path, os.O_WRONLY | os.O_TRUNC), 2)
+    os.dup2(stderr_fd, 2)
     resource.setrlimit(resource.RLIMIT_AS, (memory_mb << 20, memory_mb << 20))
     message: dict[str, Any]
     try:
@@ -188,9 +214,11 @@ def run_in_child(
     start = time.perf_counter()
     receiver, sender = context.Pipe(duplex=False)
     workers = max(1, min(MAX_WORKERS, usable_cores() // _running_jobs))
-    with tempfile.NamedTemporaryFile(prefix="rbcad-child-", suffix=".stderr") as stderr:
+    with tempfile.TemporaryFile() as stderr:  # unnamed (O_TMPFILE): nothing is left behind, even after a SIGKILL
         child = context.Process(
-            target=_child, args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), stderr.name, sender, workers), daemon=True
+            target=_child,
+            args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), _Inherited(stderr.fileno()), sender, workers),
+            daemon=True,
         )
         started = False
         try:
@@ -199,7 +227,7 @@ def run_in_child(
             started = True
             _register(child)
             sender.close()
-            message = _receive(receiver, child, source, limits, Path(stderr.name))
+            message = _receive(receiver, child, source, limits, stderr)
         except BaseException:  # a limit, a death, or Ctrl-C / SIGTERM in this thread: the child ends, its temporary goes
             if started:
                 child.kill()
@@ -254,7 +282,7 @@ def _stop_children() -> None:
             child.kill()
 
 
-def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: Path) -> dict[str, Any]:
+def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: IO[bytes]) -> dict[str, Any]:
     """The child's message, or the one-line error of a child that ran out of time or died without a word."""
     if not receiver.poll(limits.timeout):
         raise errors.StepError(f"{source}: {limits.doing} took longer than --timeout {limits.timeout:g} s (raise --timeout)")
@@ -263,7 +291,8 @@ def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: Pa
         return message
     except EOFError:  # the child died without a word: a signal, or OpenCascade aborted it
         child.join()
-        lines = stderr.read_text(errors="replace").strip().splitlines() or ["no message"]
+        stderr.seek(0)
+        lines = stderr.read().decode(errors="replace").strip().splitlines() or ["no message"]
         if any(sign in line for line in lines for sign in _SIGNS_OF_MEMORY):
             raise errors.StepError(f"{source}: {limits.doing} needs more than --memory {limits.memory_mb} MiB (raise --memory)") from None
         code = child.exitcode or 0
@@ -326,8 +355,7 @@ def stream_batch(
     done; the number done.  At most ``2 * jobs`` items are taken from ``items`` ahead of their results, and no
     result is kept: memory is flat in the number of items (a million files).  ``total``, when known, is what the
     interrupt line counts against.  Ctrl-C and SIGTERM as :func:`run_batch` says."""
-    if not 1 <= jobs <= MAX_JOBS:
-        raise RbcadError(f"--jobs must lie in [1, {MAX_JOBS}] (each job is a child of up to --memory MiB), got {jobs}")
+    jobs = checked_jobs(jobs)
     global _running_jobs, _stopping
     # the threads block SIGINT and SIGTERM: the main thread, waiting for them, gets the signals and acts at once
     pool = ThreadPoolExecutor(max_workers=jobs, initializer=interrupts.block_in_thread)

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from rbcad._validate import relative_tolerance, shown
-from rbcad.cli.arguments import ranged_int
+from rbcad.cli.arguments import distinct_output, ranged_int
 from rbcad.cli.wording import counted
 from rbcad.errors import RbcadError
 
@@ -63,8 +63,7 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
     from rbcad.occ.verify import FileCheck
 
     check_options(to, degree, tol)
-    if Path(source).resolve() == Path(target).resolve():
-        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(target)} for both")
+    distinct_output(source, target)
     started = time.perf_counter()
     bar: list[Progress] = []
     timing: dict[str, float] = {}

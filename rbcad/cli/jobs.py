@@ -23,6 +23,7 @@ from rbcad import analysis
 from rbcad._files import atomic_write
 from rbcad._validate import model_length, model_reach, shown
 from rbcad.circles import registry
+from rbcad.cli.arguments import output_folder
 from rbcad.constants import MODEL_LENGTH_MIN, SOLID_KINDS
 from rbcad.errors import OpenCascadeError, ParameterRangeError, RbcadError, ShapeError, StepError
 from rbcad.occ.representation import DEFAULT_REPRESENTATION, one_edge
@@ -382,10 +383,9 @@ def gallery_jobs() -> list[tuple[str, dict[str, Any]]]:
 
 
 def gallery(out: str | Path, progress: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
-    """Every construction (and the solids it makes) to ``out``: STEP, PNG, STL and ``README.md``; ``progress(label)`` after each."""
-    folder = Path(out)
-    if not folder.is_dir():
-        raise StepError(f"--out {str(folder)!r}: no such folder")
+    """Every construction (and the solids it makes) to ``out`` (made if missing): STEP, PNG, STL and ``README.md``;
+    ``progress(label)`` after each."""
+    folder = output_folder("--out", out)
     (folder / "figures").mkdir(exist_ok=True)
     reports = []
     for name, options in gallery_jobs():

@@ -54,8 +54,17 @@ from typing import Any, NoReturn
 from rbcad import __version__
 from rbcad._threads import one_blas_thread
 from rbcad._validate import positive_float, relative_tolerance, shown
-from rbcad.cli.arguments import as_options, construction, direction, output_folder, output_suffix, ranged_int, step_input, usage_error
-from rbcad.cli.children import MAX_JOBS
+from rbcad.cli.arguments import (
+    as_options,
+    construction,
+    direction,
+    distinct_output,
+    output_suffix,
+    ranged_int,
+    step_input,
+    usage_error,
+)
+from rbcad.cli.children import MAX_JOBS, checked_jobs
 from rbcad.cli.engines import ENGINES
 from rbcad.cli.wording import counted
 from rbcad.constants import (
@@ -232,7 +241,6 @@ def _gallery(args: argparse.Namespace) -> int:
     from rbcad.cli.jobs import gallery, gallery_jobs
     from rbcad.cli.progress import Progress
 
-    output_folder("--out", args.out)
     with Progress(len(gallery_jobs()), "model") as progress:
         reports = gallery(args.out, progress.advance)
     bad = [r["label"] for r in reports if not r["edge"]["recognized"] or ("solid" in r and not r["solid"]["valid"])]
@@ -252,7 +260,7 @@ def _check(args: argparse.Namespace) -> int:
     relative_tolerance("--tol", args.tol, NEAR_TOLERANCE, "relative; 'near' begins there")
     timeout = positive_float("--timeout", args.timeout)
     _memory(args.memory)
-    _jobs(args.jobs)
+    checked_jobs(args.jobs)
     engine = _engine(args)
     if args.results is not None:
         return _check_resumable(args, engine, timeout)
@@ -351,17 +359,13 @@ def _memory(memory_mb: int) -> int:
     return ranged_int("--memory", memory_mb, 1024, 1 << 20, "MiB; OpenCascade alone maps ~700 MiB")
 
 
-def _jobs(jobs: int) -> int:
-    return ranged_int("--jobs", jobs, 1, MAX_JOBS, "each job is a child of up to --memory MiB")
-
-
 def _limits(args: argparse.Namespace, doing: str, failed: str) -> Any:
     """The child's limits: ``--timeout`` and ``--memory``, or the defaults of a conversion."""
     from rbcad.cli.children import Limits
 
     timeout = CONVERT_TIMEOUT if args.timeout is None else positive_float("--timeout", args.timeout)
     memory = CONVERT_MEMORY_MB if args.memory is None else _memory(args.memory)
-    _jobs(args.jobs)
+    checked_jobs(args.jobs)
     return Limits(timeout, memory, doing, failed)
 
 
@@ -426,8 +430,7 @@ def _convert(args: argparse.Namespace) -> int:
     options = {"to": args.to, "degree": args.degree, "tol": args.tol}
     limits = _limits(args, "converting it", "it could not be converted")
     target = _single_target(args.input, args.output)
-    if Path(args.input).resolve() == Path(target).resolve():
-        raise RbcadError(f"OUTPUT must differ from INPUT (the input is never overwritten), got {shown(target)} for both")
+    distinct_output(args.input, target)
     if step_input(args.input).is_dir():
         failed, flagged = _folder(args, JOB, options, None, limits, lambda r: "skipped" not in r and incomplete(r))
         return 2 if failed else 1 if args.strict and flagged else 0
