@@ -157,7 +157,8 @@ def write_and_hang(source: str, target: str) -> dict[str, Any]:
 
 def test_a_child_that_dies_is_named_by_its_last_stderr_line_kept_in_no_named_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The child's stderr goes to an unnamed temporary (nothing to leave behind when the command is SIGKILLed): the
-    temporary folder is empty while the child runs, and its last line names the death."""
+    temporary folder holds nothing of the child's while it runs, and its last line names the death.  (This process
+    is not the command: the fork server's folder stays until it ends.)"""
     import tempfile
 
     from rbcad.cli.children import Limits, run_in_child
@@ -170,7 +171,31 @@ def test_a_child_that_dies_is_named_by_its_last_stderr_line_kept_in_no_named_fil
     with pytest.raises(StepError) as caught:
         run_in_child("tests.test_folders:list_and_die", (str(temporaries),), source, Limits(120.0, 2048))
     assert str(caught.value) == f"{source}: it could not be read or checked (exit 3: the temporary folder holds [])"
+    assert not _besides_the_fork_server(str(temporaries))
+
+
+def test_a_command_that_ran_children_leaves_nothing_in_the_temporary_folder(models: Path, tmp_path: Path) -> None:
+    """``rbcad check --jobs 2`` as typed (a fork server, a child per file, the command's ``os._exit``) with TMPDIR
+    a folder of its own: empty afterwards (the fork server's ``pymp-*`` folder and socket removed, no child's file)."""
+    import sys
+
+    temporaries = tmp_path / "tmp"
+    temporaries.mkdir()
+    files = [models / "cylinder.step", models / "sub" / "torus.STP"]
+    result = subprocess.run(
+        [sys.executable, "-m", "rbcad.cli", "check", "--jobs", "2", *map(str, files)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "TMPDIR": str(temporaries)},
+    )
+    assert result.returncode == 0, result.stderr
     assert not list(temporaries.iterdir())
+
+
+def _besides_the_fork_server(folder: str) -> list[str]:
+    """What ``folder`` holds but the fork server's own ``pymp-*`` folder (its socket, there while the process lives)."""
+    return sorted(name for name in os.listdir(folder) if not name.startswith("pymp-"))
 
 
 def list_and_die(folder: str) -> dict[str, Any]:
@@ -178,7 +203,7 @@ def list_and_die(folder: str) -> dict[str, Any]:
     import sys
 
     print("a first line", file=sys.stderr)
-    print(f"the temporary folder holds {sorted(os.listdir(folder))}", file=sys.stderr, flush=True)
+    print(f"the temporary folder holds {_besides_the_fork_server(folder)}", file=sys.stderr, flush=True)
     os._exit(3)
 
 

@@ -25,7 +25,9 @@ import importlib
 import json
 import multiprocessing
 import multiprocessing.reduction
+import multiprocessing.util
 import os
+import shutil
 import tempfile
 import threading
 import time
@@ -40,7 +42,7 @@ from rbcad.cli import interrupts
 from rbcad.cli.arguments import ranged_int
 from rbcad.errors import RbcadError
 
-__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "checked_jobs", "MAX_JOBS"]
+__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "checked_jobs", "remove_temporaries", "MAX_JOBS"]
 
 #: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
 MAX_JOBS = 64
@@ -69,6 +71,7 @@ _PRELOAD = [
 _SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memory")
 _context: Any = None
 _context_lock = threading.Lock()
+_temporaries: list[str] = []  # the folders of the fork server's socket (remove_temporaries)
 #: How many children run at once (:func:`run_batch`'s ``jobs``): each gets its share of the cores for its own
 #: forked workers (:mod:`rbcad._forked`), so that ``--jobs 2`` on 2 cores makes 2 processes, not 4.
 _running_jobs = 1
@@ -102,8 +105,19 @@ def _children() -> Any:
         if _context is None:
             context = multiprocessing.get_context("forkserver")
             context.set_forkserver_preload(_PRELOAD)
+            _temporaries.append(multiprocessing.util.get_temp_dir())  # where the server's socket will be
             _context = context
         return _context
+
+
+def remove_temporaries() -> None:
+    """Remove the folder of the fork server's socket (``/tmp/pymp-*``), made with the first child.
+
+    multiprocessing removes it when the interpreter exits, which the ``rbcad`` command skips
+    (:func:`rbcad.cli.main.command` ends with ``os._exit``): without this, each command that ran a child left one
+    behind.  The server, if still running, keeps its socket open; it ends when this process does."""
+    while _temporaries:
+        shutil.rmtree(_temporaries.pop(), ignore_errors=True)
 
 
 class _Inherited:

@@ -64,7 +64,7 @@ from rbcad.cli.arguments import (
     step_input,
     usage_error,
 )
-from rbcad.cli.children import MAX_JOBS, checked_jobs
+from rbcad.cli.children import MAX_JOBS, checked_jobs, remove_temporaries
 from rbcad.cli.engines import ENGINES
 from rbcad.cli.wording import counted
 from rbcad.constants import (
@@ -771,7 +771,8 @@ def command() -> NoReturn:
     """The ``rbcad`` console script (and ``python -m rbcad.cli``): :func:`main`, its output flushed, then the process
     ends at once with its exit code (``os._exit``).
 
-    By then every file is written and closed and every child process has ended; what is skipped is the interpreter's
+    By then every file is written and closed and every child process has ended (the fork server's folder is removed
+    here: :func:`rbcad.cli.children.remove_temporaries`); what is skipped is the interpreter's
     teardown, which frees the OpenCascade objects of a converted model one by one (0.25-0.4 s of ``rbcad convert
     featuretype.STEP``, measured: a tenth of the command).  A reader that went away (``| head``) is no error.
     """
@@ -782,6 +783,7 @@ def command() -> NoReturn:
     except KeyboardInterrupt as exc:  # before main's handler was set (the parser, the imports of a command)
         code = interrupts.report(exc)
     interrupts.ignore_signals()  # from here on a Ctrl-C cannot cut the flush into a traceback
+    remove_temporaries()
     try:
         sys.stdout.flush()
         sys.stderr.flush()

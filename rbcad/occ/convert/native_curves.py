@@ -34,7 +34,9 @@ from rbcad.analysis.recognize import classify_circle
 from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 from rbcad.occ.curves import spline_of_edge
 
-#: samples per Bézier span (4: native.py defined it twice, 32 then 4, and the second held for both uses).
+#: Parameter steps per Bézier span where a curve is sampled to orient its replacement (where it starts, which way it
+#: turns, whether it closes) and to test a line's or an ellipse's monotone run: the exactness itself is decided by
+#: :func:`rbcad.analysis.recognize.classify_circle` and the conic fit, not by these samples.
 _SAMPLES_PER_SPAN = 4
 __all__ = ["Replacement", "intersection_circle", "curve_replacement"]
 
