@@ -105,12 +105,28 @@ def test_elevating_the_talks_quartic_gives_its_quintic_exactly() -> None:
 t_sym = sp.Symbol("t")
 
 
-def sympy_curve(rows: list[list[Fraction]]) -> list[sp.Expr]:
+def exact_derivative(rows: list[list[Fraction]], order: int, x: Fraction) -> list[sp.Rational]:
+    """The ``order``-th derivative at ``x`` of the rational Bézier curve of homogeneous ``rows``, exactly.
+
+    The numerators N_k(t) = sum_i B_i(t) rows[i][k] and the weight W(t) = sum_i B_i(t) rows[i][-1] are sympy polynomials
+    over the rationals; their Taylor coefficients at ``x``, n_j = N^(j)(x) / j! and w_j, give the quotient's by series
+    division, c_j = (n_j - sum_{i=1..j} w_i c_{j-i}) / w_0, and the derivative is order! c_order."""
     n = len(rows) - 1
     basis = [sp.binomial(n, i) * t_sym**i * (1 - t_sym) ** (n - i) for i in range(n + 1)]
-    d = len(rows[0]) - 1
-    w = sum(sp.Rational(r[-1]) * b for r, b in zip(rows, basis))
-    return [sum(sp.Rational(r[k]) * b for r, b in zip(rows, basis)) / w for k in range(d)]
+    at = sp.Rational(x)
+
+    def taylor(column: int) -> list[sp.Rational]:
+        poly = sp.Poly(sum(sp.Rational(r[column]) * b for r, b in zip(rows, basis)), t_sym)
+        return [poly.diff((t_sym, j)).eval(at) / sp.factorial(j) for j in range(order + 1)]
+
+    w = taylor(-1)
+    derivative = []
+    for column in range(len(rows[0]) - 1):
+        c: list[sp.Rational] = []
+        for j, n_j in enumerate(taylor(column)):
+            c.append((n_j - sum(w[i] * c[j - i] for i in range(1, j + 1))) / w[0])
+        derivative.append(sp.factorial(order) * c[order])
+    return derivative
 
 
 small = st.fractions(min_value=-4, max_value=4, max_denominator=5)
@@ -125,10 +141,9 @@ def exact_rows(draw: st.DrawFn) -> list[list[Fraction]]:
 
 @pytest.mark.slow
 @given(exact_rows(), st.integers(1, 4), st.fractions(min_value=0, max_value=1, max_denominator=9))
-def test_derivatives_match_sympy_at_rational_t(rows: list[list[Fraction]], order: int, x: Fraction) -> None:
+def test_derivatives_match_exact_rational_arithmetic_at_rational_t(rows: list[list[Fraction]], order: int, x: Fraction) -> None:
     curve = RationalBezier.from_homogeneous(rows)
-    symbolic = [sp.diff(c, t_sym, order).subs(t_sym, sp.Rational(x)) for c in sympy_curve(rows)]
-    exact = np.array([float(v) for v in symbolic])
+    exact = np.array([float(v) for v in exact_derivative(rows, order, x)])
     got = curve.derivative(float(x), order)
     # Derivatives: relative error ~1e-13 of the k-th derivative's size (a few ulps times
     # the amplification of the quotient rule), so compare against max(|exact|, scale).
