@@ -38,6 +38,8 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if is_pure(Path(item.path)):
             item.add_marker(pytest.mark.pure)
+        if item.get_closest_marker("second") and (item.get_closest_marker("pure") or item.get_closest_marker("once")):
+            raise pytest.UsageError(f"{item.nodeid} is 'second' and 'pure' or 'once': scripts/test would run it in neither environment")
     if os.environ.get("RBCAD_SECOND_ELSEWHERE") == "1":
         elsewhere = [item for item in items if item.get_closest_marker("second")]
         if elsewhere:

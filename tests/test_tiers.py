@@ -6,7 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.tiers import IMPURE, TESTS, is_pure
+
+pytestmark = pytest.mark.second  # the tiers of the test suite itself: the same on either OCP version
 
 PURE = sorted(p.stem for p in TESTS.glob("test_*.py") if is_pure(p))
 

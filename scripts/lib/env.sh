@@ -1,6 +1,6 @@
 # Shared by scripts/test, scripts/demo, scripts/corpus and scripts/bench: create or refresh a virtual environment.
 # ensure_env DIR CONSTRAINTS EXTRAS  -- DIR/bin/python exists afterwards with rbcad installed (editable)
-# with EXTRAS, every package pinned by CONSTRAINTS.  A stamp (hash of the constraint file, of the extras and of
+# with EXTRAS, every package pinned by CONSTRAINTS.  A stamp (hash of the constraint file, of the extras, of the bytecode compilation and of
 # pyproject.toml) makes a second call a no-op until one of them changes.
 #
 # The packages are installed by uv (pinned in constraints/tools.txt, itself installed by pip into .venv-uv): it
@@ -20,7 +20,7 @@ uv_path() {
 ensure_env() {
   local dir=$1 constraints=$2 extras=$3
   local stamp uv
-  stamp=$( (cat "$constraints" pyproject.toml; echo "$extras") | sha256sum | cut -d' ' -f1)
+  stamp=$( (cat "$constraints" pyproject.toml; echo "$extras compiled") | sha256sum | cut -d' ' -f1)
   if [[ -x $dir/bin/python && -f $dir/.rbcad-stamp && $(cat "$dir/.rbcad-stamp") == "$stamp" ]]; then
     return 0
   fi
@@ -29,7 +29,10 @@ ensure_env() {
     "${PYTHON:-python3.11}" -m venv "$dir" || return 1
   fi
   if uv=$(uv_path); then
-    "$uv" pip install --quiet --python "$dir/bin/python" -c "$constraints" -e ".$extras" >&2 || return 1
+    # --compile-bytecode: uv leaves no .pyc (pip writes them), and where PYTHONDONTWRITEBYTECODE is set (as on this
+    # machine) every interpreter then compiles what it imports: build123d 9.8 s instead of 4.9 s, sympy 2.5 s instead
+    # of 0.6 s, measured in a fresh clone's .venv; for a test suite of hundreds of interpreters that was minutes
+    "$uv" pip install --quiet --compile-bytecode --python "$dir/bin/python" -c "$constraints" -e ".$extras" >&2 || return 1
   else
     echo "   (uv could not be installed; pip installs $dir, which takes a few minutes)" >&2
     "$dir/bin/python" -m pip install --quiet --disable-pip-version-check -c "$constraints" -e ".$extras" >&2 ||
