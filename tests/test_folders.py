@@ -174,13 +174,21 @@ def test_a_child_that_dies_is_named_by_its_last_stderr_line_kept_in_no_named_fil
     assert not _besides_the_fork_server(str(temporaries))
 
 
-def test_a_command_that_ran_children_leaves_nothing_in_the_temporary_folder(models: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("where", ["short", "too long for a socket"])
+def test_a_command_that_ran_children_leaves_nothing_in_the_temporary_folder(models: Path, tmp_path: Path, where: str) -> None:
     """``rbcad check --jobs 2`` as typed (a fork server, a child per file, the command's ``os._exit``) with TMPDIR
-    a folder of its own: empty afterwards (the fork server's ``pymp-*`` folder and socket removed, no child's file)."""
+    a folder of its own: empty afterwards (the fork server's ``pymp-*`` folder and socket removed, no child's file).
+    A TMPDIR too long for the server's socket path (108 bytes) works too: the socket goes to /tmp."""
+    import shutil
     import sys
+    import tempfile
 
-    temporaries = tmp_path / "tmp"
-    temporaries.mkdir()
+    if where == "short":
+        temporaries = Path(tempfile.mkdtemp(prefix="rbcad-test-", dir="/tmp"))
+    else:
+        temporaries = tmp_path / ("long-" * 16)
+        temporaries.mkdir()
+        assert len(str(temporaries)) > 108
     files = [models / "cylinder.step", models / "sub" / "torus.STP"]
     result = subprocess.run(
         [sys.executable, "-m", "rbcad.cli", "check", "--jobs", "2", *map(str, files)],
@@ -189,8 +197,11 @@ def test_a_command_that_ran_children_leaves_nothing_in_the_temporary_folder(mode
         timeout=600,
         env={**os.environ, "TMPDIR": str(temporaries)},
     )
+    left = list(temporaries.iterdir())
+    if where == "short":
+        shutil.rmtree(temporaries)
     assert result.returncode == 0, result.stderr
-    assert not list(temporaries.iterdir())
+    assert not left
 
 
 def _besides_the_fork_server(folder: str) -> list[str]:

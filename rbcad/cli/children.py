@@ -105,9 +105,27 @@ def _children() -> Any:
         if _context is None:
             context = multiprocessing.get_context("forkserver")
             context.set_forkserver_preload(_PRELOAD)
-            _temporaries.append(multiprocessing.util.get_temp_dir())  # where the server's socket will be
+            _temporaries.append(_socket_folder())
             _context = context
         return _context
+
+
+#: The longest temporary folder a fork server's socket path fits under: Linux holds 108 bytes for it, and
+#: multiprocessing adds ``/pymp-XXXXXXXX/listener-XXXXXXXX`` (32 bytes).
+_SOCKET_ROOM = 108 - 1 - 32
+
+
+def _socket_folder() -> str:
+    """multiprocessing's temporary folder, where the fork server's socket will be: under the temporary folder of
+    ``TMPDIR``, or ``/tmp`` when that path is too long for a socket (Python 3.11 fails then with "AF_UNIX path too
+    long"; 3.12 falls back likewise)."""
+    if len(os.fsencode(tempfile.gettempdir())) <= _SOCKET_ROOM or not os.path.isdir("/tmp"):
+        return multiprocessing.util.get_temp_dir()
+    saved, tempfile.tempdir = tempfile.tempdir, "/tmp"
+    try:
+        return multiprocessing.util.get_temp_dir()
+    finally:
+        tempfile.tempdir = saved
 
 
 def remove_temporaries() -> None:

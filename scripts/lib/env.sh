@@ -1,7 +1,7 @@
 # Shared by scripts/test, scripts/demo, scripts/corpus and scripts/bench: create or refresh a virtual environment.
 # ensure_env DIR CONSTRAINTS EXTRAS  -- DIR/bin/python exists afterwards with rbcad installed (editable)
-# with EXTRAS, every package pinned by CONSTRAINTS.  A stamp (hash of the constraint file, of the extras, of the bytecode compilation and of
-# pyproject.toml) makes a second call a no-op until one of them changes.
+# with EXTRAS, every package pinned by CONSTRAINTS and compiled to bytecode.  A stamp (hash of the constraint file,
+# of the extras, of the compilation and of pyproject.toml) makes a second call a no-op until one of them changes.
 #
 # The packages are installed by uv (pinned in constraints/tools.txt, itself installed by pip into .venv-uv): it
 # resolves and downloads in parallel, 11 s for the CadQuery environment where pip takes about 3 minutes.  The same
