@@ -17,7 +17,7 @@ import io as _io
 import os
 import re
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -216,8 +216,9 @@ class StepRead:
     shapes: list[StepShape]
     _reader: Any  # kept alive: its transfer results go with it
     _transfer: Any
-    _numbers: dict[Any, int]
+    _model: Any
     _ids: list[int] | None
+    _numbers: dict[Any, int] = field(default_factory=dict)  # entity -> its position in the model, made when first asked
 
     @property
     def has_ids(self) -> bool:
@@ -235,6 +236,9 @@ class StepRead:
         entity = self._transfer.EntityFromShapeResult(shape, -1)
         if entity is None or self._ids is None:
             return None
+        if not self._numbers:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
+            value = self._model.Value
+            self._numbers.update((value(number), number) for number in range(1, len(self._ids) + 1))
         number = self._numbers.get(entity)
         return None if number is None else self._ids[number - 1]
 
@@ -289,12 +293,8 @@ def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None)
         out.append(StepShape(str(name), shape))
     session = reader.Reader().WS()
     model = session.Model()
-    count = model.NbEntities()
-    numbers: dict[Any, int] = {}
-    ids = record_ids if record_ids is not None and len(record_ids) == count else None
-    if ids is not None:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
-        numbers = {model.Value(number): number for number in range(1, count + 1)}
-    return StepRead(out, reader, session.TransferReader(), numbers, ids)
+    ids = record_ids if record_ids is not None and len(record_ids) == model.NbEntities() else None
+    return StepRead(out, reader, session.TransferReader(), model, ids)
 
 
 def refuse_empty(source: Path, shape: Any) -> None:

@@ -24,7 +24,11 @@ __all__ = [
     "refuse_unreadable",
 ]
 
-_ENTITY = re.compile(r"#(\d+)\s*=\s*(.*?);\s*(?=#\d+\s*=|ENDSEC)", re.S)
+#: One record: ``#id = body;`` ending at the first ``;`` that the next record (or ENDSEC) follows, a ``;`` inside a
+#: string passed over (the body as runs without ``;``, which the engine scans in C, not one character at a time).
+_ENTITY = re.compile(r"#(\d+)\s*=\s*([^;]*(?:;(?!\s*(?:#\d+\s*=|ENDSEC))[^;]*)*);\s*(?=#\d+\s*=|ENDSEC)")
+_EDGE_CURVE = re.compile(r"EDGE_CURVE\s*\(\s*'[^']*'\s*,\s*#\d+\s*,\s*#\d+\s*,\s*#(\d+)")
+_WRAPPED_CURVE = re.compile(r"(?:SURFACE_CURVE|SEAM_CURVE)\s*\(\s*'[^']*'\s*,\s*#(\d+)")
 
 
 _COMMENTS_AND_SPACE = re.compile(rb"\A(?:\s+|/\*.*?\*/)*", re.S)
@@ -117,7 +121,7 @@ def edge_rational_curves(text: str | dict[int, str]) -> dict[int, int]:
     classify, one each.  ``text`` is the file's text or its :func:`entities`."""
     table = entities(text) if isinstance(text, str) else text
     found = {}
-    for edge_id in table:
+    for edge_id in (i for i, body in table.items() if body.startswith("EDGE_CURVE")):
         curve = edge_curve(table, edge_id)
         if curve is not None and "RATIONAL_B_SPLINE_CURVE" in table.get(curve, ""):
             found[curve] = edge_id
@@ -127,9 +131,9 @@ def edge_rational_curves(text: str | dict[int, str]) -> dict[int, int]:
 def edge_curve(table: dict[int, str], edge_id: int | None) -> int | None:
     """The ``#id`` of the 3-D curve of the ``EDGE_CURVE`` ``#edge_id`` (through a ``SURFACE_CURVE`` /
     ``SEAM_CURVE``), or None when ``edge_id`` is not an edge curve of ``table``."""
-    edge = re.match(r"EDGE_CURVE\s*\(\s*'[^']*'\s*,\s*#\d+\s*,\s*#\d+\s*,\s*#(\d+)", table.get(edge_id, "") if edge_id is not None else "")
+    edge = _EDGE_CURVE.match(table.get(edge_id, "") if edge_id is not None else "")
     if not edge:
         return None
     ref = int(edge.group(1))
-    wrapped = re.match(r"(?:SURFACE_CURVE|SEAM_CURVE)\s*\(\s*'[^']*'\s*,\s*#(\d+)", table.get(ref, ""))
+    wrapped = _WRAPPED_CURVE.match(table.get(ref, ""))
     return int(wrapped.group(1)) if wrapped else ref
