@@ -204,6 +204,24 @@ def test_a_command_that_ran_children_leaves_nothing_in_the_temporary_folder(mode
     assert not left
 
 
+def test_a_script_without_a_main_guard_is_told_so(models: Path, tmp_path: Path) -> None:
+    """A script that calls a batch function at its top level: each child imports it again and multiprocessing refuses
+    to start it before the job begins (nothing on the child's own stderr); the file's error says what to do."""
+    import sys
+
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "from pathlib import Path\n"
+        "from rbcad.cli.check import check_batch\n"
+        f"print(check_batch([Path({str(models / 'cylinder.step')!r})])[0]['error'])\n"
+    )
+    result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().endswith(
+        """(exit 1: it ended before its job began: a script that calls rbcad's batch functions must do so under 'if __name__ == "__main__":' (the child imports the script again))"""
+    )
+
+
 def _besides_the_fork_server(folder: str) -> list[str]:
     """What ``folder`` holds but the fork server's own ``pymp-*`` folder (its socket, there while the process lives)."""
     return sorted(name for name in os.listdir(folder) if not name.startswith("pymp-"))

@@ -68,6 +68,13 @@ _PRELOAD = [
     # last: SIGINT ignored in the server before it saves the handlers its children get back (rbcad.cli._fork_server)
     "rbcad.cli._fork_server",
 ]
+#: Why a child died without a line on its stderr, by exit code: exit 1 before its job began (which opens the file)
+#: is multiprocessing failing to start it, in practice a script that started children from its top level (the
+#: child imports the script again, and it would start children of its own: multiprocessing refuses).
+_NO_MESSAGE = {
+    1: "it ended before its job began: a script that calls rbcad's batch functions must do so under "
+    "'if __name__ == \"__main__\":' (the child imports the script again)"
+}
 _SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memory")
 _context: Any = None
 _context_lock = threading.Lock()
@@ -324,7 +331,7 @@ def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: IO
     except EOFError:  # the child died without a word: a signal, or OpenCascade aborted it
         child.join()
         stderr.seek(0)
-        lines = stderr.read().decode(errors="replace").strip().splitlines() or ["no message"]
+        lines = stderr.read().decode(errors="replace").strip().splitlines() or [_NO_MESSAGE.get(child.exitcode, "no message")]
         if any(sign in line for line in lines for sign in _SIGNS_OF_MEMORY):
             raise errors.StepError(f"{source}: {limits.doing} needs more than --memory {limits.memory_mb} MiB (raise --memory)") from None
         code = child.exitcode or 0
