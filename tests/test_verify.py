@@ -816,8 +816,13 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     origin: tuple[float, float], angle: float, first: float, length: float, u_lines: list[float], v_lines: list[float]
 ) -> None:
     """A straight pcurve's pieces in closed form, :math:`t = (c - P_k)/D_k`, are those :func:`smooth_pieces` finds by
-    sampling and refining to the last bit: the same number, ends within 4 ulps of the range (pieces shorter than that
-    are the search's and may be missing from one of them: none here is shorter than 1e-12)."""
+    sampling and refining to the last bit: the same number, the ends equal to the rounding of a root (pieces shorter
+    than 1e-12 are the search's and may be missing from one of them).
+
+    Tolerance: the search compares the rounded coordinate :math:`P_k + tD_k` with :math:`c`, which is off by a few
+    ulps of the larger of :math:`|c|`, :math:`|P_k|` and :math:`|t|`; divided by the slope :math:`|D_k|` that is the
+    uncertainty of the root in :math:`t` (8 ulps of t measured at a slope of 0.156), 4 ulps of it allowed, plus 4 ulps
+    of the range."""
     from rbcad.occ import integrals, pcurve_pieces
 
     point, direction = np.array(origin), np.array([math.cos(angle), math.sin(angle)])
@@ -829,7 +834,11 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     if any(b - a < 1e-12 for a, b in closed_form + sampled):
         return
     assert len(closed_form) == len(sampled)
-    assert np.max(np.abs(np.array(closed_form) - np.array(sampled))) <= 4 * EPS * max(abs(first), abs(last), 1.0)
+    reach = max(abs(first), abs(last), 1.0)
+    coordinates = max([abs(c) for c in (*u_lines, *v_lines, *origin)] + [1.0])
+    slopes = [abs(float(direction[k])) for k, lines in ((0, u_lines), (1, v_lines)) if lines and direction[k] != 0]  # 0: never crossed
+    allowed = 4 * EPS * (reach + (coordinates + reach) / min(slopes, default=1.0))
+    assert np.max(np.abs(np.array(closed_form) - np.array(sampled))) <= allowed
 
 
 def _elliptic_solids(a: float, b: float, height: float) -> dict[str, tuple[Any, float, float]]:
