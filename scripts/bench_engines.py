@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""The two batch engines side by side: :func:`rbcad.cli.children.run_batch` (threads here) and
+"""The two batch engines side by side: :meth:`rbcad.cli.engines.Engine.ordered` of the local engine (threads here) and
 :func:`rbcad.cli.ray_engine.ray_batch` (Ray tasks), at the same number of CPUs.
 
 Two tables, measured in one run:
@@ -9,7 +9,7 @@ Two tables, measured in one run:
   of ``rbcad check``); seconds per item at ``--cpus`` (2).  Ray is started once for these (its start, once, in its
   own row) and warmed by a first run of each, so the rows are the steady cost per item.
 * **check** — ``rbcad check``'s per-file function over the STEP files of ``--folder`` (``../shared/corpus``; the
-  first ``--files`` of them): wall clock and files per second of ``run_batch --jobs N`` and of ``ray_batch`` with
+  first ``--files`` of them): wall clock and files per second of the local engine with ``--jobs N`` and of ``ray_batch`` with
   a Ray started for it (``address=None``, its start and shutdown included, as ``--engine ray`` on one machine
   would do), and whether the reports are the same file for file (timing fields aside).
 
@@ -28,7 +28,8 @@ from typing import Any
 
 from rbcad.cli.arguments import step_files
 from rbcad.cli.check import check_file
-from rbcad.cli.children import Limits, run_batch, run_in_child
+from rbcad.cli.children import Limits, run_in_child
+from rbcad.cli.engines import Engine
 from rbcad.cli.ray_engine import ray_batch
 from rbcad.errors import RbcadError
 
@@ -76,9 +77,9 @@ def overhead(count: int, cpus: int) -> list[tuple[str, str, str]]:
     rows = [("Ray started here (ray.init, once)", "", f"{start:.2f} s")]
     try:
         for name, one in (("one = nothing (the engine alone)", nothing), ("one = an empty bounded child (run_in_child)", empty_child)):
-            run_batch(items[:cpus], one, cpus)
+            Engine("local", cpus).ordered(items[:cpus], one)
             on_ray(items, one)  # warm: Ray's workers started, their fork servers too
-            local = timed(lambda: run_batch(items, one, cpus))
+            local = timed(lambda: Engine("local", cpus).ordered(items, one))
             remote = timed(lambda: on_ray(items, one))
             rows.append((name, f"{1e3 * local / count:.2f} ms", f"{1e3 * remote / count:.2f} ms"))
     finally:
@@ -94,7 +95,7 @@ def check_rows(files: list[Path], cpus: int) -> list[tuple[str, str, str]]:
     """Rows (what, local engine, Ray) of the check of ``files``."""
     reports: dict[str, list[dict[str, Any]]] = {}
     seconds = {
-        "local": timed(lambda: reports.__setitem__("local", run_batch(files, checked, cpus))),
+        "local": timed(lambda: reports.__setitem__("local", Engine("local", cpus).ordered(files, checked))),
         "ray": timed(lambda: reports.__setitem__("ray", on_ray(files, checked))),
     }
     same = without_timing(reports["local"]) == without_timing(reports["ray"])
@@ -108,7 +109,7 @@ def check_rows(files: list[Path], cpus: int) -> list[tuple[str, str, str]]:
 
 
 def table(rows: list[tuple[str, str, str]], cpus: int) -> list[str]:
-    header = ("", f"run_batch --jobs {cpus}", f"ray_batch ({cpus} CPUs)")
+    header = ("", f"local --jobs {cpus}", f"ray_batch ({cpus} CPUs)")
     widths = [max(len(row[i]) for row in [header, *rows]) for i in range(3)]
     lines = ["| " + " | ".join(cell.ljust(w) for cell, w in zip(header, widths)) + " |"]
     lines.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")

@@ -5,7 +5,7 @@ as Ray 2.60 has it by default) and a temporary folder of its own; the tests reac
 a cluster, and it is ended by its process id (SIGTERM: ``ray start --block`` ends what it started).  Checked:
 
 * the reports of ``rbcad check``'s per-file function over the STEP files of tests/data are those of the local
-  engine (:func:`rbcad.cli.children.run_batch`), file for file: ``run_in_child`` works inside a Ray worker;
+  engine (:meth:`rbcad.cli.engines.Engine.ordered`), file for file: ``run_in_child`` works inside a Ray worker;
 * a worker SIGKILLed while its task runs (in a bounded child of rbcad's fork server) is replaced, the task runs
   again and succeeds, every item is reported once, and the child of the killed worker does not outlive it; the
   bounded children of a worker do not run Ray's worker script again (a trap of multiprocessing, 1 s a file);
@@ -44,7 +44,8 @@ pytest.importorskip("ray")
 
 from rbcad.cli import interrupts
 from rbcad.cli.check import check_file
-from rbcad.cli.children import Limits, run_batch, run_in_child
+from rbcad.cli.children import Limits, run_in_child
+from rbcad.cli.engines import Engine
 from rbcad.cli.ray_engine import NEEDS_RAY, ray_batch
 from rbcad.errors import RbcadError
 
@@ -204,7 +205,7 @@ def _without_timing(report: dict[str, Any]) -> dict[str, Any]:
 def test_the_reports_are_the_local_engines_file_for_file(cluster: str) -> None:
     files = sorted([*DATA.glob("*.step"), *DATA.glob("*.stp"), *(DATA / "samples").iterdir()])
     assert len(files) >= 20 and any(not p.suffix.lower().startswith(".st") for p in files)  # the samples' README: an error
-    local = run_batch(files, checked, 2)
+    local = Engine("local", 2).ordered(files, checked)
     reports: list[dict[str, Any]] = []
     ray_batch(iter(files), checked, address=cluster, on_result=reports.append, total=len(files))
     assert len(reports) == len(files)

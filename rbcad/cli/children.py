@@ -8,8 +8,8 @@ goes on with the next file.
   once (~10 ms per child instead of ~1.5 s of interpreter start and imports); the function's JSON-ready dict, or
   an :class:`~rbcad.errors.RbcadError` of one line: the time or memory limit, the signal that killed the child, or
   the rbcad error the job raised (its class and message kept).
-* :func:`run_batch` — a job for each of many files, ``jobs`` at a time, in the order given; a file that fails is
-  ``{"file": PATH, "error": MESSAGE}`` in its place.
+* :func:`stream_batch` — a job for each of many files, ``jobs`` at a time, as they are done (in the order given:
+  :meth:`rbcad.cli.engines.Engine.ordered`); a file that fails is its error report in its place.
 
 Threads (not processes) of the parent wait for the children: the work, and the GIL that OCP holds, are there.
 
@@ -42,7 +42,7 @@ from rbcad.cli import interrupts
 from rbcad.cli.arguments import ranged_int
 from rbcad.errors import RbcadError
 
-__all__ = ["Limits", "run_in_child", "run_batch", "stream_batch", "sharing_cores", "checked_jobs", "remove_temporaries", "MAX_JOBS"]
+__all__ = ["Limits", "run_in_child", "stream_batch", "sharing_cores", "checked_jobs", "remove_temporaries", "MAX_JOBS"]
 
 #: Upper bound of ``--jobs``: each job is a child of up to ``--memory`` MiB.
 MAX_JOBS = 64
@@ -79,7 +79,7 @@ _SIGNS_OF_MEMORY = ("bad_alloc", "failed to map segment", "Cannot allocate memor
 _context: Any = None
 _context_lock = threading.Lock()
 _temporaries: list[str] = []  # the folders of the fork server's socket (remove_temporaries)
-#: How many children run at once (:func:`run_batch`'s ``jobs``): each gets its share of the cores for its own
+#: How many children run at once (:func:`stream_batch`'s ``jobs``): each gets its share of the cores for its own
 #: forked workers (:mod:`rbcad._forked`), so that ``--jobs 2`` on 2 cores makes 2 processes, not 4.
 _running_jobs = 1
 #: The children running now, and whether a batch was interrupted (then a child started is killed at once).
@@ -354,35 +354,6 @@ def _reported(message: dict[str, Any], source: Path, limits: Limits) -> dict[str
     raise errors.StepError(f"{source}: {limits.failed} ({message['text']})")
 
 
-def run_batch(
-    items: Sequence[Item],
-    one: Callable[[Item], dict[str, Any]],
-    jobs: int = 1,
-    on_result: Callable[[dict[str, Any]], None] | None = None,
-) -> list[dict[str, Any]]:
-    """``one(item)`` for every item, ``jobs`` at a time (threads waiting for children); the dicts in ``items``' order.
-
-    ``one`` returns the item's report, or its error as ``{"file": ..., "error": ...}`` (it should not raise; an
-    :class:`~rbcad.errors.RbcadError` it raises ends the batch).  ``on_result`` is called with each report as
-    soon as it is done (in the order of completion): a progress bar, JSON lines.  On Ctrl-C or SIGTERM
-    (:mod:`rbcad.cli.interrupts`) the items not started are not started, the running children are killed and
-    waited for, and ``on_result`` is not called again; a call under way is finished first.  :func:`stream_batch`
-    is the same without the list (and without knowing the items up front).
-    """
-    reports: list[dict[str, Any] | None] = [None] * len(items)
-
-    def indexed(pair: tuple[int, Item]) -> tuple[int, dict[str, Any]]:
-        return pair[0], one(pair[1])
-
-    def done(pair: tuple[int, dict[str, Any]]) -> None:
-        reports[pair[0]] = pair[1]
-        if on_result is not None:
-            on_result(pair[1])
-
-    stream_batch(enumerate(items), indexed, jobs, done, total=len(items))
-    return [r for r in reports if r is not None]
-
-
 def stream_batch(
     items: Iterable[Any],
     one: Callable[[Any], Any],
@@ -390,10 +361,17 @@ def stream_batch(
     on_result: Callable[[Any], None] | None = None,
     total: int | None = None,
 ) -> int:
-    """``one(item)`` for every item of a lazy iterable, ``jobs`` at a time, ``on_result`` with each result as it is
-    done; the number done.  At most ``2 * jobs`` items are taken from ``items`` ahead of their results, and no
-    result is kept: memory is flat in the number of items (a million files).  ``total``, when known, is what the
-    interrupt line counts against.  Ctrl-C and SIGTERM as :func:`run_batch` says."""
+    """``one(item)`` for every item of a lazy iterable, ``jobs`` at a time (threads waiting for children),
+    ``on_result`` with each result as it is done (in the order of completion: a progress bar, JSON lines); the
+    number done.  At most ``2 * jobs`` items are taken from ``items`` ahead of their results, and no result is kept:
+    memory is flat in the number of items (a million files).  ``total``, when known, is what the interrupt line
+    counts against.
+
+    ``one`` returns the item's report, or its error as a report (it should not raise; an
+    :class:`~rbcad.errors.RbcadError` it raises ends the batch).  On Ctrl-C or SIGTERM (:mod:`rbcad.cli.interrupts`)
+    the items not started are not started, the running children are killed and waited for, and ``on_result`` is not
+    called again; a call under way is finished first.  The results in the items' order:
+    :meth:`rbcad.cli.engines.Engine.ordered`."""
     jobs = checked_jobs(jobs)
     global _running_jobs, _stopping
     # the threads block SIGINT and SIGTERM: the main thread, waiting for them, gets the signals and acts at once

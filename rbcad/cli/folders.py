@@ -60,11 +60,13 @@ def folder_jobs(source: str | os.PathLike[str], target: str | os.PathLike[str], 
     may not be a file, nor ``source`` itself or a folder inside it (a second run would read the outputs).
     """
     given, out = _checked_folders(source, target)
-    jobs = []
-    for path in step_files(given):
-        relative = path.relative_to(given)
-        jobs.append(FileJob(path, out / (relative.with_suffix(suffix) if suffix else relative)))
-    return jobs
+    return [_paired(path, given, out, suffix) for path in step_files(given)]
+
+
+def _paired(path: Path, given: Path, out: Path, suffix: str | None) -> FileJob:
+    """The input ``path`` under the folder ``given`` with its output: the same relative path under ``out``."""
+    relative = path.relative_to(given)
+    return FileJob(path, out / (relative.with_suffix(suffix) if suffix else relative))
 
 
 def _checked_folders(source: str | os.PathLike[str], target: str | os.PathLike[str]) -> tuple[Path, Path]:
@@ -209,5 +211,4 @@ def lazy_folder_jobs(source: str | os.PathLike[str], target: str | os.PathLike[s
     checks of ``source`` and ``target`` first, then each STEP file under ``source`` paired with its output."""
     given, out = _checked_folders(source, target)
     for path in walk([given]):
-        relative = path.relative_to(given)
-        yield FileJob(path, out / (relative.with_suffix(suffix) if suffix else relative))
+        yield _paired(path, given, out, suffix)

@@ -313,36 +313,28 @@ def _resumable(
     outcome: Callable[[dict[str, Any]], str],
     totals: Callable[[Mapping[str, int], float], str],
 ) -> Counter[str]:
-    """Every item whose file ``--results`` FILE does not record unchanged, done by ``engine`` and appended to FILE with
-    its ``outcome`` as it is done (printed too with ``--jsonl``); then the totals of FILE, its latest line per file
-    (:func:`rbcad.cli.results.tally`).  Returns how many files of FILE have each outcome."""
+    """``--results`` FILE: the items it does not record done and appended (:func:`rbcad.cli.results.record_each`),
+    a progress bar and ``--jsonl`` as they are done, then FILE's totals.  Returns how many files of FILE have each
+    outcome."""
     import time
 
-    from rbcad.cli.engines import failed
     from rbcad.cli.progress import Progress
-    from rbcad.cli.results import Fingerprinted, Results, fingerprint
+    from rbcad.cli.results import record_each
 
     for flag in ("json", "details"):
         if getattr(args, flag, False):
             raise RbcadError(f"--{flag} must not be given with --results: FILE holds every report, read it (docs/corpora.md)")
     start = time.perf_counter()
-    with Results(args.results) as results, Progress(None, "file") as progress:
-        recorded = results.recorded
+    with Progress(None, "file") as progress:
 
-        def done(pair: tuple[dict[str, Any], dict[str, Any]]) -> None:
-            stamp, report = pair
-            results.append(stamp, outcome(report), report)
-            progress.advance(str(report.get(label, stamp["path"])))
+        def done(report: dict[str, Any], path: str) -> None:
+            progress.advance(str(report.get(label, path)))
             if args.jsonl:
                 print(json.dumps(report), flush=True)
 
-        def lost(item: Any, message: str) -> tuple[dict[str, Any], dict[str, Any]]:
-            return fingerprint(source_of(item)), failed(one, item, message)
-
-        engine.stream((item for item in items if source_of(item) not in recorded), Fingerprinted(one, source_of), done, lost=lost)
-        counts = results.tally()
+        before, counts = record_each(args.results, engine, items, one, source_of, outcome, done)
     if not args.jsonl:
-        print(f"{args.results}: {progress.done} done now, {len(recorded)} recorded before; {totals(counts, time.perf_counter() - start)}")
+        print(f"{args.results}: {progress.done} done now, {before} recorded before; {totals(counts, time.perf_counter() - start)}")
     if counts["error"]:
         print(f"rbcad: error: {counts['error']} files of {args.results} failed (their lines there say why)", file=sys.stderr)
     return counts

@@ -1,4 +1,4 @@
-"""Many files on a Ray cluster (or a Ray started here): the engine beside :func:`rbcad.cli.children.run_batch`.
+"""Many files on a Ray cluster (or a Ray started here): the engine beside :func:`rbcad.cli.children.stream_batch`.
 
 * :func:`ray_batch` — ``one(item)`` for every item as a Ray task of one CPU, a bounded number in flight, each
   report handed to ``on_result`` as it is done (in the order of completion; none kept).  ``one`` is the same
@@ -63,7 +63,7 @@ def ray_batch(
         taken ahead of the reports.
     one : callable
         ``one(item) -> dict``: the item's JSON-ready report, or its failure as ``{"file": ..., "error": ...}``
-        (as for :func:`rbcad.cli.children.run_batch`).  Pickled once (cloudpickle) and run in Ray's worker
+        (as for :func:`rbcad.cli.children.stream_batch`).  Pickled once (cloudpickle) and run in Ray's worker
         processes: it and the modules it names must be importable there.  What it raises is not retried and ends
         the batch, raised here as it was raised there (Ray's traceback text dropped).
     address : str or None

@@ -33,10 +33,11 @@ from typing import Any
 
 import numpy as np
 
+from rbcad.cli.engines import Engine, failed
 from rbcad.constants import STEP_SUFFIXES
 from rbcad.errors import StepError
 
-__all__ = ["Results", "Recorded", "Fingerprinted", "walk", "latest", "tally", "file_key", "path_key", "fingerprint"]
+__all__ = ["Results", "Recorded", "Fingerprinted", "record_each", "walk", "latest", "tally", "file_key", "path_key", "fingerprint"]
 
 #: Bytes read at a time when a file is hashed.
 _CHUNK = 1 << 20
@@ -231,6 +232,36 @@ class Results:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def record_each(
+    path: str | os.PathLike[str],
+    engine: Engine,
+    items: Iterable[Any],
+    one: Callable[[Any], dict[str, Any]],
+    source_of: Callable[[Any], Path],
+    outcome: Callable[[dict[str, Any]], str],
+    on_done: Callable[[dict[str, Any], str], None],
+) -> tuple[int, Counter[str]]:
+    """``one(item)`` by ``engine`` for every item whose file (``source_of(item)``) the results file ``path`` does not
+    record unchanged, each report appended with its ``outcome`` as it is done, then ``on_done(report, file)``; a task whose
+    worker is lost every time is recorded with ``one``'s own form of the error (:func:`rbcad.cli.engines.failed`).
+
+    Returns how many files ``path`` recorded before, and how many of its files have each outcome now (its latest
+    line per file, :meth:`Results.tally`)."""
+    with Results(path) as results:
+        recorded = results.recorded
+
+        def done(pair: tuple[dict[str, Any], dict[str, Any]]) -> None:
+            stamp, report = pair
+            results.append(stamp, outcome(report), report)
+            on_done(report, stamp["path"])
+
+        def lost(item: Any, message: str) -> tuple[dict[str, Any], dict[str, Any]]:
+            return fingerprint(source_of(item)), failed(one, item, message)
+
+        engine.stream((item for item in items if source_of(item) not in recorded), Fingerprinted(one, source_of), done, lost=lost)
+        return len(recorded), results.tally()
 
 
 def walk(paths: Iterable[str | os.PathLike[str]], recorded: Recorded | None = None) -> Iterator[Path]:
