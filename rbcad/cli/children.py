@@ -9,7 +9,12 @@ goes on with the next file.
   an :class:`~rbcad.errors.RbcadError` of one line: the time or memory limit, the signal that killed the child, or
   the rbcad error the job raised (its class and message kept).
 * :func:`stream_batch` — a job for each of many files, ``jobs`` at a time, as they are done (in the order given:
-  :meth:`rbcad.cli.engines.Engine.ordered`); a file that fails is its error report in its place.
+  :meth:`rbcad.cli.engines.Engine.ordered`); a file that fails is its error report in its place.  Within a batch
+  each worker's files go to one *resident* child, one after another (no fork, exit and fresh memory for each file:
+  ~50 ms a file of the corpus); the limits hold for each file as for a child of its own, a file's peak memory is its
+  own (``VmHWM`` reset), a death, memory failure or unexpected exception after other files is judged again in a
+  fresh child (what a file is said to do is what it does alone), and a child retires after
+  :data:`_JOBS_PER_CHILD` files or when earlier files left it less than 3/4 of a fresh child's room.
 
 Threads (not processes) of the parent wait for the children: the work, and the GIL that OCP holds, are there.
 
@@ -22,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import itertools
 import json
 import multiprocessing
 import multiprocessing.reduction
@@ -163,35 +169,103 @@ def _descriptor(duplicate: Any) -> int:
 
 
 def _child(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], memory_mb: int, stderr_fd: int, sender: Any, workers: int) -> None:
-    """In the child: limit the address space and the workers, run ``job(*args, **kwargs)``, send its dict (or the
-    failure) as JSON."""
+    """In a fresh child: limit the address space, run ``job(*args, **kwargs)``, send its dict (or the failure) as JSON."""
+    _prepare(stderr_fd, memory_mb)
+    sender.send_bytes(_encoded(_outcome(job, args, kwargs, workers)))
+
+
+def _serve(connection: Any, stderr_fd: int, memory_mb: int) -> None:
+    """In a resident child: one job after another as the parent sends them (``(job, args, kwargs, workers)``), each
+    answered as :func:`_child` answers, until the parent closes the connection or the child retires itself.
+
+    The answer's ``last`` says the child ends after it: a failure other than rbcad's own refusal (its state is not
+    trusted further), :data:`_JOBS_PER_CHILD` jobs done, or less than 3/4 of a fresh child's room left under
+    ``memory_mb`` (what earlier files left in its address space)."""
+    _prepare(stderr_fd, memory_mb)
+    fresh_room = memory_mb - _address_space_mb()
+    for done in itertools.count(1):
+        try:
+            job, args, kwargs, workers = connection.recv()
+        except EOFError:  # the parent is done with this child, or gone
+            return
+        os.ftruncate(2, 0)  # the stderr of this job only: its last line names what killed the child
+        os.lseek(2, 0, os.SEEK_SET)
+        message = _outcome(job, args, kwargs, workers)
+        cramped = memory_mb - _address_space_mb() < 0.75 * fresh_room
+        message["last"] = message.get("failure") not in (None, "rbcad") or done >= _JOBS_PER_CHILD or cramped
+        connection.send_bytes(_encoded(message))
+        if message["last"]:
+            return
+
+
+def _prepare(stderr_fd: int, memory_mb: int) -> None:
+    """A child's set-up: SIGINT ignored, OpenCascade's output away from the command's, stderr to ``stderr_fd``, the
+    address space limited to ``memory_mb`` MiB."""
     import resource
 
-    from rbcad._forked import set_workers
-
     interrupts.child_ignores()  # first (SIGINT is ignored since the fork already: rbcad.cli._fork_server)
-    set_workers(workers)
-    start = time.perf_counter()
     quiet = os.open(os.devnull, os.O_WRONLY)
     os.dup2(quiet, 1)  # OpenCascade's messages must not reach the command's output
     os.dup2(stderr_fd, 2)
     resource.setrlimit(resource.RLIMIT_AS, (memory_mb << 20, memory_mb << 20))
-    message: dict[str, Any]
+
+
+def _outcome(job: str, args: tuple[Any, ...], kwargs: dict[str, Any], workers: int) -> dict[str, Any]:
+    """``{"report": job(*args, **kwargs)}`` with its ``resources`` (seconds and peak resident memory in this child), or
+    ``{"failure": ...}``: ``"memory"``, ``"rbcad"`` (with the error's class and line) or ``"other"``."""
+    from rbcad._forked import set_workers
+
+    set_workers(workers)
+    _reset_peak_memory()
+    start = time.perf_counter()
     try:
         module, name = job.split(":")
         report = getattr(importlib.import_module(module), name)(*args, **kwargs)
-        report["resources"] = {
-            "child_seconds": time.perf_counter() - start,
-            "peak_memory_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        }
-        message = {"report": report}
+        report["resources"] = {"child_seconds": time.perf_counter() - start, "peak_memory_mb": _peak_memory_mb()}
+        return {"report": report}
     except MemoryError:
-        message = {"failure": "memory"}
+        return {"failure": "memory"}
     except RbcadError as exc:
-        message = {"failure": "rbcad", "kind": type(exc).__name__, "text": _one_line(exc)}
+        return {"failure": "rbcad", "kind": type(exc).__name__, "text": _one_line(exc)}
     except BaseException as exc:  # anything else: its one line, for the parent's message
-        message = {"failure": "other", "text": f"{type(exc).__name__}: {_one_line(exc)}"}
-    sender.send_bytes(json.dumps(_finite(message), allow_nan=False).encode())
+        return {"failure": "other", "text": f"{type(exc).__name__}: {_one_line(exc)}"}
+
+
+def _encoded(message: dict[str, Any]) -> bytes:
+    return json.dumps(_finite(message), allow_nan=False).encode()
+
+
+def _reset_peak_memory() -> None:
+    """Start this process's peak resident memory (``VmHWM``) again from its present resident memory (Linux >= 4.0:
+    ``/proc/self/clear_refs``), so that a resident child's peak is its present job's; elsewhere it stays the process's."""
+    with contextlib.suppress(OSError), open("/proc/self/clear_refs", "w") as handle:
+        handle.write("5")
+
+
+def _peak_memory_mb() -> float:
+    """The peak resident memory (MiB) since :func:`_reset_peak_memory` (``VmHWM``), else of the process (``ru_maxrss``)."""
+    import resource
+
+    kib = _status_kib("VmHWM")
+    return (kib if kib is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) / 1024
+
+
+def _address_space_mb() -> float:
+    """This process's address space in MiB (``VmSize``; 0 where /proc does not say): what ``RLIMIT_AS`` limits."""
+    kib = _status_kib("VmSize")
+    return (kib or 0) / 1024
+
+
+def _status_kib(field: str) -> int | None:
+    """A ``kB`` field of ``/proc/self/status``, or None."""
+    try:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
 
 
 def _finite(value: Any) -> Any:
@@ -247,17 +321,33 @@ def run_in_child(
         One line starting with ``source``: the limit exceeded, the signal or exit code and the child's last
         stderr line, or the rbcad error the job raised (the same class, e.g. ``ConversionError``).
     """
+    start = time.perf_counter()
+    request = (job, tuple(args), dict(kwargs or {}), _workers())
+    resident = _resident(int(limits.memory_mb)) if getattr(_batch, "reuses", False) else None
+    if resident is None:
+        message = _in_fresh_child(request, source, limits, cleanup)
+    else:
+        message = _in_resident(resident, request, source, limits, cleanup)
+    report: dict[str, Any] = _reported(message, source, limits)
+    report["resources"]["seconds"] = time.perf_counter() - start
+    return report
+
+
+def _workers() -> int:
+    """The forked workers (:mod:`rbcad._forked`) a child may use: its share of the cores among the running jobs."""
     from rbcad._forked import MAX_WORKERS, usable_cores
 
+    return max(1, min(MAX_WORKERS, usable_cores() // _running_jobs))
+
+
+def _in_fresh_child(request: tuple[Any, ...], source: Path, limits: Limits, cleanup: Callable[[], object] | None) -> dict[str, Any]:
+    """The message of ``request`` done in a child of its own, which ends with it."""
     context = _children()
-    start = time.perf_counter()
     receiver, sender = context.Pipe(duplex=False)
-    workers = max(1, min(MAX_WORKERS, usable_cores() // _running_jobs))
     with tempfile.TemporaryFile() as stderr:  # unnamed (O_TMPFILE): nothing is left behind, even after a SIGKILL
+        job, args, kwargs, workers = request
         child = context.Process(
-            target=_child,
-            args=(job, tuple(args), dict(kwargs or {}), int(limits.memory_mb), _Inherited(stderr.fileno()), sender, workers),
-            daemon=True,
+            target=_child, args=(job, args, kwargs, int(limits.memory_mb), _Inherited(stderr.fileno()), sender, workers), daemon=True
         )
         started = False
         try:
@@ -266,7 +356,9 @@ def run_in_child(
             started = True
             _register(child)
             sender.close()
-            message = _receive(receiver, child, source, limits, stderr)
+            if not receiver.poll(limits.timeout):
+                raise _timed_out(source, limits)
+            return _receive(receiver, child, source, limits, stderr)
         except BaseException:  # a limit, a death, or Ctrl-C / SIGTERM in this thread: the child ends, its temporary goes
             if started:
                 child.kill()
@@ -282,9 +374,116 @@ def run_in_child(
                     child.kill()
                 child.join()
             receiver.close()
-    report: dict[str, Any] = _reported(message, source, limits)
-    report["resources"]["seconds"] = time.perf_counter() - start
-    return report
+
+
+class _Resident:
+    """A child that does one job after another (:func:`_serve`), for the files of a batch: a file then costs no fork,
+    no exit and no fresh memory of its own (~50 ms a file, measured).  ``done`` counts the jobs it answered."""
+
+    def __init__(self, memory_mb: int) -> None:
+        context = _children()
+        self.memory_mb = memory_mb
+        self.done = 0
+        # unnamed, as a fresh child's, held for the child's life (closed by end); the child empties it at each job
+        self.stderr = tempfile.TemporaryFile()  # noqa: SIM115
+        self.connection, theirs = context.Pipe(duplex=True)
+        self.process = context.Process(target=_serve, args=(theirs, _Inherited(self.stderr.fileno()), memory_mb), daemon=True)
+        try:
+            with interrupts.mask_kept():
+                self.process.start()
+        except BaseException:
+            self.connection.close()
+            self.stderr.close()
+            raise
+        finally:
+            theirs.close()
+        _register(self.process)
+
+    def end(self) -> None:
+        """Kill the child (idle, or in a job that must stop) and wait for it."""
+        _unregister(self.process)
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join()
+        self.connection.close()
+        self.stderr.close()
+
+
+#: The batch threads' own state (:func:`stream_batch`): ``reuses`` (its files go to a resident child) and ``resident``.
+_batch = threading.local()
+#: Every resident child of the running batch, ended with it.
+_residents: set[_Resident] = set()
+#: A resident child retires after this many files (what a process accumulates stays bounded).
+_JOBS_PER_CHILD = 100
+
+
+def _resident(memory_mb: int) -> _Resident:
+    """This batch thread's resident child for jobs limited to ``memory_mb`` MiB, started when it has none."""
+    resident: _Resident | None = getattr(_batch, "resident", None)
+    if resident is not None and resident.memory_mb != memory_mb:
+        _retire(resident)
+        resident = None
+    if resident is None:
+        resident = _Resident(memory_mb)
+        with _live_lock:
+            _residents.add(resident)
+        _batch.resident = resident
+    return resident
+
+
+def _retire(resident: _Resident) -> None:
+    """End ``resident``; the thread's next job starts another."""
+    if getattr(_batch, "resident", None) is resident:
+        _batch.resident = None
+    with _live_lock:
+        _residents.discard(resident)
+    resident.end()
+
+
+def _in_resident(
+    resident: _Resident, request: tuple[Any, ...], source: Path, limits: Limits, cleanup: Callable[[], object] | None
+) -> dict[str, Any]:
+    """The message of ``request`` done by ``resident``.
+
+    A failure of a child that did other files before (a death, memory, an exception other than rbcad's refusal) is
+    judged again in a fresh child, so that what a file is said to do is what it does on its own; a timeout is not
+    (the file had its time)."""
+    earlier = resident.done > 0
+    try:
+        resident.connection.send(request)
+    except OSError:  # it died between two files (killed from outside): a fresh child does this one
+        _retire(resident)
+        return _in_fresh_child(request, source, limits, cleanup)
+    try:
+        answered = resident.connection.poll(limits.timeout)
+        message = _receive(resident.connection, resident.process, source, limits, resident.stderr) if answered else {}
+    except errors.StepError:  # the child died: judged again in a fresh child if this one had done other files
+        _retire(resident)
+        if cleanup is not None:
+            cleanup()
+        if not earlier:
+            raise
+        return _in_fresh_child(request, source, limits, cleanup)
+    except BaseException:  # Ctrl-C / SIGTERM in this thread
+        _retire(resident)
+        if cleanup is not None:
+            cleanup()
+        raise
+    if not answered:  # out of time: the child ends, what it was writing goes
+        _retire(resident)
+        if cleanup is not None:
+            cleanup()
+        raise _timed_out(source, limits)
+    resident.done += 1
+    if message.pop("last", False):
+        _retire(resident)
+    if earlier and message.get("failure") not in (None, "rbcad"):
+        return _in_fresh_child(request, source, limits, cleanup)
+    return message
+
+
+def _timed_out(source: Path, limits: Limits) -> errors.StepError:
+    return errors.StepError(f"{source}: {limits.doing} took longer than --timeout {limits.timeout:g} s (raise --timeout)")
 
 
 @contextlib.contextmanager
@@ -322,13 +521,11 @@ def _stop_children() -> None:
 
 
 def _receive(receiver: Any, child: Any, source: Path, limits: Limits, stderr: IO[bytes]) -> dict[str, Any]:
-    """The child's message, or the one-line error of a child that ran out of time or died without a word."""
-    if not receiver.poll(limits.timeout):
-        raise errors.StepError(f"{source}: {limits.doing} took longer than --timeout {limits.timeout:g} s (raise --timeout)")
+    """The child's message (it has one, or died), or the one-line error of a child that died without a word."""
     try:
         message: dict[str, Any] = json.loads(receiver.recv_bytes())
         return message
-    except EOFError:  # the child died without a word: a signal, or OpenCascade aborted it
+    except (EOFError, ConnectionResetError):  # the child died without a word: a signal, or OpenCascade aborted it
         child.join()
         stderr.seek(0)
         lines = stderr.read().decode(errors="replace").strip().splitlines() or [_NO_MESSAGE.get(child.exitcode, "no message")]
@@ -375,7 +572,7 @@ def stream_batch(
     jobs = checked_jobs(jobs)
     global _running_jobs, _stopping
     # the threads block SIGINT and SIGTERM: the main thread, waiting for them, gets the signals and acts at once
-    pool = ThreadPoolExecutor(max_workers=jobs, initializer=interrupts.block_in_thread)
+    pool = ThreadPoolExecutor(max_workers=jobs, initializer=_batch_thread)
     _running_jobs = jobs
     source = iter(items)
     pending: set[Future[Any]] = set()
@@ -407,6 +604,22 @@ def stream_batch(
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        _end_residents()
         with _live_lock:
             _stopping = False
         _running_jobs = 1
+
+
+def _batch_thread() -> None:
+    """A batch thread: SIGINT and SIGTERM blocked (the main thread acts on them), its files done by a resident child."""
+    interrupts.block_in_thread()
+    _batch.reuses = True
+
+
+def _end_residents() -> None:
+    """End every resident child of the batch (idle now: its threads are done)."""
+    with _live_lock:
+        ending = list(_residents)
+        _residents.clear()
+    for resident in ending:
+        resident.end()

@@ -16,7 +16,7 @@ from __future__ import annotations
 import io as _io
 import os
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -217,13 +217,20 @@ class StepRead:
     _reader: Any  # kept alive: its transfer results go with it
     _transfer: Any
     _model: Any
-    _ids: list[int] | None
-    _numbers: dict[Any, int] = field(default_factory=dict)  # entity -> its position in the model, made when first asked
+    _record_ids: Callable[[], list[int]] | None  # the file's record ids in file order, asked for when first needed
+    _known: dict[str, Any] = field(default_factory=dict)  # "ids" (or None), "numbers" (entity -> position): made when first asked
 
     @property
     def has_ids(self) -> bool:
         """True when every entity's ``#id`` is known (the records of the file and of the model agree in number)."""
-        return self._ids is not None
+        return self._ids() is not None
+
+    def _ids(self) -> list[int] | None:
+        if "ids" not in self._known:
+            ids = self._record_ids() if self._record_ids is not None else None
+            self._known["ids"] = ids if ids is not None and len(ids) == self._model.NbEntities() else None
+        known: list[int] | None = self._known["ids"]
+        return known
 
     def entity_id(self, shape: Any) -> int | None:
         """The ``#id`` in the file of the entity ``shape`` (an edge, face, ...) was made from, or None if unknown.
@@ -234,13 +241,14 @@ class StepRead:
         numbers the records in file order.
         """
         entity = self._transfer.EntityFromShapeResult(shape, -1)
-        if entity is None or self._ids is None:
+        ids = self._ids() if entity is not None else None
+        if ids is None:
             return None
-        if not self._numbers:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
+        if "numbers" not in self._known:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
             value = self._model.Value
-            self._numbers.update((value(number), number) for number in range(1, len(self._ids) + 1))
-        number = self._numbers.get(entity)
-        return None if number is None else self._ids[number - 1]
+            self._known["numbers"] = {value(number): number for number in range(1, len(ids) + 1)}
+        number = self._known["numbers"].get(entity)
+        return None if number is None else ids[number - 1]
 
 
 def _read_document(source: Path, *, styles: bool) -> tuple[Any, Any]:
@@ -272,15 +280,16 @@ def _reason(messages: CapturedMessages, otherwise: str) -> str:
     return f"OpenCascade's reader: {messages.reason() or otherwise}"
 
 
-def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None) -> StepRead:
-    """Read a STEP file (lengths in mm): its named top-level shapes and a map back to the file's ``#id``.
+def read_step(path: str | os.PathLike[str], record_ids: list[int] | Callable[[], list[int]] | None = None) -> StepRead:
+    """Read a STEP file (lengths in mm): its top-level shapes (named by their products) and a map back to the file's ``#id``.
 
-    ``record_ids`` are the ids of the file's DATA records in file order
-    (:func:`rbcad.occ.steptext.entities`); when their number differs from the model's, ids are unknown (None).
+    ``record_ids`` are the ids of the file's DATA records in file order (:func:`rbcad.occ.steptext.entities`), or
+    a function that gives them when an ``#id`` is first asked; when their number differs from the model's, ids are
+    unknown (None).
     """
     source = Path(path)
+    ids = record_ids if record_ids is None or callable(record_ids) else (lambda: record_ids)
     reader, document = _read_document(source, styles=False)
-
     tool = XCAFDoc_DocumentTool.ShapeTool_s(document.Main())
     labels = LabelSequence()
     tool.GetFreeShapes(labels)
@@ -292,9 +301,7 @@ def read_step(path: str | os.PathLike[str], record_ids: list[int] | None = None)
         shape = tool.GetShape_s(label)
         out.append(StepShape(str(name), shape))
     session = reader.Reader().WS()
-    model = session.Model()
-    ids = record_ids if record_ids is not None and len(record_ids) == model.NbEntities() else None
-    return StepRead(out, reader, session.TransferReader(), model, ids)
+    return StepRead(out, reader, session.TransferReader(), session.Model(), ids)
 
 
 def refuse_empty(source: Path, shape: Any) -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -49,26 +50,46 @@ def inspect_step(path: str | Path, tol: float = CHECK_TOLERANCE) -> dict[str, An
     OpenCascade's reader does not say.
     """
     source = Path(path)
-    text = source.read_text(errors="replace")
-    table = entities(text)
-    read = read_step(source, list(table))
-    found = _inspect_edges(read, table, tol)
+    text = _FileText(source.read_text(errors="replace"))
+    read = read_step(source, text.record_ids)
+    found = _inspect_edges(read, text, tol)
     surfaces = _inspect_surfaces(read, tol, found.unreadable)
-    in_file = edge_rational_curves(table)
+    in_file = edge_rational_curves(text.table) if text.rational else {}
     missing = set(in_file) - found.reached
     if missing and read.has_ids:  # was the edge rebuilt as another curve by the reader's repairs, or dropped?
-        _rebuilt_by_the_reader(found, read, table, tol, missing)
+        _rebuilt_by_the_reader(found, read, text, tol, missing)
     found.unreadable += _dropped_by_the_reader(in_file, missing, found.unknown)
+    pcurves = sum(1 for d in rational_curve_dimensions(text.table) if d == 2) if text.rational else 0
     return {
         "file": str(source),
-        "file_unit": length_unit(text),
+        "file_unit": length_unit(text.text),
         "length_unit": "mm",
         "tolerance": tol,
-        "summary": _summary(found, surfaces, pcurves=sum(1 for d in rational_curve_dimensions(table) if d == 2)),
+        "summary": _summary(found, surfaces, pcurves),
         "curves": found.curves,
         "surfaces": surfaces,
         "unreadable": found.unreadable,
     }
+
+
+@dataclass
+class _FileText:
+    """A STEP file's text, its records (:func:`rbcad.occ.steptext.entities`) parsed when first needed: for the
+    ``#id`` of a B-spline edge or face or of a failure, and for the rational curves when the file has any."""
+
+    text: str
+
+    @cached_property
+    def table(self) -> dict[int, str]:
+        return entities(self.text)
+
+    def record_ids(self) -> list[int]:
+        return list(self.table)
+
+    @cached_property
+    def rational(self) -> bool:
+        """Whether the file holds a rational B-spline curve at all (else it has none to count or to miss)."""
+        return "RATIONAL_B_SPLINE_CURVE" in self.text
 
 
 @dataclass
@@ -86,7 +107,7 @@ class _EdgeCensus:
     others: list[tuple[int, Any, Any]] = field(default_factory=list)  # (index, edge, curve) of the other edges
 
 
-def _inspect_edges(read: Any, table: dict[int, str], tol: float) -> _EdgeCensus:
+def _inspect_edges(read: Any, text: _FileText, tol: float) -> _EdgeCensus:
     """Every distinct edge: a rational B-spline classified (circle? conic?), a native circle or other curve counted.
 
     OpenCascade finds an edge's entity by a search over the whole transfer (O(entities) per edge): ids are asked
@@ -100,7 +121,7 @@ def _inspect_edges(read: Any, table: dict[int, str], tol: float) -> _EdgeCensus:
         try:
             geom = None if degenerate else curve_of_edge(edge)[0]
         except Exception as exc:  # no 3-D curve, or OpenCascade refused it: counted, never dropped
-            where = _where(read, table, index, edge)
+            where = _where(read, text, index, edge)
             found.reached.add(where["curve"] or 0)
             found.unreadable.append(_problem("edge", where, exc))
             continue
@@ -112,7 +133,7 @@ def _inspect_edges(read: Any, table: dict[int, str], tol: float) -> _EdgeCensus:
             elif geom is not None:
                 found.other_curves += 1
             continue
-        where = _where(read, table, index, edge)
+        where = _where(read, text, index, edge)
         if where["curve"] is not None:
             found.reached.add(where["curve"])
         found.unknown += where["curve"] is None
@@ -142,14 +163,14 @@ def _inspect_surfaces(read: Any, tol: float, unreadable: list[dict[str, Any]]) -
     return surfaces
 
 
-def _rebuilt_by_the_reader(found: _EdgeCensus, read: Any, table: dict[int, str], tol: float, missing: set[int]) -> None:
+def _rebuilt_by_the_reader(found: _EdgeCensus, read: Any, text: _FileText, tol: float, missing: set[int]) -> None:
     """The file's rational curves that reached the model as another curve: classified after all where OpenCascade
     holds them as a polynomial B-spline (all weights equal in the file), else unreadable, naming what they became.
     Each is taken out of ``missing``."""
     for index, edge, geom in found.others:
-        where = _where(read, table, index, edge)
         if not missing:
             break
+        where = _where(read, text, index, edge)
         if where["curve"] in missing:
             missing.discard(where["curve"])
             if isinstance(geom, Geom_BSplineCurve):  # all weights equal in the file: OpenCascade holds it as polynomial
@@ -235,10 +256,10 @@ def _classify(edge: Any, geom: Any, where: dict[str, Any], tol: float, curves: l
     curves.append(entry)
 
 
-def _where(read: Any, table: dict[int, str], index: int, edge: Any) -> dict[str, Any]:
+def _where(read: Any, text: _FileText, index: int, edge: Any) -> dict[str, Any]:
     """Which edge: its index among the distinct edges, its ``EDGE_CURVE`` ``#id`` and its curve's ``#id`` (None when unknown)."""
     edge_id = read.entity_id(edge)
-    return {"index": index, "id": edge_id, "curve": edge_curve(table, edge_id)}
+    return {"index": index, "id": edge_id, "curve": edge_curve(text.table, edge_id) if edge_id is not None else None}
 
 
 def _problem(kind: str, where: dict[str, Any], exc: BaseException) -> dict[str, Any]:

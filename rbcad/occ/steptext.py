@@ -77,9 +77,10 @@ def refuse_unreadable(source: Path) -> None:
 
 
 def entities(text: str) -> dict[int, str]:
-    """``{id: body}`` of every instance in the DATA section (strings are not unescaped)."""
+    """``{id: body}`` of every instance in the DATA section, in file order: the body as the file writes it (white
+    space and line breaks kept, strings not unescaped), from its keyword up to the record's ``;``."""
     data = text.split("DATA;", 1)[-1]
-    return {int(m.group(1)): " ".join(m.group(2).split()) for m in _ENTITY.finditer(data)}
+    return {int(number): body for number, body in _ENTITY.findall(data)}
 
 
 def length_unit(text: str) -> str:
