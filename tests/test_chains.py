@@ -46,7 +46,8 @@ BOUNDS = {
     "offset2D": 1e-10,
     "mirror": 1e-10,
     "revolve": 1e-10,
-    # booleans of two rbcad cylinders: the intersection lines approximated (measured up to 4.7e-10, OCP 7.9 cut)
+    # booleans of two rbcad cylinders: the crossing of the circles found to ~1e-8 mm (docs/opencascade.md §42;
+    # measured up to 4.7e-10 at degree 8 where the second cylinder is new geometry, CadQuery's chain)
     "union": 1e-9,
     "intersect": 1e-9,
     "cut": 1e-9,

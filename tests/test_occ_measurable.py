@@ -318,3 +318,62 @@ def test_edge_curve_read_back_is_what_was_written() -> None:
     edge = to_topods_edge(circles.quartic_circle().place())
     written = from_geom(curve_of_edge(edge)[0])
     assert written.degree == 4 and np.all(written.weights > 0)
+
+
+def _crossing_error(degree: int, representation: str, radius: float = 10.0, gap: float = 8.0) -> float:
+    """The largest distance (mm) from the exact crossing (at x = gap / 2) of the points ``IntTools_EdgeEdge`` (the
+    boolean's edge/edge intersection) finds between the edges of two rbcad circles of ``radius``, ``gap`` apart."""
+    from OCP.IntTools import IntTools_EdgeEdge
+
+    curves = edge_curves(circles.circle(degree, radius=radius), representation)
+    first = [to_geom(curve) for curve in curves]
+    second = [geom.Translated(gp_Vec(gap, 0, 0)) for geom in first]
+    x, y = gap / 2, math.sqrt(radius**2 - gap**2 / 4)
+    worst, found = 0.0, 0
+    for a in first:
+        for b in second:
+            crossing = IntTools_EdgeEdge(BRepBuilderAPI_MakeEdge(a).Edge(), BRepBuilderAPI_MakeEdge(b).Edge())
+            crossing.Perform()
+            for k in range(1, crossing.CommonParts().Length() + 1):
+                point = a.Value(crossing.CommonParts().Value(k).VertexParameter1())
+                worst = max(worst, math.hypot(point.X() - x, abs(point.Y()) - y))
+                found += 1
+    assert found >= 2
+    return worst
+
+
+def test_trap_edge_edge_finds_the_crossing_of_two_rational_circles_up_to_1e_8_off() -> None:
+    """docs/opencascade.md §42: where two rbcad circles cross, ``IntTools_EdgeEdge`` (the boolean's edge/edge
+    intersection) puts the point up to ~1e-8 mm off at degrees 3, 5, 7 and from 8 on (measured 7.5e-9 .. 5.8e-8 over
+    five pairs of circles, one edge or one per span, OCP 7.9 and 8.0 alike), within 3e-12 mm at degrees 2, 4 and 6:
+    its projection of a point on a few-1e-8-long piece of a rational B-spline stops at Extrema's parameter
+    resolution (``Resolution(Precision::Confusion())``, 1e-7 mm), not at the crossing."""
+    assert _crossing_error(8, "measurable") > 1e-9  # 8.2e-9
+    assert max(_crossing_error(8, "per-span", radius, gap) for radius, gap in ((10, 3), (10, 15), (2, 1.3), (5, 7))) > 1e-9  # 3.7e-9
+    assert max(_crossing_error(6, "measurable", radius, gap) for radius, gap in ((10, 8), (10, 3), (10, 15), (2, 1.3), (5, 7))) < 1e-11
+
+
+def test_trap_the_cut_of_two_rbcad_cylinders_is_as_far_off_as_that_crossing() -> None:
+    """docs/opencascade.md §42: the cut of two prisms over degree-8 rbcad circles (radius 10, 8 apart, height 10): the
+    crossing's vertices are where ``IntTools_EdgeEdge`` put them (9e-9 mm off), OpenCascade's volume 4.7e-10 off the
+    exact one (both OCP versions); the second prism placed by a location instead (build123d's ``Pos(8, 0) * part``)
+    gives other boxes, and 1.1e-11; degree 6, 1.1e-11."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.gp import gp_Trsf
+    from OCP.TopLoc import TopLoc_Location
+
+    def prism(degree: int, dx: float = 0.0) -> Any:
+        return _prism(planar_face(circles.circle(degree, radius=10.0).translate([dx, 0.0])), 10.0)
+
+    radius, gap, height = 10.0, 8.0, 10.0
+    lens = 2 * radius**2 * math.acos(gap / (2 * radius)) - gap / 2 * math.sqrt(4 * radius**2 - gap**2)
+    exact = height * (math.pi * radius**2 - lens)
+    shift = gp_Trsf()
+    shift.SetTranslation(gp_Vec(gap, 0, 0))
+
+    def cut(first: Any, second: Any) -> float:
+        return _rel(occ_volume(BRepAlgoAPI_Cut(first, second).Shape()), exact)
+
+    assert cut(prism(8), prism(8, gap)) > 1e-10  # 4.66e-10
+    assert cut(prism(8), prism(8).Moved(TopLoc_Location(shift))) < 5e-11  # 1.08e-11
+    assert cut(prism(6), prism(6, gap)) < 5e-11  # 1.09e-11
