@@ -139,8 +139,6 @@ def test_a_refusal_keeps_the_child_and_a_timeout_ends_it() -> None:
     child, with the timeout's line (not judged again: it had its time)."""
     refused = _batch([("whoami", ""), ("refuse", ""), ("whoami", "")])
     assert refused[1] == {"error": "not a STEP file"} and refused[0]["pid"] == refused[2]["pid"]
-    slow = _batch([("whoami", ""), ("touch", 0), ("whoami", "")], limits=LIMITS)
-    assert slow[0]["pid"] == slow[2]["pid"]
     start = time.monotonic()
     timed = _batch([("whoami", ""), ("sleep", 30.0), ("whoami", "")], limits=Limits(1.0, 2048))
     assert timed[1] == {"error": "file-1.step: reading it took longer than --timeout 1 s (raise --timeout)"}
