@@ -151,6 +151,10 @@ def _streamed(
             try:
                 report = ray.get(ref)
             except ray.exceptions.RayTaskError as exc:  # one raised: the batch ends, as under the local engine
+                # out of ``pending`` first: the caller cancels what is pending, and cancelling a task that has ended
+                # can fail the check of Ray 2.60's task manager ("Tried to complete task that was not pending"),
+                # which aborts the driver (seen in 1 of 2 runs of the test after other batches)
+                pending.pop(ref)
                 cause = getattr(exc, "cause", None)
                 raise (cause if isinstance(cause, Exception) else exc) from None  # its own class and line, not Ray's traceback
             except ray.exceptions.RayError as exc:  # the worker or its node lost on every attempt
