@@ -139,10 +139,9 @@ def test_a_refusal_keeps_the_child_and_a_timeout_ends_it() -> None:
     child, with the timeout's line (not judged again: it had its time)."""
     refused = _batch([("whoami", ""), ("refuse", ""), ("whoami", "")])
     assert refused[1] == {"error": "not a STEP file"} and refused[0]["pid"] == refused[2]["pid"]
-    start = time.monotonic()
-    timed = _batch([("whoami", ""), ("sleep", 30.0), ("whoami", "")], limits=Limits(1.0, 2048))
+    timed = _batch([("whoami", ""), ("sleep", 600.0), ("whoami", "")], limits=Limits(1.0, 2048))
     assert timed[1] == {"error": "file-1.step: reading it took longer than --timeout 1 s (raise --timeout)"}
-    assert timed[0]["pid"] != timed[2]["pid"] and time.monotonic() - start < 25
+    assert timed[0]["pid"] != timed[2]["pid"] and _gone({timed[0]["pid"]})  # the sleeping child was killed
 
 
 def sleep(seconds: float) -> dict[str, Any]:
