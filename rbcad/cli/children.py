@@ -458,21 +458,15 @@ def _in_resident(
         answered = resident.connection.poll(limits.timeout)
         message = _receive(resident.connection, resident.process, source, limits, resident.stderr) if answered else {}
     except errors.StepError:  # the child died: judged again in a fresh child if this one had done other files
-        _retire(resident)
-        if cleanup is not None:
-            cleanup()
+        _abandon(resident, cleanup)
         if not earlier:
             raise
         return _in_fresh_child(request, source, limits, cleanup)
     except BaseException:  # Ctrl-C / SIGTERM in this thread
-        _retire(resident)
-        if cleanup is not None:
-            cleanup()
+        _abandon(resident, cleanup)
         raise
     if not answered:  # out of time: the child ends, what it was writing goes
-        _retire(resident)
-        if cleanup is not None:
-            cleanup()
+        _abandon(resident, cleanup)
         raise _timed_out(source, limits)
     resident.done += 1
     if message.pop("last", False):
@@ -480,6 +474,13 @@ def _in_resident(
     if earlier and message.get("failure") not in (None, "rbcad"):
         return _in_fresh_child(request, source, limits, cleanup)
     return message
+
+
+def _abandon(resident: _Resident, cleanup: Callable[[], object] | None) -> None:
+    """End ``resident`` in the middle of a job, and remove what the job was writing."""
+    _retire(resident)
+    if cleanup is not None:
+        cleanup()
 
 
 def _timed_out(source: Path, limits: Limits) -> errors.StepError:

@@ -17,7 +17,8 @@ import io as _io
 import os
 import re
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -218,19 +219,23 @@ class StepRead:
     _transfer: Any
     _model: Any
     _record_ids: Callable[[], list[int]] | None  # the file's record ids in file order, asked for when first needed
-    _known: dict[str, Any] = field(default_factory=dict)  # "ids" (or None), "numbers" (entity -> position): made when first asked
 
     @property
     def has_ids(self) -> bool:
         """True when every entity's ``#id`` is known (the records of the file and of the model agree in number)."""
-        return self._ids() is not None
+        return self._ids is not None
 
+    @cached_property
     def _ids(self) -> list[int] | None:
-        if "ids" not in self._known:
-            ids = self._record_ids() if self._record_ids is not None else None
-            self._known["ids"] = ids if ids is not None and len(ids) == self._model.NbEntities() else None
-        known: list[int] | None = self._known["ids"]
-        return known
+        """The file's record ids, when their number is the model's (else None: ids unknown, never wrong)."""
+        ids = self._record_ids() if self._record_ids is not None else None
+        return ids if ids is not None and len(ids) == self._model.NbEntities() else None
+
+    @cached_property
+    def _numbers(self) -> dict[Any, int]:
+        """Entity -> its position in the model (pybind11 keeps one Python object per C++ entity, so identity finds it again)."""
+        value = self._model.Value
+        return {value(number): number for number in range(1, self._model.NbEntities() + 1)}
 
     def entity_id(self, shape: Any) -> int | None:
         """The ``#id`` in the file of the entity ``shape`` (an edge, face, ...) was made from, or None if unknown.
@@ -238,16 +243,13 @@ class StepRead:
         OpenCascade's ``Interface_InterfaceModel.Number`` answers 0 for every entity through OCP
         (7.9 and 8.0; docs/opencascade.md §16, pinned in tests/test_step.py), so the entity's position in the model is
         found by identity and mapped to the id of the record at that position in the file: the reader
-        numbers the records in file order.
+        numbers the records in file order.  The ids and the positions are made when first asked.
         """
         entity = self._transfer.EntityFromShapeResult(shape, -1)
-        ids = self._ids() if entity is not None else None
+        ids = self._ids if entity is not None else None
         if ids is None:
             return None
-        if "numbers" not in self._known:  # pybind11 keeps one Python object per C++ entity, so identity finds it again
-            value = self._model.Value
-            self._known["numbers"] = {value(number): number for number in range(1, len(ids) + 1)}
-        number = self._known["numbers"].get(entity)
+        number = self._numbers.get(entity)
         return None if number is None else ids[number - 1]
 
 
