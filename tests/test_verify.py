@@ -841,6 +841,43 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     assert np.max(np.abs(np.array(closed_form) - np.array(sampled))) <= allowed
 
 
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    u_lines=st.lists(st.floats(-4, 4), max_size=6, unique=True),
+    v_lines=st.lists(st.floats(-4, 4), max_size=6, unique=True),
+)
+@settings(max_examples=examples(40), deadline=None)
+def test_a_pcurve_s_pole_box_leaves_out_only_lines_it_cannot_cross(seed: int, u_lines: list[float], v_lines: list[float]) -> None:
+    """:attr:`NumpyPcurve.box` holds the curve (OpenCascade's points of a random rational B-spline, weights 0.3..2,
+    inside the poles' box: the convex hull property), and :func:`smooth_pieces` given it cuts the curve exactly where
+    it cuts it without (the lines it leaves out are never crossed, nor sampled on): the same pieces, bit for bit."""
+    from OCP.Geom2d import Geom2d_BSplineCurve
+    from OCP.gp import gp_Pnt2d
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
+    from rbcad.occ.pcurve_pieces import NumpyPcurve, smooth_pieces
+
+    rng = np.random.default_rng(seed)
+    poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)
+    for i in range(1, 8):
+        poles.SetValue(i, gp_Pnt2d(*rng.uniform(-3.0, 3.0, 2)))
+        weights.SetValue(i, float(rng.uniform(0.3, 2.0)))
+    knots, mults = Array1OfReal(1, 3), Array1OfInteger(1, 3)
+    for i, (k, m) in enumerate(((0.0, 4), (0.7, 3), (2.0, 4)), start=1):
+        knots.SetValue(i, k)
+        mults.SetValue(i, m)
+    curve = NumpyPcurve(Geom2d_BSplineCurve(poles, weights, knots, mults, 3, False))
+    box = curve.box
+    assert box is not None
+    points = np.array([curve.pcurve.Value(float(t)).Coord() for t in np.linspace(0.0, 2.0, 201)])
+    assert np.all((points[:, 0] >= box[0]) & (points[:, 0] <= box[1]) & (points[:, 1] >= box[2]) & (points[:, 1] <= box[3]))
+    first, last = sorted(rng.uniform(0.0, 2.0, 2))
+    knots_inside = [0.7] if first < 0.7 < last else []
+    assert smooth_pieces(curve.values, first, last, u_lines, v_lines, knots_inside, box) == smooth_pieces(
+        curve.values, first, last, u_lines, v_lines, knots_inside
+    )
+
+
 def _elliptic_solids(a: float, b: float, height: float) -> dict[str, tuple[Any, float, float]]:
     """An elliptic cylinder (an extruded ellipse: ``Geom_SurfaceOfLinearExtrusion``) and a prolate spheroid (a half
     ellipse revolved about its major axis: ``Geom_SurfaceOfRevolution``), each with its closed-form volume and area

@@ -169,14 +169,18 @@ def basis_functions_and_lower(p: int, knots: np.ndarray, spans: np.ndarray, t: n
     m = t.shape[0]
     basis = np.zeros((p + 1, m))  # one row per function: contiguous in the points
     basis[0] = 1.0
+    below = np.zeros((0, m))
+    if p == 0:
+        return basis.T.copy(), below.T.copy()
+    # L_j = t - U_{s+1-j} and R_j = U_{s+j} - t for j = 1 .. p, gathered at once (row 0 unused)
+    steps = np.arange(1, p + 1)[:, None]
     left = np.empty((p + 1, m))
     right = np.empty((p + 1, m))
-    below = np.zeros((0, m))
+    np.subtract(t[None, :], knots[spans[None, :] + 1 - steps], out=left[1:])
+    np.subtract(knots[spans[None, :] + steps], t[None, :], out=right[1:])
     for j in range(1, p + 1):
         if j == p:
             below = basis[:p].copy()
-        left[j] = t - knots[spans + 1 - j]
-        right[j] = knots[spans + j] - t
         upper, lower = right[1 : j + 1], left[j:0:-1]  # R_{r+1} and L_{j-r} for r = 0 .. j-1
         temp = basis[:j] / (upper + lower)
         saved = lower * temp

@@ -51,7 +51,7 @@ from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
 from rbcad.occ.integrands import GAUSS_NODES, GAUSS_WEIGHTS, Elementary, Extruded, Patch, Revolved, Swept
-from rbcad.occ.pcurve_pieces import pcurve_frames, pcurve_knots, pcurve_values, smooth_pieces, untrimmed
+from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces, untrimmed
 from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.shapes import face_bounds, pcurves_of
 
@@ -192,6 +192,19 @@ def _line_pieces(
     return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
 
 
+def _boundary_pieces(pcurve: NumpyPcurve, first: float, last: float, lines: tuple[np.ndarray, np.ndarray], swap: bool) -> np.ndarray:
+    """The smooth pieces (P, 2) of a pcurve's range ``[first, last]`` between the patch's knot ``lines`` (u, v) and
+    its own knots (:func:`smooth_pieces`; a line's crossings in closed form), in the patch's parameters (``swap``:
+    the face's exchanged)."""
+    straight = _straight(pcurve.pcurve, swap)
+    if straight is not None:
+        return np.array(_line_pieces(*straight, first, last, *lines))
+    in_patch = _exchanged(pcurve.values) if swap else pcurve.values
+    box = pcurve.box
+    box = (box[2], box[3], box[0], box[1]) if swap and box is not None else box
+    return np.array(smooth_pieces(in_patch, first, last, *lines, pcurve_knots(pcurve.pcurve, first, last), box))
+
+
 def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
     """``values`` with its two columns exchanged: a pcurve's points in a transposed patch's parameters."""
     return lambda ts: values(ts)[:, ::-1]
@@ -212,17 +225,13 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
         lines = (patch.uknots[1:-1], patch.vknots[1:-1])
-        straight = _straight(pcurve, swap)
-        if straight is not None:  # a line crosses the knot lines where it crosses them, in closed form
-            pieces = np.array(_line_pieces(*straight, first, last, *lines))
-        else:
-            in_patch = _exchanged(pcurve_values(pcurve)) if swap else pcurve_values(pcurve)
-            pieces = np.array(smooth_pieces(in_patch, first, last, *lines, pcurve_knots(pcurve, first, last)))
+        evaluated = NumpyPcurve(pcurve)
+        pieces = _boundary_pieces(evaluated, first, last, lines, swap)
         if not len(pieces):
             continue
         half = 0.5 * (pieces[:, 1] - pieces[:, 0])
         ts = (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel()
-        points, tangents = pcurve_frames(pcurve)(ts)
+        points, tangents = evaluated.frames(ts)
         if swap:
             points, tangents = points[:, ::-1], tangents[:, ::-1]
         moving = tangents[:, 1] != 0.0

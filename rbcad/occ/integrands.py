@@ -60,14 +60,11 @@ def local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray |
         return values, np.zeros_like(values), span
     lower = np.zeros((len(x), p + 2))
     lower[:, 1 : p + 1] = below  # N_{s-p+1 .. s, p-1}, padded by zeros
-    first = span[:, None] - p + np.arange(p + 1)[None, :]
-    left_width = flat[first + p] - flat[first]
-    right_width = flat[first + p + 1] - flat[first + 1]
-    zeros = np.zeros_like(values)
-    derivative = p * (
-        np.divide(lower[:, :-1], left_width, out=zeros.copy(), where=left_width != 0)
-        - np.divide(lower[:, 1:], right_width, out=zeros.copy(), where=right_width != 0)
-    )
+    widths = flat[p:] - flat[:-p]  # u_{i+p} - u_i for every i
+    width = widths[(span - p)[:, None] + np.arange(p + 2)[None, :]]  # (len(x), p + 2): the left widths, then one more
+    derivative = np.zeros((len(x), p + 2))
+    np.divide(lower, width, out=derivative, where=width != 0)
+    derivative = p * (derivative[:, :-1] - derivative[:, 1:])
     return values, derivative, span - p
 
 
@@ -80,15 +77,6 @@ def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np
     basis[rows, columns] = values
     slope[rows, columns] = derivative
     return basis, slope
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:math:`a \\times b` along the last axis (of length 3), component by component (``np.cross`` moves axes)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    np.subtract(a[..., 1] * b[..., 2], a[..., 2] * b[..., 1], out=out[..., 0])
-    np.subtract(a[..., 2] * b[..., 0], a[..., 0] * b[..., 2], out=out[..., 1])
-    np.subtract(a[..., 0] * b[..., 1], a[..., 1] * b[..., 0], out=out[..., 2])
-    return out
 
 
 def _placement(trsf: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -150,8 +138,8 @@ class Patch:
 
     def bezier_spans(self) -> np.ndarray | None:
         """The homogeneous poles of each integration piece in :math:`u` (an interval of ``uknots``, within one knot
-        span) as a Bézier piece: (pieces, p_u + 1, n_v, 4), the knot spans' (NURBS Book A5.6, along ``u``) cut by de
-        Casteljau's algorithm; None when the knots are not clamped."""
+        span) as a Bézier piece, column by column: (pieces, n_v, (p_u + 1) * 4), the knot spans' (NURBS Book A5.6,
+        along ``u``) cut by de Casteljau's algorithm; None when the knots are not clamped."""
 
         if self._spans is None:
             p, flat = self.pu, self.uflat
@@ -167,17 +155,22 @@ class Patch:
             flat_rows = rows.reshape(shape[0], shape[1], -1)
             left = _left_piece(flat_rows, (high - start) / (end - start))  # over [start, high]
             kept = (low - start) / np.maximum(high - start, 1e-300)
-            self._spans = _right_piece(left, kept).reshape(shape)  # over [low, high]
+            pieces = _right_piece(left, kept).reshape(shape)  # over [low, high]
+            self._spans = np.ascontiguousarray(pieces.transpose(0, 2, 1, 3)).reshape(shape[0], shape[2], -1)
         return self._spans
 
     def _placed(self, a: np.ndarray, au: np.ndarray, av: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r"""Points and normals from homogeneous values and derivatives :math:`A = (wS, w)`: :math:`S = A_{xyz}/w`,
         :math:`S_u = (A_{u,xyz} - S\,A_{u,w})/w`, and :math:`S_u \times S_v = (A_{u,xyz} - S A_{u,w}) \times (A_{v,xyz}
         - S A_{v,w}) / w^2`, placed."""
-        inverse = 1.0 / a[..., 3:4]
-        point = a[..., :3] * inverse
-        normal = _cross(au[..., :3] - point * au[..., 3:4], av[..., :3] - point * av[..., 3:4])
-        normal *= inverse * inverse
+        inverse = 1.0 / a[..., 3]
+        x, y, z = a[..., 0] * inverse, a[..., 1] * inverse, a[..., 2] * inverse  # component by component: contiguous
+        uw, vw = au[..., 3], av[..., 3]
+        ux, uy, uz = au[..., 0] - x * uw, au[..., 1] - y * uw, au[..., 2] - z * uw
+        vx, vy, vz = av[..., 0] - x * vw, av[..., 1] - y * vw, av[..., 2] - z * vw
+        square = inverse * inverse
+        point = np.stack([x, y, z], axis=-1)
+        normal = np.stack([(uy * vz - uz * vy) * square, (uz * vx - ux * vz) * square, (ux * vy - uy * vx) * square], axis=-1)
         if self.placed:
             return point @ self.rotation.T + self.translation, normal @ self.rotation.T * np.linalg.det(self.rotation)
         return point, normal
@@ -204,11 +197,12 @@ class Patch:
         spans = self.bezier_spans()
         if spans is None:
             return _partial_rows(self, start, u, v)
-        p = self.pu
+        p, rows_count = self.pu, len(index)
         bv, dv, iv = local_bases(self.pv, self.vflat, v)
         columns = iv[:, None] + np.arange(self.pv + 1)[None, :]
-        local = spans[index[:, None, None], np.arange(p + 1)[None, :, None], columns[:, None, :]]  # (K, p + 1, pv + 1, 4)
-        rows = np.concatenate([np.einsum("kb,kabc->kac", bv, local), np.einsum("kb,kabc->kac", dv, local)], axis=2)
+        local = spans[index[:, None], columns]  # (K, pv + 1, (p + 1) * 4)
+        summed = np.matmul(np.stack([bv, dv], axis=1), local).reshape(rows_count, 2, p + 1, 4)  # at v_k, and d/dv
+        rows = summed.transpose(0, 2, 1, 3).reshape(rows_count, p + 1, 8)
         low, high = self.uknots[index], self.uknots[index + 1]
         left = _left_piece(rows, (u - low) / (high - low))  # (K, p + 1, 8): the piece over [s_k, u_k]
         values = np.matmul(_bernstein(p), left)  # (K, M, 8)

@@ -14,7 +14,7 @@ from rbcad._hazmat.bspline import evaluate
 from rbcad.occ.curves import bspline_rows
 from rbcad.occ.integrands import local_bases
 
-__all__ = ["pcurve_knots", "smooth_pieces", "pcurve_values", "pcurve_frames"]
+__all__ = ["pcurve_knots", "smooth_pieces", "NumpyPcurve", "pcurve_values", "pcurve_frames"]
 
 _CROSSING_SAMPLES = 64
 
@@ -42,20 +42,34 @@ def pcurve_knots(pcurve: Any, first: float, last: float, continuity: int | None 
 
 
 def smooth_pieces(
-    values: Callable[[np.ndarray], np.ndarray], first: float, last: float, u_lines: Any, v_lines: Any, knots: Iterable[float] = ()
+    values: Callable[[np.ndarray], np.ndarray],
+    first: float,
+    last: float,
+    u_lines: Any,
+    v_lines: Any,
+    knots: Iterable[float] = (),
+    box: tuple[float, float, float, float] | None = None,
 ) -> list[tuple[float, float]]:
     """``[first, last]`` cut at ``knots`` and wherever the parameter curve ``values(ts) = (N, 2)`` array of ``(u, v)``
     crosses one of the lines ``u = u_lines[i]`` or ``v = v_lines[j]`` (the knot lines of a surface): pieces on which a
     function of it is smooth.
 
     Crossings are found on 64 samples and refined to the last bit, all crossings at once: each bracket cut in 16
-    parts per call of ``values``, 14 calls; a sample on a line is a cut.
+    parts per call of ``values``, 14 calls; a sample on a line is a cut.  ``box`` (:attr:`NumpyPcurve.box`: a box
+    that holds the curve) leaves out the lines that lie outside it, which the curve cannot cross; with no line left, the
+    curve is not sampled at all.
     """
     cuts = {first, last} | {float(k) for k in knots if first < k < last}
+    u_lines, v_lines = np.asarray(u_lines, dtype=float), np.asarray(v_lines, dtype=float)
+    if box is not None:
+        u_lines = u_lines[(u_lines >= box[0]) & (u_lines <= box[1])]
+        v_lines = v_lines[(v_lines >= box[2]) & (v_lines <= box[3])]
+    if not len(u_lines) and not len(v_lines):
+        return _between(cuts)
     ts = np.linspace(first, last, _CROSSING_SAMPLES + 1)
     uv = np.asarray(values(ts), dtype=float).reshape(len(ts), 2)
     lo_list, hi_list, columns, levels, sides = [], [], [], [], []
-    for column, lines in ((0, np.asarray(u_lines, dtype=float)), (1, np.asarray(v_lines, dtype=float))):
+    for column, lines in ((0, u_lines), (1, v_lines)):
         for line in lines:
             side = np.sign(uv[:, column] - line)
             cuts |= {float(t) for t in ts[1:-1][side[1:-1] == 0]}  # a sample right on the line
@@ -80,76 +94,91 @@ def smooth_pieces(
             rows = np.arange(len(lo))
             lo, hi = padded[rows, count], padded[rows, count + 1]
         cuts |= {float(t) for t in 0.5 * (lo + hi)}
+    return _between(cuts)
+
+
+def _between(cuts: set[float]) -> list[tuple[float, float]]:
+    """The pieces between consecutive ``cuts``."""
     ordered = sorted(cuts)
     return [(a, b) for a, b in zip(ordered[:-1], ordered[1:]) if b > a]
 
 
-def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
-    r"""``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points :math:`(u(t), v(t))` (for :func:`smooth_pieces`, and the
-    pcurve fits of :mod:`rbcad.occ.convert.to_nurbs`).
+class NumpyPcurve:
+    r"""A ``Geom2d_Curve`` evaluated in numpy, its poles read once: :meth:`values`, :meth:`frames` and :attr:`box`.
 
-    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) is evaluated in numpy from its
-    homogeneous poles, :math:`\sum_i N_{i,p}(t) w_i P_i / \sum_i N_{i,p}(t) w_i` (NURBS Book A4.1, vectorised over
-    ``ts``), a line as :math:`P + t D`; other curves, a periodic B-spline, and parameters beyond a B-spline's
-    domain (where OpenCascade extends its end spans) point by point with ``Value``."""
+    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
+    :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
+    (NURBS Book A4.1 and eq. 4.8, vectorised over the parameters), a line as :math:`P + t D`; other curves, a
+    periodic B-spline, and parameters beyond a B-spline's domain (where OpenCascade extends its end spans) point by
+    point with ``Value`` and ``D1``."""
 
-    def one_by_one(ts: np.ndarray) -> np.ndarray:
-        return np.array([pcurve.Value(float(t)).Coord() for t in np.atleast_1d(ts)], dtype=float).reshape(-1, 2)
+    def __init__(self, pcurve: Any) -> None:
+        self.pcurve = pcurve
+        basis = untrimmed(pcurve)
+        self.line: tuple[np.ndarray, np.ndarray] | None = None
+        self.spline: tuple[int, np.ndarray, np.ndarray] | None = None
+        if isinstance(basis, Geom2d_Line):
+            line = basis.Lin2d()
+            self.line = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
+        elif isinstance(basis, Geom2d_BSplineCurve) and not basis.IsPeriodic():
+            degree, rows, flat, _ = bspline_rows(basis)
+            self.spline = degree, rows, flat
 
-    basis = untrimmed(pcurve)
-    if isinstance(basis, Geom2d_Line):
-        line = basis.Lin2d()
-        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
-        return lambda ts: origin[None, :] + np.atleast_1d(np.asarray(ts, dtype=float))[:, None] * direction[None, :]
-    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
-        return one_by_one
-    degree, rows, flat, _ = bspline_rows(basis)
-    low, high = float(flat[degree]), float(flat[len(rows)])
+    @property
+    def box(self) -> tuple[float, float, float, float] | None:
+        """``(u_min, u_max, v_min, v_max)`` of a B-spline's poles, which hold the whole curve (the convex hull
+        property: OpenCascade's weights are positive); None for any other curve."""
+        if self.spline is None:
+            return None
+        rows = self.spline[1]
+        u, v = rows[:, 0] / rows[:, 2], rows[:, 1] / rows[:, 2]
+        return float(u.min()), float(u.max()), float(v.min()), float(v.max())
 
-    def values(ts: np.ndarray) -> np.ndarray:
+    def _in_domain(self, t: np.ndarray) -> bool:
+        assert self.spline is not None
+        degree, rows, flat = self.spline
+        return not t.size or (float(flat[degree]) <= t.min() and t.max() <= float(flat[len(rows)]))
+
+    def values(self, ts: np.ndarray) -> np.ndarray:
+        """The points :math:`(u(t), v(t))` at ``ts``: an (N, 2) array."""
         t = np.atleast_1d(np.asarray(ts, dtype=float))
-        if t.size and (t.min() < low or t.max() > high):
-            return one_by_one(t)
+        if self.line is not None:
+            origin, direction = self.line
+            return origin[None, :] + t[:, None] * direction[None, :]
+        if self.spline is None or not self._in_domain(t):
+            return np.array([self.pcurve.Value(float(x)).Coord() for x in t], dtype=float).reshape(-1, 2)
+        degree, rows, flat = self.spline
         h = evaluate(degree, flat, rows, t)
         return h[:, :2] / h[:, 2:3]
 
-    return values
-
-
-def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    r"""``ts -> (points, tangents)``, (N, 2) arrays of a ``Geom2d_Curve``'s :math:`(u, v)` and :math:`(u', v')`.
-
-    A clamped B-spline in numpy from its homogeneous poles, :math:`A = \sum_i N_{i,p} (w_i P_i, w_i)`,
-    :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w` (NURBS Book eq. 4.8), a line as
-    :math:`P + t D`; other curves, a periodic B-spline and parameters beyond a B-spline's domain point by point with
-    ``D1``."""
-
-    def one_by_one(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        points, tangents = np.empty((len(ts), 2)), np.empty((len(ts), 2))
-        point, tangent = gp_Pnt2d(), gp_Vec2d()
-        for k, t in enumerate(ts):
-            pcurve.D1(float(t), point, tangent)
-            points[k], tangents[k] = point.Coord(), tangent.Coord()
-        return points, tangents
-
-    basis = untrimmed(pcurve)
-    if isinstance(basis, Geom2d_Line):
-        line = basis.Lin2d()
-        origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
-        return lambda ts: (origin[None, :] + np.asarray(ts, dtype=float)[:, None] * direction[None, :], np.tile(direction, (len(ts), 1)))
-    if not isinstance(basis, Geom2d_BSplineCurve) or basis.IsPeriodic():
-        return one_by_one
-    degree, rows, flat, _ = bspline_rows(basis)
-    low, high = float(flat[degree]), float(flat[len(rows)])
-
-    def frames(ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        t = np.asarray(ts, dtype=float)
-        if t.size and (t.min() < low or t.max() > high):
-            return one_by_one(t)
+    def frames(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The points :math:`(u, v)` and tangents :math:`(u', v')` at ``ts``: two (N, 2) arrays."""
+        t = np.atleast_1d(np.asarray(ts, dtype=float))
+        if self.line is not None:
+            origin, direction = self.line
+            return origin[None, :] + t[:, None] * direction[None, :], np.tile(direction, (len(t), 1))
+        if self.spline is None or not self._in_domain(t):
+            points, tangents = np.empty((len(t), 2)), np.empty((len(t), 2))
+            point, tangent = gp_Pnt2d(), gp_Vec2d()
+            for k, x in enumerate(t):
+                self.pcurve.D1(float(x), point, tangent)
+                points[k], tangents[k] = point.Coord(), tangent.Coord()
+            return points, tangents
+        degree, rows, flat = self.spline
         values, slopes, start = local_bases(degree, flat, t)
         local = rows[start[:, None] + np.arange(degree + 1)[None, :]]  # (N, p + 1, 3)
         a, da = np.einsum("nk,nkc->nc", values, local), np.einsum("nk,nkc->nc", slopes, local)
         point = a[:, :2] / a[:, 2:3]
         return point, (da[:, :2] - point * da[:, 2:3]) / a[:, 2:3]
 
-    return frames
+
+def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``ts -> (N, 2)`` array of a ``Geom2d_Curve``'s points :math:`(u(t), v(t))` (:meth:`NumpyPcurve.values`; for
+    :func:`smooth_pieces`, and the pcurve fits of :mod:`rbcad.occ.convert.to_nurbs`)."""
+    return NumpyPcurve(pcurve).values
+
+
+def pcurve_frames(pcurve: Any) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """``ts -> (points, tangents)``, (N, 2) arrays of a ``Geom2d_Curve``'s :math:`(u, v)` and :math:`(u', v')`
+    (:meth:`NumpyPcurve.frames`)."""
+    return NumpyPcurve(pcurve).frames

@@ -25,7 +25,7 @@ import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 from OCP.Bnd import Bnd_Box
@@ -68,7 +68,6 @@ VERIFY_TOLERANCE = 1e-9
 #: area and of its volume scale, the corpus judge's threshold for a changed solid; a face sloppier than that is refused.
 GAP_SLACK_LIMIT = 1e-6
 _OPEN_SHELL_SCALE = 1e-6
-_Also = TypeVar("_Also")
 
 
 @dataclass(frozen=True)
@@ -102,14 +101,14 @@ class Measures:
 def measures(shape: Any) -> Measures:
     """The :class:`Measures` of ``shape`` (a ``TopoDS_Shape``), its faces integrated on several cores
     (:mod:`rbcad._forked`)."""
-    return measures_with(shape, lambda: None)[0]
+    return measures_with(shape)[0]
 
 
 @one_blas_thread
-def measures_with(shape: Any, also: Callable[[], _Also]) -> tuple[Measures, _Also]:
-    """:func:`measures` of ``shape`` and ``also()`` (OpenCascade's own volume for a report; its result must pickle),
-    computed beside the faces on several cores."""
-    faces, (valid, extra) = FaceIntegrals().many(face_list(shape), (lambda: is_valid(shape), also))
+def measures_with(shape: Any, *also: Callable[[], Any]) -> tuple[Measures, list[Any]]:
+    """:func:`measures` of ``shape`` and ``[task() for task in also]`` (OpenCascade's own volume for a report, a
+    conversion's own checks; their results must pickle), computed beside the faces on several cores, the tasks first."""
+    faces, (valid, *extra) = FaceIntegrals().many(face_list(shape), (lambda: is_valid(shape), *also))
     values = np.array(faces, dtype=float).reshape(-1, 2)
     return Measures(values[:, 0], values[:, 1], valid), extra
 

@@ -171,8 +171,8 @@ class _Input(NamedTuple):
 
 
 def _measured_input(original: Any) -> _Input:
-    measured, occ_volume = measures_with(original, lambda: _occ_volume(original))
-    return _Input(kind_counts(original), measured, occ_volume, pcurve_gap_lengths(original), box_size(original))
+    measured, (occ_volume, gap_lengths) = measures_with(original, lambda: _occ_volume(original), lambda: pcurve_gap_lengths(original))
+    return _Input(kind_counts(original), measured, occ_volume, gap_lengths, box_size(original))
 
 
 @dataclass
@@ -426,7 +426,7 @@ def _verified(work: Any, plan: _Plan, given: _Input, tol: float, largest_deviati
     displacement = plan.displacement
     area_slack, volume_slack = displacement_slack(displacement, work, before.area)
     gap_area, gap_volume = gap_slacks(given.gap_lengths, work, before)
-    measured_after, occ_after = measures_with(work, lambda: _occ_volume(work))
+    measured_after, (occ_after,) = measures_with(work, lambda: _occ_volume(work))
     verify(
         before,
         work,

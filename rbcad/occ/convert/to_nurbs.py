@@ -550,8 +550,10 @@ def to_nurbs(
     p = valid_degree("degree", degree)
     original = unwrap(shape)
     before = kind_counts(original)
-    measured_before, occ_before = measures_with(original, lambda: occ_volume(original))
-    gaps_before = pcurve_gap_lengths(original) if verify else None  # before ``copy=False`` changes it
+    # the input's pcurve gaps are read before ``copy=False`` changes the shape
+    measured_before, (occ_before, gaps_before) = measures_with(
+        original, lambda: occ_volume(original), lambda: pcurve_gap_lengths(original) if verify else None
+    )
     given = _Input(before, measured_before, occ_before, gaps_before, box_size(original))
     started = time.perf_counter()
     work = _work_copy(original, copy)
@@ -573,8 +575,7 @@ def to_nurbs(
         raise
     except Exception as exc:
         raise OpenCascadeError(f"converting the shape to NURBS failed: {type(exc).__name__}: {exc}") from exc
-    distance = _largest_distance(c) if verify else 0.0
-    measured_after, occ_after = measures_with(work, lambda: occ_volume(work))
+    measured_after, (occ_after, distance) = measures_with(work, lambda: occ_volume(work), lambda: _largest_distance(c) if verify else 0.0)
     if verify:
         # the input's own pcurves off its edges: the faces' measures before are known only to that (gap_slacks)
         area_slack, volume_slack = gap_slacks(gaps_before, work, measured_before) if gaps_before is not None else (0.0, 0.0)
