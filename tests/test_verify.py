@@ -847,9 +847,11 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
     v_lines=st.lists(st.floats(-4, 4), max_size=6, unique=True),
 )
 @settings(max_examples=examples(40), deadline=None)
+@example(seed=1_288_358_058, u_lines=[], v_lines=[])  # the box of the poles as read back, not widened, left out the first point
 def test_a_pcurve_s_pole_box_leaves_out_only_lines_it_cannot_cross(seed: int, u_lines: list[float], v_lines: list[float]) -> None:
     """:attr:`NumpyPcurve.box` holds the curve (OpenCascade's points of a random rational B-spline, weights 0.3..2,
-    inside the poles' box: the convex hull property), and :func:`smooth_pieces` given it cuts the curve exactly where
+    inside the poles' box, the convex hull property, widened by 64 ulps: the first point is the first pole, read back
+    from its weighted row 1 ulp off), and :func:`smooth_pieces` given it cuts the curve exactly where
     it cuts it without (the lines it leaves out are never crossed, nor sampled on): the same pieces, bit for bit."""
     from OCP.Geom2d import Geom2d_BSplineCurve
     from OCP.gp import gp_Pnt2d

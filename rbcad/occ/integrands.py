@@ -205,8 +205,9 @@ class Patch:
         rows = summed.transpose(0, 2, 1, 3).reshape(rows_count, p + 1, 8)
         low, high = self.uknots[index], self.uknots[index + 1]
         left = _left_piece(rows, (u - low) / (high - low))  # (K, p + 1, 8): the piece over [s_k, u_k]
-        values = np.matmul(_bernstein(p), left)  # (K, M, 8)
-        slopes = np.matmul(_bernstein_slopes(p), left[:, :, :4])
+        across = left.transpose(0, 2, 1)  # (K, 8, p + 1): the values come out component by component, (K, 8, M)
+        values = np.matmul(across, _bernstein(p).T).transpose(0, 2, 1)
+        slopes = np.matmul(across[:, :4], _bernstein_slopes(p).T).transpose(0, 2, 1)
         return self._placed(values[..., :4], slopes, values[..., 4:])
 
     def row_frames(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -127,12 +127,14 @@ class NumpyPcurve:
     @property
     def box(self) -> tuple[float, float, float, float] | None:
         """``(u_min, u_max, v_min, v_max)`` of a B-spline's poles, which hold the whole curve (the convex hull
-        property: OpenCascade's weights are positive); None for any other curve."""
+        property: OpenCascade's weights are positive), widened by 64 ulps of its largest coordinate (the poles are
+        read back from their weighted rows, and the curve's points are rounded); None for any other curve."""
         if self.spline is None:
             return None
         rows = self.spline[1]
         u, v = rows[:, 0] / rows[:, 2], rows[:, 1] / rows[:, 2]
-        return float(u.min()), float(u.max()), float(v.min()), float(v.max())
+        margin = 64 * float(np.finfo(float).eps) * max(1.0, float(np.max(np.abs(u))), float(np.max(np.abs(v))))
+        return float(u.min()) - margin, float(u.max()) + margin, float(v.min()) - margin, float(v.max()) + margin
 
     def _in_domain(self, t: np.ndarray) -> bool:
         assert self.spline is not None

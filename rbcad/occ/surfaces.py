@@ -62,11 +62,12 @@ def bspline_surface(geom: Any) -> RationalBSplineSurface:
         count_u, count_v = geom.NbUPoles(), geom.NbVPoles()
         rational = geom.IsURational() or geom.IsVRational()
         rows = np.empty((count_u, count_v, 4))
-        for i in range(1, count_u + 1):
-            for j in range(1, count_v + 1):
-                pole = geom.Pole(i, j)
-                w = geom.Weight(i, j) if rational else 1.0
-                rows[i - 1, j - 1] = (pole.X() * w, pole.Y() * w, pole.Z() * w, w)
+        rows[:, :, :3] = [[geom.Pole(i, j).Coord() for j in range(1, count_v + 1)] for i in range(1, count_u + 1)]
+        if rational:
+            rows[:, :, 3] = [[geom.Weight(i, j) for j in range(1, count_v + 1)] for i in range(1, count_u + 1)]
+            rows[:, :, :3] *= rows[:, :, 3:]
+        else:
+            rows[:, :, 3] = 1.0
         knots_u = np.repeat(
             [geom.UKnot(i) for i in range(1, geom.NbUKnots() + 1)], [geom.UMultiplicity(i) for i in range(1, geom.NbUKnots() + 1)]
         )
