@@ -51,3 +51,22 @@ def main_script() -> dict[str, Any]:
     import sys
 
     return {"main_script": getattr(sys.modules["__main__"], "__file__", None)}
+
+
+def random_rational_pcurve(rng: np.random.Generator) -> Any:
+    """A rational cubic ``Geom2d_BSplineCurve`` over [0, 2]: 7 poles in [-3, 3]^2, weights in [0.3, 2], an inner
+    knot 0.7 of multiplicity 3 (C^0 there)."""
+    from OCP.Geom2d import Geom2d_BSplineCurve
+    from OCP.gp import gp_Pnt2d
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
+
+    poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)
+    for i in range(1, 8):
+        poles.SetValue(i, gp_Pnt2d(*rng.uniform(-3.0, 3.0, 2)))
+        weights.SetValue(i, float(rng.uniform(0.3, 2.0)))
+    knots, mults = Array1OfReal(1, 3), Array1OfInteger(1, 3)
+    for i, (k, m) in enumerate(((0.0, 4), (0.7, 3), (2.0, 4)), start=1):
+        knots.SetValue(i, k)
+        mults.SetValue(i, m)
+    return Geom2d_BSplineCurve(poles, weights, knots, mults, 3, False)

@@ -28,7 +28,7 @@ from rbcad.occ.convert import to_nurbs as nurbs
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_area, occ_volume, volume
 from rbcad.occ.shapes import distinct
-from tests.helpers import SAMPLES
+from tests.helpers import SAMPLES, random_rational_pcurve
 
 DEGREES = (2, 3, 5, 8)
 SAMPLE_FILES = ("as1-oc-214.stp", "as1_pe_203.stp", "base_interface_AP214.STEP", "featuretype.STEP", "screw.step")
@@ -773,22 +773,12 @@ def test_fit_pcurve_meets_its_tolerance_passes_through_its_breaks_and_reports_it
 def test_pcurve_values_is_opencascade_s_value() -> None:
     """Pcurves evaluated in numpy (clamped B-splines, lines) or point by point (other curves, periodic B-splines,
     parameters off a B-spline's domain, where OpenCascade extends its end spans): OpenCascade's points to ~4 ulps."""
-    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Circle, Geom2d_Line, Geom2d_TrimmedCurve
+    from OCP.Geom2d import Geom2d_Circle, Geom2d_Line, Geom2d_TrimmedCurve
     from OCP.gp import gp_Ax2d, gp_Dir2d, gp_Pnt2d
 
-    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
     from rbcad.occ.pcurve_pieces import pcurve_values
 
-    rng = np.random.default_rng(3)
-    poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)
-    for i in range(1, 8):
-        poles.SetValue(i, gp_Pnt2d(*rng.uniform(-3.0, 3.0, 2)))
-        weights.SetValue(i, float(rng.uniform(0.3, 2.0)))
-    knots, mults = Array1OfReal(1, 3), Array1OfInteger(1, 3)
-    for i, (k, m) in enumerate(((0.0, 4), (0.7, 3), (2.0, 4)), start=1):
-        knots.SetValue(i, k)
-        mults.SetValue(i, m)
-    spline = Geom2d_BSplineCurve(poles, weights, knots, mults, 3, False)
+    spline = random_rational_pcurve(np.random.default_rng(3))
     line = Geom2d_Line(gp_Pnt2d(1.0, -2.0), gp_Dir2d(0.6, 0.8))
     curves = {
         "rational B-spline": (spline, np.linspace(0.0, 2.0, 101)),

@@ -28,7 +28,7 @@ from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
 from rbcad.occ.shapes import compound, is_valid, stored_pcurves
 from rbcad.occ.step import read_step
 from rbcad.occ.verify import measures, verify
-from tests.helpers import examples, known
+from tests.helpers import examples, known, random_rational_pcurve
 
 DATA = Path(__file__).resolve().parent / "data"
 EPS = float(np.finfo(float).eps)
@@ -853,22 +853,10 @@ def test_a_pcurve_s_pole_box_leaves_out_only_lines_it_cannot_cross(seed: int, u_
     inside the poles' box, the convex hull property, widened by 64 ulps: the first point is the first pole, read back
     from its weighted row 1 ulp off), and :func:`smooth_pieces` given it cuts the curve exactly where
     it cuts it without (the lines it leaves out are never crossed, nor sampled on): the same pieces, bit for bit."""
-    from OCP.Geom2d import Geom2d_BSplineCurve
-    from OCP.gp import gp_Pnt2d
-
-    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal
     from rbcad.occ.pcurve_pieces import NumpyPcurve, smooth_pieces
 
     rng = np.random.default_rng(seed)
-    poles, weights = Array1OfPnt2d(1, 7), Array1OfReal(1, 7)
-    for i in range(1, 8):
-        poles.SetValue(i, gp_Pnt2d(*rng.uniform(-3.0, 3.0, 2)))
-        weights.SetValue(i, float(rng.uniform(0.3, 2.0)))
-    knots, mults = Array1OfReal(1, 3), Array1OfInteger(1, 3)
-    for i, (k, m) in enumerate(((0.0, 4), (0.7, 3), (2.0, 4)), start=1):
-        knots.SetValue(i, k)
-        mults.SetValue(i, m)
-    curve = NumpyPcurve(Geom2d_BSplineCurve(poles, weights, knots, mults, 3, False))
+    curve = NumpyPcurve(random_rational_pcurve(rng))
     box = curve.box
     assert box is not None
     points = np.array([curve.pcurve.Value(float(t)).Coord() for t in np.linspace(0.0, 2.0, 201)])
