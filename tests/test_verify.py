@@ -849,19 +849,20 @@ def test_a_straight_pcurve_is_cut_where_the_sampled_search_cuts_it(
 @settings(max_examples=examples(40), deadline=None)
 @example(seed=1_288_358_058, u_lines=[], v_lines=[])  # the box of the poles as read back, not widened, left out the first point
 def test_a_pcurve_s_pole_box_leaves_out_only_lines_it_cannot_cross(seed: int, u_lines: list[float], v_lines: list[float]) -> None:
-    """:attr:`NumpyPcurve.box` holds the curve (OpenCascade's points of a random rational B-spline, weights 0.3..2,
+    """:meth:`NumpyPcurve.box` holds the curve (OpenCascade's points of a random rational B-spline, weights 0.3..2,
     inside the poles' box, the convex hull property, widened by 64 ulps: the first point is the first pole, read back
-    from its weighted row 1 ulp off), and :func:`smooth_pieces` given it cuts the curve exactly where
+    from its weighted row 1 ulp off; none for a range past the domain, where OpenCascade extends the end spans), and :func:`smooth_pieces` given it cuts the curve exactly where
     it cuts it without (the lines it leaves out are never crossed, nor sampled on): the same pieces, bit for bit."""
     from rbcad.occ.pcurve_pieces import NumpyPcurve, smooth_pieces
 
     rng = np.random.default_rng(seed)
     curve = NumpyPcurve(random_rational_pcurve(rng))
-    box = curve.box
-    assert box is not None
+    box = curve.box(0.0, 2.0)
+    assert box is not None and curve.box(-0.1, 2.0) is None and curve.box(0.0, 2.1) is None  # past the domain: none
     points = np.array([curve.pcurve.Value(float(t)).Coord() for t in np.linspace(0.0, 2.0, 201)])
     assert np.all((points[:, 0] >= box[0]) & (points[:, 0] <= box[1]) & (points[:, 1] >= box[2]) & (points[:, 1] <= box[3]))
     first, last = sorted(rng.uniform(0.0, 2.0, 2))
+    box = curve.box(float(first), float(last))
     knots_inside = [0.7] if first < 0.7 < last else []
     assert smooth_pieces(curve.values, first, last, u_lines, v_lines, knots_inside, box) == smooth_pieces(
         curve.values, first, last, u_lines, v_lines, knots_inside

@@ -200,7 +200,7 @@ def _boundary_pieces(pcurve: NumpyPcurve, first: float, last: float, lines: tupl
     if straight is not None:
         return np.array(_line_pieces(*straight, first, last, *lines))
     in_patch = _exchanged(pcurve.values) if swap else pcurve.values
-    box = pcurve.box
+    box = pcurve.box(first, last)
     box = (box[2], box[3], box[0], box[1]) if swap and box is not None else box
     return np.array(smooth_pieces(in_patch, first, last, *lines, pcurve_knots(pcurve.pcurve, first, last), box))
 

@@ -55,8 +55,8 @@ def smooth_pieces(
     function of it is smooth.
 
     Crossings are found on 64 samples and refined to the last bit, all crossings at once: each bracket cut in 16
-    parts per call of ``values``, 14 calls; a sample on a line is a cut.  ``box`` (:attr:`NumpyPcurve.box`: a box
-    that holds the curve) leaves out the lines that lie outside it, which the curve cannot cross; with no line left, the
+    parts per call of ``values``, 14 calls; a sample on a line is a cut.  ``box`` (:meth:`NumpyPcurve.box`: a box
+    that holds the curve over the range) leaves out the lines that lie outside it, which the curve cannot cross; with no line left, the
     curve is not sampled at all.
     """
     cuts = {first, last} | {float(k) for k in knots if first < k < last}
@@ -104,7 +104,7 @@ def _between(cuts: set[float]) -> list[tuple[float, float]]:
 
 
 class NumpyPcurve:
-    r"""A ``Geom2d_Curve`` evaluated in numpy, its poles read once: :meth:`values`, :meth:`frames` and :attr:`box`.
+    r"""A ``Geom2d_Curve`` evaluated in numpy, its poles read once: :meth:`values`, :meth:`frames` and :meth:`box`.
 
     A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
     :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
@@ -124,12 +124,12 @@ class NumpyPcurve:
             degree, rows, flat, _ = bspline_rows(basis)
             self.spline = degree, rows, flat
 
-    @property
-    def box(self) -> tuple[float, float, float, float] | None:
-        """``(u_min, u_max, v_min, v_max)`` of a B-spline's poles, which hold the whole curve (the convex hull
-        property: OpenCascade's weights are positive), widened by 64 ulps of its largest coordinate (the poles are
-        read back from their weighted rows, and the curve's points are rounded); None for any other curve."""
-        if self.spline is None:
+    def box(self, first: float, last: float) -> tuple[float, float, float, float] | None:
+        """``(u_min, u_max, v_min, v_max)`` of a B-spline's poles, which hold the curve over ``[first, last]`` within
+        its domain (the convex hull property: OpenCascade's weights are positive), widened by 64 ulps of its largest
+        coordinate (the poles are read back from their weighted rows, and the curve's points are rounded); None for
+        any other curve, or a range past the domain (where OpenCascade extends the end spans beyond the poles)."""
+        if self.spline is None or not self._in_domain(np.array([first, last])):
             return None
         rows = self.spline[1]
         u, v = rows[:, 0] / rows[:, 2], rows[:, 1] / rows[:, 2]
