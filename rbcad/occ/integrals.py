@@ -39,7 +39,6 @@ from OCP.Geom import (
     Geom_SurfaceOfLinearExtrusion,
     Geom_SurfaceOfRevolution,
 )
-from OCP.Geom2d import Geom2d_Line
 from OCP.gp import gp_Dir, gp_Pln, gp_Pnt
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED
@@ -51,7 +50,7 @@ from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
 from rbcad.occ.integrands import GAUSS_NODES, GAUSS_WEIGHTS, Elementary, Extruded, Patch, Revolved, Swept
-from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces, untrimmed
+from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces
 from rbcad.occ.periodic import clamped_copy
 from rbcad.occ.shapes import face_bounds, pcurves_of
 
@@ -166,17 +165,6 @@ def _occ_face_integrals(face: Any) -> tuple[float, float]:
     return surface_props.Mass(), props.Mass()
 
 
-def _straight(pcurve: Any, swap: bool) -> tuple[np.ndarray, np.ndarray] | None:
-    """A straight pcurve's point and direction :math:`(P, D)`, :math:`(u, v) = P + t D` (their columns exchanged when
-    ``swap``); None for any other pcurve."""
-    pcurve = untrimmed(pcurve)
-    if not isinstance(pcurve, Geom2d_Line):
-        return None
-    line = pcurve.Lin2d()
-    origin, direction = np.array(line.Location().Coord()), np.array(line.Direction().Coord())
-    return (origin[::-1], direction[::-1]) if swap else (origin, direction)
-
-
 def _line_pieces(
     origin: np.ndarray, direction: np.ndarray, first: float, last: float, u_lines: np.ndarray, v_lines: np.ndarray
 ) -> list[tuple[float, float]]:
@@ -196,8 +184,9 @@ def _boundary_pieces(pcurve: NumpyPcurve, first: float, last: float, lines: tupl
     """The smooth pieces (P, 2) of a pcurve's range ``[first, last]`` between the patch's knot ``lines`` (u, v) and
     its own knots (:func:`smooth_pieces`; a line's crossings in closed form), in the patch's parameters (``swap``:
     the face's exchanged)."""
-    straight = _straight(pcurve.pcurve, swap)
-    if straight is not None:
+    if pcurve.line is not None:  # a line crosses the knot lines where it crosses them, in closed form
+        origin, direction = pcurve.line
+        straight = (origin[::-1], direction[::-1]) if swap else (origin, direction)
         return np.array(_line_pieces(*straight, first, last, *lines))
     in_patch = _exchanged(pcurve.values) if swap else pcurve.values
     box = pcurve.box(first, last)
