@@ -889,3 +889,83 @@ def test_opencascade_measures_a_union_of_cylinders_converted_right(degree: int) 
     converted = nurbs.to_nurbs(union, degree).shape
     assert occ_volume(converted) == pytest.approx(occ_volume(union), rel=1e-13)
     assert occ_area(converted) == pytest.approx(occ_area(union), rel=1e-13)
+
+
+def _faces_as_shells(solid: Any) -> Any:
+    """A compound of ``solid``'s faces, each in a shell of its own (as some STEP surface models come): the faces
+    still share their edges and vertices."""
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound, TopoDS_Shell
+
+    from rbcad.occ.integrals import face_list
+
+    builder, out = BRep_Builder(), TopoDS_Compound()
+    builder.MakeCompound(out)
+    for face in face_list(solid):
+        shell = TopoDS_Shell()
+        builder.MakeShell(shell)
+        builder.Add(shell, face)
+        builder.Add(out, shell)
+    return out
+
+
+def test_trap_scale_shape_unshares_the_vertices_of_faces_in_shells_of_their_own() -> None:
+    """``ShapeCustom.ScaleShape(shape, 1)`` (docs/opencascade.md §17, §43) of a box's six faces, each in a shell of its
+    own: 8 vertices by placement become 16 (each edge its own where edges of two shells met) and the copy is not valid
+    (trj5_k1-ct-203.stp: 111 -> 232, 31 faces invalid)."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.ShapeCustom import ShapeCustom
+
+    from rbcad.occ.shapes import is_valid
+
+    shells = _faces_as_shells(BRepPrimAPI_MakeBox(10.0, 20.0, 30.0).Shape())
+    copy = ShapeCustom.ScaleShape_s(shells, 1.0)
+    assert (_topology(shells)["vertices"], _topology(copy)["vertices"]) == (8, 16)
+    assert is_valid(shells) and not is_valid(copy)
+
+
+def test_faces_in_shells_of_their_own_convert_with_their_topology_both_ways() -> None:
+    """The copy a conversion works on keeps such a compound's vertices shared (``working_copy`` falls back to
+    ``BRepBuilderAPI_Copy`` when ``ScaleShape`` un-shares them): to NURBS and back, valid, the same topology by
+    placement, the input untouched."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+
+    from rbcad.occ.shapes import is_valid
+
+    shells = _faces_as_shells(BRepPrimAPI_MakeBox(10.0, 20.0, 30.0).Shape())
+    before = _topology(shells)
+    converted = nurbs.to_nurbs(shells, 8).shape
+    back = native.to_native(converted).shape
+    for shape in (converted, back):
+        assert is_valid(shape)
+        assert {k: v for k, v in _topology(shape).items() if not k.startswith("distinct")} == {
+            k: v for k, v in before.items() if not k.startswith("distinct")
+        }
+    assert _topology(shells) == before
+
+
+@pytest.mark.parametrize("degree", [3, 5, 8])
+def test_construction_lines_far_from_a_part_leave_its_pcurves_exact(degree: int) -> None:
+    """A pocketed cylinder (r 20, 40 high) beside a construction line 2e8 mm long: what counts as exact is relative to
+    the faces' size (40 mm, :func:`rbcad.occ.measure.faces_size`), not to the line's, so the arcs' pcurves are fitted
+    anew (3e-14 mm) where the whole model's size let the old ones pass 1.3e-7 mm off their edges and made the face
+    invalid at degree 8 (trj5_k1-ct-203.stp); valid, each pcurve within 1e-12 of the faces' size of its edge."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ.integrals import face_list
+    from rbcad.occ.measure import box_size, faces_size
+    from rbcad.occ.shapes import compound, is_valid, pcurves_of
+
+    pocket = BRepPrimAPI_MakeBox(gp_Pnt(17, -5, 10), gp_Pnt(23, 20 / 3, 25)).Shape()
+    part = BRepAlgoAPI_Cut(BRepPrimAPI_MakeCylinder(20.0, 40.0).Shape(), pocket).Shape()
+    model = compound([part, BRepBuilderAPI_MakeEdge(gp_Pnt(-1e8, 0, 0), gp_Pnt(1e8, 0, 0)).Edge()])
+    assert box_size(model) == pytest.approx(2e8) and faces_size(model) == pytest.approx(40.0)
+    result = nurbs.to_nurbs(model, degree)
+    assert result.report.size == pytest.approx(40.0)
+    assert is_valid(result.shape)
+    for face in face_list(result.shape):
+        for edge, _, _, _ in pcurves_of(face):
+            assert pcurves.pcurve_deviation(edge, face) <= 1e-12 * 40.0

@@ -35,7 +35,7 @@ from OCP.TopExp import TopExp_Explorer
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import Array1OfReal, topods_edge, topods_face
 
-__all__ = ["face_area", "area", "volume", "box_size", "occ_length", "occ_area", "occ_volume"]
+__all__ = ["face_area", "area", "volume", "box_size", "faces_size", "occ_length", "occ_area", "occ_volume"]
 
 #: Gauss–Legendre points per continuity interval (exact for polynomials of degree 63).
 ORDER = 32
@@ -161,6 +161,28 @@ def box_size(shape: Any) -> float:
 
     box = Bnd_Box()
     BRepBndLib.Add_s(shape, box, False)
+    return _largest_side(box)
+
+
+def faces_size(shape: Any) -> float:
+    """The largest side of the bounding box of the shape's faces (:func:`box_size` of the whole shape when it has none).
+
+    What a conversion's exactness is relative to: construction lines and points beside a part do not count
+    (trj5_k1-ct-203.stp holds 16 free edges spanning 2,000 km around a 127 mm part, which made a pcurve 1.3e-7 mm
+    off its edge "exact" at 1e-12 of the model's size, and the face invalid: its edges' tolerance is 1e-7 mm).
+    """
+
+    box = Bnd_Box()
+    faces = TopExp_Explorer(shape, TopAbs_FACE)
+    if not faces.More():
+        return box_size(shape)
+    while faces.More():
+        BRepBndLib.Add_s(faces.Current(), box, False)
+        faces.Next()
+    return _largest_side(box)
+
+
+def _largest_side(box: Any) -> float:
     if box.IsVoid():  # CornerMin would raise Standard_ConstructionError "Bnd_Box is void"
         return 0.0
     low, high = box.CornerMin(), box.CornerMax()

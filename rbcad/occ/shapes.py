@@ -8,15 +8,17 @@ from typing import Any
 from OCP.Bnd import Bnd_Box2d
 from OCP.BndLib import BndLib_Add2dCurve
 from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepTools import BRepTools
+from OCP.ShapeCustom import ShapeCustom
 from OCP.ShapeFix import ShapeFix_ShapeTolerance
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
 
-from rbcad.errors import ShapeError
+from rbcad.errors import OpenCascadeError, ShapeError
 from rbcad.occ._compat import (
     IndexedMapOfShape,
     box2d_bounds,
@@ -28,7 +30,18 @@ from rbcad.occ._compat import (
     topods_wire,
 )
 
-__all__ = ["unwrap", "edges_of", "distinct", "compound", "stored_pcurves", "is_valid", "pcurves_of", "raise_tolerance", "face_bounds"]
+__all__ = [
+    "unwrap",
+    "working_copy",
+    "edges_of",
+    "distinct",
+    "compound",
+    "stored_pcurves",
+    "is_valid",
+    "pcurves_of",
+    "raise_tolerance",
+    "face_bounds",
+]
 
 
 def unwrap(shape: Any) -> Any:
@@ -40,6 +53,35 @@ def unwrap(shape: Any) -> Any:
     if inner.IsNull():
         raise ShapeError("the shape is null (empty)")
     return inner
+
+
+def working_copy(shape: Any) -> Any:
+    """A copy of ``shape`` with geometry of its own, for a conversion to change; its topology is the input's.
+
+    ``ShapeCustom.ScaleShape`` by 1 keeps an assembly's placed instances of a part shared, which
+    ``BRepBuilderAPI_Copy`` copies once per instance (docs/opencascade.md §17); but on a compound whose faces come as
+    shells of their own it gives edges that met in a vertex a vertex each (trj5_k1-ct-203.stp: 111 vertices ->
+    232, 31 faces invalid; §43).  So the copy is ``ScaleShape``'s when it has as many vertices and edges by
+    placement as ``shape``, else ``BRepBuilderAPI_Copy``'s.
+    """
+
+    try:
+        copy = ShapeCustom.ScaleShape_s(shape, 1.0)
+        if _placed_counts(copy) == _placed_counts(shape):
+            return copy
+        return BRepBuilderAPI_Copy(shape, True, False).Shape()
+    except Exception as exc:
+        raise OpenCascadeError(f"copying the shape failed: {type(exc).__name__}: {exc}") from exc
+
+
+def _placed_counts(shape: Any) -> tuple[int, int]:
+    """How many vertices and edges ``shape`` has, each placed occurrence once (``TopExp.MapShapes``)."""
+    counts = []
+    for kind in (TopAbs_VERTEX, TopAbs_EDGE):
+        found = IndexedMapOfShape()
+        TopExp.MapShapes_s(shape, kind, found)
+        counts.append(found.Extent())
+    return counts[0], counts[1]
 
 
 def edges_of(shape: Any) -> Iterator[Any]:

@@ -43,7 +43,7 @@ from rbcad.errors import ConversionError, ParameterRangeError
 from rbcad.occ._compat import topods_edge
 from rbcad.occ.convert.pcurves import pcurve_gap_lengths
 from rbcad.occ.integrals import FaceIntegrals, face_list
-from rbcad.occ.measure import box_size, occ_length
+from rbcad.occ.measure import faces_size, occ_length
 from rbcad.occ.shapes import compound, is_valid, pcurves_of
 from rbcad.occ.step import read_step
 
@@ -149,7 +149,7 @@ def measures_like(reference: Any, known: Measures, shape: Any, tolerance: float 
     faces, reference_faces = face_list(shape), face_list(reference)
     if len(faces) != len(reference_faces) or len(reference_faces) != len(known.areas):
         return measures(shape)
-    allowed = tolerance * max(box_size(shape), 1e-300)
+    allowed = tolerance * max(faces_size(shape), 1e-300)
     integrate = FaceIntegrals()
 
     def anew(k: int) -> tuple[float, float] | None:

@@ -26,7 +26,6 @@ from OCP.Geom import (
     Geom_Line,
 )
 from OCP.ShapeBuild import ShapeBuild_Edge
-from OCP.ShapeCustom import ShapeCustom
 from OCP.ShapeFix import ShapeFix_Edge
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
 from OCP.TopExp import TopExp_Explorer
@@ -59,8 +58,8 @@ from rbcad.occ.convert.native_surfaces import has_degenerate_edge, is_elementary
 from rbcad.occ.convert.pcurves import pcurve_deviation, pcurve_gap_lengths
 from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 from rbcad.occ.integrals import face_list
-from rbcad.occ.measure import box_size, occ_volume
-from rbcad.occ.shapes import distinct, is_valid, raise_tolerance, unwrap
+from rbcad.occ.measure import faces_size, occ_volume
+from rbcad.occ.shapes import distinct, is_valid, raise_tolerance, unwrap, working_copy
 from rbcad.occ.verify import VERIFY_TOLERANCE, Measures, displacement_slack, gap_slacks, measures_with, verify
 
 __all__ = ["to_native", "NativeResult", "NativeReport"]
@@ -86,7 +85,7 @@ class NativeReport:
     relative_displacement : float
         ``max_displacement`` / ``size``.
     size : float
-        The model's size: the largest side of its bounding box.
+        The model's size: the largest side of its faces' bounding box (:func:`rbcad.occ.measure.faces_size`).
     pcurve_deviation : float
         The largest sampled distance between a rebuilt pcurve (on its surface) and its edge's 3-D curve at the same
         parameter (23 points per pcurve, as ``BRepCheck`` samples).
@@ -172,7 +171,7 @@ class _Input(NamedTuple):
 
 def _measured_input(original: Any) -> _Input:
     measured, (occ_volume, gap_lengths) = measures_with(original, lambda: _occ_volume(original), lambda: pcurve_gap_lengths(original))
-    return _Input(kind_counts(original), measured, occ_volume, gap_lengths, box_size(original))
+    return _Input(kind_counts(original), measured, occ_volume, gap_lengths, faces_size(original))
 
 
 @dataclass
@@ -205,13 +204,6 @@ class _Plan:
     def all_elementary(self, around: Collection[int]) -> bool:
         """Whether every face in ``around`` is elementary afterwards (given a new surface, or one already)."""
         return all(j in self.surface_new or is_elementary_face(self.faces[j]) for j in around)
-
-
-def _work_copy(original: Any, in_place: bool) -> Any:
-    try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
-        return original if in_place else ShapeCustom.ScaleShape_s(original, 1.0)
-    except Exception as exc:
-        raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
 
 
 def _distinct_parts(work: Any) -> _Plan:
@@ -503,7 +495,7 @@ def to_native(shape: Any, tol: float = CHECK_TOLERANCE, *, copy: bool = True) ->
     attempts, in_place = 0, False
     started = time.perf_counter()
     while True:
-        work = _work_copy(original, in_place)
+        work = original if in_place else working_copy(original)
         plan = _planned(work, found, tol)
         if not plan.curve_new and not plan.surface_new:
             return _unchanged(original, given, tol, started)

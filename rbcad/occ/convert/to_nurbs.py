@@ -27,7 +27,6 @@ from OCP.Geom import (
     Geom_BSplineCurve,
 )
 from OCP.ShapeBuild import ShapeBuild_Edge
-from OCP.ShapeCustom import ShapeCustom
 from OCP.ShapeFix import ShapeFix_Edge
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD
 from OCP.TopExp import TopExp_Explorer
@@ -66,8 +65,8 @@ from rbcad.occ.convert.nurbs_surfaces import ConvertedSurface, convert_surface
 from rbcad.occ.convert.pcurves import clear_fit_cache, pcurve_deviation, pcurve_gap_lengths
 from rbcad.occ.convert.tolerances import EXACT_TOLERANCE
 from rbcad.occ.integrals import face_list
-from rbcad.occ.measure import box_size, occ_volume
-from rbcad.occ.shapes import distinct, face_bounds, stored_pcurves, unwrap
+from rbcad.occ.measure import faces_size, occ_volume
+from rbcad.occ.shapes import distinct, face_bounds, stored_pcurves, unwrap, working_copy
 from rbcad.occ.verify import Measures, gap_slacks, measures_with
 from rbcad.occ.verify import verify as verify_result
 
@@ -124,7 +123,7 @@ class NurbsReport:
     fitted_faces : list of FacePcurves
         Every face with a fitted (approximated) pcurve.
     size : float
-        The largest side of the bounding box.
+        The model's size: the largest side of its faces' bounding box (:func:`rbcad.occ.measure.faces_size`).
     valid_before, valid_after : bool
         ``BRepCheck_Analyzer(shape).IsValid()``.
     volume_before, volume_after, area_before, area_after : float
@@ -245,15 +244,6 @@ class _Conversion:
     @property
     def total(self) -> int:
         return len(self.edges) + len(self.faces)
-
-
-def _work_copy(original: Any, copy: bool) -> Any:
-    if not copy:
-        return original
-    try:  # not BRepBuilderAPI_Copy: it gives every placed instance of a part its own copy (docs/opencascade.md §17)
-        return ShapeCustom.ScaleShape_s(original, 1.0)
-    except Exception as exc:
-        raise OpenCascadeError(f"copying the shape (ShapeCustom.ScaleShape by 1) failed: {type(exc).__name__}: {exc}") from exc
 
 
 def _conversion_of(work: Any, degree: int, size: float) -> _Conversion:
@@ -554,9 +544,9 @@ def to_nurbs(
     measured_before, (occ_before, gaps_before) = measures_with(
         original, lambda: occ_volume(original), lambda: pcurve_gap_lengths(original) if verify else None
     )
-    given = _Input(before, measured_before, occ_before, gaps_before, box_size(original))
+    given = _Input(before, measured_before, occ_before, gaps_before, faces_size(original))
     started = time.perf_counter()
-    work = _work_copy(original, copy)
+    work = working_copy(original) if copy else original
     c = _conversion_of(work, p, given.size)
     try:
         _convert_surfaces(c, progress)
