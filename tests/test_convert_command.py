@@ -257,3 +257,32 @@ def test_a_model_without_geometry_is_refused_not_converted(tmp_path: Path) -> No
         ):
             assert_bad_input(rbcad(*argv), f"{tmp_path / name}: {words}")
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(cases)
+
+
+@pytest.mark.parametrize("to", ["nurbs", "native"])
+def test_a_sphere_holed_across_its_seam_converts_and_reads_back_whole(tmp_path: Path, to: str) -> None:
+    """A sphere (r 10) holed across its seam, converted as typed: OpenCascade's reader used to give one of the
+    seam's two pieces its pcurves swapped and drop both, so the file written read back as the hole's cap and the
+    command refused it ("the file as written and read back: ... its area"); rbcad's writer now starts each edge loop
+    where the reader gets them right (docs/opencascade.md §44): exit 0, the file read back valid with the input's
+    area and volume."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ.convert.to_nurbs import to_nurbs
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import export_step, read_step
+    from rbcad.occ.verify import measures
+
+    tool = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(12, 0, -20), gp_Dir(0, 0, 1)), 4.0, 40.0).Shape()
+    holed = BRepAlgoAPI_Cut(BRepPrimAPI_MakeSphere(10.0).Shape(), tool).Shape()
+    source = export_step(holed if to == "nurbs" else to_nurbs(holed, 8).shape, tmp_path / "holed.step")
+    out = tmp_path / "out.step"
+    result = rbcad("convert", source, out, "--to", to, "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["file"]["valid"] and report["file"]["faces"] == 2
+    written = measures(compound([s.shape for s in read_step(out).shapes]))
+    assert written.area == pytest.approx(measures(holed).area, rel=1e-12)
+    assert written.volume == pytest.approx(measures(holed).volume, rel=1e-12)

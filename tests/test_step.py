@@ -238,3 +238,103 @@ def test_trap_step_writer_writes_a_solid_shared_by_two_products_twice(tmp_path: 
     assert path.read_text().count("MANIFOLD_SOLID_BREP") == 2  # the trap: one per product
     first, second = (s.shape for s in read_step(path).shapes)
     assert not first.IsSame(second)
+
+
+def _holed(kind: str) -> Any:
+    """Solids whose faces have a seam crossed by a hole (docs/opencascade.md §44): a sphere r 10 holed by a cylinder
+    r 4 across its seam; a hollow sphere (r 10 and 5) holed through both walls; a box with that holed sphere as a
+    cavity (a reversed face)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    def cut(a: Any, b: Any) -> Any:
+        return BRepAlgoAPI_Cut(a, b).Shape()
+
+    def upright(x: float, r: float) -> Any:
+        return BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, 0, -20), gp_Dir(0, 0, 1)), r, 40.0).Shape()
+
+    sphere = BRepPrimAPI_MakeSphere(10.0).Shape()
+    holed = cut(sphere, upright(12.0, 4.0))
+    if kind == "sphere":
+        return holed
+    if kind == "hollow sphere":
+        return cut(cut(sphere, BRepPrimAPI_MakeSphere(5.0).Shape()), upright(4.0, 2.0))
+    return cut(BRepPrimAPI_MakeBox(gp_Pnt(-15, -15, -15), 30.0, 30.0, 30.0).Shape(), holed)
+
+
+def _plain_round_trip(shape: Any, path: Path) -> Any:
+    """``shape`` written by OpenCascade's plain ``STEPControl_Writer`` and read back by its plain reader."""
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_Reader, STEPControl_StepModelType, STEPControl_Writer
+
+    writer = STEPControl_Writer()
+    writer.Transfer(shape, STEPControl_StepModelType.STEPControl_AsIs)
+    assert writer.Write(str(path)) == IFSelect_ReturnStatus.IFSelect_RetDone
+    reader = STEPControl_Reader()
+    assert reader.ReadFile(str(path)) == IFSelect_ReturnStatus.IFSelect_RetDone
+    reader.TransferRoots()
+    return reader.OneShape()
+
+
+def test_trap_step_reader_swaps_a_seams_pcurves_by_its_last_use(tmp_path: Path) -> None:
+    """OpenCascade's reader gives a seam edge used twice the pcurve pair its last use reads (docs/opencascade.md §44):
+    a hole across a sphere's seam cuts the seam in two edges, the writer lists one (forward, reversed) and the other
+    (reversed, forward), one comes back swapped, and healing drops both: OpenCascade's own NURBS of the holed sphere
+    is read back as the hole's cap (area 1258.9 -> 131.6), the hollow sphere loses faces even on native spheres.
+    Pinned with the plain writer and reader; rbcad's export_step orders the loops (next test)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+
+    from rbcad.occ.measure import occ_area
+
+    nurbs = BRepBuilderAPI_NurbsConvert(_holed("sphere"), True).Shape()
+    assert occ_area(_plain_round_trip(nurbs, tmp_path / "nurbs.step")) < 0.2 * occ_area(nurbs)
+    hollow = _holed("hollow sphere")
+    assert abs(occ_area(_plain_round_trip(hollow, tmp_path / "hollow.step")) - occ_area(hollow)) > 1e-3 * occ_area(hollow)
+
+
+@pytest.mark.parametrize("kind", ["sphere", "hollow sphere", "cavity"])
+@pytest.mark.parametrize("geometry", ["native", "OpenCascade's NURBS", "rbcad NURBS"])
+def test_seams_crossed_by_a_hole_are_read_back_as_written(kind: str, geometry: str, tmp_path: Path) -> None:
+    """rbcad's export_step starts each edge loop where every seam edge's last use reads as forward
+    (rbcad.occ.stepseams): the file read back by OpenCascade's reader is valid, with every face's area and volume
+    contribution span by span within 1e-12 of the shape's (measured ~1e-15)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_NurbsConvert
+
+    from rbcad.occ.convert.to_nurbs import to_nurbs
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    shape = _holed(kind)
+    if geometry == "OpenCascade's NURBS":
+        shape = BRepBuilderAPI_NurbsConvert(shape, True).Shape()
+    elif geometry == "rbcad NURBS":
+        shape = to_nurbs(shape, 8).shape
+    path = export_step(shape, tmp_path / "holed.step")
+    written, back = measures(shape), measures(compound([s.shape for s in read_step(path).shapes]))
+    assert back.valid and len(back.areas) == len(written.areas)
+    assert np.allclose(back.areas, written.areas, rtol=0, atol=1e-12 * written.area)
+    assert np.allclose(back.volumes, written.volumes, rtol=0, atol=1e-12 * written.volume_scale)
+
+
+def test_seam_loop_start_puts_each_seams_forward_use_last() -> None:
+    """The start found: every seam's forward use after its reversed one going round from it, else every reversed use
+    last, 0 when already so, None without a seam used both ways; other edges are passed over."""
+    from rbcad.occ.stepseams import seam_loop_start
+
+    assert seam_loop_start([None, (0, False), None, (0, True)]) == 0
+    assert seam_loop_start([(0, True), None, (0, False)]) == 1  # from 1: reversed (2), ..., forward (0) last
+    # the holed sphere's loop as OpenCascade writes it: seam 0 (forward, reversed), hole, seam 1 (reversed, forward)
+    loop = [(0, True), (0, False), None, (1, False), (1, True), None]
+    start = seam_loop_start(loop)
+    assert start == 1
+    turned = loop[start:] + loop[:start]
+    for seam in (0, 1):
+        assert max(j for j, use in enumerate(turned) if use == (seam, True)) > turned.index((seam, False))
+    # every forward use last is impossible here, every reversed use last is not
+    assert seam_loop_start([(2, False), (0, True), (0, False), (1, True), (1, False), (2, True)]) == 1
+    # three seams interleaved so that neither start exists
+    assert seam_loop_start([(0, True), (1, False), (2, True), (0, False), (1, True), (2, False)]) is None
+    assert seam_loop_start([None, None]) is None
+    assert seam_loop_start([(0, True), None]) is None

@@ -46,6 +46,7 @@ from rbcad.occ._compat import LabelSequence, topods_face, topods_wire
 from rbcad.occ.integrals import face_list
 from rbcad.occ.messages import CapturedMessages
 from rbcad.occ.shapes import compound, unwrap
+from rbcad.occ.stepseams import order_seam_loops
 from rbcad.occ.steptext import entities, refuse_unreadable
 
 __all__ = [
@@ -205,6 +206,7 @@ def export_step(
         if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
             raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
         inner = writer.ChangeWriter()
+        order_seam_loops(inner.Model())  # else the reader may swap a seam's pcurves and lose it (docs/opencascade.md §44)
         float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
         data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format, timestamp)
     return checked_write(target, data, check)
@@ -387,6 +389,7 @@ def convert_step(
             if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
                 raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
             inner = writer.ChangeWriter()
+            order_seam_loops(inner.Model())  # docs/opencascade.md §44
             data = _model_bytes(inner.Model(), inner.WS().Protocol(), FULL_PRECISION_FORMAT, timestamp)
         if check is None:
             atomic_write(destination, data)
