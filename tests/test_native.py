@@ -20,7 +20,7 @@ from rbcad.occ.convert import to_native as native
 from rbcad.occ.integrals import integrals
 from rbcad.occ.measure import occ_volume, volume
 from rbcad.occ.shapes import distinct
-from tests.helpers import SAMPLES
+from tests.helpers import DATA, SAMPLES
 
 AS1 = SAMPLES / "as1-oc-214.stp"
 
@@ -700,3 +700,33 @@ def test_a_generatrix_into_a_cones_apex_keeps_its_angle_there() -> None:
     assert measures(result.shape).area == pytest.approx(measures(shape).area, rel=1e-8)
     u0, u1, _, _ = BRepTools.UVBounds_s(face)
     assert u1 - u0 == pytest.approx(math.pi, rel=1e-9)
+
+
+def test_replaced_edges_of_a_face_that_keeps_its_surface_follow_the_files_boundary(tmp_path: Path) -> None:
+    """bug32745_pmi1.stp (tests/data/README.md): two B-spline edges of a cone's face become lines while the face keeps
+    its cone; their pcurves lay 2.25e-3 mm off them (within their tolerance), so projected from the lines they moved
+    the face's area by 2.6e-6 of the shape's and the conversion was refused.  Now each follows the file's boundary:
+    the conversion passes its own check (1e-9, face by face), the lines are there, every face's area and volume
+    contribution within 1e-12 of the input's (measured <= 1.3e-16), and the file as written reads back the same."""
+    from rbcad.occ.convert.census import kind_counts
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import convert_step, read_step
+    from rbcad.occ.verify import measures
+
+    source = DATA / "bug32745_pmi1.stp"
+    before = measures(compound([s.shape for s in read_step(source).shapes]))
+    kept: dict[str, Any] = {}
+
+    def transform(shape: Any) -> Any:
+        result = native.to_native(shape, copy=False)
+        kept["shape"] = result.shape
+        return result.report
+
+    report = convert_step(source, tmp_path / "native.step", transform)
+    assert report.curves_replaced == 4 and kind_counts(kept["shape"])["bspline_curve"] == 0
+    after = measures(kept["shape"])
+    back = measures(compound([s.shape for s in read_step(tmp_path / "native.step").shapes]))
+    for got in (after, back):
+        assert got.valid
+        assert np.allclose(got.areas, before.areas, rtol=0, atol=1e-12 * before.area)
+        assert np.allclose(got.volumes, before.volumes, rtol=0, atol=1e-12 * before.volume_scale)

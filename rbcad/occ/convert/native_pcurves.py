@@ -134,7 +134,8 @@ def is_replaced(edge: Any, edge_index: Any, curve_new: dict[int, Any]) -> bool:
 
 
 def keeps_boundary(edge: Any, edge_index: Any, curve_new: dict[int, Replacement], gap: float, trigger: float) -> bool:
-    """True when ``edge``'s new pcurve on a face with a new surface should follow the face's old boundary: the edge
+    """True when ``edge``'s new pcurve on a face with a new surface (or a face that keeps its surface, when the edge
+    gets a new curve) should follow the face's old boundary: the edge
     keeps its curve, or its new curve is the old one (moved no more than ``trigger``) while the old pcurve lay farther
     from it (``gap``) than both ``trigger`` and OpenCascade's confusion distance (``Precision::Confusion``, 1e-7 mm) —
     the file's own boundary, which its tolerance was raised to cover and which the curve's projection would move.

@@ -292,9 +292,11 @@ class _Rebuild(NamedTuple):
 
 
 def _pcurves_to_rebuild(plan: _Plan, tol: float, size: float) -> _Rebuild:
-    """An edge on a face that gets a new surface has its new pcurve fitted to the old boundary (the old pcurve on the
-    old surface), not projected from its 3-D curve, which a file may have off the face — when the edge keeps its curve,
-    or when its new curve (the old one within the tolerance) lies off the face as the old did."""
+    """An edge on a face that gets a new surface, or that gets a new curve on a face that keeps its surface, has its new
+    pcurve fitted to the old boundary (the old pcurve on the old surface), not projected from its 3-D curve, which a
+    file may have off the face — when the edge keeps its curve, or when its new curve (the old one within the
+    tolerance) lies off the face as the old did (bug32745_pmi1.stp: two B-spline edges of a cone's face, their
+    pcurves 2.25e-3 mm off them within their tolerance, become lines; projected, the face's area moved by 2.6e-6)."""
     todo: list[tuple[Any, Any, bool]] = []
     seam_faces: set[int] = set()
     for j, face in enumerate(plan.faces):
@@ -314,7 +316,9 @@ def _pcurves_to_rebuild(plan: _Plan, tol: float, size: float) -> _Rebuild:
     old_gaps = [pcurve_deviation(edge, face) for face, edge, _ in todo]
     boundaries = [
         old_boundary(face, edge, is_replaced(edge, plan.edge_index, plan.curve_new))
-        if not seam and id(face) in replaced_faces and keeps_boundary(edge, plan.edge_index, plan.curve_new, gap, tol * size)
+        if not seam
+        and (id(face) in replaced_faces or is_replaced(edge, plan.edge_index, plan.curve_new))
+        and keeps_boundary(edge, plan.edge_index, plan.curve_new, gap, tol * size)
         else None
         for (face, edge, seam), gap in zip(todo, old_gaps)
     ]
