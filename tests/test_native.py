@@ -730,3 +730,56 @@ def test_replaced_edges_of_a_face_that_keeps_its_surface_follow_the_files_bounda
         assert got.valid
         assert np.allclose(got.areas, before.areas, rtol=0, atol=1e-12 * before.area)
         assert np.allclose(got.volumes, before.volumes, rtol=0, atol=1e-12 * before.volume_scale)
+
+
+def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_bound_it(tmp_path: Path) -> None:
+    """trj2_io1-id-203.stp (tests/data/README.md): a plane bounded by eight circles (r 44, 18, six of 3.5) whose cubic
+    pcurves bulge up to 0.024 mm off them, so that its area counts a domain 3.1e-6 of the shape's off the circles' —
+    more than the gaps may excuse.  Converted, the face is bounded by the exact circles: its area is
+    pi (44^2 - 18^2 - 6 3.5^2) to 1e-12 (measured 1e-16), and the check takes it against the face as its 3-D edges
+    bound it (5 faces so), not against the bulges; the volume, which the bulges hardly change, is kept to 1e-12."""
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import convert_step, read_step
+    from rbcad.occ.verify import GAP_SLACK_LIMIT, measures
+
+    source = DATA / "trj2_io1-id-203.stp"
+    before = measures(compound([s.shape for s in read_step(source).shapes]))
+    annulus = math.pi * (44.0**2 - 18.0**2 - 6 * 3.5**2)
+    face = int(np.argmin(np.abs(before.areas - annulus)))
+    assert abs(before.areas[face] - annulus) > GAP_SLACK_LIMIT * before.area  # the bulges: beyond what gaps excuse
+    kept: dict[str, Any] = {}
+
+    def transform(shape: Any) -> Any:
+        result = native.to_native(shape, copy=False)
+        kept["measures"] = result.measures
+        return result.report
+
+    report = convert_step(source, tmp_path / "native.step", transform)
+    after = kept["measures"]
+    assert report.edge_bounded_faces == 5 and after.valid
+    assert after.areas[face] == pytest.approx(annulus, rel=1e-12)
+    assert after.volume == pytest.approx(before.volume, rel=1e-12)
+
+
+def test_edge_bounded_measures_are_the_faces_own_where_pcurves_lie_on_their_edges() -> None:
+    """Where a face's pcurves lie on its edges the face as its 3-D edges bound it is the face itself: a pocketed
+    cylinder's faces (planes, a cylinder, arcs and lines), refitted, have their own area and volume contribution to
+    1e-13 of the shape's.  Left out: the cylinder (periodic: a refit landing on another period lost a band of it, 2 pi
+    r 25, before it was), the two caps, whose whole native circles a degree-7 fit in up to 32 spans does not reach
+    within 1e-12 of the size, and a face with a degenerated edge (a sphere's pole: no 3-D curve there)."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakeSphere
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ.convert.edge_bounded import edge_bounded_measures
+    from rbcad.occ.verify import measures
+
+    pocket = BRepPrimAPI_MakeBox(gp_Pnt(17, -5, 10), gp_Pnt(23, 20 / 3, 25)).Shape()
+    part = BRepAlgoAPI_Cut(BRepPrimAPI_MakeCylinder(20.0, 40.0).Shape(), pocket).Shape()
+    own = measures(part)
+    bounded = edge_bounded_measures(part, range(len(own.areas)), 1e-9 * 40, 1e-12 * 40)
+    assert len(bounded) == len(own.areas) - 3 and 0 not in bounded  # face 0: the cylinder
+    for k, (area, contribution) in bounded.items():
+        assert abs(area - own.areas[k]) <= 1e-13 * own.area
+        assert abs(contribution - own.volumes[k]) <= 1e-13 * own.volume_scale
+    assert edge_bounded_measures(BRepPrimAPI_MakeSphere(10.0).Shape(), [0], 1e-8, 1e-11) == {}

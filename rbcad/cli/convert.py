@@ -170,6 +170,12 @@ def report_lines(report: dict[str, Any]) -> list[str]:
             f"  largest displacement: {r['max_displacement']:.2g} mm ({r['relative_displacement']:.1e} of the size {r['size']:.6g} mm)"
         )
         lines.append(f"  largest pcurve deviation: {r['pcurve_deviation']:.2g} mm")
+        bounded = r.get("edge_bounded_faces", 0)
+        if bounded:
+            lines.append(
+                f"  {counted(bounded, 'face')} checked as {'its' if bounded == 1 else 'their'} 3-D edges bound "
+                f"{'it' if bounded == 1 else 'them'}: the input's pcurves lay off them (the area before counts the pcurves' domain)"
+            )
     lines.append(f"  before: {_counts(r['before'])}")
     lines.append(f"  after:  {_counts(r['after'])}")
     exact = "span by span"

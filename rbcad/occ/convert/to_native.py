@@ -41,6 +41,7 @@ from rbcad.occ._compat import (
     topods_face,
 )
 from rbcad.occ.convert.census import kind_counts, surface_kind
+from rbcad.occ.convert.edge_bounded import edge_bounded_measures
 from rbcad.occ.convert.native_curves import Replacement, curve_replacement, intersection_circle
 from rbcad.occ.convert.native_pcurves import (
     Boundary,
@@ -56,11 +57,11 @@ from rbcad.occ.convert.native_pcurves import (
 )
 from rbcad.occ.convert.native_surfaces import has_degenerate_edge, is_elementary_face, is_singular, surface_replacement
 from rbcad.occ.convert.pcurves import pcurve_deviation, pcurve_gap_lengths
-from rbcad.occ.convert.tolerances import MAX_TOLERANCE
+from rbcad.occ.convert.tolerances import EXACT_TOLERANCE, MAX_TOLERANCE
 from rbcad.occ.integrals import face_list
 from rbcad.occ.measure import faces_size, occ_volume
 from rbcad.occ.shapes import distinct, is_valid, raise_tolerance, unwrap, working_copy
-from rbcad.occ.verify import VERIFY_TOLERANCE, Measures, displacement_slack, gap_slacks, measures_with, verify
+from rbcad.occ.verify import GAP_SLACK_LIMIT, VERIFY_TOLERANCE, Measures, displacement_slack, gap_slacks, measures_with, verify
 
 __all__ = ["to_native", "NativeResult", "NativeReport"]
 
@@ -100,6 +101,10 @@ class NativeReport:
     seconds : float
         Wall-clock seconds of the conversion itself (recognition, updates, and the retries of faces left invalid),
         without the measures before and after.
+    edge_bounded_faces : int
+        Faces whose pcurves lay off their 3-D edges by more than the check may excuse and whose result was checked
+        against the face as its edges bound it (:mod:`rbcad.occ.convert.edge_bounded`); ``area_before`` still
+        counts the domain their pcurves bounded.
     """
 
     before: dict[str, int]
@@ -121,6 +126,7 @@ class NativeReport:
     area_before: float = 0.0
     area_after: float = 0.0
     seconds: float = 0.0
+    edge_bounded_faces: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -167,11 +173,17 @@ class _Input(NamedTuple):
     occ_volume: float
     gap_lengths: np.ndarray  # pcurve_gap_lengths: read before ``copy=False`` changes the shape
     size: float
+    edge_bounded: dict[int, tuple[float, float]]  # faces whose gaps exceed what they may excuse, as their edges bound them
 
 
 def _measured_input(original: Any) -> _Input:
     measured, (occ_volume, gap_lengths) = measures_with(original, lambda: _occ_volume(original), lambda: pcurve_gap_lengths(original))
-    return _Input(kind_counts(original), measured, occ_volume, gap_lengths, faces_size(original))
+    size = faces_size(original)
+    # a face whose pcurves lie off its edges by more than GAP_SLACK_LIMIT may excuse is also measured as its 3-D edges
+    # bound it (its curves on its surface within what rbcad check calls exact, each refit to a few ulps)
+    sloppy = [int(k) for k in np.flatnonzero(gap_lengths > GAP_SLACK_LIMIT * measured.area)]
+    bounded = edge_bounded_measures(original, sloppy, CHECK_TOLERANCE * size, EXACT_TOLERANCE * max(size, 1e-300))
+    return _Input(kind_counts(original), measured, occ_volume, gap_lengths, size, bounded)
 
 
 @dataclass
@@ -416,6 +428,26 @@ def _unchanged(original: Any, given: _Input, tol: float, started: float) -> Nati
     return NativeResult(original, report, measured)
 
 
+def _nearer_readings(
+    given: _Input, after: Measures, gap_area: np.ndarray, gap_volume: np.ndarray
+) -> tuple[Measures, np.ndarray, np.ndarray, int]:
+    """The input's measures to check ``after`` against, their gap slacks, and how many faces are read as their edges
+    bound them: a face measured so too (:mod:`rbcad.occ.convert.edge_bounded`) is checked against the reading its
+    result's area is nearer, the edge-bounded one without the gaps' slack (it has no gap)."""
+
+    before = given.measures
+    if not given.edge_bounded or len(after.areas) != len(before.areas):
+        return before, gap_area, gap_volume, 0
+    areas, volumes = before.areas.copy(), before.volumes.copy()
+    gap_area, gap_volume = np.array(gap_area, dtype=float), np.array(gap_volume, dtype=float)
+    bounded = 0
+    for k, (area, volume) in given.edge_bounded.items():
+        if abs(after.areas[k] - area) < abs(after.areas[k] - areas[k]):
+            areas[k], volumes[k], gap_area[k], gap_volume[k] = area, volume, 0.0, 0.0
+            bounded += 1
+    return Measures(areas, volumes, before.valid), gap_area, gap_volume, bounded
+
+
 def _verified(work: Any, plan: _Plan, given: _Input, tol: float, largest_deviation: float, seconds: float) -> NativeResult:
     """The result checked against the input (the slacks of its displacement and of the input's pcurve gaps), reported."""
     before = given.measures
@@ -423,8 +455,9 @@ def _verified(work: Any, plan: _Plan, given: _Input, tol: float, largest_deviati
     area_slack, volume_slack = displacement_slack(displacement, work, before.area)
     gap_area, gap_volume = gap_slacks(given.gap_lengths, work, before)
     measured_after, (occ_after,) = measures_with(work, lambda: _occ_volume(work))
+    reference, gap_area, gap_volume, bounded = _nearer_readings(given, measured_after, gap_area, gap_volume)
     verify(
-        before,
+        reference,
         work,
         tolerance=max(VERIFY_TOLERANCE, tol),
         area_slack=area_slack + gap_area,
@@ -452,6 +485,7 @@ def _verified(work: Any, plan: _Plan, given: _Input, tol: float, largest_deviati
         area_before=before.area,
         area_after=measured_after.area,
         seconds=seconds,
+        edge_bounded_faces=bounded,
     )
     return NativeResult(work, report, measured_after)
 
