@@ -702,6 +702,21 @@ def test_a_generatrix_into_a_cones_apex_keeps_its_angle_there() -> None:
     assert u1 - u0 == pytest.approx(math.pi, rel=1e-9)
 
 
+def _file_to_native(source: Path, target: Path) -> Any:
+    """``rbcad convert SOURCE TARGET --to native`` in this process: the file converted in place and written; the
+    :class:`~rbcad.occ.convert.to_native.NativeResult`."""
+    from rbcad.occ.step import convert_step
+
+    kept: list[Any] = []
+
+    def transform(shape: Any) -> Any:
+        kept.append(native.to_native(shape, copy=False))
+        return kept[0].report
+
+    convert_step(source, target, transform)
+    return kept[0]
+
+
 def test_replaced_edges_of_a_face_that_keeps_its_surface_follow_the_files_boundary(tmp_path: Path) -> None:
     """bug32745_pmi1.stp (tests/data/README.md): two B-spline edges of a cone's face become lines while the face keeps
     its cone; their pcurves lay 2.25e-3 mm off them (within their tolerance), so projected from the lines they moved
@@ -710,21 +725,14 @@ def test_replaced_edges_of_a_face_that_keeps_its_surface_follow_the_files_bounda
     contribution within 1e-12 of the input's (measured <= 1.3e-16), and the file as written reads back the same."""
     from rbcad.occ.convert.census import kind_counts
     from rbcad.occ.shapes import compound
-    from rbcad.occ.step import convert_step, read_step
+    from rbcad.occ.step import read_step
     from rbcad.occ.verify import measures
 
     source = DATA / "bug32745_pmi1.stp"
     before = measures(compound([s.shape for s in read_step(source).shapes]))
-    kept: dict[str, Any] = {}
-
-    def transform(shape: Any) -> Any:
-        result = native.to_native(shape, copy=False)
-        kept["shape"] = result.shape
-        return result.report
-
-    report = convert_step(source, tmp_path / "native.step", transform)
-    assert report.curves_replaced == 4 and kind_counts(kept["shape"])["bspline_curve"] == 0
-    after = measures(kept["shape"])
+    result = _file_to_native(source, tmp_path / "native.step")
+    assert result.report.curves_replaced == 4 and kind_counts(result.shape)["bspline_curve"] == 0
+    after = result.measures
     back = measures(compound([s.shape for s in read_step(tmp_path / "native.step").shapes]))
     for got in (after, back):
         assert got.valid
@@ -739,7 +747,7 @@ def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_boun
     pi (44^2 - 18^2 - 6 3.5^2) to 1e-12 (measured 1e-16), and the check takes it against the face as its 3-D edges
     bound it (5 faces so), not against the bulges; the volume, which the bulges hardly change, is kept to 1e-12."""
     from rbcad.occ.shapes import compound
-    from rbcad.occ.step import convert_step, read_step
+    from rbcad.occ.step import read_step
     from rbcad.occ.verify import GAP_SLACK_LIMIT, measures
 
     source = DATA / "trj2_io1-id-203.stp"
@@ -747,16 +755,9 @@ def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_boun
     annulus = math.pi * (44.0**2 - 18.0**2 - 6 * 3.5**2)
     face = int(np.argmin(np.abs(before.areas - annulus)))
     assert abs(before.areas[face] - annulus) > GAP_SLACK_LIMIT * before.area  # the bulges: beyond what gaps excuse
-    kept: dict[str, Any] = {}
-
-    def transform(shape: Any) -> Any:
-        result = native.to_native(shape, copy=False)
-        kept["measures"] = result.measures
-        return result.report
-
-    report = convert_step(source, tmp_path / "native.step", transform)
-    after = kept["measures"]
-    assert report.edge_bounded_faces == 5 and after.valid
+    result = _file_to_native(source, tmp_path / "native.step")
+    after = result.measures
+    assert result.report.edge_bounded_faces == 5 and after.valid
     assert after.areas[face] == pytest.approx(annulus, rel=1e-12)
     assert after.volume == pytest.approx(before.volume, rel=1e-12)
 
