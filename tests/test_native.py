@@ -757,7 +757,11 @@ def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_boun
     assert abs(before.areas[face] - annulus) > GAP_SLACK_LIMIT * before.area  # the bulges: beyond what gaps excuse
     result = _file_to_native(source, tmp_path / "native.step")
     after = result.measures
-    assert result.report.edge_bounded_faces == 5 and after.valid
+    report = result.report
+    assert report.edge_bounded_faces == 5 and after.valid
+    # the report compares like with like: the input's area as checked, and as its pcurves bound it apart
+    assert report.area_before == pytest.approx(report.area_after, rel=1e-14)
+    assert report.pcurve_area_before == pytest.approx(before.area, rel=1e-15)
     assert after.areas[face] == pytest.approx(annulus, rel=1e-12)
     assert after.volume == pytest.approx(before.volume, rel=1e-12)
 

@@ -173,8 +173,9 @@ def report_lines(report: dict[str, Any]) -> list[str]:
         bounded = r.get("edge_bounded_faces", 0)
         if bounded:
             lines.append(
-                f"  {counted(bounded, 'face')} checked as {'its' if bounded == 1 else 'their'} 3-D edges bound "
-                f"{'it' if bounded == 1 else 'them'}: the input's pcurves lay off them (the area before counts the pcurves' domain)"
+                f"  {counted(bounded, 'face')} taken as {'its' if bounded == 1 else 'their'} 3-D edges bound "
+                f"{'it' if bounded == 1 else 'them'}, the input's pcurves lying off them "
+                f"(the input's area as its pcurves bound it: {r['pcurve_area_before']:.12g})"
             )
     lines.append(f"  before: {_counts(r['before'])}")
     lines.append(f"  after:  {_counts(r['after'])}")

@@ -103,8 +103,10 @@ class NativeReport:
         without the measures before and after.
     edge_bounded_faces : int
         Faces whose pcurves lay off their 3-D edges by more than the check may excuse and whose result was checked
-        against the face as its edges bound it (:mod:`rbcad.occ.convert.edge_bounded`); ``area_before`` still
-        counts the domain their pcurves bounded.
+        against the face as its edges bound it (:mod:`rbcad.occ.convert.edge_bounded`); ``area_before`` and
+        ``volume_before`` count those faces so (what the result was checked against).
+    pcurve_area_before : float
+        The input's area with every face as its pcurves bound it (``area_before`` when ``edge_bounded_faces`` is 0).
     """
 
     before: dict[str, int]
@@ -127,6 +129,7 @@ class NativeReport:
     area_after: float = 0.0
     seconds: float = 0.0
     edge_bounded_faces: int = 0
+    pcurve_area_before: float = 0.0
 
     def as_dict(self) -> dict[str, Any]:
         """The report as a JSON-ready dict."""
@@ -424,7 +427,8 @@ def _unchanged(original: Any, given: _Input, tol: float, started: float) -> Nati
         0.0,
         tol,
     )
-    report = replace(report, area_before=measured.area, area_after=measured.area, seconds=time.perf_counter() - started)
+    seconds = time.perf_counter() - started
+    report = replace(report, area_before=measured.area, area_after=measured.area, pcurve_area_before=measured.area, seconds=seconds)
     return NativeResult(original, report, measured)
 
 
@@ -478,14 +482,15 @@ def _verified(work: Any, plan: _Plan, given: _Input, tol: float, largest_deviati
         valid_after=measured_after.valid,
         occ_volume_before=given.occ_volume,
         occ_volume_after=occ_after,
-        volume_before=before.volume,
+        volume_before=reference.volume,
         volume_after=measured_after.volume,
         pcurve_deviation=largest_deviation,
         tolerance=tol,
-        area_before=before.area,
+        area_before=reference.area,
         area_after=measured_after.area,
         seconds=seconds,
         edge_bounded_faces=bounded,
+        pcurve_area_before=before.area,
     )
     return NativeResult(work, report, measured_after)
 
