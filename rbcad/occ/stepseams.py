@@ -65,9 +65,9 @@ def _start_anew(loop: Any, bound_forward: bool) -> bool:
     start = seam_loop_start(uses)
     if not start:
         return False
-    array, lower = loop.EdgeList(), loop.EdgeList().Lower()
+    array = loop.EdgeList()
     for j, oriented in enumerate(edges[start:] + edges[:start]):
-        array.SetValue(lower + j, oriented)
+        array.SetValue(array.Lower() + j, oriented)
     return True
 
 
