@@ -969,3 +969,38 @@ def test_construction_lines_far_from_a_part_leave_its_pcurves_exact(degree: int)
     for face in face_list(result.shape):
         for edge, _, _, _ in pcurves_of(face):
             assert pcurves.pcurve_deviation(edge, face) <= 1e-12 * 40.0
+
+
+@pytest.mark.corpus
+@pytest.mark.parametrize("degree", [3, 5])
+def test_a_kept_face_keeps_its_boundary_where_its_circles_take_a_new_parameter(degree: int) -> None:
+    """tests/data/trj5_k1_pe_kept_face.step: a degree-6 B-spline face of trj5_k1-pe-203.stp (OpenCascade's test data)
+    bounded by isolines, two of them circles lying up to 5.1e-3 mm off the face (their tolerance).  Below degree 6 the
+    surface is kept; the circles become rational arcs of another parameter, so the old pcurves no longer run with
+    them, and they were projected from the circles instead: off the isolines, the face's area 3.2e-4 smaller
+    (refused, and so was the whole file).  A kept B-spline surface's map from old to new parameters is the identity,
+    so the pcurves are now fitted to the old boundary at the arcs' angles: the face's area kept (measured 1e-15), every
+    pcurve on its isoline."""
+    from rbcad.occ.integrals import face_list
+    from rbcad.occ.shapes import compound, is_valid, pcurves_of
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    path = Path(__file__).resolve().parent / "data" / "trj5_k1_pe_kept_face.step"
+    shape = compound([s.shape for s in read_step(path).shapes])
+    result = nurbs.to_nurbs(shape, degree)
+    assert result.report.kept["faces"] == 1 and is_valid(result.shape)
+    assert measures(result.shape).area == pytest.approx(measures(shape).area, rel=1e-12)
+
+    def ends_and_middle(face: Any) -> list[tuple[float, float]]:
+        points = []
+        for _, pcurve, first, last in pcurves_of(face):
+            for t in (first, 0.5 * (first + last), last):
+                p = pcurve.Value(t)
+                points.append((p.X(), p.Y()))
+        return points
+
+    (old,), (new,) = face_list(shape), face_list(result.shape)
+    # each pcurve is an isoline: one of its coordinates is constant, the same as the old pcurve's
+    for (u0, v0), (u1, v1) in zip(ends_and_middle(old), ends_and_middle(new)):
+        assert min(abs(u1 - u0), abs(v1 - v0)) < 1e-12

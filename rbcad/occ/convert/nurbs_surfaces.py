@@ -51,7 +51,10 @@ class ConvertedSurface:
 
     @property
     def invertible(self) -> bool:
-        """Every direction is either the old parameter or an angle_arc's (so old (u, v) -> new (u, v) is known)."""
+        """Every direction is either the old parameter or an angle_arc's (so old (u, v) -> new (u, v) is known): an
+        exact conversion, or a B-spline surface kept as it was (the map is the identity)."""
+        if self.status == "kept":
+            return isinstance(self.geom, Geom_BSplineSurface)
         return self.status == "exact" and (self.same_u or self.u_arc is not None) and (self.same_v or self.v_arc is not None)
 
 
