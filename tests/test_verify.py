@@ -1112,3 +1112,45 @@ def test_trap_brepcheck_samples_a_pcurve_at_23_points_only() -> None:
     assert _dense_pcurve_distance(converted_edges[-1], converted) < 1e-9
     change = abs(known(result.measures).areas[3] - measures(shape).areas[3])
     assert 1e-7 * known(result.measures).areas[3] < change < dense * occ_length(circle)
+
+
+@pytest.mark.parametrize("inserted", ["u", "v"])
+def test_a_face_past_its_b_spline_surfaces_domain_is_integrated_on_the_surface_continued(inserted: str) -> None:
+    """A planar B-spline square (10 x 10 mm at z = 5, degree 3, one knot inserted in u or in v, so that the inner
+    integral runs along either direction) whose face's pcurves run d = 1e-3 past the surface's domain on all four
+    sides: the span-by-span integrals are those of the face on the surface continued past its domain, as OpenCascade
+    evaluates a B-spline there, area :math:`100 (1 + 2d)^2` and volume contribution :math:`5` times that, to 1e-14
+    (measured 1.4e-16).  They clamped the inner parameter to the domain and held the outer one at its end: 100.2 and
+    501.0, and another value with the knot in the other direction — so an exact degree elevation (whose knots changed
+    the direction) moved a corpus face's area by 1.6e-5 (trj3_s1-ct-203.stp, below)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+
+    from rbcad.occ.geom import surface_geom
+    from rbcad.occ.integrals import face_integrals
+
+    net = np.array([[(10.0 * i, 10.0 * j, 5.0, 1.0) for j in range(2)] for i in range(2)])
+    surface = surface_geom(net, np.array([0.0, 0.0, 1.0, 1.0]), np.array([0.0, 0.0, 1.0, 1.0]), 1, 1)
+    surface.IncreaseDegree(3, 3)
+    if inserted == "u":
+        surface.InsertUKnot(0.3, 1, 0.0, True)
+    else:
+        surface.InsertVKnot(0.3, 1, 0.0, True)
+    d = 1e-3
+    face = BRepBuilderAPI_MakeFace(surface, -d, 1 + d, -d, 1 + d, 1e-7).Face()
+    area, volume = face_integrals(face)
+    assert area == pytest.approx(100 * (1 + 2 * d) ** 2, rel=1e-14)
+    assert volume == pytest.approx(500 * (1 + 2 * d) ** 2, rel=1e-14)
+
+
+@pytest.mark.corpus
+@pytest.mark.parametrize("degree", [6, 8])
+def test_an_exact_degree_elevation_keeps_a_face_whose_pcurves_run_past_its_domain(degree: int) -> None:
+    """tests/data/trj3_s1_ct_overshooting_face.step: a degree 5 x 6 B-spline face of trj3_s1-ct-203.stp (OpenCascade's
+    test data) whose pcurves run up to 8.8e-5 past its surface's u domain.  Raised exactly to degree 6 or 8 (a v knot
+    inserted to balance the spans), the integrals' inner direction changed from v to u and the span-by-span area
+    moved by 1.2e-5 (refused, and so was the whole file at degrees 3, 5 and 8); now the same to 1e-13."""
+    path = Path(__file__).resolve().parent / "data" / "trj3_s1_ct_overshooting_face.step"
+    shape = compound([s.shape for s in read_step(path).shapes])
+    result = nurbs.to_nurbs(shape, degree)
+    assert result.report.exact_faces == 1
+    np.testing.assert_allclose(measures(result.shape).areas, measures(shape).areas, rtol=1e-13)

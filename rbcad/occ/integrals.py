@@ -13,7 +13,10 @@ with :math:`g = |S_u \times S_v|` for the area and :math:`g = z\,(S_u \times S_v
 theorem with the field :math:`(0, 0, z)`, which OpenCascade's ``VolumePropertiesGK`` with the plane :math:`z = 0` uses
 too, so that faces left to it add up; lengths in model units, the shape's own placement applied).  The outer integral runs over
 each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface;
-the inner one is cut at the surface's :math:`u` knots.  Every piece is then smooth and gets
+the inner one is cut at the surface's :math:`u` knots.  Where a face's pcurves run past its B-spline surface's
+domain (within a file's tolerance), the surface is continued there, each end span's polynomial as OpenCascade evaluates
+it, in both directions: so the integrals do not depend on which direction is the inner one, nor change when knots are
+inserted or the degree is raised.  Every piece is then smooth and gets
 :data:`ORDER`-point Gauss–Legendre; the surface is evaluated in numpy from its homogeneous poles (vectorised,
 :func:`rbcad.kernel.bspline.RationalBSpline` bases); surfaces of revolution and of linear extrusion likewise, from
 their curve's points.  On planes, cylinders, cones, spheres and tori the inner integral is taken in closed form
@@ -101,7 +104,9 @@ def inner_moments(patch: Patch | Swept | Elementary, us: np.ndarray, vs: np.ndar
     knots = patch.uknots
     lo, hi = knots[:-1], knots[1:]
     spans = len(lo)
-    below = hi[:, None] < us[None, :]  # spans wholly between u0 and u_k (one ending at u_k is the partial one)
+    # the span holding u_k (one ending at u_k included); past the domain, the end span, its polynomial continued
+    index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)
+    below = np.arange(spans)[:, None] < index[None, :]  # spans wholly between u0 and u_k's span
     whole = int(np.max(np.nonzero(below.any(axis=1))[0], initial=-1)) + 1  # they are the first ones: evaluate those
     total = np.zeros(MOMENTS)
     if whole:
@@ -111,10 +116,13 @@ def inner_moments(patch: Patch | Swept | Elementary, us: np.ndarray, vs: np.ndar
         point, normal = patch.grid(nodes, vs)  # (whole * ORDER, K, 3)
         weight = gauss[:, :, None] * (below[:whole] * ws[None, :])[:, None, :]  # (whole, ORDER, K)
         total += weighted_moments(point, normal, weight)
-    index = np.clip(np.searchsorted(hi, us, side="left"), 0, spans - 1)  # the span holding u_k
-    start = np.minimum(lo[index], us)
+    start = lo[index]  # below u0, the partial span runs backwards: G(u_k) = -int_{u_k}^{u0} g
     point, normal = patch.partial_rows(index, start, us, vs)  # (K, ORDER, 3), normals scaled by u_k - start
-    total += weighted_moments(point, normal, ws[:, None] * (0.5 * GAUSS_WEIGHTS)[None, :])
+    # a backward row's normals are scaled by a negative length, which the area's |S_u x S_v| would lose: the sign
+    # goes into the weight instead (the moments, linear in the normal, are unchanged)
+    sense = np.where(us < start, -1.0, 1.0)
+    normal = normal * sense[:, None, None]
+    total += weighted_moments(point, normal, (ws * sense)[:, None] * (0.5 * GAUSS_WEIGHTS)[None, :])
     return total
 
 
@@ -207,7 +215,6 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
     if isinstance(patch, Patch) and len(patch.vknots) < len(patch.uknots):
         patch = patch.transposed()
     swap = patch.exchanged
-    u0 = float(patch.uknots[0])
     outer_u, outer_v, outer_w = [], [], []
     for edge, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
@@ -231,7 +238,6 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
     us, vs, ws = (np.concatenate(parts) if parts else np.zeros(0) for parts in (outer_u, outer_v, outer_w))
     if not len(ws):
         return total
-    us = np.clip(us, u0, float(patch.uknots[-1]))
     for block in range(0, len(us), _BLOCK):
         total += inner_moments(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK], ws[block : block + _BLOCK])
     if swap:

@@ -41,18 +41,22 @@ GAUSS_NODES, GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(ORDER)
 _UNIT_NODES = 0.5 * (GAUSS_NODES + 1.0)  # the Gauss nodes on [0, 1]
 
 
-def local_bases(degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def local_bases(
+    degree: int, flat: np.ndarray, x: np.ndarray, span: np.ndarray | None = None, beyond: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""The ``degree + 1`` B-spline basis functions that are not zero at each ``x`` (clamped knots ``flat``), their
     first derivatives, and the index of the first of them: (len(x), p + 1), (len(x), p + 1), (len(x),).
 
     Values by :func:`rbcad._hazmat.bspline.basis_functions_and_lower` (the NURBS Book A2.2, vectorised); derivatives
     from the degree :math:`p - 1` functions of the same recursion, :math:`N'_{i,p} = p\,(N_{i,p-1}/(u_{i+p}-u_i) - N_{i+1,p-1}/(u_{i+p+1}-u_{i+1}))`
     (a zero-length interval's term is zero).  ``span`` (the knot span of each ``x``, found when not given) evaluates a
-    span's polynomial piece up to its ends."""
+    span's polynomial piece up to its ends.  An ``x`` outside the domain :math:`[u_p, u_{n}]` is put on its end
+    unless ``beyond``: then the end span's polynomial is evaluated there, as OpenCascade evaluates a B-spline past
+    its domain."""
 
     p = degree
     n = len(flat) - p - 1
-    x = np.clip(np.asarray(x, dtype=float), flat[p], flat[n])
+    x = np.asarray(x, dtype=float) if beyond else np.clip(np.asarray(x, dtype=float), flat[p], flat[n])
     if span is None:
         span = np.clip(np.searchsorted(flat, x, side="right") - 1, p, n - 1)  # flat[span] <= x < flat[span + 1]
     values, below = basis_functions_and_lower(p, flat, span, x)
@@ -177,8 +181,8 @@ class Patch:
 
     def grid(self, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and normals on the tensor grid ``u x v``: arrays (len(u), len(v), 3)."""
-        bu, du = _dense(local_bases(self.pu, self.uflat, u), self.net.shape[0])
-        bv, dv = _dense(local_bases(self.pv, self.vflat, v), self.net.shape[1])
+        bu, du = _dense(local_bases(self.pu, self.uflat, u, beyond=True), self.net.shape[0])
+        bv, dv = _dense(local_bases(self.pv, self.vflat, v, beyond=True), self.net.shape[1])
         along_v = np.tensordot(self.net, bv, axes=([1], [1]))  # (a, 4, K)
         along_dv = np.tensordot(self.net, dv, axes=([1], [1]))
         a = np.tensordot(bu, along_v, axes=([1], [0])).transpose(0, 2, 1)  # (M, K, 4)
@@ -198,7 +202,7 @@ class Patch:
         if spans is None:
             return _partial_rows(self, start, u, v)
         p, rows_count = self.pu, len(index)
-        bv, dv, iv = local_bases(self.pv, self.vflat, v)
+        bv, dv, iv = local_bases(self.pv, self.vflat, v, beyond=True)
         columns = iv[:, None] + np.arange(self.pv + 1)[None, :]
         local = spans[index[:, None], columns]  # (K, pv + 1, (p + 1) * 4)
         summed = np.matmul(np.stack([bv, dv], axis=1), local).reshape(rows_count, 2, p + 1, 4)  # at v_k, and d/dv
@@ -215,11 +219,11 @@ class Patch:
         ``u[k]`` lies in one knot span (the inner integral's last, partial span).  The
         :math:`(p_u + 1)(p_v + 1)` poles that matter are gathered and summed along :math:`v` once per row."""
         rows_count, nodes = u.shape
-        bv, dv, iv = local_bases(self.pv, self.vflat, v)
+        bv, dv, iv = local_bases(self.pv, self.vflat, v, beyond=True)
         middle = np.clip(u[:, nodes // 2], self.uflat[self.pu], self.uflat[len(self.uflat) - self.pu - 1])
         n = len(self.uflat) - self.pu - 1
         span = np.clip(np.searchsorted(self.uflat, middle, side="right") - 1, self.pu, n - 1)
-        bu, du, iu = local_bases(self.pu, self.uflat, u.ravel(), np.repeat(span, nodes))
+        bu, du, iu = local_bases(self.pu, self.uflat, u.ravel(), np.repeat(span, nodes), beyond=True)
         first_u = iu.reshape(rows_count, nodes)[:, 0]
         rows = first_u[:, None, None] + np.arange(self.pu + 1)[None, :, None]
         columns = iv[:, None, None] + np.arange(self.pv + 1)[None, None, :]
