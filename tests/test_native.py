@@ -788,3 +788,73 @@ def test_edge_bounded_measures_are_the_faces_own_where_pcurves_lie_on_their_edge
         assert abs(area - own.areas[k]) <= 1e-13 * own.area
         assert abs(contribution - own.volumes[k]) <= 1e-13 * own.volume_scale
     assert edge_bounded_measures(BRepPrimAPI_MakeSphere(10.0).Shape(), [0], 1e-8, 1e-11) == {}
+
+
+def _written_and_read_back(shape: Any, path: Path) -> Any:
+    """``shape`` written by OpenCascade's own STEP writer (as build123d's ``export_step`` and CadQuery's ``exportStep``
+    write it) and read back."""
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+
+    writer = STEPControl_Writer()
+    writer.Transfer(shape, STEPControl_AsIs)
+    writer.Write(str(path))
+    return compound([s.shape for s in read_step(path).shapes])
+
+
+def test_trap_step_writes_a_left_handed_torus_turned_inside_out(tmp_path: Path) -> None:
+    """docs/opencascade.md §36: a face on a torus in a left-handed frame (``UReversed``: its normal into the tube),
+    written to STEP and read back, has its volume contribution's sign turned (the file's axis placement holds no
+    handedness); on the right-handed torus with the face reversed, the same points and material side, it comes back
+    as it was (to 1e-12)."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.Geom import Geom_ToroidalSurface
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt
+
+    from rbcad.occ.convert.handedness import is_left_handed
+    from rbcad.occ.integrals import face_integrals, face_list
+
+    left = Geom_ToroidalSurface(gp_Ax3(gp_Pnt(0, 0, 1), gp_Dir(0, 0, 1), gp_Dir(1, 0, 0)), 10.0, 2.0).UReversed()
+    face = BRepBuilderAPI_MakeFace(left, 0.5, 1.5, 0.3, 1.2, 1e-7).Face()
+    assert is_left_handed(face)
+    _, volume = face_integrals(face)
+    (back,) = face_list(_written_and_read_back(face, tmp_path / "left.step"))
+    assert face_integrals(back)[1] == pytest.approx(-volume, rel=1e-12)
+    right = BRepBuilderAPI_MakeFace(left.UReversed(), left.UReversedParameter(1.5), left.UReversedParameter(0.5), 0.3, 1.2, 1e-7).Face()
+    right.Reverse()
+    assert not is_left_handed(right) and face_integrals(right)[1] == pytest.approx(volume, rel=1e-12)
+    (back,) = face_list(_written_and_read_back(right, tmp_path / "right.step"))
+    assert face_integrals(back)[1] == pytest.approx(volume, rel=1e-12)
+
+
+@pytest.mark.corpus
+def test_a_torus_whose_normal_points_into_its_tube_is_right_handed_with_its_face_reversed(tmp_path: Path) -> None:
+    """tests/data/trj4_k1_geo_ac_tori.step: four B-spline faces of trj4_k1_geo-ac-214.stp (OpenCascade's test data)
+    that are tori with their normal into the tube.  `to_native` gave them a u-reversed, left-handed torus, which every
+    STEP writer writes turned (§36: `rbcad convert --to native` refused the file, its face #8650's volume read back
+    with the other sign; build123d's export would have written it so).  Now each is a right-handed torus, its pcurves
+    mirrored and its face reversed: valid, every face's area and volume as the input's (to what the input's pcurve
+    gaps allow, 1e-5 of the face), and the file OpenCascade's own writer makes reads back with every face's volume
+    contribution as in memory (1e-9)."""
+    from OCP.Geom import Geom_ToroidalSurface
+    from OCP.TopAbs import TopAbs_FACE
+
+    from rbcad.occ.convert.handedness import is_left_handed
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    shape = compound([s.shape for s in read_step(DATA / "trj4_k1_geo_ac_tori.step").shapes])
+    result = native.to_native(shape).shape
+    faces = distinct(result, TopAbs_FACE)
+    assert len(faces) == 4 and all(isinstance(_surface(f), Geom_ToroidalSurface) and not is_left_handed(f) for f in faces)
+    assert _valid(result)
+    # to_native verified the faces against the input, allowing for its pcurves' gaps (edges up to 9.9e-6 mm off the
+    # faces: each face's measures are known only to ~3e-6 of it); here the sign and the size
+    before, after = measures(shape), measures(result)
+    np.testing.assert_allclose(after.areas, before.areas, rtol=1e-5)
+    np.testing.assert_allclose(after.volumes, before.volumes, rtol=1e-5)
+    back = measures(_written_and_read_back(result, tmp_path / "tori.step"))
+    np.testing.assert_allclose(back.volumes, after.volumes, rtol=1e-9)
