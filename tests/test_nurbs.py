@@ -1004,3 +1004,21 @@ def test_a_kept_face_keeps_its_boundary_where_its_circles_take_a_new_parameter(d
     # each pcurve is an isoline: one of its coordinates is constant, the same as the old pcurve's
     for (u0, v0), (u1, v1) in zip(ends_and_middle(old), ends_and_middle(new)):
         assert min(abs(u1 - u0), abs(v1 - v0)) < 1e-12
+
+
+@pytest.mark.corpus
+def test_an_old_pcurve_exact_at_the_models_size_gets_a_tolerance_that_covers_it() -> None:
+    """tests/data/as1_motor_torus_and_far_face.step: a torus face of as1_motor.step (OpenCascade's test data) and a face
+    185 m away from it.  At degree 5 the face's circles take the arc's parameter; one of its isoline pcurves, kept since
+    it runs within 1e-12 of the model's size of its edge (1.1e-7 mm), lay past that edge's own tolerance (1e-7 mm): the
+    face invalid and the whole file refused.  The edge's tolerance now covers it, as a fitted pcurve's does: valid,
+    every face's area kept (1e-12)."""
+    from rbcad.occ.shapes import compound, is_valid
+    from rbcad.occ.step import read_step
+    from rbcad.occ.verify import measures
+
+    path = Path(__file__).resolve().parent / "data" / "as1_motor_torus_and_far_face.step"
+    shape = compound([s.shape for s in read_step(path).shapes])
+    result = nurbs.to_nurbs(shape, 5)
+    assert is_valid(result.shape)
+    np.testing.assert_allclose(measures(result.shape).areas, measures(shape).areas, rtol=1e-12)

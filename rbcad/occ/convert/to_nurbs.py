@@ -66,7 +66,7 @@ from rbcad.occ.convert.pcurves import clear_fit_cache, pcurve_deviation, pcurve_
 from rbcad.occ.convert.tolerances import EXACT_TOLERANCE
 from rbcad.occ.integrals import face_list
 from rbcad.occ.measure import faces_size, occ_volume
-from rbcad.occ.shapes import distinct, face_bounds, stored_pcurves, unwrap, working_copy
+from rbcad.occ.shapes import distinct, face_bounds, raise_tolerance, stored_pcurves, unwrap, working_copy
 from rbcad.occ.verify import Measures, gap_slacks, measures_with
 from rbcad.occ.verify import verify as verify_result
 
@@ -373,8 +373,14 @@ def _refit_pcurve(builder: Any, c: _Conversion, i: int, use: PcurveUse, face: An
     ``None`` when the old pcurve still fits."""
     converted = c.new_surfaces[use.face]
     allowed = EXACT_TOLERANCE * max(c.size, 1e-300)
-    if use.first_pcurve is not None and pcurve_deviation(use.edge, face) <= allowed:
-        return None
+    if use.first_pcurve is not None:
+        deviation = pcurve_deviation(use.edge, face)
+        if deviation <= allowed:
+            # exact at the model's size, but maybe past the file's own tolerance (as1_motor.step: a line 1.14e-7 mm
+            # off a degree-5 arc on an edge of 1e-7 mm, a 209 m model): the tolerance covers it, as a fitted one's
+            if deviation > BRep_Tool.Tolerance_s(use.edge):
+                raise_tolerance(use.edge, 1.5 * deviation)
+            return None
     fitted = None
     if not use.seam and converted.invertible:
         made = c.new_curves.get(i)
