@@ -1022,3 +1022,47 @@ def test_an_old_pcurve_exact_at_the_models_size_gets_a_tolerance_that_covers_it(
     result = nurbs.to_nurbs(shape, 5)
     assert is_valid(result.shape)
     np.testing.assert_allclose(measures(result.shape).areas, measures(shape).areas, rtol=1e-12)
+
+
+def test_straight_pcurves_become_degree_one_bsplines_at_the_same_parameters() -> None:
+    """straight_pcurves_as_bsplines (docs/opencascade.md §33) on a holed box's faces (lines on planes, the hole's
+    seam a pair of lines on its cylinder): every line but none else is now a degree-1 B-spline, each edge's pcurve the
+    same point at every parameter of its range (to 2 ulps of the coordinates), a seam's two in their order; the solid
+    valid, its measures unchanged.  to_nurbs leaves no line."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ.convert.straight_pcurves import straight_pcurves_as_bsplines
+    from rbcad.occ.integrals import face_list
+    from rbcad.occ.shapes import is_valid, pcurves_of, stored_pcurves
+    from rbcad.occ.verify import measures
+
+    box = BRepPrimAPI_MakeBox(gp_Pnt(-20, -20, 0), 40, 40, 10).Shape()
+    shape = BRepAlgoAPI_Cut(box, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(3, 2, -1), gp_Dir(0, 0, 1)), 5, 12).Shape()).Shape()
+    faces = face_list(shape)
+
+    def samples() -> list[tuple[str, np.ndarray]]:
+        found = []
+        for face in faces:
+            for edge, _, first, last in pcurves_of(face):  # a seam twice, each time both of its pcurves
+                for pcurve in stored_pcurves(edge, face):
+                    ts = np.linspace(first, last, 7)
+                    found.append((type(pcurve).__name__, np.array([pcurve.Value(float(t)).Coord() for t in ts])))
+        return found
+
+    before, measured = samples(), measures(shape)
+    uses = {
+        (j, edge.TShape()) for j, face in enumerate(faces) for edge, pcurve, _, _ in pcurves_of(face) if isinstance(pcurve, Geom2d_Line)
+    }
+    assert straight_pcurves_as_bsplines(faces) == len(uses) > 0
+    after = samples()
+    for (old_kind, old), (new_kind, new) in zip(before, after):
+        assert new_kind == ("Geom2d_BSplineCurve" if old_kind == "Geom2d_Line" else old_kind)
+        np.testing.assert_allclose(new, old, rtol=0, atol=2 * np.spacing(np.max(np.abs(old)) + 1))
+    assert is_valid(shape)
+    np.testing.assert_allclose(measures(shape).areas, measured.areas, rtol=1e-14)
+    for face in face_list(nurbs.to_nurbs(box, 5).shape):
+        for _, pcurve, _, _ in pcurves_of(face):
+            assert isinstance(pcurve, Geom2d_BSplineCurve) and not isinstance(pcurve, Geom2d_Line)

@@ -383,29 +383,125 @@ def test_a_face_winding_more_than_once_round_its_cylinder_converts_in_memory() -
     assert integrals(result.shape)[0] == pytest.approx(before[0], rel=1e-14)
 
 
-@pytest.mark.cli
-def test_trap_step_reader_puts_a_winding_bspline_face_on_the_wrong_turn(tmp_path: Path) -> None:
-    """§33: the coil's B-spline face of degree 8 written to STEP and read back is invalid, its area 4.7 for 27.5 (the
-    reader projects its pcurves onto a surface that covers the same cylinder 3.4 times); the command refuses it, one
-    line naming the face, nothing written.  At degree 5 (one span per turn piece since arcs are one span, 4a9a3e6) the
-    reader keeps it: the command writes it, valid, its area kept."""
+def _coil_strip(start: float) -> tuple[Any, float]:
+    r"""A strip wound 3.4 times round a cylinder of radius 2.5 (a coil's wire, a thread's flank): between two helices
+    of pitch 0.4, 0.25 apart along the axis, and two straight edges along the axis whose parameters run from ``start``;
+    its area :math:`r \cdot 3.4 \cdot 2\pi \cdot 0.25`."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.BRepLib import BRepLib
+    from OCP.Geom import Geom_CylindricalSurface
+    from OCP.Geom2d import Geom2d_Line
+    from OCP.gp import gp_Ax3, gp_Dir2d, gp_Pnt2d
+    from OCP.ShapeFix import ShapeFix_Face
+
+    radius, width, end = 2.5, 0.25, 3.4 * 2 * math.pi
+    rise = 0.4 * end / (2 * math.pi)
+    surface = Geom_CylindricalSurface(gp_Ax3(), radius)
+    wire = BRepBuilderAPI_MakeWire()
+    length = math.hypot(end, rise)
+    for origin, direction, first, last in (
+        ((0.0, 0.0), (end, rise), 0.0, length),  # the lower helix
+        ((end, rise - start), (0.0, 1.0), start, start + width),  # along the axis at the far end
+        ((end, rise + width), (-end, -rise), 0.0, length),  # the upper helix, back
+        ((0.0, start + width), (0.0, -1.0), start, start + width),  # along the axis at the near end
+    ):
+        edge = BRepBuilderAPI_MakeEdge(Geom2d_Line(gp_Pnt2d(*origin), gp_Dir2d(*direction)), surface, first, last).Edge()
+        BRepLib.BuildCurves3d_s(edge)
+        wire.Add(edge)
+    fix = ShapeFix_Face(BRepBuilderAPI_MakeFace(surface, wire.Wire(), True).Face())
+    fix.Perform()
+    return fix.Face(), radius * end * width
+
+
+def _with_line_pcurves(face: Any) -> int:
+    """``face``'s degree-1 B-spline pcurves of two poles made lines again (the same points at the same parameters), in
+    place, as OpenCascade's own conversions leave them; returns how many."""
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.Geom2d import Geom2d_BSplineCurve, Geom2d_Line
+    from OCP.gp import gp_Dir2d, gp_Pnt2d
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    builder, count = BRep_Builder(), 0
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        pcurve = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)
+        if isinstance(pcurve, Geom2d_BSplineCurve) and pcurve.Degree() == 1 and pcurve.NbPoles() == 2:
+            a, b = pcurve.Knot(1), pcurve.Knot(2)
+            p, q = np.array(pcurve.Pole(1).Coord()), np.array(pcurve.Pole(2).Coord())
+            direction = (q - p) / (b - a)
+            first, last = BRep_Tool.Range_s(edge, face)
+            builder.UpdateEdge(edge, Geom2d_Line(gp_Pnt2d(*(p - a * direction)), gp_Dir2d(*direction)), face, BRep_Tool.Tolerance_s(edge))
+            builder.Range(edge, face, first, last)
+            count += 1
+    return count
+
+
+def _straight_edge_ranges(face: Any) -> list[tuple[float, float]]:
+    """The ranges OpenCascade's STEP reader gives ``face``'s edges along the axis (``ShapeFix_EdgeProjAux``, from
+    their ends, as ``StepToTopoDS_TranslateEdgeLoop`` calls it)."""
+    from OCP.BRep import BRep_Tool
+    from OCP.ShapeFix import ShapeFix_EdgeProjAux
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import topods_edge
+
+    ranges = []
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        first, last = BRep_Tool.Range_s(edge, face)
+        if last - first < 1.0:  # the two straight edges (the helices are 21.4 long)
+            placed = ShapeFix_EdgeProjAux(face, edge)
+            placed.Compute(1e-7)
+            ranges.append((placed.FirstParam(), placed.LastParam()))
+    return ranges
+
+
+def _written_and_read_back(shape: Any, path: Path) -> Any:
     from rbcad.occ.step import export_step, import_step
 
+    (back,) = face_list(compound([item.shape for item in import_step(export_step(shape, path))]))
+    return back
+
+
+def test_trap_step_reader_shifts_a_line_pcurve_on_a_bspline_face_by_the_surfaces_extent(tmp_path: Path) -> None:
+    """§33: the reader places an edge on a straight pcurve along a parameter of a bounded surface by the period
+    rule: the strip's straight edges, their parameters [20, 20.25] on a B-spline 1.61 long along the axis, are put at
+    [0.68, 0.93] (20 - 12 x 1.61), off the face; the reader drops those pcurves and projects the edges anew, and on a
+    B-spline wound 3.4 times round the cylinder (rbcad's exact one, at full precision) lands on another turn: read
+    back invalid, most of the area lost.  Parameters from 0.5 are left in place.  Degree-1 B-splines, the same points
+    at the same parameters (what to_nurbs gives), are placed at [20, 20.25] and read back right."""
+    for start, broken in ((20.0, True), (0.5, False)):
+        strip, area = _coil_strip(start)
+        face = face_list(nurbs.to_nurbs(strip, 5).shape)[0]
+        assert _straight_edge_ranges(face) == [(start, start + 0.25)] * 2
+        assert _with_line_pcurves(face) == 2 and is_valid(face) and integrals(face)[0] == pytest.approx(area, rel=1e-14)
+        moved = start - 12 * 1.61 if broken else start
+        assert _straight_edge_ranges(face) == [pytest.approx((moved, moved + 0.25), abs=1e-12)] * 2
+        back = _written_and_read_back(face, tmp_path / f"lines-{start}.step")
+        if broken:  # the trap
+            assert not is_valid(back) and integrals(back)[0] < 0.5 * area
+        else:
+            assert is_valid(back) and integrals(back)[0] == pytest.approx(area, rel=1e-14)
+    back = _written_and_read_back(nurbs.to_nurbs(_coil_strip(20.0)[0], 5).shape, tmp_path / "segments.step")
+    assert is_valid(back) and integrals(back)[0] == pytest.approx(area, rel=1e-14)
+
+
+@pytest.mark.cli
+@pytest.mark.parametrize("degree", [3, 5, 8])
+def test_a_face_winding_more_than_once_round_its_cylinder_converts_and_reads_back_whole(tmp_path: Path, degree: int) -> None:
+    """The KiCad coil's wire (§33), as typed: converted, written and read back valid at every degree, its area to
+    1e-12 (refused before at degrees 3 and 8, the file read back invalid with its area 4.7 for 27.5)."""
     (face,) = face_list(compound([s.shape for s in read_step(COIL).shapes]))
-    area = integrals(face)[0]
-    written = export_step({"coil": nurbs.to_nurbs(face, 8).shape}, tmp_path / "coil.step")
-    (back,) = face_list(compound([item.shape for item in import_step(written)]))
-    assert not is_valid(back) and integrals(back)[0] < 0.5 * area  # the trap
-    out = tmp_path / "out.step"
-    result = subprocess.run(
-        [sys.executable, "-m", "rbcad.cli", "convert", str(COIL), str(out), "--to", "nurbs", "--degree", "8"],
-        capture_output=True,
-        text=True,
-    )
-    assert result.returncode == 2 and not out.exists(), result.stderr
-    assert result.stderr.count("\n") == 1 and "the file as written and read back: face #" in result.stderr and "not valid" in result.stderr
-    (kept,) = face_list(_converted_as_typed(COIL, tmp_path / "five.step", "--to", "nurbs", "--degree", "5"))
-    assert is_valid(kept) and integrals(kept)[0] == pytest.approx(area, rel=1e-12)
+    (back,) = face_list(_converted_as_typed(COIL, tmp_path / "coil.step", "--to", "nurbs", "--degree", str(degree)))
+    assert is_valid(back) and integrals(back)[0] == pytest.approx(integrals(face)[0], rel=1e-12)
 
 
 def _periodic_curve() -> Any:

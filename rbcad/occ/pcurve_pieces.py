@@ -106,11 +106,12 @@ def _between(cuts: set[float]) -> list[tuple[float, float]]:
 class NumpyPcurve:
     r"""A ``Geom2d_Curve`` evaluated in numpy, its poles read once: :meth:`values`, :meth:`frames` and :meth:`box`.
 
-    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
-    :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
-    (NURBS Book A4.1 and eq. 4.8, vectorised over the parameters), a line as :math:`P + t D`; other curves, a
-    periodic B-spline, and parameters beyond a B-spline's domain (where OpenCascade extends its end spans) point by
-    point with ``Value`` and ``D1``."""
+        A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
+        :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
+        (NURBS Book A4.1 and eq. 4.8, vectorised over the parameters), a line (and a degree-1 B-spline of two poles,
+    continued past its ends as OpenCascade continues it) as :math:`P + t D`; other curves, a
+        periodic B-spline, and parameters beyond a B-spline's domain (where OpenCascade extends its end spans) point by
+        point with ``Value`` and ``D1``."""
 
     def __init__(self, pcurve: Any) -> None:
         self.pcurve = pcurve
@@ -123,6 +124,10 @@ class NumpyPcurve:
         elif isinstance(basis, Geom2d_BSplineCurve) and not basis.IsPeriodic():
             degree, rows, flat, _ = bspline_rows(basis)
             self.spline = degree, rows, flat
+            if degree == 1 and len(rows) == 2 and not basis.IsRational():  # a segment: the line through it
+                (a, b), ends = flat[1:3], rows[:, :2]
+                direction = (ends[1] - ends[0]) / (b - a)
+                self.line = ends[0] - a * direction, direction
 
     def box(self, first: float, last: float) -> tuple[float, float, float, float] | None:
         """``(u_min, u_max, v_min, v_max)`` of a B-spline's poles, which hold the curve over ``[first, last]`` within

@@ -63,6 +63,7 @@ from rbcad.occ.convert.nurbs_pcurves import (
 from rbcad.occ.convert.nurbs_pcurves import pcurve_census as pcurve_census_of
 from rbcad.occ.convert.nurbs_surfaces import ConvertedSurface, convert_surface
 from rbcad.occ.convert.pcurves import clear_fit_cache, pcurve_deviation, pcurve_gap_lengths
+from rbcad.occ.convert.straight_pcurves import straight_pcurves_as_bsplines
 from rbcad.occ.convert.tolerances import EXACT_TOLERANCE
 from rbcad.occ.integrals import face_list
 from rbcad.occ.measure import faces_size, occ_volume
@@ -562,6 +563,7 @@ def to_nurbs(
         _replace_geometry(builder, c)
         fit_errors = _rebuild_pcurves(builder, c)
         BRepTools.RemoveUnusedPCurves_s(work)
+        straight_pcurves_as_bsplines(c.faces)  # which the STEP reader keeps where they are (§33)
         by_face = fitted_faces(fit_errors, c.uses, c.faces)
         for face in c.faces:
             BRepTools.UpdateFaceUVPoints_s(face)
