@@ -525,6 +525,19 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
     }, reasons
 
 
+def volume_only(reasons: list[str]) -> bool:
+    """Whether :func:`judge`'s ``reasons`` say only that the volume moved (nothing lost, nothing invalid)."""
+    return all(why.startswith("volume changed by") for why in reasons)
+
+
+def second_reading_judges(first: list[str], second: list[str]) -> bool:
+    """Whether the XCAF reading's reasons ``second`` replace the plain reading's ``first``: the plain reader got the
+    input's faces or solids other than the output's (Inductor_Wurth-HCI-1350.stp: every solid twice, 574 faces for
+    the 287 the XCAF reader and the output have), the XCAF reader found only a volume change, which is then judged
+    as the plain reading's would be (the third opinion, of the XCAF reading)."""
+    return bool(second) and volume_only(second) and not volume_only(first)
+
+
 def _unshared(key: str, source: dict[str, Any], output: dict[str, Any]) -> bool:
     """Whether the output has more distinct ``key`` (``"faces"`` or ``"solids"``) than the input only because a shape
     the input uses twice at one place is written once per use (docs/opencascade.md §38: a solid shared by two
@@ -646,6 +659,7 @@ class Corpus:
     inputs: dict[str, dict[str, Any]] = field(default_factory=dict)
     inputs_xcaf: dict[str, dict[str, Any]] = field(default_factory=dict)
     inputs_gk: dict[str, dict[str, Any]] = field(default_factory=dict)
+    inputs_xcaf_gk: dict[str, dict[str, Any]] = field(default_factory=dict)
     _input_locks: dict[str, threading.Lock] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _write_lock: threading.Lock = field(default_factory=threading.Lock)
@@ -684,13 +698,14 @@ class Corpus:
 
     def input_of(self, name: str, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
         """The input's measurement (``xcaf``: by the XCAF reader; ``gk``: with the Gauss–Kronrod volume), made once per
-        file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf`` and ``input-gk``); a
-        solid-less input recorded without its areas and its copy's (the judge's measures there) is measured again."""
-        command = "input-xcaf" if xcaf else ("input-gk" if gk else "input")
+        file by whichever job first needs it, and recorded (commands ``input``, ``input-xcaf``, ``input-gk`` and
+        ``input-xcaf-gk``); a solid-less input recorded without its areas and its copy's (the judge's measures there) is
+        measured again."""
+        command = "input" + ("-xcaf" if xcaf else "") + ("-gk" if gk else "")
         with self._lock:
             lock = self._input_locks.setdefault(f"{command}:{name}", threading.Lock())
         with lock:
-            known = self.inputs_xcaf if xcaf else (self.inputs_gk if gk else self.inputs)
+            known = {"input": self.inputs, "input-xcaf": self.inputs_xcaf, "input-gk": self.inputs_gk}.get(command, self.inputs_xcaf_gk)
             # a solid-less input measured before its areas were (the judge's measure there), its copy's too
             stale = command == "input" and name in known and known[name].get("solids") == 0 and "area_adaptive_nurbs" not in known[name]
             if name not in known or stale:
@@ -703,15 +718,17 @@ class Corpus:
                 known[name] = found
             return known[name]
 
-    def second_opinion(self, name: str, output: Path, cwd: Path) -> tuple[dict[str, Any], list[str]]:
-        """The output and its input both read by the XCAF reader and judged again: (the output's measure, reasons)."""
+    def second_opinion(self, name: str, output: Path, cwd: Path) -> tuple[dict[str, Any], dict[str, Any], list[str]]:
+        """The output and its input both read by the XCAF reader and judged again: (the output's measure, the
+        changes, reasons)."""
         found = self.measure(output, cwd, xcaf=True)
-        return found, judge(self.input_of(name, xcaf=True), found)[1]
+        return (found, *judge(self.input_of(name, xcaf=True), found))
 
-    def third_opinion(self, name: str, output: Path, cwd: Path) -> float | None:
-        """The relative change of OpenCascade's Gauss–Kronrod volume from the input to the output (both read plainly),
-        for an output whose adaptive volume alone moved; None when either could not be measured."""
-        found, source = self.measure(output, cwd, gk=True), self.input_of(name, gk=True)
+    def third_opinion(self, name: str, output: Path, cwd: Path, xcaf: bool = False) -> float | None:
+        """The relative change of OpenCascade's Gauss–Kronrod volume from the input to the output (both read plainly,
+        or both by the XCAF reader), for an output whose adaptive volume alone moved; None when either could not be
+        measured."""
+        found, source = self.measure(output, cwd, xcaf=xcaf, gk=True), self.input_of(name, xcaf=xcaf, gk=True)
         if "volume_gk" not in found or "volume_gk" not in source:
             return None
         return relative_change(source["volume_gk"], found["volume_gk"])
@@ -810,16 +827,20 @@ class Corpus:
                     found, changes, reasons = {"error": "no output file"}, {"volume_change": None}, ["exit 0 but no output file written"]
                 record["verify"] = found
                 record.update(changes)
+                xcaf = False  # which reading is judged
                 if reasons and "error" not in found:  # a second reader: is it the output, or how the first one reads it?
-                    record["verify_xcaf"], second = self.second_opinion(name, output, work)
+                    record["verify_xcaf"], second_changes, second = self.second_opinion(name, output, work)
                     if not second:
                         record["plain_reader_only"], reasons = reasons, []
-                if reasons and all(why.startswith("volume changed by") for why in reasons) and record.get("volume_measure") == "adaptive":
-                    record["volume_change_gk"] = gk_change = self.third_opinion(name, output, work)
+                    elif second_reading_judges(reasons, second):
+                        record["plain_reader_only"], reasons, xcaf = reasons, second, True
+                        record.update(second_changes)
+                if reasons and volume_only(reasons) and record.get("volume_measure") == "adaptive":
+                    record["volume_change_gk"] = gk_change = self.third_opinion(name, output, work, xcaf)
                     if gk_change is not None and gk_change <= VOLUME_TOLERANCE:
                         record["adaptive_volume_only"], reasons = reasons, []
                     elif gk_change is not None:
-                        why = unmeasurable("volume", self.input_of(name, gk=True), "volume_adaptive", "volume_gk", gk_change)
+                        why = unmeasurable("volume", self.input_of(name, xcaf=xcaf, gk=True), "volume_adaptive", "volume_gk", gk_change)
                         if why is not None:
                             record["unverified_why"], record["adaptive_volume_only"], reasons = why, reasons, []
                 if "stages" in record:
@@ -1221,6 +1242,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         corpus.inputs.update({r["file"]: r["measure"] for r in records if r["command"] == "input"})
         corpus.inputs_xcaf.update({r["file"]: r["measure"] for r in records if r["command"] == "input-xcaf"})
         corpus.inputs_gk.update({r["file"]: r["measure"] for r in records if r["command"] == "input-gk"})
+        corpus.inputs_xcaf_gk.update({r["file"]: r["measure"] for r in records if r["command"] == "input-xcaf-gk"})
         try:
             complete = run(corpus, todo, args.jobs, _progress)
         finally:

@@ -129,3 +129,15 @@ def test_an_open_model_may_agree_with_its_inputs_nurbs_convert_copy(corpus: Modu
     source = _measure(area=5841.674799779197, area_adaptive=5841.671633992704, area_adaptive_nurbs=5841.664032538)
     changes, reasons = corpus.judge(source, _measure(area=5841.6742384571235, area_adaptive=5841.664032538582))
     assert reasons == [] and changes["volume_change"] < 1e-12
+
+
+def test_the_xcaf_reading_judges_where_the_plain_reader_got_the_inputs_solids_wrong(corpus: ModuleType) -> None:
+    """Inductor_Wurth-HCI-1350.stp: the plain reader gives the input every solid twice (574 faces, 6 solids; the
+    XCAF reader and the output 287, 3); read by the XCAF reader, only the volume moved, and that is then judged (by the
+    Gauss-Kronrod third opinion).  A face lost in both readings stays invalid, and a plain reading that found only a
+    volume change is judged as it was."""
+    plain = ["faces 574 -> 287", "solids 6 -> 3", "volume changed by 4.9e-01"]
+    assert corpus.second_reading_judges(plain, ["volume changed by 1.0e-06"])
+    assert not corpus.second_reading_judges(plain, ["faces 287 -> 286", "volume changed by 1.0e-03"])
+    assert not corpus.second_reading_judges(["volume changed by 2.0e-06"], ["volume changed by 1.0e-06"])
+    assert not corpus.second_reading_judges(plain, [])  # nothing against the output: plain_reader_only, as before
