@@ -106,12 +106,12 @@ def _between(cuts: set[float]) -> list[tuple[float, float]]:
 class NumpyPcurve:
     r"""A ``Geom2d_Curve`` evaluated in numpy, its poles read once: :meth:`values`, :meth:`frames` and :meth:`box`.
 
-        A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
-        :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
-        (NURBS Book A4.1 and eq. 4.8, vectorised over the parameters), a line (and a degree-1 B-spline of two poles,
-    continued past its ends as OpenCascade continues it) as :math:`P + t D`; other curves, a
-        periodic B-spline, and parameters beyond a B-spline's domain (where OpenCascade extends its end spans) point by
-        point with ``Value`` and ``D1``."""
+    A clamped B-spline (the pcurves of STEP files and of rbcad's conversions) from its homogeneous poles,
+    :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{uv} / A_w`, :math:`C' = (A'_{uv} - C A'_w) / A_w`
+    (NURBS Book A4.1 and eq. 4.8, vectorised over the parameters), a line (and a degree-1 B-spline of two poles,
+    continued past its ends as OpenCascade continues it) as :math:`P + t D`; other curves, a periodic B-spline, and
+    parameters beyond a B-spline's domain (where OpenCascade extends its end spans) point by point with ``Value`` and
+    ``D1``."""
 
     def __init__(self, pcurve: Any) -> None:
         self.pcurve = pcurve
