@@ -17,7 +17,7 @@ from rbcad.circles import registry
 from rbcad.occ.curves import curve_of_edge, from_geom, to_geom, to_topods_edge
 from rbcad.occ.shapes import edges_of
 from rbcad.occ.step import export_step, import_step, step_reals
-from tests.helpers import SAMPLES
+from tests.helpers import DATA, SAMPLES
 
 CURVES: dict[str, Callable[[], RationalBezier | RationalBSpline]] = {name: c.build for name, c in registry.CONSTRUCTIONS.items()}
 CURVES.update({f"circle({n})": (lambda n=n: circles.circle(n, radius=7.5)) for n in (2, 5, 8, 12)})
@@ -316,6 +316,64 @@ def test_seams_crossed_by_a_hole_are_read_back_as_written(kind: str, geometry: s
     assert back.valid and len(back.areas) == len(written.areas)
     assert np.allclose(back.areas, written.areas, rtol=0, atol=1e-12 * written.area)
     assert np.allclose(back.volumes, written.volumes, rtol=0, atol=1e-12 * written.volume_scale)
+
+
+def _holed_sphere_face() -> Any:
+    """Face 0 of trj4_k1_geo-pe-214.stp (a sphere of radius 5.08 mm with a hole, its seam off the hole) after
+    OpenCascade's ``BRepBuilderAPI_NurbsConvert``: a B-spline surface closed, not periodic, in u (tests/data)."""
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepTools import BRepTools
+    from OCP.TopoDS import TopoDS_Shape
+
+    shape = TopoDS_Shape()
+    assert BRepTools.Read_s(shape, str(DATA / "trj4_k1_geo_pe_nurbs_holed_sphere_face.brep"), BRep_Builder())
+    return shape
+
+
+def test_trap_step_writer_writes_a_natural_bound_beside_a_hole_as_a_vertex_loop(tmp_path: Path) -> None:
+    """OpenCascade's writer writes a wire that is one seam edge each way (degenerate edges left out) as a
+    VERTEX_LOOP, which its reader takes for the whole surface only when it is the face's single bound
+    (docs/opencascade.md §45): beside the hole it is a point, and the face comes back as little more than the hole's
+    cap, valid and without a message (275.649 -> 43.0 mm² in rbcad's integrals, OCP 7.9 and 8.0)."""
+    from rbcad.occ.integrals import exact_area
+
+    face = _holed_sphere_face()
+    path = tmp_path / "plain.step"
+    back = _plain_round_trip(face, path)
+    assert "VERTEX_LOOP" in path.read_text()
+    assert exact_area(back) < 0.2 * exact_area(face)
+
+
+@pytest.mark.parametrize("geometry", ["OpenCascade's NURBS", "rbcad NURBS"])
+def test_natural_bounds_beside_a_hole_are_read_back_as_written(geometry: str, tmp_path: Path) -> None:
+    """rbcad's export_step writes such a bound as the edge loop of its seam (rbcad.occ.stepvertexloops): the face
+    read back is valid, with both its wires and its area within 1e-12 of the shape's (measured ~1e-15)."""
+    from OCP.TopAbs import TopAbs_WIRE
+
+    from rbcad.occ.convert.to_nurbs import to_nurbs
+    from rbcad.occ.integrals import exact_area
+    from rbcad.occ.shapes import distinct, is_valid
+    from rbcad.occ.step import read_step
+
+    face = _holed_sphere_face()
+    if geometry == "rbcad NURBS":
+        face = to_nurbs(face, 8).shape
+    (back,) = [s.shape for s in read_step(export_step(face, tmp_path / "holed.step")).shapes]
+    assert is_valid(back) and len(distinct(back, TopAbs_WIRE)) == 2
+    assert exact_area(back) == pytest.approx(exact_area(face), rel=1e-12, abs=0)
+
+
+def test_trap_interface_model_replace_entity_stores_a_null_entity_through_ocp() -> None:
+    """``Interface_InterfaceModel.ReplaceEntity(slot, entity)`` stores a null entity through OCP (``Value(slot)`` is
+    None), and a second such call raises ("Attempt to substitute existing key"): an entity cannot be taken out of a
+    model from Python, so rbcad.occ.stepvertexloops leaves the VERTEX_LOOP it replaces unreferenced in the model."""
+    from OCP.StepData import StepData_StepModel
+    from OCP.StepShape import StepShape_EdgeLoop, StepShape_VertexLoop
+
+    model = StepData_StepModel()
+    model.AddEntity(StepShape_VertexLoop())
+    model.ReplaceEntity(1, StepShape_EdgeLoop())
+    assert model.NbEntities() == 1 and model.Value(1) is None
 
 
 def test_seam_loop_start_puts_each_seams_forward_use_last() -> None:

@@ -48,6 +48,7 @@ from rbcad.occ.messages import CapturedMessages
 from rbcad.occ.shapes import compound, unwrap
 from rbcad.occ.stepseams import order_seam_loops
 from rbcad.occ.steptext import entities, refuse_unreadable
+from rbcad.occ.stepvertexloops import natural_bounds_as_edge_loops
 
 __all__ = [
     "convert_step",
@@ -147,6 +148,16 @@ def _set_schema(schema: str) -> None:
         raise OpenCascadeError(f"OpenCascade refused write.precision.mode = {WRITE_PRECISION_GREATEST}")
 
 
+def _loops_as_read(writer: Any, shape: Any) -> None:
+    """The loops of ``writer``'s model (a ``STEPControl_Writer`` after its ``Transfer`` of ``shape``) written so that
+    OpenCascade's reader gets them back: a natural bound beside a hole as an edge loop, not a vertex loop
+    (docs/opencascade.md §45), then every loop with a seam started where the reader gives the seam its pcurves the right
+    way round (§44)."""
+
+    natural_bounds_as_edge_loops(writer, shape)
+    order_seam_loops(writer.Model())
+
+
 def _model_bytes(model: Any, protocol: Any, float_format: str, timestamp: str | None = None) -> bytes:
 
     if timestamp is not None:
@@ -206,7 +217,7 @@ def export_step(
         if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
             raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
         inner = writer.ChangeWriter()
-        order_seam_loops(inner.Model())  # else the reader may swap a seam's pcurves and lose it (docs/opencascade.md §44)
+        _loops_as_read(inner, compound([shape for _, shape in named]))
         float_format = FULL_PRECISION_FORMAT if full_precision else "%14.12E"
         data = _model_bytes(inner.Model(), inner.WS().Protocol(), float_format, timestamp)
     return checked_write(target, data, check)
@@ -389,7 +400,7 @@ def convert_step(
             if not writer.Transfer(document, STEPControl_StepModelType.STEPControl_AsIs):
                 raise OpenCascadeError("the STEP transfer failed (STEPCAFControl_Writer.Transfer)")
             inner = writer.ChangeWriter()
-            order_seam_loops(inner.Model())  # docs/opencascade.md §44
+            _loops_as_read(inner, shape)
             data = _model_bytes(inner.Model(), inner.WS().Protocol(), FULL_PRECISION_FORMAT, timestamp)
         if check is None:
             atomic_write(destination, data)
