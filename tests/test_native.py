@@ -740,6 +740,29 @@ def test_replaced_edges_of_a_face_that_keeps_its_surface_follow_the_files_bounda
         assert np.allclose(got.volumes, before.volumes, rtol=0, atol=1e-12 * before.volume_scale)
 
 
+def test_a_bilinear_plane_whose_edges_lie_off_it_keeps_its_boundary_when_made_a_plane() -> None:
+    """Face #2658 of trj4_k1_geo-pe-214.stp (tests/data/README.md): a planar B-spline patch of degree 1 x 1 whose
+    B-spline edges lie up to 5.5e-3 mm off it (their tolerance).  Made a plane, each pcurve is fitted to the old
+    boundary, within 5.9e-11..1.4e-10 mm, not the 1e-12 x size asked; those fits were dropped for the projections,
+    4.8e-3 mm off the boundary, and the face's area moved by 9.8e-6 (the conversion refused).  Now a fit within the
+    tolerance that is a clear gain is kept: the plane's area is the patch's to 1e-12 (measured 2.4e-13)."""
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.BRepTools import BRepTools
+    from OCP.Geom import Geom_Plane
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopoDS import TopoDS_Shape
+
+    from rbcad.occ.integrals import exact_area
+    from rbcad.occ.shapes import distinct
+
+    patch = TopoDS_Shape()
+    assert BRepTools.Read_s(patch, str(DATA / "trj4_k1_geo_pe_bilinear_plane_face.brep"), BRep_Builder())
+    result = native.to_native(patch)
+    (face,) = distinct(result.shape, TopAbs_FACE)
+    assert isinstance(BRep_Tool.Surface_s(face), Geom_Plane)
+    assert exact_area(result.shape) == pytest.approx(exact_area(patch), rel=1e-12, abs=0)
+
+
 def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_bound_it(tmp_path: Path) -> None:
     """trj2_io1-id-203.stp (tests/data/README.md): a plane bounded by eight circles (r 44, 18, six of 3.5) whose cubic
     pcurves bulge up to 0.024 mm off them, so that its area counts a domain 3.1e-6 of the shape's off the circles' —

@@ -239,9 +239,13 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     knots and where it crosses the old surface's knot lines — when the projection strays more than ``trigger`` (the
     conversion's tolerance) from that boundary.  Where the edge's curve was replaced, the old parameter :math:`s` of
     the edge's new parameter :math:`t` is that of the point of the old curve at the new one's :math:`C(t)`
-    (:func:`_parameter_map`).  The fitted pcurve is kept only when it is within ``allowed`` of the boundary: then the
-    face's domain — and its area and volume — are the old ones, even where the file's 3-D curve is off the face (as1's
-    near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).
+    (:func:`_parameter_map`).  The fit aims at ``allowed``; it is kept when it comes within ``allowed`` of the boundary,
+    or within ``trigger`` and a thousandth of the projection's stray (a clear gain, as :func:`fit_to_curve` keeps one):
+    then the face's domain — and its area and volume — are the old ones to that distance, even where the file's 3-D
+    curve is off the face (as1's near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).  A
+    bilinear planar B-spline face of trj4_k1_geo-pe-214.stp (#2658, 831.3 mm², its edges up to 5.5e-3 mm off it)
+    made a plane: its pcurves' fits came within 5.9e-11..1.4e-10 mm of the old boundary, not the 4.6e-11 asked, and
+    the projections kept instead strayed 4.8e-3 mm; its area moved by 9.8e-6 and the file was refused.
     """
 
     pcurve, old_surface = boundary.pcurve, boundary.surface
@@ -297,7 +301,7 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     if projected <= trigger:
         return  # the projection runs along the old boundary within the conversion's tolerance: keep it (smaller)
     fitted, error = fit_pcurve(target, first, last, breaks, new_surface, allowed)
-    if error > allowed:
+    if not error <= max(allowed, min(trigger, 1e-3 * projected)):  # neither exact nor a clear gain within tolerance
         return
     gap = max(float(curve.Value(float(t)).Distance(new_surface.Value(float(u), float(v)))) for t, (u, v) in zip(ts, wanted))
     builder.UpdateEdge(edge, fitted, face, tolerance)
