@@ -90,6 +90,9 @@ ADAPTIVE_EPS = 1e-9
 #: whose adaptive volume alone moved (trj6_k1-pe-203.stp: the input's adaptive volume 9082.77 at Eps 1e-9, 9008.56 at
 #: 1e-12, its Gauss–Kronrod one 8956.6995481, the converted file's 8956.6995481 to 5e-13; seconds to minutes a file).
 GK_EPS = 1e-10
+#: The Gauss–Kronrod measure's wall-clock limit, in job timeouts: the judge's own measure, not what a user runs
+#: (kicad/Inductor_Wurth-HCI-1350.stp as exact degree-3 NURBS: 296 s by the XCAF reader, alone on the machine).
+GK_TIMEOUT_FACTOR = 4.0
 #: The prefix of the measurement's line on stdout (OpenCascade's reader prints there too).
 MEASURE_TAG = "RBCAD-CORPUS-MEASURE "
 TRACEBACK = "Traceback (most recent call last)"
@@ -370,7 +373,7 @@ class Runner:
         with contextlib.suppress(ProcessLookupError, PermissionError):
             os.killpg(process.pid, signal.SIGKILL)
 
-    def run(self, args: Sequence[str], cwd: Path) -> Finished:
+    def run(self, args: Sequence[str], cwd: Path, timeout: float | None = None) -> Finished:
         """Run ``args`` in ``cwd`` to its end, its time limit or the stop of the run.
 
         Parameters
@@ -379,6 +382,8 @@ class Runner:
             The command line (no shell).
         cwd : Path
             Its working directory.
+        timeout : float, optional
+            Its wall-clock limit in seconds (default :attr:`timeout`).
 
         Returns
         -------
@@ -408,7 +413,7 @@ class Runner:
             self._live.add(process)
         try:
             try:
-                out, err = process.communicate(timeout=self.timeout)
+                out, err = process.communicate(timeout=self.timeout if timeout is None else timeout)
                 code: int | None = process.returncode
             except subprocess.TimeoutExpired:
                 self._kill(process)
@@ -528,6 +533,18 @@ def judge(source: dict[str, Any] | None, output: dict[str, Any]) -> tuple[dict[s
 def volume_only(reasons: list[str]) -> bool:
     """Whether :func:`judge`'s ``reasons`` say only that the volume moved (nothing lost, nothing invalid)."""
     return all(why.startswith("volume changed by") for why in reasons)
+
+
+def judged_by_third_opinion(source: dict[str, Any], adaptive_change: float | None, gk_change: float | None) -> str | None:
+    """The verdict on an output whose adaptive volume alone moved by ``adaptive_change`` (relative): None when it
+    stands, ``""`` when OpenCascade's Gauss–Kronrod volume moved by no more than :data:`VOLUME_TOLERANCE`, else why the
+    input's measures (``source``'s adaptive and Gauss–Kronrod volumes) are too uncertain to judge the change, the
+    Gauss–Kronrod one (``gk_change``) or, where the output's could not be measured, the adaptive one (:func:`unmeasurable`:
+    kicad/Inductor_Wurth-HCI-1350.stp as exact degree-3 NURBS, adaptive +1.0e-6, the input's adaptive and
+    Gauss–Kronrod volumes 1.2e-6 apart, rbcad's span by span 3.4e-15)."""
+    if gk_change is not None and gk_change <= VOLUME_TOLERANCE:
+        return ""
+    return unmeasurable("volume", source, "volume_adaptive", "volume_gk", adaptive_change if gk_change is None else gk_change)
 
 
 def second_reading_judges(first: list[str], second: list[str]) -> bool:
@@ -684,9 +701,11 @@ class Corpus:
                 out.flush()
 
     def measure(self, path: Path, cwd: Path, copy: bool = False, xcaf: bool = False, gk: bool = False) -> dict[str, Any]:
-        """:func:`measure` of ``path`` in a fresh process under the limits, or ``{"error": one line}``."""
+        """:func:`measure` of ``path`` in a fresh process under the limits (``gk``: :data:`GK_TIMEOUT_FACTOR` times the
+        time), or ``{"error": one line}``."""
         options = [*(["--nurbs-copy"] if copy else []), *(["--xcaf"] if xcaf else []), *(["--gk"] if gk else [])]
-        run = self.runner.run(self.helper("--measure", str(path), *options), cwd)
+        timeout = GK_TIMEOUT_FACTOR * self.runner.timeout if gk else None
+        run = self.runner.run(self.helper("--measure", str(path), *options), cwd, timeout)
         status, failure = run.outcome()
         lines = [line[len(MEASURE_TAG) :] for line in run.stdout.splitlines() if line.startswith(MEASURE_TAG)]
         if not lines:
@@ -724,14 +743,15 @@ class Corpus:
         found = self.measure(output, cwd, xcaf=True)
         return (found, *judge(self.input_of(name, xcaf=True), found))
 
-    def third_opinion(self, name: str, output: Path, cwd: Path, xcaf: bool = False) -> float | None:
+    def third_opinion(self, name: str, output: Path, cwd: Path, xcaf: bool = False) -> tuple[float | None, str | None]:
         """The relative change of OpenCascade's Gauss–Kronrod volume from the input to the output (both read plainly,
-        or both by the XCAF reader), for an output whose adaptive volume alone moved; None when either could not be
-        measured."""
+        or both by the XCAF reader), for an output whose adaptive volume alone moved, and why it is None (either could
+        not be measured)."""
         found, source = self.measure(output, cwd, xcaf=xcaf, gk=True), self.input_of(name, xcaf=xcaf, gk=True)
-        if "volume_gk" not in found or "volume_gk" not in source:
-            return None
-        return relative_change(source["volume_gk"], found["volume_gk"])
+        for which, measured in (("output", found), ("input", source)):
+            if "volume_gk" not in measured:
+                return None, f"the {which}'s Gauss–Kronrod volume: {measured.get('adaptive_failure') or measured.get('error')}"
+        return relative_change(source["volume_gk"], found["volume_gk"]), None
 
     def job(self, name: str, command: str) -> dict[str, Any]:
         """Run one command on one file, verify its output, record it; the record.
@@ -836,13 +856,14 @@ class Corpus:
                         record["plain_reader_only"], reasons, xcaf = reasons, second, True
                         record.update(second_changes)
                 if reasons and volume_only(reasons) and record.get("volume_measure") == "adaptive":
-                    record["volume_change_gk"] = gk_change = self.third_opinion(name, output, work, xcaf)
-                    if gk_change is not None and gk_change <= VOLUME_TOLERANCE:
+                    gk_change, record["volume_gk_failure"] = self.third_opinion(name, output, work, xcaf)
+                    record["volume_change_gk"] = gk_change
+                    source = self.input_of(name, xcaf=xcaf, gk=True)
+                    why = judged_by_third_opinion(source, record["volume_change"], gk_change)
+                    if why is not None:
                         record["adaptive_volume_only"], reasons = reasons, []
-                    elif gk_change is not None:
-                        why = unmeasurable("volume", self.input_of(name, xcaf=xcaf, gk=True), "volume_adaptive", "volume_gk", gk_change)
-                        if why is not None:
-                            record["unverified_why"], record["adaptive_volume_only"], reasons = why, reasons, []
+                        if why:
+                            record["unverified_why"] = why
                 if "stages" in record:
                     claimed = [
                         f"{s['stage']} (stage {i}): {why}" for i, s in enumerate(record["stages"], 1) for why in own_claims(s["report"])
@@ -1036,10 +1057,7 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
             details.append(
                 f"- **{command}** moved by OpenCascade's adaptive volume only, its Gauss–Kronrod volume agreeing with the input's ({len(adaptive_only)}):"
             )
-            details += [
-                f"  - `{r['file']}`: {'; '.join(r['adaptive_volume_only'])}; Gauss–Kronrod {r['volume_change_gk']:.1e}"
-                for r in adaptive_only
-            ]
+            details += [f"  - `{r['file']}`: {'; '.join(r['adaptive_volume_only'])}; {_gauss_kronrod(r)}" for r in adaptive_only]
         if unshared:
             details.append(f"- **{command}** a shape shared by two uses written once per use, every use whole ({len(unshared)}):")
             details += [f"  - `{r['file']}`: {'; '.join(r['unshared'])}, the same uses" for r in unshared]
@@ -1085,6 +1103,14 @@ def table(records: Iterable[dict[str, Any]], files: Sequence[str], header: str, 
 
 
 # ----------------------------------------------------------------------------------------------------------------
+
+
+def _gauss_kronrod(record: dict[str, Any]) -> str:
+    """The third opinion of an output whose adaptive volume alone moved: its change, or why it has none, and why the
+    record is unverified where it is."""
+    change = record.get("volume_change_gk")
+    said = f"Gauss–Kronrod {change:.1e}" if change is not None else f"no {record.get('volume_gk_failure')}"
+    return said + (f"; unverified: {record['unverified_why']}" if "unverified_why" in record else "")
 
 
 def _invalid_cell(invalid: Sequence[dict[str, Any]]) -> str:

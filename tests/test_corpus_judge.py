@@ -141,3 +141,15 @@ def test_the_xcaf_reading_judges_where_the_plain_reader_got_the_inputs_solids_wr
     assert not corpus.second_reading_judges(plain, ["faces 287 -> 286", "volume changed by 1.0e-03"])
     assert not corpus.second_reading_judges(["volume changed by 2.0e-06"], ["volume changed by 1.0e-06"])
     assert not corpus.second_reading_judges(plain, [])  # nothing against the output: plain_reader_only, as before
+
+
+def test_an_adaptive_change_without_a_third_opinion_is_judged_against_the_inputs_uncertainty(corpus: ModuleType) -> None:
+    """kicad/Inductor_Wurth-HCI-1350.stp as exact degree-3 NURBS read by XCAF: the input's adaptive and Gauss-Kronrod
+    volumes 664.04409 and 664.04332 (1.2e-6 apart), the output's adaptive one +1.0e-6; the output's Gauss-Kronrod
+    volume (296 s) not measured."""
+    source = _measure(solids=3, volume_adaptive=664.0440864344354, volume_gk=664.04331941222)
+    why = corpus.judged_by_third_opinion(source, 1.0025499759133462e-06, None)
+    assert why is not None and "differ by 1.2e-06" in why
+    assert corpus.judged_by_third_opinion(source, 1.0e-4, None) is None  # beyond the uncertainty: it stands
+    assert corpus.judged_by_third_opinion(source, 1.0e-4, 9e-14) == ""  # Gauss-Kronrod unchanged
+    assert corpus.judged_by_third_opinion(source, 1.0e-4, 1.0e-4) is None

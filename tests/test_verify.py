@@ -776,9 +776,10 @@ def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_ov
     """bug24595_281390.stp (OpenCascade's test data) face 11: a B-spline surface of period 1 in v, the face over v in
     [0.697, 1.080]. Its span-by-span area took the face's v > 1 at v = 1 (162.318 mm², 2.6 % below OpenCascade's
     166.643); to_nurbs clamped the surface to [0, 1] and the face came out not valid (the model refused). Now the area is
-    OpenCascade's to 1e-6 (the face's pcurves, up to 1.6e-2 mm off its edges, do not quite close: the two integrators
-    differ by 5.6e-7 on such a loop, each the same before and after to 1e-12), and the converted face is valid with the
-    same area (1e-12)."""
+    OpenCascade's to 1e-5, and the converted face is valid with the same area (1e-12).  The face's pcurves, up to
+    1.6e-2 mm off its edges, do not quite close, and over an open loop Green's theorem depends on where the inner
+    integral starts: OpenCascade's 166.64296 (Eps 1e-12); rbcad's without closing the gaps 166.64287 with u inner,
+    166.64405 with v inner (7.1e-6 apart); with the gaps closed 166.643918262656 both ways (3e-16)."""
     from OCP.BRepGProp import BRepGProp
     from OCP.GProp import GProp_GProps
 
@@ -786,7 +787,7 @@ def test_a_face_past_its_periodic_surfaces_period_is_integrated_and_converted_ov
     props = GProp_GProps()
     BRepGProp.SurfaceProperties_s(shape, props, 1e-12)
     before = measures(shape)
-    assert before.area == pytest.approx(props.Mass(), rel=1e-6)
+    assert before.area == pytest.approx(props.Mass(), rel=1e-5)
     result = nurbs.to_nurbs(shape, 5)
     assert is_valid(result.shape) and measures(result.shape).area == pytest.approx(before.area, rel=1e-12)
 
@@ -1250,3 +1251,71 @@ def test_an_exact_degree_elevation_keeps_a_face_whose_pcurves_run_past_its_domai
     result = nurbs.to_nurbs(shape, degree)
     assert result.report.exact_faces == 1
     np.testing.assert_allclose(measures(result.shape).areas, measures(shape).areas, rtol=1e-13)
+
+
+def _extrusion_area_by_green(face: Any) -> float:
+    r"""The area of a face on an extrusion of an ellipse by Green's theorem, independently of rbcad's integrator:
+    :math:`\oint s(u)\,dv` with :math:`s` the ellipse's arc length (an incomplete elliptic integral of the second
+    kind, SciPy's ``ellipeinc``) and SciPy's adaptive quadrature over
+    each pcurve in the wire's order (``BRepTools_WireExplorer``), each pcurve's end joined to the next one's start
+    by a straight segment of the parameter plane."""
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Curve2d
+    from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
+    from OCP.gp import gp_Pnt2d, gp_Vec2d
+    from OCP.TopAbs import TopAbs_REVERSED
+    from scipy.integrate import quad
+    from scipy.special import ellipeinc
+
+    ellipse = BRep_Tool.Surface_s(face).BasisCurve()
+    a, b = ellipse.MajorRadius(), ellipse.MinorRadius()
+
+    def arc(u: float) -> float:  # |C'(t)|^2 = a^2 (1 - m sin^2(t - pi/2)), m = 1 - b^2/a^2: an incomplete elliptic integral
+        return float(a * ellipeinc(u - 0.5 * math.pi, 1.0 - (b / a) ** 2))
+
+    total, ends = 0.0, []
+    explorer = BRepTools_WireExplorer(BRepTools.OuterWire_s(face), face)
+    while explorer.More():
+        curve = BRepAdaptor_Curve2d(explorer.Current(), face)
+        reversed_ = explorer.Current().Orientation() == TopAbs_REVERSED
+        first, last = curve.FirstParameter(), curve.LastParameter()
+
+        def along(t: float, curve: Any = curve) -> float:
+            point, tangent = gp_Pnt2d(), gp_Vec2d()
+            curve.D1(t, point, tangent)
+            return arc(point.X()) * tangent.Y()
+
+        total += (-1.0 if reversed_ else 1.0) * quad(along, first, last, epsabs=1e-12, epsrel=1e-12, limit=400)[0]
+        p, q = curve.Value(first), curve.Value(last)
+        ends.append(((q if reversed_ else p).Coord(), (p if reversed_ else q).Coord()))
+        explorer.Next()
+    for (_, end), (start, _) in zip(ends, ends[1:] + ends[:1]):
+
+        def across(t: float, end: Any = end, start: Any = start) -> float:
+            return arc(end[0] + t * (start[0] - end[0])) * (start[1] - end[1])
+
+        total += quad(across, 0.0, 1.0, epsabs=1e-14)[0]
+    return abs(total)
+
+
+@pytest.mark.corpus
+def test_a_face_whose_pcurves_end_short_of_each_other_has_one_area_whatever_its_parametrization() -> None:
+    """tests/data/trj4_k1_top_md_extruded_ellipse_face.brep (face #911 of trj4_k1_top-md-203.stp): pcurves that end
+    up to 4.5e-4 short of the next in v, within the edges' tolerance.  Green's theorem over the open boundary gave
+    286.540 mm² on the extrusion and 286.478 on the same face as an exact B-spline of degree 3 or 5 (another origin
+    of u), so the file was refused at those degrees; with each gap closed by a straight segment, the same area at
+    every degree, and the one an independent quadrature gives (1e-12: SciPy's adaptive quadrature is asked for 1e-12
+    of each piece)."""
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepTools import BRepTools
+    from OCP.TopoDS import TopoDS_Shape
+
+    shape = TopoDS_Shape()
+    BRepTools.Read_s(shape, str(DATA / "trj4_k1_top_md_extruded_ellipse_face.brep"), BRep_Builder())
+    (face,) = face_list(shape)
+    area = integrals(face)[0]
+    assert area == pytest.approx(_extrusion_area_by_green(face), rel=1e-12)
+    for degree in (3, 5, 8):
+        result = nurbs.to_nurbs(shape, degree)
+        assert result.report.exact_faces == 1
+        assert integrals(result.shape)[0] == pytest.approx(area, rel=1e-12)

@@ -12,7 +12,9 @@ every face integral is written as a boundary integral in the face's parameter pl
 with :math:`g = |S_u \times S_v|` for the area and :math:`g = z\,(S_u \times S_v)_z` for the volume (the divergence
 theorem with the field :math:`(0, 0, z)`, which OpenCascade's ``VolumePropertiesGK`` with the plane :math:`z = 0` uses
 too, so that faces left to it add up; lengths in model units, the shape's own placement applied).  The outer integral runs over
-each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface;
+each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface,
+and over the straight segments that close a wire where a pcurve ends short of the next within the file's tolerance
+(:func:`rbcad.occ.shapes.wire_gaps`: over an open boundary the integral would depend on :math:`u_0`);
 the inner one is cut at the surface's :math:`u` knots.  Where a face's pcurves run past its B-spline surface's
 domain (within a file's tolerance), the surface is continued there, each end span's polynomial as OpenCascade evaluates
 it, in both directions: so the integrals do not depend on which direction is the inner one, nor change when knots are
@@ -28,7 +30,7 @@ face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`, ``SurfaceP
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -55,7 +57,7 @@ from rbcad.occ._compat import topods_face
 from rbcad.occ.integrands import GAUSS_NODES, GAUSS_WEIGHTS, Elementary, Extruded, Patch, Revolved, Swept
 from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces
 from rbcad.occ.periodic import clamped_copy
-from rbcad.occ.shapes import face_bounds, pcurves_of
+from rbcad.occ.shapes import face_bounds, pcurves_of, wire_gaps
 
 __all__ = [
     "MOMENTS",
@@ -207,6 +209,22 @@ def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarr
     return lambda ts: values(ts)[:, ::-1]
 
 
+def _gap_points(face: Any, lines: tuple[np.ndarray, np.ndarray], swap: bool) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    r"""The outer integral's points (N, 2) and weights :math:`w\,dv/dt` over the straight segments that close the
+    face's wires (:func:`rbcad.occ.shapes.wire_gaps`), each cut at the patch's knot ``lines``, in the patch's
+    parameters (``swap``: the face's exchanged)."""
+    for end, start in wire_gaps(face):
+        origin, direction = np.array(end), np.array(start) - np.array(end)
+        if swap:
+            origin, direction = origin[::-1], direction[::-1]
+        if direction[1] == 0.0:
+            continue
+        pieces = np.array(_line_pieces(origin, direction, 0.0, 1.0, *lines))
+        half = 0.5 * (pieces[:, 1] - pieces[:, 0])
+        ts = (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel()
+        yield origin + ts[:, None] * direction, (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel() * direction[1]
+
+
 def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
     """The 13 integrals of :func:`weighted_moments` over a FORWARD face (in the frame its surface is stored in)."""
 
@@ -216,11 +234,11 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
         patch = patch.transposed()
     swap = patch.exchanged
     outer_u, outer_v, outer_w = [], [], []
+    lines = (patch.uknots[1:-1], patch.vknots[1:-1])
     for edge, pcurve, first, last in pcurves_of(face):
         if pcurve is None:
             raise OpenCascadeError("a face has an edge without a pcurve; its integrals cannot be taken")
         sign = -1.0 if edge.Orientation() == TopAbs_REVERSED else 1.0
-        lines = (patch.uknots[1:-1], patch.vknots[1:-1])
         evaluated = NumpyPcurve(pcurve)
         pieces = _boundary_pieces(evaluated, first, last, lines, swap)
         if not len(pieces):
@@ -234,6 +252,10 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
         outer_u.append(points[moving, 0])
         outer_v.append(points[moving, 1])
         outer_w.append(sign * (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel()[moving] * tangents[moving, 1])
+    for points, weights in _gap_points(face, lines, swap):
+        outer_u.append(points[:, 0])
+        outer_v.append(points[:, 1])
+        outer_w.append(weights)
     total = np.zeros(MOMENTS)
     us, vs, ws = (np.concatenate(parts) if parts else np.zeros(0) for parts in (outer_u, outer_v, outer_w))
     if not len(ws):

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 from OCP.Bnd import Bnd_Box2d
 from OCP.BndLib import BndLib_Add2dCurve
 from OCP.BRep import BRep_Builder, BRep_Tool
@@ -39,6 +40,7 @@ __all__ = [
     "stored_pcurves",
     "is_valid",
     "pcurves_of",
+    "wire_gaps",
     "raise_tolerance",
     "face_bounds",
 ]
@@ -153,16 +155,83 @@ def is_valid(shape: Any) -> bool:
     return bool(BRepCheck_Analyzer(unwrap(shape)).IsValid())
 
 
-def pcurves_of(face: Any) -> Iterator[tuple[Any, Any, float, float]]:
-    """``(edge, pcurve, first, last)`` for every edge of ``face`` in its own order, as ``face`` holds it: the pcurve
-    (None where there is none) and the edge's range on the face."""
+def pcurves_of(face: Any, wire: Any = None) -> Iterator[tuple[Any, Any, float, float]]:
+    """``(edge, pcurve, first, last)`` for every edge of ``face`` (or of its ``wire`` only) in its own order, as
+    ``face`` holds it: the pcurve (None where there is none) and the edge's range on the face."""
 
-    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    explorer = TopExp_Explorer(face if wire is None else wire, TopAbs_EDGE)
     while explorer.More():
         edge = topods_edge(explorer.Current())
         explorer.Next()
         first, last = BRep_Tool.Range_s(edge, face)
         yield edge, BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), first, last
+
+
+def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    r"""The straight segments ``(end, start)`` of ``face``'s parameter plane that close each wire's pcurves where one
+    ends short of the next within the file's tolerance.
+
+    Each pcurve's end (in the wire's direction) goes to the nearest start of its wire, and the segment between them is
+    kept when it is no longer in space (end, middle, start on the surface) than twice the largest tolerance of the two
+    edges and the vertex between them; a wire whose ends do not go one to each start, or an edge without a pcurve, is
+    left open, and so is a gap longer than that (a pcurve put on another turn of a surface that winds more than once).
+    Green's theorem needs a closed boundary: over an open one, :math:`\oint G\,dv` depends on where :math:`G` starts
+    (the surface's first :math:`u`), by about gap x the face's width, and so changes when a conversion moves that
+    start (a face of trj4_k1_top-md-203.stp with gaps of 4.5e-4 and 1.3e-4 mm in ``v``: 286.540 mm² on its
+    extrusion, 286.478 on the same face as a B-spline; 286.544061021737 both, closed).
+    """
+    surface = BRep_Tool.Surface_s(face)
+    gaps: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    wires = TopExp_Explorer(face, TopAbs_WIRE)
+    while wires.More():
+        wire = topods_wire(wires.Current())
+        wires.Next()
+        ends = _pcurve_ends(face, wire)
+        if ends is None:
+            return []
+        if not ends:
+            continue
+        edges = [edge for edge, _, _ in ends]
+        starts, stops = (np.array([pair[k] for pair in ends], dtype=float) for k in (1, 2))
+        distance = np.hypot(*(stops[:, None, :] - starts[None, :, :]).transpose(2, 0, 1))
+        nearest = distance.argmin(axis=1)
+        if len(set(nearest.tolist())) != len(starts):
+            continue
+        for i, j in enumerate(nearest):
+            rounding = 8.0 * np.finfo(float).eps * max(1.0, *np.abs(stops[i]))  # ends that meet but for rounding
+            if distance[i, j] <= rounding:
+                continue
+            end, start = (float(stops[i, 0]), float(stops[i, 1])), (float(starts[j, 0]), float(starts[j, 1]))
+            if _length_on(surface, end, start) <= 2.0 * _joint_tolerance(edges[i], edges[j]):
+                gaps.append((end, start))
+    return gaps
+
+
+def _pcurve_ends(face: Any, wire: Any) -> list[tuple[Any, tuple[float, float], tuple[float, float]]] | None:
+    """``(edge, start, end)`` of each edge of ``wire`` on ``face``: its pcurve's ends in the wire's direction; None
+    when an edge has no pcurve."""
+    ends = []
+    for edge, pcurve, first, last in pcurves_of(face, wire):
+        if pcurve is None:
+            return None
+        points = [pcurve.Value(first), pcurve.Value(last)]
+        if edge.Orientation() == TopAbs_REVERSED:
+            points.reverse()
+        ends.append((edge, (points[0].X(), points[0].Y()), (points[1].X(), points[1].Y())))
+    return ends
+
+
+def _joint_tolerance(edge: Any, following: Any) -> float:
+    """The largest tolerance of ``edge``, the edge ``following`` it and the vertex where ``edge`` ends."""
+    return max(BRep_Tool.Tolerance_s(edge), BRep_Tool.Tolerance_s(following), BRep_Tool.Tolerance_s(TopExp.LastVertex_s(edge, True)))
+
+
+def _length_on(surface: Any, a: tuple[float, float], b: tuple[float, float]) -> float:
+    """The length in space of the straight segment ``a`` -> ``b`` of ``surface``'s parameter plane, as the polygon of
+    its ends and middle."""
+    middle = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
+    p, m, q = (surface.Value(*uv) for uv in (a, middle, b))
+    return float(p.Distance(m) + m.Distance(q))
 
 
 def raise_tolerance(edge: Any, tolerance: float) -> None:
