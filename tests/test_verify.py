@@ -1319,3 +1319,55 @@ def test_a_face_whose_pcurves_end_short_of_each_other_has_one_area_whatever_its_
         result = nurbs.to_nurbs(shape, degree)
         assert result.report.exact_faces == 1
         assert integrals(result.shape)[0] == pytest.approx(area, rel=1e-12)
+
+
+def _square_with_a_short_pcurve(x_direction: tuple[float, float, float], short: float) -> Any:
+    """A valid 10 x 10 mm square on the plane z = 0 whose parameter axis u runs along ``x_direction``, its right edge's
+    pcurve starting ``short`` mm along the edge past the corner (the edge's tolerance 2 x ``short`` covers it)."""
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.Geom import Geom_Plane
+    from OCP.Geom2d import Geom2d_BSplineCurve
+    from OCP.gp import gp_Ax3, gp_Dir, gp_Pnt, gp_Pnt2d
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+
+    from rbcad.occ._compat import Array1OfInteger, Array1OfPnt2d, Array1OfReal, topods_edge
+
+    plane = Geom_Plane(gp_Ax3(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1), gp_Dir(*x_direction)))
+    corners = [gp_Pnt(0, 0, 0), gp_Pnt(10, 0, 0), gp_Pnt(10, 10, 0), gp_Pnt(0, 10, 0)]
+    edges = [BRepBuilderAPI_MakeEdge(corners[i], corners[(i + 1) % 4]).Edge() for i in range(4)]
+    face = BRepBuilderAPI_MakeFace(plane, BRepBuilderAPI_MakeWire(*edges).Wire()).Face()
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    explorer.Next()
+    right = topods_edge(explorer.Current())
+    first, last = BRep_Tool.Range_s(right, face)
+    pcurve = BRep_Tool.CurveOnSurface_s(right, face, 0.0, 0.0)
+    a, b = pcurve.Value(first), pcurve.Value(last)
+    poles = Array1OfPnt2d(1, 2)
+    poles.SetValue(1, gp_Pnt2d(a.X() + short * (b.X() - a.X()) / 10, a.Y() + short * (b.Y() - a.Y()) / 10))
+    poles.SetValue(2, b)
+    knots, multiplicities = Array1OfReal(1, 2), Array1OfInteger(1, 2)
+    for i, knot in ((1, first), (2, last)):
+        knots.SetValue(i, knot)
+        multiplicities.SetValue(i, 2)
+    BRep_Builder().UpdateEdge(right, Geom2d_BSplineCurve(poles, knots, multiplicities, 1), face, 2 * short)
+    return face
+
+
+def test_trap_brepgprop_area_of_a_face_whose_pcurves_do_not_meet_depends_on_its_parametrization() -> None:
+    """§46: the same valid square (100 mm²), its right pcurve starting 1e-3 mm short of the corner: BRepGProp gives
+    99.99 when the plane's u runs along x (the gap, along v at u = 10, left out of the inner integral from the face's
+    first u) and 100 when u runs along y (the gap along u: dv = 0); rbcad closes the gap, 100 both ways (1e-14)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    occ = []
+    for x_direction in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)):
+        face = _square_with_a_short_pcurve(x_direction, 1e-3)
+        assert is_valid(face)
+        props = GProp_GProps()
+        BRepGProp.SurfaceProperties_s(face, props, 1e-12)
+        occ.append(props.Mass())
+        assert integrals(face)[0] == pytest.approx(100.0, rel=1e-14)
+    assert occ == [pytest.approx(100.0 - 10 * 1e-3, rel=1e-12), pytest.approx(100.0, rel=1e-12)]

@@ -167,6 +167,10 @@ def pcurves_of(face: Any, wire: Any = None) -> Iterator[tuple[Any, Any, float, f
         yield edge, BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0), first, last
 
 
+#: Two pcurve ends closer than this times their size (in parameters) meet but for rounding.
+_ROUNDING = 8.0 * float(np.finfo(float).eps)
+
+
 def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     r"""The straight segments ``(end, start)`` of ``face``'s parameter plane that close each wire's pcurves where one
     ends short of the next within the file's tolerance.
@@ -198,7 +202,7 @@ def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]
         if len(set(nearest.tolist())) != len(starts):
             continue
         for i, j in enumerate(nearest):
-            rounding = 8.0 * np.finfo(float).eps * max(1.0, *np.abs(stops[i]))  # ends that meet but for rounding
+            rounding = _ROUNDING * max(1.0, *np.abs(stops[i]))  # ends that meet but for rounding
             if distance[i, j] <= rounding:
                 continue
             end, start = (float(stops[i, 0]), float(stops[i, 1])), (float(starts[j, 0]), float(starts[j, 1]))
