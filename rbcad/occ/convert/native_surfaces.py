@@ -232,8 +232,7 @@ def _in_own_parameters(analytic: Any, surface: Any, bounds: tuple[float, float, 
 def _turned(surface: Any) -> Any:
     """``surface`` with its normal turned: a plane in the right-handed frame of its x direction and the opposite
     normal (STEP's axis placement holds right-handed frames only: a left-handed plane is written turned, docs
-    §36); any other surface by reversing u, a left-handed frame, which :func:`rbcad.occ.convert.handedness.right_handed_faces`
-    then turns back with its face (:func:`rbcad.occ.convert.to_native.to_native` does so once the face is rebuilt)."""
+    §36); any other surface by reversing u (a left-handed frame, which the file check of ``rbcad convert`` refuses)."""
 
     if isinstance(surface, Geom_Plane):
         frame = surface.Position()

@@ -42,7 +42,6 @@ from rbcad.occ._compat import (
 )
 from rbcad.occ.convert.census import kind_counts, surface_kind
 from rbcad.occ.convert.edge_bounded import edge_bounded_measures
-from rbcad.occ.convert.handedness import right_handed_faces
 from rbcad.occ.convert.native_curves import Replacement, curve_replacement, intersection_circle
 from rbcad.occ.convert.native_pcurves import (
     Boundary,
@@ -404,7 +403,6 @@ def _rebuilt(work: Any, plan: _Plan, tol: float, size: float) -> float:
         largest_deviation = _settled_tolerances(fixer, rebuild, tol, size)
         for j in plan.surface_new:
             BRepTools.UpdateFaceUVPoints_s(plan.faces[j])
-        right_handed_faces(work, [plan.faces[j] for j in plan.surface_new])  # what STEP can hold (§36)
     except Exception as exc:
         raise OpenCascadeError(f"updating the geometry failed: {type(exc).__name__}: {exc}") from exc
     return largest_deviation
