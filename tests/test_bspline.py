@@ -277,28 +277,18 @@ def test_periodic_pieces_rejoin_into_the_same_periodic_spline(spline: RationalBS
     assert clamped.is_clamped and ulps(clamped(u), spline(u), max(size, 1.0)) <= 64 * (spline.degree + 2)
 
 
-@pytest.mark.slow
-def test_beziers_and_from_beziers_scale_linearly() -> None:
-    """beziers() is one pass (NURBS Book A5.6) and from_beziers removes knots on O(p) windows: 3000 pieces take
-    about 10 times as long as 300 (measured 0.06 s and 0.4 s at 3000; the quadratic versions took 1 s and ~8 s,
-    100 times 300's).  The ratio of the two, each the fastest of a few runs in this test, is asserted below 40:
-    a busy machine slows both alike, and no absolute time is asserted."""
-    import time
-
-    def fastest(k: int, runs: int) -> float:
-        rng = np.random.default_rng(5)
-        rows = np.c_[rng.normal(size=(k, 2)), rng.uniform(0.5, 2, k)]
-        spline = RationalBSpline.periodic(3, rows, np.arange(k + 1.0))
-        times = []
-        for _ in range(runs):
-            start = time.perf_counter()
-            pieces = spline.beziers()
-            joined = RationalBSpline.from_beziers(pieces, np.arange(k + 1.0), periodic=True)
-            times.append(time.perf_counter() - start)
-        assert len(pieces) == k and np.allclose(joined.periodic_data()[0], rows, rtol=0, atol=1e-12)
-        return min(times)
-
-    assert fastest(3000, 3) / fastest(300, 5) < 40
+@pytest.mark.parametrize("pieces", [300, 3000])
+def test_beziers_and_from_beziers_of_many_pieces_give_the_spline_back(pieces: int) -> None:
+    """beziers() is one pass (NURBS Book A5.6) and from_beziers removes knots on O(p) windows; the round trip of a
+    periodic cubic of ``pieces`` random rational spans gives its rows back to 1e-12 (absolute, rows of size ~1:
+    knot removal solves for the poles span by span, each step a few ULPs).  That the time grows linearly with the
+    pieces is measured by ``scripts/bench_scaling.py`` (RESULTS.md section 9), not asserted here."""
+    rng = np.random.default_rng(5)
+    rows = np.c_[rng.normal(size=(pieces, 2)), rng.uniform(0.5, 2, pieces)]
+    spline = RationalBSpline.periodic(3, rows, np.arange(pieces + 1.0))
+    beziers = spline.beziers()
+    joined = RationalBSpline.from_beziers(beziers, np.arange(pieces + 1.0), periodic=True)
+    assert len(beziers) == pieces and np.allclose(joined.periodic_data()[0], rows, rtol=0, atol=1e-12)
 
 
 def test_exact_bezier_extraction_in_one_pass() -> None:

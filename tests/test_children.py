@@ -23,56 +23,8 @@ from rbcad.cli.children import Limits, run_in_child, stream_batch
 # rbcad's own batch mechanics (processes, pipes, limits): the OCP version cannot change them
 pytestmark = [pytest.mark.second, pytest.mark.slow]
 
-#: What this process (a child's) was asked to do before: the state a resident child carries from file to file.
-_kept: list[Any] = []
 #: A minute and 2 GiB a file (the check's default memory).
 LIMITS = Limits(60.0, 2048)
-
-
-def whoami(_: str) -> dict[str, Any]:
-    """A job: the child's pid."""
-    return {"pid": os.getpid()}
-
-
-def die_unless_first(signal_number: int) -> dict[str, Any]:
-    """A job that kills its child with ``signal_number`` where the child did other jobs before, and succeeds in a
-    fresh child (a crash caused by what earlier files left behind)."""
-    if _kept:
-        os.kill(os.getpid(), signal_number)
-    _kept.append(signal_number)
-    return {"pid": os.getpid(), "fresh": True}
-
-
-def mark_done(_: str) -> dict[str, Any]:
-    """A job that leaves a mark in its child (for :func:`die_unless_first`)."""
-    _kept.append("done")
-    return {"pid": os.getpid()}
-
-
-def die(_: str) -> dict[str, Any]:
-    """A job that always kills its child (a file that crashes OpenCascade)."""
-    os.kill(os.getpid(), signal.SIGSEGV)
-    return {}
-
-
-def hold(megabytes: int) -> dict[str, Any]:
-    """A job that touches ``megabytes`` MiB and keeps them in its child's address space (a leak)."""
-    _kept.append(bytearray(megabytes << 20))
-    return {"pid": os.getpid()}
-
-
-def touch(megabytes: int) -> dict[str, Any]:
-    """A job that touches ``megabytes`` MiB and frees them."""
-    block = bytearray(megabytes << 20)
-    del block
-    return {"pid": os.getpid()}
-
-
-def refuse(_: str) -> dict[str, Any]:
-    """A job that refuses its file as rbcad refuses one."""
-    from rbcad.errors import StepError
-
-    raise StepError("not a STEP file")
 
 
 def _batch(jobs: list[tuple[str, Any]], limits: Limits = LIMITS, workers: int = 1, pause: float = 0.0) -> list[dict[str, Any]]:
@@ -84,7 +36,7 @@ def _batch(jobs: list[tuple[str, Any]], limits: Limits = LIMITS, workers: int = 
         index, (job, argument) = pair
         time.sleep(pause if index else 0.0)
         try:
-            return index, run_in_child(f"tests.test_children:{job}", (argument,), Path(f"file-{index}.step"), limits)
+            return index, run_in_child(f"tests.child_jobs:{job}", (argument,), Path(f"file-{index}.step"), limits)
         except Exception as exc:
             return index, {"error": str(exc)}
 
@@ -139,15 +91,9 @@ def test_a_refusal_keeps_the_child_and_a_timeout_ends_it() -> None:
     child, with the timeout's line (not judged again: it had its time)."""
     refused = _batch([("whoami", ""), ("refuse", ""), ("whoami", "")])
     assert refused[1] == {"error": "not a STEP file"} and refused[0]["pid"] == refused[2]["pid"]
-    timed = _batch([("whoami", ""), ("sleep", 600.0), ("whoami", "")], limits=Limits(1.0, 2048))
-    assert timed[1] == {"error": "file-1.step: reading it took longer than --timeout 1 s (raise --timeout)"}
+    timed = _batch([("whoami", ""), ("sleep", 600.0), ("whoami", "")], limits=Limits(5.0, 2048))
+    assert timed[1] == {"error": "file-1.step: reading it took longer than --timeout 5 s (raise --timeout)"}
     assert timed[0]["pid"] != timed[2]["pid"] and _gone({timed[0]["pid"]})  # the sleeping child was killed
-
-
-def sleep(seconds: float) -> dict[str, Any]:
-    """A job that takes ``seconds``."""
-    time.sleep(seconds)
-    return {}
 
 
 def test_a_file_peak_memory_is_its_own() -> None:
@@ -177,11 +123,3 @@ def test_a_child_killed_from_outside_between_files_costs_nothing() -> None:
     """A worker's idle child killed (the OOM killer, a user): the next file is done by a new child, not failed."""
     results = _batch([("die_when_idle", ""), ("whoami", ""), ("whoami", "")], pause=1.0)
     assert "error" not in results[1] and results[1]["pid"] != results[0]["pid"] == results[0]["idle_killer"]
-
-
-def die_when_idle(_: str) -> dict[str, Any]:
-    """A job that answers, then has its child killed 0.2 s later (while it waits for the next file)."""
-    import threading
-
-    threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGKILL)).start()
-    return {"pid": os.getpid(), "idle_killer": os.getpid()}

@@ -227,23 +227,12 @@ def test_float_quadratic_circle_is_symmetric_and_keeps_zeros(pieces: int) -> Non
         assert np.max(np.abs(rows - exact)) <= np.spacing(1.0)
 
 
-def test_quadratic_circle_of_1000_arcs_is_linear_in_its_arcs() -> None:
-    """Linear in the pieces: 1000 arcs in ~0.01 s (float), about 10 times 100 arcs.  The ratio of the two, each the
-    fastest of a few runs in this test, is asserted below 40 (a quadratic construction would be ~100): a busy
-    machine slows both alike, and no absolute time is asserted."""
-    import time
-
-    def fastest(pieces: int) -> float:
-        times = []
-        for _ in range(5):
-            start = time.perf_counter()
-            circles.quadratic_circle(pieces)
-            times.append(time.perf_counter() - start)
-        return min(times)
-
+def test_quadratic_circle_of_1000_arcs() -> None:
+    """1000 arcs: 2001 poles, 1000 Bézier spans, on the circle to 2e-15 (a few ULPs of the unit radius).  That its
+    time grows linearly with the arcs is measured by ``scripts/bench_scaling.py`` (RESULTS.md section 9), not
+    asserted here: a test on a shared machine must not fail because the machine is busy."""
     spline = circles.quadratic_circle(1000)
     assert spline.homogeneous.shape == (2001, 3) and len(spline.bezier_intervals()) == 1000
-    assert fastest(1000) / fastest(100) < 40
     assert analysis.radial_error(spline) <= 2e-15
 
 
