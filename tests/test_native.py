@@ -811,3 +811,76 @@ def test_edge_bounded_measures_are_the_faces_own_where_pcurves_lie_on_their_edge
         assert abs(area - own.areas[k]) <= 1e-13 * own.area
         assert abs(contribution - own.volumes[k]) <= 1e-13 * own.volume_scale
     assert edge_bounded_measures(BRepPrimAPI_MakeSphere(10.0).Shape(), [0], 1e-8, 1e-11) == {}
+
+
+def _written_by_opencascade_and_read_back(shape: Any, path: Path) -> Any:
+    """``shape`` written by OpenCascade's own STEP writer (as build123d's ``export_step`` and CadQuery's ``exportStep``
+    write it) and read back."""
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+
+    writer = STEPControl_Writer()
+    writer.Transfer(shape, STEPControl_AsIs)
+    writer.Write(str(path))
+    return _read_back(path)
+
+
+def _read_back(path: Path) -> Any:
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+
+    return compound([s.shape for s in read_step(path).shapes])
+
+
+@lru_cache(maxsize=1)
+def _inward_tori() -> Any:
+    """``to_native`` of tests/data/trj4_k1_geo_ac_tori.step: four faces of trj4_k1_geo-ac-214.stp (OpenCascade's
+    test data) on tori whose normal points into the tube, each on a u-reversed, left-handed torus."""
+    return native.to_native(_read_back(DATA / "trj4_k1_geo_ac_tori.step")).shape
+
+
+@pytest.mark.corpus
+def test_trap_step_writes_a_left_handed_torus_turned_inside_out(tmp_path: Path) -> None:
+    """docs/opencascade.md §36: OpenCascade's writer writes a left-handed frame as the right-handed one of its x and y
+    directions (``gp_Ax3.Ax2``), so a torus's v runs the other way in the file while the pcurves are written as they
+    are.  One face of :func:`_inward_tori` written alone so and read back has its volume contribution's sign turned
+    (1e-9: the reader rebuilds its pcurves from edges ~1e-5 mm off the face); in trj4_k1_geo-ac-214.stp itself all
+    four such faces came back turned (the reader's outcome depends on the faces around them: these four written
+    together come back right)."""
+    from OCP.TopAbs import TopAbs_FACE
+
+    from rbcad.occ.integrals import face_integrals, face_list
+    from rbcad.occ.stephandedness import is_left_handed
+
+    face = distinct(_inward_tori(), TopAbs_FACE)[0]
+    assert is_left_handed(face)
+    (back,) = face_list(_written_by_opencascade_and_read_back(face, tmp_path / "left.step"))
+    assert face_integrals(back)[1] == pytest.approx(-face_integrals(face)[1], rel=1e-9)
+
+
+@pytest.mark.corpus
+def test_rbcad_writes_to_natives_inward_tori_as_they_are_in_memory(tmp_path: Path) -> None:
+    """The faces of :func:`_inward_tori` (left-handed in memory, where OpenCascade measures them right; turned there, a
+    union of such faces unifies worse, docs/opencascade.md §36): rbcad's ``export_step`` (on a copy: the user's shape
+    keeps its faces) and ``convert_step`` (``rbcad convert``) write each on a right-handed torus with its face
+    reversed, and the file reads back with every face's volume contribution as in memory, each face written alone or
+    all together (1e-9, as above)."""
+    from OCP.Geom import Geom_ToroidalSurface
+    from OCP.TopAbs import TopAbs_FACE
+
+    from rbcad.occ.integrals import face_integrals, face_list
+    from rbcad.occ.step import convert_step, export_step
+    from rbcad.occ.stephandedness import is_left_handed
+    from rbcad.occ.verify import measures
+
+    result = _inward_tori()
+    faces = distinct(result, TopAbs_FACE)
+    assert len(faces) == 4 and all(isinstance(_surface(f), Geom_ToroidalSurface) and is_left_handed(f) for f in faces)
+    for k, face in enumerate(faces):
+        (back,) = face_list(_read_back(export_step(face, tmp_path / f"face-{k}.step")))
+        assert face_integrals(back)[1] == pytest.approx(face_integrals(face)[1], rel=1e-9)
+    after = measures(result).volumes
+    np.testing.assert_allclose(measures(_read_back(export_step(result, tmp_path / "rbcad.step"))).volumes, after, rtol=1e-9)
+    assert all(is_left_handed(f) for f in distinct(result, TopAbs_FACE))
+    source = DATA / "trj4_k1_geo_ac_tori.step"
+    convert_step(source, tmp_path / "converted.step", lambda shape: native.to_native(shape, copy=False))
+    np.testing.assert_allclose(measures(_read_back(tmp_path / "converted.step")).volumes, after, rtol=1e-9)

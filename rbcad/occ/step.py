@@ -45,7 +45,8 @@ from rbcad.errors import ConversionError, OpenCascadeError, ShapeError, StepErro
 from rbcad.occ._compat import LabelSequence, topods_face, topods_wire
 from rbcad.occ.integrals import face_list
 from rbcad.occ.messages import CapturedMessages
-from rbcad.occ.shapes import compound, unwrap
+from rbcad.occ.shapes import compound, distinct, unwrap
+from rbcad.occ.stephandedness import right_handed_copy, right_handed_faces
 from rbcad.occ.stepseams import order_seam_loops
 from rbcad.occ.steptext import entities, refuse_unreadable
 from rbcad.occ.stepvertexloops import natural_bounds_as_edge_loops
@@ -92,7 +93,7 @@ def _named(shapes: Any) -> list[tuple[str, Any]]:
     for name, shape in items:
         if not isinstance(name, str) or not name:
             raise ShapeError(f"shape names must be non-empty strings, got {shown(name)}")
-        out.append((name, loops_in_parameter_order(unwrap(shape))))
+        out.append((name, right_handed_copy(loops_in_parameter_order(unwrap(shape)))))
     return out
 
 
@@ -391,6 +392,7 @@ def convert_step(
     name = _face_names(reader, source_path, face_list(shape))
     try:
         result = transform(shape)
+        right_handed_faces(shape, distinct(shape, TopAbs_FACE))  # what STEP can hold (docs/opencascade.md §36)
         with CapturedMessages():
             _set_schema(schema)
             writer = STEPCAFControl_Writer()
