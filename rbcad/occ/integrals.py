@@ -219,10 +219,15 @@ def _gap_points(face: Any, lines: tuple[np.ndarray, np.ndarray], swap: bool) -> 
             origin, direction = origin[::-1], direction[::-1]
         if direction[1] == 0.0:
             continue
-        pieces = np.array(_line_pieces(origin, direction, 0.0, 1.0, *lines))
-        half = 0.5 * (pieces[:, 1] - pieces[:, 0])
-        ts = (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel()
-        yield origin + ts[:, None] * direction, (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel() * direction[1]
+        ts, weights = _gauss_nodes(np.array(_line_pieces(origin, direction, 0.0, 1.0, *lines)))
+        yield origin + ts[:, None] * direction, weights * direction[1]
+
+
+def _gauss_nodes(pieces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes and weights on each interval ``[a, b]`` of ``pieces`` (K, 2), flattened interval by
+    interval: :math:`t = a + h (x + 1)`, weight :math:`h w`, :math:`h = (b - a) / 2`."""
+    half = 0.5 * (pieces[:, 1] - pieces[:, 0])
+    return (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel(), (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel()
 
 
 def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
@@ -243,15 +248,14 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
         pieces = _boundary_pieces(evaluated, first, last, lines, swap)
         if not len(pieces):
             continue
-        half = 0.5 * (pieces[:, 1] - pieces[:, 0])
-        ts = (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel()
+        ts, weights = _gauss_nodes(pieces)
         points, tangents = evaluated.frames(ts)
         if swap:
             points, tangents = points[:, ::-1], tangents[:, ::-1]
         moving = tangents[:, 1] != 0.0
         outer_u.append(points[moving, 0])
         outer_v.append(points[moving, 1])
-        outer_w.append(sign * (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel()[moving] * tangents[moving, 1])
+        outer_w.append(sign * weights[moving] * tangents[moving, 1])
     for points, weights in _gap_points(face, lines, swap):
         outer_u.append(points[:, 0])
         outer_v.append(points[:, 1])

@@ -242,10 +242,11 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     (:func:`_parameter_map`).  The fit aims at ``allowed``; it is kept when it comes within ``allowed`` of the boundary,
     or within ``trigger`` and a thousandth of the projection's stray (a clear gain, as :func:`fit_to_curve` keeps one):
     then the face's domain — and its area and volume — are the old ones to that distance, even where the file's 3-D
-    curve is off the face (as1's near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).  A
-    bilinear planar B-spline face of trj4_k1_geo-pe-214.stp (#2658, 831.3 mm², its edges up to 5.5e-3 mm off it)
-    made a plane: its pcurves' fits came within 5.9e-11..1.4e-10 mm of the old boundary, not the 4.6e-11 asked, and
-    the projections kept instead strayed 4.8e-3 mm; its area moved by 9.8e-6 and the file was refused.
+    curve is off the face (as1's near-circle arcs, the screw's B-spline edges, a KiCad switch's ellipses).  The
+    second rule is for fits that fall just short of ``allowed``: a bilinear planar B-spline face of
+    trj4_k1_geo-pe-214.stp (#2658, 831.3 mm², its edges up to 5.5e-3 mm off it) made a plane has fits within
+    5.9e-11..1.4e-10 mm of the old boundary, against 4.6e-11 asked, where the projections stray 4.8e-3 mm (its area
+    9.8e-6 off with them).
     """
 
     pcurve, old_surface = boundary.pcurve, boundary.surface
