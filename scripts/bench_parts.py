@@ -10,7 +10,10 @@ For the five parts of ``examples/build123d_parts.py`` (``--library cadquery``: `
 * **fillet** — ``fillet`` of radius 2 on the longest top edge (the flange's rim; where the part has one);
 * **STEP** — the size of the full-precision STEP file (``rbcad.occ.step.export_step``, 17 digits, both).
 
-Each as rbcad / native and their ratio; the targets are build <= 1.5x and STEP <= 2x.
+Each as rbcad / native and their ratio; the targets are build <= 1.5x and STEP <= 2x.  Then picking edges by radius
+on the hub flange (every edge, once): the library's own radius of a native circle beside
+:func:`rbcad.occ.curves.circle_radius` on the same native edges (target <= 2x) and on the rbcad part's edges, the
+first pass (each distinct curve certified) and the next ones (its memo).
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ def median_ms(function: Callable[[], Any], repeat: int) -> tuple[float, Any]:
 
 
 class _Build123d:
-    """The boolean and the fillet in build123d's words."""
+    """The boolean, the fillet and an edge's own radius in build123d's words."""
 
     name = "build123d"
 
@@ -57,9 +60,17 @@ class _Build123d:
 
         return fillet(part.edges().group_by(Axis.Z)[-1].sort_by(SortBy.LENGTH)[-1], 2.0)
 
+    def edges(self, part: Any) -> list[Any]:
+        return list(part.edges())
+
+    def own_radius(self, edge: Any) -> float:
+        from build123d import GeomType
+
+        return edge.radius if edge.geom_type == GeomType.CIRCLE else 0.0
+
 
 class _CadQuery:
-    """The boolean and the fillet in CadQuery's words."""
+    """The boolean, the fillet and an edge's own radius in CadQuery's words."""
 
     name = "CadQuery"
 
@@ -79,6 +90,12 @@ class _CadQuery:
 
         top = cq.Workplane().add(part).faces(">Z").edges()
         return top.newObject([max(top.vals(), key=lambda e: e.Length())]).fillet(2.0).val()
+
+    def edges(self, part: Any) -> list[Any]:
+        return list(part.Edges())
+
+    def own_radius(self, edge: Any) -> float:
+        return edge.radius() if edge.geomType() == "CIRCLE" else 0.0
 
 
 def measure(library: Any, name: str, native: bool, repeat: int, folder: Path) -> dict[str, float]:
@@ -128,13 +145,36 @@ def table(library: Any, repeat: int) -> list[str]:
     return lines
 
 
+def radius_table(library: Any, repeat: int) -> list[str]:
+    """Picking the hub flange's edges by radius (see the module): microseconds an edge."""
+    from rbcad.occ.curves import circle_radius
+
+    native, ours = (library.edges(library.parts.hub_flange(native=flag)) for flag in (True, False))
+
+    def per_edge(edges: list[Any], radius: Callable[[Any], float], runs: int) -> float:
+        seconds, _ = median_time(lambda: [radius(edge) for edge in edges], runs)
+        return 1e6 * seconds / len(edges)
+
+    first = per_edge(ours, lambda e: circle_radius(e, 0.0), 1)  # before any other call on these curves: no memo
+    own = per_edge(native, library.own_radius, repeat)
+    on_native = per_edge(native, lambda e: circle_radius(e, 0.0), repeat)
+    memo = per_edge(ours, lambda e: circle_radius(e, 0.0), repeat)
+    return [
+        f"Picking edges by radius ({library.name}, the hub flange's {len(native)} / {len(ours)} edges, each once; µs an edge,",
+        f"medians of {repeat}): the library's own radius of native circles {own:.1f}; `circle_radius` on the same native",
+        f"edges {on_native:.1f} ({on_native / own:.2f}x, target <= 2x); on the rbcad part's edges {first:.0f} the first pass",
+        f"(each distinct curve certified once) and {memo:.1f} after ({memo / own:.2f}x, its memo).",
+        "",
+    ]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--library", choices=["build123d", "cadquery"], default="build123d")
     args = parser.parse_args()
     library = _Build123d() if args.library == "build123d" else _CadQuery()
-    print("\n".join(table(library, args.repeat)))
+    print("\n".join(table(library, args.repeat) + radius_table(library, args.repeat)))
     return 0
 
 
