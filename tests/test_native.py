@@ -763,33 +763,6 @@ def test_a_bilinear_plane_whose_edges_lie_off_it_keeps_its_boundary_when_made_a_
     assert exact_area(result.shape) == pytest.approx(exact_area(patch), rel=1e-12, abs=0)
 
 
-def test_a_plane_made_of_a_patch_is_bounded_by_its_edges_or_by_its_old_boundary_never_a_mixture() -> None:
-    """tests/data/trj8_k1_db_planar_patch_face.brep (face #3979 of trj8_k1-db-214.stp): a bilinear planar patch
-    whose edges lie on it and whose pcurves lie up to 1.3e-3 mm off them, so it has two readings, 35.4830 mm² over
-    its pcurves and 35.4922 as its edges bound it.  Made a plane, two of its pcurves could be fitted to the old
-    boundary and two could not: with the fits kept where found, the plane's area was 35.4880, neither reading, and
-    ``to_native`` refused.  A face's fits are now kept all or none: the plane is bounded by its edges, its area the
-    edge-bounded reading to 1e-12 (measured 6e-16), and the conversion succeeds."""
-    from OCP.BRep import BRep_Builder, BRep_Tool
-    from OCP.BRepTools import BRepTools
-    from OCP.Geom import Geom_Plane
-    from OCP.TopAbs import TopAbs_FACE
-    from OCP.TopoDS import TopoDS_Shape
-
-    from rbcad.occ.convert.edge_bounded import edge_bounded_measures
-    from rbcad.occ.integrals import exact_area
-    from rbcad.occ.shapes import distinct
-
-    patch = TopoDS_Shape()
-    assert BRepTools.Read_s(patch, str(DATA / "trj8_k1_db_planar_patch_face.brep"), BRep_Builder())
-    ((edge_area, _),) = edge_bounded_measures(patch, [0], 1e-6, 1e-9).values()
-    assert abs(edge_area - exact_area(patch)) > 5e-3  # the two readings
-    result = native.to_native(patch)
-    (face,) = distinct(result.shape, TopAbs_FACE)
-    assert isinstance(BRep_Tool.Surface_s(face), Geom_Plane)
-    assert exact_area(result.shape) == pytest.approx(edge_area, rel=1e-12, abs=0)
-
-
 def test_a_face_whose_pcurves_bulge_off_its_circles_is_checked_as_its_edges_bound_it(tmp_path: Path) -> None:
     """trj2_io1-id-203.stp (tests/data/README.md): a plane bounded by eight circles (r 44, 18, six of 3.5) whose cubic
     pcurves bulge up to 0.024 mm off them, so that its area counts a domain 3.1e-6 of the shape's off the circles' —

@@ -39,8 +39,6 @@ from rbcad.occ.pcurve_pieces import pcurve_knots, pcurve_values, smooth_pieces
 from rbcad.occ.shapes import raise_tolerance, stored_pcurves
 
 __all__ = [
-    "BoundaryFit",
-    "apply_boundary_fits",
     "degenerate_links",
     "degenerate_pcurves",
     "fix_periodic_pcurves",
@@ -232,9 +230,8 @@ def _same_parameters(ts: np.ndarray) -> np.ndarray:
     return np.asarray(ts, dtype=float)
 
 
-def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, trigger: float, allowed: float) -> BoundaryFit | None:
-    """A pcurve fitted to the old boundary for an edge on a face with a new surface, in place of its projection (not
-    applied: :func:`apply_boundary_fits` does, face by face); None where the projection runs along the old boundary.
+def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, trigger: float, allowed: float) -> None:
+    """Replace the projected pcurve of an edge on a face with a new surface by one fitted to the old boundary.
 
     The old boundary :math:`S_{old}(c_{old}(s))` lies on the new surface within the conversion's tolerance; its
     parameters there (``ShapeAnalysis_Surface.NextValueOfUV``, continued from the projected pcurve's start so the
@@ -249,8 +246,7 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     second rule is for fits that fall just short of ``allowed``: a bilinear planar B-spline face of
     trj4_k1_geo-pe-214.stp (#2658, 831.3 mm², its edges up to 5.5e-3 mm off it) made a plane has fits within
     5.9e-11..1.4e-10 mm of the old boundary, against 4.6e-11 asked, where the projections stray 4.8e-3 mm (its area
-    9.8e-6 off with them).  A fit that is neither, or that lies farther from the 3-D curve than the old pcurve did,
-    is a :class:`BoundaryFit` without a pcurve: the projection stays.
+    9.8e-6 off with them).
     """
 
     pcurve, old_surface = boundary.pcurve, boundary.surface
@@ -258,7 +254,7 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
     current = stored_pcurves(edge, face)[0]
     curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if current is None or curve is None:
-        return None
+        return
     first, last = (float(t) for t in BRep_Tool.Range_s(edge))
     old_span = (boundary.first, boundary.last)
     if boundary.curve is None:
@@ -304,47 +300,17 @@ def fit_to_old_boundary(builder: Any, face: Any, edge: Any, boundary: Boundary, 
         for t, (u, v) in zip(ts, wanted)
     )
     if projected <= trigger:
-        return None  # the projection runs along the old boundary within the conversion's tolerance: keep it (smaller)
+        return  # the projection runs along the old boundary within the conversion's tolerance: keep it (smaller)
     fitted, error = fit_pcurve(target, first, last, breaks, new_surface, allowed)
     if not error <= max(allowed, min(trigger, 1e-3 * projected)):  # neither exact nor a clear gain within tolerance
-        return BoundaryFit(face, edge, None, None)
+        return
     gap = max(float(curve.Value(float(t)).Distance(new_surface.Value(float(u), float(v)))) for t, (u, v) in zip(ts, wanted))
-    builder.UpdateEdge(edge, fitted, face, tolerance)  # measured in place, then the projection back until applied
+    builder.UpdateEdge(edge, fitted, face, tolerance)
     deviation = pcurve_deviation(edge, face)
-    builder.UpdateEdge(edge, current, face, tolerance)
     if deviation > max(tolerance, gap * (1 + 1e-6)):  # farther from the 3-D curve than the file had it: keep the projection
-        return BoundaryFit(face, edge, None, None)
-    return BoundaryFit(face, edge, fitted, 1.01 * deviation if deviation > tolerance else None)
-
-
-class BoundaryFit(NamedTuple):
-    """What :func:`fit_to_old_boundary` found for ``edge`` on ``face``: the ``pcurve`` fitted to its old boundary,
-    or None where the projection must stay, and the ``tolerance`` the edge then needs (None: its own covers it)."""
-
-    face: Any
-    edge: Any
-    pcurve: Any
-    tolerance: float | None
-
-
-def apply_boundary_fits(builder: Any, fits: list[BoundaryFit]) -> None:
-    """The fits of :func:`fit_to_old_boundary` applied face by face, a face's all or none: where one of its edges
-    keeps its projection (on its 3-D curve), its other edges keep theirs too, so that the face is bounded by its
-    edges throughout or by its old boundary throughout, each a reading of the input its check knows
-    (:func:`rbcad.occ.convert.edge_bounded.edge_bounded_measures`, or the pcurves' with their gaps' slack), never
-    a mixture of the two.  trj8_k1-db-214.stp's face #3979 (a bilinear B-spline patch made a plane, its edges on it,
-    its pcurves up to 1.3e-3 mm off them): two edges fitted to the old boundary and two kept on their curves gave
-    35.4880 mm², neither 35.4830 (its pcurves) nor 35.4922 (its edges), and the file was refused."""
-    by_face: dict[int, list[BoundaryFit]] = {}
-    for fit in fits:
-        by_face.setdefault(hash(fit.face), []).append(fit)  # OCP hashes a shape by its TShape and place
-    for group in by_face.values():
-        if any(fit.pcurve is None for fit in group):
-            continue
-        for fit in group:
-            builder.UpdateEdge(fit.edge, fit.pcurve, fit.face, BRep_Tool.Tolerance_s(fit.edge))
-            if fit.tolerance is not None:  # as far as the file had it (its own gap): the tolerance must say so
-                raise_tolerance(fit.edge, fit.tolerance)
+        builder.UpdateEdge(edge, current, face, tolerance)
+    elif deviation > tolerance:  # as far as the file had it (its own gap): the tolerance must say so
+        raise_tolerance(edge, 1.01 * deviation)
 
 
 def fit_to_curve(builder: Any, face: Any, edge: Any, allowed: float) -> float | None:

@@ -45,7 +45,6 @@ from rbcad.occ.convert.edge_bounded import edge_bounded_measures
 from rbcad.occ.convert.native_curves import Replacement, curve_replacement, intersection_circle
 from rbcad.occ.convert.native_pcurves import (
     Boundary,
-    apply_boundary_fits,
     degenerate_links,
     degenerate_pcurves,
     fit_to_curve,
@@ -366,14 +365,11 @@ def _new_pcurves(builder: Any, fixer: Any, plan: _Plan, rebuild: _Rebuild, tol: 
         if j in rebuild.links:
             degenerate_pcurves(builder, plan.faces[j], rebuild.links[j])
         order_seam_pcurves(builder, plan.faces[j])
-    fits = []
     for (face, edge, seam), boundary in zip(rebuild.todo, rebuild.boundaries):
         if boundary is not None:  # its domain is the old one: not refitted to the curve, off the face
-            fit = fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
-            fits += [fit] if fit is not None else []
+            fit_to_old_boundary(builder, face, edge, boundary, tol * size, 1e-12 * max(size, 1e-300))
         elif not seam and is_replaced(edge, plan.edge_index, plan.curve_new) and surface_kind(face) != "plane":
             fit_to_curve(builder, face, edge, 1e-12 * max(size, 1e-300))
-    apply_boundary_fits(builder, fits)
     for j in rebuild.links:  # linked again: a neighbour refitted at a cone's apex or a pole may end elsewhere now
         degenerate_pcurves(builder, plan.faces[j], rebuild.links[j])
 
