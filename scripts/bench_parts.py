@@ -13,7 +13,8 @@ For the five parts of ``examples/build123d_parts.py`` (``--library cadquery``: `
 Each as rbcad / native and their ratio; the targets are build <= 1.5x and STEP <= 2x.  Then picking edges by radius
 on the hub flange (every edge, once): the library's own radius of a native circle beside
 :func:`rbcad.occ.curves.circle_radius` on the same native edges (target <= 2x) and on the rbcad part's edges, the
-first pass (each distinct curve certified) and the next ones (its memo).
+first pass after the part's build (each curve the build's own selection did not meet certified) and the next ones
+(its memo).
 """
 
 from __future__ import annotations
@@ -155,7 +156,7 @@ def radius_table(library: Any, repeat: int) -> list[str]:
         seconds, _ = median_time(lambda: [radius(edge) for edge in edges], runs)
         return 1e6 * seconds / len(edges)
 
-    first = per_edge(ours, lambda e: circle_radius(e, 0.0), 1)  # before any other call on these curves: no memo
+    first = per_edge(ours, lambda e: circle_radius(e, 0.0), 1)  # the build picked its fillet's edges so: memo in part
     own = per_edge(native, library.own_radius, repeat)
     on_native = per_edge(native, lambda e: circle_radius(e, 0.0), repeat)
     memo = per_edge(ours, lambda e: circle_radius(e, 0.0), repeat)
@@ -163,7 +164,7 @@ def radius_table(library: Any, repeat: int) -> list[str]:
         f"Picking edges by radius ({library.name}, the hub flange's {len(native)} / {len(ours)} edges, each once; µs an edge,",
         f"medians of {repeat}): the library's own radius of native circles {own:.1f}; `circle_radius` on the same native",
         f"edges {on_native:.1f} ({on_native / own:.2f}x, target <= 2x); on the rbcad part's edges {first:.0f} the first pass",
-        f"(each distinct curve certified once) and {memo:.1f} after ({memo / own:.2f}x, its memo).",
+        f"after the build (whose own selection certified some curves) and {memo:.1f} after ({memo / own:.2f}x, its memo).",
         "",
     ]
 

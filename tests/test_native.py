@@ -840,9 +840,9 @@ def _inward_tori() -> Any:
 
 @pytest.mark.corpus
 def test_trap_step_writes_a_left_handed_torus_turned_inside_out(tmp_path: Path) -> None:
-    """docs/opencascade.md §36: OpenCascade's writer writes a left-handed frame as the right-handed one of its x and y
-    directions (``gp_Ax3.Ax2``), so a torus's v runs the other way in the file while the pcurves are written as they
-    are.  One face of :func:`_inward_tori` written alone so and read back has its volume contribution's sign turned
+    """docs/opencascade.md §36: OpenCascade's writer writes a frame's axis and x direction only
+    (``GeomToStep_MakeAxis2Placement3d``) and the reader makes them a right-handed frame, so a left-handed torus comes
+    back with its y direction turned, its u running the other way, while the pcurves are written as they are.  One face of :func:`_inward_tori` written alone so and read back has its volume contribution's sign turned
     (1e-9: the reader rebuilds its pcurves from edges ~1e-5 mm off the face); in trj4_k1_geo-ac-214.stp itself all
     four such faces came back turned (the reader's outcome depends on the faces around them: these four written
     together come back right)."""

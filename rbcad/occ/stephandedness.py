@@ -3,8 +3,10 @@ r"""Faces on left-handed cylinders, cones, spheres and tori made right-handed fo
 STEP's axis placement holds right-handed frames only.  A face on a cylinder, cone, sphere or torus in a left-handed
 frame (``UReversed``: its normal into the surface, as :func:`rbcad.occ.convert.to_native.to_native` makes it where a
 B-spline face's material lies on the other side of the recognised surface) is measured right by OpenCascade, but
-OpenCascade's writer writes its frame as if it were right-handed: the face is read back turned inside out, its volume
-contribution with the other sign (docs/opencascade.md §36; trj4_k1_geo-ac-214.stp's tori).  rbcad's writers
+OpenCascade's writer writes only the frame's axis and x direction (``GeomToStep_MakeAxis2Placement3d``) and its reader
+makes them right-handed: the surface comes back with its u running the other way under the pcurves as written, and the
+face may be read back turned inside out, its volume contribution with the other sign (docs/opencascade.md §36;
+trj4_k1_geo-ac-214.stp's tori).  rbcad's writers
 (:func:`rbcad.occ.step.export_step`, :func:`rbcad.occ.step.convert_step`) write such a face the way OpenCascade's own
 inward faces are: on a right-handed surface, the face reversed.
 

@@ -232,7 +232,8 @@ def _in_own_parameters(analytic: Any, surface: Any, bounds: tuple[float, float, 
 def _turned(surface: Any) -> Any:
     """``surface`` with its normal turned: a plane in the right-handed frame of its x direction and the opposite
     normal (STEP's axis placement holds right-handed frames only: a left-handed plane is written turned, docs
-    §36); any other surface by reversing u (a left-handed frame, which the file check of ``rbcad convert`` refuses)."""
+    §36); any other surface by reversing u, a left-handed frame, which OpenCascade measures right and rbcad's STEP
+    writers write right-handed with the face reversed (:mod:`rbcad.occ.stephandedness`)."""
 
     if isinstance(surface, Geom_Plane):
         frame = surface.Position()
