@@ -884,3 +884,23 @@ def test_rbcad_writes_to_natives_inward_tori_as_they_are_in_memory(tmp_path: Pat
     source = DATA / "trj4_k1_geo_ac_tori.step"
     convert_step(source, tmp_path / "converted.step", lambda shape: native.to_native(shape, copy=False))
     np.testing.assert_allclose(measures(_read_back(tmp_path / "converted.step")).volumes, after, rtol=1e-9)
+
+
+def test_the_handedness_functions_refuse_what_is_no_shape_or_no_face() -> None:
+    """rbcad.occ.stephandedness's public functions: a ShapeError naming what was given, never OpenCascade's TypeError."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.TopAbs import TopAbs_FACE
+    from OCP.TopoDS import TopoDS_Shape
+
+    from rbcad.occ.stephandedness import is_left_handed, right_handed_copy, right_handed_faces
+
+    box = BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()
+    with pytest.raises(ShapeError, match=r"face must be a face .*, got a shape of type SOLID"):
+        is_left_handed(box)
+    with pytest.raises(ShapeError, match=r"expected an OpenCascade shape .*, got str"):
+        right_handed_copy("box.step")
+    with pytest.raises(ShapeError, match=r"the shape is null"):
+        right_handed_faces(TopoDS_Shape(), [])
+    with pytest.raises(ShapeError, match=r"face must be a face .*, got a shape of type SOLID"):
+        right_handed_faces(box, [box])
+    assert right_handed_copy(box) is box and right_handed_faces(box, distinct(box, TopAbs_FACE)) == 0

@@ -37,8 +37,9 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Iterator
 
+from rbcad.errors import ShapeError
 from rbcad.occ._compat import topods_edge, topods_face
-from rbcad.occ.shapes import distinct, stored_pcurves
+from rbcad.occ.shapes import distinct, stored_pcurves, unwrap
 
 __all__ = ["is_left_handed", "right_handed_copy", "right_handed_faces"]
 
@@ -46,9 +47,24 @@ _CONTAINERS = (TopAbs_COMPOUND, TopAbs_COMPSOLID, TopAbs_SOLID, TopAbs_SHELL)  #
 
 
 def is_left_handed(face: Any) -> bool:
-    """The face's surface is a cylinder, cone, sphere or torus in a left-handed frame (which STEP cannot hold)."""
-    surface = BRep_Tool.Surface_s(face)
+    """The face's surface is a cylinder, cone, sphere or torus in a left-handed frame (which STEP cannot hold).
+
+    Raises
+    ------
+    ShapeError
+        ``face`` is not a face (``TopoDS_Face``, or a build123d / CadQuery face)."""
+    surface = BRep_Tool.Surface_s(_face(face))
     return isinstance(surface, Geom_ElementarySurface) and not isinstance(surface, Geom_Plane) and not surface.Position().Direct()
+
+
+def _face(face: Any) -> Any:
+    """``face`` as a ``TopoDS_Face``, or a :class:`~rbcad.errors.ShapeError` naming what it is."""
+    inner = unwrap(face)
+    if inner.ShapeType() != TopAbs_FACE:
+        raise ShapeError(
+            f"face must be a face (TopoDS_Face, build123d or CadQuery face), got a shape of type {inner.ShapeType().name.removeprefix('TopAbs_')}"
+        )
+    return topods_face(inner)
 
 
 def _children(shape: Any) -> list[Any]:
@@ -116,7 +132,10 @@ def _turn(builder: Any, face: Any) -> None:
 def right_handed_faces(shape: Any, faces: Iterable[Any]) -> int:
     """Every face of ``faces`` (distinct, unplaced faces of ``shape``) on a left-handed cylinder, cone, sphere or
     torus made right-handed, in place (see the module), and reversed in every container of ``shape`` that holds it
-    (``shape`` itself, if a face, is the caller's to reverse); returns how many."""
+    (``shape`` itself, if a face, is the caller's to reverse); returns how many.  A :class:`~rbcad.errors.ShapeError`
+    where ``shape`` is no shape or one of ``faces`` no face."""
+    shape = unwrap(shape)
+    faces = [_face(face) for face in faces]
     builder = BRep_Builder()
     turned = [topods_face(face.Oriented(TopAbs_FORWARD)) for face in faces if is_left_handed(face)]
     for face in turned:
@@ -144,7 +163,9 @@ def right_handed_faces(shape: Any, faces: Iterable[Any]) -> int:
 
 def right_handed_copy(shape: Any) -> Any:
     """``shape`` itself when none of its faces is left-handed; otherwise a copy (its geometry shared) with every such
-    face made right-handed (:func:`right_handed_faces`)."""
+    face made right-handed (:func:`right_handed_faces`); a ``TopoDS_Shape``.  A :class:`~rbcad.errors.ShapeError` where
+    ``shape`` is no shape (``TopoDS_Shape``, or a build123d / CadQuery shape)."""
+    shape = unwrap(shape)
     if not any(is_left_handed(face) for face in distinct(shape, TopAbs_FACE)):
         return shape
     copy = BRepBuilderAPI_Copy(shape, False, False).Shape()
