@@ -855,6 +855,7 @@ def test_trap_step_writes_a_left_handed_torus_turned_inside_out(tmp_path: Path) 
     assert is_left_handed(face)
     (back,) = face_list(_written_by_opencascade_and_read_back(face, tmp_path / "left.step"))
     assert face_integrals(back)[1] == pytest.approx(-face_integrals(face)[1], rel=1e-9)
+    assert occ_volume(back) < 0 < occ_volume(face)  # OpenCascade's own volume (build123d's .volume) turns with it
 
 
 @pytest.mark.corpus
@@ -879,7 +880,9 @@ def test_rbcad_writes_to_natives_inward_tori_as_they_are_in_memory(tmp_path: Pat
         (back,) = face_list(_read_back(export_step(face, tmp_path / f"face-{k}.step")))
         assert face_integrals(back)[1] == pytest.approx(face_integrals(face)[1], rel=1e-9)
     after = measures(result).volumes
-    np.testing.assert_allclose(measures(_read_back(export_step(result, tmp_path / "rbcad.step"))).volumes, after, rtol=1e-9)
+    written = _read_back(export_step(result, tmp_path / "rbcad.step"))
+    np.testing.assert_allclose(measures(written).volumes, after, rtol=1e-9)
+    assert occ_volume(written) == pytest.approx(occ_volume(result), rel=1e-9)  # OpenCascade's own too (5e-16 measured)
     assert all(is_left_handed(f) for f in distinct(result, TopAbs_FACE))
     source = DATA / "trj4_k1_geo_ac_tori.step"
     convert_step(source, tmp_path / "converted.step", lambda shape: native.to_native(shape, copy=False))
