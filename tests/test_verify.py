@@ -28,7 +28,7 @@ from rbcad.occ.integrals import FaceIntegrals, face_list, integrals
 from rbcad.occ.shapes import compound, is_valid, stored_pcurves
 from rbcad.occ.step import read_step
 from rbcad.occ.verify import measures, verify
-from tests.helpers import examples, known, random_rational_pcurve
+from tests.helpers import SAMPLES, examples, known, random_rational_pcurve
 
 DATA = Path(__file__).resolve().parent / "data"
 EPS = float(np.finfo(float).eps)
@@ -471,12 +471,32 @@ def _written_and_read_back(shape: Any, path: Path) -> Any:
     return back
 
 
+def _largest_wire_opening(face: Any) -> float:
+    """The largest distance in the parameter plane from a pcurve's end (in its wire's sense) to the nearest start of
+    another."""
+    from OCP.TopAbs import TopAbs_REVERSED
+
+    from rbcad.occ.shapes import pcurves_of
+
+    starts, stops = [], []
+    for edge, pcurve, first, last in pcurves_of(face):
+        ends = [np.array(pcurve.Value(t).Coord()) for t in (first, last)]
+        start, stop = ends[::-1] if edge.Orientation() == TopAbs_REVERSED else ends
+        starts.append(start)
+        stops.append(stop)
+    distances = np.linalg.norm(np.array(stops)[:, None, :] - np.array(starts)[None, :, :], axis=2)
+    np.fill_diagonal(distances, np.inf)
+    return float(np.max(np.min(distances, axis=1)))
+
+
 def test_trap_step_reader_shifts_a_line_pcurve_on_a_bspline_face_by_the_surfaces_extent(tmp_path: Path) -> None:
     """§33: the reader places an edge on a straight pcurve along a parameter of a bounded surface by the period
     rule: the strip's straight edges, their parameters [20, 20.25] on a B-spline 1.61 long along the axis, are put at
     [0.68, 0.93] (20 - 12 x 1.61), off the face; the reader drops those pcurves and projects the edges anew, and on a
     B-spline wound 3.4 times round the cylinder (rbcad's exact one, at full precision) lands on another turn: read
-    back invalid, most of the area lost.  Parameters from 0.5 are left in place.  Degree-1 B-splines, the same points
+    back invalid, its wire open in the parameter plane (a pcurve's end 4.0 from any other's start: no area at all; over an open boundary
+    Green's theorem gives one that depends on the direction of the inner integral, 2.36 or 13.35 here, see
+    :func:`rbcad.occ.shapes.wire_closure`).  Parameters from 0.5 are left in place.  Degree-1 B-splines, the same points
     at the same parameters (what to_nurbs gives), are placed at [20, 20.25] and read back right."""
     for start, broken in ((20.0, True), (0.5, False)):
         strip, area = _coil_strip(start)
@@ -487,7 +507,7 @@ def test_trap_step_reader_shifts_a_line_pcurve_on_a_bspline_face_by_the_surfaces
         assert _straight_edge_ranges(face) == [pytest.approx((moved, moved + 0.25), abs=1e-12)] * 2
         back = _written_and_read_back(face, tmp_path / f"lines-{start}.step")
         if broken:  # the trap
-            assert not is_valid(back) and integrals(back)[0] < 0.5 * area
+            assert not is_valid(back) and _largest_wire_opening(back) > 1.0
         else:
             assert is_valid(back) and integrals(back)[0] == pytest.approx(area, rel=1e-14)
     back = _written_and_read_back(nurbs.to_nurbs(_coil_strip(20.0)[0], 5).shape, tmp_path / "segments.step")
@@ -607,8 +627,6 @@ def test_trap_step_reader_rebuilds_pcurves_farther_off_than_the_files_uncertaint
     face areas move by up to 9.7e-9 of the shape's area (OCP 8.0; OCP 7.9's reader keeps them: 4e-15); written as
     rbcad writes (the largest tolerance), they come back within 1e-12 (measured 0) on both."""
     import OCP
-
-    from tests.helpers import SAMPLES
 
     screw = SAMPLES / "screw.step"
     from rbcad.occ import step
@@ -1371,3 +1389,123 @@ def test_trap_brepgprop_area_of_a_face_whose_pcurves_do_not_meet_depends_on_its_
         occ.append(props.Mass())
         assert integrals(face)[0] == pytest.approx(100.0, rel=1e-14)
     assert occ == [pytest.approx(100.0 - 10 * 1e-3, rel=1e-12), pytest.approx(100.0, rel=1e-12)]
+
+
+def _translational_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner_v: int, along_v: bool) -> Any:
+    """A clamped rational ``Geom_BSplineSurface`` of random knots whose rows of poles along :math:`v` (``along_v``)
+    or :math:`u` are translates of a random rational curve (poles in [-5, 5]^3, weights 0.3 .. 3) by increasing
+    random offsets along a random direction."""
+    from OCP.gp import gp_Pnt
+
+    surface = _random_geom_surface(seed, pu, pv, inner_u, inner_v)
+    rng = np.random.default_rng(seed + 7)
+    rows, columns = (surface.NbUPoles(), surface.NbVPoles()) if along_v else (surface.NbVPoles(), surface.NbUPoles())
+    curve, weights = rng.uniform(-5, 5, (rows, 3)), rng.uniform(0.3, 3.0, rows)
+    offsets = np.cumsum(np.r_[0.0, rng.uniform(0.2, 2.0, columns - 1)])
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    for i in range(rows):
+        for j in range(columns):
+            at = (i + 1, j + 1) if along_v else (j + 1, i + 1)
+            surface.SetPole(*at, gp_Pnt(*(curve[i] + offsets[j] * direction)), float(weights[i]))
+    return surface
+
+
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    pu=st.integers(1, 9),
+    pv=st.integers(1, 9),
+    inner_u=st.integers(0, 2),
+    inner_v=st.integers(0, 2),
+    along_v=st.booleans(),
+    placed=st.booleans(),
+)
+@settings(max_examples=examples(30), deadline=None)
+def test_a_translational_bspline_face_in_closed_form_is_the_face_span_by_span(
+    seed: int, pu: int, pv: int, inner_u: int, inner_v: int, along_v: bool, placed: bool
+) -> None:
+    """A face on a B-spline surface whose rows of poles are translates of one rational curve (a plane's, a
+    cylinder's, an extrusion's B-spline) is integrated with its inner integral along the rows in closed form
+    (:class:`rbcad.occ.integrands.Translational`): its area and its 12 moments are the general span-by-span
+    integral's (:class:`~rbcad.occ.integrands.Patch`, Gauss nodes in both directions, refined to the last bit) to
+    1e-13 of the area and of the largest moment (measured on 300 random surfaces of degrees 1 to 9, rows along either
+    parameter: 1.9e-15 and 4.7e-15; the closed form with :math:`f^2` not halved, or the curve's tangent without its
+    weight's term, fails by percents), placed by a rotation and translation or not."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.gp import gp_Ax1, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+
+    from rbcad.occ import integrals as module
+    from rbcad.occ import integrands
+
+    surface = _translational_geom_surface(seed, pu, pv, inner_u, inner_v, along_v)
+    trsf = None
+    if placed:
+        trsf = gp_Trsf()
+        trsf.SetRotation(gp_Ax1(gp_Pnt(1, 2, 3), gp_Dir(1, 1, 0.5)), 0.7)
+        trsf.SetTranslationPart(gp_Vec(4, -5, 6))
+    spline = integrands.read_spline(surface)
+    closed = integrands.translational_surface(spline, trsf)
+    assert closed is not None and closed.exchanged == along_v
+    key = module._unplaced_key(BRepBuilderAPI_MakeFace(surface, 1e-7).Face())
+    fast, general = module._face_moments(key, closed), module._face_moments(key, integrands.Patch(spline, trsf))
+    assert abs(fast[0] - general[0]) <= 1e-13 * abs(general[0])
+    assert np.max(np.abs(fast[1:] - general[1:])) <= 1e-13 * np.max(np.abs(general[1:]))
+
+
+def test_translational_surfaces_are_those_whose_rows_are_translates_to_rounding() -> None:
+    """:func:`rbcad.occ.integrands.translational_surface` takes a surface whose rows lie within
+    :data:`~rbcad.occ.integrands.TRANSLATION_ULPS` ulps of translates of its first row (the rounding of poles computed
+    on a plane or cylinder) and none else: a pole moved by 1e-15 mm is still one, by 1e-9 mm (~45,000 ulps of ~5 mm)
+    not, nor one whose weights differ along a row; each way the face's integrals are the general span-by-span ones
+    (1e-13).  Every face rbcad's ``to_nurbs`` makes of featuretype.STEP's 49 planes and 46 cylinders is one, so that
+    the verification of a conversion integrates them in closed form."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+    from OCP.gp import gp_Pnt
+
+    from rbcad.occ import integrals as module
+    from rbcad.occ import integrands
+
+    for change, kept in (("none", True), ("pole 1e-15", True), ("pole 1e-9", False), ("weight", False)):
+        surface = _translational_geom_surface(11, 3, 4, 1, 1, True)
+        pole = np.array(surface.Pole(2, 2).Coord())
+        if change.startswith("pole"):
+            surface.SetPole(2, 2, gp_Pnt(*(pole + float(change.split()[1]))))
+        if change == "weight":
+            surface.SetWeight(2, 2, surface.Weight(2, 2) * (1 + 1e-9))
+        assert (integrands.translational_surface(surface, None) is not None) == kept, change
+        face = BRepBuilderAPI_MakeFace(surface, 1e-7).Face()
+        general = module._face_moments(module._unplaced_key(face), integrands.Patch(surface, None))
+        assert abs(FaceIntegrals()(face)[0] - general[0]) <= 1e-13 * general[0]
+    shape = compound([s.shape for s in read_step(SAMPLES / "featuretype.STEP").shapes])
+    converted = nurbs.to_nurbs(shape, 5).shape
+    assert all(isinstance(module._patch(module._unplaced_key(face)), integrands.Translational) for face in face_list(converted))
+
+
+def test_a_face_left_open_on_a_translational_bspline_is_integrated_as_a_patch(tmp_path: Path) -> None:
+    """Over a wire left open (:func:`rbcad.occ.shapes.wire_closure`) Green's theorem gives no area, only a number that
+    depends on the direction of the inner integral: the coil strip read back with its straight pcurves on another turn
+    (§33) gives 2.36 along the angle and 13.35 along the axis.  Such a face on a B-spline whose rows are translates is
+    integrated as a :class:`~rbcad.occ.integrands.Patch` (inner along its first parameter, the angle, as on the
+    cylinder the conversion started from), not in closed form along the rows; the same face closed (written with
+    degree-1 pcurves) is integrated in closed form, to the patch's value within 1e-13."""
+    from rbcad.occ import integrals as module
+    from rbcad.occ import integrands
+    from rbcad.occ.shapes import wire_closure
+
+    strip, area = _coil_strip(20.0)
+    face = face_list(nurbs.to_nurbs(strip, 5).shape)[0]
+    closed_back = _written_and_read_back(face, tmp_path / "segments.step")
+    assert _with_line_pcurves(face) == 2
+    open_back = _written_and_read_back(face, tmp_path / "lines.step")
+    for back, left_open in ((open_back, True), (closed_back, False)):
+        key = module._unplaced_key(back)
+        assert wire_closure(key).open == left_open
+        as_patch, as_rows = module._patch(key, closed=False), module._patch(key, closed=True)
+        assert isinstance(as_patch, integrands.Patch) and isinstance(as_rows, integrands.Translational)
+        assert isinstance(module._patch(key, closed=not left_open), integrands.Patch if left_open else integrands.Translational)
+        general, along_rows = (abs(module._face_moments(key, patch)[0]) for patch in (as_patch, as_rows))
+        assert integrals(back)[0] == pytest.approx(general, rel=1e-13)
+        if left_open:
+            assert general < 0.5 * area < along_rows
+        else:
+            assert along_rows == pytest.approx(area, rel=1e-13)

@@ -14,7 +14,7 @@ theorem with the field :math:`(0, 0, z)`, which OpenCascade's ``VolumeProperties
 too, so that faces left to it add up; lengths in model units, the shape's own placement applied).  The outer integral runs over
 each pcurve (in the wire's direction), cut at its own knots and wherever it crosses a knot line of the surface,
 and over the straight segments that close a wire where a pcurve ends short of the next within the file's tolerance
-(:func:`rbcad.occ.shapes.wire_gaps`: over an open boundary the integral would depend on :math:`u_0`);
+(:func:`rbcad.occ.shapes.wire_closure`: over an open boundary the integral would depend on :math:`u_0`);
 the inner one is cut at the surface's :math:`u` knots.  Where a face's pcurves run past its B-spline surface's
 domain (within a file's tolerance), the surface is continued there, each end span's polynomial as OpenCascade evaluates
 it, in both directions: so the integrals do not depend on which direction is the inner one, nor change when knots are
@@ -23,7 +23,9 @@ inserted or the degree is raised.  Every piece is then smooth and gets
 :func:`rbcad.kernel.bspline.RationalBSpline` bases); surfaces of revolution and of linear extrusion likewise, from
 their curve's points.  On planes, cylinders, cones, spheres and tori the inner integral is taken in closed form
 (:class:`rbcad.occ.integrands.Elementary`: every integrand is a trigonometric polynomial of degree 2 in :math:`u`), so only the outer one
-is Gauss–Legendre.  Faces on any other surface (offset, Bézier, ...) are left to OpenCascade's adaptive integrators
+is Gauss–Legendre; so it is on a B-spline surface whose rows of poles are translates of one curve (a plane, cylinder or
+extrusion made a B-spline, as every such face of ``to_nurbs``: :class:`rbcad.occ.integrands.Translational`, the inner
+integral along the rows, :math:`\int x_i\,n_j` a polynomial of degree 2 in the offset).  Faces on any other surface (offset, Bézier, ...) are left to OpenCascade's adaptive integrators
 face by face (``VolumePropertiesGK`` against the plane :math:`z = 0`, ``SurfaceProperties`` with eps 1e-13).
 """
 
@@ -54,10 +56,21 @@ from rbcad._forked import run_tasks
 from rbcad._threads import one_blas_thread
 from rbcad.errors import OpenCascadeError
 from rbcad.occ._compat import topods_face
-from rbcad.occ.integrands import GAUSS_NODES, GAUSS_WEIGHTS, Elementary, Extruded, Patch, Revolved, Swept
+from rbcad.occ.integrands import (
+    GAUSS_NODES,
+    GAUSS_WEIGHTS,
+    Elementary,
+    Extruded,
+    Patch,
+    Revolved,
+    Swept,
+    Translational,
+    read_spline,
+    translational_surface,
+)
 from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces
 from rbcad.occ.periodic import clamped_copy
-from rbcad.occ.shapes import face_bounds, pcurves_of, wire_gaps
+from rbcad.occ.shapes import face_bounds, pcurves_of, wire_closure
 
 __all__ = [
     "MOMENTS",
@@ -93,7 +106,7 @@ def weighted_moments(point: np.ndarray, normal: np.ndarray, weight: np.ndarray) 
     return out
 
 
-def inner_moments(patch: Patch | Swept | Elementary, us: np.ndarray, vs: np.ndarray, ws: np.ndarray) -> np.ndarray:
+def inner_moments(patch: Patch | Swept | Elementary | Translational, us: np.ndarray, vs: np.ndarray, ws: np.ndarray) -> np.ndarray:
     r""":math:`\sum_k w_k\,G(u_k, v_k)`, :math:`G(u, v) = \int_{u_0}^{u} g(s, v)\,ds`, for each of the 13 integrands of
     :func:`weighted_moments` (the outer integral's nodes :math:`(u_k, v_k)` and weights :math:`w_k`): (13,).
 
@@ -101,7 +114,7 @@ def inner_moments(patch: Patch | Swept | Elementary, us: np.ndarray, vs: np.ndar
     evaluation (span nodes x outer points), each node weighted by its Gauss weight times :math:`w_k` where the span
     lies below :math:`u_k`; the last, partial span is evaluated point by point.
     """
-    if isinstance(patch, Elementary):
+    if isinstance(patch, Elementary | Translational):
         return ws @ patch.inner(us, vs)
     knots = patch.uknots
     lo, hi = knots[:-1], knots[1:]
@@ -128,9 +141,16 @@ def inner_moments(patch: Patch | Swept | Elementary, us: np.ndarray, vs: np.ndar
     return total
 
 
-def _patch(face: Any) -> Patch | Swept | Elementary | None:
-    """The face's surface for numpy evaluation: a B-spline surface, a surface of revolution or of linear extrusion (a
-    trimmed one's basis); None for any other surface."""
+def _patch(face: Any, closed: bool = True) -> Patch | Swept | Elementary | Translational | None:
+    """The face's surface for numpy evaluation: a B-spline surface (one whose rows are translates, a plane's or a
+    cylinder's, as :class:`~rbcad.occ.integrands.Translational` where the face's wires are ``closed``), a surface of
+    revolution or of linear extrusion (a trimmed one's basis); None for any other surface.
+
+    Over a wire left open (:func:`rbcad.occ.shapes.wire_closure`) the integrals depend on the direction of the inner
+    one, by about the opening times the face's width: such a face on a B-spline is integrated as a :class:`Patch`, the
+    inner integral along its first parameter where that has no more pieces than the other (along the angle of a
+    cylinder made a B-spline, as on the cylinder it was: as1_motor.step's face 91, its pcurves 0.013 mm apart, is
+    2.2e-6 of its area smaller along the axis)."""
 
     location = TopLoc_Location()
     surface = BRep_Tool.Surface_s(face, location)
@@ -138,7 +158,8 @@ def _patch(face: Any) -> Patch | Swept | Elementary | None:
         surface = surface.BasisSurface()
     trsf = None if location.IsIdentity() else location.Transformation()
     if isinstance(surface, Geom_BSplineSurface):
-        return Patch(_covering_the_face(surface, face), trsf)
+        spline = read_spline(_covering_the_face(surface, face))
+        return (translational_surface(spline, trsf) if closed else None) or Patch(spline, trsf)
     bounds = tuple(float(b) for b in BRepTools.UVBounds_s(face))
     if isinstance(surface, (Geom_SurfaceOfRevolution, Geom_SurfaceOfLinearExtrusion)):
         kind = Revolved if isinstance(surface, Geom_SurfaceOfRevolution) else Extruded
@@ -209,11 +230,13 @@ def _exchanged(values: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarr
     return lambda ts: values(ts)[:, ::-1]
 
 
-def _gap_points(face: Any, lines: tuple[np.ndarray, np.ndarray], swap: bool) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    r"""The outer integral's points (N, 2) and weights :math:`w\,dv/dt` over the straight segments that close the
-    face's wires (:func:`rbcad.occ.shapes.wire_gaps`), each cut at the patch's knot ``lines``, in the patch's
+def _gap_points(
+    gaps: list[tuple[tuple[float, float], tuple[float, float]]], lines: tuple[np.ndarray, np.ndarray], swap: bool
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    r"""The outer integral's points (N, 2) and weights :math:`w\,dv/dt` over the straight segments ``gaps`` that close
+    a face's wires (:func:`rbcad.occ.shapes.wire_closure`), each cut at the patch's knot ``lines``, in the patch's
     parameters (``swap``: the face's exchanged)."""
-    for end, start in wire_gaps(face):
+    for end, start in gaps:
         origin, direction = np.array(end), np.array(start) - np.array(end)
         if swap:
             origin, direction = origin[::-1], direction[::-1]
@@ -230,8 +253,11 @@ def _gauss_nodes(pieces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return (pieces[:, :1] + half[:, None] * (GAUSS_NODES[None, :] + 1)).ravel(), (half[:, None] * GAUSS_WEIGHTS[None, :]).ravel()
 
 
-def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
-    """The 13 integrals of :func:`weighted_moments` over a FORWARD face (in the frame its surface is stored in)."""
+def _face_moments(
+    face: Any, patch: Patch | Swept | Elementary | Translational, gaps: list[tuple[tuple[float, float], tuple[float, float]]] | None = None
+) -> np.ndarray:
+    """The 13 integrals of :func:`weighted_moments` over a FORWARD face (in the frame its surface is stored in); ``gaps``:
+    the segments that close its wires (found when not given, :func:`rbcad.occ.shapes.wire_closure`)."""
 
     # the inner integral runs along the direction with fewer spans (its cost is spans x outer points): exchanging u and
     # v reflects the parameter plane, which reverses the boundary's sense, and turns the normal: the signs cancel
@@ -256,7 +282,7 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
         outer_u.append(points[moving, 0])
         outer_v.append(points[moving, 1])
         outer_w.append(sign * weights[moving] * tangents[moving, 1])
-    for points, weights in _gap_points(face, lines, swap):
+    for points, weights in _gap_points(wire_closure(face).gaps if gaps is None else gaps, lines, swap):
         outer_u.append(points[:, 0])
         outer_v.append(points[:, 1])
         outer_w.append(weights)
@@ -264,8 +290,9 @@ def _face_moments(face: Any, patch: Patch | Swept | Elementary) -> np.ndarray:
     us, vs, ws = (np.concatenate(parts) if parts else np.zeros(0) for parts in (outer_u, outer_v, outer_w))
     if not len(ws):
         return total
-    for block in range(0, len(us), _BLOCK):
-        total += inner_moments(patch, us[block : block + _BLOCK], vs[block : block + _BLOCK], ws[block : block + _BLOCK])
+    block_size = len(us) if isinstance(patch, Elementary | Translational) else _BLOCK  # closed forms: no tensor to bound
+    for block in range(0, len(us), block_size):
+        total += inner_moments(patch, us[block : block + block_size], vs[block : block + block_size], ws[block : block + block_size])
     if swap:
         total[0] = -total[0]  # the area's integrand is |S_u x S_v|, which the exchange does not turn
     return total
@@ -340,8 +367,9 @@ def _unplaced_key(face: Any) -> Any:
 def _moments(key: Any) -> np.ndarray | None:
     """The area and moments of the unplaced FORWARD face ``key`` (see :class:`FaceIntegrals`); None for a surface
     integrated by OpenCascade."""
-    patch = _patch(key)
-    return None if patch is None else _face_moments(key, patch)
+    closure = wire_closure(key)
+    patch = _patch(key, closed=not closure.open)
+    return None if patch is None else _face_moments(key, patch, closure.gaps)
 
 
 def face_integrals(face: Any) -> tuple[float, float]:

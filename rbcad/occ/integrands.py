@@ -26,9 +26,26 @@ from OCP.gp import gp_Pnt, gp_Vec
 
 from rbcad._hazmat.bernstein import basis_matrix
 from rbcad._hazmat.bspline import basis_functions_and_lower, decompose
+from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.surfaces import bspline_surface
 
-__all__ = ["ORDER", "GAUSS_NODES", "GAUSS_WEIGHTS", "local_bases", "Patch", "refined_cuts", "Swept", "Revolved", "Extruded", "Elementary"]
+__all__ = [
+    "ORDER",
+    "GAUSS_NODES",
+    "GAUSS_WEIGHTS",
+    "TRANSLATION_ULPS",
+    "local_bases",
+    "rational_frames",
+    "read_spline",
+    "Patch",
+    "Translational",
+    "translational_surface",
+    "refined_cuts",
+    "Swept",
+    "Revolved",
+    "Extruded",
+    "Elementary",
+]
 
 #: Gauss–Legendre points per smooth piece, in each direction (24 and 32 agree to 1 ulp on the samples; 16 is 1e-11 off
 #: as1-oc-214.stp's own B-spline cylinders, whose spans are half turns).
@@ -72,6 +89,18 @@ def local_bases(
     return values, derivative, span - p
 
 
+def rational_frames(degree: int, flat: np.ndarray, rows: np.ndarray, t: np.ndarray, beyond: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    r"""Points and first derivatives at ``t`` (K,) of the rational B-spline curve of homogeneous poles ``rows``
+    (n, d + 1: :math:`(w_i P_i, w_i)`) on the clamped knots ``flat``: (K, d) arrays, from
+    :math:`A = \sum_i N_{i,p}(t)\,(w_i P_i, w_i)`, :math:`C = A_{1..d} / A_w`, :math:`C' = (A'_{1..d} - C A'_w) / A_w`
+    (the NURBS Book A4.1 and eq. 4.8, vectorised; ``beyond``: see :func:`local_bases`)."""
+    values, slopes, first = local_bases(degree, flat, t, beyond=beyond)
+    local = rows[first[:, None] + np.arange(degree + 1)[None, :]]  # (K, p + 1, d + 1)
+    a, da = np.einsum("kj,kjc->kc", values, local), np.einsum("kj,kjc->kc", slopes, local)
+    point = a[:, :-1] / a[:, -1:]
+    return point, (da[:, :-1] - point * da[:, -1:]) / a[:, -1:]
+
+
 def _dense(local: tuple[np.ndarray, np.ndarray, np.ndarray], n: int) -> tuple[np.ndarray, np.ndarray]:
     """The local bases of :func:`local_bases` as dense (len(x), n) matrices."""
     values, derivative, first = local
@@ -113,7 +142,7 @@ class Patch:
 
     def __init__(self, surface: Any, trsf: Any) -> None:
 
-        spline = bspline_surface(surface)  # a periodic direction clamped: its poles and knots as a clamped spline's
+        spline = read_spline(surface)  # a periodic direction clamped: its poles and knots as a clamped spline's
         self.net = np.asarray(spline.homogeneous)
         self.pu, self.pv = spline.degrees
         self.uflat, self.vflat = (np.asarray(k) for k in spline.knots)
@@ -292,7 +321,7 @@ _REFINE_ULPS = 8.0
 _REFINE_DEPTH = 6
 
 
-def refined_cuts(patch: Patch | Swept, cuts: np.ndarray, axis: int) -> np.ndarray:
+def refined_cuts(patch: Patch | Swept | Translational, cuts: np.ndarray, axis: int) -> np.ndarray:
     r"""``cuts`` (the ends of a direction's smooth pieces: its knot spans) cut further, in halves, until ``ORDER``
     Gauss–Legendre nodes integrate the area integrand :math:`|S_u \times S_v|` on every piece to the last bit.
 
@@ -325,7 +354,7 @@ def refined_cuts(patch: Patch | Swept, cuts: np.ndarray, axis: int) -> np.ndarra
     return np.unique(accepted)
 
 
-def _line_integrals(patch: Patch | Swept, lows: np.ndarray, highs: np.ndarray, lines: np.ndarray, axis: int) -> np.ndarray:
+def _line_integrals(patch: Patch | Swept | Translational, lows: np.ndarray, highs: np.ndarray, lines: np.ndarray, axis: int) -> np.ndarray:
     r""":math:`\int |S_u \times S_v|` by ``ORDER`` Gauss nodes over each ``[lows[k], highs[k]]`` of direction ``axis``,
     along each of ``lines`` (the other direction's parameter): a (pieces, lines) array."""
     half = 0.5 * (highs - lows)
@@ -518,6 +547,120 @@ class Elementary:
         normal = a * ones[:, None] + b * is_[:, None] + c * ic[:, None]
         area = np.abs(rho) * np.hypot(drho, dzeta) * length  # |X x Y| = |X x Z| = |Y x Z| = 1
         return np.concatenate([area[:, None], np.asarray(moments).reshape(len(us), 9), normal], axis=1)
+
+
+def read_spline(surface: Any) -> RationalBSplineSurface:
+    """A ``Geom_BSplineSurface``'s poles and knots as rbcad's spline (:func:`rbcad.occ.surfaces.bspline_surface`, a
+    periodic direction clamped); a :class:`~rbcad.kernel.surface.RationalBSplineSurface` as it is (read once, for
+    :func:`translational_surface` and :class:`Patch` alike)."""
+    return surface if isinstance(surface, RationalBSplineSurface) else bspline_surface(surface)
+
+
+#: How far the rows of a B-spline surface's poles may lie off translates of its first row for
+#: :func:`translational_surface` to take it as :class:`Translational`, in ulps of its largest pole coordinate (the
+#: rounding of poles computed on a plane, cylinder or extrusion); its weights must agree along the rows to 16 ulps.
+TRANSLATION_ULPS = 64.0
+
+
+class Translational:
+    r"""A B-spline surface whose rows of poles along one parameter are translates of its first row:
+    :math:`T(a, b) = C(b) + f(a)\,D`, with :math:`C` the rational B-spline curve of the first row, :math:`D` a unit
+    vector and :math:`f` the (non-rational) B-spline function of the rows' offsets along it, increasing.  A plane, a
+    cylinder or an extrusion made a B-spline (every face rbcad's ``to_nurbs`` makes of them) is one.
+
+    :math:`T_a \times T_b = f'(a)\,K(b)` with :math:`K = D \times C'`, so the inner integral along :math:`a` is taken in
+    closed form: over :math:`[a_0, a]`, with :math:`\Delta = f(a) - f(a_0)` and :math:`Q = (f(a)^2 - f(a_0)^2) / 2`,
+
+    .. math::
+
+       \int |T_a \times T_b|\,da = |K|\,\Delta, \qquad \int x_i\,(T_a \times T_b)_j\,da = (C_i \Delta + D_i Q)\,K_j,
+       \qquad \int T_a \times T_b\,da = K \Delta,
+
+    exact whatever :math:`f`'s knots (:math:`\int f' = \Delta`).  The curve is evaluated once per outer point, in numpy,
+    and only the outer integral is Gauss–Legendre, over the curve's knot spans refined as a patch's
+    (:func:`refined_cuts`).  ``exchanged``: :math:`a` is the face's :math:`v` (the rows run along it), the face's
+    parameters are exchanged as for :class:`Extruded`.
+    """
+
+    def __init__(
+        self,
+        curve: tuple[int, np.ndarray, np.ndarray],
+        shift: tuple[int, np.ndarray, np.ndarray],
+        direction: np.ndarray,
+        exchanged: bool,
+        trsf: Any,
+    ) -> None:
+        self.curve_degree, self.curve_flat, self.curve_net = curve  # the first row's homogeneous poles (n, 4)
+        self.shift_degree, self.shift_flat, self.offsets = shift
+        self.direction, self.exchanged = direction, exchanged
+        self.rotation, self.translation = _placement(trsf)
+        p, q = self.curve_degree, self.shift_degree
+        self.uknots = np.array([self.shift_flat[q], self.shift_flat[len(self.shift_flat) - q - 1]])  # one closed piece
+        self.start_offset = float(self._shift(self.uknots[:1])[0][0])  # f(a_0)
+        self.vknots = np.unique(self.curve_flat[p : len(self.curve_flat) - p])
+        self.vknots = refined_cuts(self, self.vknots, 1)
+
+    def _curve(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`C(b)` and :math:`C'(b)` (K, 3), unplaced; past the domain, its end spans continued."""
+        return rational_frames(self.curve_degree, self.curve_flat, self.curve_net, b, beyond=True)
+
+    def _shift(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`f(a)` and :math:`f'(a)` (K,)."""
+        q = self.shift_degree
+        values, slopes, first = local_bases(q, self.shift_flat, a, beyond=True)
+        local = self.offsets[first[:, None] + np.arange(q + 1)[None, :]]
+        return np.sum(values * local, axis=1), np.sum(slopes * local, axis=1)
+
+    def grid(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and normals :math:`T_a \times T_b` on the tensor grid ``a x b``, placed: arrays (len(a), len(b), 3)."""
+        (c, dc), (f, df) = self._curve(np.asarray(b, dtype=float)), self._shift(np.asarray(a, dtype=float))
+        point = c[None, :, :] + f[:, None, None] * self.direction
+        normal = df[:, None, None] * np.cross(self.direction, dc)[None, :, :]
+        return point @ self.rotation.T + self.translation, normal @ self.rotation.T * np.linalg.det(self.rotation)
+
+    def inner(self, us: np.ndarray, vs: np.ndarray) -> np.ndarray:
+        """:math:`G(a_k, b_k)` for each of the integrands of the outer points ``(us, vs)`` (see the class): (K, 13)."""
+        (c, dc), (f, _), f0 = self._curve(vs), self._shift(us), self.start_offset
+        delta, half_squares = f - f0, 0.5 * (f * f - f0 * f0)
+        k = np.cross(self.direction, dc)
+        placed_c, placed_d = c @ self.rotation.T + self.translation, self.rotation @ self.direction
+        placed_k = k @ self.rotation.T * np.linalg.det(self.rotation)
+        moments = (placed_c * delta[:, None] + placed_d[None, :] * half_squares[:, None])[:, :, None] * placed_k[:, None, :]
+        area = np.linalg.norm(k, axis=1) * delta
+        return np.concatenate([area[:, None], moments.reshape(len(us), 9), placed_k * delta[:, None]], axis=1)
+
+
+def translational_surface(surface: Any, trsf: Any) -> Translational | None:
+    """``surface`` (a ``Geom_BSplineSurface`` or its :func:`read_spline`, placed by ``trsf``) as a
+    :class:`Translational`, or None: its rows of poles along :math:`v` (tried first) or :math:`u` must be translates of
+    the first row, to :data:`TRANSLATION_ULPS` ulps of its largest pole coordinate, by offsets increasing along one
+    direction, with the same weights (to 16 ulps, all positive)."""
+
+    spline = read_spline(surface)
+    net = np.asarray(spline.homogeneous, dtype=float)
+    weights = net[..., 3]
+    if not bool(np.all(weights > 0)):
+        return None
+    poles = net[..., :3] / weights[..., None]
+    eps = float(np.finfo(float).eps)
+    allowed = TRANSLATION_ULPS * eps * max(float(np.max(np.abs(poles))), 1e-300)
+    (pu, pv), (uflat, vflat) = spline.degrees, (np.asarray(k, dtype=float) for k in spline.knots)
+    for exchanged in (True, False):  # rows[i, j]: i along the curve, j along the rows
+        rows, w = (poles, weights) if exchanged else (poles.transpose(1, 0, 2), weights.T)
+        if float(np.max(np.abs(w - w[:, :1]))) > 16 * eps * float(np.max(w)):
+            continue
+        moved = rows - rows[:, :1]
+        length = float(np.linalg.norm(moved[0, -1]))
+        if not length > 0:
+            continue
+        direction = moved[0, -1] / length
+        offsets = moved[0] @ direction
+        if not bool(np.all(np.diff(offsets) > 0)) or float(np.max(np.abs(moved - offsets[None, :, None] * direction))) > allowed:
+            continue
+        curve_net = np.concatenate([rows[:, 0] * w[:, :1], w[:, :1]], axis=1)
+        curve, shift = ((pu, uflat), (pv, vflat)) if exchanged else ((pv, vflat), (pu, uflat))
+        return Translational((*curve, curve_net), (*shift, offsets), direction, exchanged, trsf)
+    return None
 
 
 def _curve_knots(curve: Any) -> list[float]:

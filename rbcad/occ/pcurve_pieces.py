@@ -12,7 +12,7 @@ from OCP.gp import gp_Pnt2d, gp_Vec2d
 
 from rbcad._hazmat.bspline import evaluate
 from rbcad.occ.curves import bspline_rows
-from rbcad.occ.integrands import local_bases
+from rbcad.occ.integrands import rational_frames
 
 __all__ = ["pcurve_knots", "smooth_pieces", "NumpyPcurve", "pcurve_values", "pcurve_frames"]
 
@@ -172,11 +172,7 @@ class NumpyPcurve:
                 points[k], tangents[k] = point.Coord(), tangent.Coord()
             return points, tangents
         degree, rows, flat = self.spline
-        values, slopes, start = local_bases(degree, flat, t)
-        local = rows[start[:, None] + np.arange(degree + 1)[None, :]]  # (N, p + 1, 3)
-        a, da = np.einsum("nk,nkc->nc", values, local), np.einsum("nk,nkc->nc", slopes, local)
-        point = a[:, :2] / a[:, 2:3]
-        return point, (da[:, :2] - point * da[:, 2:3]) / a[:, 2:3]
+        return rational_frames(degree, flat, rows, t)
 
 
 def pcurve_values(pcurve: Any) -> Callable[[np.ndarray], np.ndarray]:

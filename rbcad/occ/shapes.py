@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from OCP.Bnd import Bnd_Box2d
@@ -41,6 +41,8 @@ __all__ = [
     "is_valid",
     "pcurves_of",
     "wire_gaps",
+    "WireClosure",
+    "wire_closure",
     "raise_tolerance",
     "face_bounds",
 ]
@@ -173,7 +175,20 @@ _ROUNDING = 8.0 * float(np.finfo(float).eps)
 
 def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     r"""The straight segments ``(end, start)`` of ``face``'s parameter plane that close each wire's pcurves where one
-    ends short of the next within the file's tolerance.
+    ends short of the next within the file's tolerance (:func:`wire_closure`'s ``gaps``)."""
+    return wire_closure(face).gaps
+
+
+class WireClosure(NamedTuple):
+    """How a face's wires close in its parameter plane: the segments that close them, and whether one stays open."""
+
+    gaps: list[tuple[tuple[float, float], tuple[float, float]]]
+    open: bool
+
+
+def wire_closure(face: Any) -> WireClosure:
+    r"""The straight segments ``(end, start)`` of ``face``'s parameter plane that close each wire's pcurves where one
+    ends short of the next within the file's tolerance, and whether a wire stays open.
 
     Each pcurve's end (in the wire's direction) goes to the nearest start of its wire, and the segment between them is
     kept when it is no longer in space (end, middle, start on the surface) than twice the largest tolerance of the two
@@ -182,17 +197,19 @@ def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]
     Green's theorem needs a closed boundary: over an open one, :math:`\oint G\,dv` depends on where :math:`G` starts
     (the surface's first :math:`u`), by about gap x the face's width, and so changes when a conversion moves that
     start (a face of trj4_k1_top-md-203.stp with gaps of 4.5e-4 and 1.3e-4 mm in ``v``: 286.540 mm² on its
-    extrusion, 286.478 on the same face as a B-spline; 286.544061021737 both, closed).
+    extrusion, 286.478 on the same face as a B-spline; 286.544061021737 both, closed), or the direction of the inner
+    integral.
     """
     surface = BRep_Tool.Surface_s(face)
     gaps: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    left_open = False
     wires = TopExp_Explorer(face, TopAbs_WIRE)
     while wires.More():
         wire = topods_wire(wires.Current())
         wires.Next()
         ends = _pcurve_ends(face, wire)
         if ends is None:
-            return []
+            return WireClosure([], True)
         if not ends:
             continue
         edges = [edge for edge, _, _ in ends]
@@ -200,6 +217,7 @@ def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]
         distance = np.hypot(*(stops[:, None, :] - starts[None, :, :]).transpose(2, 0, 1))
         nearest = distance.argmin(axis=1)
         if len(set(nearest.tolist())) != len(starts):
+            left_open = True
             continue
         for i, j in enumerate(nearest):
             rounding = _ROUNDING * max(1.0, *np.abs(stops[i]))  # ends that meet but for rounding
@@ -208,7 +226,9 @@ def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]
             end, start = (float(stops[i, 0]), float(stops[i, 1])), (float(starts[j, 0]), float(starts[j, 1]))
             if _length_on(surface, end, start) <= 2.0 * _joint_tolerance(edges[i], edges[j]):
                 gaps.append((end, start))
-    return gaps
+            else:
+                left_open = True
+    return WireClosure(gaps, left_open)
 
 
 def _pcurve_ends(face: Any, wire: Any) -> list[tuple[Any, tuple[float, float], tuple[float, float]]] | None:
