@@ -612,7 +612,7 @@ class Translational:
         return np.sum(values * local, axis=1), np.sum(slopes * local, axis=1)
 
     def grid(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and normals :math:`T_a \times T_b` on the tensor grid ``a x b``, placed: arrays (len(a), len(b), 3)."""
+        r"""Points and normals :math:`T_a \times T_b` on the tensor grid ``a x b``, placed: arrays (len(a), len(b), 3)."""
         (c, dc), (f, df) = self._curve(np.asarray(b, dtype=float)), self._shift(np.asarray(a, dtype=float))
         point = c[None, :, :] + f[:, None, None] * self.direction
         normal = df[:, None, None] * np.cross(self.direction, dc)[None, :, :]
