@@ -851,13 +851,19 @@ def _random_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner_v: int
     return Geom_BSplineSurface(poles, weights, uk, vk, um, vm, pu, pv, False, False)
 
 
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    pu=st.integers(1, 12),
-    pv=st.integers(1, 12),
-    inner_u=st.integers(0, 3),
-    inner_v=st.integers(0, 3),
-)
+def _surface_arguments(degree: int, inner: int) -> dict[str, Any]:
+    """Hypothesis strategies for :func:`_random_geom_surface`'s arguments: degrees up to ``degree``, up to ``inner``
+    inner knots a direction."""
+    return {
+        "seed": st.integers(0, 2**32 - 1),
+        "pu": st.integers(1, degree),
+        "pv": st.integers(1, degree),
+        "inner_u": st.integers(0, inner),
+        "inner_v": st.integers(0, inner),
+    }
+
+
+@given(**_surface_arguments(12, 3))
 @example(seed=99, pu=8, pv=6, inner_u=3, inner_v=3)  # the reference's parameter rounding at |S_u| ~ 8000
 @settings(max_examples=examples(40), deadline=None)
 def test_partial_spans_as_bezier_pieces_are_the_patch_point_by_point(seed: int, pu: int, pv: int, inner_u: int, inner_v: int) -> None:
@@ -1411,15 +1417,7 @@ def _translational_geom_surface(seed: int, pu: int, pv: int, inner_u: int, inner
     return surface
 
 
-@given(
-    seed=st.integers(0, 2**32 - 1),
-    pu=st.integers(1, 9),
-    pv=st.integers(1, 9),
-    inner_u=st.integers(0, 2),
-    inner_v=st.integers(0, 2),
-    along_v=st.booleans(),
-    placed=st.booleans(),
-)
+@given(**_surface_arguments(9, 2), along_v=st.booleans(), placed=st.booleans())
 @settings(max_examples=examples(30), deadline=None)
 def test_a_translational_bspline_face_in_closed_form_is_the_face_span_by_span(
     seed: int, pu: int, pv: int, inner_u: int, inner_v: int, along_v: bool, placed: bool
