@@ -13,7 +13,8 @@ without children.  A child dies with its parent (Linux ``PR_SET_PDEATHSIG``) and
 handlers or flushes its buffers (``os._exit``).  Everything runs in the caller without ``os.fork`` (Windows), with
 one usable core, with fewer than ``2 * min_share`` items, and in a process that runs other Python threads (a
 Jupyter kernel, a thread pool): a thread could hold a lock (an import, a logger) at the fork, which the child would
-then wait for forever.  :func:`run_tasks` is the same for a list of calls.
+then wait for forever.  :func:`run_tasks` is the same for a list of calls; :func:`start_call` begins one call in a child while the caller goes on
+(writing a file and reading it back leave a core idle), its result taken later.
 
 How many processes: :func:`set_workers` (``rbcad check``/``convert`` on a folder give each file's child its share
 of the cores), else the environment variable ``RBCAD_WORKERS``, else the usable cores (``os.sched_getaffinity``), at
@@ -29,12 +30,12 @@ import pickle
 import signal
 import threading
 from collections.abc import Callable, Sequence
-from typing import Any, TypeVar
+from typing import Any, Generic, TypeVar
 
 from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError
 
-__all__ = ["forked_map", "run_tasks", "set_workers", "workers", "usable_cores", "MAX_WORKERS"]
+__all__ = ["forked_map", "run_tasks", "start_call", "Pending", "set_workers", "workers", "usable_cores", "MAX_WORKERS"]
 
 #: The most processes one map uses: the faces of a model are a few hundred to a few thousand, ~1-10 ms each.
 MAX_WORKERS = 4
@@ -108,6 +109,51 @@ def run_tasks(tasks: Sequence[Callable[[], _Result]], *, min_share: int = 2) -> 
 
 def _call(task: Callable[[], _Result]) -> _Result:
     return task()
+
+
+class Pending(Generic[_Result]):
+    """A call begun by :func:`start_call`: :meth:`result` waits for it; :meth:`close` (or leaving a ``with`` block)
+    kills and reaps a child whose result was not taken."""
+
+    def __init__(self, task: Callable[[], _Result], child: _Child | None) -> None:
+        self._task, self._child = task, child
+        self._value: list[_Result] = []
+
+    @property
+    def pid(self) -> int | None:
+        """The child's process id while it has one (None where the call is made here, or after :meth:`close`)."""
+        return self._child.pid if self._child is not None else None
+
+    def result(self) -> _Result:
+        """The call's result: the child's, or computed here where there was no child or it delivered none."""
+        if not self._value:
+            pairs = _finish(self._child) if self._child is not None else []
+            self.close()
+            self._value.append(pairs[0][1] if pairs else self._task())
+        return self._value[0]
+
+    def close(self) -> None:
+        """End the child (killed if it is still running) and close its pipe."""
+        if self._child is not None:
+            _end(self._child)
+            self._child = None
+
+    def __enter__(self) -> Pending[_Result]:
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.close()
+
+
+def start_call(task: Callable[[], _Result]) -> Pending[_Result]:
+    """``task()`` begun in a forked child while the caller goes on (work that would leave a core idle: writing a file,
+    reading it back), where this process may fork (see the module) and has a second core (:func:`workers`); else it
+    is computed by :meth:`Pending.result`.  The child sees the caller's memory as it is at this call: what the
+    caller changes after it does not reach the task.  Its result must pickle."""
+    if not _may_fork() or workers() < 2:
+        return Pending(task, None)
+    counter = multiprocessing.get_context("fork").Value("q", 0)
+    return Pending(task, _start(_call, [task], counter))
 
 
 def _may_fork() -> bool:

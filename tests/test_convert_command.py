@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -286,3 +287,33 @@ def test_a_sphere_holed_across_its_seam_converts_and_reads_back_whole(tmp_path: 
     written = measures(compound([s.shape for s in read_step(out).shapes]))
     assert written.area == pytest.approx(measures(holed).area, rel=1e-12)
     assert written.volume == pytest.approx(measures(holed).volume, rel=1e-12)
+
+
+@pytest.mark.parametrize("workers", ("1", "2"))
+def test_the_commands_opencascade_volume_is_that_of_the_shape_converted(tmp_path: Path, workers: str) -> None:
+    """``rbcad convert --to nurbs`` measures OpenCascade's own volume of its result in a child while it writes the file
+    and reads it back (:func:`rbcad._forked.start_call`), or itself on one worker: either way the number it reports is
+    ``BRepGProp.VolumeProperties`` of the shape ``to_nurbs`` makes, to the bit (what build123d's ``.volume`` of it
+    gives); the API measures it itself by default, and leaves it out (NaN) when asked."""
+    import math
+    import os
+
+    from rbcad.occ.convert.to_nurbs import to_nurbs
+    from rbcad.occ.measure import occ_volume
+    from rbcad.occ.shapes import compound
+    from rbcad.occ.step import read_step
+
+    out = tmp_path / "featuretype-8.step"
+    env = {**os.environ, "RBCAD_WORKERS": workers}
+    result = subprocess.run(
+        [str(Path(sys.executable).with_name("rbcad")), "convert", SAMPLES / "featuretype.STEP", out, "--to", "nurbs", "--json"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=900,
+    )
+    assert result.returncode == 0, result.stderr
+    shape = compound([s.shape for s in read_step(SAMPLES / "featuretype.STEP").shapes])
+    converted = to_nurbs(shape, 8)
+    assert json.loads(result.stdout)["occ_volume_after"] == converted.report.occ_volume_after == occ_volume(converted.shape)
+    assert math.isnan(to_nurbs(shape, 8, measure_occ_volume=False).report.occ_volume_after)

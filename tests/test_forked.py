@@ -126,3 +126,55 @@ def test_measures_on_several_cores_are_those_on_one_bit_for_bit(three_workers: N
     one = measures(shape)
     assert np.array_equal(several.areas, one.areas) and np.array_equal(several.volumes, one.volumes)
     assert several.valid == one.valid
+
+
+def _pid_and(value: list[int]) -> tuple[int, list[int]]:
+    return os.getpid(), list(value)
+
+
+def test_a_call_started_runs_in_a_child_beside_the_caller_on_memory_as_it_was(three_workers: None) -> None:
+    """:func:`rbcad._forked.start_call`: the call runs in a forked child while the caller goes on, on the caller's
+    memory as it was when it began (what the caller changes after reaches it not: a conversion's ``copy=False`` changes
+    the shape the child measures only in the caller), its result taken once and kept, the child reaped."""
+    values = [1, 2, 3]
+    pending = _forked.start_call(functools.partial(_pid_and, values))
+    values.append(4)
+    child = pending.pid
+    pid, seen = pending.result()
+    assert pid == child and pid != CALLER and seen == [1, 2, 3]
+    assert pending.result() == (pid, seen)
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+
+
+def test_a_started_call_stays_in_the_caller_on_one_worker() -> None:
+    """With one worker (``RBCAD_WORKERS=1``, a folder's child given one core) the call is made by ``result()``."""
+    set_workers(1)
+    try:
+        pending = _forked.start_call(functools.partial(_pid_and, [5]))
+        assert pending.result() == (CALLER, [5])
+    finally:
+        set_workers(None)
+
+
+def _fails_in_a_child() -> int:
+    if os.getpid() != CALLER:
+        raise RuntimeError("in the child")
+    return 7
+
+
+def _slow() -> int:
+    time.sleep(30)
+    return 0
+
+
+def test_a_started_call_whose_child_fails_is_made_again_by_the_caller_and_a_closed_one_is_killed(three_workers: None) -> None:
+    """A child that raises (or dies) delivers nothing: ``result()`` makes the call itself, so an error is the caller's
+    own; leaving the ``with`` block before taking the result kills and reaps a child still running."""
+    assert _forked.start_call(_fails_in_a_child).result() == 7
+    with _forked.start_call(_slow) as pending:
+        pid = pending.pid
+        assert pid is not None and pid != CALLER
+    assert pending.pid is None
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import os
 import sys
 import time
@@ -56,9 +58,11 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
     failure raises :class:`~rbcad.errors.ConversionError` naming the file and the face (its ``#id``); nothing is
     written.  A progress bar (tqdm) runs on stderr over the faces and edges when stderr is a terminal.
     """
+    from rbcad._forked import Pending, start_call
     from rbcad.cli.progress import Progress
     from rbcad.occ.convert.to_native import to_native
     from rbcad.occ.convert.to_nurbs import to_nurbs
+    from rbcad.occ.measure import occ_volume
     from rbcad.occ.step import convert_step
     from rbcad.occ.verify import FileCheck
 
@@ -74,28 +78,40 @@ def convert_file(source: str, target: str, to: str, degree: int, tol: float) -> 
             bar.append(Progress(total, "entity", enabled=sys.stderr.isatty()))
         bar[0].advance(f"{done}/{total}")
 
+    pending: list[Pending[float]] = []  # OpenCascade's own volume of a NURBS result, while the file is written and read back
+
     def transform(shape: Any) -> Any:
         begun = time.perf_counter()
-        result: Any = to_nurbs(shape, degree, copy=False, progress=progress) if to == "nurbs" else to_native(shape, tol, copy=False)
+        if to == "nurbs":
+            result: Any = to_nurbs(shape, degree, copy=False, progress=progress, measure_occ_volume=False)
+            pending.append(start_call(functools.partial(occ_volume, result.shape)))
+        else:
+            result = to_native(shape, tol, copy=False)
         timing["transform"] = time.perf_counter() - begun
         file_check.expect(shape, result.shape, result.measures)
         return result.report
 
     try:
         report = convert_step(source, target, transform, check=file_check)
+        waited = time.perf_counter()
+        if pending:
+            report = dataclasses.replace(report, occ_volume_after=pending[0].result())
+        waited = time.perf_counter() - waited
     finally:
         for b in bar:
             b.__exit__(None, None, None)
+        for call in pending:
+            call.close()
     total = time.perf_counter() - started
     whole = _process_seconds()
     convert = getattr(report, "seconds", 0.0) or 0.0
-    verify = timing["transform"] - convert + file_check.seconds
+    verify = timing["transform"] - convert + file_check.seconds + waited
     seconds = {
         "whole": round(whole if whole is not None else total, 3),
         "start": round(max(0.0, (whole or total) - total), 3),
         "convert": round(convert, 3),
         "verify": round(verify, 3),
-        "read_write": round(max(0.0, total - timing["transform"] - file_check.seconds), 3),
+        "read_write": round(max(0.0, total - timing["transform"] - file_check.seconds - waited), 3),
     }
     out: dict[str, Any] = {"input": source, "output": target, "to": to, "seconds": seconds["whole"], "times": seconds}
     out.update(report.as_dict())

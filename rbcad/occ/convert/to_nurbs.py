@@ -505,7 +505,13 @@ def _report(
 
 @one_blas_thread
 def to_nurbs(
-    shape: Any, degree: int = DEFAULT_DEGREE, *, copy: bool = True, verify: bool = True, progress: Callable[[int, int], None] | None = None
+    shape: Any,
+    degree: int = DEFAULT_DEGREE,
+    *,
+    copy: bool = True,
+    verify: bool = True,
+    progress: Callable[[int, int], None] | None = None,
+    measure_occ_volume: bool = True,
 ) -> NurbsResult:
     r"""Every curve and surface of ``shape`` as an exact B-spline of ``degree`` (each direction), topology kept.
 
@@ -526,6 +532,10 @@ def to_nurbs(
         :attr:`NurbsReport.max_distance`.  ``False`` skips both (0 is reported as the distance).
     progress : callable, optional
         Called as ``progress(done, total)`` over the faces and edges.
+    measure_occ_volume : bool
+        ``False`` leaves OpenCascade's own volume of the result out of the report (NaN as
+        :attr:`NurbsReport.occ_volume_after`), for a caller that measures it beside other work (``rbcad convert``:
+        while it writes the file and reads it back, :func:`rbcad._forked.start_call`).
 
     Returns
     -------
@@ -573,7 +583,9 @@ def to_nurbs(
         raise
     except Exception as exc:
         raise OpenCascadeError(f"converting the shape to NURBS failed: {type(exc).__name__}: {exc}") from exc
-    measured_after, (occ_after, distance) = measures_with(work, lambda: occ_volume(work), lambda: _largest_distance(c) if verify else 0.0)
+    measured_after, (occ_after, distance) = measures_with(
+        work, lambda: occ_volume(work) if measure_occ_volume else math.nan, lambda: _largest_distance(c) if verify else 0.0
+    )
     if verify:
         # the input's own pcurves off its edges: the faces' measures before are known only to that (gap_slacks)
         area_slack, volume_slack = gap_slacks(gaps_before, work, measured_before) if gaps_before is not None else (0.0, 0.0)
