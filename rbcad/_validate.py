@@ -23,6 +23,7 @@ __all__ = [
     "direction_knots",
     "relative_tolerance",
     "integer",
+    "true_or_false",
     "degree",
     "vector",
     "shown",
@@ -196,6 +197,14 @@ def integer(name: str, value: Any, low: int, high: int | None = None) -> int:
     if high is not None and not low <= number <= high:
         raise ParameterRangeError(f"{name} must lie in [{low}, {high}], got {number}")
     return number
+
+
+def true_or_false(name: str, value: Any) -> bool:
+    """``value`` as a bool (``True``/``False``, numpy's too), or an rbcad error naming ``name``: a string or a number
+    is not taken for one (``"no"`` would be true)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ParameterRangeError(f"{name} must be True or False, got {shown(value)}")
+    return bool(value)
 
 
 def as_knots(name: str, values: Any) -> np.ndarray:

@@ -1507,3 +1507,35 @@ def test_a_face_left_open_on_a_translational_bspline_is_integrated_as_a_patch(tm
             assert general < 0.5 * area < along_rows
         else:
             assert along_rows == pytest.approx(area, rel=1e-13)
+
+
+def test_the_new_integral_helpers_and_to_nurbs_options_refuse_what_they_cannot_take() -> None:
+    """Bad input is one rbcad error naming the parameter: ``to_nurbs``'s flags must be True or False (``"no"`` is
+    not taken for one), ``read_spline``/``translational_surface`` take a B-spline surface only, ``wire_closure``
+    and ``wire_gaps`` a face only — never OpenCascade's TypeError."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.Geom import Geom_Plane
+    from OCP.gp import gp_Pln
+
+    from rbcad.errors import ParameterRangeError, ShapeError
+    from rbcad.occ import integrands
+    from rbcad.occ.shapes import wire_closure, wire_gaps
+
+    box = BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape()
+    no: Any = "no"
+    for option in ("copy", "verify", "measure_occ_volume"):
+        with pytest.raises(ParameterRangeError, match=rf"{option} must be True or False, got 'no'"):
+            nurbs.to_nurbs(box, 5, **{option: no})
+    numpy_true: Any = np.bool_(True)
+    assert nurbs.to_nurbs(box, 5, verify=numpy_true).report.valid_after
+    readers: tuple[Any, ...] = (integrands.read_spline, lambda s: integrands.translational_surface(s, None))
+    for reader in readers:
+        with pytest.raises(ShapeError, match=r"surface must be a Geom_BSplineSurface or a RationalBSplineSurface, got Geom_Plane"):
+            reader(Geom_Plane(gp_Pln()))
+    closures: tuple[Any, ...] = (wire_closure, wire_gaps)
+    for closure in closures:
+        with pytest.raises(ShapeError, match=r"face must be a face .*, got a shape of type SOLID"):
+            closure(box)
+        with pytest.raises(ShapeError, match=r"expected an OpenCascade shape .*, got str"):
+            closure("face")
+    assert wire_closure(face_list(box)[0]) == ([], False)

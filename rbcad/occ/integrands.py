@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from OCP.Geom import (
     Geom_BSplineCurve,
+    Geom_BSplineSurface,
     Geom_Circle,
     Geom_ConicalSurface,
     Geom_CylindricalSurface,
@@ -26,6 +27,7 @@ from OCP.gp import gp_Pnt, gp_Vec
 
 from rbcad._hazmat.bernstein import basis_matrix
 from rbcad._hazmat.bspline import basis_functions_and_lower, decompose
+from rbcad.errors import ShapeError
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.surfaces import bspline_surface
 
@@ -553,7 +555,11 @@ def read_spline(surface: Any) -> RationalBSplineSurface:
     """A ``Geom_BSplineSurface``'s poles and knots as rbcad's spline (:func:`rbcad.occ.surfaces.bspline_surface`, a
     periodic direction clamped); a :class:`~rbcad.kernel.surface.RationalBSplineSurface` as it is (read once, for
     :func:`translational_surface` and :class:`Patch` alike)."""
-    return surface if isinstance(surface, RationalBSplineSurface) else bspline_surface(surface)
+    if isinstance(surface, RationalBSplineSurface):
+        return surface
+    if not isinstance(surface, Geom_BSplineSurface):
+        raise ShapeError(f"surface must be a Geom_BSplineSurface or a RationalBSplineSurface, got {type(surface).__name__}")
+    return bspline_surface(surface)
 
 
 #: How far the rows of a B-spline surface's poles may lie off translates of its first row for

@@ -33,6 +33,7 @@ from rbcad.occ._compat import (
 
 __all__ = [
     "unwrap",
+    "unwrap_face",
     "working_copy",
     "edges_of",
     "distinct",
@@ -57,6 +58,17 @@ def unwrap(shape: Any) -> Any:
     if inner.IsNull():
         raise ShapeError("the shape is null (empty)")
     return inner
+
+
+def unwrap_face(face: Any, name: str = "face") -> Any:
+    """``face`` (a ``TopoDS_Face``, or a build123d / CadQuery face) as a ``TopoDS_Face``, or a
+    :class:`~rbcad.errors.ShapeError` naming ``name`` and what it is."""
+    inner = unwrap(face)
+    if inner.ShapeType() != TopAbs_FACE:
+        raise ShapeError(
+            f"{name} must be a face (TopoDS_Face, build123d or CadQuery face), got a shape of type {inner.ShapeType().name.removeprefix('TopAbs_')}"
+        )
+    return topods_face(inner)
 
 
 def working_copy(shape: Any) -> Any:
@@ -200,6 +212,7 @@ def wire_closure(face: Any) -> WireClosure:
     extrusion, 286.478 on the same face as a B-spline; 286.544061021737 both, closed), or the direction of the inner
     integral.
     """
+    face = unwrap_face(face)
     surface = BRep_Tool.Surface_s(face)
     gaps: list[tuple[tuple[float, float], tuple[float, float]]] = []
     left_open = False

@@ -37,9 +37,8 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Iterator
 
-from rbcad.errors import ShapeError
 from rbcad.occ._compat import topods_edge, topods_face
-from rbcad.occ.shapes import distinct, stored_pcurves, unwrap
+from rbcad.occ.shapes import distinct, stored_pcurves, unwrap, unwrap_face
 
 __all__ = ["is_left_handed", "right_handed_copy", "right_handed_faces"]
 
@@ -53,18 +52,8 @@ def is_left_handed(face: Any) -> bool:
     ------
     ShapeError
         ``face`` is not a face (``TopoDS_Face``, or a build123d / CadQuery face)."""
-    surface = BRep_Tool.Surface_s(_face(face))
+    surface = BRep_Tool.Surface_s(unwrap_face(face))
     return isinstance(surface, Geom_ElementarySurface) and not isinstance(surface, Geom_Plane) and not surface.Position().Direct()
-
-
-def _face(face: Any) -> Any:
-    """``face`` as a ``TopoDS_Face``, or a :class:`~rbcad.errors.ShapeError` naming what it is."""
-    inner = unwrap(face)
-    if inner.ShapeType() != TopAbs_FACE:
-        raise ShapeError(
-            f"face must be a face (TopoDS_Face, build123d or CadQuery face), got a shape of type {inner.ShapeType().name.removeprefix('TopAbs_')}"
-        )
-    return topods_face(inner)
 
 
 def _children(shape: Any) -> list[Any]:
@@ -135,7 +124,7 @@ def right_handed_faces(shape: Any, faces: Iterable[Any]) -> int:
     (``shape`` itself, if a face, is the caller's to reverse); returns how many.  A :class:`~rbcad.errors.ShapeError`
     where ``shape`` is no shape or one of ``faces`` no face."""
     shape = unwrap(shape)
-    faces = [_face(face) for face in faces]
+    faces = [unwrap_face(face) for face in faces]
     builder = BRep_Builder()
     turned = [topods_face(face.Oriented(TopAbs_FORWARD)) for face in faces if is_left_handed(face)]
     for face in turned:

@@ -34,6 +34,7 @@ from OCP.TopLoc import TopLoc_Location
 
 from rbcad._threads import one_blas_thread
 from rbcad._validate import degree as valid_degree
+from rbcad._validate import true_or_false
 from rbcad.constants import DEFAULT_DEGREE, MAX_DEGREE
 from rbcad.errors import ConversionError, OpenCascadeError, ShapeError
 from rbcad.kernel.bspline import RationalBSpline
@@ -130,7 +131,8 @@ class NurbsReport:
     volume_before, volume_after, area_before, area_after : float
         Volume and area integrated span by span (:mod:`rbcad.occ.integrals`: the reference, ~1e-15).
     occ_volume_before, occ_volume_after : float
-        OpenCascade's own volume (``BRepGProp`` without eps: build123d's ``.volume``, CadQuery's ``.Volume()``).
+        OpenCascade's own volume (``BRepGProp`` without eps: build123d's ``.volume``, CadQuery's ``.Volume()``); after:
+        NaN where :func:`to_nurbs` was asked not to measure it (``measure_occ_volume=False``).
     seconds : float
         Time of the conversion: the copy, the new curves, surfaces and pcurves, the tolerances (not the measurements
         of this report).
@@ -545,7 +547,7 @@ def to_nurbs(
     Raises
     ------
     ParameterRangeError
-        ``degree`` is not an integer in [2, 12].
+        ``degree`` is not an integer in [2, 12]; ``copy``, ``verify`` or ``measure_occ_volume`` is not True or False.
     ShapeError
         ``shape`` is not an OpenCascade shape, or is null.
     OpenCascadeError
@@ -555,6 +557,9 @@ def to_nurbs(
     """
 
     p = valid_degree("degree", degree)
+    copy, verify, measure_occ_volume = (
+        true_or_false(n, v) for n, v in (("copy", copy), ("verify", verify), ("measure_occ_volume", measure_occ_volume))
+    )
     original = unwrap(shape)
     before = kind_counts(original)
     # the input's pcurve gaps are read before ``copy=False`` changes the shape
