@@ -46,18 +46,21 @@ BOUNDS = {
     "offset2D": 1e-10,
     "mirror": 1e-10,
     "revolve": 1e-10,
-    # booleans of two rbcad cylinders: the crossing of the circles found to ~1e-8 mm (docs/opencascade.md §42;
-    # measured up to 4.7e-10 at degree 8 where the second cylinder is new geometry, CadQuery's chain)
-    "union": 1e-9,
-    "intersect": 1e-9,
-    "cut": 1e-9,
-    # draft prisms (BRepFill_Evolved approximates the hole's cap edges and the draft's faces)
-    "cutThruAll": 1.5e-7,
-    "cutBlind-last": 5e-8,
+    # booleans of two rbcad cylinders, a plane through an rbcad prism (box-cut, split), the untapered draft prisms
+    # (cutThruAll, cutBlind-last: BRepFeat_MakePrism, rbcad.occ.evolved): each crossing and section put exactly by
+    # the adapters (rbcad.occ.crossings, docs/opencascade.md §42; measured <= 1.3e-14: a few hundred Gauss terms
+    # of rounding), where OpenCascade alone was up to 2e-9 (crossings), 1e-6 (plane sections) and 1.1e-8 off
+    "union": 1e-13,
+    "intersect": 1e-13,
+    "cut": 1e-13,
+    "box-cut": 1e-13,
+    "split": 1e-13,
+    "cutThruAll": 1e-13,
+    "cutBlind-last": 1e-13,
+    # a tapered draft prism (BRepFill_Evolved approximates the draft's faces)
     "taper": 6e-6,
-    # a plane through a surface of extrusion: OpenCascade's intersection curve approximated (measured 6e-6 .. 9e-7)
-    "box-cut": 3e-6,
-    "split": 3e-6,
+    # a face of a plane through a surface of extrusion, alone: OpenCascade's intersection curve approximated
+    # (measured 6e-6 .. 2e-7), with no lateral face in the result to take the exact curve from
     "section": 2e-5,
     # surfaces OpenCascade builds by approximation
     "twistExtrude": 2e-8,
@@ -77,6 +80,13 @@ BOUNDS = {
         [f"{name}-exactly" for name in ("union", "cut", "box-cut", "split", "section", "shell", "fillet", "chamfer", "loft-circle")], 1e-13
     ),
 }
+
+#: Chains whose rbcad part, in one edge per circle ("measurable", "as-built") at degrees 5 and 8, has the native
+#: twin's face count: now that their sections are exact curves (the draft prisms were three faces a hole).
+TWIN_FACES = {"cutThruAll", "cutBlind-last", "box-cut", "split", "cut"}
+#: ... and those with one face more: a lateral face the boolean cut at its seam stays two faces, which a closed
+#: non-periodic curve has and a native circle does not (docs/opencascade.md §40).
+SEAM_FACES = {"union", "intersect"}
 
 #: Errors OpenCascade raises for a case (chain, degree, representations): measured, pinned.
 PINNED_ERRORS = {
@@ -129,8 +139,11 @@ def _check(chain: str, native: dict[str, Any], outcome: dict[str, Any]) -> str |
         return None
     if not outcome["valid"]:
         return f"{case}: not valid"
-    if chain.endswith("-exactly") and case["degree"] >= 5 and case["representation"] != "per-span" and outcome["faces"] != native["faces"]:
+    one_edge = case["degree"] >= 5 and case["representation"] != "per-span"
+    if one_edge and (chain.endswith("-exactly") or chain in TWIN_FACES) and outcome["faces"] != native["faces"]:
         return f"{case}: {outcome['faces']} faces, the native twin {native['faces']}"
+    if one_edge and chain in SEAM_FACES and outcome["faces"] != native["faces"] + 1:
+        return f"{case}: {outcome['faces']} faces, the native twin {native['faces']} and one cut at the seam"
     key = "volume" if "volume" in native else "area"
     deviation = abs(outcome[key] / native[key] - 1)
     bound = max(BOUNDS[chain], _floor(chain, case))

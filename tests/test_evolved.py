@@ -95,3 +95,63 @@ def test_guard_replaces_both_constructors_once() -> None:
     empty = types.SimpleNamespace()
     guard(empty)
     assert vars(empty) == {}
+
+
+def _disc_face(z: float, normal: float, native: bool, reversed_: bool = False) -> object:
+    """A disc of radius 5 at height ``z`` whose plane's normal is ``normal`` * z: a native circle or an rbcad one."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.Geom import Geom_Circle
+    from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+    from rbcad.occ._compat import topods_face
+
+    if native:
+        edge = BRepBuilderAPI_MakeEdge(Geom_Circle(gp_Ax2(gp_Pnt(0, 0, z), gp_Dir(0, 0, normal)), 5.0)).Edge()
+    else:
+        curve = circles.circle(8).scale(5).place((0, 0, z), (0, 0, normal), (1, 0, 0))
+        from rbcad.occ.curves import to_topods_edge
+
+        edge = to_topods_edge(curve)
+    face = BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(edge).Wire(), True).Face()
+    return topods_face(face.Reversed()) if reversed_ else face
+
+
+@pytest.mark.parametrize(("z", "normal", "reversed_"), [(10.0, 1.0, False), (10.0, -1.0, False), (10.0, 1.0, True), (0.0, 1.0, False)])
+@pytest.mark.parametrize("fuse", [0, 1])
+def test_an_untapered_draft_prism_of_an_rbcad_disc_is_the_straight_prism_the_native_one_is(
+    z: float, normal: float, reversed_: bool, fuse: int
+) -> None:
+    """``BRepFeat_MakeDPrism`` at angle 0 on an rbcad disc becomes ``BRepFeat_MakePrism`` along the plane's normal:
+    on a box, ``Perform(5)`` gives the volume the draft prism gives the native disc (the same direction, whatever the
+    face's orientation; 1e-12: OpenCascade's own volume of each), and the hole's wall is the exact extrusion."""
+    from OCP.BRepFeat import BRepFeat_MakeDPrism, BRepFeat_MakePrism
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.gp import gp_Pnt
+    from OCP.TopoDS import TopoDS_Face
+
+    from rbcad.occ.evolved import straight_where_untapered
+    from rbcad.occ.measure import occ_volume
+
+    base = BRepPrimAPI_MakeBox(gp_Pnt(-20, -20, 0), 40, 40, 10).Shape()
+    native = BRepFeat_MakeDPrism(base, _disc_face(z, normal, True, reversed_), TopoDS_Face(), 0.0, fuse, False)
+    native.Perform(5.0)
+    make = straight_where_untapered(guarded(BRepFeat_MakeDPrism, 1))
+    ours = make(base, _disc_face(z, normal, False, reversed_), TopoDS_Face(), 0.0, fuse, False)
+    assert isinstance(ours, BRepFeat_MakePrism)
+    ours.Perform(5.0)
+    assert is_valid(ours.Shape())
+    assert abs(occ_volume(ours.Shape()) - occ_volume(native.Shape())) < 1e-12 * occ_volume(native.Shape())
+
+
+def test_a_tapered_or_native_draft_prism_stays_the_draft_prism() -> None:
+    """A draft angle, or a profile without a B-spline edge: the draft prism (guarded) as before."""
+    from OCP.BRepFeat import BRepFeat_MakeDPrism
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.TopoDS import TopoDS_Face
+
+    from rbcad.occ.evolved import straight_where_untapered
+
+    base = BRepPrimAPI_MakeBox(1.0, 1.0, 1.0).Shape()
+    make = straight_where_untapered(guarded(BRepFeat_MakeDPrism, 1))
+    assert isinstance(make(base, _disc_face(1.0, 1.0, True), TopoDS_Face(), 0.0, 0, False), BRepFeat_MakeDPrism)
+    assert isinstance(make(base, _disc_face(1.0, 1.0, False), TopoDS_Face(), math.radians(5), 0, False), BRepFeat_MakeDPrism)

@@ -97,9 +97,9 @@ def test_cadquery_flange_with_fillet_and_chamfer(fillet_radius: float, chamfer_l
 #: and 1.8e-8 (CadQuery): the fillet's and the chamfer's faces are OpenCascade's approximations on B-spline faces.
 HUB_FLANGE_BOUND = 5e-8
 #: Its faces, rbcad's against the twin's 14: the bore stays two faces where the plate and the hub meet (build123d's and
-#: CadQuery's UnifySameDomain merge two coaxial cylinders, not two extrusions of B-spline circles), and CadQuery's
-#: ``cutThruAll`` cuts each hole's closed B-spline edge in three first (docs/opencascade.md §14): pinned, not wanted.
-HUB_FLANGE_FACES = {"build123d": (15, 14), "cadquery": (27, 14)}
+#: CadQuery's UnifySameDomain merge two coaxial cylinders, not two extrusions of B-spline circles, docs/opencascade.md
+#: §41): pinned, not wanted.  (CadQuery's ``cutThruAll`` of the holes is a straight prism now, §14: 27 faces -> 15.)
+HUB_FLANGE_FACES = {"build123d": (15, 14), "cadquery": (15, 14)}
 
 
 def test_build123d_hub_flange_is_valid_and_its_native_twin_within_the_fillets_bound(tmp_path: Path) -> None:

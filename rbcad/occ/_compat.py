@@ -22,6 +22,7 @@ try:  # OCP >= 8.0
     from OCP.collections import Array1_int as Array1OfInteger
     from OCP.collections import Array2_double as Array2OfReal
     from OCP.collections import Array2_gp_Pnt as Array2OfPnt
+    from OCP.collections import IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedDataMapOfShapeListOfShape
     from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as IndexedMapOfShape
     from OCP.collections import List_TopoDS_Shape as ListOfShape
     from OCP.collections import Sequence_TDF_Label as LabelSequence
@@ -35,6 +36,7 @@ except ImportError:  # OCP 7.9
     from OCP.TColStd import TColStd_Array1OfReal as Array1OfReal
     from OCP.TColStd import TColStd_Array2OfReal as Array2OfReal
     from OCP.TDF import TDF_LabelSequence as LabelSequence
+    from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape as IndexedDataMapOfShapeListOfShape
     from OCP.TopTools import TopTools_IndexedMapOfShape as IndexedMapOfShape
     from OCP.TopTools import TopTools_ListOfShape as ListOfShape
 
@@ -47,6 +49,7 @@ __all__ = [
     "Array1OfInteger",
     "Array2OfPnt",
     "Array2OfReal",
+    "IndexedDataMapOfShapeListOfShape",
     "IndexedMapOfShape",
     "LabelSequence",
     "ListOfShape",

@@ -1,4 +1,4 @@
-"""Profiles for OpenCascade's draft prisms: closed B-spline edges cut in three, as OpenCascade cuts its own circles.
+r"""Profiles for OpenCascade's draft prisms: closed B-spline edges cut in three, as OpenCascade cuts its own circles.
 
 ``BRepFill_Evolved`` — behind ``BRepFeat_MakeDPrism`` (CadQuery's ``cutThruAll``, ``cutBlind("last")``, build123d's
 ``extrude(until=...)`` with a taper) and ``LocOpe_DPrism`` (both libraries' ``extrude(taper=...)``) — cuts every edge of
@@ -12,6 +12,15 @@ Bézier edge becomes three edges of the same curve over the thirds of its range,
 several (the same points, exact), so the draft's result has the native twin's topology before ``clean()``.  :func:`guarded` wraps the two OpenCascade
 constructors so, and :func:`guard` puts the wrapped ones in a library's module where it calls them (the build123d and
 CadQuery adapters do, on import).
+
+A draft of angle 0 — CadQuery's ``cutThruAll()``, ``cutBlind("last")``, ``extrude("next")``, all through
+``BRepFeat_MakeDPrism`` — is a straight prism along the normal of the profile's plane, which ``BRepFeat_MakePrism``
+builds by sweeping the profile (``LocOpe_Prism``) where the draft prism builds a medial axis and *approximates* the
+offset of every B-spline edge (``BRepFill_Evolved``): the holes' walls 1e-8 off the exact surface, their faces cut in
+three, 11x the native twin's STEP file.  :func:`straight_where_untapered` makes the draft-prism constructor give
+``BRepFeat_MakePrism`` there — same arguments, same ``Perform*`` methods (both are ``BRepFeat_Form``), same direction
+(OCCT's ``LocOpe_DPrism`` sweeps along the plane's :math:`\hat x \times \hat y`, the face's orientation aside;
+measured against it) — for a planar profile with a B-spline or Bézier edge; every other call stays the draft prism.
 """
 
 from __future__ import annotations
@@ -21,16 +30,18 @@ from typing import Any
 
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace
+from OCP.BRepFeat import BRepFeat_MakePrism
 from OCP.BRepLib import BRepLib
 from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
-from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve
-from OCP.TopAbs import TopAbs_REVERSED, TopAbs_WIRE
+from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Plane, Geom_RectangularTrimmedSurface
+from OCP.gp import gp_Dir
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS_Wire
 
-from rbcad.occ._compat import topods_wire
+from rbcad.occ._compat import topods_edge, topods_wire
 
-__all__ = ["PIECES", "with_closed_edges_cut", "guarded", "guard"]
+__all__ = ["PIECES", "with_closed_edges_cut", "guarded", "straight_where_untapered", "guard"]
 
 #: The pieces of a closed edge: as many as ``BRepFill_Evolved``'s ``CutEdge`` makes of a closed circle.
 PIECES = 3
@@ -124,11 +135,53 @@ def guarded(constructor: Callable[..., Any], face_argument: int) -> Callable[...
     return call
 
 
+def _plane_normal(face: Any) -> Any | None:
+    r"""The normal :math:`\hat x \times \hat y` of the face's plane (``gp_Dir``), or None for a face on no plane."""
+    surface = BRep_Tool.Surface_s(face)
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    if not isinstance(surface, Geom_Plane):
+        return None
+    position = surface.Pln().Position()
+    return gp_Dir(position.XDirection().Crossed(position.YDirection()).XYZ())
+
+
+def _has_spline_edge(face: Any) -> bool:
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        edge = topods_edge(explorer.Current())
+        explorer.Next()
+        if not BRep_Tool.Degenerated_s(edge) and isinstance(BRep_Tool.Curve_s(edge, 0.0, 0.0), (Geom_BSplineCurve, Geom_BezierCurve)):
+            return True
+    return False
+
+
+def straight_where_untapered(constructor: Callable[..., Any]) -> Callable[..., Any]:
+    """``BRepFeat_MakeDPrism(Sbase, Pbase, Skface, Angle, Fuse, Modify)`` that is ``BRepFeat_MakePrism(Sbase, Pbase,
+    Skface, normal, Fuse, Modify)`` where ``Angle`` is 0 and ``Pbase`` is planar with a B-spline or Bézier edge (the
+    module's text), and ``constructor`` — the guarded draft prism — otherwise."""
+
+    def call(*args: Any) -> Any:
+        if len(args) == 6 and args[3] == 0.0:
+            normal = _plane_normal(args[1])
+            if normal is not None and _has_spline_edge(args[1]):
+                sbase, pbase, skface, _, fuse, modify = args
+                return BRepFeat_MakePrism(sbase, pbase, skface, normal, int(fuse), modify)
+        return constructor(*args)
+
+    call.__name__ = call.__qualname__ = getattr(constructor, "__name__", "constructor")
+    call.__doc__ = f"{call.__name__}: a straight prism where untapered on a B-spline profile, else {constructor.__doc__}"
+    call.rbcad_guarded = True  # type: ignore[attr-defined]
+    return call
+
+
 def guard(module: Any) -> None:
-    """Replace ``BRepFeat_MakeDPrism`` (the face is argument 1) and ``LocOpe_DPrism`` (argument 0) in ``module``'s
-    namespace — a library module that imported them from OCP — by their :func:`guarded` forms; once: a second call,
-    or a module without them, changes nothing."""
+    """Replace ``BRepFeat_MakeDPrism`` (the face is argument 1; untapered on a B-spline profile, a straight prism:
+    :func:`straight_where_untapered`) and ``LocOpe_DPrism`` (argument 0) in ``module``'s namespace — a library module
+    that imported them from OCP — by their :func:`guarded` forms; once: a second call, or a module without them,
+    changes nothing."""
     for name, face_argument in (("BRepFeat_MakeDPrism", 1), ("LocOpe_DPrism", 0)):
         constructor = getattr(module, name, None)
         if constructor is not None and not getattr(constructor, "rbcad_guarded", False):
-            setattr(module, name, guarded(constructor, face_argument))
+            wrapped = guarded(constructor, face_argument)
+            setattr(module, name, straight_where_untapered(wrapped) if name == "BRepFeat_MakeDPrism" else wrapped)
