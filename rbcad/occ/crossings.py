@@ -1,4 +1,4 @@
-r"""Where two extrusions of one direction meet, the section line put where their curves cross.
+r"""Where two extrusions of one direction meet, or a plane cuts across one: the sections put exactly.
 
 A boolean of two prisms over rbcad circles (two cylinders, a cylinder and a slot) cuts each circle where the other
 crosses it.  OpenCascade finds that point with ``IntTools_EdgeEdge``, which on a rational B-spline stops up to
@@ -17,6 +17,14 @@ rounding); the vertex moves there, each arc's range ends at its parameter, and t
 line :math:`X + \lambda\hat d` between the two crossings, with the iso-lines :math:`u = u_i` as its pcurves.  A
 section whose crossings are not transversal, not found within the vertex's tolerance, or not one line along
 :math:`\hat d` is left as the boolean made it; so is the whole shape when the result would not pass ``BRepCheck``.
+
+A plane across such an extrusion (its normal :math:`\pm\hat d`, the basis curve in a plane across it: every prism of
+a planar profile) meets it in the basis curve translated, :math:`C(u) + v_0\hat d`; OpenCascade marches and
+approximates it instead, within 5e-6 mm (docs/opencascade.md §47: `split` across a degree-8 rbcad cylinder 1e-6
+off in volume).  Each such *plane section* that ends where the basis curve does (a closed curve, or one span's arc)
+is rebuilt as that curve, with the iso-line :math:`v = v_0` and the curve's image in the plane's coordinates as its
+pcurves.  An edge whose pcurve on the lateral face is already a line (a prism's own cap edge or seam, a section made
+exact) is never touched: a shape without other edges on its lateral faces is found to need nothing at once.
 """
 
 from __future__ import annotations
@@ -273,15 +281,10 @@ def _crossing(section: Section, vertex: Any, vertex_edges: Ancestors) -> Crossin
     reach = 2 * max(BRep_Tool.Tolerance_s(vertex), EXACT_TOLERANCE)
     if np.linalg.norm(point - _point(BRep_Tool.Pnt_s(vertex))) > reach:
         return None
-    ends = [(arcs[0], p), (arcs[1], q)]
-    for other in edges:
-        if other.IsSame(arcs[0]) or other.IsSame(arcs[1]):
-            continue
-        curve = BRep_Tool.Curve_s(other, 0.0, 0.0)
-        parameter = None if curve is None else curve_parameter(curve, BRep_Tool.Parameter_s(vertex, other), point)
-        if parameter is None:
-            return None
-        ends.append((other, parameter))
+    others = _ends_through([edge for edge in edges if not edge.IsSame(arcs[0]) and not edge.IsSame(arcs[1])], vertex, point)
+    if others is None:
+        return None
+    ends = [(arcs[0], p), (arcs[1], q), *others]
     uv = []
     for arc, t, face in zip(arcs, (p, q), section.faces, strict=True):
         at = BRep_Tool.CurveOnSurface_s(arc, face, 0.0, 0.0).Value(t)
@@ -452,18 +455,15 @@ def _exact_curve(section: PlaneSection) -> tuple[Any, float, float, Any, Any] | 
     return curve, first, last, on_extrusion, GeomAPI.To2d_s(curve, plane.Pln())
 
 
-def _other_ends(edge: Any, vertex: Any, point: np.ndarray, vertex_edges: Ancestors) -> list[tuple[Any, float]] | None:
-    """Each edge at ``vertex`` but ``edge`` with its parameter at ``point``, or None where one does not pass through."""
+def _ends_through(edges: list[Any], vertex: Any, point: np.ndarray) -> list[tuple[Any, float]] | None:
+    """Each of ``edges`` (at ``vertex``) with its parameter at ``point``, or None where one does not pass through it."""
     ends = []
-    for other in vertex_edges.of(vertex):
-        other = topods_edge(other)
-        if other.IsSame(edge):
-            continue
-        curve = BRep_Tool.Curve_s(other, 0.0, 0.0)
-        parameter = None if curve is None else curve_parameter(curve, BRep_Tool.Parameter_s(vertex, other), point)
+    for edge in edges:
+        curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+        parameter = None if curve is None else curve_parameter(curve, BRep_Tool.Parameter_s(vertex, edge), point)
         if parameter is None:
             return None
-        ends.append((other, parameter))
+        ends.append((edge, parameter))
     return ends
 
 
@@ -480,7 +480,7 @@ def _put_plane_section(section: PlaneSection, vertex_edges: Ancestors) -> bool:
         vertices.append((topods_vertex(TopExp.LastVertex_s(edge)), _point(curve.Value(last))))
     moves = []
     for vertex, point in vertices:
-        ends = _other_ends(edge, vertex, point, vertex_edges)
+        ends = _ends_through([topods_edge(other) for other in vertex_edges.of(vertex) if not other.IsSame(edge)], vertex, point)
         if ends is None:
             return False
         moves.append((vertex, point, ends))
