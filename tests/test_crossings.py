@@ -250,3 +250,39 @@ def test_the_method_wrappers_give_a_library_shape_back() -> None:
     assert isinstance(exact, Shape) and plane_sections(exact.wrapped) == []
     pieces = with_crossings_put_exactly(Shape.pieces)(Shape(None))
     assert plane_sections(pieces[0].wrapped) == [] and pieces[1] is None
+
+
+def _lens(r: float, s: float, gap: float) -> float:
+    """The area common to two discs of radii ``r`` and ``s`` whose centres are ``gap`` apart (crossing circles)."""
+    a = r * r * math.acos((gap * gap + r * r - s * s) / (2 * gap * r))
+    b = s * s * math.acos((gap * gap + s * s - r * r) / (2 * gap * s))
+    return a + b - 0.5 * math.sqrt((-gap + r + s) * (gap + r - s) * (gap - r + s) * (gap + r + s))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    operation=st.sampled_from(sorted(OPERATIONS)),
+    degree=st.integers(6, 12),
+    radii=st.tuples(st.floats(1.0, 20.0), st.floats(1.0, 20.0)),
+    gap_fraction=st.floats(0.1, 0.9),
+    height=st.floats(1.0, 30.0),
+)
+def test_any_boolean_of_two_crossing_rbcad_cylinders_measures_exactly(
+    operation: str, degree: int, radii: tuple[float, float], gap_fraction: float, height: float
+) -> None:
+    """Two rbcad cylinders of any radii whose circles cross (centres between |r - s| and r + s apart, kept 10 % from
+    either end: the crossing angle's sine above ~0.1), at any degree from 6 (the measurable representation's floor,
+    ~7e-14): after :func:`exact_crossings` the shape is valid and OpenCascade's volume is the closed form's to 1e-12
+    (measured <= 2.8e-13 over 150 random cases, the plain boolean up to 1.5e-9; the relative error of a small lens
+    is the larger)."""
+    r, s = radii
+    gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
+
+    def prism(radius: float, x: float) -> Any:
+        return BRepPrimAPI_MakePrism(planar_face(circles.circle(degree, radius=radius).translate([x, 0.0])), gp_Vec(0, 0, height)).Shape()
+
+    lens = _lens(r, s, gap)
+    exact_volume = height * {"fuse": math.pi * (r * r + s * s) - lens, "cut": math.pi * r * r - lens, "common": lens}[operation]
+    result = exact_crossings(OPERATIONS[operation](prism(r, 0.0), prism(s, gap)).Shape())
+    assert is_valid(result)
+    assert abs(occ_volume(result) / exact_volume - 1) < 1e-12
