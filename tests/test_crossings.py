@@ -286,3 +286,17 @@ def test_any_boolean_of_two_crossing_rbcad_cylinders_measures_exactly(
     result = exact_crossings(OPERATIONS[operation](prism(r, 0.0), prism(s, gap)).Shape())
     assert is_valid(result)
     assert abs(occ_volume(result) / exact_volume - 1) < 1e-12
+
+
+@pytest.mark.parametrize("operation", sorted(OPERATIONS))
+def test_a_plane_through_a_boolean_of_two_rbcad_prisms_gets_exact_arcs_between_its_section_lines(operation: str) -> None:
+    """The boolean made exact, then cut at half height by a box: each section of the plane is an arc between two
+    section lines (ending where they cross the plane, not where the circle does); after :func:`exact_crossings` the
+    volume is half the boolean's to 1e-14 (OpenCascade alone: 1e-8 .. 1e-6 off)."""
+    boolean = exact_crossings(_boolean(operation, 8))
+    upper = BRepPrimAPI_MakeBox(gp_Pnt(-50, -50, HEIGHT / 2), 100, 100, HEIGHT).Shape()
+    half = BRepAlgoAPI_Cut(boolean, upper).Shape()
+    assert plane_sections(half)
+    exact = exact_crossings(half)
+    assert exact is not half and is_valid(exact) and plane_sections(exact) == []
+    assert abs(occ_volume(exact) / (_exact_volume(operation) / 2) - 1) < 1e-14

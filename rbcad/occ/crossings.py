@@ -413,45 +413,80 @@ def _on_iso_line(edge: Any, face: Any) -> bool:
     return isinstance(_unwrapped(BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)), Geom2d_Line)
 
 
-def _runs_forward(edge: Any, curve: Any, first: float, last: float) -> bool | None:
-    """Whether ``edge`` runs from ``curve``'s start to its end (True), the other way (False), or neither (None: its ends
-    are not the curve's ends within their vertices' tolerances)."""
-    old = BRep_Tool.Curve_s(edge, 0.0, 0.0)
-    if old is None:
-        return None
-    old_first, old_last = BRep_Tool.Range_s(edge)
-    (start, tangent), end = _value_and_tangent(old, old_first), _value_and_tangent(old, old_last)[0]
-    reach = 2 * max(BRep_Tool.Tolerance_s(TopExp.FirstVertex_s(edge)), BRep_Tool.Tolerance_s(TopExp.LastVertex_s(edge)), EXACT_TOLERANCE)
-    a, b = _point(curve.Value(first)), _point(curve.Value(last))
-    forward = np.linalg.norm(start - a) <= reach and np.linalg.norm(end - b) <= reach
-    backward = np.linalg.norm(start - b) <= reach and np.linalg.norm(end - a) <= reach
-    if forward and backward:  # a closed curve: the tangent tells
-        return float(tangent @ _value_and_tangent(curve, first)[1]) > 0
-    return True if forward else False if backward else None
-
-
-def _exact_curve(section: PlaneSection) -> tuple[Any, float, float, Any, Any] | None:
-    r"""The exact curve of a plane section, :math:`C(u) + v_0\hat d` with :math:`v_0` the plane's height along
-    :math:`\hat d` over the basis curve's, running the way the edge runs: the 3-D curve, its range, and its pcurves on
-    the extrusion (the iso-line :math:`v = v_0`) and on the plane; None where the edge does not end where the basis
-    curve does (an arc ending where another face cuts it) within its vertices' tolerances."""
-    surface = section.surface
-    basis, direction = surface.BasisCurve(), _point(surface.Direction())
-    plane = BRep_Tool.Surface_s(section.plane)
+def _plane_of(face: Any) -> Any:
+    plane = BRep_Tool.Surface_s(face)
     while isinstance(plane, Geom_RectangularTrimmedSurface):
         plane = plane.BasisSurface()
+    return plane
+
+
+def _end_point(section: PlaneSection, vertex: Any, curve: Any, vertex_edges: Ancestors) -> np.ndarray | None:
+    r"""Where the exact section ends at ``vertex``: on a line along :math:`\hat d` there (a section line made exact,
+    the seam between two lateral faces) the line's crossing with the plane; else the exact curve's own start or end,
+    where the vertex is within its tolerance (a closed curve's seam); else None."""
+    direction = _point(section.surface.Direction())
+    plane = _plane_of(section.plane)
+    normal, origin = _point(plane.Axis().Direction()), _point(plane.Location())
+    for other in vertex_edges.of(vertex):
+        line = _unwrapped(BRep_Tool.Curve_s(topods_edge(other), 0.0, 0.0))
+        if other.IsSame(section.edge) or not isinstance(line, Geom_Line):
+            continue
+        along, through = _point(line.Position().Direction()), _point(line.Position().Location())
+        if _sine(along, direction) <= PARALLEL:
+            return through + float(normal @ (origin - through)) / float(normal @ along) * along
+    reach = 2 * max(BRep_Tool.Tolerance_s(topods_vertex(vertex)), EXACT_TOLERANCE)
+    at = _point(BRep_Tool.Pnt_s(topods_vertex(vertex)))
+    ends = [_point(curve.Value(t)) for t in (curve.FirstParameter(), curve.LastParameter())]
+    return next((end for end in ends if np.linalg.norm(end - at) <= reach), None)
+
+
+def _parameters(section: PlaneSection, curve: Any, vertex_edges: Ancestors) -> tuple[float, float] | None:
+    """The parameters on ``curve`` (the basis curve translated to the plane) where the section edge's first and last
+    vertices belong, from where its pcurve on the lateral face puts them; None where one is not found exactly."""
+    edge = section.edge
+    first_vertex, last_vertex = TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge)
+    if first_vertex.IsSame(last_vertex):  # a closed curve: from its start to its end
+        at = _end_point(section, first_vertex, curve, vertex_edges)
+        return None if at is None else (curve.FirstParameter(), curve.LastParameter())
+    pcurve = BRep_Tool.CurveOnSurface_s(edge, section.extrusion, 0.0, 0.0)
+    old_first, old_last = BRep_Tool.Range_s(edge)
+    found = []
+    for vertex, t in ((first_vertex, old_first), (last_vertex, old_last)):
+        point = _end_point(section, vertex, curve, vertex_edges)
+        parameter = None if point is None else curve_parameter(curve, pcurve.Value(t).X(), point)
+        if parameter is None:
+            return None
+        found.append(parameter)
+    return found[0], found[1]
+
+
+def _exact_curve(section: PlaneSection, vertex_edges: Ancestors) -> tuple[Any, float, float, Any, Any] | None:
+    r"""The exact curve of a plane section, :math:`C(u) + v_0\hat d` with :math:`v_0` the plane's height along
+    :math:`\hat d` over the basis curve's, running the way the edge runs: the 3-D curve, its range, and its pcurves on
+    the extrusion (the iso-line :math:`v = v_0`) and on the plane; None where an end is not found exactly
+    (:func:`_end_point`) or the edge would run across the curve's own start."""
+    surface = section.surface
+    basis, direction = surface.BasisCurve(), _point(surface.Direction())
+    plane = _plane_of(section.plane)
     height = float((_point(plane.Location()) - _point(basis.Value(basis.FirstParameter()))) @ direction)
     curve = basis.Translated(gp_Vec(*(height * direction)))
-    first, last = basis.FirstParameter(), basis.LastParameter()
-    forward = _runs_forward(section.edge, curve, first, last)
-    if forward is None:
+    parameters = _parameters(section, curve, vertex_edges)
+    old = BRep_Tool.Curve_s(section.edge, 0.0, 0.0)
+    if parameters is None or old is None:
         return None
-    if forward:
+    first, last = parameters
+    tangent = _value_and_tangent(old, BRep_Tool.Range_s(section.edge)[0])[1]
+    along = float(tangent @ _value_and_tangent(curve, first)[1]) > 0
+    if along and first < last:
         on_extrusion = Geom2d_Line(gp_Pnt2d(0.0, height), gp_Dir2d(1.0, 0.0))
-    else:
+    elif not along and (first > last or first == curve.FirstParameter()):
+        if first == curve.FirstParameter() and last == curve.LastParameter():  # a closed curve run backwards
+            first, last = last, first
         curve = curve.Reversed()
-        first, last = curve.ReversedParameter(last), curve.ReversedParameter(first)
+        first, last = curve.ReversedParameter(first), curve.ReversedParameter(last)
         on_extrusion = Geom2d_Line(gp_Pnt2d(basis.FirstParameter() + basis.LastParameter(), height), gp_Dir2d(-1.0, 0.0))
+    else:
+        return None
     return curve, first, last, on_extrusion, GeomAPI.To2d_s(curve, plane.Pln())
 
 
@@ -467,10 +502,11 @@ def _ends_through(edges: list[Any], vertex: Any, point: np.ndarray) -> list[tupl
     return ends
 
 
-def _put_plane_section(section: PlaneSection, vertex_edges: Ancestors) -> bool:
+def _put_plane_section(section: PlaneSection, vertex_edges: Ancestors, pending: list[Any]) -> bool:
     """Rebuild the section edge as its exact curve (:func:`_exact_curve`), its vertices on it and every other edge at
-    them ended there; False (nothing changed) where that cannot be done exactly."""
-    exact = _exact_curve(section)
+    them but the ``pending`` plane sections (which end there by the same point) ended there; False (nothing changed)
+    where that cannot be done exactly."""
+    exact = _exact_curve(section, vertex_edges)
     if exact is None:
         return False
     curve, first, last, on_extrusion, on_plane = exact
@@ -480,7 +516,8 @@ def _put_plane_section(section: PlaneSection, vertex_edges: Ancestors) -> bool:
         vertices.append((topods_vertex(TopExp.LastVertex_s(edge)), _point(curve.Value(last))))
     moves = []
     for vertex, point in vertices:
-        ends = _ends_through([topods_edge(other) for other in vertex_edges.of(vertex) if not other.IsSame(edge)], vertex, point)
+        others = [topods_edge(other) for other in vertex_edges.of(vertex) if not any(other.IsSame(known) for known in [edge, *pending])]
+        ends = _ends_through(others, vertex, point)
         if ends is None:
             return False
         moves.append((vertex, point, ends))
@@ -517,7 +554,9 @@ def _exact_in_place(shape: Any) -> int:
             continue
         _put_exactly(section, start, end, *rebuilt)
         done += 1
-    return done + sum(_put_plane_section(section, vertex_edges) for section in plane_sections(shape))
+    sections = plane_sections(shape)
+    pending = [section.edge for section in sections]
+    return done + sum(_put_plane_section(section, vertex_edges, pending) for section in sections)
 
 
 def _pending(shape: Any) -> bool:
