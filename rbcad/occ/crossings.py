@@ -475,17 +475,18 @@ def _exact_curve(section: PlaneSection, vertex_edges: Ancestors) -> tuple[Any, f
     if parameters is None or old is None:
         return None
     first, last = parameters
+    closed = TopExp.FirstVertex_s(section.edge).IsSame(TopExp.LastVertex_s(section.edge))
     tangent = _value_and_tangent(old, BRep_Tool.Range_s(section.edge)[0])[1]
     along = float(tangent @ _value_and_tangent(curve, first)[1]) > 0
-    if along and first < last:
+    if along and (closed or first < last):
         on_extrusion = Geom2d_Line(gp_Pnt2d(0.0, height), gp_Dir2d(1.0, 0.0))
-    elif not along and (first > last or first == curve.FirstParameter()):
-        if first == curve.FirstParameter() and last == curve.LastParameter():  # a closed curve run backwards
-            first, last = last, first
-        curve = curve.Reversed()
-        first, last = curve.ReversedParameter(first), curve.ReversedParameter(last)
+    elif not along and (closed or first > last):
+        curve = curve.Reversed()  # the closed curve's whole range (first, last) runs (last, first) on it
+        first, last = (
+            (curve.FirstParameter(), curve.LastParameter()) if closed else (curve.ReversedParameter(first), curve.ReversedParameter(last))
+        )
         on_extrusion = Geom2d_Line(gp_Pnt2d(basis.FirstParameter() + basis.LastParameter(), height), gp_Dir2d(-1.0, 0.0))
-    else:
+    else:  # an arc across the curve's own start
         return None
     return curve, first, last, on_extrusion, GeomAPI.To2d_s(curve, plane.Pln())
 
