@@ -14,7 +14,7 @@ import math
 from typing import Any
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 pytest.importorskip("OCP")
@@ -260,6 +260,7 @@ def _lens(r: float, s: float, gap: float) -> float:
 
 
 @settings(max_examples=25, deadline=None)
+@example(operation="fuse", degree=12, radii=(1.5, 16.0), gap_fraction=0.25, height=1.0)  # an arc's continuation rounds
 @given(
     operation=st.sampled_from(sorted(OPERATIONS)),
     degree=st.integers(6, 12),
@@ -273,8 +274,9 @@ def test_any_boolean_of_two_crossing_rbcad_cylinders_measures_exactly(
     """Two rbcad cylinders of any radii whose circles cross (centres between |r - s| and r + s apart, kept 10 % from
     either end: the crossing angle's sine above ~0.1), at any degree from 6 (the measurable representation's floor,
     ~7e-14): after :func:`exact_crossings` the shape is valid and OpenCascade's volume is the closed form's to 1e-12
-    (measured <= 2.8e-13 over 150 random cases, the plain boolean up to 1.5e-9; the relative error of a small lens
-    is the larger)."""
+    (measured <= 2.5e-13 over 500 random cases, per span too, the plain boolean up to 1.5e-9; the relative error of a
+    small lens is the larger).  The example: the continuation of the small circle's arc passes through the crossing
+    to 64 ulps of that curve's scale (its tangent's), not of the point's."""
     r, s = radii
     gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
 

@@ -248,19 +248,24 @@ def _arc_on(face: Any, edges: list[Any]) -> Any | None:
 
 def curve_parameter(curve: Any, t: float, point: np.ndarray) -> float | None:
     r"""The parameter of ``point`` on ``curve`` (``Geom_Curve``) near ``t``, where the curve passes through it to
-    rounding (Newton on :math:`c'(t)\cdot(c(t) - X) = 0` in its first-order form), else None."""
-    scale = max(1.0, float(np.abs(point).max()))
+    rounding — 64 ulps of the curve's scale there, as :func:`curve_crossing` (Newton on
+    :math:`c'(t)\cdot(c(t) - X) = 0` in its first-order form, until a step no longer brings it closer) — else None."""
+    best: tuple[float, float] | None = None
+    scale = 1.0
     for _ in range(STEPS):
         value, tangent = _value_and_tangent(curve, t)
+        distance = float(np.linalg.norm(value - point))
+        if best is not None and distance >= best[1]:
+            break
+        best = (t, distance)
+        scale = max(1.0, float(np.abs(value).max()), float(np.abs(tangent).max()))
         speed = float(tangent @ tangent)
         if speed == 0.0:
-            return None
-        step = float(tangent @ (point - value)) / speed
-        t += step
-        if abs(step) <= 4 * math.ulp(max(abs(t), 1.0)):
-            on_curve = _value_and_tangent(curve, t)[0]
-            return t if np.linalg.norm(on_curve - point) <= 64 * np.finfo(float).eps * scale else None
-    return None
+            break
+        t += float(tangent @ (point - value)) / speed
+    if best is None or best[1] > 64 * np.finfo(float).eps * scale:
+        return None
+    return best[0]
 
 
 def _crossing(section: Section, vertex: Any, vertex_edges: Ancestors) -> Crossing | None:
