@@ -33,13 +33,14 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace
 from OCP.BRepFeat import BRepFeat_MakePrism
 from OCP.BRepLib import BRepLib
 from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
-from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Plane, Geom_RectangularTrimmedSurface
+from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Plane
 from OCP.gp import gp_Dir
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS_Wire
 
 from rbcad.occ._compat import topods_edge, topods_wire
+from rbcad.occ.shapes import face_surface
 
 __all__ = ["PIECES", "with_closed_edges_cut", "guarded", "straight_where_untapered", "guard"]
 
@@ -137,9 +138,7 @@ def guarded(constructor: Callable[..., Any], face_argument: int) -> Callable[...
 
 def _plane_normal(face: Any) -> Any | None:
     r"""The normal :math:`\hat x \times \hat y` of the face's plane (``gp_Dir``), or None for a face on no plane."""
-    surface = BRep_Tool.Surface_s(face)
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
+    surface = face_surface(face)
     if not isinstance(surface, Geom_Plane):
         return None
     position = surface.Pln().Position()

@@ -42,7 +42,6 @@ from OCP.BRepTools import BRepTools
 from OCP.Geom import (
     Geom_BSplineSurface,
     Geom_ElementarySurface,
-    Geom_RectangularTrimmedSurface,
     Geom_SurfaceOfLinearExtrusion,
     Geom_SurfaceOfRevolution,
 )
@@ -70,7 +69,7 @@ from rbcad.occ.integrands import (
 )
 from rbcad.occ.pcurve_pieces import NumpyPcurve, pcurve_knots, smooth_pieces
 from rbcad.occ.periodic import clamped_copy
-from rbcad.occ.shapes import face_bounds, pcurves_of, wire_closure
+from rbcad.occ.shapes import basis_surface, face_bounds, pcurves_of, wire_closure
 
 __all__ = [
     "MOMENTS",
@@ -153,9 +152,7 @@ def _patch(face: Any, closed: bool = True) -> Patch | Swept | Elementary | Trans
     2.2e-6 of its area smaller along the axis)."""
 
     location = TopLoc_Location()
-    surface = BRep_Tool.Surface_s(face, location)
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
+    surface = basis_surface(BRep_Tool.Surface_s(face, location))
     trsf = None if location.IsIdentity() else location.Transformation()
     if isinstance(surface, Geom_BSplineSurface):
         spline = read_spline(_covering_the_face(surface, face))

@@ -25,7 +25,7 @@ import numpy as np
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepTools import BRepTools
-from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface, Geom_RectangularTrimmedSurface
+from OCP.Geom import Geom_BezierSurface, Geom_BSplineSurface
 from OCP.GeomAbs import GeomAbs_BSplineSurface
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
@@ -34,7 +34,7 @@ from rbcad.errors import ShapeError
 from rbcad.kernel.multipatch import SIDE_NAMES, Interface, MultiPatch, side_points
 from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
-from rbcad.occ.shapes import distinct, face_bounds, pcurves_of, unwrap
+from rbcad.occ.shapes import distinct, face_bounds, face_surface, pcurves_of, unwrap
 from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["multipatch", "refuse_trimmed"]
@@ -91,9 +91,7 @@ def refuse_trimmed(shape: Any) -> None:
             raise ShapeError(f"face {k} is trimmed: it has {count} wires (a patch has one, its four sides)")
         forward = topods_face(face.Oriented(TopAbs_FORWARD))
         box = face_bounds(forward)
-        surface = BRep_Tool.Surface_s(forward)
-        while isinstance(surface, Geom_RectangularTrimmedSurface):
-            surface = surface.BasisSurface()
+        surface = face_surface(forward)
         if isinstance(surface, (Geom_BSplineSurface, Geom_BezierSurface)):
             domain = surface.Bounds()
             span = (domain[1] - domain[0], domain[3] - domain[2])

@@ -12,6 +12,7 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepTools import BRepTools
+from OCP.Geom import Geom_RectangularTrimmedSurface
 from OCP.ShapeCustom import ShapeCustom
 from OCP.ShapeFix import ShapeFix_ShapeTolerance
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
@@ -183,6 +184,19 @@ def pcurves_of(face: Any, wire: Any = None) -> Iterator[tuple[Any, Any, float, f
 
 #: Two pcurve ends closer than this times their size (in parameters) meet but for rounding.
 _ROUNDING = 8.0 * float(np.finfo(float).eps)
+
+
+def basis_surface(surface: Any) -> Any:
+    """The surface a ``Geom_RectangularTrimmedSurface`` trims, through any nesting (any other surface, or None,
+    itself): where a trimmed surface's kind, position and parameters are its basis's."""
+    while isinstance(surface, Geom_RectangularTrimmedSurface):
+        surface = surface.BasisSurface()
+    return surface
+
+
+def face_surface(face: Any) -> Any:
+    """The face's surface as placed in the shape (``BRep_Tool.Surface``), untrimmed (:func:`basis_surface`)."""
+    return basis_surface(BRep_Tool.Surface_s(face))
 
 
 def wire_gaps(face: Any) -> list[tuple[tuple[float, float], tuple[float, float]]]:

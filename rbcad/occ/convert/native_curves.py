@@ -22,7 +22,6 @@ from OCP.Geom import (
     Geom_Ellipse,
     Geom_Line,
     Geom_Plane,
-    Geom_RectangularTrimmedSurface,
     Geom_SphericalSurface,
     Geom_ToroidalSurface,
 )
@@ -33,6 +32,7 @@ from rbcad.analysis.conics import classify_conic
 from rbcad.analysis.recognize import classify_circle
 from rbcad.occ.convert.tolerances import MAX_TOLERANCE
 from rbcad.occ.curves import spline_of_edge
+from rbcad.occ.shapes import basis_surface
 
 #: Parameter steps per Bézier span where a curve is sampled to orient its replacement (where it starts, which way it
 #: turns, whether it closes) and to test a line's or an ellipse's monotone run: the exactness itself is decided by
@@ -96,14 +96,6 @@ def _native_circle(spline: Any, tol: float) -> Replacement | None:
     return _circle_along(points, np.array(fit.center), np.array(fit.normal), radius, closed)
 
 
-def _basis_surface(surface: Any) -> Any:
-    """The surface a ``Geom_RectangularTrimmedSurface`` trims (any other surface itself)."""
-
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
-    return surface
-
-
 def intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> Replacement | None:
     r"""The ``Geom_Circle`` of a B-spline edge between a plane and a cylinder, cone, sphere
     or torus whose axis is normal to it, where the edge's curve lies within the edge's own tolerance of the circle
@@ -150,7 +142,7 @@ def intersection_circle(edge: Any, surfaces: list[Any], tol: float) -> Replaceme
 def _plane_and_revolutions(surfaces: list[Any], tol: float) -> tuple[np.ndarray, np.ndarray, list[Any]] | None:
     """``(normal, a point of the plane, the cylinders, cones, spheres and tori)`` of an edge's faces that are one
     plane (coplanar faces on both sides) and surfaces of revolution; None for any other faces."""
-    surfaces = [_basis_surface(s) for s in surfaces]  # a trimmed surface's position is its basis's (11752.stp)
+    surfaces = [basis_surface(s) for s in surfaces]  # a trimmed surface's position is its basis's (11752.stp)
     planes = [s for s in surfaces if isinstance(s, Geom_Plane)]
     turned = [s for s in surfaces if not isinstance(s, Geom_Plane)]
     if not all(isinstance(s, (Geom_CylindricalSurface, Geom_ConicalSurface, Geom_SphericalSurface, Geom_ToroidalSurface)) for s in turned):

@@ -28,6 +28,7 @@ from rbcad.kernel.surface import RationalBSplineSurface
 from rbcad.occ.convert.arcs import arc_over
 from rbcad.occ.convert.nurbs_curves import clamped_line, elevated, profile_rows, subdivide_spans
 from rbcad.occ.geom import surface_geom
+from rbcad.occ.shapes import basis_surface
 from rbcad.occ.surfaces import bspline_surface
 
 __all__ = ["ConvertedSurface", "balanced", "convert_surface"]
@@ -119,8 +120,7 @@ def balanced(converted: ConvertedSurface) -> ConvertedSurface:
 def convert_surface(surface: Any, bounds: tuple[float, float, float, float], degree: int) -> ConvertedSurface:
     """The B-spline surface of ``degree`` x ``degree`` that replaces ``surface`` on its face's parameter rectangle."""
 
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
+    surface = basis_surface(surface)
     if surface is None:  # a face with no surface (a STEP TRIANGULATED_FACE: a mesh): kept as it is
         return ConvertedSurface(None, True, True, "kept")
     if isinstance(surface, Geom_Plane):
