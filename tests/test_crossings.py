@@ -32,6 +32,7 @@ from rbcad import circles
 from rbcad.occ import crossings
 from rbcad.occ.crossings import (
     curve_crossing,
+    curve_parameter,
     exact_crossings,
     plane_sections,
     put_exact_crossings,
@@ -332,3 +333,48 @@ def test_a_plane_section_is_exact_in_any_placement(
     exact = exact_crossings((BRepAlgoAPI_Fuse if fuse else BRepAlgoAPI_Cut)(plate, tool).Shape())
     assert is_valid(exact) and plane_sections(exact) == []
     assert abs(occ_volume(exact) / volume - 1) < 1e-14
+
+
+def test_the_crossing_functions_refuse_what_they_cannot_take() -> None:
+    """An rbcad error naming the parameter: no shape (or a null one), no curve, a parameter that is no finite number,
+    a point that is no 3-vector; a build123d / CadQuery shape is taken for its ``TopoDS_Shape``."""
+    from OCP.TopoDS import TopoDS_Shape
+
+    from rbcad.errors import NonFiniteError, ParameterRangeError, RbcadError, ShapeError
+
+    for call in (exact_crossings, put_exact_crossings, section_lines, plane_sections):
+        with pytest.raises(ShapeError, match="expected an OpenCascade shape"):
+            call("part.step")
+        with pytest.raises(ShapeError, match="null"):
+            call(TopoDS_Shape())
+    circle = to_geom(circles.circle(8, radius=10.0))
+    with pytest.raises(ShapeError, match="second must be an OpenCascade Geom_Curve, got str"):
+        curve_crossing(circle, 0.2, "circle", 0.3)
+    with pytest.raises(NonFiniteError, match="q must be finite, got nan"):
+        curve_crossing(circle, 0.2, circle, float("nan"))
+    with pytest.raises(ParameterRangeError, match="t must be a real number"):
+        curve_parameter(circle, "start", [10.0, 0.0, 0.0])  # type: ignore[arg-type]
+    with pytest.raises(RbcadError, match="point"):
+        curve_parameter(circle, 0.0, [10.0, 0.0])
+
+    class Wrapped:
+        wrapped = _boolean("cut", 8)
+
+    exact = exact_crossings(Wrapped())
+    assert exact is not Wrapped.wrapped and abs(occ_volume(exact) / _exact_volume("cut") - 1) < 1e-14
+
+
+def test_an_exact_boolean_written_to_step_reads_back_the_same(tmp_path: Any) -> None:
+    """The file as written (rbcad's 17-digit writer) and read back by OpenCascade's reader: valid, the same faces, and
+    OpenCascade's volume the exact one to 1e-14 for the crossings (union of two cylinders) and the plane sections (a
+    plate cut by a prism through it)."""
+    from rbcad.occ.step import export_step, import_step
+
+    for name, shape, volume in (
+        ("union", exact_crossings(_boolean("fuse", 8)), _exact_volume("fuse")),
+        ("plate", exact_crossings(_through_plate(8, "measurable")), 40 * 40 * 10 - math.pi * 25 * 10),
+    ):
+        path = export_step(shape, tmp_path / f"{name}.step")
+        (read,) = import_step(path)
+        assert is_valid(read.shape) and len(_shapes(read.shape, TopAbs_FACE)) == len(_shapes(shape, TopAbs_FACE))
+        assert abs(occ_volume(read.shape) / volume - 1) < 1e-14

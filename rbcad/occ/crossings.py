@@ -40,9 +40,9 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.Geom import (
     Geom_BezierCurve,
     Geom_BSplineCurve,
+    Geom_Curve,
     Geom_Line,
     Geom_Plane,
-    Geom_RectangularTrimmedSurface,
     Geom_SurfaceOfLinearExtrusion,
     Geom_TrimmedCurve,
 )
@@ -54,8 +54,10 @@ from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS_Vertex
 
+from rbcad._validate import finite_float, vector
+from rbcad.errors import ShapeError
 from rbcad.occ._compat import IndexedDataMapOfShapeListOfShape, IndexedMapOfShape, ListOfShape, topods_edge, topods_face, topods_vertex
-from rbcad.occ.shapes import is_valid
+from rbcad.occ.shapes import face_surface, is_valid, unwrap
 
 __all__ = [
     "exact_crossings",
@@ -120,9 +122,7 @@ class Ancestors:
 
 def _extrusion(face: Any) -> Any | None:
     """The face's surface of linear extrusion (placed), or None for any other surface."""
-    surface = BRep_Tool.Surface_s(topods_face(face))
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
+    surface = face_surface(topods_face(face))
     return surface if isinstance(surface, Geom_SurfaceOfLinearExtrusion) else None
 
 
@@ -164,6 +164,7 @@ def section_lines(shape: Any, approximated: list[tuple[Any, Any, np.ndarray]] | 
     """The edges of ``shape`` between two distinct faces on surfaces of linear extrusion of one direction, not yet
     exact (a boolean of two prisms cuts their lateral faces along such lines); ``approximated``: the shape's
     :func:`_approximated_edges`, where known."""
+    shape = unwrap(shape)
     approximated = _approximated_edges(shape) if approximated is None else approximated
     on_faces: list[tuple[Any, list[tuple[Any, np.ndarray]]]] = []
     for edge, face, direction in approximated:
@@ -210,6 +211,13 @@ def _value_and_tangent(curve: Any, t: float) -> tuple[np.ndarray, np.ndarray]:
     return _point(point), _point(tangent)
 
 
+def _geom_curve(name: str, curve: Any) -> Any:
+    """``curve`` if it is a ``Geom_Curve``, else a :class:`~rbcad.errors.ShapeError` naming ``name``."""
+    if not isinstance(curve, Geom_Curve):
+        raise ShapeError(f"{name} must be an OpenCascade Geom_Curve, got {type(curve).__name__}")
+    return curve
+
+
 def curve_crossing(first: Any, p: float, second: Any, q: float) -> tuple[float, float, np.ndarray] | None:
     r"""Where the curves ``first`` and ``second`` (``Geom_Curve``) cross near their parameters ``p`` and ``q``:
     Gauss–Newton on :math:`c_1(p) - c_2(q) = 0` (least squares in the 3-D residual), to rounding.
@@ -218,6 +226,8 @@ def curve_crossing(first: Any, p: float, second: Any, q: float) -> tuple[float, 
     residual and it is within 64 ulps of the curves' scale there (their points' and tangents' size: a curve of
     radius 28 rounds its points to a few 1e-15 mm); None where the curves are nearly tangent there (sine of
     their angle below :data:`TRANSVERSAL`) or the residual does not get there in :data:`STEPS` steps."""
+    first, second = _geom_curve("first", first), _geom_curve("second", second)
+    p, q = finite_float("p", p), finite_float("q", q)
     best: tuple[float, float, float, np.ndarray] | None = None
     scale = 1.0
     for _ in range(STEPS):
@@ -246,10 +256,11 @@ def _arc_on(face: Any, edges: list[Any]) -> Any | None:
     return found[0] if len(found) == 1 else None
 
 
-def curve_parameter(curve: Any, t: float, point: np.ndarray) -> float | None:
+def curve_parameter(curve: Any, t: float, point: Any) -> float | None:
     r"""The parameter of ``point`` on ``curve`` (``Geom_Curve``) near ``t``, where the curve passes through it to
     rounding — 64 ulps of the curve's scale there, as :func:`curve_crossing` (Newton on
     :math:`c'(t)\cdot(c(t) - X) = 0` in its first-order form, until a step no longer brings it closer) — else None."""
+    curve, t, point = _geom_curve("curve", curve), finite_float("t", t), vector("point", point, 3)
     best: tuple[float, float] | None = None
     scale = 1.0
     for _ in range(STEPS):
@@ -380,9 +391,7 @@ def _planar_basis(surface: Any) -> bool:
 
 def _plane_normal(face: Any) -> np.ndarray | None:
     """The unit normal of the face's plane (placed), or None for a face on no plane."""
-    surface = BRep_Tool.Surface_s(face)
-    while isinstance(surface, Geom_RectangularTrimmedSurface):
-        surface = surface.BasisSurface()
+    surface = face_surface(face)
     return _point(surface.Axis().Direction()) if isinstance(surface, Geom_Plane) else None
 
 
@@ -390,6 +399,7 @@ def plane_sections(shape: Any, approximated: list[tuple[Any, Any, np.ndarray]] |
     """The edges of ``shape`` between a planar face and a lateral face of extrusion over a planar B-spline (or Bézier)
     curve whose direction is the plane's normal, not yet exact: where a plane cuts a prism of an rbcad profile
     across; ``approximated``: the shape's :func:`_approximated_edges`, where known."""
+    shape = unwrap(shape)
     approximated = _approximated_edges(shape) if approximated is None else approximated
     if not approximated:
         return []
@@ -418,19 +428,12 @@ def _on_iso_line(edge: Any, face: Any) -> bool:
     return isinstance(_unwrapped(BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)), Geom2d_Line)
 
 
-def _plane_of(face: Any) -> Any:
-    plane = BRep_Tool.Surface_s(face)
-    while isinstance(plane, Geom_RectangularTrimmedSurface):
-        plane = plane.BasisSurface()
-    return plane
-
-
 def _end_point(section: PlaneSection, vertex: Any, curve: Any, vertex_edges: Ancestors) -> np.ndarray | None:
     r"""Where the exact section ends at ``vertex``: on a line along :math:`\hat d` there (a section line made exact,
     the seam between two lateral faces) the line's crossing with the plane; else the exact curve's own start or end,
     where the vertex is within its tolerance (a closed curve's seam); else None."""
     direction = _point(section.surface.Direction())
-    plane = _plane_of(section.plane)
+    plane = face_surface(section.plane)
     normal, origin = _point(plane.Axis().Direction()), _point(plane.Location())
     for other in vertex_edges.of(vertex):
         line = _unwrapped(BRep_Tool.Curve_s(topods_edge(other), 0.0, 0.0))
@@ -472,7 +475,7 @@ def _exact_curve(section: PlaneSection, vertex_edges: Ancestors) -> tuple[Any, f
     (:func:`_end_point`) or the edge would run across the curve's own start."""
     surface = section.surface
     basis, direction = surface.BasisCurve(), _point(surface.Direction())
-    plane = _plane_of(section.plane)
+    plane = face_surface(section.plane)
     height = float((_point(plane.Location()) - _point(basis.Value(basis.FirstParameter()))) @ direction)
     curve = basis.Translated(gp_Vec(*(height * direction)))
     parameters = _parameters(section, curve, vertex_edges)
@@ -581,7 +584,10 @@ def exact_crossings(shape: Any) -> Any:
     """``shape`` with each section line between two extrusions of one direction, and the arcs it meets, put at the
     exact crossings of their curves, and each section of a plane across an extrusion made the exact curve (the
     module's text): a copy where any was, else ``shape`` itself; ``shape`` itself too where the copy would not be
-    valid (``BRepCheck``).  The input is never changed."""
+    valid (``BRepCheck``).  The input is never changed.  ``shape``: a ``TopoDS_Shape`` or a build123d / CadQuery shape
+    (its ``TopoDS_Shape`` is what comes back); anything else, or a null shape, is a
+    :class:`~rbcad.errors.ShapeError`."""
+    shape = unwrap(shape)
     if not _pending(shape):
         return shape
     copy = _exact_copy(shape)
@@ -591,7 +597,9 @@ def exact_crossings(shape: Any) -> Any:
 def put_exact_crossings(shape: Any) -> bool:
     """What :func:`exact_crossings` does, done to ``shape`` itself (its sub-shapes keep their identity, so that a
     library's history of a boolean still names them): only where the same change on a copy gives a valid shape.
-    Whether anything changed.  Meant for a boolean's fresh result, whose section edges and vertices are its own."""
+    Whether anything changed.  Meant for a boolean's fresh result, whose section edges and vertices are its own.
+    ``shape`` as for :func:`exact_crossings`."""
+    shape = unwrap(shape)
     if not _pending(shape) or _exact_copy(shape) is None:
         return False
     return _exact_in_place(shape) > 0
