@@ -123,9 +123,11 @@ def test_an_untapered_draft_prism_of_an_rbcad_disc_is_the_straight_prism_the_nat
 ) -> None:
     """``BRepFeat_MakeDPrism`` at angle 0 on an rbcad disc becomes ``BRepFeat_MakePrism`` along the plane's normal:
     on a box, ``Perform(5)`` gives the volume the draft prism gives the native disc (the same direction, whatever the
-    face's orientation; 1e-12: OpenCascade's own volume of each), and the hole's wall is the exact extrusion."""
-    from OCP.BRepFeat import BRepFeat_MakeDPrism, BRepFeat_MakePrism
+    face's orientation; 1e-12: OpenCascade's own volume of each), built on the native twins and handed back with the
+    wall an extrusion of the rbcad circle (no native circle or cylinder left)."""
+    from OCP.BRepFeat import BRepFeat_MakeDPrism
     from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox
+    from OCP.Geom import Geom_BSplineCurve, Geom_SurfaceOfLinearExtrusion
     from OCP.gp import gp_Pnt
     from OCP.TopoDS import TopoDS_Face
 
@@ -137,10 +139,25 @@ def test_an_untapered_draft_prism_of_an_rbcad_disc_is_the_straight_prism_the_nat
     native.Perform(5.0)
     make = straight_where_untapered(guarded(BRepFeat_MakeDPrism, 1))
     ours = make(base, _disc_face(z, normal, False, reversed_), TopoDS_Face(), 0.0, fuse, False)
-    assert isinstance(ours, BRepFeat_MakePrism)
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+
+    from rbcad.occ.shapes import distinct
+    from rbcad.occ.twins import TwinPrism
+
+    assert isinstance(ours, TwinPrism)
     ours.Perform(5.0)
-    assert is_valid(ours.Shape())
+    assert ours.IsDone() and is_valid(ours.Shape())
     assert abs(occ_volume(ours.Shape()) - occ_volume(native.Shape())) < 1e-12 * occ_volume(native.Shape())
+    kinds = sorted(type(BRep_Tool.Surface_s(f)).__name__ for f in distinct(ours.Shape(), TopAbs_FACE))
+    twin = sorted(
+        type(BRep_Tool.Surface_s(f)).__name__.replace("CylindricalSurface", "SurfaceOfLinearExtrusion")
+        for f in distinct(native.Shape(), TopAbs_FACE)
+    )
+    assert set(kinds) == set(twin)  # the draft prism cuts a native wall in three, the straight prism does not
+    walls = [BRep_Tool.Surface_s(f) for f in distinct(ours.Shape(), TopAbs_FACE)]
+    assert all(isinstance(w.BasisCurve(), Geom_BSplineCurve) for w in walls if isinstance(w, Geom_SurfaceOfLinearExtrusion))
+    assert not [e for e in distinct(ours.Shape(), TopAbs_EDGE) if type(BRep_Tool.Curve_s(e, 0.0, 0.0)).__name__ == "Geom_Circle"]
 
 
 def test_a_tapered_or_native_draft_prism_stays_the_draft_prism() -> None:

@@ -11,9 +11,15 @@ of the result still names its faces); ``Shape.split`` (no unifier behind it) get
 
 from __future__ import annotations
 
+import build123d.topology.composite as composite
+import build123d.topology.one_d as one_d
 import build123d.topology.shape_core as shape_core
+import build123d.topology.three_d as three_d
+import build123d.topology.two_d as two_d
+import build123d.topology.utils as utils
 
 from rbcad.occ.crossings import with_crossings_put_exactly
+from rbcad.occ.twins import guard_booleans
 from rbcad.occ.unify import guard_unifier
 
 __all__ = ["register"]
@@ -23,5 +29,7 @@ def register() -> None:
     """Put rbcad's unifier in build123d's ``shape_core``, exact sections in ``Shape.split`` (once; a second call
     changes nothing)."""
     guard_unifier(shape_core)
+    for module in (composite, one_d, shape_core, three_d, two_d, utils):
+        guard_booleans(module)
     if not getattr(shape_core.Shape.split, "rbcad_exact", False):
         shape_core.Shape.split = with_crossings_put_exactly(shape_core.Shape.split)  # type: ignore[method-assign]

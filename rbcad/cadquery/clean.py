@@ -15,6 +15,7 @@ import cadquery as cq
 import cadquery.occ_impl.shapes as shapes
 
 from rbcad.occ.crossings import with_exact_crossings
+from rbcad.occ.twins import guard_booleans
 from rbcad.occ.unify import guard_clean, guard_unifier
 
 __all__ = ["register"]
@@ -24,6 +25,7 @@ def register() -> None:
     """Guard ``cq.Shape.clean``, CadQuery's unifier and its shapes' booleans (once; a second call changes nothing)."""
     guard_clean(cq.Shape)
     guard_unifier(shapes)
+    guard_booleans(shapes)
     for shape_class, names in ((cq.Shape, ("cut", "fuse", "intersect", "split")), (cq.Compound, ("cut", "fuse", "intersect"))):
         for name in names:
             method = shape_class.__dict__.get(name)

@@ -56,8 +56,8 @@ from OCP.TopoDS import TopoDS_Vertex
 
 from rbcad._validate import finite_float, vector
 from rbcad.errors import ShapeError
-from rbcad.occ._compat import IndexedDataMapOfShapeListOfShape, IndexedMapOfShape, ListOfShape, topods_edge, topods_face, topods_vertex
-from rbcad.occ.shapes import face_surface, is_valid, unwrap
+from rbcad.occ._compat import IndexedDataMapOfShapeListOfShape, IndexedMapOfShape, topods_edge, topods_face, topods_vertex
+from rbcad.occ.shapes import face_surface, is_valid, shape_list, unwrap
 
 __all__ = [
     "exact_crossings",
@@ -108,16 +108,9 @@ class Ancestors:
         TopExp.MapShapesAndUniqueAncestors_s(shape, kind, of_kind, self.map)
 
     def of(self, sub_shape: Any) -> list[Any]:
-        """The containers of ``sub_shape`` (none for a shape not in the map).  The list is copied and emptied from
-        the front: OCP's own iteration of it takes 40x as long."""
+        """The containers of ``sub_shape`` (none for a shape not in the map)."""
         position = self.map.FindIndex(sub_shape)
-        if position == 0:
-            return []
-        remaining, found = ListOfShape(self.map.FindFromIndex(position)), []
-        while not remaining.IsEmpty():
-            found.append(remaining.First())
-            remaining.RemoveFirst()
-        return found
+        return [] if position == 0 else shape_list(self.map.FindFromIndex(position))
 
 
 def _extrusion(face: Any) -> Any | None:

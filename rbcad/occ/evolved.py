@@ -30,7 +30,6 @@ from typing import Any
 
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace
-from OCP.BRepFeat import BRepFeat_MakePrism
 from OCP.BRepLib import BRepLib
 from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
 from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Plane
@@ -41,6 +40,7 @@ from OCP.TopoDS import TopoDS_Wire
 
 from rbcad.occ._compat import topods_edge, topods_wire
 from rbcad.occ.shapes import face_surface
+from rbcad.occ.twins import TwinPrism
 
 __all__ = ["PIECES", "with_closed_edges_cut", "guarded", "straight_where_untapered", "guard"]
 
@@ -165,7 +165,7 @@ def straight_where_untapered(constructor: Callable[..., Any]) -> Callable[..., A
             normal = _plane_normal(args[1])
             if normal is not None and _has_spline_edge(args[1]):
                 sbase, pbase, skface, _, fuse, modify = args
-                return BRepFeat_MakePrism(sbase, pbase, skface, normal, int(fuse), modify)
+                return TwinPrism(sbase, pbase, skface, normal, int(fuse), modify)
         return constructor(*args)
 
     call.__name__ = call.__qualname__ = getattr(constructor, "__name__", "constructor")

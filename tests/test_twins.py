@@ -1,0 +1,296 @@
+"""rbcad.occ.twins: booleans of rbcad solids computed on their native twins and handed back in rbcad's curves.
+
+The twin route must give the part the plain boolean gives native circles — valid, the twin's faces, OpenCascade's
+volume the twin's (asserted 1e-12 relative: both are OpenCascade's Gauss sums over the same topology, rbcad's over
+its exact rational faces, measured <= 7e-16) — with no native circle or cylinder left, every circle still an exact
+rational circle (each a :func:`circle_map`: on its circle to 64 ulps at 2p + 1 points a span, a proof), and must
+leave alone what it does not cover (None: the caller's boolean runs as it is).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("OCP")
+
+from OCP.BRep import BRep_Tool
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire, BRepBuilderAPI_Transform
+from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
+from OCP.Geom import Geom_BSplineCurve, Geom_Circle, Geom_Plane, Geom_SurfaceOfLinearExtrusion
+from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
+from OCP.TopExp import TopExp
+from OCP.TopLoc import TopLoc_Location
+
+from rbcad import circles
+from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_face
+from rbcad.occ.curves import to_geom
+from rbcad.occ.faces import planar_face
+from rbcad.occ.measure import occ_volume
+from rbcad.occ.shapes import compound, distinct, is_valid
+from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, circle_map, twin_boolean
+
+OPERATIONS = {"cut": BRepAlgoAPI_Cut, "fuse": BRepAlgoAPI_Fuse, "common": BRepAlgoAPI_Common}
+TWINS = {"cut": TwinCut, "fuse": TwinFuse, "common": TwinCommon}
+
+
+def _native_disc(radius: float, center: tuple[float, float] = (0.0, 0.0)) -> Any:
+    circle = Geom_Circle(gp_Ax2(gp_Pnt(*center, 0.0), gp_Dir(0, 0, 1)), radius)
+    return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(circle).Edge()).Wire(), True).Face()
+
+
+def _disc(radius: float, degree: int, representation: str, native: bool) -> Any:
+    if native:
+        return _native_disc(radius)
+    return planar_face(circles.circle(degree, radius=radius), representation=representation)
+
+
+def _plate_and_holes(degree: int, representation: str, native: bool) -> tuple[Any, Any]:
+    """A disc r 50 x 10 and six holes r 5 on a circle r 35 running through it (z -1 .. 11): one prism placed six
+    times, as a pattern places it (one shape shared)."""
+    plate = BRepPrimAPI_MakePrism(_disc(50.0, degree, representation, native), gp_Vec(0, 0, 10)).Shape()
+    hole = BRepPrimAPI_MakePrism(_disc(5.0, degree, representation, native), gp_Vec(0, 0, 12)).Shape()
+    placed = []
+    for k in range(6):
+        move = gp_Trsf()
+        move.SetTranslation(gp_Vec(35 * math.cos(k * math.pi / 3), 35 * math.sin(k * math.pi / 3), -1.0))
+        placed.append(hole.Moved(TopLoc_Location(move)))
+    return plate, compound(placed)
+
+
+def _kinds(shape: Any) -> tuple[set[str], set[str]]:
+    edges = {type(BRep_Tool.Curve_s(e, 0.0, 0.0)).__name__ for e in distinct(shape, TopAbs_EDGE)}
+    faces = {type(BRep_Tool.Surface_s(f)).__name__ for f in distinct(shape, TopAbs_FACE)}
+    return edges, faces
+
+
+def _assert_rbcad_circles_only(shape: Any) -> None:
+    """No native circle or cylinder left; every B-spline edge an exact circle; every lateral face over one."""
+    edges, faces = _kinds(shape)
+    assert "Geom_Circle" not in edges and "Geom_CylindricalSurface" not in faces
+    for edge in distinct(shape, TopAbs_EDGE, located=True):
+        curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+        assert not isinstance(curve, Geom_BSplineCurve) or circle_map(curve) is not None
+    for face in distinct(shape, TopAbs_FACE, located=True):
+        surface = BRep_Tool.Surface_s(face)
+        if isinstance(surface, Geom_SurfaceOfLinearExtrusion):
+            assert circle_map(surface.BasisCurve()) is not None
+
+
+@pytest.mark.parametrize("degree", [2, 3, 5, 8, 12])
+@pytest.mark.parametrize("representation", ["measurable", "as-built"])
+def test_circle_map_recognises_rbcad_circles_and_inverts_their_angle(degree: int, representation: str) -> None:
+    """Centre, normal and radius to 1e-14 of the radius; t(alpha(t)) = t to 1e-14 of the range; alpha from 0 to 2 pi."""
+    place = ((3.0, -2.0, 7.0), (1.0, 2.0, 2.0), (2.0, -1.0, 0.0))
+    curve = to_geom(circles.circle(degree, radius=4.0).place(*place), representation=representation)
+    m = circle_map(curve)
+    assert m is not None
+    normal = np.array(place[1]) / 3.0
+    assert abs(m.radius - 4.0) < 1e-14 * 4.0
+    assert np.linalg.norm(m.center - np.array(place[0])) < 1e-14 * 10
+    assert abs(abs(float(m.normal @ normal)) - 1.0) < 1e-14
+    assert m.angle(m.first) == 0.0 and m.angle(m.last) == m.sweep == 2 * math.pi
+    ts = np.linspace(m.first, m.last, 41)
+    angles = [m.angle(float(t)) for t in ts]
+    assert np.all(np.diff(angles) > 0)
+    assert max(abs(m.parameter(a) - t) for a, t in zip(angles, ts)) < 1e-14 * (m.last - m.first)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(0.0, 2 * math.pi), st.sampled_from([2, 4, 7, 8, 11]))
+def test_circle_map_parameter_reaches_every_angle(angle: float, degree: int) -> None:
+    """The point at t(angle) lies at ``angle`` from the start, to 1e-14 rad."""
+    m = circle_map(to_geom(circles.circle(degree, radius=2.5)))
+    assert m is not None
+    point = np.array(m.curve.Value(m.parameter(angle)).Coord()) - m.center
+    reached = math.atan2(float(point @ m.y), float(point @ m.x)) % (2 * math.pi)
+    assert min(abs(reached - angle), 2 * math.pi - abs(reached - angle)) < 1e-14
+
+
+def test_circle_map_refuses_what_is_no_exact_circle() -> None:
+    """A pole moved by 1e-10 of the radius, a native circle, a non-rational arc: None."""
+    moved = to_geom(circles.circle(8, radius=3.0))
+    pole = moved.Pole(4)
+    moved.SetPole(4, gp_Pnt(pole.X() + 3e-10, pole.Y(), pole.Z()))
+    assert circle_map(moved) is None
+    assert circle_map(Geom_Circle(gp_Ax2(), 3.0)) is None
+    assert circle_map(BRep_Tool.Curve_s(BRepBuilderAPI_MakeEdge(gp_Pnt(0, 0, 0), gp_Pnt(1, 0, 0)).Edge(), 0.0, 0.0)) is None
+
+
+def _placed(shape: Any, kind: Any = TopAbs_FACE) -> list[Any]:
+    """The sub-shapes of ``kind``, each placed occurrence once (a pattern's shared faces as many times as placed)."""
+    found = IndexedMapOfShape()
+    TopExp.MapShapes_s(shape, kind, found)
+    return [found.FindKey(i) for i in range(1, found.Extent() + 1)]
+
+
+def _placed_faces(shape: Any) -> int:
+    return len(_placed(shape))
+
+
+#: (degree, representation, OpenCascade's volume of the native part matched to): 1e-12 where ``measurable`` makes
+#: BRepGProp exact (docs/opencascade.md §12, §21); degree 2 and 5 in one edge keep their floors (3e-3, 4e-11: the
+#: plain boolean's as well), which the twins neither add to nor remove.
+CASES = [
+    (2, "measurable", 5e-3),
+    (5, "measurable", 1e-10),
+    (8, "measurable", 1e-12),
+    (8, "per-span", 1e-12),
+    (3, "per-span", 1e-12),
+    (12, "as-built", 1e-12),
+]
+
+
+@pytest.mark.parametrize("operation", sorted(OPERATIONS))
+@pytest.mark.parametrize(("degree", "representation", "bound"), CASES)
+def test_a_boolean_on_twins_is_the_native_part_in_rbcads_curves(operation: str, degree: int, representation: str, bound: float) -> None:
+    """A plate and six holes: valid, the faces OpenCascade's boolean gives the same rbcad solids, OpenCascade's
+    volume the native part's (to ``bound``), and nothing but rbcad's exact circles in it."""
+    native = OPERATIONS[operation](*_plate_and_holes(degree, representation, True)).Shape()
+    rbcad = _plate_and_holes(degree, representation, False)
+    result = twin_boolean([rbcad[0]], [rbcad[1]], OPERATIONS[operation]())
+    assert result is not None and is_valid(result)
+    assert _placed_faces(result) == _placed_faces(OPERATIONS[operation](*rbcad).Shape())
+    if representation != "per-span":  # which cuts each lateral face in as many as the circle has edges
+        assert _placed_faces(result) == _placed_faces(native)
+    assert abs(occ_volume(result) - occ_volume(native)) < bound * occ_volume(native)
+    _assert_rbcad_circles_only(result)
+
+
+def _cylinder(x: float, degree: int, radius: float = 10.0) -> Any:
+    face = planar_face(circles.circle(degree, radius=radius).translate([x, 0.0]))
+    return BRepPrimAPI_MakePrism(face, gp_Vec(0, 0, 10)).Shape()
+
+
+@pytest.mark.parametrize("operation", sorted(OPERATIONS))
+def test_two_crossing_rbcad_cylinders_on_twins_meet_in_exact_lines(operation: str) -> None:
+    """Two cylinders r 10, 8 apart: the closed-form volume to 1e-13 (the plain boolean: up to 4.7e-10,
+    docs/opencascade.md §42), the section lines straight."""
+    lens = 2 * 100 * math.acos(8 / 20) - 4 * math.sqrt(400 - 64)
+    disc = math.pi * 100
+    exact = 10 * {"fuse": 2 * disc - lens, "cut": disc - lens, "common": lens}[operation]
+    result = twin_boolean([_cylinder(0.0, 8)], [_cylinder(8.0, 8)], OPERATIONS[operation]())
+    assert result is not None and is_valid(result)
+    assert abs(occ_volume(result) - exact) < 1e-13 * exact
+    _assert_rbcad_circles_only(result)
+
+
+def _placement(angle: float, axis: tuple[float, float, float], offset: tuple[float, float, float]) -> gp_Trsf:
+    turn, move = gp_Trsf(), gp_Trsf()
+    turn.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(*axis)), angle)
+    move.SetTranslation(gp_Vec(*offset))
+    return move.Multiplied(turn)
+
+
+def _placed_parts(native: bool, mirrored: bool, place: TopLoc_Location) -> list[Any]:
+    """The plate and its holes, mirrored in the plane x = 0 (geometry rebuilt: each circle turns the other way),
+    then placed by ``place`` (a location, as ``Pos``/``Rot`` place)."""
+    parts = list(_plate_and_holes(8, "measurable", native))
+    if mirrored:
+        mirror = gp_Trsf()
+        mirror.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0)))
+        parts = [BRepBuilderAPI_Transform(p, mirror, True).Shape() for p in parts]
+    return [p.Moved(place) for p in parts]
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.floats(0.0, 2 * math.pi),
+    st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(0.1, 1)),
+    st.booleans(),
+    st.tuples(st.floats(-100, 100), st.floats(-100, 100), st.floats(-100, 100)),
+    st.sampled_from(sorted(OPERATIONS)),
+)
+def test_twins_hold_in_any_placement(
+    angle: float, axis: tuple[float, float, float], mirrored: bool, offset: tuple[float, float, float], operation: str
+) -> None:
+    """The plate and its holes mirrored, turned and moved together: the native part's volume to 1e-12, rbcad's
+    circles only."""
+    place = TopLoc_Location(_placement(angle, axis, offset))
+    native = OPERATIONS[operation](*_placed_parts(True, mirrored, place)).Shape()
+    plate, holes = _placed_parts(False, mirrored, place)
+    result = twin_boolean([plate], [holes], OPERATIONS[operation]())
+    assert result is not None and is_valid(result)
+    assert abs(occ_volume(result) - occ_volume(native)) < 1e-12 * occ_volume(native)
+    _assert_rbcad_circles_only(result)
+
+
+def test_what_the_twins_do_not_cover_is_left_to_the_boolean() -> None:
+    """No rbcad circle; a revolved rbcad circle (a torus); an extrusion across the circle's plane: None — and the
+    twin operation then is OpenCascade's own boolean, same result."""
+    native = _plate_and_holes(8, "measurable", True)
+    assert twin_boolean([native[0]], [native[1]], BRepAlgoAPI_Cut()) is None
+    ring = BRepPrimAPI_MakeRevol(
+        planar_face(circles.circle(8, radius=2.0).translate([20.0, 0.0])), gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 1, 0))
+    ).Shape()
+    oblique = BRepPrimAPI_MakePrism(planar_face(circles.circle(8, radius=5.0)), gp_Vec(3, 0, 10)).Shape()
+    plate = BRepPrimAPI_MakePrism(_native_disc(50.0), gp_Vec(0, 0, 10)).Shape()
+    for tool in (ring, oblique):
+        assert twin_boolean([plate], [tool], BRepAlgoAPI_Cut()) is None
+        twin = TwinCut()
+        arguments, tools = ListOfShape(), ListOfShape()
+        arguments.Append(plate)
+        tools.Append(tool)
+        twin.SetArguments(arguments)
+        twin.SetTools(tools)
+        twin.Build()
+        assert twin.IsDone() and is_valid(twin.Shape())
+        assert abs(occ_volume(twin.Shape()) - occ_volume(BRepAlgoAPI_Cut(plate, tool).Shape())) < 1e-12 * occ_volume(plate)
+
+
+def test_a_twin_operation_keeps_its_settings_and_its_record_of_the_operands() -> None:
+    """``TwinCut`` as ``BRepAlgoAPI_Cut`` is used (arguments, tools, a fuzzy value, ``Build``): its ``History`` and
+    ``Modified`` name the result's faces for the operands' own faces (the plate's top face -> the result's top face;
+    a hole's cap, outside the plate -> removed)."""
+    plate, holes = _plate_and_holes(8, "measurable", False)
+    twin = TwinCut()
+    arguments, tools = ListOfShape(), ListOfShape()
+    arguments.Append(plate)
+    tools.Append(holes)
+    twin.SetArguments(arguments)
+    twin.SetTools(tools)
+    twin.SetFuzzyValue(1e-6)
+    twin.Build()
+    assert twin.IsDone() and twin.FuzzyValue() == 1e-6
+    result = twin.Shape()
+    _assert_rbcad_circles_only(result)
+    result_faces = _placed(result)
+    top = next(f for f in _placed(plate) if _height(f) == 10.0)
+    images = list(twin.Modified(top))
+    assert len(images) == 1 and any(images[0].IsSame(f) for f in result_faces)
+    cap = next(f for f in _placed(holes) if _height(f) == 11.0)
+    assert twin.IsDeleted(cap) and twin.History().IsRemoved(cap)
+
+
+def _height(face: Any) -> float | None:
+    """The height of a face on a horizontal plane, None for any other."""
+    surface = BRep_Tool.Surface_s(topods_face(face))
+    if not isinstance(surface, Geom_Plane) or abs(abs(surface.Axis().Direction().Z()) - 1.0) > 1e-12:
+        return None
+    return round(surface.Location().Z(), 9)
+
+
+def test_trap_a_plane_across_a_bspline_extrusion_is_marched_point_by_point() -> None:
+    """Pins docs/opencascade.md §48: OpenCascade meets a plane across a prism over an rbcad circle by marching —
+    the section is a polyline of about a thousand points (degree 1) within 2.5e-5 mm, where a native cylinder gives
+    the circle itself — so a boolean of rbcad solids costs ~10x the native one, which the twins avoid."""
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
+    from OCP.gp import gp_Pln
+
+    plane = BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, 4), gp_Dir(0, 0, 1)), -20, 20, -20, 20).Face()
+    sections = {}
+    for native in (True, False):
+        prism = BRepPrimAPI_MakePrism(_disc(5.0, 8, "measurable", native), gp_Vec(0, 0, 10)).Shape()
+        (edge,) = distinct(BRepAlgoAPI_Section(prism, plane).Shape(), TopAbs_EDGE)
+        sections[native] = (BRep_Tool.Curve_s(edge, 0.0, 0.0), BRep_Tool.Tolerance_s(edge))
+    assert isinstance(sections[True][0], Geom_Circle) and sections[True][1] <= 1e-7
+    marched, tolerance = sections[False]
+    assert isinstance(marched, Geom_BSplineCurve) and marched.Degree() == 1 and marched.NbPoles() > 100
+    assert tolerance > 1e-6
