@@ -93,13 +93,13 @@ def test_cadquery_flange_with_fillet_and_chamfer(fillet_radius: float, chamfer_l
     assert abs(ours.Volume() - twin.Volume()) / twin.Volume() <= 1e-8
 
 
-#: The hub flange (issue 23's): OpenCascade's volume of the rbcad part against the twin's, measured 8.4e-10 (build123d)
-#: and 1.8e-8 (CadQuery): the fillet's and the chamfer's faces are OpenCascade's approximations on B-spline faces.
-HUB_FLANGE_BOUND = 5e-8
-#: Its faces, rbcad's against the twin's 14: the bore stays two faces where the plate and the hub meet (build123d's and
-#: CadQuery's UnifySameDomain merge two coaxial cylinders, not two extrusions of B-spline circles, docs/opencascade.md
-#: §41): pinned, not wanted.  (CadQuery's ``cutThruAll`` of the holes is a straight prism now, §14: 27 faces -> 15.)
-HUB_FLANGE_FACES = {"build123d": (15, 14), "cadquery": (15, 14)}
+#: The hub flange (issue 23's): OpenCascade's volume of the rbcad part against the twin's, measured 8.34e-10 in both
+#: libraries (was 1.8e-8 in CadQuery before its booleans and ``cutThruAll`` ran on twins, docs/opencascade.md §48): the
+#: fillet's and the chamfer's faces are OpenCascade's approximations on B-spline faces; issue 23's bound for those.
+HUB_FLANGE_BOUND = 1e-9
+#: Its faces, rbcad's against the twin's: 14 both (the bore was two faces where the plate and the hub meet, §41, until
+#: the fuse on twins wrote both coaxial cylinders back as one surface, which the unifier merges).
+HUB_FLANGE_FACES = {"build123d": (14, 14), "cadquery": (14, 14)}
 
 
 def test_build123d_hub_flange_is_valid_and_its_native_twin_within_the_fillets_bound(tmp_path: Path) -> None:

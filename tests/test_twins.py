@@ -22,7 +22,7 @@ pytest.importorskip("OCP")
 from OCP.BRep import BRep_Tool
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire, BRepBuilderAPI_Transform
-from OCP.BRepPrimAPI import BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakePrism, BRepPrimAPI_MakeRevol
 from OCP.Geom import Geom_BSplineCurve, Geom_Circle, Geom_Plane, Geom_SurfaceOfLinearExtrusion
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
@@ -246,27 +246,38 @@ def test_what_the_twins_do_not_cover_is_left_to_the_boolean() -> None:
 
 
 def test_a_twin_operation_keeps_its_settings_and_its_record_of_the_operands() -> None:
-    """``TwinCut`` as ``BRepAlgoAPI_Cut`` is used (arguments, tools, a fuzzy value, ``Build``): its ``History`` and
-    ``Modified`` name the result's faces for the operands' own faces (the plate's top face -> the result's top face;
-    a hole's cap, outside the plate -> removed)."""
+    """``TwinCut`` as ``BRepAlgoAPI_Cut`` is used (arguments, tools, a fuzzy value, ``Build``), with a native box
+    among the tools (used as it is): its ``History`` and ``Modified`` name the result's faces for the operands' own
+    (the plate's top face -> the result's top face; a hole's cap, outside the plate -> removed; each face of the box
+    removed, or modified into faces of the result)."""
     plate, holes = _plate_and_holes(8, "measurable", False)
+    box = BRepPrimAPI_MakeBox(gp_Pnt(45, -5, -5), 10, 10, 20).Shape()
     twin = TwinCut()
     arguments, tools = ListOfShape(), ListOfShape()
     arguments.Append(plate)
     tools.Append(holes)
+    tools.Append(box)
     twin.SetArguments(arguments)
     twin.SetTools(tools)
     twin.SetFuzzyValue(1e-6)
     twin.Build()
     assert twin.IsDone() and twin.FuzzyValue() == 1e-6
     result = twin.Shape()
+    assert is_valid(result)
     _assert_rbcad_circles_only(result)
+    native = BRepAlgoAPI_Cut(
+        _plate_and_holes(8, "measurable", True)[0], compound([_plate_and_holes(8, "measurable", True)[1], box])
+    ).Shape()
+    assert abs(occ_volume(result) - occ_volume(native)) < 1e-12 * occ_volume(native)
     result_faces = _placed(result)
     top = next(f for f in _placed(plate) if _height(f) == 10.0)
     images = list(twin.Modified(top))
     assert len(images) == 1 and any(images[0].IsSame(f) for f in result_faces)
     cap = next(f for f in _placed(holes) if _height(f) == 11.0)
     assert twin.IsDeleted(cap) and twin.History().IsRemoved(cap)
+    for face in _placed(box):
+        images = list(twin.Modified(face))
+        assert twin.IsDeleted(face) or (images and all(any(i.IsSame(f) for f in result_faces) for i in images))
 
 
 def _height(face: Any) -> float | None:

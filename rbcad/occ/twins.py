@@ -16,16 +16,19 @@ curves:
    :math:`\alpha = \alpha(u_0)`, a cap's line :math:`v = v_0` the line in :math:`\alpha`, a plane's pcurve the
    circle in the plane's coordinates.
 2. The boolean, by OpenCascade, on the twins.
-3. *Back.*  Every native circle of the result that lies on a twin cylinder (an iso-line :math:`v = v_0`) becomes
-   that cylinder's basis curve translated, :math:`C(t) + v_0\,\hat d` (reversed where it turns the other way); one
-   on planes only becomes the rbcad curve it came from; its range is :math:`t(\alpha)` of its ends.  Each twin
-   cylinder gets its surface of extrusion back, its pcurves :math:`u = t(\alpha)`.
+3. *Back.*  Each cylinder of the result coaxial with a registered rbcad circle of its radius (a twin's own, or
+   one the boolean made: the wall of a hole a prism cut) becomes the extrusion over that circle's curve — the first
+   registered whose angle and turning it shares, so coaxial cylinders of one radius become one surface — its
+   iso-lines :math:`u = u_0` the lines :math:`t = t(\alpha(u_0))`; each native circle along it (an iso-line
+   :math:`v = v_0`) becomes that curve translated to it, :math:`C(t) + w_0\,\hat d` (reversed where it turns the
+   other way); one on planes only becomes the rbcad curve it lies on; each range is :math:`t(\alpha)` of its ends.
 
 Every number the result holds is then rbcad's: the curves are rbcad's own (translated: one rounding of each pole),
-each parameter :math:`t(\alpha)` is solved to rounding.  The result is returned only if it passes ``BRepCheck``
-and has the twin result's faces and edges; where anything of an operand is outside what the twins cover (a
-surface of revolution, an oblique extrusion, a curve on a lateral face that is no iso-line) or the way back does
-not apply, :func:`twin_boolean` returns None and the caller runs the boolean as it is.
+each parameter :math:`t(\alpha)` is solved to rounding, and the topology is the twin result's (only geometry is
+written back).  The result is returned only if it passes ``BRepCheck``; where anything of an operand is outside
+what the twins cover (a surface of revolution, an oblique extrusion, a curve on a lateral face that is no
+iso-line, an arc across a curve's start) or the way back does not apply, :func:`twin_run` returns None and the
+caller runs the boolean as it is.  An operand without a B-spline edge is used as it is.
 """
 
 from __future__ import annotations
@@ -319,7 +322,7 @@ class _Registry:
         self._edge_maps: list[CircleMap | None] = []
         self._faces = IndexedMapOfShape()
         self._face_cylinders: list[_Cylinder | None] = []
-        self.copiers: list[Any] = []
+        self.copiers: list[Any] = []  # each operand's BRepBuilderAPI_Copy, None for one left as it is
 
     def twin_of(self, part: Any) -> Any:
         """The twin of ``part``, a sub-shape of an operand twinned so far (:class:`_Refused` where it is none)."""
@@ -373,14 +376,16 @@ class _Registry:
 
     def lateral_of(self, surface: Any) -> _Lateral | None:
         """``surface`` — a cylinder, or an extrusion of a native circle along its axis — as an extrusion of a
-        registered rbcad circle of its radius on its axis (a twin's own basis first), or None where there is none."""
+        registered rbcad circle of its radius on its axis, or None where there is none.  The first registered one
+        whose angle and turning are the cylinder's comes first: coaxial cylinders of one radius (stacked prisms, a
+        bore through a plate and a hub) then become extrusions of one curve, one surface that the unifier merges."""
         frame = _cylinder_frame(surface)
         if frame is None:
             return None
         first = None
         for m in [c.basis for c in self.cylinders] + self.circles:
             lateral = _lateral(frame, m)
-            if lateral is not None and lateral.sign > 0 and lateral.turn == 0.0 and lateral.height == 0.0:
+            if lateral is not None and lateral.sign > 0 and lateral.turn == 0.0:
                 return lateral
             first = first or lateral
         return first
@@ -461,6 +466,7 @@ class _Changes:
         self.pcurves: list[tuple[Any, Any, Any, Any]] = []
         self.plane_faces: list[Any] = []
         self.converted = IndexedMapOfShape()  # the edges given a new curve, unplaced
+        self.extrusions: dict[tuple[int, float], Any] = {}  # one surface for the faces on one rbcad circle's extrusion
 
     def apply(self, shape: Any) -> None:
         """Surfaces, then pcurves on them, then curves and ranges, then the planes' pcurves of the new curves."""
@@ -559,9 +565,21 @@ def _register_cylinders(shape: Any, registry: _Registry) -> None:
         registry.face_cylinder(topods_face(face))
 
 
+def _has_spline_edge(shape: Any) -> bool:
+    explorer = TopExp_Explorer(shape, TopAbs_EDGE)
+    while explorer.More():
+        if isinstance(BRep_Tool.Curve_s(topods_edge(explorer.Current()), 0.0, 0.0), Geom_BSplineCurve):
+            return True
+        explorer.Next()
+    return False
+
+
 def native_twin(shape: Any, registry: _Registry) -> Any:
     """A copy of ``shape`` with native circles and cylinders where it has rbcad ones, those registered (as placed);
     :class:`_Refused` where it has rbcad geometry the twins do not cover."""
+    if not _has_spline_edge(shape):
+        registry.copiers.append(None)  # nothing rbcad: the operand itself
+        return shape
     copier = BRepBuilderAPI_Copy(shape, False, False)
     registry.copiers.append(copier)
     copy = copier.Shape()
@@ -656,8 +674,10 @@ def _same_curve(a: Any, b: Any) -> bool:
 
 
 def _back_lateral(face: Any, lateral: _Lateral, changes: _Changes) -> None:
-    extrusion = Geom_SurfaceOfLinearExtrusion(lateral.source.curve.Copy(), gp_Dir(*lateral.direction))
-    changes.surfaces.append((face, extrusion))
+    key = (id(lateral.source), lateral.sign)
+    if key not in changes.extrusions:
+        changes.extrusions[key] = Geom_SurfaceOfLinearExtrusion(lateral.source.curve.Copy(), gp_Dir(*lateral.direction))
+    changes.surfaces.append((face, changes.extrusions[key]))
     for edge in _edges_of(face):
         first, second = _stored_pcurves(edge, face)
         new_first = _back_pcurve(_iso(first), edge, lateral, changes)
@@ -728,8 +748,11 @@ def _listed(shapes: list[Any]) -> Any:
     return listed
 
 
-def _counts(shape: Any) -> tuple[int, int]:
-    return len(_all_occurrences(shape, TopAbs_FACE)), len(_all_occurrences(shape, TopAbs_EDGE))
+def _written_back(result: Any, registry: _Registry) -> Any:
+    """The twins' ``result`` in rbcad's curves (:func:`rbcad_form`: geometry only, the topology as it is), if it is
+    valid (``BRepCheck``), else None; :class:`_Refused` from :func:`rbcad_form`."""
+    rbcad_form(result, registry)
+    return result if is_valid(result) else None
 
 
 class _TwinRun:
@@ -756,11 +779,12 @@ def _composed_history(originals: list[Any], copiers: list[Any], boolean: Any) ->
     for original, copier in zip(originals, copiers):
         for kind in (TopAbs_VERTEX, TopAbs_EDGE, TopAbs_FACE):
             for part in _all_occurrences(original, kind):
-                twin = copier.ModifiedShape(part)
+                twin = part if copier is None else copier.ModifiedShape(part)
                 if after.IsRemoved(twin):
                     history.Remove(part)
                     continue
-                for image in shape_list(after.Modified(twin)) or [twin]:
+                images = shape_list(after.Modified(twin))
+                for image in images or ([] if copier is None else [twin]):  # an operand left as it is: untouched
                     history.AddModified(part, image)
                 for made in shape_list(after.Generated(twin)):
                     history.AddGenerated(part, made)
@@ -771,8 +795,7 @@ def twin_run(arguments: list[Any], tools: list[Any], operation: Any) -> _TwinRun
     """The boolean ``operation`` (a ``BRepAlgoAPI_Cut``/``Fuse``/``Common`` or ``Splitter``, whose settings are
     kept; it is not run) of ``arguments`` and ``tools`` (``TopoDS_Shape``) computed on their native twins and
     written back in rbcad's curves, with its record from the operands as given; None where the operands have no
-    rbcad circle, the twins do not cover them, or the result would not be valid with the twin result's faces and
-    edges."""
+    rbcad circle, the twins do not cover them, or the result would not be valid."""
     registry = _Registry()
     try:
         twins = [native_twin(s, registry) for s in arguments], [native_twin(s, registry) for s in tools]
@@ -784,14 +807,10 @@ def twin_run(arguments: list[Any], tools: list[Any], operation: Any) -> _TwinRun
         boolean.Build()
         if not boolean.IsDone():
             return None
-        result = boolean.Shape()
-        counts = _counts(result)
-        rbcad_form(result, registry)
+        result = _written_back(boolean.Shape(), registry)
     except _Refused:
         return None
-    if _counts(result) != counts or not is_valid(result):
-        return None
-    return _TwinRun(result, [*arguments, *tools], registry.copiers, boolean)
+    return None if result is None else _TwinRun(result, [*arguments, *tools], registry.copiers, boolean)
 
 
 def twin_boolean(arguments: list[Any], tools: list[Any], operation: Any) -> Any:
@@ -938,11 +957,6 @@ class TwinPrism:
             feature = BRepFeat_MakePrism(twins[0], topods_face(twins[1]), skface, direction, fuse, modify)
             for name, arguments in self._calls:
                 getattr(feature, name)(*(registry.twin_of(a) if isinstance(a, TopoDS_Shape) else a for a in arguments))
-            if not feature.IsDone():
-                return None
-            result = feature.Shape()
-            counts = _counts(result)
-            rbcad_form(result, registry)
+            return _written_back(feature.Shape(), registry) if feature.IsDone() else None
         except _Refused:
             return None
-        return result if _counts(result) == counts and is_valid(result) else None
