@@ -1,4 +1,4 @@
-"""rbcad.occ.twins: booleans of rbcad solids computed on their native twins and handed back in rbcad's curves.
+"""rbcad.occ.twins and rbcad.occ.circle_maps: booleans of rbcad solids computed on their native twins and handed back in rbcad's curves.
 
 The twin route must give the part the plain boolean gives native circles — valid, the twin's faces, OpenCascade's
 volume the twin's (asserted 1e-12 relative: both are OpenCascade's Gauss sums over the same topology, rbcad's over
@@ -31,11 +31,12 @@ from OCP.TopLoc import TopLoc_Location
 
 from rbcad import circles
 from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_face
+from rbcad.occ.circle_maps import circle_map
 from rbcad.occ.curves import to_geom
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import occ_volume
 from rbcad.occ.shapes import compound, distinct, is_valid
-from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, circle_map, twin_boolean
+from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, twin_boolean
 
 OPERATIONS = {"cut": BRepAlgoAPI_Cut, "fuse": BRepAlgoAPI_Fuse, "common": BRepAlgoAPI_Common}
 TWINS = {"cut": TwinCut, "fuse": TwinFuse, "common": TwinCommon}
@@ -222,6 +223,18 @@ def test_twins_hold_in_any_placement(
     _assert_rbcad_circles_only(result)
 
 
+def _built(operation: Any, arguments: list[Any], tools: list[Any]) -> Any:
+    """``operation`` given its arguments and tools as build123d and CadQuery give them, then built."""
+    listed = ListOfShape(), ListOfShape()
+    for shapes, into in zip((arguments, tools), listed):
+        for shape in shapes:
+            into.Append(shape)
+    operation.SetArguments(listed[0])
+    operation.SetTools(listed[1])
+    operation.Build()
+    return operation
+
+
 def test_what_the_twins_do_not_cover_is_left_to_the_boolean() -> None:
     """No rbcad circle; a revolved rbcad circle (a torus); an extrusion across the circle's plane: None — and the
     twin operation then is OpenCascade's own boolean, same result."""
@@ -234,13 +247,7 @@ def test_what_the_twins_do_not_cover_is_left_to_the_boolean() -> None:
     plate = BRepPrimAPI_MakePrism(_native_disc(50.0), gp_Vec(0, 0, 10)).Shape()
     for tool in (ring, oblique):
         assert twin_boolean([plate], [tool], BRepAlgoAPI_Cut()) is None
-        twin = TwinCut()
-        arguments, tools = ListOfShape(), ListOfShape()
-        arguments.Append(plate)
-        tools.Append(tool)
-        twin.SetArguments(arguments)
-        twin.SetTools(tools)
-        twin.Build()
+        twin = _built(TwinCut(), [plate], [tool])
         assert twin.IsDone() and is_valid(twin.Shape())
         assert abs(occ_volume(twin.Shape()) - occ_volume(BRepAlgoAPI_Cut(plate, tool).Shape())) < 1e-12 * occ_volume(plate)
 
@@ -253,14 +260,8 @@ def test_a_twin_operation_keeps_its_settings_and_its_record_of_the_operands() ->
     plate, holes = _plate_and_holes(8, "measurable", False)
     box = BRepPrimAPI_MakeBox(gp_Pnt(45, -5, -5), 10, 10, 20).Shape()
     twin = TwinCut()
-    arguments, tools = ListOfShape(), ListOfShape()
-    arguments.Append(plate)
-    tools.Append(holes)
-    tools.Append(box)
-    twin.SetArguments(arguments)
-    twin.SetTools(tools)
     twin.SetFuzzyValue(1e-6)
-    twin.Build()
+    _built(twin, [plate], [holes, box])
     assert twin.IsDone() and twin.FuzzyValue() == 1e-6
     result = twin.Shape()
     assert is_valid(result)

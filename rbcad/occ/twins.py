@@ -8,7 +8,7 @@ curves:
 
 1. *Twins.*  In a copy of each operand every edge whose 3-D curve is an exact circle written as a B-spline
    :math:`C(t)` gets the native circle :math:`c + R(\cos\alpha\,x + \sin\alpha\,y)` through the same points
-   (:class:`CircleMap`: :math:`x` points at :math:`C(t_0)`, :math:`y = n \times x` with :math:`n` the normal about
+   (:class:`rbcad.occ.circle_maps.CircleMap`: :math:`x` points at :math:`C(t_0)`, :math:`y = n \times x` with :math:`n` the normal about
    which :math:`C` turns counter-clockwise, so :math:`\alpha(t)` increases from 0); each lateral face on
    :math:`S(u, v) = C(u) + v\,\hat d` with :math:`\hat d = \pm n` gets the cylinder
    :math:`c + R(\cos u\,x + \sin u\,y) + v\,\hat d` (a left-handed frame where :math:`\hat d = -n`), the same
@@ -33,9 +33,7 @@ caller runs the boolean as it is.  An operand without a B-spline edge is used as
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -49,19 +47,18 @@ from OCP.Geom import Geom_TrimmedCurve as Geom_TrimmedCurve3d
 from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
 from OCP.GeomAPI import GeomAPI
 from OCP.gp import gp_Ax2, gp_Ax3, gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d, gp_Vec
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_VERTEX
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Shape
 
 from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_edge, topods_face
+from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, circle_map, cross, xyz
 from rbcad.occ.crossings import Ancestors
 from rbcad.occ.curves import bspline_rows
-from rbcad.occ.shapes import is_valid, shape_list
+from rbcad.occ.shapes import distinct, is_valid, shape_list, stored_pcurves
 
 __all__ = [
-    "CircleMap",
-    "circle_map",
     "twin_run",
     "twin_boolean",
     "TwinCut",
@@ -73,148 +70,8 @@ __all__ = [
     "TwinPrism",
 ]
 
-#: Relative distance (to the radius) within which a B-spline's samples lie on its circle, and two circles are one:
-#: rbcad's circles evaluate on their circle to a few ulps (1e-15); 64 ulps leave room for the frames' rounding.
-_ON_CIRCLE = 64 * float(np.finfo(float).eps)
 
 _TURN = 2.0 * math.pi
-
-
-def _xyz(point: Any) -> np.ndarray:
-    return np.array(point.Coord())
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The cross product of two 3-vectors (``np.cross``'s axis handling costs ten times the product here)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-@dataclass(frozen=True)
-class CircleMap:
-    r"""A B-spline curve that is exactly a circle (or an arc of one) and its angle :math:`\alpha(t)`.
-
-    ``center``, ``normal``, ``x`` in the curve's own frame; ``normal`` is the one about which the curve turns
-    counter-clockwise and ``x`` points at its start :math:`C(t_0)`, so :math:`\alpha(t_0) = 0` and :math:`\alpha`
-    increases to the sweep (:math:`2\pi` for a closed curve).
-    """
-
-    curve: Any
-    center: np.ndarray
-    normal: np.ndarray
-    x: np.ndarray
-    radius: float
-    first: float
-    last: float
-    sweep: float
-    table_t: np.ndarray
-    table_angle: np.ndarray
-
-    @property
-    def size(self) -> float:
-        """:math:`R + |c|`: the magnitude of the curve's coordinates, which their rounding is relative to."""
-        return self.radius + float(np.linalg.norm(self.center))
-
-    @property
-    def y(self) -> np.ndarray:
-        return _cross(self.normal, self.x)
-
-    def angle(self, t: float) -> float:
-        r""":math:`\alpha(t)` in :math:`[0, \text{sweep}]`: the angle of :math:`C(t) - c` from ``x`` about ``normal``."""
-        if t <= self.first:
-            return 0.0
-        if t >= self.last:
-            return self.sweep
-        guess = float(np.interp(t, self.table_t, self.table_angle))
-        d = _xyz(self.curve.Value(t)) - self.center
-        raw = math.atan2(float(d @ self.y), float(d @ self.x))
-        return raw + _TURN * round((guess - raw) / _TURN)
-
-    def parameter(self, angle: float) -> float:
-        r"""The :math:`t` at which :math:`\alpha(t)` = ``angle`` (in :math:`[0, \text{sweep}]`): Newton's steps
-        :math:`t \leftarrow t - (\alpha(t) - \text{angle})/\alpha'(t)`, :math:`\alpha' = ((C - c) \times C')\cdot n /
-        |C - c|^2`, from the table's guess, until a step is below 4 ulps of the range."""
-        if angle <= 0.0:
-            return self.first
-        if angle >= self.sweep:
-            return self.last
-        t = float(np.interp(angle, self.table_angle, self.table_t))
-        point, tangent = gp_Pnt(), gp_Vec()
-        for _ in range(20):
-            self.curve.D1(t, point, tangent)
-            d = _xyz(point) - self.center
-            rate = float(_cross(d, _xyz(tangent)) @ self.normal) / float(d @ d)
-            step = (self.angle(t) - angle) / rate
-            t = min(max(t - step, self.first), self.last)
-            if abs(step) <= 4 * np.finfo(float).eps * (self.last - self.first):
-                break
-        return t
-
-
-def _samples(curve: Any) -> np.ndarray:
-    """Parameters of ``curve`` (a B-spline of degree p): 2p + 1 in each knot span, ends included."""
-    degree = curve.Degree()
-    knots = [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
-    spans = [np.linspace(a, b, 2 * degree + 1, endpoint=False) for a, b in zip(knots[:-1], knots[1:]) if b > a]
-    return np.concatenate([*spans, [knots[-1]]])
-
-
-def _circumcenter(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    u, v = b - a, c - a
-    w = _cross(u, v)
-    return a + (_cross(w, u) * (v @ v) + _cross(v, w) * (u @ u)) / (2.0 * (w @ w))
-
-
-def circle_map(curve: Any) -> CircleMap | None:
-    """:func:`recognised_circle`, remembered for each B-spline's degree, knots, weights and poles: a chain of
-    operations meets the same curves again and again (the key costs a quarter of the recognition)."""
-    if not isinstance(curve, Geom_BSplineCurve):
-        return None
-    degree, rows, knots, periodic = bspline_rows(curve)
-    key = (degree, periodic, rows.tobytes(), knots.tobytes())
-    if key not in _CIRCLES:
-        if len(_CIRCLES) >= _CIRCLES_SIZE:
-            _CIRCLES.clear()
-        _CIRCLES[key] = recognised_circle(curve)
-    found = _CIRCLES[key]
-    return None if found is None else dataclasses.replace(found, curve=curve)
-
-
-_CIRCLES: dict[tuple[Any, ...], CircleMap | None] = {}
-_CIRCLES_SIZE = 4096
-
-
-def recognised_circle(curve: Any) -> CircleMap | None:
-    r"""``curve``'s :class:`CircleMap` if it is a B-spline that is exactly a circle or an arc of one, else None.
-
-    Exactly: :math:`w(t)^2(|C(t) - c|^2 - R^2)` and :math:`w(t)\,(C(t) - c)\cdot n` are polynomials of degree
-    :math:`2p` and :math:`p` on each knot span, so they vanish identically if they vanish at :math:`2p + 1` points of
-    each span — which is checked, to 64 ulps of :math:`R + |c|` (the coordinates' rounding)."""
-    if not isinstance(curve, Geom_BSplineCurve):
-        return None
-    ts = _samples(curve)
-    points = np.array([curve.Value(t).Coord() for t in ts.tolist()])
-    center = _circumcenter(points[0], points[len(ts) // 3], points[(2 * len(ts)) // 3])
-    offsets = points - center
-    distances = np.linalg.norm(offsets, axis=1)
-    radius = float(distances[0])
-    size = radius + float(np.linalg.norm(center))  # the coordinates' magnitude: what rounding is relative to
-    if not np.all(np.isfinite(center)) or radius <= 0.0 or np.max(np.abs(distances - radius)) > _ON_CIRCLE * size:
-        return None
-    crossings = np.cross(offsets[0], offsets)
-    normal = crossings[int(np.argmax(np.einsum("ij,ij->i", crossings, crossings)))]
-    normal /= np.linalg.norm(normal) * math.copysign(1.0, float(crossings[1] @ normal))
-    if np.max(np.abs(offsets @ normal)) > _ON_CIRCLE * size:
-        return None
-    x = offsets[0] / radius
-    raw = np.arctan2(offsets @ _cross(normal, x), offsets @ x)
-    angles = np.unwrap(raw)
-    closed = bool(np.linalg.norm(points[-1] - points[0]) <= _ON_CIRCLE * size)
-    if closed:
-        angles[-1] = _TURN
-    if np.any(np.diff(angles) <= 0.0) or angles[-1] > _TURN * (1 + _ON_CIRCLE):
-        return None
-    first, last = curve.FirstParameter(), curve.LastParameter()
-    return CircleMap(curve, center, normal, x, radius, first, last, float(angles[-1]), ts, angles)
 
 
 def _native_circle(m: CircleMap) -> Any:
@@ -226,7 +83,7 @@ def _twin_cylinder(m: CircleMap, direction: np.ndarray) -> Any:
     """The cylinder that is the extrusion of ``m``'s curve along the unit ``direction`` (±normal) in the parameters
     :math:`(\\alpha(u), v)`, or None where ``direction`` is not along the normal."""
     along = float(direction @ m.normal)
-    if abs(abs(along) - 1.0) > _ON_CIRCLE:
+    if abs(abs(along) - 1.0) > ON_CIRCLE:
         return None
     frame = gp_Ax3(gp_Pnt(*m.center), gp_Dir(*direction), gp_Dir(*m.x))
     if along < 0:
@@ -256,7 +113,7 @@ def _cylinder_frame(surface: Any) -> _Frame | None:
     """The :class:`_Frame` of a ``Geom_CylindricalSurface`` or of an extrusion of a ``Geom_Circle`` along its axis."""
     if isinstance(surface, Geom_CylindricalSurface):
         p = surface.Position()
-        return _Frame(_xyz(p.Location()), _xyz(p.Direction()), _xyz(p.XDirection()), _xyz(p.YDirection()), surface.Radius())
+        return _Frame(xyz(p.Location()), xyz(p.Direction()), xyz(p.XDirection()), xyz(p.YDirection()), surface.Radius())
     if not isinstance(surface, Geom_SurfaceOfLinearExtrusion):
         return None
     circle = surface.BasisCurve()
@@ -264,10 +121,10 @@ def _cylinder_frame(surface: Any) -> _Frame | None:
         circle = circle.BasisCurve()
     if not isinstance(circle, Geom_Circle):
         return None
-    p, axis = circle.Position(), _xyz(surface.Direction())
-    if abs(abs(float(axis @ _xyz(p.Direction()))) - 1.0) > _ON_CIRCLE:
+    p, axis = circle.Position(), xyz(surface.Direction())
+    if abs(abs(float(axis @ xyz(p.Direction()))) - 1.0) > ON_CIRCLE:
         return None
-    return _Frame(_xyz(p.Location()), axis, _xyz(p.XDirection()), _xyz(p.YDirection()), circle.Radius())
+    return _Frame(xyz(p.Location()), axis, xyz(p.XDirection()), xyz(p.YDirection()), circle.Radius())
 
 
 class _Lateral(NamedTuple):
@@ -298,16 +155,16 @@ def _lateral(frame: _Frame, m: CircleMap) -> _Lateral | None:
     offset = frame.origin - m.center
     height = float(offset @ frame.axis)
     if (
-        abs(frame.radius - m.radius) > _ON_CIRCLE * scale
-        or abs(abs(float(frame.axis @ m.normal)) - 1.0) > _ON_CIRCLE
-        or np.linalg.norm(offset - height * frame.axis) > _ON_CIRCLE * scale
+        abs(frame.radius - m.radius) > ON_CIRCLE * scale
+        or abs(abs(float(frame.axis @ m.normal)) - 1.0) > ON_CIRCLE
+        or np.linalg.norm(offset - height * frame.axis) > ON_CIRCLE * scale
     ):
         return None
-    sign = math.copysign(1.0, float(_cross(frame.x, frame.y) @ m.normal))
+    sign = math.copysign(1.0, float(cross(frame.x, frame.y) @ m.normal))
     turn = math.atan2(float(frame.x @ m.y), float(frame.x @ m.x))
-    if abs(turn) <= _ON_CIRCLE:
+    if abs(turn) <= ON_CIRCLE:
         turn = 0.0
-    if abs(height) <= _ON_CIRCLE * scale:
+    if abs(height) <= ON_CIRCLE * scale:
         height = 0.0
     return _Lateral(m, sign, turn, height, frame.axis)
 
@@ -354,7 +211,7 @@ class _Registry:
         basis = circle_map(surface.BasisCurve()) if isinstance(surface, Geom_SurfaceOfLinearExtrusion) else None
         if basis is None:
             return None
-        direction = _xyz(surface.Direction())
+        direction = xyz(surface.Direction())
         twin = _twin_cylinder(basis, direction)
         if twin is None:
             raise _Refused("an extrusion of an rbcad circle across its plane")
@@ -364,12 +221,12 @@ class _Registry:
 
     def source_of(self, circle: Any) -> CircleMap | None:
         """The registered rbcad circle that ``circle`` (a ``Geom_Circle``) lies on: same centre, radius and plane."""
-        center, normal, radius = _xyz(circle.Location()), _xyz(circle.Axis().Direction()), circle.Radius()
+        center, normal, radius = xyz(circle.Location()), xyz(circle.Axis().Direction()), circle.Radius()
         for m in self.circles:
             if (
-                abs(m.radius - radius) <= _ON_CIRCLE * m.size
-                and np.linalg.norm(m.center - center) <= _ON_CIRCLE * m.size
-                and abs(abs(float(m.normal @ normal)) - 1.0) <= _ON_CIRCLE
+                abs(m.radius - radius) <= ON_CIRCLE * m.size
+                and np.linalg.norm(m.center - center) <= ON_CIRCLE * m.size
+                and abs(abs(float(m.normal @ normal)) - 1.0) <= ON_CIRCLE
             ):
                 return m
         return None
@@ -391,20 +248,10 @@ class _Registry:
         return first
 
 
-def _first_occurrences(shape: Any, kind: Any) -> list[Any]:
-    """Each sub-shape of ``kind`` as placed in ``shape``, one occurrence of each shared one (the rest share its
-    geometry: ``BRep_Builder`` updates it for all)."""
-    seen = IndexedMapOfShape()
-    out = []
-    explorer = TopExp_Explorer(shape, kind)
-    while explorer.More():
-        current = explorer.Current()
-        bare = current.Located(TopLoc_Location())
-        if not seen.Contains(bare):
-            seen.Add(bare)
-            out.append(current)
-        explorer.Next()
-    return out
+def _placed_once(shape: Any, kind: Any) -> list[Any]:
+    """Each sub-shape of ``kind`` as placed in ``shape``, one occurrence of each shared one (``BRep_Builder`` updates
+    the rest with it)."""
+    return distinct(shape, kind, located=True)
 
 
 def _all_occurrences(shape: Any, kind: Any) -> list[Any]:
@@ -418,12 +265,9 @@ def _edges_of(face: Any) -> list[Any]:
 
 
 def _stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
-    """The pcurve of ``edge`` on ``face`` and, on a seam, the second one (as ``BRep_Builder`` stores them)."""
-    forward = topods_face(face.Oriented(TopAbs_FORWARD))
-    first = BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_FORWARD)), forward, 0.0, 0.0)
-    if not BRep_Tool.IsClosed_s(edge, forward):
-        return first, None
-    return first, BRep_Tool.CurveOnSurface_s(topods_edge(edge.Oriented(TopAbs_REVERSED)), forward, 0.0, 0.0)
+    """The pcurve of ``edge`` on ``face`` and, on a seam, the second one (:func:`rbcad.occ.shapes.stored_pcurves`)."""
+    first, second = stored_pcurves(edge, face)
+    return first, (second if BRep_Tool.IsClosed_s(edge, topods_face(face.Oriented(TopAbs_FORWARD))) else None)
 
 
 def _line_of(pcurve: Any) -> Any:
@@ -446,9 +290,9 @@ def _iso(pcurve: Any) -> _Iso | None:
         return None
     position = line.Position()
     d, o = position.Direction(), position.Location()
-    if abs(d.Y()) <= _ON_CIRCLE:
+    if abs(d.Y()) <= ON_CIRCLE:
         return _Iso(True, (o.X(), o.Y()), math.copysign(1.0, d.X()))
-    if abs(d.X()) <= _ON_CIRCLE:
+    if abs(d.X()) <= ON_CIRCLE:
         return _Iso(False, (o.X(), o.Y()), math.copysign(1.0, d.Y()))
     return None
 
@@ -586,9 +430,9 @@ def native_twin(shape: Any, registry: _Registry) -> Any:
     changes = _Changes()
     _register_circles(copy, registry)
     _register_cylinders(copy, registry)
-    for edge in _first_occurrences(copy, TopAbs_EDGE):
+    for edge in _placed_once(copy, TopAbs_EDGE):
         _twin_edge(topods_edge(edge), registry, changes)
-    for face in _first_occurrences(copy, TopAbs_FACE):
+    for face in _placed_once(copy, TopAbs_FACE):
         _twin_face(topods_face(face), registry, changes)
     changes.apply(copy)
     return copy
@@ -668,8 +512,8 @@ def _same_curve(a: Any, b: Any) -> bool:
         return False
     scale = float(np.max(np.abs(rows_a)))
     return bool(
-        np.max(np.abs(rows_a - rows_b)) <= _ON_CIRCLE * scale
-        and np.max(np.abs(knots_a - knots_b)) <= _ON_CIRCLE * (1.0 + np.max(np.abs(knots_a)))
+        np.max(np.abs(rows_a - rows_b)) <= ON_CIRCLE * scale
+        and np.max(np.abs(knots_a - knots_b)) <= ON_CIRCLE * (1.0 + np.max(np.abs(knots_a)))
     )
 
 
@@ -689,7 +533,7 @@ def _source_angles(circle: Any, source: CircleMap, first: float, last: float) ->
     """The angles on ``source`` of a native circle's points at ``first`` and ``last``, and whether it turns as
     ``source`` does."""
     frame = circle.Position()
-    x, normal = _xyz(frame.XDirection()), _xyz(frame.Direction())
+    x, normal = xyz(frame.XDirection()), xyz(frame.Direction())
     offset = math.atan2(float(x @ source.y), float(x @ source.x))
     forward = float(normal @ source.normal) > 0
     angles = [offset + a if forward else offset - a for a in (first, last)]
@@ -698,7 +542,7 @@ def _source_angles(circle: Any, source: CircleMap, first: float, last: float) ->
 
 def _back_plane_circles(shape: Any, registry: _Registry, changes: _Changes, faces_of: Any) -> None:
     """Native circles on planes only (a sketch's rbcad circles): the rbcad curve each lies on."""
-    for edge in (topods_edge(e) for e in _first_occurrences(shape, TopAbs_EDGE)):
+    for edge in (topods_edge(e) for e in _placed_once(shape, TopAbs_EDGE)):
         circle = _circle_of(edge)
         if circle is None or changes.converted.Contains(edge.Located(TopLoc_Location())):
             continue
@@ -716,7 +560,7 @@ def rbcad_form(shape: Any, registry: _Registry) -> None:
     """``shape`` (a boolean of twins) with rbcad's curves and surfaces again, in place; :class:`_Refused` where a
     twin's circle or cylinder cannot be written back exactly."""
     changes = _Changes()
-    for face in (topods_face(f) for f in _first_occurrences(shape, TopAbs_FACE)):
+    for face in (topods_face(f) for f in _placed_once(shape, TopAbs_FACE)):
         surface = BRep_Tool.Surface_s(face)
         if isinstance(surface, Geom_Plane):
             changes.plane_faces.append(face)

@@ -1,0 +1,166 @@
+r"""B-spline curves that are exactly circles, and their angle: recognised by a proof, inverted by Newton's steps.
+
+:func:`circle_map` tells whether a rational B-spline (rbcad's circles, OpenCascade's NURBS circles, any other
+exact one) is a circle or an arc of one, with its centre, normal and radius, and gives its angle :math:`\alpha(t)`
+from its start and the parameter :math:`t(\alpha)` at an angle — what :mod:`rbcad.occ.twins` needs to hand a circle
+to OpenCascade as a native one and take it back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from OCP.Geom import Geom_BSplineCurve
+from OCP.gp import gp_Pnt, gp_Vec
+
+from rbcad.occ.curves import bspline_rows
+
+__all__ = ["CircleMap", "circle_map", "recognised_circle", "ON_CIRCLE", "xyz", "cross"]
+
+#: Relative distance (to a circle's size, :attr:`CircleMap.size`) within which a B-spline's samples lie on its
+#: circle and two circles are one: rbcad's circles evaluate on their circle to a few ulps; 64 ulps leave room for
+#: the frames' rounding.
+ON_CIRCLE = 64 * float(np.finfo(float).eps)
+
+_TURN = 2.0 * math.pi
+
+
+def xyz(point: Any) -> np.ndarray:
+    return np.array(point.Coord())
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross product of two 3-vectors (``np.cross``'s axis handling costs ten times the product here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@dataclass(frozen=True)
+class CircleMap:
+    r"""A B-spline curve that is exactly a circle (or an arc of one) and its angle :math:`\alpha(t)`.
+
+    ``center``, ``normal``, ``x`` in the curve's own frame; ``normal`` is the one about which the curve turns
+    counter-clockwise and ``x`` points at its start :math:`C(t_0)`, so :math:`\alpha(t_0) = 0` and :math:`\alpha`
+    increases to the sweep (:math:`2\pi` for a closed curve).
+    """
+
+    curve: Any
+    center: np.ndarray
+    normal: np.ndarray
+    x: np.ndarray
+    radius: float
+    first: float
+    last: float
+    sweep: float
+    table_t: np.ndarray
+    table_angle: np.ndarray
+
+    @property
+    def size(self) -> float:
+        """:math:`R + |c|`: the magnitude of the curve's coordinates, which their rounding is relative to."""
+        return self.radius + float(np.linalg.norm(self.center))
+
+    @property
+    def y(self) -> np.ndarray:
+        return cross(self.normal, self.x)
+
+    def angle(self, t: float) -> float:
+        r""":math:`\alpha(t)` in :math:`[0, \text{sweep}]`: the angle of :math:`C(t) - c` from ``x`` about ``normal``."""
+        if t <= self.first:
+            return 0.0
+        if t >= self.last:
+            return self.sweep
+        guess = float(np.interp(t, self.table_t, self.table_angle))
+        d = xyz(self.curve.Value(t)) - self.center
+        raw = math.atan2(float(d @ self.y), float(d @ self.x))
+        return raw + _TURN * round((guess - raw) / _TURN)
+
+    def parameter(self, angle: float) -> float:
+        r"""The :math:`t` at which :math:`\alpha(t)` = ``angle`` (in :math:`[0, \text{sweep}]`): Newton's steps
+        :math:`t \leftarrow t - (\alpha(t) - \text{angle})/\alpha'(t)`, :math:`\alpha' = ((C - c) \times C')\cdot n /
+        |C - c|^2`, from the table's guess, until a step is below 4 ulps of the range."""
+        if angle <= 0.0:
+            return self.first
+        if angle >= self.sweep:
+            return self.last
+        t = float(np.interp(angle, self.table_angle, self.table_t))
+        point, tangent = gp_Pnt(), gp_Vec()
+        for _ in range(20):
+            self.curve.D1(t, point, tangent)
+            d = xyz(point) - self.center
+            rate = float(cross(d, xyz(tangent)) @ self.normal) / float(d @ d)
+            step = (self.angle(t) - angle) / rate
+            t = min(max(t - step, self.first), self.last)
+            if abs(step) <= 4 * np.finfo(float).eps * (self.last - self.first):
+                break
+        return t
+
+
+def _samples(curve: Any) -> np.ndarray:
+    """Parameters of ``curve`` (a B-spline of degree p): 2p + 1 in each knot span, ends included."""
+    degree = curve.Degree()
+    knots = [curve.Knot(i) for i in range(1, curve.NbKnots() + 1)]
+    spans = [np.linspace(a, b, 2 * degree + 1, endpoint=False) for a, b in zip(knots[:-1], knots[1:]) if b > a]
+    return np.concatenate([*spans, [knots[-1]]])
+
+
+def _circumcenter(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    u, v = b - a, c - a
+    w = cross(u, v)
+    return a + (cross(w, u) * (v @ v) + cross(v, w) * (u @ u)) / (2.0 * (w @ w))
+
+
+def circle_map(curve: Any) -> CircleMap | None:
+    """:func:`recognised_circle`, remembered for each B-spline's degree, knots, weights and poles: a chain of
+    operations meets the same curves again and again (the key costs a quarter of the recognition)."""
+    if not isinstance(curve, Geom_BSplineCurve):
+        return None
+    degree, rows, knots, periodic = bspline_rows(curve)
+    key = (degree, periodic, rows.tobytes(), knots.tobytes())
+    if key not in _CIRCLES:
+        if len(_CIRCLES) >= _CIRCLES_SIZE:
+            _CIRCLES.clear()
+        _CIRCLES[key] = recognised_circle(curve)
+    found = _CIRCLES[key]
+    return None if found is None else dataclasses.replace(found, curve=curve)
+
+
+_CIRCLES: dict[tuple[Any, ...], CircleMap | None] = {}
+_CIRCLES_SIZE = 4096
+
+
+def recognised_circle(curve: Any) -> CircleMap | None:
+    r"""``curve``'s :class:`CircleMap` if it is a B-spline that is exactly a circle or an arc of one, else None.
+
+    Exactly: :math:`w(t)^2(|C(t) - c|^2 - R^2)` and :math:`w(t)\,(C(t) - c)\cdot n` are polynomials of degree
+    :math:`2p` and :math:`p` on each knot span, so they vanish identically if they vanish at :math:`2p + 1` points of
+    each span — which is checked, to 64 ulps of :math:`R + |c|` (the coordinates' rounding)."""
+    if not isinstance(curve, Geom_BSplineCurve):
+        return None
+    ts = _samples(curve)
+    points = np.array([curve.Value(t).Coord() for t in ts.tolist()])
+    center = _circumcenter(points[0], points[len(ts) // 3], points[(2 * len(ts)) // 3])
+    offsets = points - center
+    distances = np.linalg.norm(offsets, axis=1)
+    radius = float(distances[0])
+    size = radius + float(np.linalg.norm(center))  # the coordinates' magnitude: what rounding is relative to
+    if not np.all(np.isfinite(center)) or radius <= 0.0 or np.max(np.abs(distances - radius)) > ON_CIRCLE * size:
+        return None
+    crossings = np.cross(offsets[0], offsets)
+    normal = crossings[int(np.argmax(np.einsum("ij,ij->i", crossings, crossings)))]
+    normal /= np.linalg.norm(normal) * math.copysign(1.0, float(crossings[1] @ normal))
+    if np.max(np.abs(offsets @ normal)) > ON_CIRCLE * size:
+        return None
+    x = offsets[0] / radius
+    raw = np.arctan2(offsets @ cross(normal, x), offsets @ x)
+    angles = np.unwrap(raw)
+    closed = bool(np.linalg.norm(points[-1] - points[0]) <= ON_CIRCLE * size)
+    if closed:
+        angles[-1] = _TURN
+    if np.any(np.diff(angles) <= 0.0) or angles[-1] > _TURN * (1 + ON_CIRCLE):
+        return None
+    first, last = curve.FirstParameter(), curve.LastParameter()
+    return CircleMap(curve, center, normal, x, radius, first, last, float(angles[-1]), ts, angles)
