@@ -115,6 +115,26 @@ def test_circle_map_parameter_reaches_every_angle(angle: float, degree: int) -> 
     assert min(abs(reached - angle), 2 * math.pi - abs(reached - angle)) < 1e-14
 
 
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_a_moved_circle_map_is_the_map_of_the_moved_curve(mirrored: bool) -> None:
+    """``CircleMap.moved`` (a pattern's placements recognised once): the centre, normal and start direction of the
+    curve moved and recognised again, to 1e-14; its angles the same."""
+    curve = to_geom(circles.circle(8, radius=3.0).place((1.0, 2.0, 3.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)))
+    place = _placement(1.1, (0.3, -0.4, 0.8), (20.0, -7.0, 3.0))
+    if mirrored:
+        mirror = gp_Trsf()
+        mirror.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0)))
+        place = place.Multiplied(mirror)
+    moved_curve = curve.Transformed(place)
+    m, again = circle_map(curve), circle_map(moved_curve)
+    assert m is not None and again is not None
+    moved = m.moved(moved_curve, place)
+    assert moved is not None
+    for a, b in ((moved.center, again.center), (moved.normal, again.normal), (moved.x, again.x)):
+        assert np.linalg.norm(a - b) < 1e-14 * 30
+    assert abs(moved.angle(0.3) - again.angle(0.3)) < 1e-14
+
+
 def test_circle_map_refuses_what_is_no_exact_circle() -> None:
     """A pole moved by 1e-10 of the radius, a native circle, a non-rational arc: None."""
     moved = to_geom(circles.circle(8, radius=3.0))

@@ -67,6 +67,17 @@ class CircleMap:
     def y(self) -> np.ndarray:
         return cross(self.normal, self.x)
 
+    def moved(self, curve: Any, transformation: Any) -> CircleMap | None:
+        """This map for ``curve`` = this curve moved by ``transformation`` (a ``gp_Trsf``, a location's); None
+        for a scaling one.  A mirror turns the curve the other way about the moved normal, so the normal flips."""
+        if abs(abs(transformation.ScaleFactor()) - 1.0) > ON_CIRCLE:
+            return None
+        turn = -1.0 if transformation.IsNegative() else 1.0
+        center = np.array(gp_Pnt(*self.center).Transformed(transformation).Coord())
+        normal = turn * np.array(gp_Vec(*self.normal).Transformed(transformation).Coord())
+        x = np.array(gp_Vec(*self.x).Transformed(transformation).Coord())
+        return dataclasses.replace(self, curve=curve, center=center, normal=normal, x=x)
+
     def angle(self, t: float) -> float:
         r""":math:`\alpha(t)` in :math:`[0, \text{sweep}]`: the angle of :math:`C(t) - c` from ``x`` about ``normal``."""
         if t <= self.first:

@@ -169,6 +169,48 @@ def _lateral(frame: _Frame, m: CircleMap) -> _Lateral | None:
     return _Lateral(m, sign, turn, height, frame.axis)
 
 
+def _placed_map(curve: Any, location: Any) -> CircleMap | None:
+    """:func:`circle_map` of ``curve`` as ``location`` places it: recognised where it is stored (once for all the
+    placements of a pattern), then moved."""
+    if curve is None:
+        return None
+    found = circle_map(curve)
+    if found is None or location.IsIdentity():
+        return found
+    transformation = location.Transformation()
+    return found.moved(curve.Transformed(transformation), transformation)
+
+
+class _Circles:
+    """Registered circles as arrays, for finding those of a radius on an axis or in a plane at once (a plate with a
+    hundred holes: a hundred faces, each against two hundred circles)."""
+
+    def __init__(self, maps: list[CircleMap]) -> None:
+        self.maps = maps
+        self.centers = np.array([m.center for m in maps]).reshape(-1, 3)
+        self.normals = np.array([m.normal for m in maps]).reshape(-1, 3)
+        self.radii = np.array([m.radius for m in maps])
+        self.sizes = np.array([m.size for m in maps])
+
+    def _same(self, radius: float, axis: np.ndarray, offsets: np.ndarray, scale: np.ndarray) -> np.ndarray:
+        return (
+            (np.abs(self.radii - radius) <= ON_CIRCLE * scale)
+            & (np.abs(np.abs(self.normals @ axis) - 1.0) <= ON_CIRCLE)
+            & (np.linalg.norm(offsets, axis=1) <= ON_CIRCLE * scale)
+        )
+
+    def on_axis(self, origin: np.ndarray, axis: np.ndarray, radius: float) -> list[CircleMap]:
+        """The circles of ``radius`` centred on the line through ``origin`` along the unit ``axis``, in order."""
+        offsets = origin - self.centers
+        across = offsets - np.outer(offsets @ axis, axis)
+        scale = self.sizes + float(np.linalg.norm(origin))
+        return [self.maps[i] for i in np.flatnonzero(self._same(radius, axis, across, scale))]
+
+    def at(self, center: np.ndarray, normal: np.ndarray, radius: float) -> list[CircleMap]:
+        """The circles of ``radius`` centred at ``center`` in the plane across ``normal``, in order."""
+        return [self.maps[i] for i in np.flatnonzero(self._same(radius, normal, self.centers - center, self.sizes))]
+
+
 class _Registry:
     """The rbcad circles and extrusions of a boolean's operands, as placed (the shape's frame)."""
 
@@ -180,6 +222,8 @@ class _Registry:
         self._faces = IndexedMapOfShape()
         self._face_cylinders: list[_Cylinder | None] = []
         self.copiers: list[Any] = []  # each operand's BRepBuilderAPI_Copy, None for one left as it is
+        self._circles = _Circles([])
+        self._circles_sizes = (0, 0)
 
     def twin_of(self, part: Any) -> Any:
         """The twin of ``part``, a sub-shape of an operand twinned so far (:class:`_Refused` where it is none)."""
@@ -195,7 +239,8 @@ class _Registry:
         index = self._edges.FindIndex(edge)
         if index == 0:
             index = self._edges.Add(edge)
-            self._edge_maps.append(circle_map(BRep_Tool.Curve_s(edge, 0.0, 0.0)))
+            location = TopLoc_Location()
+            self._edge_maps.append(_placed_map(BRep_Tool.Curve_s(edge, location, 0.0, 0.0), location))
         return self._edge_maps[index - 1]
 
     def face_cylinder(self, face: Any) -> _Cylinder | None:
@@ -204,14 +249,18 @@ class _Registry:
         index = self._faces.FindIndex(face)
         if index == 0:
             index = self._faces.Add(face)
-            self._face_cylinders.append(self._twin_of(BRep_Tool.Surface_s(face)))
+            self._face_cylinders.append(self._twin_of(face))
         return self._face_cylinders[index - 1]
 
-    def _twin_of(self, surface: Any) -> _Cylinder | None:
-        basis = circle_map(surface.BasisCurve()) if isinstance(surface, Geom_SurfaceOfLinearExtrusion) else None
+    def _twin_of(self, face: Any) -> _Cylinder | None:
+        location = TopLoc_Location()
+        stored = BRep_Tool.Surface_s(face, location)
+        if not isinstance(stored, Geom_SurfaceOfLinearExtrusion):
+            return None
+        basis = _placed_map(stored.BasisCurve(), location)
         if basis is None:
             return None
-        direction = xyz(surface.Direction())
+        direction = xyz(stored.Direction().Transformed(location.Transformation()))
         twin = _twin_cylinder(basis, direction)
         if twin is None:
             raise _Refused("an extrusion of an rbcad circle across its plane")
@@ -220,16 +269,10 @@ class _Registry:
         return cylinder
 
     def source_of(self, circle: Any) -> CircleMap | None:
-        """The registered rbcad circle that ``circle`` (a ``Geom_Circle``) lies on: same centre, radius and plane."""
-        center, normal, radius = xyz(circle.Location()), xyz(circle.Axis().Direction()), circle.Radius()
-        for m in self.circles:
-            if (
-                abs(m.radius - radius) <= ON_CIRCLE * m.size
-                and np.linalg.norm(m.center - center) <= ON_CIRCLE * m.size
-                and abs(abs(float(m.normal @ normal)) - 1.0) <= ON_CIRCLE
-            ):
-                return m
-        return None
+        """The first registered rbcad circle that ``circle`` (a ``Geom_Circle``) lies on: same centre, radius and
+        plane."""
+        found = self._arrays().at(xyz(circle.Location()), xyz(circle.Axis().Direction()), circle.Radius())
+        return found[0] if found else None
 
     def lateral_of(self, surface: Any) -> _Lateral | None:
         """``surface`` — a cylinder, or an extrusion of a native circle along its axis — as an extrusion of a
@@ -240,12 +283,20 @@ class _Registry:
         if frame is None:
             return None
         first = None
-        for m in [c.basis for c in self.cylinders] + self.circles:
+        for m in self._arrays().on_axis(frame.origin, frame.axis, frame.radius):
             lateral = _lateral(frame, m)
             if lateral is not None and lateral.sign > 0 and lateral.turn == 0.0:
                 return lateral
             first = first or lateral
         return first
+
+    def _arrays(self) -> _Circles:
+        """The cylinders' bases, then the circles, as :class:`_Circles` (made again when either has grown)."""
+        sizes = (len(self.cylinders), len(self.circles))
+        if self._circles_sizes != sizes:
+            self._circles = _Circles([c.basis for c in self.cylinders] + self.circles)
+            self._circles_sizes = sizes
+        return self._circles
 
 
 def _placed_once(shape: Any, kind: Any) -> list[Any]:
