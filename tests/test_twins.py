@@ -203,6 +203,35 @@ def test_two_crossing_rbcad_cylinders_on_twins_meet_in_exact_lines(operation: st
     _assert_rbcad_circles_only(result)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    operation=st.sampled_from(sorted(OPERATIONS)),
+    degree=st.integers(6, 12),
+    radii=st.tuples(st.floats(1.0, 20.0), st.floats(1.0, 20.0)),
+    gap_fraction=st.floats(0.1, 0.9),
+    height=st.floats(1.0, 30.0),
+)
+def test_any_boolean_of_two_crossing_rbcad_cylinders_on_twins_is_exact(
+    operation: str, degree: int, radii: tuple[float, float], gap_fraction: float, height: float
+) -> None:
+    """Two rbcad cylinders of any radii whose circles cross (as tests/test_crossings.py's plain ones): on twins,
+    valid, rbcad's circles only, OpenCascade's volume the closed form's to 1e-12 of the smaller cylinder's volume
+    (the sums' rounding scales with the faces integrated, not with a sliver of a result)."""
+    r, s = radii
+    gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
+    lens = r * r * math.acos((gap * gap + r * r - s * s) / (2 * gap * r)) + s * s * math.acos((gap * gap + s * s - r * r) / (2 * gap * s))
+    lens -= 0.5 * math.sqrt((-gap + r + s) * (gap + r - s) * (gap - r + s) * (gap + r + s))
+    exact = height * {"fuse": math.pi * (r * r + s * s) - lens, "cut": math.pi * r * r - lens, "common": lens}[operation]
+
+    def prism(radius: float, x: float) -> Any:
+        return BRepPrimAPI_MakePrism(planar_face(circles.circle(degree, radius=radius).translate([x, 0.0])), gp_Vec(0, 0, height)).Shape()
+
+    result = twin_boolean([prism(r, 0.0)], [prism(s, gap)], OPERATIONS[operation]())
+    assert result is not None and is_valid(result)
+    assert abs(occ_volume(result) - exact) < 1e-12 * math.pi * min(r, s) ** 2 * height
+    _assert_rbcad_circles_only(result)
+
+
 def _placement(angle: float, axis: tuple[float, float, float], offset: tuple[float, float, float]) -> gp_Trsf:
     turn, move = gp_Trsf(), gp_Trsf()
     turn.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(*axis)), angle)
