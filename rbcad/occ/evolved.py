@@ -21,6 +21,9 @@ three, 11x the native twin's STEP file.  :func:`straight_where_untapered` makes 
 ``BRepFeat_MakePrism`` there — same arguments, same ``Perform*`` methods (both are ``BRepFeat_Form``), same direction
 (OCCT's ``LocOpe_DPrism`` sweeps along the plane's :math:`\hat x \times \hat y`, the face's orientation aside;
 measured against it) — for a planar profile with a B-spline or Bézier edge; every other call stays the draft prism.
+That prism is built on the native twins of the solid and the profile where they are rbcad's circles
+(:class:`rbcad.occ.twins.TwinPrism`: OpenCascade marches a plane across an extrusion over a B-spline,
+docs/opencascade.md §48), and OpenCascade's ``BRepFeat_MakePrism`` on the shapes as given elsewhere.
 """
 
 from __future__ import annotations
@@ -157,7 +160,7 @@ def _has_spline_edge(face: Any) -> bool:
 
 def straight_where_untapered(constructor: Callable[..., Any]) -> Callable[..., Any]:
     """``BRepFeat_MakeDPrism(Sbase, Pbase, Skface, Angle, Fuse, Modify)`` that is ``BRepFeat_MakePrism(Sbase, Pbase,
-    Skface, normal, Fuse, Modify)`` where ``Angle`` is 0 and ``Pbase`` is planar with a B-spline or Bézier edge (the
+    Skface, normal, Fuse, Modify)`` (on native twins: :class:`rbcad.occ.twins.TwinPrism`) where ``Angle`` is 0 and ``Pbase`` is planar with a B-spline or Bézier edge (the
     module's text), and ``constructor`` — the guarded draft prism — otherwise."""
 
     def call(*args: Any) -> Any:
