@@ -94,3 +94,29 @@ def rows_for(draw: st.DrawFn, count: int, dim: int | None = None) -> np.ndarray:
     points = np.array(draw(st.lists(st.lists(coordinate, min_size=d, max_size=d), min_size=count, max_size=count)))
     weights = np.array(draw(st.lists(weight, min_size=count, max_size=count)))
     return np.c_[points * weights[:, None], weights]
+
+
+#: Two cylinders whose circles cross (tests/test_crossings.py, tests/test_twins.py): an operation, a degree from 6
+#: (the measurable representation's floor), radii 1..20, the centres' distance as a fraction of the crossing range
+#: (kept 10 % from either end: the crossing angle's sine above ~0.1) and a height.
+crossing_cylinders = {
+    "operation": st.sampled_from(["common", "cut", "fuse"]),
+    "degree": st.integers(6, 12),
+    "radii": st.tuples(st.floats(1.0, 20.0), st.floats(1.0, 20.0)),
+    "gap_fraction": st.floats(0.1, 0.9),
+    "height": st.floats(1.0, 30.0),
+}
+
+
+def crossing_gap_and_volume(operation: str, radii: tuple[float, float], gap_fraction: float, height: float) -> tuple[float, float]:
+    """The centres' distance of two crossing cylinders (:data:`crossing_cylinders`) and the closed-form volume of their
+    union (``fuse``), difference (``cut``) or intersection (``common``): the lens of two discs of radii r, s whose
+    centres are d apart is r^2 acos((d^2 + r^2 - s^2) / 2dr) + s^2 acos((d^2 + s^2 - r^2) / 2ds) - sqrt(...)/2."""
+    import math
+
+    r, s = radii
+    gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
+    lens = r * r * math.acos((gap * gap + r * r - s * s) / (2 * gap * r)) + s * s * math.acos((gap * gap + s * s - r * r) / (2 * gap * s))
+    lens -= 0.5 * math.sqrt((-gap + r + s) * (gap + r - s) * (gap - r + s) * (gap + r + s))
+    volume = {"fuse": math.pi * (r * r + s * s) - lens, "cut": math.pi * r * r - lens, "common": lens}[operation]
+    return gap, height * volume

@@ -45,6 +45,7 @@ from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import occ_volume
 from rbcad.occ.shapes import distinct, is_valid
 from rbcad.occ.unify import UnifySameDomain
+from tests.strategies import crossing_cylinders, crossing_gap_and_volume
 
 RADIUS, GAP, HEIGHT = 10.0, 8.0, 10.0
 OPERATIONS = {"fuse": BRepAlgoAPI_Fuse, "cut": BRepAlgoAPI_Cut, "common": BRepAlgoAPI_Common}
@@ -253,46 +254,32 @@ def test_the_method_wrappers_give_a_library_shape_back() -> None:
     assert plane_sections(pieces[0].wrapped) == [] and pieces[1] is None
 
 
-def _lens(r: float, s: float, gap: float) -> float:
-    """The area common to two discs of radii ``r`` and ``s`` whose centres are ``gap`` apart (crossing circles)."""
-    a = r * r * math.acos((gap * gap + r * r - s * s) / (2 * gap * r))
-    b = s * s * math.acos((gap * gap + s * s - r * r) / (2 * gap * s))
-    return a + b - 0.5 * math.sqrt((-gap + r + s) * (gap + r - s) * (gap - r + s) * (gap + r + s))
-
-
 @settings(max_examples=25, deadline=None)
 @example(operation="fuse", degree=12, radii=(1.5, 16.0), gap_fraction=0.25, height=1.0)  # an arc's continuation rounds
 @example(operation="cut", degree=6, radii=(1.0, 15.981967248472337), gap_fraction=0.25, height=1.0)  # a sliver
-@given(
-    operation=st.sampled_from(sorted(OPERATIONS)),
-    degree=st.integers(6, 12),
-    radii=st.tuples(st.floats(1.0, 20.0), st.floats(1.0, 20.0)),
-    gap_fraction=st.floats(0.1, 0.9),
-    height=st.floats(1.0, 30.0),
-)
+@given(**crossing_cylinders)
 def test_any_boolean_of_two_crossing_rbcad_cylinders_measures_exactly(
     operation: str, degree: int, radii: tuple[float, float], gap_fraction: float, height: float
 ) -> None:
     """Two rbcad cylinders of any radii whose circles cross (centres between |r - s| and r + s apart, kept 10 % from
     either end: the crossing angle's sine above ~0.1), at any degree from 6 (the measurable representation's floor,
     ~7e-14): after :func:`exact_crossings` the shape is valid and OpenCascade's volume is the closed form's to 1e-12
-    of the smaller cylinder's volume (measured <= 2.5e-13 over 500 random cases, per span too, the plain boolean up to
-    1.5e-9).  Of that volume, not the result's: the Gauss sums' rounding and the representation's floor scale with
-    the faces integrated, so a sliver left of a small cylinder by a large one (r 1 against r 16, degree 6: 7.5e-13
-    absolute, 1.2e-12 of the sliver's 0.63, 2.4e-13 of the small cylinder's) is exact as far as its faces are.  The
+    of the result's and the smaller cylinder's volumes together (measured <= 2.5e-13 over 500 random cases, per span
+    too, the plain boolean up to 1.5e-9).  Not of the result's alone: the Gauss sums' rounding and the
+    representation's floor scale with the faces integrated, so a sliver left of a small cylinder by a large one
+    (r 1 against r 16, degree 6: 7.5e-13 absolute, 1.2e-12 of the sliver's 0.63, 2e-13 of the sum) is exact as far
+    as its faces are.  The
     example: the continuation of the small circle's arc passes through the crossing to 64 ulps of that curve's
     scale (its tangent's), not of the point's."""
     r, s = radii
-    gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
+    gap, exact_volume = crossing_gap_and_volume(operation, radii, gap_fraction, height)
 
     def prism(radius: float, x: float) -> Any:
         return BRepPrimAPI_MakePrism(planar_face(circles.circle(degree, radius=radius).translate([x, 0.0])), gp_Vec(0, 0, height)).Shape()
 
-    lens = _lens(r, s, gap)
-    exact_volume = height * {"fuse": math.pi * (r * r + s * s) - lens, "cut": math.pi * r * r - lens, "common": lens}[operation]
     result = exact_crossings(OPERATIONS[operation](prism(r, 0.0), prism(s, gap)).Shape())
     assert is_valid(result)
-    assert abs(occ_volume(result) - exact_volume) < 1e-12 * math.pi * min(r, s) ** 2 * height
+    assert abs(occ_volume(result) - exact_volume) < 1e-12 * (exact_volume + math.pi * min(r, s) ** 2 * height)
 
 
 @pytest.mark.parametrize("operation", sorted(OPERATIONS))

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 pytest.importorskip("OCP")
@@ -37,6 +37,7 @@ from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import occ_volume
 from rbcad.occ.shapes import compound, distinct, is_valid
 from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, twin_boolean
+from tests.strategies import crossing_cylinders, crossing_gap_and_volume
 
 OPERATIONS = {"cut": BRepAlgoAPI_Cut, "fuse": BRepAlgoAPI_Fuse, "common": BRepAlgoAPI_Common}
 TWINS = {"cut": TwinCut, "fuse": TwinFuse, "common": TwinCommon}
@@ -204,31 +205,24 @@ def test_two_crossing_rbcad_cylinders_on_twins_meet_in_exact_lines(operation: st
 
 
 @settings(max_examples=40, deadline=None)
-@given(
-    operation=st.sampled_from(sorted(OPERATIONS)),
-    degree=st.integers(6, 12),
-    radii=st.tuples(st.floats(1.0, 20.0), st.floats(1.0, 20.0)),
-    gap_fraction=st.floats(0.1, 0.9),
-    height=st.floats(1.0, 30.0),
-)
+@example(operation="cut", degree=6, radii=(11.0, 1.0), gap_fraction=0.5, height=1.0)  # a large result: 2e-14 of it
+@given(**crossing_cylinders)
 def test_any_boolean_of_two_crossing_rbcad_cylinders_on_twins_is_exact(
     operation: str, degree: int, radii: tuple[float, float], gap_fraction: float, height: float
 ) -> None:
     """Two rbcad cylinders of any radii whose circles cross (as tests/test_crossings.py's plain ones): on twins,
-    valid, rbcad's circles only, OpenCascade's volume the closed form's to 1e-12 of the smaller cylinder's volume
-    (the sums' rounding scales with the faces integrated, not with a sliver of a result)."""
+    valid, rbcad's circles only, OpenCascade's volume the closed form's to 1e-12 of the result's and the smaller
+    cylinder's volumes together (the sums' rounding scales with the faces integrated: a sliver's own faces are as
+    large as the small cylinder's; measured <= 4.6e-13 of that over 400 random cases)."""
     r, s = radii
-    gap = abs(r - s) + gap_fraction * (r + s - abs(r - s))
-    lens = r * r * math.acos((gap * gap + r * r - s * s) / (2 * gap * r)) + s * s * math.acos((gap * gap + s * s - r * r) / (2 * gap * s))
-    lens -= 0.5 * math.sqrt((-gap + r + s) * (gap + r - s) * (gap - r + s) * (gap + r + s))
-    exact = height * {"fuse": math.pi * (r * r + s * s) - lens, "cut": math.pi * r * r - lens, "common": lens}[operation]
+    gap, exact = crossing_gap_and_volume(operation, radii, gap_fraction, height)
 
     def prism(radius: float, x: float) -> Any:
         return BRepPrimAPI_MakePrism(planar_face(circles.circle(degree, radius=radius).translate([x, 0.0])), gp_Vec(0, 0, height)).Shape()
 
     result = twin_boolean([prism(r, 0.0)], [prism(s, gap)], OPERATIONS[operation]())
     assert result is not None and is_valid(result)
-    assert abs(occ_volume(result) - exact) < 1e-12 * math.pi * min(r, s) ** 2 * height
+    assert abs(occ_volume(result) - exact) < 1e-12 * (exact + math.pi * min(r, s) ** 2 * height)
     _assert_rbcad_circles_only(result)
 
 
