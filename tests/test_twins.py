@@ -136,6 +136,31 @@ def test_a_moved_circle_map_is_the_map_of_the_moved_curve(mirrored: bool) -> Non
     assert abs(moved.angle(0.3) - again.angle(0.3)) < 1e-14
 
 
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_a_congruent_copy_is_mapped_from_the_known_circle_and_a_spoilt_one_is_not(mirrored: bool) -> None:
+    """A turned, moved (and mirrored) copy of a curve already recognised gets its map from it (the cache of
+    shapes): centre, normal and start direction those of recognising it afresh, to 1e-14; a copy with one pole moved
+    by 1e-10 of its size is no circle."""
+    from rbcad.occ.circle_maps import recognised_circle
+
+    curve = to_geom(circles.circle(8, radius=4.0).place((2.0, 1.0, 0.5), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)))
+    assert circle_map(curve) is not None
+    place = _placement(0.7, (0.2, 0.9, -0.3), (-30.0, 12.0, 8.0))
+    if mirrored:
+        mirror = gp_Trsf()
+        mirror.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 1, 0)))
+        place = place.Multiplied(mirror)
+    copy = curve.Transformed(place)
+    mapped, afresh = circle_map(copy), recognised_circle(copy)
+    assert mapped is not None and afresh is not None
+    for a, b in ((mapped.center, afresh.center), (mapped.normal, afresh.normal), (mapped.x, afresh.x)):
+        assert np.linalg.norm(a - b) < 1e-14 * 40
+    spoilt = curve.Transformed(place)
+    pole = spoilt.Pole(3)
+    spoilt.SetPole(3, gp_Pnt(pole.X(), pole.Y() + 4e-10, pole.Z()))
+    assert circle_map(spoilt) is None
+
+
 def test_circle_map_refuses_what_is_no_exact_circle() -> None:
     """A pole moved by 1e-10 of the radius, a native circle, a non-rational arc: None."""
     moved = to_geom(circles.circle(8, radius=3.0))

@@ -69,14 +69,19 @@ class CircleMap:
 
     def moved(self, curve: Any, transformation: Any) -> CircleMap | None:
         """This map for ``curve`` = this curve moved by ``transformation`` (a ``gp_Trsf``, a location's); None
-        for a scaling one.  A mirror turns the curve the other way about the moved normal, so the normal flips."""
-        if abs(abs(transformation.ScaleFactor()) - 1.0) > ON_CIRCLE:
+        for a scaling one."""
+        matrix = np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
+        return self.mapped(curve, matrix[:, :3], matrix[:, 3])
+
+    def mapped(self, curve: Any, rotation: np.ndarray, translation: np.ndarray) -> CircleMap | None:
+        r"""This map for ``curve`` = this curve mapped by :math:`p \mapsto Mp + b` (``rotation`` M orthogonal, a
+        mirror allowed; ``translation`` b); None where M is not orthogonal.  A mirror turns the curve the other way
+        about the mapped normal, so the normal flips."""
+        if np.max(np.abs(rotation @ rotation.T - np.eye(3))) > ON_CIRCLE:
             return None
-        turn = -1.0 if transformation.IsNegative() else 1.0
-        center = np.array(gp_Pnt(*self.center).Transformed(transformation).Coord())
-        normal = turn * np.array(gp_Vec(*self.normal).Transformed(transformation).Coord())
-        x = np.array(gp_Vec(*self.x).Transformed(transformation).Coord())
-        return dataclasses.replace(self, curve=curve, center=center, normal=normal, x=x)
+        turn = float(np.sign(np.linalg.det(rotation)))
+        center = rotation @ self.center + translation
+        return dataclasses.replace(self, curve=curve, center=center, normal=turn * (rotation @ self.normal), x=rotation @ self.x)
 
     def angle(self, t: float) -> float:
         r""":math:`\alpha(t)` in :math:`[0, \text{sweep}]`: the angle of :math:`C(t) - c` from ``x`` about ``normal``."""
@@ -125,8 +130,9 @@ def _circumcenter(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
 
 
 def circle_map(curve: Any) -> CircleMap | None:
-    """:func:`recognised_circle`, remembered for each B-spline's degree, knots, weights and poles: a chain of
-    operations meets the same curves again and again (the key costs a quarter of the recognition)."""
+    """:func:`recognised_circle`, remembered for each B-spline's degree, knots, weights and poles (a chain of
+    operations meets the same curves again and again; the key costs a sixth of the recognition), and for its moved
+    and mirrored copies (a pattern's holes: :func:`_congruent_map`)."""
     if not isinstance(curve, Geom_BSplineCurve):
         return None
     degree, rows, knots, periodic = bspline_rows(curve)
@@ -134,13 +140,51 @@ def circle_map(curve: Any) -> CircleMap | None:
     if key not in _CIRCLES:
         if len(_CIRCLES) >= _CIRCLES_SIZE:
             _CIRCLES.clear()
-        _CIRCLES[key] = recognised_circle(curve)
+            _CONGRUENT.clear()
+        shape_key = (degree, periodic, knots.tobytes(), *_shape_of(rows))
+        found = _congruent_map(_CONGRUENT.get(shape_key), curve, rows) or recognised_circle(curve)
+        _CIRCLES[key] = found
+        if found is not None:
+            _CONGRUENT.setdefault(shape_key, (found, rows))
     found = _CIRCLES[key]
     return None if found is None else dataclasses.replace(found, curve=curve)
 
 
 _CIRCLES: dict[tuple[Any, ...], CircleMap | None] = {}
+_CONGRUENT: dict[tuple[Any, ...], tuple[CircleMap, np.ndarray]] = {}
 _CIRCLES_SIZE = 4096
+
+
+def _shape_of(rows: np.ndarray) -> tuple[bytes, bytes]:
+    """What a B-spline's moved and mirrored copies share: its weights, and the Gram matrix of its poles relative to
+    the first, rounded to 12 significant digits (a copy that rounds apart is merely recognised again)."""
+    points = rows[:, :3] / rows[:, 3:4]
+    relative = points - points[0]
+    gram = relative @ relative.T
+    scale = float(np.max(np.abs(gram))) or 1.0
+    return rows[:, 3].tobytes(), np.round(gram / scale, 12).tobytes()
+
+
+def _congruent_map(known: tuple[CircleMap, np.ndarray] | None, curve: Any, rows: np.ndarray) -> CircleMap | None:
+    r"""``curve``'s map from a recognised curve of the same shape (``known``: its map and rows), or None.
+
+    The orthogonal :math:`M` that best maps the known poles onto ``curve``'s (relative to the first; Procrustes:
+    :math:`M = VU^T` from the SVD :math:`A^T B = U S V^T`, a mirror allowed) is accepted where every pole of ``curve``
+    lies within 64 ulps of its size of the mapped known pole: with the same weights and knots the curve then lies that
+    close to the mapped circle (a B-spline with positive weights stays in the hull of its poles' differences), which
+    is the recognition's own tolerance."""
+    if known is None:
+        return None
+    circle, known_rows = known
+    old = known_rows[:, :3] / known_rows[:, 3:4]
+    new = rows[:, :3] / rows[:, 3:4]
+    a, b = old - old[0], new - new[0]
+    u, _, vt = np.linalg.svd(a.T @ b)
+    rotation = vt.T @ u.T
+    size = circle.size + float(np.linalg.norm(new[0]))
+    if np.max(np.abs(a @ rotation.T - b)) > ON_CIRCLE * size:
+        return None
+    return circle.mapped(curve, rotation, new[0] - rotation @ old[0])
 
 
 def recognised_circle(curve: Any) -> CircleMap | None:
