@@ -121,11 +121,7 @@ def test_a_moved_circle_map_is_the_map_of_the_moved_curve(mirrored: bool) -> Non
     """``CircleMap.moved`` (a pattern's placements recognised once): the centre, normal and start direction of the
     curve moved and recognised again, to 1e-14; its angles the same."""
     curve = to_geom(circles.circle(8, radius=3.0).place((1.0, 2.0, 3.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)))
-    place = _placement(1.1, (0.3, -0.4, 0.8), (20.0, -7.0, 3.0))
-    if mirrored:
-        mirror = gp_Trsf()
-        mirror.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(1, 0, 0)))
-        place = place.Multiplied(mirror)
+    place = _placement(1.1, (0.3, -0.4, 0.8), (20.0, -7.0, 3.0), (1.0, 0.0, 0.0) if mirrored else None)
     moved_curve = curve.Transformed(place)
     m, again = circle_map(curve), circle_map(moved_curve)
     assert m is not None and again is not None
@@ -145,11 +141,7 @@ def test_a_congruent_copy_is_mapped_from_the_known_circle_and_a_spoilt_one_is_no
 
     curve = to_geom(circles.circle(8, radius=4.0).place((2.0, 1.0, 0.5), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0)))
     assert circle_map(curve) is not None
-    place = _placement(0.7, (0.2, 0.9, -0.3), (-30.0, 12.0, 8.0))
-    if mirrored:
-        mirror = gp_Trsf()
-        mirror.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 1, 0)))
-        place = place.Multiplied(mirror)
+    place = _placement(0.7, (0.2, 0.9, -0.3), (-30.0, 12.0, 8.0), (0.0, 1.0, 0.0) if mirrored else None)
     copy = curve.Transformed(place)
     mapped, afresh = circle_map(copy), recognised_circle(copy)
     assert mapped is not None and afresh is not None
@@ -251,11 +243,17 @@ def test_any_boolean_of_two_crossing_rbcad_cylinders_on_twins_is_exact(
     _assert_rbcad_circles_only(result)
 
 
-def _placement(angle: float, axis: tuple[float, float, float], offset: tuple[float, float, float]) -> gp_Trsf:
-    turn, move = gp_Trsf(), gp_Trsf()
+def _placement(
+    angle: float, axis: tuple[float, float, float], offset: tuple[float, float, float], mirror: tuple[float, float, float] | None = None
+) -> gp_Trsf:
+    """A turn about ``axis`` through the origin, then a move by ``offset``; first a mirror in the plane through the
+    origin across ``mirror``, if given."""
+    turn, move, reflect = gp_Trsf(), gp_Trsf(), gp_Trsf()
     turn.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(*axis)), angle)
     move.SetTranslation(gp_Vec(*offset))
-    return move.Multiplied(turn)
+    if mirror is not None:
+        reflect.SetMirror(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(*mirror)))
+    return move.Multiplied(turn.Multiplied(reflect))
 
 
 def _placed_parts(native: bool, mirrored: bool, place: TopLoc_Location) -> list[Any]:
