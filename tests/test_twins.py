@@ -26,16 +26,15 @@ from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakePrism, BRepPrim
 from OCP.Geom import Geom_BSplineCurve, Geom_Circle, Geom_Plane, Geom_SurfaceOfLinearExtrusion
 from OCP.gp import gp_Ax1, gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE
-from OCP.TopExp import TopExp
 from OCP.TopLoc import TopLoc_Location
 
 from rbcad import circles
-from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_face
+from rbcad.occ._compat import ListOfShape, topods_face
 from rbcad.occ.circle_maps import circle_map
 from rbcad.occ.curves import to_geom
 from rbcad.occ.faces import planar_face
 from rbcad.occ.measure import occ_volume
-from rbcad.occ.shapes import compound, distinct, is_valid
+from rbcad.occ.shapes import compound, distinct, is_valid, placed
 from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, twin_boolean
 from tests.strategies import crossing_cylinders, crossing_gap_and_volume
 
@@ -165,9 +164,7 @@ def test_circle_map_refuses_what_is_no_exact_circle() -> None:
 
 def _placed(shape: Any, kind: Any = TopAbs_FACE) -> list[Any]:
     """The sub-shapes of ``kind``, each placed occurrence once (a pattern's shared faces as many times as placed)."""
-    found = IndexedMapOfShape()
-    TopExp.MapShapes_s(shape, kind, found)
-    return [found.FindKey(i) for i in range(1, found.Extent() + 1)]
+    return placed(shape, kind)
 
 
 def _placed_faces(shape: Any) -> int:

@@ -44,9 +44,8 @@ from OCP.Geom import (
     Geom_Line,
     Geom_Plane,
     Geom_SurfaceOfLinearExtrusion,
-    Geom_TrimmedCurve,
 )
-from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.Geom2d import Geom2d_Line
 from OCP.GeomAPI import GeomAPI
 from OCP.gp import gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d, gp_Vec
 from OCP.ShapeFix import ShapeFix_ShapeTolerance
@@ -57,7 +56,7 @@ from OCP.TopoDS import TopoDS_Vertex
 from rbcad._validate import finite_float, vector
 from rbcad.errors import ShapeError
 from rbcad.occ._compat import IndexedDataMapOfShapeListOfShape, IndexedMapOfShape, topods_edge, topods_face, topods_vertex
-from rbcad.occ.shapes import face_surface, is_valid, shape_list, unwrap
+from rbcad.occ.shapes import face_surface, is_valid, shape_list, untrimmed_curve, unwrap
 
 __all__ = [
     "exact_crossings",
@@ -184,7 +183,7 @@ def _closed(edge: Any) -> bool:
 def _exact_line(edge: Any) -> bool:
     """Whether the edge is a line of the exact tolerance (a section line made exact already)."""
     exact = BRep_Tool.Tolerance_s(edge) <= EXACT_TOLERANCE * (1 + 1e-9)
-    return exact and isinstance(_unwrapped(BRep_Tool.Curve_s(edge, 0.0, 0.0)), Geom_Line)
+    return exact and isinstance(untrimmed_curve(BRep_Tool.Curve_s(edge, 0.0, 0.0)), Geom_Line)
 
 
 def _sine(a: np.ndarray, b: np.ndarray) -> float:
@@ -409,16 +408,10 @@ def plane_sections(shape: Any, approximated: list[tuple[Any, Any, np.ndarray]] |
     return found
 
 
-def _unwrapped(curve: Any) -> Any:
-    while isinstance(curve, (Geom_TrimmedCurve, Geom2d_TrimmedCurve)):
-        curve = curve.BasisCurve()
-    return curve
-
-
 def _on_iso_line(edge: Any, face: Any) -> bool:
     """Whether the edge's pcurve on the face is a line (an iso-line of an extrusion: a prism's own cap edge, or a
     section already made exact), not an approximation."""
-    return isinstance(_unwrapped(BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)), Geom2d_Line)
+    return isinstance(untrimmed_curve(BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 0.0)), Geom2d_Line)
 
 
 def _end_point(section: PlaneSection, vertex: Any, curve: Any, vertex_edges: Ancestors) -> np.ndarray | None:
@@ -429,7 +422,7 @@ def _end_point(section: PlaneSection, vertex: Any, curve: Any, vertex_edges: Anc
     plane = face_surface(section.plane)
     normal, origin = _point(plane.Axis().Direction()), _point(plane.Location())
     for other in vertex_edges.of(vertex):
-        line = _unwrapped(BRep_Tool.Curve_s(topods_edge(other), 0.0, 0.0))
+        line = untrimmed_curve(BRep_Tool.Curve_s(topods_edge(other), 0.0, 0.0))
         if other.IsSame(section.edge) or not isinstance(line, Geom_Line):
             continue
         along, through = _point(line.Position().Direction()), _point(line.Position().Location())

@@ -37,12 +37,12 @@ from OCP.BRepLib import BRepLib
 from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
 from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_Plane
 from OCP.gp import gp_Dir
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED, TopAbs_WIRE
+from OCP.TopAbs import TopAbs_REVERSED, TopAbs_WIRE
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS_Wire
 
-from rbcad.occ._compat import topods_edge, topods_wire
-from rbcad.occ.shapes import face_surface
+from rbcad.occ._compat import topods_wire
+from rbcad.occ.shapes import face_surface, has_spline_edge
 from rbcad.occ.twins import TwinPrism
 
 __all__ = ["PIECES", "with_closed_edges_cut", "guarded", "straight_where_untapered", "guard"]
@@ -148,16 +148,6 @@ def _plane_normal(face: Any) -> Any | None:
     return gp_Dir(position.XDirection().Crossed(position.YDirection()).XYZ())
 
 
-def _has_spline_edge(face: Any) -> bool:
-    explorer = TopExp_Explorer(face, TopAbs_EDGE)
-    while explorer.More():
-        edge = topods_edge(explorer.Current())
-        explorer.Next()
-        if not BRep_Tool.Degenerated_s(edge) and isinstance(BRep_Tool.Curve_s(edge, 0.0, 0.0), (Geom_BSplineCurve, Geom_BezierCurve)):
-            return True
-    return False
-
-
 def straight_where_untapered(constructor: Callable[..., Any]) -> Callable[..., Any]:
     """``BRepFeat_MakeDPrism(Sbase, Pbase, Skface, Angle, Fuse, Modify)`` that is ``BRepFeat_MakePrism(Sbase, Pbase,
     Skface, normal, Fuse, Modify)`` (on native twins: :class:`rbcad.occ.twins.TwinPrism`) where ``Angle`` is 0 and ``Pbase`` is planar with a B-spline or Bézier edge (the
@@ -166,7 +156,7 @@ def straight_where_untapered(constructor: Callable[..., Any]) -> Callable[..., A
     def call(*args: Any) -> Any:
         if len(args) == 6 and args[3] == 0.0:
             normal = _plane_normal(args[1])
-            if normal is not None and _has_spline_edge(args[1]):
+            if normal is not None and has_spline_edge(args[1]):
                 sbase, pbase, skface, _, fuse, modify = args
                 return TwinPrism(sbase, pbase, skface, normal, int(fuse), modify)
         return constructor(*args)

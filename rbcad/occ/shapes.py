@@ -12,7 +12,8 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepTools import BRepTools
-from OCP.Geom import Geom_RectangularTrimmedSurface
+from OCP.Geom import Geom_BezierCurve, Geom_BSplineCurve, Geom_RectangularTrimmedSurface, Geom_TrimmedCurve
+from OCP.Geom2d import Geom2d_TrimmedCurve
 from OCP.ShapeCustom import ShapeCustom
 from OCP.ShapeFix import ShapeFix_ShapeTolerance
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX, TopAbs_WIRE
@@ -41,6 +42,9 @@ __all__ = [
     "distinct",
     "compound",
     "shape_list",
+    "untrimmed_curve",
+    "has_spline_edge",
+    "placed",
     "stored_pcurves",
     "is_valid",
     "pcurves_of",
@@ -204,6 +208,32 @@ def basis_surface(surface: Any) -> Any:
     while isinstance(surface, Geom_RectangularTrimmedSurface):
         surface = surface.BasisSurface()
     return surface
+
+
+def untrimmed_curve(curve: Any) -> Any:
+    """The curve a ``Geom_TrimmedCurve`` or ``Geom2d_TrimmedCurve`` trims, through any nesting (any other curve, or
+    None, itself): :func:`basis_surface` for curves."""
+    while isinstance(curve, (Geom_TrimmedCurve, Geom2d_TrimmedCurve)):
+        curve = curve.BasisCurve()
+    return curve
+
+
+def has_spline_edge(shape: Any) -> bool:
+    """Whether ``shape`` has an edge whose 3-D curve is a B-spline or a Bézier curve (degenerated edges have none)."""
+    explorer = TopExp_Explorer(shape, TopAbs_EDGE)
+    while explorer.More():
+        if isinstance(BRep_Tool.Curve_s(topods_edge(explorer.Current()), 0.0, 0.0), (Geom_BSplineCurve, Geom_BezierCurve)):
+            return True
+        explorer.Next()
+    return False
+
+
+def placed(shape: Any, kind: Any) -> list[Any]:
+    """Every sub-shape of ``kind`` of ``shape``, each placed occurrence once (``TopExp.MapShapes``: a pattern's shared
+    faces as many times as placed), not downcast; :func:`distinct` gives each shared one once."""
+    found = IndexedMapOfShape()
+    TopExp.MapShapes_s(shape, kind, found)
+    return [found.FindKey(i) for i in range(1, found.Extent() + 1)]
 
 
 def face_surface(face: Any) -> Any:

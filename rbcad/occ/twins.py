@@ -42,13 +42,11 @@ from OCP.BRepAlgoAPI import BRepAlgoAPI_Common, BRepAlgoAPI_Cut, BRepAlgoAPI_Fus
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
 from OCP.BRepFeat import BRepFeat_MakePrism
 from OCP.BRepTools import BRepTools, BRepTools_History
-from OCP.Geom import Geom_BSplineCurve, Geom_Circle, Geom_CylindricalSurface, Geom_Plane, Geom_SurfaceOfLinearExtrusion
-from OCP.Geom import Geom_TrimmedCurve as Geom_TrimmedCurve3d
-from OCP.Geom2d import Geom2d_Line, Geom2d_TrimmedCurve
+from OCP.Geom import Geom_Circle, Geom_CylindricalSurface, Geom_Plane, Geom_SurfaceOfLinearExtrusion
+from OCP.Geom2d import Geom2d_Line
 from OCP.GeomAPI import GeomAPI
 from OCP.gp import gp_Ax2, gp_Ax3, gp_Dir, gp_Dir2d, gp_Pnt, gp_Pnt2d, gp_Vec
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_FORWARD, TopAbs_VERTEX
-from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Shape
 
@@ -56,7 +54,7 @@ from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_edge, topod
 from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, circle_map, cross, xyz
 from rbcad.occ.crossings import Ancestors
 from rbcad.occ.curves import bspline_rows
-from rbcad.occ.shapes import distinct, is_valid, shape_list, stored_pcurves
+from rbcad.occ.shapes import distinct, has_spline_edge, is_valid, placed, shape_list, stored_pcurves, untrimmed_curve
 
 __all__ = [
     "twin_run",
@@ -116,9 +114,7 @@ def _cylinder_frame(surface: Any) -> _Frame | None:
         return _Frame(xyz(p.Location()), xyz(p.Direction()), xyz(p.XDirection()), xyz(p.YDirection()), surface.Radius())
     if not isinstance(surface, Geom_SurfaceOfLinearExtrusion):
         return None
-    circle = surface.BasisCurve()
-    while isinstance(circle, Geom_TrimmedCurve3d):
-        circle = circle.BasisCurve()
+    circle = untrimmed_curve(surface.BasisCurve())
     if not isinstance(circle, Geom_Circle):
         return None
     p, axis = circle.Position(), xyz(surface.Direction())
@@ -299,32 +295,14 @@ class _Registry:
         return self._circles
 
 
-def _placed_once(shape: Any, kind: Any) -> list[Any]:
-    """Each sub-shape of ``kind`` as placed in ``shape``, one occurrence of each shared one (``BRep_Builder`` updates
-    the rest with it)."""
-    return distinct(shape, kind, located=True)
-
-
-def _all_occurrences(shape: Any, kind: Any) -> list[Any]:
-    found = IndexedMapOfShape()
-    TopExp.MapShapes_s(shape, kind, found)
-    return [found.FindKey(i) for i in range(1, found.Extent() + 1)]
-
-
 def _edges_of(face: Any) -> list[Any]:
-    return [topods_edge(e) for e in _all_occurrences(face, TopAbs_EDGE)]
+    return [topods_edge(e) for e in placed(face, TopAbs_EDGE)]
 
 
 def _stored_pcurves(edge: Any, face: Any) -> tuple[Any, Any]:
     """The pcurve of ``edge`` on ``face`` and, on a seam, the second one (:func:`rbcad.occ.shapes.stored_pcurves`)."""
     first, second = stored_pcurves(edge, face)
     return first, (second if BRep_Tool.IsClosed_s(edge, topods_face(face.Oriented(TopAbs_FORWARD))) else None)
-
-
-def _line_of(pcurve: Any) -> Any:
-    while isinstance(pcurve, Geom2d_TrimmedCurve):
-        pcurve = pcurve.BasisCurve()
-    return pcurve if isinstance(pcurve, Geom2d_Line) else None
 
 
 class _Iso(NamedTuple):
@@ -336,8 +314,8 @@ class _Iso(NamedTuple):
 
 
 def _iso(pcurve: Any) -> _Iso | None:
-    line = _line_of(pcurve)
-    if line is None:
+    line = untrimmed_curve(pcurve)
+    if not isinstance(line, Geom2d_Line):
         return None
     position = line.Position()
     d, o = position.Direction(), position.Location()
@@ -402,7 +380,7 @@ def _twin_edge(edge: Any, registry: _Registry, changes: _Changes) -> None:
 
 
 def _register_circles(shape: Any, registry: _Registry) -> None:
-    for edge in _all_occurrences(shape, TopAbs_EDGE):
+    for edge in placed(shape, TopAbs_EDGE):
         m = registry.edge_circle(topods_edge(edge))
         if m is not None:
             registry.circles.append(m)
@@ -437,14 +415,10 @@ def _twin_face(face: Any, registry: _Registry, changes: _Changes) -> None:
     if isinstance(surface, Geom_Plane):
         changes.plane_faces.append(face)
         return
-    if not isinstance(surface, Geom_SurfaceOfLinearExtrusion):
-        if any(changes.converted.Contains(e.Located(TopLoc_Location())) for e in _edges_of(face)):
-            raise _Refused(f"an rbcad circle bounds a {type(surface).__name__}")
-        return
-    twin = registry.face_cylinder(face)
+    twin = registry.face_cylinder(face) if isinstance(surface, Geom_SurfaceOfLinearExtrusion) else None
     if twin is None:
         if any(changes.converted.Contains(e.Located(TopLoc_Location())) for e in _edges_of(face)):
-            raise _Refused("an rbcad circle bounds an extrusion that is no cylinder")
+            raise _Refused(f"an rbcad circle bounds a {type(surface).__name__} that is no cylinder")
         return
     basis = twin.basis
     changes.surfaces.append((face, twin.surface))
@@ -456,23 +430,14 @@ def _twin_face(face: Any, registry: _Registry, changes: _Changes) -> None:
 
 
 def _register_cylinders(shape: Any, registry: _Registry) -> None:
-    for face in _all_occurrences(shape, TopAbs_FACE):
+    for face in placed(shape, TopAbs_FACE):
         registry.face_cylinder(topods_face(face))
-
-
-def _has_spline_edge(shape: Any) -> bool:
-    explorer = TopExp_Explorer(shape, TopAbs_EDGE)
-    while explorer.More():
-        if isinstance(BRep_Tool.Curve_s(topods_edge(explorer.Current()), 0.0, 0.0), Geom_BSplineCurve):
-            return True
-        explorer.Next()
-    return False
 
 
 def native_twin(shape: Any, registry: _Registry) -> Any:
     """A copy of ``shape`` with native circles and cylinders where it has rbcad ones, those registered (as placed);
     :class:`_Refused` where it has rbcad geometry the twins do not cover."""
-    if not _has_spline_edge(shape):
+    if not has_spline_edge(shape):
         registry.copiers.append(None)  # nothing rbcad: the operand itself
         return shape
     copier = BRepBuilderAPI_Copy(shape, False, False)
@@ -481,9 +446,9 @@ def native_twin(shape: Any, registry: _Registry) -> Any:
     changes = _Changes()
     _register_circles(copy, registry)
     _register_cylinders(copy, registry)
-    for edge in _placed_once(copy, TopAbs_EDGE):
+    for edge in distinct(copy, TopAbs_EDGE, located=True):
         _twin_edge(topods_edge(edge), registry, changes)
-    for face in _placed_once(copy, TopAbs_FACE):
+    for face in distinct(copy, TopAbs_FACE, located=True):
         _twin_face(topods_face(face), registry, changes)
     changes.apply(copy)
     return copy
@@ -491,9 +456,7 @@ def native_twin(shape: Any, registry: _Registry) -> Any:
 
 def _circle_of(edge: Any) -> Any:
     """The ``Geom_Circle`` an edge's 3-D curve is (through trims), or None."""
-    curve = BRep_Tool.Curve_s(edge, 0.0, 0.0)
-    while isinstance(curve, Geom_TrimmedCurve3d):
-        curve = curve.BasisCurve()
+    curve = untrimmed_curve(BRep_Tool.Curve_s(edge, 0.0, 0.0))
     return curve if isinstance(curve, Geom_Circle) else None
 
 
@@ -593,7 +556,7 @@ def _source_angles(circle: Any, source: CircleMap, first: float, last: float) ->
 
 def _back_plane_circles(shape: Any, registry: _Registry, changes: _Changes, faces_of: Any) -> None:
     """Native circles on planes only (a sketch's rbcad circles): the rbcad curve each lies on."""
-    for edge in (topods_edge(e) for e in _placed_once(shape, TopAbs_EDGE)):
+    for edge in (topods_edge(e) for e in distinct(shape, TopAbs_EDGE, located=True)):
         circle = _circle_of(edge)
         if circle is None or changes.converted.Contains(edge.Located(TopLoc_Location())):
             continue
@@ -611,7 +574,7 @@ def rbcad_form(shape: Any, registry: _Registry) -> None:
     """``shape`` (a boolean of twins) with rbcad's curves and surfaces again, in place; :class:`_Refused` where a
     twin's circle or cylinder cannot be written back exactly."""
     changes = _Changes()
-    for face in (topods_face(f) for f in _placed_once(shape, TopAbs_FACE)):
+    for face in (topods_face(f) for f in distinct(shape, TopAbs_FACE, located=True)):
         surface = BRep_Tool.Surface_s(face)
         if isinstance(surface, Geom_Plane):
             changes.plane_faces.append(face)
@@ -673,7 +636,7 @@ def _composed_history(originals: list[Any], copiers: list[Any], boolean: Any) ->
     history = BRepTools_History()
     for original, copier in zip(originals, copiers):
         for kind in (TopAbs_VERTEX, TopAbs_EDGE, TopAbs_FACE):
-            for part in _all_occurrences(original, kind):
+            for part in placed(original, kind):
                 twin = part if copier is None else copier.ModifiedShape(part)
                 if after.IsRemoved(twin):
                     history.Remove(part)
