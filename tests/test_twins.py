@@ -369,3 +369,39 @@ def test_trap_a_plane_across_a_bspline_extrusion_is_marched_point_by_point() -> 
     marched, tolerance = sections[False]
     assert isinstance(marched, Geom_BSplineCurve) and marched.Degree() == 1 and marched.NbPoles() > 100
     assert tolerance > 1e-6
+
+
+def test_twin_run_refuses_what_is_no_shape_and_an_operation_that_is_no_boolean() -> None:
+    """Bad input: a list holding no shape, a null shape, a shape where a list belongs, an operation that is no
+    boolean — each a ShapeError naming the parameter (and the item)."""
+    from OCP.TopoDS import TopoDS_Shape
+
+    from rbcad.errors import ShapeError
+    from rbcad.occ.twins import twin_run
+
+    plate, holes = _plate_and_holes(8, "measurable", False)
+    with pytest.raises(ShapeError, match=r"arguments\[0\]"):
+        twin_run(["plate"], [holes], BRepAlgoAPI_Cut())
+    with pytest.raises(ShapeError, match=r"tools\[1\].*null"):
+        twin_run([plate], [holes, TopoDS_Shape()], BRepAlgoAPI_Cut())
+    with pytest.raises(ShapeError, match="tools must be a list of shapes"):
+        twin_run([plate], 5, BRepAlgoAPI_Cut())  # type: ignore[arg-type]
+    with pytest.raises(ShapeError, match="operation must be"):
+        twin_run([plate], [holes], "cut")
+
+
+def test_a_boolean_on_twins_written_to_step_and_read_back_is_the_same_part(tmp_path: Any) -> None:
+    """The file as written: the plate minus six holes on twins through rbcad's STEP writer and OpenCascade's reader —
+    valid, the same placed faces, only rbcad's circles, OpenCascade's volume the native part's to 1e-12."""
+    from rbcad.occ.step import export_step, import_step
+
+    native = BRepAlgoAPI_Cut(*_plate_and_holes(8, "measurable", True)).Shape()
+    plate, holes = _plate_and_holes(8, "measurable", False)
+    result = twin_boolean([plate], [holes], BRepAlgoAPI_Cut())
+    assert result is not None
+    path = export_step(result, tmp_path / "plate.step")
+    (read,) = import_step(path)
+    back = read.shape
+    assert is_valid(back) and _placed_faces(back) == _placed_faces(result)
+    _assert_rbcad_circles_only(back)
+    assert abs(occ_volume(back) - occ_volume(native)) < 1e-12 * occ_volume(native)
