@@ -5,6 +5,11 @@ boolean of the same solids and the native part (docs/opencascade.md §48).
 For each case, median of ``--repeat`` runs in ms: the native part (OpenCascade's circles), rbcad's solids through
 :func:`rbcad.occ.twins.twin_run` (what the adapters run), and OpenCascade's plain boolean of the same rbcad solids
 (what ran before); then OpenCascade's own volume of each rbcad result against the native part's (relative).
+
+Then flat operands (a sketch's faces), where the twin operations run OpenCascade's own boolean as it is when no
+operand reaches another's rbcad circle (:mod:`rbcad.occ.untouched`): the native faces, the twin operation as the
+adapters run it (its decision included), the boolean forced on twins, and OpenCascade's plain boolean; then
+OpenCascade's own area of each rbcad result against the native one's (relative).
 """
 
 from __future__ import annotations
@@ -23,10 +28,11 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
 from OCP.TopLoc import TopLoc_Location
 
 from rbcad import circles
+from rbcad.occ._compat import ListOfShape
 from rbcad.occ.faces import planar_face
-from rbcad.occ.measure import occ_volume
+from rbcad.occ.measure import occ_area, occ_volume
 from rbcad.occ.shapes import compound
-from rbcad.occ.twins import twin_run
+from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse, twin_run
 
 
 def _disc(radius: float, center: tuple[float, float], native: bool) -> Any:
@@ -65,6 +71,78 @@ CASES: dict[str, tuple[Callable[[bool], tuple[Any, Any]], Any]] = {
 }
 
 
+def _flat_holes(count: int, native: bool, radius: float = 5.0, ring: float = 35.0) -> list[Any]:
+    angles = [2 * math.pi * k / count for k in range(count)]
+    return [_disc(radius, (ring * math.cos(a), ring * math.sin(a)), native) for a in angles]
+
+
+def _grid(native: bool) -> list[Any]:
+    return [_disc(2.0, (10.0 * i - 25.0, 10.0 * j - 25.0), native) for i in range(6) for j in range(6)]
+
+
+def _plate_with_holes(native: bool) -> Any:
+    return BRepAlgoAPI_Cut(_disc(50.0, (0, 0), native), compound(_flat_holes(6, native))).Shape()
+
+
+#: Flat cases: (arguments and tools of native or rbcad faces, the twin operation, OpenCascade's).
+FLAT_CASES: dict[str, tuple[Callable[[bool], tuple[list[Any], list[Any]]], Any, Any]] = {
+    "disc r 50 minus six holes r 5 (untouched)": (lambda n: ([_disc(50.0, (0, 0), n)], _flat_holes(6, n)), TwinCut, BRepAlgoAPI_Cut),
+    "plate with six holes minus a bore r 15 (untouched)": (
+        lambda n: ([_plate_with_holes(n)], [_disc(15.0, (0, 0), n)]),
+        TwinCut,
+        BRepAlgoAPI_Cut,
+    ),
+    "disc r 40 minus a grid of 36 holes r 2 (untouched)": (lambda n: ([_disc(40.0, (0, 0), n)], _grid(n)), TwinCut, BRepAlgoAPI_Cut),
+    "disc r 50 fused with six discs r 8 across its rim": (
+        lambda n: ([_disc(50.0, (0, 0), n)], _flat_holes(6, n, 8.0, 50.0)),
+        TwinFuse,
+        BRepAlgoAPI_Fuse,
+    ),
+    "two discs r 10, 8 apart: common": (lambda n: ([_disc(10.0, (0, 0), n)], [_disc(10.0, (8, 0), n)]), TwinCommon, BRepAlgoAPI_Common),
+}
+
+
+def _listed(shapes: list[Any]) -> Any:
+    listed = ListOfShape()
+    for shape in shapes:
+        listed.Append(shape)
+    return listed
+
+
+def _run(kind: Any, arguments: list[Any], tools: list[Any]) -> Any:
+    operation = kind()
+    operation.SetArguments(_listed(arguments))
+    operation.SetTools(_listed(tools))
+    operation.Build()
+    return operation
+
+
+def flat_table(repeat: int) -> None:
+    print("Flat operands (faces of one plane: a sketch), degree 8, `measurable`; medians of", repeat, "runs in ms; ratio =")
+    print("rbcad / native. The twin operation runs OpenCascade's own boolean where no operand reaches another's rbcad")
+    print("circle (`rbcad.occ.untouched`), else the twins. Area: OpenCascade's own of the rbcad result against the")
+    print("native one's, relative.")
+    print()
+    print(
+        "| case | native | twin operation (ratio, path) | twins forced (ratio) | plain boolean (ratio) | area, twin operation | area, plain |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for name, (make, twin_kind, kind) in FLAT_CASES.items():
+        native_operands, rbcad_operands = make(True), make(False)
+        native_s, native_op = median_time(lambda: _run(kind, *native_operands), repeat)
+        ours_s, ours = median_time(lambda: _run(twin_kind, *rbcad_operands), repeat)
+        forced_s, _ = median_time(lambda: twin_run(*rbcad_operands, kind()), repeat)
+        plain_s, plain = median_time(lambda: _run(kind, *rbcad_operands), repeat)
+        reference = occ_area(native_op.Shape())
+        path = "twins" if ours._rbcad_run is not None else "as it is"
+        print(
+            f"| {name} | {1000 * native_s:.1f} | {1000 * ours_s:.1f} ({ours_s / native_s:.2f}x, {path}) | "
+            f"{1000 * forced_s:.1f} ({forced_s / native_s:.2f}x) | {1000 * plain_s:.1f} ({plain_s / native_s:.2f}x) | "
+            f"{(occ_area(ours.Shape()) - reference) / reference:.1e} | {(occ_area(plain.Shape()) - reference) / reference:.1e} |"
+        )
+    print()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -89,6 +167,7 @@ def main() -> None:
             f"{1000 * plain_s:.1f} ({plain_s / native_s:.2f}x) | {twin_error} | {plain_error} |"
         )
     print()
+    flat_table(repeat)
 
 
 if __name__ == "__main__":

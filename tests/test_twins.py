@@ -264,9 +264,14 @@ def _placed_parts(native: bool, mirrored: bool, place: TopLoc_Location) -> list[
     return [p.Moved(place) for p in parts]
 
 
+#: Turns: none, or one whose rotation matrix's entries square without underflow (docs/opencascade.md §49: below about
+#: 1e-162 rad OpenCascade's booleans of native solids lose their intersections, the reference with them).
+TURNS = st.one_of(st.just(0.0), st.floats(1e-150, 2 * math.pi))
+
+
 @settings(max_examples=30, deadline=None)
 @given(
-    st.floats(0.0, 2 * math.pi),
+    TURNS,
     st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(0.1, 1)),
     st.booleans(),
     st.tuples(st.floats(-100, 100), st.floats(-100, 100), st.floats(-100, 100)),
@@ -369,6 +374,25 @@ def test_trap_a_plane_across_a_bspline_extrusion_is_marched_point_by_point() -> 
     marched, tolerance = sections[False]
     assert isinstance(marched, Geom_BSplineCurve) and marched.Degree() == 1 and marched.NbPoles() > 100
     assert tolerance > 1e-6
+
+
+@pytest.mark.parametrize("angle", [1e-254, 1e-200])
+def test_trap_a_turn_whose_matrix_underflows_when_squared_loses_a_booleans_intersections(angle: float) -> None:
+    """Pins docs/opencascade.md §49: a native box and a native cylinder through it, both placed by a turn of
+    ``angle`` about (1, 1, 1) — matrix entries ~6e-255, whose squares underflow to 0 — have no common part for
+    OpenCascade (native input: nothing of rbcad's), where a turn of 1e-150 rad, or none, gives the cylinder's
+    31.4 mm^3 inside the box."""
+    from OCP.BRepPrimAPI import BRepPrimAPI_MakeCylinder
+
+    def common(turn: float) -> float:
+        place = TopLoc_Location(_placement(turn, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)))
+        box = BRepPrimAPI_MakeBox(10, 10, 10).Shape().Moved(place)
+        cylinder = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(5, 5, -1), gp_Dir(0, 0, 1)), 1, 12).Shape().Moved(place)
+        return occ_volume(BRepAlgoAPI_Common(box, cylinder).Shape())
+
+    inside = math.pi * 10
+    assert abs(common(0.0) - inside) < 1e-9 * inside and abs(common(1e-150) - inside) < 1e-9 * inside
+    assert common(angle) == 0.0
 
 
 def test_twin_run_refuses_what_is_no_shape_and_an_operation_that_is_no_boolean() -> None:

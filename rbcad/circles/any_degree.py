@@ -164,10 +164,24 @@ def arc(
         raise ParameterRangeError(f"parametrization must be 'optimal' or 'elevated', got {shown(parametrization)}")
     m = Math(wants_exact(exact, sweep))
     value = checked_angle("sweep", sweep, 0.0, float(2 * np.pi), m)
+    if not m.exact:
+        return sized(_unit_arc(float(value), n, parametrization, bool(allow_nonpositive)), radius, center)
+    return sized(_built_arc(sweep, value, n, parametrization, allow_nonpositive, m), radius, center)
+
+
+@functools.lru_cache(maxsize=256)
+def _unit_arc(sweep: float, n: int, parametrization: str, allow_nonpositive: bool) -> RationalBezier:
+    """The float unit arc of :func:`arc`, built once per argument set (curves are immutable; a sketch's arcs repeat)."""
+    return _built_arc(sweep, sweep, n, parametrization, allow_nonpositive, Math(False))
+
+
+def _built_arc(sweep: Any, value: Any, n: int, parametrization: str, allow_nonpositive: bool, m: Math) -> RationalBezier:
+    """The unit arc of :func:`arc`: ``sweep`` as given, ``value`` as checked, in ``m``'s arithmetic."""
+    exact = m.exact
     if n == 2 or (parametrization == "elevated" and float(value) < np.pi and n != 3):
-        return sized(quadratic_arc(sweep, exact=exact).elevate(n - 2), radius, center)
+        return quadratic_arc(sweep, exact=exact).elevate(n - 2)
     if n == 3 or parametrization == "elevated":
-        return sized(cubic_arc(sweep, allow_nonpositive=allow_nonpositive, exact=exact).elevate(n - 3), radius, center)
+        return cubic_arc(sweep, allow_nonpositive=allow_nonpositive, exact=exact).elevate(n - 3)
     even = n - n % 2
     from rbcad.circles.composition import arc_polynomials, curve_from_polynomials, speed_profile
 
@@ -193,4 +207,4 @@ def arc(
     curve = curve.elevate(n - even)
     if not allow_nonpositive:
         check_positive(curve, f"arc(sweep={sweep!r}, degree={n})", "pass allow_nonpositive=True to accept it")
-    return sized(curve, radius, center)
+    return curve

@@ -219,7 +219,7 @@ class RationalCurve:
         x = x / norm
         matrix = np.zeros((4, 3))
         matrix[:3, 0] = x
-        matrix[:3, 1] = np.cross(n, x)
+        matrix[:3, 1] = (n[1] * x[2] - n[2] * x[1], n[2] * x[0] - n[0] * x[2], n[0] * x[1] - n[1] * x[0])  # n x x
         matrix[:3, 2] = o
         matrix[3, 2] = 1.0
         return self.transform(matrix)

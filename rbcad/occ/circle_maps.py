@@ -19,7 +19,7 @@ from OCP.gp import gp_Pnt, gp_Vec
 
 from rbcad.occ.curves import bspline_rows
 
-__all__ = ["CircleMap", "circle_map", "recognised_circle", "ON_CIRCLE", "xyz", "cross"]
+__all__ = ["CircleMap", "circle_map", "located_circle_map", "recognised_circle", "ON_CIRCLE", "xyz", "cross"]
 
 #: Relative distance (to a circle's size, :attr:`CircleMap.size`) within which a B-spline's samples lie on its
 #: circle and two circles are one: rbcad's circles evaluate on their circle to a few ulps; 64 ulps leave room for
@@ -131,28 +131,92 @@ def _circumcenter(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
 
 def circle_map(curve: Any) -> CircleMap | None:
     """:func:`recognised_circle`, remembered for each B-spline's degree, knots, weights and poles (a chain of
-    operations meets the same curves again and again; the key costs a sixth of the recognition), and for its moved
-    and mirrored copies (a pattern's holes: :func:`_congruent_map`)."""
-    if not isinstance(curve, Geom_BSplineCurve):
-        return None
+    operations meets the same curves again and again; the key costs a sixth of the recognition), for its moved and
+    mirrored copies (a pattern's holes: :func:`_congruent_map`), and for the curve object itself (:func:`_met`)."""
+    met = _met(curve)
+    return None if met is None else met[1]
+
+
+def located_circle_map(curve: Any, location: Any) -> CircleMap | None:
+    """:func:`circle_map` of ``curve`` (an edge's stored curve) as ``location`` (a ``TopLoc_Location``) places it:
+    recognised where it is stored (once for all the placements of a pattern), then moved (once for each placement of
+    each curve of that degree, knots, weights and poles: the map's curve may be another of them, moved)."""
+    met = _met(curve)
+    if met is None or met[1] is None or location.IsIdentity():
+        return None if met is None else met[1]
+    known = met[0]
+    transformation = location.Transformation()
+    matrix = np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
+    key = (id(known), matrix.tobytes())
+    if key not in _PLACED:
+        if len(_PLACED) >= _CIRCLES_SIZE:
+            _PLACED.clear()
+        _PLACED[key] = (known, known.mapped(known.curve.Transformed(transformation), matrix[:, :3], matrix[:, 3]))
+    return _PLACED[key][1]
+
+
+def _known(curve: Any) -> CircleMap | None:
+    """The remembered map of a curve of ``curve``'s degree, knots, weights and poles (its own curve another such
+    curve), recognised if none is."""
     degree, rows, knots, periodic = bspline_rows(curve)
     key = (degree, periodic, rows.tobytes(), knots.tobytes())
     if key not in _CIRCLES:
         if len(_CIRCLES) >= _CIRCLES_SIZE:
-            _CIRCLES.clear()
-            _CONGRUENT.clear()
+            _forget()
         shape_key = (degree, periodic, knots.tobytes(), *_shape_of(rows))
         found = _congruent_map(_CONGRUENT.get(shape_key), curve, rows) or recognised_circle(curve)
         _CIRCLES[key] = found
         if found is not None:
             _CONGRUENT.setdefault(shape_key, (found, rows))
-    found = _CIRCLES[key]
-    return None if found is None else dataclasses.replace(found, curve=curve)
+    return _CIRCLES[key]
+
+
+def _met(curve: Any) -> tuple[CircleMap, CircleMap] | tuple[None, None] | None:
+    """``(known, own)`` for a B-spline ``curve`` — :func:`_known`'s map and that map for ``curve`` itself — or None
+    for any other curve; remembered for the curve object: OCP hands back one Python object for one OpenCascade curve
+    while that object lives, and the memo keeps it alive, so its ``id`` names that curve alone.  A hit is checked
+    against the curve's :func:`_fingerprint` (OpenCascade's algorithms and the libraries copy a curve before they
+    change it; one changed in place pole by pole past its second is what the fingerprint would miss)."""
+    if not isinstance(curve, Geom_BSplineCurve):
+        return None
+    fingerprint = _fingerprint(curve)
+    met = _MET.get(id(curve))
+    if met is not None and met[1] == fingerprint:
+        return met[2]
+    known = _known(curve)
+    found: tuple[CircleMap, CircleMap] | tuple[None, None] = (
+        (None, None) if known is None else (known, dataclasses.replace(known, curve=curve))
+    )
+    if len(_MET) >= _CIRCLES_SIZE:
+        _forget()
+    _MET[id(curve)] = (curve, fingerprint, found)
+    return found
 
 
 _CIRCLES: dict[tuple[Any, ...], CircleMap | None] = {}
 _CONGRUENT: dict[tuple[Any, ...], tuple[CircleMap, np.ndarray]] = {}
+_MET: dict[int, tuple[Any, tuple[Any, ...], tuple[CircleMap, CircleMap] | tuple[None, None]]] = {}
+_PLACED: dict[tuple[int, bytes], tuple[CircleMap, CircleMap | None]] = {}
 _CIRCLES_SIZE = 4096
+
+
+def _fingerprint(curve: Any) -> tuple[Any, ...]:
+    """What changes when a curve is moved, reversed or re-weighted in place, or knots are inserted into it: its poles'
+    count, its first two poles and weights, its range."""
+    return (
+        curve.NbPoles(),
+        curve.Pole(1).Coord(),
+        curve.Pole(2).Coord(),
+        curve.Weight(1),
+        curve.Weight(2),
+        curve.FirstParameter(),
+        curve.LastParameter(),
+    )
+
+
+def _forget() -> None:
+    for memo in (_CIRCLES, _CONGRUENT, _MET, _PLACED):
+        memo.clear()
 
 
 def _shape_of(rows: np.ndarray) -> tuple[bytes, bytes]:

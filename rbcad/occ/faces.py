@@ -61,10 +61,12 @@ def planar_face(
             maker.Add(closed_wire(hole, representation=hole_representation))
         if not maker.IsDone():
             raise OpenCascadeError(f"BRepBuilderAPI_MakeFace failed with error {maker.Error()}")
-        fixer = ShapeFix_Face(maker.Face())
-        fixer.FixOrientation()
-        fixer.Perform()
-        face = fixer.Face()
+        face = maker.Face()
+        if holes:  # one closed wire is oriented by BRepLib_MakeFace itself (CheckInside); holes added are not
+            fixer = ShapeFix_Face(face)
+            fixer.FixOrientation()
+            fixer.Perform()
+            face = fixer.Face()
     except RbcadError:
         raise
     except Exception as exc:

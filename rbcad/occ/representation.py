@@ -49,6 +49,9 @@ NURBS circles included (pinned in ``tests/test_occ_measurable.py``).
 from __future__ import annotations
 
 import math
+from typing import Any
+
+import numpy as np
 
 from rbcad._validate import shown
 from rbcad.errors import ParameterRangeError
@@ -96,11 +99,35 @@ def gauss_points(degree: int, spans: int) -> int:
 
 
 def measurable(curve: RationalCurve) -> RationalBSpline:
-    """``curve`` with its spans subdivided until ``BRepGProp`` uses :data:`TARGET_GAUSS_POINTS` points on it."""
-    spline = curve.to_bspline()
-    spans = len(spline.bezier_intervals())
-    wanted = math.ceil(TARGET_GAUSS_POINTS / (2 * (spline.degree + 1)))
-    return subdivided(spline, max(1, math.ceil(wanted / spans)))
+    """``curve`` with its spans subdivided until ``BRepGProp`` uses :data:`TARGET_GAUSS_POINTS` points on it
+    (remembered for each float curve's kind, knots and rows: a sketch makes the same circle again and again)."""
+    key = _float_key(curve)
+    found = _MEASURABLE.get(key) if key is not None else None
+    if found is None:
+        spline = curve.to_bspline()
+        spans = len(spline.bezier_intervals())
+        wanted = math.ceil(TARGET_GAUSS_POINTS / (2 * (spline.degree + 1)))
+        found = subdivided(spline, max(1, math.ceil(wanted / spans)))
+        if key is not None:
+            if len(_MEASURABLE) >= 1024:
+                _MEASURABLE.clear()
+            _MEASURABLE[key] = found
+    return found
+
+
+_MEASURABLE: dict[tuple[Any, ...], RationalBSpline] = {}
+
+
+def _float_key(curve: RationalCurve) -> tuple[Any, ...] | None:
+    """What a float curve is: its kind, its rows and (a B-spline's) knots and periodicity; None for an exact curve."""
+    if curve.is_exact:
+        return None
+    if isinstance(curve, RationalBSpline):
+        knots = np.asarray(curve.knots)
+        if knots.dtype == object:
+            return None
+        return ("bspline", curve.is_periodic, knots.tobytes(), curve.homogeneous.tobytes(), curve.homogeneous.shape)
+    return (type(curve).__name__, curve.homogeneous.tobytes(), curve.homogeneous.shape)
 
 
 def edge_curves(curve: RationalCurve, representation: str = DEFAULT_REPRESENTATION) -> list[RationalBSpline]:

@@ -52,10 +52,11 @@ from OCP.TopoDS import TopoDS_Shape
 
 from rbcad.errors import ShapeError
 from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_edge, topods_face
-from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, circle_map, cross, xyz
+from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, cross, located_circle_map, xyz
 from rbcad.occ.crossings import Ancestors
 from rbcad.occ.curves import bspline_rows
 from rbcad.occ.shapes import distinct, has_spline_edge, is_valid, placed, shape_list, stored_pcurves, untrimmed_curve, unwrap
+from rbcad.occ.untouched import untouched_on_planes
 
 __all__ = [
     "twin_run",
@@ -166,18 +167,6 @@ def _lateral(frame: _Frame, m: CircleMap) -> _Lateral | None:
     return _Lateral(m, sign, turn, height, frame.axis)
 
 
-def _placed_map(curve: Any, location: Any) -> CircleMap | None:
-    """:func:`circle_map` of ``curve`` as ``location`` places it: recognised where it is stored (once for all the
-    placements of a pattern), then moved."""
-    if curve is None:
-        return None
-    found = circle_map(curve)
-    if found is None or location.IsIdentity():
-        return found
-    transformation = location.Transformation()
-    return found.moved(curve.Transformed(transformation), transformation)
-
-
 class _Circles:
     """Registered circles as arrays, for finding those of a radius on an axis or in a plane at once (a plate with a
     hundred holes: a hundred faces, each against two hundred circles)."""
@@ -237,7 +226,7 @@ class _Registry:
         if index == 0:
             index = self._edges.Add(edge)
             location = TopLoc_Location()
-            self._edge_maps.append(_placed_map(BRep_Tool.Curve_s(edge, location, 0.0, 0.0), location))
+            self._edge_maps.append(located_circle_map(BRep_Tool.Curve_s(edge, location, 0.0, 0.0), location))
         return self._edge_maps[index - 1]
 
     def face_cylinder(self, face: Any) -> _Cylinder | None:
@@ -254,7 +243,7 @@ class _Registry:
         stored = BRep_Tool.Surface_s(face, location)
         if not isinstance(stored, Geom_SurfaceOfLinearExtrusion):
             return None
-        basis = _placed_map(stored.BasisCurve(), location)
+        basis = located_circle_map(stored.BasisCurve(), location)
         if basis is None:
             return None
         direction = xyz(stored.Direction().Transformed(location.Transformation()))
@@ -697,7 +686,9 @@ def twin_boolean(arguments: list[Any], tools: list[Any], operation: Any) -> Any:
 
 class _OnTwins:
     """A boolean operation's ``Build`` run by :func:`twin_run` where it applies; its ``Shape``, ``History``,
-    ``Modified``, ``Generated``, ``IsDeleted`` and ``IsDone`` are then the twins'; OpenCascade's own elsewhere."""
+    ``Modified``, ``Generated``, ``IsDeleted`` and ``IsDone`` are then the twins'; OpenCascade's own elsewhere, and
+    where OpenCascade's boolean is exact as it is: flat operands whose rbcad circles no other operand reaches
+    (:func:`rbcad.occ.untouched.untouched_on_planes`: a sketch's holes inside its outline), at half the twins' cost."""
 
     _rbcad_run: _TwinRun | None = None
 
@@ -711,7 +702,10 @@ class _OnTwins:
 
     def Build(self, *progress: Any) -> None:
         arguments, tools = getattr(self, "_rbcad_arguments", None), getattr(self, "_rbcad_tools", [])
-        self._rbcad_run = None if arguments is None else twin_run(arguments, tools, self)
+        if arguments is None or untouched_on_planes([*arguments, *tools], self.FuzzyValue()):  # type: ignore[attr-defined]
+            self._rbcad_run = None  # nothing to twin, or OpenCascade's own boolean is exact (rbcad.occ.untouched)
+        else:
+            self._rbcad_run = twin_run(arguments, tools, self)
         if self._rbcad_run is None:
             super().Build(*progress)  # type: ignore[misc]
 
