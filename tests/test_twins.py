@@ -152,6 +152,23 @@ def test_a_congruent_copy_is_mapped_from_the_known_circle_and_a_spoilt_one_is_no
     assert circle_map(spoilt) is None
 
 
+def test_a_curve_changed_in_place_after_it_was_met_is_mapped_afresh() -> None:
+    """The memo for a curve object (its fingerprint): moved in place, the curve gets the moved centre; reversed in
+    place (a closed circle starts where it did), the other normal; spoilt in place (its first pole), none."""
+    curve = to_geom(circles.circle(8, radius=3.0))
+    first = circle_map(curve)
+    assert first is not None and circle_map(curve) is first  # met: the same map
+    curve.Translate(gp_Vec(5.0, 0.0, 0.0))
+    moved = circle_map(curve)
+    assert moved is not None and np.linalg.norm(moved.center - (first.center + [5.0, 0.0, 0.0])) < 1e-14 * 10
+    curve.Reverse()
+    reversed_map = circle_map(curve)
+    assert reversed_map is not None and np.linalg.norm(reversed_map.normal + moved.normal) < 1e-14
+    pole = curve.Pole(1)
+    curve.SetPole(1, gp_Pnt(pole.X(), pole.Y() + 1e-6, pole.Z()))
+    assert circle_map(curve) is None
+
+
 def test_circle_map_refuses_what_is_no_exact_circle() -> None:
     """A pole moved by 1e-10 of the radius, a native circle, a non-rational arc: None."""
     moved = to_geom(circles.circle(8, radius=3.0))
