@@ -9,6 +9,7 @@ to OpenCascade as a native one and take it back.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -63,8 +64,9 @@ class CircleMap:
         """:math:`R + |c|`: the magnitude of the curve's coordinates, which their rounding is relative to."""
         return self.radius + float(np.linalg.norm(self.center))
 
-    @property
+    @functools.cached_property
     def y(self) -> np.ndarray:
+        r""":math:`n \times x`, the direction at a quarter turn."""
         return cross(self.normal, self.x)
 
     def moved(self, curve: Any, transformation: Any) -> CircleMap | None:
@@ -89,8 +91,15 @@ class CircleMap:
             return 0.0
         if t >= self.last:
             return self.sweep
+        return self._angle_at(t, xyz(self.curve.Value(t)) - self.center)
+
+    def _angle_at(self, t: float, d: np.ndarray) -> float:
+        r""":math:`\alpha(t)` from :math:`d = C(t) - c`, the turn chosen by the table's guess."""
+        if t <= self.first:
+            return 0.0
+        if t >= self.last:
+            return self.sweep
         guess = float(np.interp(t, self.table_t, self.table_angle))
-        d = xyz(self.curve.Value(t)) - self.center
         raw = math.atan2(float(d @ self.y), float(d @ self.x))
         return raw + _TURN * round((guess - raw) / _TURN)
 
@@ -108,7 +117,7 @@ class CircleMap:
             self.curve.D1(t, point, tangent)
             d = xyz(point) - self.center
             rate = float(cross(d, xyz(tangent)) @ self.normal) / float(d @ d)
-            step = (self.angle(t) - angle) / rate
+            step = (self._angle_at(t, d) - angle) / rate
             t = min(max(t - step, self.first), self.last)
             if abs(step) <= 4 * np.finfo(float).eps * (self.last - self.first):
                 break

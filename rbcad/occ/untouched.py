@@ -191,6 +191,9 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
     if not any(part.rbcad for part in parts):
         return False
     matrices = np.array([_matrix(shape.Location()) for shape in operands])
+    turns = matrices[:, :, :3]
+    if np.max(np.abs(turns @ np.transpose(turns, (0, 2, 1)) - np.eye(3))) > ON_CIRCLE:
+        return False  # a placement that scales: its circles are not the described ones
     circle_owner = np.repeat(np.arange(len(parts)), [len(part.rbcad) for part in parts])
     piece_owner = np.repeat(np.arange(len(parts)), [len(part.pieces) for part in parts])
     mine = _placed_circles(circle_owner, [c for part in parts for c in part.rbcad], matrices)
