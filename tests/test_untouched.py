@@ -93,6 +93,33 @@ def test_an_edge_or_a_face_across_a_circle_touches_it() -> None:
     assert untouched_on_planes([_disc(10.0), aside])
 
 
+def _placed(shape: Any, angle: float, offset: tuple[float, float, float], scale: float = 1.0) -> Any:
+    """``shape`` placed by a location (its TShape shared, as ``Pos``/``PolarLocations`` place): a turn about z, a move,
+    a scale."""
+    from OCP.gp import gp_Ax1, gp_Trsf
+    from OCP.TopLoc import TopLoc_Location
+
+    turn, move = gp_Trsf(), gp_Trsf()
+    turn.SetRotation(gp_Ax1(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), angle)
+    move.SetTranslation(gp_Vec(*offset))
+    placement = move.Multiplied(turn)
+    if scale != 1.0:
+        scaling = gp_Trsf()
+        scaling.SetScale(gp_Pnt(0, 0, 0), scale)
+        placement = placement.Multiplied(scaling)
+    return shape.Moved(TopLoc_Location(placement))
+
+
+def test_one_shape_placed_many_times_is_judged_in_each_placement() -> None:
+    """A pattern's discs (one shape, six locations): inside the outline untouched; one placement across the rim
+    touches it; a placement that scales goes to the twins (its circles are not the described ones)."""
+    hole = _disc(5.0, (30.0, 0.0))
+    pattern = [_placed(hole, k * math.pi / 3, (0.0, 0.0, 0.0)) for k in range(6)]
+    assert untouched_on_planes([_disc(50.0), *pattern])
+    assert not untouched_on_planes([_disc(50.0), *pattern, _placed(hole, 0.0, (-30.0, 48.0, 0.0))])
+    assert not untouched_on_planes([_disc(50.0), _placed(hole, 0.0, (0.0, 0.0, 0.0), scale=0.5)])
+
+
 def test_what_is_not_flat_or_not_rbcad_goes_elsewhere() -> None:
     prism = BRepPrimAPI_MakePrism(_disc(10.0), gp_Vec(0, 0, 5)).Shape()  # a lateral face on an rbcad circle
     assert not untouched_on_planes([prism, _disc(2.0, (0.0, 0.0), z=10.0)])

@@ -119,12 +119,23 @@ def _matrix(location: Any) -> np.ndarray:
 
 
 class _Placed(NamedTuple):
-    """Circles or pieces of all operands as placed, as arrays, each row with its operand's index."""
+    """Circles of all operands as placed, as arrays (a NaN row: no circle), each row with its operand's index."""
 
     owner: np.ndarray
     centers: np.ndarray
     normals: np.ndarray
     radii: np.ndarray
+
+
+class _Pieces(NamedTuple):
+    """Pieces of all operands as placed, as arrays: boxes, planes, circles, each row with its operand's index."""
+
+    owner: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+    plane_points: np.ndarray
+    plane_normals: np.ndarray
+    circles: _Placed
 
 
 def _moved(points: np.ndarray, matrices: np.ndarray) -> np.ndarray:
@@ -144,31 +155,57 @@ def _placed_circles(owner: np.ndarray, circles: list[_Circle], matrices: np.ndar
     return _Placed(owner, centers, normals, np.array([c[2] for c in circles], dtype=float))
 
 
-def _touching(mine: _Placed, pieces: list[_Piece], owner: np.ndarray, matrices: np.ndarray, margin: float) -> bool:
-    """Whether a piece of one operand may reach an rbcad circle of another (no test of the module's text clears it)."""
+def _placed_pieces(pieces: list[_Piece], owner: np.ndarray, matrices: np.ndarray) -> _Pieces:
+    r"""The pieces as placed: a box the bounds of its moved corners, a circle's box its moved circle's
+    (:math:`c \pm R\sqrt{1 - n_i^2}`), planes and circles moved."""
     rows = matrices[owner]
     circles = _placed_circles(owner, [p[4] or (_NAN3, _NAN3, float("nan")) for p in pieces], matrices)
     low, high = np.array([p[0] for p in pieces], dtype=float), np.array([p[1] for p in pieces], dtype=float)
     corners = np.einsum("rij,krj->kri", rows[:, :, :3], np.where(_CORNERS, high[None], low[None])) + rows[None, :, :, 3]
     half = circles.radii[:, None] * np.sqrt(np.maximum(0.0, 1.0 - circles.normals**2))
     is_circle = np.array([p[4] is not None for p in pieces])[:, None]
-    low = np.where(is_circle, circles.centers - half, corners.min(axis=0))[None]
-    high = np.where(is_circle, circles.centers + half, corners.max(axis=0))[None]
-    plane_points = _moved(np.array([p[2] for p in pieces], dtype=float), rows)[None]
-    plane_normals = _turned(np.array([p[3] for p in pieces], dtype=float), rows)[None]
-    c, n, r = mine.centers[:, None, :], mine.normals[:, None, :], mine.radii[:, None]
+    return _Pieces(
+        owner,
+        np.where(is_circle, circles.centers - half, corners.min(axis=0)),
+        np.where(is_circle, circles.centers + half, corners.max(axis=0)),
+        _moved(np.array([p[2] for p in pieces], dtype=float), rows),
+        _turned(np.array([p[3] for p in pieces], dtype=float), rows),
+        circles,
+    )
+
+
+def _clear_by_box(mine: _Placed, pieces: _Pieces, margin: float) -> np.ndarray:
+    """Circle ``i`` against piece ``j``'s box: inside or outside the sphere the circle lies on."""
+    c, r = mine.centers[:, None, :], mine.radii[:, None]
+    low, high = pieces.low[None], pieces.high[None]
     nearest = np.linalg.norm(np.clip(c, low, high) - c, axis=2)
     farthest = np.linalg.norm(np.maximum(np.abs(low - c), np.abs(high - c)), axis=2)
-    by_box = (farthest < r - margin) | (nearest > r + margin)
-    across = np.sum(plane_normals * n, axis=2)
-    height = np.abs(np.sum((c - plane_points) * plane_normals, axis=2))
+    return (farthest < r - margin) | (nearest > r + margin)
+
+
+def _clear_by_plane(mine: _Placed, pieces: _Pieces, margin: float) -> np.ndarray:
+    """Circle ``i`` against piece ``j``'s plane: the circle's own (its edges decide), or one it does not reach."""
+    c, n, r = mine.centers[:, None, :], mine.normals[:, None, :], mine.radii[:, None]
+    across = np.sum(pieces.plane_normals[None] * n, axis=2)
+    height = np.abs(np.sum((c - pieces.plane_points[None]) * pieces.plane_normals[None], axis=2))
     coplanar = (np.abs(np.abs(across) - 1.0) <= ON_CIRCLE) & (height <= margin)
-    by_plane = height > r * np.sqrt(np.maximum(0.0, 1.0 - across**2)) + margin
-    other_c, other_n, other_r = circles.centers[None], circles.normals[None], circles.radii[None]
+    return coplanar | (height > r * np.sqrt(np.maximum(0.0, 1.0 - across**2)) + margin)
+
+
+def _clear_by_circle(mine: _Placed, pieces: _Pieces, margin: float) -> np.ndarray:
+    """Circle ``i`` against piece ``j``'s circle in its plane: apart or nested."""
+    c, n, r = mine.centers[:, None, :], mine.normals[:, None, :], mine.radii[:, None]
+    other = pieces.circles
+    other_c, other_n, other_r = other.centers[None], other.normals[None], other.radii[None]
     same_plane = (np.abs(np.abs(np.sum(other_n * n, axis=2)) - 1.0) <= ON_CIRCLE) & (np.abs(np.sum((other_c - c) * n, axis=2)) <= margin)
     apart = np.linalg.norm(other_c - c, axis=2)
-    by_circle = same_plane & ((apart > r + other_r + margin) | (apart < np.abs(r - other_r) - margin))
-    clear = by_box | coplanar | by_plane | by_circle | (mine.owner[:, None] == owner[None])
+    return same_plane & ((apart > r + other_r + margin) | (apart < np.abs(r - other_r) - margin))
+
+
+def _touching(mine: _Placed, pieces: _Pieces, margin: float) -> bool:
+    """Whether a piece of one operand may reach an rbcad circle of another (no test of the module's text clears it)."""
+    own = mine.owner[:, None] == pieces.owner[None]
+    clear = own | _clear_by_box(mine, pieces, margin) | _clear_by_plane(mine, pieces, margin) | _clear_by_circle(mine, pieces, margin)
     return not bool(np.all(clear))
 
 
@@ -197,5 +234,5 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
     circle_owner = np.repeat(np.arange(len(parts)), [len(part.rbcad) for part in parts])
     piece_owner = np.repeat(np.arange(len(parts)), [len(part.pieces) for part in parts])
     mine = _placed_circles(circle_owner, [c for part in parts for c in part.rbcad], matrices)
-    margin = 4.0 * max(part.tolerance for part in parts) + fuzzy
-    return not _touching(mine, [p for part in parts for p in part.pieces], piece_owner, matrices, margin)
+    pieces = _placed_pieces([p for part in parts for p in part.pieces], piece_owner, matrices)
+    return not _touching(mine, pieces, 4.0 * max(part.tolerance for part in parts) + fuzzy)
