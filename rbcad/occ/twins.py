@@ -688,7 +688,7 @@ class _OnTwins:
     """A boolean operation's ``Build`` run by :func:`twin_run` where it applies; its ``Shape``, ``History``,
     ``Modified``, ``Generated``, ``IsDeleted`` and ``IsDone`` are then the twins'; OpenCascade's own elsewhere, and
     where OpenCascade's boolean is exact as it is: flat operands whose rbcad circles no other operand reaches
-    (:func:`rbcad.occ.untouched.untouched_on_planes`: a sketch's holes inside its outline), at half the twins' cost."""
+    (:func:`rbcad.occ.untouched.untouched_on_planes`: a sketch's holes inside its outline), without the twins' round trip."""
 
     _rbcad_run: _TwinRun | None = None
 

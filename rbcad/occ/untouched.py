@@ -7,8 +7,9 @@ where a surface crosses an extrusion over one (docs/opencascade.md §48, which t
 avoid).  On flat operands — every face that an rbcad circle bounds a plane — nothing is marched, and where no other
 operand's edge, vertex or face reaches an rbcad circle, no point is computed on one either: each rbcad edge goes into
 the result whole, with its own curve and range (a sketch's holes inside its outline, a pattern's discs apart, rings
-about one centre).  OpenCascade's own boolean is then exact, and two to three times cheaper than the twins' round
-trip (copies, recognition, write-back and ``BRepCheck``; ``scripts/bench_twins.py``).
+about one centre).  OpenCascade's own boolean is then exact and runs without the twins' round trip (copies,
+recognition, write-back and ``BRepCheck``): a bore through a plate with holes 2.5 ms against 3.6 on twins, a pattern of
+holes about even with them, the check included (``scripts/bench_twins.py``, benchmarks/RESULTS.md §30).
 
 :func:`untouched_on_planes` tells when, conservatively: an rbcad circle :math:`|p - c| = R` in the plane
 :math:`(p - c)\cdot n = 0` lies on the sphere :math:`|p - c| = R`, so a piece of another operand is clear of it
