@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -28,7 +29,7 @@ from rbcad import circles
 from rbcad.occ._compat import ListOfShape
 from rbcad.occ.faces import planar_face
 from rbcad.occ.twins import TwinCommon, TwinCut, TwinFuse
-from rbcad.occ.untouched import untouched_on_planes
+from rbcad.occ.untouched import edges_only, kept_whole, untouched_on_planes
 
 OPERATIONS = {"cut": (TwinCut, BRepAlgoAPI_Cut), "fuse": (TwinFuse, BRepAlgoAPI_Fuse), "common": (TwinCommon, BRepAlgoAPI_Common)}
 
@@ -155,3 +156,48 @@ def test_either_way_a_flat_boolean_of_discs_is_the_native_ones(r1: float, r2: fl
     theirs = _built(native, [_disc(r1, native=True)], [_disc(r2, center, native=True)]).Shape()
     scale = math.pi * max(r1, r2) ** 2
     assert abs(_area(ours) - _area(theirs)) <= 1e-12 * scale
+
+
+def _edge(curve: Any) -> Any:
+    from rbcad.occ.curves import to_topods_edge
+
+    return to_topods_edge(curve)
+
+
+def test_edges_meeting_at_an_arcs_end_keep_opencascades_fuse_and_crossing_ones_go_to_twins() -> None:
+    """Edges only (a line drawn edge by edge): an rbcad half circle and the line tangent at its end are fused by
+    OpenCascade as they are — the arc one edge on its own curve and range; a line touching the arc's middle, and two
+    rbcad circles crossing, are split by OpenCascade at computed points, so the fuse runs on twins, whose crossings
+    lie on both circles to 64 ulps of R + |c|."""
+    from OCP.BRep import BRep_Tool
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_VERTEX
+
+    from rbcad.occ._compat import topods_edge, topods_vertex
+    from rbcad.occ.shapes import distinct
+
+    half = circles.arc(math.pi, 8, radius=6.0).place((20.0, 0.0, 0.0), (0, 0, 1), (1, 0, 0))
+    arc = _edge(half)  # from (20, -6) through (26, 0) to (20, 6)
+    line = BRepBuilderAPI_MakeEdge(gp_Pnt(20, 6, 0), gp_Pnt(-20, 6, 0)).Edge()
+    across = BRepBuilderAPI_MakeEdge(gp_Pnt(26, -10, 0), gp_Pnt(26, 10, 0)).Edge()  # tangent at the arc's middle
+    assert _built(TwinFuse, [arc], [across])._rbcad_run is not None
+    assert edges_only([arc, line]) and not untouched_on_planes([arc, line])
+    fused = _built(TwinFuse, [arc], [line])
+    assert fused._rbcad_run is None and kept_whole(fused, [arc, line])
+    (curve_edge,) = [
+        e
+        for e in distinct(fused.Shape(), TopAbs_EDGE)
+        if not isinstance(BRep_Tool.Curve_s(topods_edge(e), 0.0, 0.0), type(BRep_Tool.Curve_s(line, 0.0, 0.0)))
+    ]
+    assert BRep_Tool.Range_s(topods_edge(curve_edge)) == BRep_Tool.Range_s(arc)
+
+    first = _edge(circles.circle(8, radius=10.0).place((0.0, 0.0, 0.0), (0, 0, 1), (1, 0, 0)))
+    second = _edge(circles.circle(8, radius=10.0).place((12.0, 0.0, 0.0), (0, 0, 1), (1, 0, 0)))
+    plain = _built(BRepAlgoAPI_Fuse, [first], [second])
+    assert not kept_whole(plain, [first, second])
+    crossing = _built(TwinFuse, [first], [second])
+    assert crossing._rbcad_run is not None
+    for vertex in distinct(crossing.Shape(), TopAbs_VERTEX):
+        point = np.array(BRep_Tool.Pnt_s(topods_vertex(vertex)).Coord())
+        if abs(point[1]) > 1.0:  # the two crossings at x = 6, y = +-8
+            bound = 64 * np.finfo(float).eps * (10.0 + 12.0)  # 64 ulps of R + |c|, the coordinates' rounding
+            assert abs(np.linalg.norm(point) - 10.0) < bound and abs(np.linalg.norm(point - [12.0, 0.0, 0.0]) - 10.0) < bound

@@ -56,7 +56,7 @@ from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, cross, located_circle_ma
 from rbcad.occ.crossings import Ancestors
 from rbcad.occ.curves import bspline_rows
 from rbcad.occ.shapes import distinct, has_spline_edge, is_valid, placed, shape_list, stored_pcurves, untrimmed_curve, unwrap
-from rbcad.occ.untouched import untouched_on_planes
+from rbcad.occ.untouched import edges_only, kept_whole, untouched_on_planes
 
 __all__ = [
     "twin_run",
@@ -702,11 +702,18 @@ class _OnTwins:
 
     def Build(self, *progress: Any) -> None:
         arguments, tools = getattr(self, "_rbcad_arguments", None), getattr(self, "_rbcad_tools", [])
+        self._rbcad_run = None
         if arguments is None or untouched_on_planes([*arguments, *tools], self.FuzzyValue()):  # type: ignore[attr-defined]
-            self._rbcad_run = None  # nothing to twin, or OpenCascade's own boolean is exact (rbcad.occ.untouched)
-        else:
-            self._rbcad_run = twin_run(arguments, tools, self)
-        if self._rbcad_run is None:
+            super().Build(*progress)  # type: ignore[misc]  # nothing to twin, or exact as it is (rbcad.occ.untouched)
+            return
+        operands = [*arguments, *tools]
+        built = edges_only(operands)
+        if built:  # OpenCascade's own first: kept if it computed no point on an rbcad circle
+            super().Build(*progress)  # type: ignore[misc]
+            if super().IsDone() and kept_whole(self, operands):  # type: ignore[misc]
+                return
+        self._rbcad_run = twin_run(arguments, tools, self)
+        if self._rbcad_run is None and not built:
             super().Build(*progress)  # type: ignore[misc]
 
     def IsDone(self) -> bool:

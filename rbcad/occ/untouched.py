@@ -38,9 +38,9 @@ from OCP.TopLoc import TopLoc_Location
 
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.circle_maps import ON_CIRCLE, located_circle_map
-from rbcad.occ.shapes import placed, untrimmed_curve
+from rbcad.occ.shapes import has_spline_edge, placed, shape_list, untrimmed_curve
 
-__all__ = ["untouched_on_planes"]
+__all__ = ["untouched_on_planes", "edges_only", "kept_whole"]
 
 _NAN3 = (float("nan"),) * 3
 #: The eight corners of a box as choices of its high (True) or low side along x, y and z.
@@ -85,25 +85,23 @@ def _edge_circle(edge: Any) -> tuple[_Circle | None, bool]:
 
 def _described(shape: Any) -> _Described | None:
     """``shape`` in its own frame; None where a B-spline edge bounds a face that is no plane (a lateral face over an
-    rbcad circle: the twins' case)."""
+    rbcad circle: the twins' case, told first)."""
+    faces = [topods_face(f) for f in placed(shape, TopAbs_FACE)]
+    surfaces = [BRep_Tool.Surface_s(face) for face in faces]  # as placed in the shape
+    if any(not isinstance(surface, Geom_Plane) and has_spline_edge(face) for face, surface in zip(faces, surfaces)):
+        return None
     rbcad: list[_Circle] = []
     pieces: list[_Piece] = []
-    spline_edges = IndexedMapOfShape()
     for edge in (topods_edge(e) for e in placed(shape, TopAbs_EDGE)):
-        if isinstance(BRep_Tool.Curve_s(edge, 0.0, 0.0), (Geom_BSplineCurve, Geom_BezierCurve)):
-            spline_edges.Add(edge.Located(TopLoc_Location()))
         circle, ours = _edge_circle(edge)
         if circle is not None and ours:
             rbcad.append(circle)
         low, high = (_NAN3, _NAN3) if circle is not None else _box(edge)
         pieces.append((low, high, _NAN3, _NAN3, circle))
-    for face in (topods_face(f) for f in placed(shape, TopAbs_FACE)):
-        surface = BRep_Tool.Surface_s(face)  # as placed in the shape
+    for face, surface in zip(faces, surfaces):
         if isinstance(surface, Geom_Plane):
             position = surface.Position()
             pieces.append((_NAN3, _NAN3, position.Location().Coord(), position.Direction().Coord(), None))
-        elif any(spline_edges.Contains(e.Located(TopLoc_Location())) for e in placed(face, TopAbs_EDGE)):
-            return None
         else:
             pieces.append((*_box(face), _NAN3, _NAN3, None))
     free = TopExp_Explorer(shape, TopAbs_VERTEX, TopAbs_EDGE)
@@ -237,3 +235,35 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
     mine = _placed_circles(circle_owner, [c for part in parts for c in part.rbcad], matrices)
     pieces = _placed_pieces([p for part in parts for p in part.pieces], piece_owner, matrices)
     return not _touching(mine, pieces, 4.0 * max(part.tolerance for part in parts) + fuzzy)
+
+
+def edges_only(operands: list[Any]) -> bool:
+    """Whether no operand has a face (edges, wires and vertices: a line drawn edge by edge, build123d's
+    ``BuildLine``), where OpenCascade's own boolean costs a fraction of the twins' round trip."""
+    return not any(TopExp_Explorer(shape, TopAbs_FACE).More() for shape in operands)
+
+
+def kept_whole(operation: Any, operands: list[Any]) -> bool:
+    """Whether OpenCascade's boolean ``operation`` (built, its history OpenCascade's) kept every rbcad circle of
+    ``operands`` whole: each such edge removed, or left with one image on the same stored curve, location and range
+    (its vertices may be others: merged with an operand's at an end), so that no point was computed on it."""
+    for edge in (topods_edge(e) for shape in operands for e in placed(shape, TopAbs_EDGE)):
+        location = TopLoc_Location()
+        curve = BRep_Tool.Curve_s(edge, location, 0.0, 0.0)
+        if not isinstance(curve, Geom_BSplineCurve) or located_circle_map(curve, location) is None or operation.IsDeleted(edge):
+            continue
+        images = shape_list(operation.Modified(edge))
+        if len(images) > 1:
+            return False
+        if images and not _same_edge_geometry(edge, topods_edge(images[0]), curve, location):
+            return False
+    return True
+
+
+def _same_edge_geometry(edge: Any, image: Any, curve: Any, location: Any) -> bool:
+    placed_at = TopLoc_Location()
+    return (
+        BRep_Tool.Curve_s(image, placed_at, 0.0, 0.0) is curve
+        and placed_at.IsEqual(location)
+        and BRep_Tool.Range_s(image) == BRep_Tool.Range_s(edge)
+    )
