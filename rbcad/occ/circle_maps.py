@@ -20,7 +20,7 @@ from OCP.gp import gp_Pnt, gp_Vec
 
 from rbcad.occ.curves import bspline_rows
 
-__all__ = ["CircleMap", "circle_map", "located_circle_map", "recognised_circle", "ON_CIRCLE", "xyz", "cross"]
+__all__ = ["CircleMap", "circle_map", "located_circle_map", "recognised_circle", "ON_CIRCLE", "xyz", "cross", "placement_matrix"]
 
 #: Relative distance (to a circle's size, :attr:`CircleMap.size`) within which a B-spline's samples lie on its
 #: circle and two circles are one: rbcad's circles evaluate on their circle to a few ulps; 64 ulps leave room for
@@ -32,6 +32,11 @@ _TURN = 2.0 * math.pi
 
 def xyz(point: Any) -> np.ndarray:
     return np.array(point.Coord())
+
+
+def placement_matrix(transformation: Any) -> np.ndarray:
+    r"""A ``gp_Trsf`` as the 3 x 4 matrix ``[M | b]`` of :math:`p \mapsto Mp + b`."""
+    return np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -72,7 +77,7 @@ class CircleMap:
     def moved(self, curve: Any, transformation: Any) -> CircleMap | None:
         """This map for ``curve`` = this curve moved by ``transformation`` (a ``gp_Trsf``, a location's); None
         for a scaling one."""
-        matrix = np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
+        matrix = placement_matrix(transformation)
         return self.mapped(curve, matrix[:, :3], matrix[:, 3])
 
     def mapped(self, curve: Any, rotation: np.ndarray, translation: np.ndarray) -> CircleMap | None:
@@ -155,7 +160,7 @@ def located_circle_map(curve: Any, location: Any) -> CircleMap | None:
         return None if met is None else met[1]
     known = met[0]
     transformation = location.Transformation()
-    matrix = np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
+    matrix = placement_matrix(transformation)
     key = (id(known), matrix.tobytes())
     if key not in _PLACED:
         if len(_PLACED) >= _CIRCLES_SIZE:

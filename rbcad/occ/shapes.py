@@ -36,6 +36,7 @@ from rbcad.occ._compat import (
 
 __all__ = [
     "unwrap",
+    "shapes_of",
     "unwrap_face",
     "working_copy",
     "edges_of",
@@ -65,6 +66,20 @@ def unwrap(shape: Any) -> Any:
     if inner.IsNull():
         raise ShapeError("the shape is null (empty)")
     return inner
+
+
+def shapes_of(shapes: Any, name: str) -> list[Any]:
+    """``shapes`` (a list of ``TopoDS_Shape`` or build123d / CadQuery shapes) as ``TopoDS_Shape``; a
+    :class:`~rbcad.errors.ShapeError` naming ``name[i]`` for anything else (``name`` itself for no list)."""
+    if isinstance(shapes, (str, bytes)) or not hasattr(shapes, "__iter__"):
+        raise ShapeError(f"{name} must be a list of shapes, got {type(shapes).__name__}")
+    out = []
+    for i, shape in enumerate(shapes):
+        try:
+            out.append(unwrap(shape))
+        except ShapeError as exc:
+            raise ShapeError(f"{name}[{i}]: {exc}") from None
+    return out
 
 
 def unwrap_face(face: Any, name: str = "face") -> Any:

@@ -55,7 +55,7 @@ from rbcad.occ._compat import IndexedMapOfShape, ListOfShape, topods_edge, topod
 from rbcad.occ.circle_maps import ON_CIRCLE, CircleMap, cross, located_circle_map, xyz
 from rbcad.occ.crossings import Ancestors
 from rbcad.occ.curves import bspline_rows
-from rbcad.occ.shapes import distinct, has_spline_edge, is_valid, placed, shape_list, stored_pcurves, untrimmed_curve, unwrap
+from rbcad.occ.shapes import distinct, has_spline_edge, is_valid, placed, shape_list, shapes_of, stored_pcurves, untrimmed_curve
 from rbcad.occ.untouched import edges_only, kept_whole, untouched_on_planes
 
 __all__ = [
@@ -639,26 +639,12 @@ def _composed_history(originals: list[Any], copiers: list[Any], boolean: Any) ->
     return history
 
 
-def _operands(shapes: Any, name: str) -> list[Any]:
-    """``shapes`` (a list of ``TopoDS_Shape`` or build123d / CadQuery shapes) as ``TopoDS_Shape``; a
-    :class:`~rbcad.errors.ShapeError` naming ``name[i]`` for anything else."""
-    if isinstance(shapes, (str, bytes)) or not hasattr(shapes, "__iter__"):
-        raise ShapeError(f"{name} must be a list of shapes, got {type(shapes).__name__}")
-    out = []
-    for i, shape in enumerate(shapes):
-        try:
-            out.append(unwrap(shape))
-        except ShapeError as exc:
-            raise ShapeError(f"{name}[{i}]: {exc}") from None
-    return out
-
-
 def twin_run(arguments: list[Any], tools: list[Any], operation: Any) -> _TwinRun | None:
     """The boolean ``operation`` (a ``BRepAlgoAPI_Cut``/``Fuse``/``Common`` or ``Splitter``, whose settings are
     kept; it is not run) of ``arguments`` and ``tools`` (``TopoDS_Shape``) computed on their native twins and
     written back in rbcad's curves, with its record from the operands as given; None where the operands have no
     rbcad circle, the twins do not cover them, or the result would not be valid."""
-    arguments, tools = _operands(arguments, "arguments"), _operands(tools, "tools")
+    arguments, tools = shapes_of(arguments, "arguments"), shapes_of(tools, "tools")
     if not isinstance(operation, (BRepAlgoAPI_BooleanOperation, BRepAlgoAPI_Splitter)):
         raise ShapeError(f"operation must be a BRepAlgoAPI_Cut, _Fuse, _Common or _Splitter, got {type(operation).__name__}")
     registry = _Registry()

@@ -37,7 +37,7 @@ from OCP.TopExp import TopExp_Explorer
 from OCP.TopLoc import TopLoc_Location
 
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
-from rbcad.occ.circle_maps import ON_CIRCLE, located_circle_map
+from rbcad.occ.circle_maps import ON_CIRCLE, located_circle_map, placement_matrix
 from rbcad.occ.shapes import has_spline_edge, placed, shape_list, untrimmed_curve
 
 __all__ = ["untouched_on_planes", "edges_only", "kept_whole"]
@@ -109,12 +109,6 @@ def _described(shape: Any) -> _Described | None:
         pieces.append((*_box(free.Current()), _NAN3, _NAN3, None))
         free.Next()
     return _Described(rbcad, pieces, BRep_Tool.MaxTolerance_s(shape, TopAbs_VERTEX) if pieces else 0.0)
-
-
-def _matrix(location: Any) -> np.ndarray:
-    """A location's ``[rotation | translation]``, 3 x 4."""
-    transformation = location.Transformation()
-    return np.array([[transformation.Value(i, j) for j in range(1, 5)] for i in range(1, 4)])
 
 
 class _Placed(NamedTuple):
@@ -226,7 +220,7 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
         parts.append(described[index - 1])
     if not any(part.rbcad for part in parts):
         return False
-    matrices = np.array([_matrix(shape.Location()) for shape in operands])
+    matrices = np.array([placement_matrix(shape.Location().Transformation()) for shape in operands])
     turns = matrices[:, :, :3]
     if np.max(np.abs(turns @ np.transpose(turns, (0, 2, 1)) - np.eye(3))) > ON_CIRCLE:
         return False  # a placement that scales: its circles are not the described ones
