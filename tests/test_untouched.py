@@ -201,3 +201,21 @@ def test_edges_meeting_at_an_arcs_end_keep_opencascades_fuse_and_crossing_ones_g
         if abs(point[1]) > 1.0:  # the two crossings at x = 6, y = +-8
             bound = 64 * np.finfo(float).eps * (10.0 + 12.0)  # 64 ulps of R + |c|, the coordinates' rounding
             assert abs(np.linalg.norm(point) - 10.0) < bound and abs(np.linalg.norm(point - [12.0, 0.0, 0.0]) - 10.0) < bound
+
+
+def test_bad_operands_are_a_shape_error_naming_the_item() -> None:
+    """Something that is no shape, a null shape, a shape where a list belongs: a ShapeError naming ``operands``."""
+    from OCP.TopoDS import TopoDS_Shape
+
+    from rbcad.errors import ShapeError
+
+    disc = _disc(10.0)
+    for check in (untouched_on_planes, edges_only):
+        with pytest.raises(ShapeError, match=r"operands\[1\]"):
+            check([disc, "disc"])
+        with pytest.raises(ShapeError, match=r"operands\[0\].*null"):
+            check([TopoDS_Shape(), disc])
+        with pytest.raises(ShapeError, match="operands must be a list"):
+            check(disc)
+    with pytest.raises(ShapeError, match=r"operands\[0\]"):
+        kept_whole(_built(BRepAlgoAPI_Fuse, [disc], [_disc(5.0)]), [None])

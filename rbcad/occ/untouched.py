@@ -38,7 +38,7 @@ from OCP.TopLoc import TopLoc_Location
 
 from rbcad.occ._compat import IndexedMapOfShape, topods_edge, topods_face
 from rbcad.occ.circle_maps import ON_CIRCLE, located_circle_map, placement_matrix
-from rbcad.occ.shapes import has_spline_edge, placed, shape_list, untrimmed_curve
+from rbcad.occ.shapes import has_spline_edge, placed, shape_list, shapes_of, untrimmed_curve
 
 __all__ = ["untouched_on_planes", "edges_only", "kept_whole"]
 
@@ -207,7 +207,9 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
     ``BOPAlgo_PaveFiller`` intersects them) is exact as it is: at least one has an rbcad circle (a B-spline edge that
     is exactly one), every face a B-spline edge bounds is a plane, and no edge, vertex or face of one operand reaches
     an rbcad circle of another (the module's tests, margin four times the largest tolerance plus ``fuzzy``).  Each
-    distinct shape is described once, in its own frame, for all its placements (a pattern's discs)."""
+    distinct shape is described once, in its own frame, for all its placements (a pattern's discs).  ``operands``
+    may hold build123d or CadQuery shapes; anything else is a :class:`~rbcad.errors.ShapeError` naming it."""
+    operands = shapes_of(operands, "operands")
     seen, described, parts = IndexedMapOfShape(), [], []
     for shape in operands:
         bare = shape.Located(TopLoc_Location())
@@ -234,6 +236,7 @@ def untouched_on_planes(operands: list[Any], fuzzy: float = 0.0) -> bool:
 def edges_only(operands: list[Any]) -> bool:
     """Whether no operand has a face (edges, wires and vertices: a line drawn edge by edge, build123d's
     ``BuildLine``), where OpenCascade's own boolean costs a fraction of the twins' round trip."""
+    operands = shapes_of(operands, "operands")
     return not any(TopExp_Explorer(shape, TopAbs_FACE).More() for shape in operands)
 
 
@@ -241,6 +244,7 @@ def kept_whole(operation: Any, operands: list[Any]) -> bool:
     """Whether OpenCascade's boolean ``operation`` (built, its history OpenCascade's) kept every rbcad circle of
     ``operands`` whole: each such edge removed, or left with one image on the same stored curve, location and range
     (its vertices may be others: merged with an operand's at an end), so that no point was computed on it."""
+    operands = shapes_of(operands, "operands")
     for edge in (topods_edge(e) for shape in operands for e in placed(shape, TopAbs_EDGE)):
         location = TopLoc_Location()
         curve = BRep_Tool.Curve_s(edge, location, 0.0, 0.0)
